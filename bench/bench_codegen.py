@@ -2,7 +2,7 @@
 
     python bench/bench_codegen.py [--batch 10000] [--repeat 5]
 
-1. Operation counts (robotspec.opcount rules: x**2 one mul, negation free,
+1. Operation counts (robotspec.codegen.opcount rules: x**2 one mul, negation free,
    common subexpressions once; per configuration, the parameter block apart) of
    tau, M and g for the PUMA 560 with symbolic parameters and with Corke's
    numbers: robotspec's customized Newton-Euler with base parameters, the same
@@ -35,9 +35,9 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from robotspec.codegen import code_model, render  # noqa: E402
-from robotspec.newton_euler import joint_frames  # noqa: E402
-from robotspec.spec import load_spec  # noqa: E402
+from robotspec.codegen.generate import code_model, render  # noqa: E402
+from robotspec.dynamics.newton_euler import joint_frames  # noqa: E402
+from robotspec.spec.loader import load_spec  # noqa: E402
 
 QUOTED = {  # issue 7: figures measured on the peers (total operations)
     ("puma560-symbolic", "tau"): "OpenSYMORO 719 (597 with base parameters), plain NE + CSE 703, SymPyBotics 910",

@@ -28,8 +28,8 @@ import time
 import sympy
 
 from robotspec import equations_of_motion, load_spec
-from robotspec.kinematics import link_transform
-from robotspec.render_dynamics import Printer, choose_fourier
+from robotspec.kinematics.forward import link_transform
+from robotspec.render.dynamics import Printer, choose_fourier
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 SPECS = ROOT / "specs"

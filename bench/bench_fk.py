@@ -17,7 +17,7 @@ import sympy
 from sympy.core.cache import clear_cache
 
 from robotspec import forward_kinematics, load_spec
-from robotspec.kinematics import link_transform
+from robotspec.kinematics.forward import link_transform
 
 SPECS = pathlib.Path(__file__).resolve().parent.parent / "specs"
 ROBOTS = ["planar-3r", "scara-alpha", "stanford", "puma560", "ur5", "panda"]

@@ -7,7 +7,7 @@ parameters, with its numbers (--numeric) and for the Panda; then the library
 call alone, split into its stages.
 
 Baseline: what one would write with plain sympy: the 6 x 6 geometric Jacobian
-at the end effector (robotspec.kinematics, the same for both), its determinant
+at the end effector (robotspec.kinematics.forward, the same for both), its determinant
 by sympy's det() and sympy.factor(trigsimp(...)) of it, with no decoupling and
 no canonical trigonometric algebra. It runs in a child process stopped after
 BASELINE_LIMIT seconds. For the Panda (6 x 7) the baseline is det(J J^T),
@@ -52,7 +52,7 @@ def stages(spec_name: str, numeric: bool) -> dict[str, float]:
     from sympy.core.cache import clear_cache
 
     from robotspec import load_spec, singularities
-    from robotspec.render_singular import render_singular
+    from robotspec.render.singular import render_singular
     clear_cache()
     start = time.perf_counter()
     spec = load_spec(ROOT / spec_name)

@@ -4,35 +4,34 @@ The library API::
 
     spec = load_spec("specs/puma560.yaml")
     fk = forward_kinematics(spec)          # H_{i-1}^i, H_0^i, end effector
-    J = geometric_jacobian(fk)             # [J_v; J_omega], base frame
+    J = geometric_jacobian(fk)             # [J_v; J_omega], world frame
     J = point_jacobian(spec, "wrist")      # at the wrist centre (or end_effector, a link)
     result = singularities(spec)           # factored, solved, named, verified
     eom = equations_of_motion(spec)        # D(q) qdd + C(q, qd) qd + g(q) = tau
+
+Every name is imported on first use, so that ``import robotspec`` (and
+``robotspec --help``) loads neither sympy nor numpy nor rerun.
 """
 
 __version__ = "0.1.0"
 
-from .errors import Diagnostic, RobotspecError, SpecError  # noqa: E402
-from .kinematics import ForwardKinematics, forward_kinematics, geometric_jacobian  # noqa: E402
-from .spec import RobotSpec, load_spec, loads_spec  # noqa: E402
-
-_LAZY = {  # imported on first use, so that `robotspec --help` does not load numpy or symengine
-    "SingularityAnalysis": "singularity", "singularities": "singularity", "spherical_wrist": "singularity",
-    "jacobian_measures": "jacobian", "point_jacobian": "jacobian",
-    "EquationsOfMotion": "dynamics", "equations_of_motion": "dynamics",
+_LAZY = {
+    "Diagnostic": "spec.errors", "RobotspecError": "spec.errors", "SpecError": "spec.errors",
+    "RobotSpec": "spec.loader", "load_spec": "spec.loader", "loads_spec": "spec.loader",
+    "ForwardKinematics": "kinematics.forward", "forward_kinematics": "kinematics.forward",
+    "geometric_jacobian": "kinematics.forward",
+    "SingularityAnalysis": "singular.analysis", "singularities": "singular.analysis",
+    "spherical_wrist": "singular.analysis",
+    "jacobian_measures": "singular.jacobian", "point_jacobian": "singular.jacobian",
+    "EquationsOfMotion": "dynamics.lagrange", "equations_of_motion": "dynamics.lagrange",
 }
 
 
 def __getattr__(name: str):
     if name in _LAZY:
         import importlib
-        return getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+        return getattr(importlib.import_module(f"robotspec.{_LAZY[name]}"), name)
     raise AttributeError(f"module 'robotspec' has no attribute {name!r}")
 
 
-__all__ = [
-    "Diagnostic", "ForwardKinematics", "RobotSpec", "RobotspecError", "SpecError", "__version__",
-    "forward_kinematics", "geometric_jacobian", "load_spec", "loads_spec",
-    "SingularityAnalysis", "jacobian_measures", "point_jacobian", "singularities", "spherical_wrist",
-    "EquationsOfMotion", "equations_of_motion",
-]
+__all__ = ["__version__", *_LAZY]

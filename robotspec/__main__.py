@@ -1,5 +1,5 @@
 """``python -m robotspec``: the same as the ``robotspec`` command."""
 
-from .cli import main
+from robotspec.cli import main
 
 main()

@@ -15,8 +15,8 @@ import typer
 from rich.console import Console
 from rich.text import Text
 
-from . import __version__
-from .errors import RobotspecError, SpecError
+from robotspec import __version__
+from robotspec.spec.errors import RobotspecError, SpecError
 
 app = typer.Typer(
     name="robotspec",
@@ -38,14 +38,14 @@ AbbreviateOption = Annotated[bool, typer.Option(
 
 
 def _check_format(fmt: str) -> str:
-    from .render import FORMATS
+    from robotspec.render.common import FORMATS
     if fmt not in FORMATS:
         raise RobotspecError(f"--format '{fmt}' is not known; expected one of {', '.join(FORMATS)}")
     return fmt
 
 
 def _load(path: str):
-    from .spec import load_spec
+    from robotspec.spec.loader import load_spec
     spec = load_spec(path)
     for warning in spec.warnings:
         print(str(warning), file=sys.stderr)
@@ -75,9 +75,9 @@ def fk(spec: SpecArgument, at: AtOption = None, set_: SetOption = None, fmt: For
 
     With --at the parameters' values are used too, giving numbers.
     """
-    from .configuration import parse_overrides, parse_vector, substitution
-    from .kinematics import forward_kinematics
-    from .render import render_fk
+    from robotspec.spec.configuration import parse_overrides, parse_vector, substitution
+    from robotspec.kinematics.forward import forward_kinematics
+    from robotspec.render.common import render_fk
     _check_format(fmt)
     robot = _load(spec)
     overrides = parse_overrides(robot, set_ or [])
@@ -106,9 +106,9 @@ def jacobian(spec: SpecArgument, at: AtOption = None, point: PointOption = "end_
 
     With --at the parameters' values are used too, giving numbers.
     """
-    from .configuration import parse_overrides, parse_vector, substitution
-    from .jacobian import jacobian_measures, point_jacobian
-    from .render_singular import render_jacobian
+    from robotspec.spec.configuration import parse_overrides, parse_vector, substitution
+    from robotspec.singular.jacobian import jacobian_measures, point_jacobian
+    from robotspec.render.singular import render_jacobian
     _check_format(fmt)
     robot = _load(spec)
     overrides = parse_overrides(robot, set_ or [])
@@ -126,9 +126,9 @@ def singular(spec: SpecArgument, set_: SetOption = None, numeric: NumericOption 
              output: OutputOption = None, abbreviate: AbbreviateOption = True) -> None:
     """Where the Jacobian loses rank: spherical wrist, decoupling, factored determinant,
     each condition solved, named and verified numerically."""
-    from .configuration import parse_overrides
-    from .render_singular import render_singular
-    from .singularity import singularities
+    from robotspec.spec.configuration import parse_overrides
+    from robotspec.render.singular import render_singular
+    from robotspec.singular.analysis import singularities
     _check_format(fmt)
     robot = _load(spec)
     overrides = parse_overrides(robot, set_ or [])
@@ -151,9 +151,9 @@ def dynamics(spec: SpecArgument, at: AtOption = None,
     force conjugate to the coordinates. With --at (and --qd, --qdd) the
     parameters' values are used too, giving numbers (inverse dynamics).
     """
-    from .configuration import parse_overrides, parse_vector, substitution
-    from .dynamics import couplings, equations_of_motion, positive_definite, skew_symmetric, symmetric
-    from .render_dynamics import View, choose_fourier, render_dynamics
+    from robotspec.spec.configuration import parse_overrides, parse_vector, substitution
+    from robotspec.dynamics.lagrange import couplings, equations_of_motion, positive_definite, skew_symmetric, symmetric
+    from robotspec.render.dynamics import View, choose_fourier, render_dynamics
     _check_format(fmt)
     robot = _load(spec)
     overrides = parse_overrides(robot, set_ or [])
@@ -184,7 +184,7 @@ def validate(spec: SpecArgument) -> None:
 @app.command()
 def info(spec: SpecArgument, fmt: FormatOption = "text", output: OutputOption = None) -> None:
     """The DH table as the textbook prints it, parameters, coordinates, joint types."""
-    from .render import render_info
+    from robotspec.render.common import render_info
     _check_format(fmt)
     emit(render_info(_load(spec), fmt), output)
 
@@ -206,8 +206,8 @@ def codegen(
 
     Common subexpressions are shared; operation counts are in the file header and in --stats.
     """
-    from .codegen import LANGUAGES, code_model, default_parameters, header_path, parse_what, render, stats_text
-    from .configuration import parse_overrides
+    from robotspec.codegen.generate import LANGUAGES, code_model, default_parameters, header_path, parse_what, render, stats_text
+    from robotspec.spec.configuration import parse_overrides
     if lang not in LANGUAGES:
         raise RobotspecError(f"--lang '{lang}' is not known; expected one of {', '.join(LANGUAGES)}")
     if fmt not in ("text", "json"):
@@ -226,7 +226,7 @@ def codegen(
 
 
 def _report_diff(result, fmt: str, output: Optional[str]) -> None:
-    from .render import render_diff
+    from robotspec.render.common import render_diff
     emit(render_diff(result, fmt), output)
     raise typer.Exit(0 if result.same else 1)
 
@@ -235,7 +235,7 @@ def _report_diff(result, fmt: str, output: Optional[str]) -> None:
 def derive(spec: SpecArgument,
            output: Annotated[str, typer.Option("--output", "-o", help="Directory to write into.")] = "derived") -> None:
     """Write every derived result (JSON + Markdown, with a header) to DIR, ready to commit."""
-    from .derive import write_derived
+    from robotspec.ci.derive import write_derived
     for path in write_derived(_load(spec), output):
         print(path)
 
@@ -245,7 +245,7 @@ def diff(old: Annotated[str, typer.Argument(help="Old derived file or directory.
          new: Annotated[str, typer.Argument(help="New derived file or directory.")],
          fmt: FormatOption = "text", output: OutputOption = None) -> None:
     """Compare derived equations semantically. Exit 0 same, 1 different, 2 error."""
-    from .compare import diff_paths
+    from robotspec.ci.compare import diff_paths
     _check_format(fmt)
     _report_diff(diff_paths(old, new), fmt, output)
 
@@ -255,7 +255,7 @@ def check(spec: SpecArgument,
           against: Annotated[str, typer.Option("--against", help="Directory of committed derivations.")],
           fmt: FormatOption = "text", output: OutputOption = None) -> None:
     """Re-derive SPEC and diff it against committed files. Exit 0 same, 1 stale, 2 error."""
-    from .derive import check_against
+    from robotspec.ci.derive import check_against
     _check_format(fmt)
     _report_diff(check_against(_load(spec), against), fmt, output)
 
@@ -331,8 +331,8 @@ or random samples within the limits (--samples).
     The recording shows the links, their frames and the end-effector path in 3D, beside plots of the joint \
 values and the Jacobian's manipulability, determinant and smallest singular value.
     """
-    from .configuration import parse_overrides, parse_value, parse_vector, substitution
-    from .sweep import (DEFAULT_STEPS, compile_gravity, compile_kinematics, evaluate, joint_sweep, limit_warnings,
+    from robotspec.spec.configuration import parse_overrides, parse_value, parse_vector, substitution
+    from robotspec.sweep import (DEFAULT_STEPS, compile_gravity, compile_kinematics, evaluate, joint_sweep, limit_warnings,
                         path_sweep, sample_sweep)
     chosen = [option for option, value in (("--joint", joint), ("--path", path), ("--samples", samples))
               if value is not None]
@@ -365,7 +365,7 @@ values and the Jacobian's manipulability, determinant and smallest singular valu
         print(f"robotspec: warning: {warning}", file=sys.stderr)
     if warnings and not force:
         raise RobotspecError("the sweep goes beyond the joint limits; pass --force to sweep anyway")
-    from .record import RecordingFile, default_path
+    from robotspec.record import RecordingFile, default_path
     with RecordingFile(output or default_path(robot)) as recording, \
             _SweepProgress(not quiet and sys.stderr.isatty()) as progress:
         progress.stage("deriving kinematics")
@@ -379,6 +379,15 @@ values and the Jacobian's manipulability, determinant and smallest singular valu
     if not quiet:
         print(f"wrote {recording.path}: {configurations.steps} steps of {robot.name}; "
               f"open it with: rerun {recording.path}")
+
+
+# --- URDF: convert ---------------------------------------------------------------------
+
+
+# --- identification: regressor, identify, excite ------------------------------------------
+
+
+# --- inverse kinematics: ik ---------------------------------------------------------------
 
 
 def _version_callback(value: bool) -> None:

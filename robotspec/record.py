@@ -50,10 +50,10 @@ import pyarrow as pa
 import rerun as rr
 import rerun.blueprint as rrb
 
-from .errors import RobotspecError
-from .render import render_info
-from .spec import RobotSpec
-from .sweep import Progress, SweepResult
+from robotspec.spec.errors import RobotspecError
+from robotspec.render.common import render_info
+from robotspec.spec.loader import RobotSpec
+from robotspec.sweep import Progress, SweepResult
 
 APPLICATION_ID = "robotspec"
 TIMELINE = "step"

@@ -17,14 +17,14 @@ configurations q, an (N, n) array with one row per step:
 :func:`compile_kinematics` derives the frames H_0^i, the end effector and the
 geometric Jacobian [J_v; J_omega] (Spong eq. 4.64) symbolically once, with the
 parameters' values substituted, and compiles them into one vectorized kernel
-(robotspec.numeric). :func:`evaluate` runs it over the configurations and
+(robotspec.codegen.numeric). :func:`evaluate` runs it over the configurations and
 adds the measures of the task Jacobian J_t (n or fewer rows of J, chosen by
 :func:`task_rows`: x, y for a planar 2R, the angular rows for a spherical
 wrist, all six for a 6-axis arm): Yoshikawa's manipulability
 w = sqrt(det(J_t J_t^T)) (= |det J_t| when J_t is square), det J_t when it is
 square, and its smallest singular value, all of which dip to zero at a
-singular configuration. A compiled gravity kernel g(q) (robotspec.dynamics,
-through robotspec.numeric) adds the gravity torques.
+singular configuration. A compiled gravity kernel g(q) (robotspec.dynamics.lagrange,
+through robotspec.codegen.numeric) adds the gravity torques.
 """
 
 from __future__ import annotations
@@ -36,11 +36,11 @@ from dataclasses import dataclass
 import numpy as np
 import sympy
 
-from .canonical import round_float
-from .errors import RobotspecError
-from .kinematics import forward_kinematics, geometric_jacobian
-from .numeric import Kernel, compile_kernel
-from .spec import RobotSpec
+from robotspec.algebra.canonical import round_float
+from robotspec.spec.errors import RobotspecError
+from robotspec.kinematics.forward import forward_kinematics, geometric_jacobian
+from robotspec.codegen.numeric import Kernel, compile_kernel
+from robotspec.spec.loader import RobotSpec
 
 DEFAULT_STEPS = 101
 BLOCK_ROWS = 16384
@@ -243,11 +243,11 @@ class KinematicsKernel:
 def task_rows(kernel: Kernel, n: int) -> tuple[int, ...]:
     """The rows of J (0..5 = vx, vy, vz, wx, wy, wz) that make the task Jacobian J_t.
 
-    The rule of robotspec.singularity.task_rows (linear rows if they reach the generic
+    The rule of robotspec.singular.analysis.task_rows (linear rows if they reach the generic
     rank, else angular, else all six, linear first), applied to J at seeded random
     configurations: x, y for the planar 2R, x, y, z, wz for a SCARA, all six for a 6-axis arm.
     """
-    from .singularity import ROWS, task_rows as task_row_names
+    from robotspec.singular.analysis import ROWS, task_rows as task_row_names
     jacobians = kernel(np.random.default_rng(0).uniform(-np.pi, np.pi, (GENERIC_POINTS, n)))["jacobian"]
     return tuple(ROWS.index(name) for name in task_row_names(list(jacobians)))
 
@@ -317,14 +317,14 @@ class SweepResult:
 
 
 def compile_gravity(spec: RobotSpec, values: Mapping) -> Kernel | None:
-    """g(q) of the Euler-Lagrange equations (robotspec.dynamics) as a kernel, or None.
+    """g(q) of the Euler-Lagrange equations (robotspec.dynamics.lagrange) as a kernel, or None.
 
     None when no link has a mass or an inertia, or when a parameter that g
     needs (a mass, a centre of mass, g itself) has no value.
     """
     if not any(link.has_inertia for link in spec.links):
         return None
-    from .dynamics import equations_of_motion
+    from robotspec.dynamics.lagrange import equations_of_motion
     eom = equations_of_motion(spec, values)
     gravity = sympy.Matrix([eom.to_sympy(entry) for entry in eom.gravity])
     if gravity.free_symbols - set(spec.coordinates):

@@ -2,7 +2,7 @@
 
 Only the spec's numeric values cross over (floats from its DH rows, masses,
 COMs, inertias, base, tool, gravity); the reference then computes everything
-itself, independently of robotspec.kinematics and robotspec.dynamics.
+itself, independently of robotspec.kinematics.forward and robotspec.dynamics.lagrange.
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Generated code (robotspec.codegen) against independent references.
+"""Generated code (robotspec.codegen.generate) against independent references.
 
 - NumPy and C functions of every robot in specs/ against tests/reference.py
   (rnea, mass_matrix, gravity_vector, fkine, jacobian_geometric) at random
@@ -8,8 +8,8 @@
   generalized forces are B^T times joint forces (B = d joint values / dq).
   Motor inertia, damping, joint springs and point springs are added to tau from
   their definitions (a point spring's force through the reference Jacobian); g
-  is gravity alone, as in robotspec.dynamics.
-- fk and jacobian against robotspec.kinematics' symbolic results.
+  is gravity alone, as in robotspec.dynamics.lagrange.
+- fk and jacobian against robotspec.kinematics.forward' symbolic results.
 - The operation counts in the header against a count of the printed C
   operators (Python's ast on each C expression), and the counting rules on
   hand-written expressions.
@@ -35,12 +35,12 @@ import sympy
 from typer.testing import CliRunner
 
 from robotspec.cli import app, main
-from robotspec.codegen import code_model, render
-from robotspec.dynamics import equations_of_motion, numeric as dynamics_numeric
-from robotspec.errors import RobotspecError
-from robotspec.kinematics import forward_kinematics, geometric_jacobian
-from robotspec.opcount import OpCount, count_expr
-from robotspec.spec import load_spec, loads_spec
+from robotspec.codegen.generate import code_model, render
+from robotspec.dynamics.lagrange import equations_of_motion, numeric as dynamics_numeric
+from robotspec.spec.errors import RobotspecError
+from robotspec.kinematics.forward import forward_kinematics, geometric_jacobian
+from robotspec.codegen.opcount import OpCount, count_expr
+from robotspec.spec.loader import load_spec, loads_spec
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import reference as ref  # noqa: E402

@@ -10,7 +10,7 @@ import sys
 import pytest
 
 from conftest import ROOT, SPECS
-from robotspec.compare import equal_by, flatten
+from robotspec.ci.compare import equal_by, flatten
 
 PLANAR = """\
 robotspec: 1

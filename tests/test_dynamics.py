@@ -1,4 +1,4 @@
-"""Tests of robotspec.dynamics, robotspec.compact and ``robotspec dynamics``.
+"""Tests of robotspec.dynamics.lagrange, robotspec.algebra.compact and ``robotspec dynamics``.
 
 Every derived result is checked against something the code under test did not
 produce: closed forms derived by hand here (belt-driven arm, seed Q8), Spong's
@@ -23,10 +23,10 @@ import reference as ref  # noqa: E402
 
 from robotspec import equations_of_motion, load_spec, loads_spec  # noqa: E402
 from robotspec.cli import app  # noqa: E402
-from robotspec.dynamics import couplings, numeric, positive_definite, skew_symmetric, symmetric  # noqa: E402
-from robotspec.expr import parse_expression  # noqa: E402
-from robotspec.kinematics import forward_kinematics  # noqa: E402
-from robotspec.render_dynamics import Printer, choose_fourier  # noqa: E402
+from robotspec.dynamics.lagrange import couplings, numeric, positive_definite, skew_symmetric, symmetric  # noqa: E402
+from robotspec.spec.expr import parse_expression  # noqa: E402
+from robotspec.kinematics.forward import forward_kinematics  # noqa: E402
+from robotspec.render.dynamics import Printer, choose_fourier  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SPECS = os.path.join(ROOT, "specs")

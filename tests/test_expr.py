@@ -3,7 +3,7 @@
 import pytest
 import sympy
 
-from robotspec.expr import ExpressionError, parse_expression
+from robotspec.spec.expr import ExpressionError, parse_expression
 
 q1, l1 = sympy.symbols("q1 l1", real=True)
 NAMES = {"q1": q1, "l1": l1}
@@ -81,7 +81,7 @@ def test_error_column_points_at_the_name():
 
 def test_internal_conversion_never_parses_text():
     """as_sympy, used by the derivation modules, converts objects and refuses strings."""
-    from robotspec.expr import as_sympy
+    from robotspec.spec.expr import as_sympy
     assert as_sympy(3) == 3 and as_sympy(q1 + 1) == q1 + 1
     with pytest.raises(sympy.SympifyError):
         as_sympy("__import__('os').system('true')")

@@ -12,8 +12,8 @@ import sympy
 from conftest import ALL_SPECS, ROOT, SPECS
 from reference import fkine, fkine_all
 from robotspec import forward_kinematics, load_spec
-from robotspec.configuration import parse_vector
-from robotspec.expr import parse_expression
+from robotspec.spec.configuration import parse_vector
+from robotspec.spec.expr import parse_expression
 from spec_reference import reference_robot
 
 RNG = np.random.default_rng(20261214)

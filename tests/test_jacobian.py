@@ -1,8 +1,8 @@
-"""The geometric Jacobian (robotspec.jacobian, robotspec.kinematics) against
+"""The geometric Jacobian (robotspec.singular.jacobian, robotspec.kinematics.forward) against
 independent computations: central finite differences of the forward kinematics
 (linear part: dp/dq; angular part: vex(dR/dq R^T)), tests/reference.py's
 jacobian_geometric (Spong's column formula in plain numpy), the column formula
-of robotspec.singularity in every frame, and Yoshikawa's closed form for the
+of robotspec.singular.analysis in every frame, and Yoshikawa's closed form for the
 planar 2R arm's manipulability, w = l1 l2 |sin q2|.
 """
 
@@ -16,8 +16,8 @@ import sympy
 from jacobian_support import (configuration, finite_difference_jacobian, ref, reference_robot, spec_path,
                               values_for)
 from robotspec import forward_kinematics, load_spec
-from robotspec.jacobian import jacobian_measures, point_jacobian
-from robotspec.singularity import chain_axes, column_jacobian, end_effector_point, spherical_wrist
+from robotspec.singular.jacobian import jacobian_measures, point_jacobian
+from robotspec.singular.analysis import chain_axes, column_jacobian, end_effector_point, spherical_wrist
 
 
 def numeric(matrix, at):

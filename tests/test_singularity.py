@@ -1,4 +1,4 @@
-"""Singularities (robotspec.singularity, robotspec.trigpoly, robotspec.naming) against
+"""Singularities (robotspec.singular.analysis, robotspec.algebra.trigpoly, robotspec.singular.naming) against
 textbook results and independent numerics.
 
 Textbook closed forms: Spong, Hutchinson & Vidyasagar (2006) sec. 4.10 for the
@@ -18,8 +18,8 @@ import sympy
 
 from jacobian_support import ref, reference_robot, spec_path, spec_reference, values_for
 from robotspec import load_spec, loads_spec, singularities
-from robotspec.singularity import exact_spec, spherical_wrist
-from robotspec.trigpoly import TrigRing, factor_trig, is_zero, solve_for
+from robotspec.singular.analysis import exact_spec, spherical_wrist
+from robotspec.algebra.trigpoly import TrigRing, factor_trig, is_zero, solve_for
 
 q1, q2, q3, q5, a2, a3, d4, x = sympy.symbols("q1 q2 q3 q5 a2 a3 d4 x", real=True)
 

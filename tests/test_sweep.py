@@ -1,7 +1,7 @@
 """Sweeps: configurations, evaluation against independent references, and recordings read back.
 
 Recordings are read with rerun's own reader (rerun.chunk.RrdReader) and their
-poses compared with robotspec.kinematics evaluated by sympy substitution at the
+poses compared with robotspec.kinematics.forward evaluated by sympy substitution at the
 logged joint values; measures with closed forms (planar 2R: w = l1 l2 |sin q2|)
 and tests/reference.py's numpy DH Jacobian.
 """
@@ -22,8 +22,8 @@ from conftest import SPECS
 from reference import fkine, fkine_all, gravity_vector, jacobian_geometric
 from robotspec import RobotspecError, forward_kinematics, load_spec
 from robotspec import record
-from robotspec.configuration import parse_vector
-from robotspec.numeric import compile_kernel
+from robotspec.spec.configuration import parse_vector
+from robotspec.codegen.numeric import compile_kernel
 from robotspec.sweep import (compile_kinematics, evaluate, joint_sweep, limit_warnings, path_sweep,
                              sample_sweep)
 from spec_reference import reference_robot

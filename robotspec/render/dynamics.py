@@ -1,12 +1,12 @@
 """Views of the equations of motion (``robotspec dynamics``): text, LaTeX, Markdown, JSON.
 
-Entries are printed from the reduced polynomials by robotspec.compact, in the
+Entries are printed from the reduced polynomials by robotspec.algebra.compact, in the
 product form or, when the spec has parallel joint axes and that makes D
 shorter, in the Fourier form in their angles (:func:`choose_fourier`). C and
 tau are written out from the printed D, Christoffel symbols and g
 (C_kj = sum_i c_ijk qd_i, tau_k = sum_j D_kj qdd_j + sum_ij c_ijk qd_i qd_j +
-g_k + terms), so every string parses back with robotspec.expr. Text uses the
-c1/s23 abbreviations of robotspec.render with a legend.
+g_k + terms), so every string parses back with robotspec.spec.expr. Text uses the
+c1/s23 abbreviations of robotspec.render.common with a legend.
 """
 
 from __future__ import annotations
@@ -15,13 +15,13 @@ from dataclasses import dataclass
 
 import sympy
 
-from .expr import as_sympy
-from . import __version__
-from .canonical import expression_text, json_value, round_float
-from .compact import AngleNames, Trig, compact, terms_count, to_latex, to_text
-from .dynamics import Coupling, Definiteness, EquationsOfMotion, configuration_values, evaluate
-from .kinematics import _parallel_to_previous
-from .render import CONVENTION_TEXT, Abbreviations, TextReport, _header_lines, _matrix_lines, to_json
+from robotspec.spec.expr import as_sympy
+from robotspec import __version__
+from robotspec.algebra.canonical import expression_text, json_value, round_float
+from robotspec.algebra.compact import AngleNames, Trig, compact, terms_count, to_latex, to_text
+from robotspec.dynamics.lagrange import Coupling, Definiteness, EquationsOfMotion, configuration_values, evaluate
+from robotspec.kinematics.forward import parallel_to_previous
+from robotspec.render.common import CONVENTION_TEXT, Abbreviations, TextReport, header_lines, matrix_lines, to_json
 
 EQUATION = "D(q) qdd + C(q, qd) qd + g(q) = tau"
 EQUATION_LATEX = r"D(q) \ddot{q} + C(q, \dot{q}) \dot{q} + g(q) = \tau"
@@ -36,7 +36,7 @@ def choose_fourier(eom: EquationsOfMotion) -> tuple:
     spec, algebra = eom.spec, eom.algebra
     grouped = set()
     for link in spec.links:
-        if link.parent and link.joint == "revolute" and _parallel_to_previous(spec, link):
+        if link.parent and link.joint == "revolute" and parallel_to_previous(spec, link):
             parent = spec.links[link.parent - 1]
             if parent.joint == "revolute":
                 grouped.update(link.theta.free_symbols | parent.theta.free_symbols)
@@ -416,7 +416,7 @@ def _text(eom: EquationsOfMotion, view: View, abbreviate: bool):
     report = TextReport(spec, abbreviate)
     printer = Printer(eom, view.fourier, abbreviations=report.abbreviations)
     entries = rendered(eom, printer, at=view.at, qd=view.qd, qdd=view.qdd)
-    for line in _header_lines(spec):
+    for line in header_lines(spec):
         report.line(line)
     report.line(f"equations of motion: {EQUATION}" + ("" if not eom.terms else "  (plus the extra terms below)"))
     for line in notes(eom):
@@ -482,7 +482,7 @@ class _Cells:
 
 
 def _text_matrix(report: TextReport, name: str, rows) -> None:
-    lines = _matrix_lines(name, _Cells(rows), str)
+    lines = matrix_lines(name, _Cells(rows), str)
     report.text.append(lines[0] + "\n", style="bold")
     for line in lines[1:]:
         report.line(line)

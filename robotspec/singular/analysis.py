@@ -12,13 +12,13 @@ analysis:
    the wrist where the three axes depend on the first two wrist angles only:
    the first two axes are not parallel and are coplanar, the point c where
    they meet is a constant, and the third axis passes through c; each identity
-   is checked exactly by :func:`robotspec.trigpoly.is_zero`.
+   is checked exactly by :func:`robotspec.algebra.trigpoly.is_zero`.
 2. Decoupling. With the wrist centre c as the reference point, the wrist
    joints do not move c, so J12 = 0 and det J = det J11 det J22 (J11: arm
    columns, linear rows; J22: wrist columns, angular rows). Moving the reference
    point to the end effector multiplies J by [[I, -S(p - c)], [0, I]], which
    has determinant 1, so det J is the same (checked numerically).
-3. Factoring, solving (robotspec.trigpoly): irreducible full-angle factors;
+3. Factoring, solving (robotspec.algebra.trigpoly): irreducible full-angle factors;
    factors in parameters only are set aside ("nonzero unless a2 = 0"); each
    other factor is solved in closed form where it is of degree one in a
    variable.
@@ -56,12 +56,12 @@ from types import MappingProxyType
 import numpy as np
 import sympy
 
-from .expr import as_sympy
-from .errors import RobotspecError
-from .kinematics import forward_kinematics, geometric_jacobian, link_transform
-from .naming import ROW_WORDS, axis_name, classify
-from .spec import Link, Parameter, RobotSpec
-from .trigpoly import Factorization, TrigRing, exact, inexact, is_zero, normalized_angle, solve_for
+from robotspec.spec.expr import as_sympy
+from robotspec.spec.errors import RobotspecError
+from robotspec.kinematics.forward import forward_kinematics, geometric_jacobian, link_transform
+from robotspec.singular.naming import ROW_WORDS, axis_name, classify
+from robotspec.spec.loader import Link, Parameter, RobotSpec
+from robotspec.algebra.trigpoly import Factorization, TrigRing, exact, inexact, is_zero, normalized_angle, solve_for
 
 ROWS = ("vx", "vy", "vz", "wx", "wy", "wz")
 RANK_TOLERANCE = 1e-9      # singular values below this times the largest count as zero
@@ -879,7 +879,7 @@ def _product(result: Factorization) -> sympy.Expr:
 
 
 def _text(expr) -> str:
-    from .canonical import expression_text
+    from robotspec.algebra.canonical import expression_text
     return expression_text(expr)
 
 

@@ -49,7 +49,7 @@ at random samples are then dropped.
 Joint values may be affine in the coordinates (``theta: q2 - q1``): joint rates
 are ``B qd`` and the generalized forces ``B^T tau``. Link trees are supported.
 Joint springs, point springs, viscous damping and motor inertia add their terms
-to tau (as in robotspec.dynamics: D qdd + C qd + g + terms = tau): ``r^2 Jm qdd_j``
+to tau (as in robotspec.dynamics.lagrange: D qdd + C qd + g + terms = tau): ``r^2 Jm qdd_j``
 (also in M) and ``b qd_j`` on joint j, and the springs' gradients of
 ``k/2 (deflection - rest)^2`` (deflection: the joint value minus its value at q = 0)
 and ``k/2 |p - p0|^2``.
@@ -64,11 +64,11 @@ from dataclasses import dataclass, replace
 
 import sympy
 
-from .expr import as_sympy
-from .errors import RobotspecError
-from .kinematics import forward_kinematics
-from .straightline import Program
-from .spec import RobotSpec
+from robotspec.spec.expr import as_sympy
+from robotspec.spec.errors import RobotspecError
+from robotspec.kinematics.forward import forward_kinematics
+from robotspec.codegen.straightline import Program
+from robotspec.spec.loader import RobotSpec
 
 INERTIAL_NAMES = ("XX", "XY", "XZ", "YY", "YZ", "ZZ", "MX", "MY", "MZ", "M")
 OUTPUTS = ("tau", "g", "M")
@@ -584,7 +584,7 @@ def spring_forces(spec: RobotSpec, frames: Sequence[JointFrame], values: Mapping
     """dV/dq of the joint springs k/2 (deflection - rest)^2 and the point springs k/2 |p - p0|^2.
 
     A joint's deflection is its joint value minus that value at q = 0 (the joint
-    variable itself when theta = q + offset), as in robotspec.dynamics.
+    variable itself when theta = q + offset), as in robotspec.dynamics.lagrange.
 
     A point spring's ``point`` is in its link's frame, its ``anchor`` in the world
     frame (the frame of fk, base transform included).

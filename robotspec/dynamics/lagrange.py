@@ -33,7 +33,7 @@ D qdd + C qd + g + sum(terms) = tau):
   the joint rate, adding r^2 Jm (dvalue/dq)(dvalue/dq)^T to D (r^2 Jm on the
   diagonal for a joint variable), recorded in ``motor_inertia``.
 
-All algebra is exact and runs on symengine (robotspec.trig): results are
+All algebra is exact and runs on symengine (robotspec.algebra.trig): results are
 reduced trigonometric polynomials, unique, so "vanishes identically" is "== 0".
 """
 
@@ -46,10 +46,10 @@ from functools import cached_property
 import symengine as se
 import sympy
 
-from .expr import as_sympy
-from .errors import RobotspecError
-from .spec import Link, RobotSpec
-from .trig import PolynomialFunction, TrigAlgebra
+from robotspec.spec.expr import as_sympy
+from robotspec.spec.errors import RobotspecError
+from robotspec.spec.loader import Link, RobotSpec
+from robotspec.algebra.trig import PolynomialFunction, TrigAlgebra
 
 ZERO = se.Integer(0)
 
@@ -136,7 +136,7 @@ def _dh_pose_and_twists(convention: str, cos_t, sin_t, cos_a, sin_a, a, d):
 
 
 class _Model:
-    """The spec's links, springs and motors as symengine polynomials (robotspec.trig)."""
+    """The spec's links, springs and motors as symengine polynomials (robotspec.algebra.trig)."""
 
     def __init__(self, spec: RobotSpec, values: Mapping | None):
         self.spec = spec
@@ -412,7 +412,7 @@ def _christoffel(algebra: TrigAlgebra, D) -> dict:
 
 @dataclass(frozen=True)
 class EquationsOfMotion:
-    """D(q) qdd + C(q, qd) qd + g(q) + sum(terms) = tau, exact and reduced (robotspec.trig).
+    """D(q) qdd + C(q, qd) qd + g(q) + sum(terms) = tau, exact and reduced (robotspec.algebra.trig).
 
     Entries are symengine polynomials in the parameters, the coordinates and the
     symbols cos_v, sin_v of the angle variables in ``algebra`` (:meth:`to_sympy`
@@ -665,7 +665,7 @@ def numeric(eom: EquationsOfMotion):
     """f(q, qd, qdd) -> (D, C qd, g, sum of terms, tau) as numpy arrays, for numeric parameters.
 
     Every result is a polynomial in the coordinates, the angles' cosines and
-    sines, and the velocities (robotspec.trig.PolynomialFunction), so a loop
+    sines, and the velocities (robotspec.algebra.trig.PolynomialFunction), so a loop
     over configurations evaluates arrays of monomials, not expression trees.
     Raises RobotspecError naming the parameters that have no value.
     """

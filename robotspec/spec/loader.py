@@ -4,7 +4,7 @@ The format is robotspec version 1 (docs/spec-format.md). Every value keeps the
 line and column of its YAML node so that an error reads
 ``arm.yaml:14:12: link 3: prismatic joint's d 'l3' does not contain its variable d3``.
 The loader collects every error it can find in one pass and raises them together
-as a :class:`~robotspec.errors.SpecError`; warnings are kept on the spec.
+as a :class:`~robotspec.spec.errors.SpecError`; warnings are kept on the spec.
 """
 
 from __future__ import annotations
@@ -21,9 +21,9 @@ import numpy as np
 import sympy
 import yaml
 
-from .errors import Diagnostic, SpecError
-from .expr import RESERVED, ExpressionError, parse_expression
-from .transforms import rpy_transform
+from robotspec.spec.errors import Diagnostic, SpecError
+from robotspec.spec.expr import RESERVED, ExpressionError, parse_expression
+from robotspec.spec.transforms import rpy_transform
 
 FORMAT_VERSION = 1
 CONVENTIONS = ("standard", "modified")

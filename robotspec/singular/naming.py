@@ -25,8 +25,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .canonical import expression_text
-from .spec import Link, RobotSpec
+from robotspec.algebra.canonical import expression_text
+from robotspec.spec.loader import Link, RobotSpec
 
 GEOMETRY_TOLERANCE = 1e-9  # relative to the largest distance: "on the axis", "parallel", "in the plane"
 ROW_WORDS = {"vx": "x", "vy": "y", "vz": "z", "wx": "roll", "wy": "pitch", "wz": "yaw"}

@@ -13,36 +13,36 @@ from __future__ import annotations
 import os
 from collections.abc import Callable
 
-from . import __version__
-from .compare import DiffResult, diff_documents, read_document
-from .errors import RobotspecError
-from .spec import RobotSpec
+from robotspec import __version__
+from robotspec.ci.compare import DiffResult, diff_documents, read_document
+from robotspec.spec.errors import RobotspecError
+from robotspec.spec.loader import RobotSpec
 
 
 def _fk(spec: RobotSpec) -> tuple[dict, str]:
-    from .kinematics import forward_kinematics
-    from .render import fk_document, render_fk
+    from robotspec.kinematics.forward import forward_kinematics
+    from robotspec.render.common import fk_document, render_fk
     fk = forward_kinematics(spec, spec.parameter_values())
     return fk_document(fk), render_fk(fk, "markdown")
 
 
 def _jacobian(spec: RobotSpec) -> tuple[dict, str]:
-    from .jacobian import point_jacobian
-    from .render_singular import jacobian_document, render_jacobian
+    from robotspec.singular.jacobian import point_jacobian
+    from robotspec.render.singular import jacobian_document, render_jacobian
     result = point_jacobian(spec, "end_effector", spec.parameter_values())
     return jacobian_document(result), render_jacobian(result, "markdown")
 
 
 def _singular(spec: RobotSpec) -> tuple[dict, str]:
-    from .render_singular import render_singular, singular_document
-    from .singularity import singularities
+    from robotspec.render.singular import render_singular, singular_document
+    from robotspec.singular.analysis import singularities
     analysis = singularities(spec, numeric=True)
     return singular_document(analysis), render_singular(analysis, "markdown")
 
 
 def _dynamics(spec: RobotSpec) -> tuple[dict, str]:
-    from .dynamics import couplings, equations_of_motion
-    from .render_dynamics import View, choose_fourier, dynamics_document, render_dynamics
+    from robotspec.dynamics.lagrange import couplings, equations_of_motion
+    from robotspec.render.dynamics import View, choose_fourier, dynamics_document, render_dynamics
     eom = equations_of_motion(spec, spec.parameter_values())
     view = View(couplings=couplings(eom), fourier=choose_fourier(eom))
     return dynamics_document(eom, view), render_dynamics(eom, "markdown", view)
@@ -82,7 +82,7 @@ def derive(spec: RobotSpec) -> dict[str, dict | str]:
 
 def write_derived(spec: RobotSpec, directory: str) -> list[str]:
     """Write derive(spec) into ``directory``; returns the paths written."""
-    from .render import to_json
+    from robotspec.render.common import to_json
     try:
         os.makedirs(directory, exist_ok=True)
     except OSError as exc:

@@ -1,11 +1,11 @@
-"""Compact printed forms of reduced trigonometric polynomials (robotspec.trig).
+"""Compact printed forms of reduced trigonometric polynomials (robotspec.algebra.trig).
 
 A reduced polynomial is unique but not always short: c2 c3 - s2 s3 is
 cos(q2 + q3). :func:`compact` writes an expression as a sum of groups, each a
 product of trigonometric factors times a coefficient polynomial in the
 parameters, with its common factor and then, recursively, the name most of its
 terms share taken out (m3*(a3*(a3 + 2*MX3) + ...)). The trigonometric factors
-are in one of two forms (the caller picks, robotspec.render_dynamics.choose_fourier):
+are in one of two forms (the caller picks, robotspec.render.dynamics.choose_fourier):
 
 - product form: powers of cos v and sin v of single angle variables, the form
   in which sums over non-parallel joints (a wrist) stay short;
@@ -28,7 +28,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import NamedTuple
 
-from .canonical import round_float
+from robotspec.algebra.canonical import round_float
 from fractions import Fraction
 
 import symengine as se
@@ -334,7 +334,7 @@ def _monomial_order(monomial) -> tuple:
 
 
 def decimal_text(value: float) -> str:
-    """A decimal coefficient at SIGNIFICANT_DIGITS (robotspec.canonical), without a trailing .0."""
+    """A decimal coefficient at SIGNIFICANT_DIGITS (robotspec.algebra.canonical), without a trailing .0."""
     text = repr(round_float(value))
     return text[:-2] if text.endswith(".0") else text
 

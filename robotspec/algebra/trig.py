@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import symengine as se
 import sympy
 
-from .expr import as_sympy
+from robotspec.spec.expr import as_sympy
 
 PI_DENOMINATORS = (1, 2, 3, 4, 6)  # multiples of pi/d whose cos and sin are exact radicals
 MAX_POWER = 8  # highest power of a sine that reduce() rewrites; products stay far below it

@@ -1,6 +1,6 @@
 """Forward kinematics and the geometric Jacobian of a RobotSpec.
 
-Link transforms follow the spec's convention (robotspec.transforms): standard
+Link transforms follow the spec's convention (robotspec.spec.transforms): standard
 DH A_i = Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i) (Spong eq. 3.10), modified DH
 A_i = Rx(alpha_{i-1}) Tx(a_{i-1}) Rz(theta_i) Tz(d_i) (Craig eq. 3.6). Frames
 compose along the link tree: H_0^i = base * H_0^parent(i) * A_i, and the end
@@ -20,8 +20,8 @@ from dataclasses import dataclass
 import sympy
 from sympy.simplify.fu import TR10i
 
-from .spec import Link, RobotSpec
-from .transforms import dh_modified, dh_standard
+from robotspec.spec.loader import Link, RobotSpec
+from robotspec.spec.transforms import dh_modified, dh_standard
 
 
 @dataclass(frozen=True)
@@ -83,7 +83,7 @@ def _shorter_of_expanded(expr: sympy.Expr) -> sympy.Expr:
     return expanded if sympy.count_ops(expanded) <= sympy.count_ops(expr) else expr
 
 
-def _parallel_to_previous(spec: RobotSpec, link: Link) -> bool:
+def parallel_to_previous(spec: RobotSpec, link: Link) -> bool:
     """True when link's joint axis is parallel to its parent's (sin alpha = 0 between them).
 
     Only then can sums of angle products recombine after the product.
@@ -117,7 +117,7 @@ def forward_kinematics(spec: RobotSpec, values: Mapping | None = None) -> Forwar
         if index not in frames:
             link = spec.links[index - 1]
             product = frame(link.parent) * transforms[index - 1]
-            simplify = compact if _parallel_to_previous(spec, link) else _shorter_of_expanded
+            simplify = compact if parallel_to_previous(spec, link) else _shorter_of_expanded
             frames[index] = sympy.ImmutableMatrix(product.applyfunc(simplify))
         return frames[index]
 
@@ -161,7 +161,7 @@ def linear_jacobian(fk: ForwardKinematics, point: sympy.ImmutableMatrix) -> symp
 
 def _simplifier(spec: RobotSpec):
     """compact where the spec has parallel joint axes (sums of angles arise), else the shorter form."""
-    if any(_parallel_to_previous(spec, link) for link in spec.links):
+    if any(parallel_to_previous(spec, link) for link in spec.links):
         return compact
     return _shorter_of_expanded
 

@@ -37,7 +37,7 @@ from sympy.polys.matrices import DomainMatrix
 from sympy.polys.rings import PolyRing
 from sympy.simplify.fu import TR10i
 
-from .expr import as_sympy
+from robotspec.spec.expr import as_sympy
 
 
 @lru_cache(maxsize=None)

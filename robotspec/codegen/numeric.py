@@ -11,7 +11,7 @@ rows in one pass and returns ``{name: array (N, rows, cols)}``::
 
 How: parameter values are substituted once, before anything else; the
 matrices become one straight-line program optimized and printed by the same
-code generator as ``robotspec codegen --lang numpy`` (robotspec.straightline:
+code generator as ``robotspec codegen --lang numpy`` (robotspec.codegen.straightline:
 one CSE pass over every entry of every matrix, so c1 = cos(q1) is computed
 once per batch for every frame and the Jacobian), as the body of one Python
 function whose every line is an array operation over the whole batch. Nothing
@@ -31,8 +31,8 @@ from types import MappingProxyType
 import numpy as np
 import sympy
 
-from .errors import RobotspecError
-from .straightline import ExpressionPrinter, optimize, program_from_matrices
+from robotspec.spec.errors import RobotspecError
+from robotspec.codegen.straightline import ExpressionPrinter, optimize, program_from_matrices
 
 BLOCK = 2048
 """Rows evaluated per pass: the subexpressions of one block stay in cache."""
@@ -102,7 +102,7 @@ def compile_kernel(matrices: Mapping[str, sympy.MatrixBase], inputs: Sequence[sy
                              f"{'it' if len(names) == 1 else 'each'} a value (--set NAME=VALUE)")
     source, operations = _source(entries, len(inputs))
     namespace = {"np": np}
-    exec(compile(source, "<robotspec.numeric kernel>", "exec"), namespace)  # generated, no user text
+    exec(compile(source, "<robotspec.codegen.numeric kernel>", "exec"), namespace)  # generated, no user text
     return Kernel(inputs, MappingProxyType(shapes), source, operations, namespace["kernel"])
 
 

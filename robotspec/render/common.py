@@ -18,10 +18,10 @@ from collections.abc import Iterable
 import sympy
 from rich.text import Text
 
-from . import __version__
-from .canonical import expression_text, json_matrix, json_value, json_vector
-from .kinematics import ForwardKinematics
-from .spec import RobotSpec
+from robotspec import __version__
+from robotspec.algebra.canonical import expression_text, json_matrix, json_value, json_vector
+from robotspec.kinematics.forward import ForwardKinematics
+from robotspec.spec.loader import RobotSpec
 
 FORMATS = ("text", "latex", "markdown", "json")
 CONVENTION_TEXT = {
@@ -80,7 +80,7 @@ class Abbreviations:
 # text
 
 
-def _matrix_lines(name: str, matrix, show) -> list[str]:
+def matrix_lines(name: str, matrix, show) -> list[str]:
     """A matrix as an aligned grid, or one entry per line when too wide."""
     cells = [[show(matrix[r, c]) for c in range(matrix.shape[1])] for r in range(matrix.shape[0])]
     widths = [max(len(cells[r][c]) for r in range(len(cells))) for c in range(len(cells[0]))]
@@ -115,7 +115,7 @@ class TextReport:
         self.text.append(line + "\n", style=style)
 
     def matrix(self, name: str, matrix) -> None:
-        lines = _matrix_lines(name, matrix, self.show)
+        lines = matrix_lines(name, matrix, self.show)
         self.text.append(lines[0] + "\n", style="bold")
         for line in lines[1:]:
             self.line(line)
@@ -129,13 +129,13 @@ class TextReport:
         return self.text
 
 
-def _header_lines(spec: RobotSpec) -> list[str]:
+def header_lines(spec: RobotSpec) -> list[str]:
     return [f"robot: {spec.name}  ({spec.path})",
             f"convention: {CONVENTION_TEXT[spec.convention]}",
             f"coordinates: {', '.join(spec.coordinate_names)}"]
 
 
-def _at_line(at) -> str:
+def at_line(at) -> str:
     return "at: " + ", ".join(f"{symbol} = {expression_text(value)}" for symbol, value in at.items())
 
 
@@ -190,10 +190,10 @@ def to_json(document: dict) -> str:
 def _fk_text(fk: ForwardKinematics, at, abbreviate: bool) -> Text:
     spec = fk.spec
     report = TextReport(spec, abbreviate)
-    for line in _header_lines(spec):
+    for line in header_lines(spec):
         report.line(line)
     if at is not None:
-        report.line(_at_line(at))
+        report.line(at_line(at))
     report.line()
     report.heading("link transforms (each link relative to its parent)")
     for link in spec.links:
@@ -251,7 +251,7 @@ def _fk_latex(fk: ForwardKinematics, at, abbreviate: bool) -> str:
     abbreviations = Abbreviations(spec, latex=True) if abbreviate else None
     lines = [f"% robotspec {__version__}: forward kinematics of {spec.name}, {CONVENTION_TEXT[spec.convention]}"]
     if at is not None:
-        lines.append("% " + _at_line(at))
+        lines.append("% " + at_line(at))
     for name, matrix in _fk_blocks(fk):
         lines.append(f"\\[\n{latex_name(name)} = {latex_matrix(matrix, abbreviations)}\n\\]")
     if abbreviations is not None and abbreviations.used:
@@ -266,7 +266,7 @@ def _fk_markdown(fk: ForwardKinematics, at, abbreviate: bool) -> str:
              f"- convention: {CONVENTION_TEXT[spec.convention]}",
              f"- coordinates: {', '.join(f'`{c}`' for c in spec.coordinate_names)}"]
     if at is not None:
-        lines.append(f"- {_at_line(at)}")
+        lines.append(f"- {at_line(at)}")
     lines.append("")
     for name, matrix in _fk_blocks(fk):
         lines += [f"## ${latex_name(name)}$", "", "$$", latex_matrix(matrix, abbreviations), "$$", ""]
@@ -341,7 +341,7 @@ def render_info(spec: RobotSpec, fmt: str):
         table += ["| " + " | ".join(f"`{cell}`" for cell in row) + " |" for row in rows]
         return f"# {spec.name}\n\n{CONVENTION_TEXT[spec.convention]}\n\n" + "\n".join(table) + "\n"
     report = TextReport(spec, abbreviate=False)
-    for line in _header_lines(spec):
+    for line in header_lines(spec):
         report.line(line)
     if spec.description:
         report.line(f"description: {spec.description}")

@@ -8,7 +8,7 @@ Rules (docs/output.md):
   written as 0.
 - Any other entry is its canonical sympy string: terms in sympy's canonical
   order (``default_sort_key``), floats written with the same 12 significant
-  digits. The strings parse back with robotspec.expr.parse_expression.
+  digits. The strings parse back with robotspec.spec.expr.parse_expression.
 """
 
 from __future__ import annotations

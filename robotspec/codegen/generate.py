@@ -1,9 +1,9 @@
 """Generated code: a robot's fk, jacobian, M, g and tau as straight-line NumPy, C99 or Python.
 
-:func:`code_model` gathers the outputs as one :class:`~robotspec.straightline.Program`
-(fk from robotspec.kinematics and the geometric Jacobian from its frames; tau, g
-and M from the customized recursions of robotspec.newton_euler; any further
-``{name: sympy matrix}`` given), then :func:`~robotspec.straightline.optimize`
+:func:`code_model` gathers the outputs as one :class:`~robotspec.codegen.straightline.Program`
+(fk from robotspec.kinematics.forward and the geometric Jacobian from its frames; tau, g
+and M from the customized recursions of robotspec.dynamics.newton_euler; any further
+``{name: sympy matrix}`` given), then :func:`~robotspec.codegen.straightline.optimize`
 shares common subexpressions across all of them and moves every subexpression
 that depends only on the parameters into a *parameter block* (computed once per
 call, whatever the batch size). Each printed function keeps only the lines its
@@ -15,7 +15,7 @@ are an argument rather than baked in as numbers. Units are those of the spec's
 numbers (SI): angles rad, lengths m, masses kg, inertias kg m^2; tau and g in
 N m (revolute) or N (prismatic), M in kg m^2, kg m or kg.
 
-Operation counts (robotspec.opcount rules) are reported per configuration:
+Operation counts (robotspec.codegen.opcount rules) are reported per configuration:
 the parameter block is counted apart, as the peers that the benchmarks compare
 with take their (base) inertial parameters as inputs.
 """
@@ -29,13 +29,13 @@ from dataclasses import dataclass
 
 import sympy
 
-from . import __version__
-from .errors import RobotspecError
-from .kinematics import ForwardKinematics, forward_kinematics
-from .newton_euler import acceleration_symbols, dynamics_program, plain_program, velocity_symbols
-from .opcount import OpCount, count_expr
-from .spec import RobotSpec
-from .straightline import ExpressionPrinter, Program, coriolis_from_mass_matrix, optimize, program_from_matrices
+from robotspec import __version__
+from robotspec.spec.errors import RobotspecError
+from robotspec.kinematics.forward import ForwardKinematics, forward_kinematics
+from robotspec.dynamics.newton_euler import acceleration_symbols, dynamics_program, plain_program, velocity_symbols
+from robotspec.codegen.opcount import OpCount, count_expr
+from robotspec.spec.loader import RobotSpec
+from robotspec.codegen.straightline import ExpressionPrinter, Program, coriolis_from_mass_matrix, optimize, program_from_matrices
 
 LANGUAGES = ("numpy", "c", "python")
 WHAT = ("fk", "jacobian", "M", "C", "g", "tau")
@@ -257,7 +257,7 @@ def _unit(spec: RobotSpec, coordinate) -> str:
 # printing
 
 def _counts_table(model: CodeModel, prefix: str) -> list[str]:
-    lines = [f"{prefix}Operation counts per configuration (robotspec.opcount: x**2 one mul, negation free,",
+    lines = [f"{prefix}Operation counts per configuration (robotspec.codegen.opcount: x**2 one mul, negation free,",
              f"{prefix}common subexpressions once); the parameter block runs once per call:",
              f"{prefix}  {'function':<10}{'mul':>6}{'add':>6}{'func':>6}{'total':>7}   parameter block (total)"]
     for f in model.functions:

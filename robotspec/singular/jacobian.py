@@ -2,10 +2,10 @@
 
 :func:`point_jacobian` gives J = [J_v; J_omega] (6 x n, world frame, columns in
 coordinate order; Spong eq. 4.64) for the end effector, the wrist centre of a
-spherical wrist, or the origin of a link's frame (robotspec.kinematics: omega
+spherical wrist, or the origin of a link's frame (robotspec.kinematics.forward: omega
 through the coordinates, v the derivative of the point's position).
 
-:func:`jacobian_measures` gives, on the task rows (robotspec.singularity.task_rows), the
+:func:`jacobian_measures` gives, on the task rows (robotspec.singular.analysis.task_rows), the
 singular values sigma_1 >= ... >= sigma_m of J_t, Yoshikawa's manipulability
 w = sqrt(det(J_t J_t^T)) = sigma_1 ... sigma_m (Yoshikawa 1985), the condition
 number sigma_1 / sigma_m and the smallest singular value sigma_m, the distance
@@ -21,11 +21,11 @@ from types import MappingProxyType
 import numpy as np
 import sympy
 
-from .errors import RobotspecError
-from .kinematics import compact, forward_kinematics, geometric_jacobian
-from .singularity import (ROWS, SEED, ReferencePoint, generic_configuration, end_effector_point, exact_spec,
+from robotspec.spec.errors import RobotspecError
+from robotspec.kinematics.forward import compact, forward_kinematics, geometric_jacobian
+from robotspec.singular.analysis import (ROWS, SEED, ReferencePoint, generic_configuration, end_effector_point, exact_spec,
                           link_point, spherical_wrist, task_rows)
-from .spec import RobotSpec
+from robotspec.spec.loader import RobotSpec
 
 
 @dataclass(frozen=True)
@@ -92,7 +92,7 @@ def jacobian_measures(spec: RobotSpec, point: str, values: Mapping, at: Mapping)
     """Yoshikawa manipulability, condition number and smallest singular value on the task rows.
 
     ``values`` must give every parameter a number. The task rows are those the
-    Jacobian spans at generic configurations (robotspec.singularity.task_rows).
+    Jacobian spans at generic configurations (robotspec.singular.analysis.task_rows).
     """
     symbolic = point_jacobian(spec, point, values).matrix
     free = symbolic.free_symbols - set(spec.coordinates)

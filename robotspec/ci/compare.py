@@ -21,8 +21,8 @@ from dataclasses import dataclass, field
 import numpy as np
 import sympy
 
-from .errors import RobotspecError
-from .expr import RESERVED, ExpressionError, parse_expression
+from robotspec.spec.errors import RobotspecError
+from robotspec.spec.expr import RESERVED, ExpressionError, parse_expression
 
 METADATA_KEYS = frozenset({"robotspec", "version", "command", "derived_from"})
 ONE_BASED_COMMANDS = frozenset({"dynamics"})

@@ -2,7 +2,7 @@
 
 A configuration is ``q1=0.3,q2=pi/4`` (name=value pairs, every coordinate),
 ``0.3, pi/4`` (positional, in coordinate order) or the name of one of the
-spec's ``configurations``. Values are safe expressions (robotspec.expr) in the
+spec's ``configurations``. Values are safe expressions (robotspec.spec.expr) in the
 spec's parameters, so ``90*deg`` and ``pi/2`` work.
 """
 
@@ -13,9 +13,9 @@ from collections.abc import Iterable, Mapping
 
 import sympy
 
-from .errors import RobotspecError
-from .expr import CONSTANTS, ExpressionError, parse_expression
-from .spec import RobotSpec
+from robotspec.spec.errors import RobotspecError
+from robotspec.spec.expr import CONSTANTS, ExpressionError, parse_expression
+from robotspec.spec.loader import RobotSpec
 
 
 def _parameter_names(spec: RobotSpec) -> dict[str, sympy.Symbol]:

@@ -1,9 +1,9 @@
 """Views of the ``jacobian`` and ``singular`` results: text, LaTeX, Markdown, JSON.
 
-Same rules as robotspec.render: text is a rich Text whose ``.plain`` a pipe
+Same rules as robotspec.render.common: text is a rich Text whose ``.plain`` a pipe
 receives, with Spong's abbreviations (c1 = cos q1, s23 = sin(q2 + q3)) and a
 legend; JSON is canonical (sorted keys, numbers to 12 significant digits,
-expressions as strings that parse back with robotspec.expr).
+expressions as strings that parse back with robotspec.spec.expr).
 """
 
 from __future__ import annotations
@@ -13,13 +13,13 @@ import re
 
 import sympy
 
-from .expr import as_sympy
-from . import __version__
-from .canonical import expression_text, json_matrix, json_value, json_vector
-from .jacobian import JacobianResult, Measures
-from .naming import ROW_WORDS
-from .render import CONVENTION_TEXT, Abbreviations, TextReport, _at_line, _header_lines, latex_matrix, to_json
-from .singularity import ROWS, Example, SingularityAnalysis, Singularity
+from robotspec.spec.expr import as_sympy
+from robotspec import __version__
+from robotspec.algebra.canonical import expression_text, json_matrix, json_value, json_vector
+from robotspec.singular.jacobian import JacobianResult, Measures
+from robotspec.singular.naming import ROW_WORDS
+from robotspec.render.common import CONVENTION_TEXT, Abbreviations, TextReport, at_line, header_lines, latex_matrix, to_json
+from robotspec.singular.analysis import ROWS, Example, SingularityAnalysis, Singularity
 
 METHOD_TEXT = {
     "decoupled": "kinematic decoupling at the wrist centre: det J = det J11 det J22",
@@ -97,7 +97,7 @@ def render_jacobian(result: JacobianResult, fmt: str, measures: Measures | None 
     if fmt in ("latex", "markdown"):
         abbreviations = Abbreviations(spec, latex=True) if abbreviate else None
         body = latex_matrix(result.matrix, abbreviations)
-        at = [_at_line(result.at)] if result.at is not None else []
+        at = [at_line(result.at)] if result.at is not None else []
         extra = _measure_lines(measures) if measures is not None else []
         legend = [f"{name} = {sympy.latex(atom)}" for name, atom in abbreviations.legend()] if abbreviations else []
         if fmt == "latex":
@@ -114,10 +114,10 @@ def render_jacobian(result: JacobianResult, fmt: str, measures: Measures | None 
             lines += ["", "Legend: " + ", ".join(f"${item}$" for item in legend)]
         return "\n".join(lines) + "\n"
     report = TextReport(spec, abbreviate)
-    for line in _header_lines(spec):
+    for line in header_lines(spec):
         report.line(line)
     if result.at is not None:
-        report.line(_at_line(result.at))
+        report.line(at_line(result.at))
     report.line(f"point: {result.point.name}; rows vx vy vz wx wy wz (world frame), columns "
                 f"{' '.join(spec.coordinate_names)}")
     report.line()
@@ -339,7 +339,7 @@ def render_singular(analysis: SingularityAnalysis, fmt: str, abbreviate: bool = 
         return "\n".join(lines) + "\n"
     report = TextReport(spec, abbreviate=False)
     report.abbreviations = writer.abbreviations
-    for line in _header_lines(spec):
+    for line in header_lines(spec):
         report.line(line)
     report.line(f"parameters: {_settings(analysis)}")
     for heading, body in sections:

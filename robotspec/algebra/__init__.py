@@ -1,0 +1,1 @@
+"""Trigonometric normal forms, factoring, compact printed forms, canonical text of expressions."""

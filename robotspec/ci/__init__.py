@@ -1,0 +1,1 @@
+"""Canonical derived files, semantic diff, check against committed derivations."""

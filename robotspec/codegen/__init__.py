@@ -1,0 +1,1 @@
+"""Straight-line programs, NumPy/C/Python printers, operation counts, numeric kernels."""

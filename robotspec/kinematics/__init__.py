@@ -1,0 +1,1 @@
+"""The kinematic tree: link transforms, frames, Jacobians."""

@@ -1,0 +1,1 @@
+"""Text (rich), LaTeX, Markdown and JSON views of every result."""

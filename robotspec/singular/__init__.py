@@ -1,0 +1,1 @@
+"""Where the Jacobian loses rank: wrist proof, decoupling, factored determinant, naming, verification."""

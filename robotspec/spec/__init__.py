@@ -1,0 +1,1 @@
+"""The robot description: YAML -> frozen RobotSpec, safe expressions, errors with positions."""
