@@ -32,6 +32,7 @@ import sympy
 from robotspec import __version__
 from robotspec.spec.errors import RobotspecError
 from robotspec.kinematics.forward import ForwardKinematics, forward_kinematics
+from robotspec.kinematics.model import jacobian, screws
 from robotspec.dynamics.newton_euler import acceleration_symbols, dynamics_program, plain_program, velocity_symbols
 from robotspec.codegen.opcount import OpCount, count_expr
 from robotspec.spec.loader import RobotSpec
@@ -44,7 +45,7 @@ ARGUMENTS = {"fk": ("q",), "jacobian": ("q",), "M": ("q",), "C": ("q", "qd"), "g
              "tau": ("q", "qd", "qdd")}
 DESCRIPTIONS = {
     "fk": "end-effector pose H_0^n (4 x 4 homogeneous transform, tool included; position in m)",
-    "jacobian": "geometric Jacobian [J_v; J_omega] (6 x n, base frame; v in m/s, omega in rad/s per unit qd)",
+    "jacobian": "geometric Jacobian [J_v; J_omega] (6 x n, world frame; v in m/s, omega in rad/s per unit qd)",
     "M": "joint-space inertia matrix M(q) (n x n)",
     "C": "Coriolis and centrifugal matrix C(q, qd) (n x n) of the Christoffel symbols, M qdd + C qd + g = tau",
     "g": "gravity forces g(q) = dV_gravity/dq (n)",
@@ -216,26 +217,15 @@ def code_model(spec: RobotSpec, what: Sequence[str] = WHAT, parameters: str = "b
 
 
 def frame_jacobian(fk: ForwardKinematics) -> sympy.ImmutableMatrix:
-    """The geometric Jacobian from the frames, Spong eq. 4.64 in cross-product form.
-
-    Joint j contributes [z_j x (p - o_j); z_j] (revolute) or [z_j; 0] (prismatic),
-    with (z_j, o_j) its axis (kinematics.joint_axis) and p the end-effector origin,
-    times d(joint value)/dq_k in column k (the chain rule for coordinates that are
-    not the joint variables). It shares the frames' subexpressions with fk, where
+    """The geometric Jacobian of the end effector from the kinematic model's screws
+    (robotspec.kinematics.model.jacobian: every moving factor's [w x (p - o); w] or [w; 0]
+    times d value/dq_k), unexpanded: it shares the frames' subexpressions with fk, where
     differentiating the position would expand them.
     """
     spec = fk.spec
-    p = fk.position
-    J = sympy.zeros(6, spec.n)
-    for link in spec.chain(spec.end_effector):
-        z, o = fk.joint_axis(link)
-        column = sympy.Matrix.vstack(z.cross(p - o), z) if link.joint == "revolute" else \
-            sympy.Matrix.vstack(z, sympy.zeros(3, 1))
-        for k, q in enumerate(spec.coordinates):
-            rate = sympy.diff(link.joint_value, q)
-            if rate != 0:
-                J[:, k] += rate * column
-    return sympy.ImmutableMatrix(J)
+    chain = spec.chain(spec.end_effector)
+    frames = {j: fk.frame(j) for j in {0, *(link.index for link in chain), *(link.parent for link in chain)}}
+    return sympy.ImmutableMatrix(jacobian(spec, screws(spec, frames, spec.end_effector), fk.position))
 
 
 def _arguments(name: str, program: Program, inputs) -> tuple[str, ...]:

@@ -7,7 +7,7 @@ Conventions (Spong, Hutchinson & Vidyasagar, Robot Modeling and Control, ch. 7):
 - Christoffel symbols c_ijk = 1/2 (dD_kj/dq_i + dD_ki/dq_j - dD_ij/dq_k)
   (eq. 7.61), c_ijk = c_jik; C_kj = sum_i c_ijk qd_i (eq. 7.64), so that
   Ddot - 2C is skew-symmetric (property 7.5.1);
-- V = -sum_i m_i g . r_ci (gravity in the base frame) and g_k = dV_gravity/dq_k;
+- V = -sum_i m_i g . r_ci (gravity in the world frame) and g_k = dV_gravity/dq_k;
 - tau is the generalized force conjugate to the coordinates q: the joint torques
   or forces when the coordinates are the joint variables, otherwise the forces
   whose virtual work is tau . delta q.
@@ -16,10 +16,11 @@ D is computed by the composite-rigid-body recursion (Featherstone, Rigid Body
 Dynamics Algorithms, sec. 6.2) in each link's own frame, which gives the same
 D as eq. 7.50 with far smaller intermediate expressions: composite inertias are
 carried from the leaves to the base, and each joint's momentum from its link
-down the chain. Joint motions are the DH rows' rates: every a, alpha, d, theta
+down the chain. Joint motions are the rates of the link's factors
+(robotspec.kinematics.model): every a, alpha, d, theta or general joint's value
 that depends on the coordinates contributes its body twist times its derivative
 by each coordinate, so any expressions of the coordinates (absolute angles,
-parallelograms, trees) work.
+parallelograms, trees) and general joints work.
 
 Beyond the rigid links, each named in ``terms`` (left-hand side, so that
 D qdd + C qd + g + sum(terms) = tau):
@@ -40,7 +41,7 @@ reduced trigonometric polynomials, unique, so "vanishes identically" is "== 0".
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import cached_property
 
 import symengine as se
@@ -49,6 +50,7 @@ import sympy
 from robotspec.spec.expr import as_sympy
 from robotspec.spec.errors import RobotspecError
 from robotspec.spec.loader import Link, RobotSpec
+from robotspec.kinematics.model import joint_factors, pose_and_twists
 from robotspec.algebra.trig import PolynomialFunction, TrigAlgebra
 
 ZERO = se.Integer(0)
@@ -104,37 +106,6 @@ class _Body:
     parent: int
 
 
-def _dh_pose_and_twists(convention: str, cos_t, sin_t, cos_a, sin_a, a, d):
-    """A_i as (R, p) and the body twists (omega, v) of theta, d, a, alpha in frame i.
-
-    Standard DH A = Rz(theta) Tz(d) Tx(a) Rx(alpha) (Spong eq. 3.10); modified
-    DH A = Rx(alpha) Tx(a) Rz(theta) Tz(d) (Craig eq. 3.6). A twist (omega, v)
-    moves a point r of frame i at v + omega x r.
-    """
-    zero, one = ZERO, se.Integer(1)
-    if convention == "standard":
-        rotation = [[cos_t, -sin_t * cos_a, sin_t * sin_a], [sin_t, cos_t * cos_a, -cos_t * sin_a],
-                    [zero, sin_a, cos_a]]
-        position = [a * cos_t, a * sin_t, d]
-        twists = {
-            "theta": ([zero, sin_a, cos_a], [zero, a * cos_a, -a * sin_a]),
-            "d": ([zero, zero, zero], [zero, sin_a, cos_a]),
-            "a": ([zero, zero, zero], [one, zero, zero]),
-            "alpha": ([one, zero, zero], [zero, zero, zero]),
-        }
-    else:
-        rotation = [[cos_t, -sin_t, zero], [sin_t * cos_a, cos_t * cos_a, -sin_a],
-                    [sin_t * sin_a, cos_t * sin_a, cos_a]]
-        position = [a, -sin_a * d, cos_a * d]
-        twists = {
-            "theta": ([zero, zero, one], [zero, zero, zero]),
-            "d": ([zero, zero, zero], [zero, zero, one]),
-            "a": ([zero, zero, zero], [cos_t, -sin_t, zero]),
-            "alpha": ([cos_t, -sin_t, zero], [-d * sin_t, -d * cos_t, zero]),
-        }
-    return rotation, position, twists
-
-
 class _Model:
     """The spec's links, springs and motors as symengine polynomials (robotspec.algebra.trig)."""
 
@@ -158,16 +129,16 @@ class _Model:
         return [self.algebra.convert(sympy.diff(expr, q)) for q in self.spec.coordinates]
 
     def _body(self, link: Link) -> _Body:
-        algebra = self.algebra
-        cos_t, sin_t = algebra.cos_sin(self.sub(link.theta))
-        cos_a, sin_a = algebra.cos_sin(self.sub(link.alpha))
-        a, d = self.convert(link.a), self.convert(link.d)
-        rotation, position, twists = _dh_pose_and_twists(self.spec.convention, cos_t, sin_t, cos_a, sin_a, a, d)
+        """Pose and body twists from the link's factors (robotspec.kinematics.model.pose_and_twists)."""
+        factors = [replace(f, value=self.sub(f.value)) for f in joint_factors(self.spec, link)]
+        (rotation, position), twists = pose_and_twists(factors, self.algebra.cos_sin, self.convert)
         motions = []
-        for name in ("theta", "d", "a", "alpha"):
-            rates = self.rates(getattr(link, name))
+        for factor, twist in zip(factors, twists):
+            if twist is None:
+                continue
+            rates = self.rates(factor.value)
             if any(rate != 0 for rate in rates):
-                omega, velocity = twists[name]
+                omega, velocity = twist
                 motions.append(_Motion(_expanded(omega), _expanded(velocity), rates))
         mass = self.convert(link.mass)
         com = [self.convert(x) for x in link.com]

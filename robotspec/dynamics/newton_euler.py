@@ -140,6 +140,9 @@ def joint_frames(spec: RobotSpec, values: Mapping | None = None) -> tuple[JointF
     coordinates = set(spec.coordinates)
     frames = []
     for link in spec.links:
+        if link.origin is not None:
+            raise RobotspecError(f"link {link.index} ({link.name}): the Newton-Euler route does not take general "
+                                 "joints yet")
         fixed = [("a", link.a), ("alpha", link.alpha),
                  ("theta" if link.joint == "prismatic" else "d", link.theta if link.joint == "prismatic" else link.d)]
         for name, entry in fixed:

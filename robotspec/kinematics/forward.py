@@ -1,10 +1,11 @@
 """Forward kinematics and the geometric Jacobian of a RobotSpec.
 
-Link transforms follow the spec's convention (robotspec.spec.transforms): standard
+Link transforms are the products of robotspec.kinematics.model's factors: standard
 DH A_i = Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i) (Spong eq. 3.10), modified DH
-A_i = Rx(alpha_{i-1}) Tx(a_{i-1}) Rz(theta_i) Tz(d_i) (Craig eq. 3.6). Frames
-compose along the link tree: H_0^i = base * H_0^parent(i) * A_i, and the end
-effector adds the tool transform.
+A_i = Rx(alpha_{i-1}) Tx(a_{i-1}) Rz(theta_i) Tz(d_i) (Craig eq. 3.6), a general
+joint Origin Rot(u, value) or Origin Trans(value u). Frames compose along the link
+tree from frame 0, which ``base`` places in the world frame: H_0^i = base
+H_0^parent(i) A_i (world coordinates), and the end effector adds the tool transform.
 
 Products are kept in a compact textbook form: each product is expanded and its
 sums of products of sines and cosines recombined (c1 c2 - s1 s2 = cos(q1 + q2),
@@ -20,8 +21,9 @@ from dataclasses import dataclass
 import sympy
 from sympy.simplify.fu import TR10i
 
+from robotspec.kinematics.model import (axis_in_own_frame, axis_in_parent, joint_screw, jacobian, link_transform,
+                                        screws)
 from robotspec.spec.loader import Link, RobotSpec
-from robotspec.spec.transforms import dh_modified, dh_standard
 
 
 @dataclass(frozen=True)
@@ -39,37 +41,22 @@ class ForwardKinematics:
 
     @property
     def position(self) -> sympy.ImmutableMatrix:
-        """P_0: the end-effector origin in the base frame."""
+        """P_0: the end-effector origin in the world frame."""
         return self.end_effector[:3, 3]
 
     @property
     def rotation(self) -> sympy.ImmutableMatrix:
-        """R_0^n: the end-effector orientation in the base frame."""
+        """R_0^n: the end-effector orientation in the world frame."""
         return self.end_effector[:3, :3]
 
     def frame(self, index: int) -> sympy.ImmutableMatrix:
-        """H_0^index; index 0 is the base frame."""
+        """H_0^index in the world frame; index 0 is frame 0 (the base transform)."""
         return self.spec.base if index == 0 else self.frames[index - 1]
 
     def joint_axis(self, link: Link) -> tuple[sympy.ImmutableMatrix, sympy.ImmutableMatrix]:
-        """(z, o): the unit axis and a point of link's joint, in the base frame.
-
-        Standard DH: joint i moves about/along z_{i-1} of the parent frame.
-        Modified DH: joint i acts along z_i of frame i itself.
-        """
-        frame = self.frame(link.parent) if self.spec.convention == "standard" else self.frame(link.index)
-        return frame[:3, 2], frame[:3, 3]
-
-
-def link_transform(spec: RobotSpec, link: Link, values: Mapping | None = None) -> sympy.ImmutableMatrix:
-    """A_i of one link in the spec's convention, with ``values`` substituted."""
-    row = [link.a, link.alpha, link.d, link.theta]
-    if values:
-        row = [entry.subs(values) for entry in row]
-    a, alpha, d, theta = row
-    if spec.convention == "standard":
-        return dh_standard(a, alpha, d, theta)
-    return dh_modified(a, alpha, d, theta)
+        """(z, o): the unit axis and a point of link's joint, in the world frame
+        (robotspec.kinematics.model.joint_screw: z_{i-1} standard DH, z_i modified, u_i general)."""
+        return joint_screw(self.spec, {j: self.frame(j) for j in (link.parent, link.index)}, link)
 
 
 def compact(expr: sympy.Expr) -> sympy.Expr:
@@ -84,17 +71,16 @@ def _shorter_of_expanded(expr: sympy.Expr) -> sympy.Expr:
 
 
 def parallel_to_previous(spec: RobotSpec, link: Link) -> bool:
-    """True when link's joint axis is parallel to its parent's (sin alpha = 0 between them).
+    """True when link's joint axis is parallel to its parent's (for DH rows: sin alpha = 0 between them).
 
     Only then can sums of angle products recombine after the product.
     """
     if link.parent == 0:
         return False
-    if spec.convention == "standard":
-        alpha = spec.links[link.parent - 1].alpha
-    else:
-        alpha = link.alpha
-    return sympy.sin(alpha).equals(0) is not False
+    parent = spec.links[link.parent - 1]
+    own = sympy.Matrix(axis_in_parent(spec, link))
+    previous = sympy.Matrix(axis_in_own_frame(spec, parent))
+    return all(sympy.sympify(x).equals(0) is not False for x in own.cross(previous))
 
 
 def _rotates_about_z(transform: sympy.ImmutableMatrix) -> bool:
@@ -129,53 +115,43 @@ def forward_kinematics(spec: RobotSpec, values: Mapping | None = None) -> Forwar
     return ForwardKinematics(spec, tuple(transforms), ordered, sympy.ImmutableMatrix(end))
 
 
-def angular_jacobian(fk: ForwardKinematics, index: int) -> sympy.ImmutableMatrix:
-    """J_omega (3 x n) of frame ``index``: omega = sum_j (z_j dtheta_j/dt + x_j dalpha_j/dt) over its chain.
-
-    theta_j turns about the joint axis z_j (joint_axis); alpha_j about the x axis
-    its Rx factor turns about: x of frame j (standard DH, Rx is last) or of the
-    parent frame (modified DH, Rx is first). With generalized coordinates theta_j
-    and alpha_j are any expressions of q, so column k collects each axis times
-    d theta_j/d q_k and d alpha_j/d q_k, whatever the joint's type.
-    """
-    spec = fk.spec
-    columns = sympy.zeros(3, spec.n)
-    for link in spec.chain(index):
-        axis, _ = fk.joint_axis(link)
-        twist = fk.frame(link.index if spec.convention == "standard" else link.parent)[:3, 0]
-        for k, q in enumerate(spec.coordinates):
-            rate = sympy.diff(link.theta, q)
-            if rate != 0:
-                columns[:, k] += axis * rate
-            rate = sympy.diff(link.alpha, q)
-            if rate != 0:
-                columns[:, k] += twist * rate
-    return sympy.ImmutableMatrix(columns.applyfunc(_simplifier(spec)))
-
-
-def linear_jacobian(fk: ForwardKinematics, point: sympy.ImmutableMatrix) -> sympy.ImmutableMatrix:
-    """J_v (3 x n) of a point given in base coordinates: dp/dq."""
-    spec = fk.spec
-    return sympy.ImmutableMatrix(point.jacobian(sympy.Matrix(spec.coordinates)).applyfunc(_simplifier(spec)))
-
-
 def _simplifier(spec: RobotSpec):
-    """compact where the spec has parallel joint axes (sums of angles arise), else the shorter form."""
+    """compact where the spec has parallel joint axes (sums of angles arise), else the shorter of the
+    entry and its expansion; the expansion with sin^2 = 1 - cos^2 (screw cross products leave such pairs)."""
     if any(parallel_to_previous(spec, link) for link in spec.links):
-        return compact
-    return _shorter_of_expanded
+        return lambda expr: TR10i(_pythagoras(expr))
+
+    def shorter(expr):
+        expanded = _pythagoras(expr)
+        return expanded if sympy.count_ops(expanded) <= sympy.count_ops(expr) else expr
+    return shorter
+
+
+def _pythagoras(expr: sympy.Expr) -> sympy.Expr:
+    """``expr`` expanded, every sin(x)**k (k >= 2) written through sin(x)**2 = 1 - cos(x)**2."""
+    expanded = sympy.expand(expr)
+    powers = {p for p in expanded.atoms(sympy.Pow) if isinstance(p.base, sympy.sin) and p.exp.is_Integer
+              and p.exp >= 2}
+    if not powers:
+        return expanded
+    rewritten = {p: p.base ** (p.exp % 2) * (1 - sympy.cos(p.base.args[0]) ** 2) ** (p.exp // 2) for p in powers}
+    return sympy.expand(expanded.xreplace(rewritten))
 
 
 def geometric_jacobian(fk: ForwardKinematics, index: int | None = None,
                        point: sympy.ImmutableMatrix | None = None) -> sympy.ImmutableMatrix:
-    """The geometric Jacobian [J_v; J_omega] (6 x n, base frame; Spong eq. 4.64).
+    """The geometric Jacobian [J_v; J_omega] (6 x n, world frame; Spong eq. 4.64 over the factors
+    of robotspec.kinematics.model: every moving factor's world screw times d value/d q_k).
 
-    ``index`` names the frame whose angular velocity counts (default: the end
-    effector's link); ``point`` the reference point (default: the end-effector
-    origin, tool included).
+    ``index`` names the link the point moves with (default: the end effector's
+    link); ``point`` the reference point in world coordinates (default: the
+    end-effector origin, tool included).
     """
     spec = fk.spec
     index = spec.end_effector if index is None else index
     if point is None:
         point = fk.position if index == spec.end_effector else fk.frame(index)[:3, 3]
-    return sympy.ImmutableMatrix.vstack(linear_jacobian(fk, point), angular_jacobian(fk, index))
+    frames = {j: fk.frame(j) for j in {0, *(link.index for link in spec.chain(index)),
+                                       *(link.parent for link in spec.chain(index))}}
+    matrix = jacobian(spec, screws(spec, frames, index), point)
+    return sympy.ImmutableMatrix(matrix.applyfunc(_simplifier(spec)))

@@ -27,6 +27,7 @@ FORMATS = ("text", "latex", "markdown", "json")
 CONVENTION_TEXT = {
     "standard": "standard DH (Spong): A_i = Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i)",
     "modified": "modified DH (Craig): A_i = Rx(alpha_{i-1}) Tx(a_{i-1}) Rz(theta_i) Tz(d_i)",
+    "general": "general joints (URDF): A_i = Origin(xyz, rpy) Rot(axis, q_i) or Origin Trans(q_i axis)",
 }
 GRID_WIDTH = 100
 

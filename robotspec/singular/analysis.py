@@ -38,11 +38,11 @@ common factors of the minors are conditions on their own, and conditions of
 codimension two are found by substituting the exact roots of the factors of
 the smallest minor into the others.
 
-The Jacobian for the analysis is computed by its columns z_j x (p - o_j), z_j
-(revolute) and z_j, 0 (prismatic), Spong eq. 4.64, with the rates
-d theta_j/dq_k and d d_j/dq_k of generalized coordinates, expressed in a frame
-chosen to keep the entries short (the frame before the wrist, or a middle link);
-rank, determinant and minors do not depend on that frame (a rotation, det 1).
+The Jacobian for the analysis is the kinematic model's (robotspec.kinematics.model:
+every moving factor's screw [w x (p - o); w] or [w; 0] times d value/dq_k, Spong
+eq. 4.64 generalized), expressed in a frame chosen to keep the entries short (the
+frame before the wrist, or a middle link); rank, determinant and minors do not
+depend on that frame (a rotation, det 1).
 """
 
 from __future__ import annotations
@@ -58,8 +58,8 @@ import sympy
 
 from robotspec.spec.expr import as_sympy
 from robotspec.spec.errors import RobotspecError
-from robotspec.kinematics.forward import forward_kinematics, geometric_jacobian, link_transform
-from robotspec.singular.naming import ROW_WORDS, axis_name, classify
+from robotspec.kinematics.model import angle_coordinates, axis_label, jacobian, joint_factors, joint_screw, link_transform, screws
+from robotspec.singular.naming import ROW_WORDS, classify
 from robotspec.spec.loader import Link, Parameter, RobotSpec
 from robotspec.algebra.trigpoly import Factorization, TrigRing, exact, inexact, is_zero, normalized_angle, solve_for
 
@@ -136,40 +136,14 @@ class Axes:
     point: sympy.Matrix
 
 
-def chain_axes(spec: RobotSpec, point: ReferencePoint, frame: int | None) -> Axes:
+def chain_axes(spec: RobotSpec, point: ReferencePoint, frame: int | None) -> tuple[Axes, dict]:
+    """The joint axes and the point in ``frame`` (robotspec.kinematics.model.joint_screw), and the frames."""
     frames = chain_frames(spec, point.body, frame)
     links = spec.chain(point.body)
-    zs, os_ = [], []
-    for link in links:
-        h = frames[link.parent] if spec.convention == "standard" else frames[link.index]
-        zs.append(h[:3, 2])
-        os_.append(h[:3, 3])
+    lines = [joint_screw(spec, frames, link) for link in links]
     anchor = frames[point.anchor]
     p = (anchor * sympy.Matrix([*point.offset, 1]))[:3, 0].applyfunc(sympy.expand)
-    return Axes(links, tuple(zs), tuple(os_), p)
-
-
-def column_jacobian(spec: RobotSpec, axes: Axes) -> sympy.ImmutableMatrix:
-    """J (6 x n) by columns (Spong eq. 4.64) with generalized-coordinate rates:
-    column k = sum_j dtheta_j/dq_k [z_j x (p - o_j); z_j] + dd_j/dq_k [z_j; 0]."""
-    n = spec.n
-    columns = [sympy.zeros(6, 1) for _ in range(n)]
-    for link, z, o in zip(axes.links, axes.z, axes.o):
-        turn = sympy.Matrix.vstack(z.cross(axes.point - o), z)
-        slide = sympy.Matrix.vstack(z, sympy.zeros(3, 1))
-        for k, q in enumerate(spec.coordinates):
-            rate_theta, rate_d = sympy.diff(link.theta, q), sympy.diff(link.d, q)
-            if rate_theta != 0:
-                columns[k] += turn * rate_theta
-            if rate_d != 0:
-                columns[k] += slide * rate_d
-    return sympy.ImmutableMatrix.hstack(*columns).applyfunc(sympy.expand)
-
-
-def _rigid_rows(spec: RobotSpec) -> bool:
-    """True when no a or alpha depends on a coordinate (then eq. 4.64 applies)."""
-    coordinates = set(spec.coordinates)
-    return not any((link.a.free_symbols | link.alpha.free_symbols) & coordinates for link in spec.links)
+    return Axes(links, tuple(z for z, _ in lines), tuple(o for _, o in lines), p), frames
 
 
 def exact_spec(spec: RobotSpec, values: Mapping | None = None) -> tuple[RobotSpec, bool, dict]:
@@ -199,8 +173,15 @@ def exact_spec(spec: RobotSpec, values: Mapping | None = None) -> tuple[RobotSpe
             return fix(original - constant) + symbol
         return fix(original)
 
+    def general(link):
+        if link.origin is None:
+            return {}
+        value = angle(link.value, f"_value[{link.index}]") if link.joint == "revolute" else fix(link.value)
+        return {"origin": sympy.ImmutableMatrix(link.origin.applyfunc(fix)), "axis": tuple(fix(x) for x in link.axis),
+                "value": value}
+
     links = tuple(replace(link, a=fix(link.a), alpha=angle(link.alpha, f"_alpha[{link.index}]"), d=fix(link.d),
-                          theta=angle(link.theta, f"_theta[{link.index}]")) for link in spec.links)
+                          theta=angle(link.theta, f"_theta[{link.index}]"), **general(link)) for link in spec.links)
     base = sympy.ImmutableMatrix(spec.base.applyfunc(fix))
     tool = sympy.ImmutableMatrix(spec.tool.applyfunc(fix))
     return replace(spec, links=links, base=base, tool=tool, parameters=tuple(parameters)), floats, constants
@@ -238,9 +219,10 @@ def spherical_wrist(spec: RobotSpec) -> SphericalWrist:
     """Detect a spherical wrist, proved symbolically (module docstring, step 1)."""
     chain = spec.chain(spec.end_effector)
     wrist = chain[-3:]
-    names = tuple(axis_name(spec, link) for link in wrist)
+    names = tuple(axis_label(spec, link) for link in wrist)
     indices = tuple(link.index for link in wrist)
-    coordinates = tuple(q for q in spec.coordinates if any(link.theta.has(q) for link in wrist))
+    coordinates = tuple(q for q in spec.coordinates
+                        if any(link.joint == "revolute" and link.joint_value.has(q) for link in wrist))
     anchor = wrist[0].parent if len(wrist) == 3 else 0
 
     def verdict(ok: bool, reason: str, center=None) -> SphericalWrist:
@@ -254,10 +236,7 @@ def spherical_wrist(spec: RobotSpec) -> SphericalWrist:
     frames = {anchor: sympy.eye(4)}
     for link in wrist:
         frames[link.index] = (frames[link.parent] * link_transform(spec, link)).applyfunc(sympy.expand)
-    lines = []
-    for link in wrist:
-        h = frames[link.parent] if spec.convention == "standard" else frames[link.index]
-        lines.append((h[:3, 2], h[:3, 3]))
+    lines = [tuple(v.applyfunc(sympy.expand) for v in joint_screw(spec, frames, link)) for link in wrist]
     (z1, o1), (z2, o2), (z3, o3) = lines
     for (za, _), (zb, _), a, b in ((lines[0], lines[1], 0, 1), (lines[1], lines[2], 1, 2)):
         if _vanishes(za.cross(zb)):
@@ -291,17 +270,15 @@ def meeting_point(spec: RobotSpec) -> ReferencePoint:
     rng = np.random.default_rng(SEED)
     values = {**_generic_parameters(spec, rng), **generic_configuration(spec, rng)}
     chain = spec.chain(spec.end_effector)
-    frames = {j: _numbers(h, values) for j, h in chain_frames(spec, spec.end_effector, None).items()}
-    axes = []
-    for link in chain:
-        h = frames[link.parent] if spec.convention == "standard" else frames[link.index]
-        axes.append((h[:3, 2], h[:3, 3]))
+    exact_frames = chain_frames(spec, spec.end_effector, None)
+    frames = {j: _numbers(h, values) for j, h in exact_frames.items()}
+    axes = [tuple(_numbers(v, values).ravel() for v in joint_screw(spec, exact_frames, link)) for link in chain]
     best, best_count = end_effector_point(spec), 1
     zero = sympy.Integer(0)
     for link in chain:
         p = frames[link.index][:3, 3]
         scale = max(1.0, float(np.linalg.norm(p)))
-        crossing = [axis_name(spec, other) for (z, o), other in zip(axes, chain)
+        crossing = [axis_label(spec, other) for (z, o), other in zip(axes, chain)
                     if other.joint == "revolute" and np.linalg.norm(np.cross(z, p - o)) < 1e-9 * scale]
         if len(crossing) >= max(2, best_count):
             best = ReferencePoint("axes", f"point o{link.index} where axes {' and '.join(crossing)} meet",
@@ -331,18 +308,9 @@ def _generic_parameters(spec: RobotSpec, rng, fixed: Mapping | None = None) -> d
     return values
 
 
-def _angle_like(spec: RobotSpec) -> set:
-    """Coordinates that occur inside a sine or cosine of some DH row."""
-    found = set()
-    for link in spec.links:
-        for entry in (link.theta, link.alpha):
-            found |= entry.free_symbols & set(spec.coordinates)
-    return found
-
-
 def generic_configuration(spec: RobotSpec, rng) -> dict:
     """Generic coordinates, exact with two decimals: angles in (-3, 3), lengths in [0.3, 1.3]."""
-    angles = _angle_like(spec)
+    angles = angle_coordinates(spec)
     values = {}
     for q in spec.coordinates:
         if q in angles:
@@ -472,15 +440,10 @@ class _Model:
     def __init__(self, spec: RobotSpec, point: ReferencePoint, frame: int | None, check_values: Mapping):
         self.spec = spec
         self.point = point
-        if _rigid_rows(spec):
-            self.frame = frame
-            self.axes = chain_axes(spec, point, frame)
-            self.matrix = column_jacobian(spec, self.axes)
-        else:  # a or alpha moves with a coordinate: differentiate in the world frame
-            self.frame = None
-            self.axes = chain_axes(spec, point, None)
-            fk = forward_kinematics(spec)
-            self.matrix = geometric_jacobian(fk, point.body, self.axes.point)
+        self.frame = frame
+        self.axes, frames = chain_axes(spec, point, frame)
+        self.matrix = sympy.ImmutableMatrix(jacobian(spec, screws(spec, frames, point.body), self.axes.point)
+                                            .applyfunc(sympy.expand))
         self.check_values = dict(check_values)
         self.parameters = tuple(sorted(check_values, key=sympy.default_sort_key))
         self.parameter_values = np.array([float(check_values[p]) for p in self.parameters])
@@ -582,7 +545,7 @@ class _Restore:
 def _decouples(spec: RobotSpec, wrist: SphericalWrist) -> bool:
     """Three wrist coordinates that no arm joint uses."""
     arm = [link for link in spec.chain(spec.end_effector) if link.index not in wrist.links]
-    used = set().union(*(link.theta.free_symbols | link.d.free_symbols for link in arm)) if arm else set()
+    used = set().union(*(f.value.free_symbols for link in arm for f in joint_factors(spec, link))) if arm else set()
     return len(wrist.coordinates) == 3 and not used & set(wrist.coordinates)
 
 
@@ -849,7 +812,7 @@ class _Builder:
         """The generic configuration with ``solution``'s coordinates evaluated on it."""
         configuration = generic_configuration(self.spec, np.random.default_rng(SEED + 3))
         values = {**configuration, **self.model.check_values}
-        angles = _angle_like(self.spec)
+        angles = angle_coordinates(self.spec)
         for q, v in solution.items():
             value = _tidy(as_sympy(v).xreplace(values))
             configuration[q] = normalized_angle(value) if q in angles else value

@@ -26,15 +26,10 @@ from __future__ import annotations
 import numpy as np
 
 from robotspec.algebra.canonical import expression_text
-from robotspec.spec.loader import Link, RobotSpec
+from robotspec.kinematics.model import axis_label
 
 GEOMETRY_TOLERANCE = 1e-9  # relative to the largest distance: "on the axis", "parallel", "in the plane"
 ROW_WORDS = {"vx": "x", "vy": "y", "vz": "z", "wx": "roll", "wy": "pitch", "wz": "yaw"}
-
-
-def axis_name(spec: RobotSpec, link: Link) -> str:
-    """The frame axis joint ``link`` turns about: z_{i-1} (standard DH), z_i (modified)."""
-    return f"z{link.parent}" if spec.convention == "standard" else f"z{link.index}"
 
 
 def _unit(v):
@@ -47,7 +42,7 @@ def _parallel(a, b) -> bool:
 
 
 def _joint(spec, link) -> str:
-    return f"{axis_name(spec, link)} (joint {link.index})"
+    return f"{axis_label(spec, link)} (joint {link.index})"
 
 
 class _Scene:

@@ -23,7 +23,7 @@ import yaml
 
 from robotspec.spec.errors import Diagnostic, SpecError
 from robotspec.spec.expr import RESERVED, ExpressionError, parse_expression
-from robotspec.spec.transforms import rpy_transform
+from robotspec.spec.transforms import rotation_transform, rpy_transform
 
 FORMAT_VERSION = 1
 CONVENTIONS = ("standard", "modified")
@@ -32,14 +32,17 @@ JOINT_TYPES = {"revolute": "revolute", "R": "revolute", "prismatic": "prismatic"
 TOP_KEYS = ("robotspec", "name", "description", "source", "convention", "coordinates", "parameters",
             "gravity", "links", "base", "tool", "end_effector", "configurations", "springs")
 LINK_KEYS = ("name", "joint", "variable", "parent", "a", "alpha", "d", "theta", "mass", "com",
-             "inertia", "limits", "spring", "damping", "motor")
+             "inertia", "limits", "spring", "damping", "motor", "origin", "axis", "value")
 INERTIA_KEYS = ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
 TRANSFORM_KEYS = ("xyz", "rpy")
+ORIGIN_KEYS = ("xyz", "rpy", "rotation")
+DH_KEYS = ("a", "alpha", "d", "theta")
 JOINT_SPRING_KEYS = ("k", "rest")
 MOTOR_KEYS = ("inertia", "gear_ratio")
 POINT_SPRING_KEYS = ("name", "link", "point", "anchor", "k")
 
 ANGLE_SNAP_TOLERANCE = 1e-6
+RPY_SNAP_TOLERANCE = 1e-9  # a general joint's rpy decimal this close to a multiple of pi/2 is taken as it
 
 
 @dataclass(frozen=True)
@@ -89,12 +92,15 @@ class PointSpring:
 
 @dataclass(frozen=True)
 class Link:
-    """One DH row and the rigid body it moves.
+    """One joint, a DH row or a general joint, and the rigid body it moves.
 
-    ``a`` and ``alpha`` are a_i, alpha_i (standard) or a_{i-1}, alpha_{i-1}
-    (modified, Craig). ``joint_value`` is the joint's own displacement: theta for
-    a revolute joint, d for a prismatic one. ``com`` and ``inertia`` (about the
-    COM) are in link i's DH frame.
+    A DH row: ``a`` and ``alpha`` are a_i, alpha_i (standard) or a_{i-1}, alpha_{i-1}
+    (modified, Craig); ``origin`` is None. A general joint (URDF's): ``origin`` is the
+    fixed 4x4 transform from the parent's frame, ``axis`` the unit axis in the frame
+    after it, ``value`` the joint's displacement; a, alpha, d, theta are 0.
+    ``joint_value`` is the joint's own displacement: theta for a revolute DH joint,
+    d for a prismatic one, ``value`` for a general joint. ``com`` and ``inertia``
+    (about the COM) are in link i's frame.
     """
 
     index: int
@@ -113,10 +119,20 @@ class Link:
     damping: sympy.Expr | None
     motor: Motor | None
     position: Position
+    origin: sympy.ImmutableMatrix | None = None
+    axis: tuple[sympy.Expr, sympy.Expr, sympy.Expr] | None = None
+    value: sympy.Expr | None = None
 
     @property
     def joint_value(self) -> sympy.Expr:
+        if self.origin is not None:
+            return self.value
         return self.theta if self.joint == "revolute" else self.d
+
+    @property
+    def is_dh(self) -> bool:
+        """A DH row (not a general joint)."""
+        return self.origin is None
 
     @property
     def has_inertia(self) -> bool:
@@ -252,9 +268,12 @@ class _Loader:
             self.error(root, f"the spec is {_kind(root)}; expected a mapping with 'robotspec', 'convention' and 'links'")
             self.fail()
         top = self.mapping(root, TOP_KEYS, "the spec")
-        for required in ("robotspec", "convention", "links"):
+        for required in ("robotspec", "links"):
             if required not in top:
                 self.error(root, f"missing required key '{required}'")
+        if "convention" not in top and "links" in top and _has_dh_link(top["links"]):
+            self.error(root, "missing required key 'convention' (some link is a DH row); expected "
+                       "convention: standard or modified")
         self.fail()
         return self.build(root, top)
 
@@ -282,8 +301,9 @@ class _Loader:
                        f"{FORMAT_VERSION}")
         elif version != FORMAT_VERSION:
             self.error(top["robotspec"], f"unsupported format version {version!r}; expected robotspec: {FORMAT_VERSION}")
-        convention = self.word(top["convention"], "'convention'", "'standard' or 'modified'")
-        if convention is not None and convention not in CONVENTIONS:
+        convention = self.word(top["convention"], "'convention'", "'standard' or 'modified'") \
+            if "convention" in top else "general"
+        if "convention" in top and convention is not None and convention not in CONVENTIONS:
             close = difflib.get_close_matches(str(convention), CONVENTIONS, n=1)
             hint = f" (did you mean '{close[0]}'?)" if close else ""
             self.error(top["convention"], f"unknown convention {convention!r}{hint}; expected 'standard' or 'modified'")
@@ -504,13 +524,16 @@ class _Loader:
             self.error(fields["variable"], f"{what}: 'variable' cannot be used with 'coordinates'; "
                        "write theta or d in terms of the coordinates")
         variable = None if explicit else (coordinates[i - 1] if i - 1 < len(coordinates) else None)
+        general = None
+        if "origin" in fields or "axis" in fields or "value" in fields:
+            general = self.general_joint(node, fields, what, joint, variable, explicit, coordinates)
 
         row = {}
         for key in ("a", "alpha", "d", "theta"):
             row[key] = self.expression(fields[key], f"{what} {key}", constant=False) if key in fields \
                 else sympy.Integer(0)
         own = "theta" if joint == "revolute" else "d"
-        if joint is not None and variable is not None:
+        if general is None and joint is not None and variable is not None:
             if own not in fields:
                 row[own] = variable
             elif row[own] is not None and not row[own].has(variable):
@@ -522,7 +545,8 @@ class _Loader:
                 if not explicit:
                     self.error(fields[key], f"{what}: {key} depends on a joint variable; only the joint's own "
                                f"{own} may (declare 'coordinates' for coupled joints)")
-        if explicit and joint is not None and row[own] is not None and not row[own].free_symbols & set(coordinates):
+        if general is None and explicit and joint is not None and row[own] is not None \
+                and not row[own].free_symbols & set(coordinates):
             self.error(fields.get(own, node), f"{what}: {joint} joint's {own} does not depend on any coordinate")
         for key in ("alpha", "theta"):
             if key in fields and row[key] is not None:
@@ -550,11 +574,102 @@ class _Loader:
         damping = self.expression(fields["damping"], f"{what} damping") if "damping" in fields else None
         motor = self.motor(fields.get("motor"), what)
         line, col = _mark(node)
+        origin, axis, value = general if general is not None else (None, None, None)
         return Link(index=i, name=name, joint=joint or "revolute",
                     parent=parent, a=row["a"], alpha=row["alpha"], d=row["d"], theta=row["theta"], mass=mass,
                     com=com, inertia=inertia, limits=limits, spring=spring, damping=damping, motor=motor,
-                    position=Position(line, col))
+                    position=Position(line, col), origin=origin, axis=axis, value=value)
 
+    def general_joint(self, node, fields, what, joint, variable, explicit, coordinates):
+        """(origin 4x4, unit axis, value) of a general joint (docs/spec-format.md, "General joints")."""
+        for key in DH_KEYS:
+            if key in fields:
+                self.error(fields[key], f"{what}: '{key}' is a DH entry; a general joint (origin, axis) has none")
+        origin = self.origin(fields.get("origin"), what)
+        axis = None
+        if "axis" not in fields:
+            self.error(node, f"{what}: missing 'axis'; expected the joint axis [x, y, z] of a general joint")
+        else:
+            vector = self.vector(fields["axis"], f"{what} axis")
+            if vector is not None:
+                axis = _unit_axis(vector)
+                if axis is None:
+                    self.error(fields["axis"], f"{what}: axis is the zero vector; expected a nonzero [x, y, z]")
+        value = variable
+        if explicit:
+            if "value" not in fields:
+                self.error(node, f"{what}: missing 'value'; with 'coordinates' a general joint gives its "
+                           "displacement as an expression of them")
+            else:
+                value = self.expression(fields["value"], f"{what} value", constant=False)
+                if value is not None and not value.free_symbols & set(coordinates):
+                    self.error(fields["value"], f"{what}: {joint or 'the'} joint's value does not depend on any "
+                               "coordinate")
+                elif value is not None and joint == "revolute":
+                    self.check_angle(fields["value"], value, f"{what} value")
+        elif "value" in fields:
+            self.error(fields["value"], f"{what}: 'value' needs 'coordinates'; without them the joint's value "
+                       "is its variable")
+        if origin is None or axis is None or value is None:
+            return sympy.ImmutableMatrix.eye(4), (sympy.Integer(0), sympy.Integer(0), sympy.Integer(1)), \
+                value if value is not None else sympy.Integer(0)
+        return origin, axis, value
+
+    def origin(self, node, what) -> sympy.ImmutableMatrix | None:
+        """{xyz, rpy | rotation} -> Trans(xyz) Rz(yaw) Ry(pitch) Rx(roll), or Trans(xyz) with R."""
+        if node is None:
+            return sympy.ImmutableMatrix.eye(4)
+        fields = self.mapping(node, ORIGIN_KEYS, f"{what} origin")
+        zero = (sympy.Integer(0),) * 3
+        xyz = self.vector(fields["xyz"], f"{what} origin xyz") if "xyz" in fields else zero
+        if "rpy" in fields and "rotation" in fields:
+            self.error(fields["rotation"], f"{what} origin: both 'rpy' and 'rotation'; expected one of them")
+            return None
+        if "rotation" in fields:
+            rotation = self.rotation(fields["rotation"], f"{what} origin rotation")
+            if xyz is None or rotation is None:
+                return None
+            return rotation_transform(xyz, rotation)
+        rpy = self.vector(fields["rpy"], f"{what} origin rpy") if "rpy" in fields else zero
+        if xyz is None or rpy is None:
+            return None
+        rpy = tuple(self.snap_angle(fields["rpy"].value[k], angle, f"{what} origin rpy[{k}]")
+                    for k, angle in enumerate(rpy)) if "rpy" in fields else rpy
+        return rpy_transform(xyz, rpy)
+
+    def snap_angle(self, node, value, what) -> sympy.Expr:
+        """A decimal within RPY_SNAP_TOLERANCE of a multiple of pi/2 becomes that multiple, with a warning."""
+        replacements = {}
+        for atom in value.atoms(sympy.Float):
+            nearest = round(float(atom) / (math.pi / 2))
+            if abs(float(atom) - nearest * math.pi / 2) <= RPY_SNAP_TOLERANCE:
+                exact = sympy.Rational(nearest, 2) * sympy.pi
+                replacements[atom] = exact
+                if float(atom) != 0:
+                    self.warn(node, f"{what}: {float(atom)!r} is within {RPY_SNAP_TOLERANCE:g} of {exact}; taken as "
+                              f"{sympy.sstr(exact)} (write {sympy.sstr(exact)} for the exact value)")
+        snapped = value.xreplace(replacements) if replacements else value
+        self.check_angle(node, snapped, what)
+        return snapped
+
+    def rotation(self, node, what):
+        """A 3x3 rotation matrix of constant expressions; orthonormal with det +1 when numeric."""
+        rows = node.value if isinstance(node, yaml.SequenceNode) else None
+        if rows is None or len(rows) != 3 or any(not isinstance(r, yaml.SequenceNode) or len(r.value) != 3
+                                                 for r in rows):
+            self.error(node, f"{what} is not a 3x3 matrix; expected [[r11, r12, r13], [r21, r22, r23], [r31, r32, r33]]")
+            return None
+        entries = [[self.expression(e, f"{what}[{r}][{c}]") for c, e in enumerate(row.value)]
+                   for r, row in enumerate(rows)]
+        if any(e is None for row in entries for e in row):
+            return None
+        matrix = sympy.Matrix(entries)
+        numeric = _numeric_matrix(matrix, {}) if not matrix.free_symbols else None
+        if numeric is not None and (np.max(np.abs(numeric @ numeric.T - np.eye(3))) > 1e-9
+                                    or abs(np.linalg.det(numeric) - 1) > 1e-9):
+            self.error(node, f"{what} is not a rotation (R R^T = I and det R = 1 within 1e-9)")
+            return None
+        return matrix
     def check_angle(self, node, value, what) -> None:
         """Warn when a float in an angle is within 1e-6 of a multiple of pi/2."""
         for atom in value.atoms(sympy.Float):
@@ -739,6 +854,29 @@ class _Loader:
 
 # ----------------------------------------------------------------------------
 # helpers
+
+
+def _has_dh_link(node) -> bool:
+    """Some link in the ``links`` node is written as a DH row (no origin, axis or value)."""
+    if not isinstance(node, yaml.SequenceNode):
+        return True
+    for item in node.value:
+        keys = {_scalar_value(k) for k, _ in item.value} if isinstance(item, yaml.MappingNode) else set()
+        if not keys & {"origin", "axis", "value"}:
+            return True
+    return False
+
+
+def _unit_axis(vector) -> tuple | None:
+    """``vector`` divided by its length, entries exact when written exactly; None when it is zero."""
+    vector = [sympy.Integer(int(x)) if isinstance(x, sympy.Float) and x == int(x) else x for x in vector]
+    square = sympy.expand(sum(x * x for x in vector))
+    if square == 0 or (square.is_number and float(square) < 1e-24):
+        return None
+    if square == 1:
+        return tuple(vector)
+    length = sympy.sqrt(square)
+    return tuple(x / length for x in vector)
 
 
 def _mark(node) -> tuple[int, int]:

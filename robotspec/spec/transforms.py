@@ -58,3 +58,25 @@ def dh_modified(a_prev, alpha_prev, d, theta) -> sympy.ImmutableMatrix:
         [st * sa, ct * sa, ca, ca * d],
         [0, 0, 0, 1],
     ])
+
+
+def axis_rotation(axis, angle) -> sympy.ImmutableMatrix:
+    """Rot_{u,angle} about the unit vector u: Rx, Ry, Rz for the coordinate axes, else
+    Rodrigues' formula R = c I + s [u]x + (1 - c) u u^T (Spong eq. 2.46)."""
+    axis = tuple(sympy.sympify(x) for x in axis)
+    for elementary, unit in ((rot_x, (1, 0, 0)), (rot_y, (0, 1, 0)), (rot_z, (0, 0, 1))):
+        if axis == unit:
+            return elementary(angle)
+    c, s = sympy.cos(angle), sympy.sin(angle)
+    u = sympy.Matrix(axis)
+    skew = sympy.Matrix([[0, -u[2], u[1]], [u[2], 0, -u[0]], [-u[1], u[0], 0]])
+    rotation = c * sympy.eye(3) + s * skew + (1 - c) * u * u.T
+    return sympy.ImmutableMatrix(sympy.Matrix.vstack(sympy.Matrix.hstack(rotation, sympy.zeros(3, 1)),
+                                                     sympy.Matrix([[0, 0, 0, 1]])))
+
+
+def rotation_transform(xyz, rotation) -> sympy.ImmutableMatrix:
+    """Trans(xyz) with the 3x3 ``rotation``: the homogeneous transform [[R, xyz], [0, 1]]."""
+    R = sympy.Matrix(rotation)
+    return sympy.ImmutableMatrix(sympy.Matrix.vstack(sympy.Matrix.hstack(R, sympy.Matrix(xyz)),
+                                                     sympy.Matrix([[0, 0, 0, 1]])))
