@@ -51,6 +51,7 @@ __all__ = [
     "jacobian_geometric",
     "rnea", "mass_matrix", "gravity_vector", "coriolis_vector",
     "kinetic_energy", "potential_energy", "com_positions",
+    "TreeLink", "PointSpring", "Robot",
 ]
 
 
@@ -390,3 +391,191 @@ def kinetic_energy(robot: SerialRobot, q, qd) -> float:
 def potential_energy(robot: SerialRobot, q) -> float:
     """P = -sum_i m_i g . r_ci (Spong Ch. 7; g the gravity vector), world frame."""
     return float(-sum(L.mass * robot.gravity @ c for L, c in zip(robot.links, com_positions(robot, q))))
+
+
+# --------------------------------------------------------------------------
+# A robot as a spec describes it: a tree of links driven by coordinates
+# --------------------------------------------------------------------------
+@dataclass
+class TreeLink:
+    """One link of a :class:`Robot`: a :class:`SerialLink` (the joint's own
+    theta or d is the constant offset) with its parent (1-based, 0 = base),
+    the coordinates that drive it, and the joint's extra terms.
+
+    drive : row of the coordinate map, joint displacement = drive . q (so the
+            joint value is offset + drive . q).
+    motor : reflected rotor inertia r^2 Jm (on the joint's own acceleration).
+    damping : b, force b * joint rate.  spring : (k, rest), force
+            k (deflection - rest), deflection = joint value - its value at q = 0.
+    """
+
+    body: SerialLink
+    parent: int
+    drive: Sequence[float]
+    name: str = ""
+    motor: float = 0.0
+    damping: float = 0.0
+    spring: Optional[tuple] = None
+
+    def __post_init__(self):
+        self.drive = np.asarray(self.drive, dtype=float).reshape(-1)
+
+
+@dataclass
+class PointSpring:
+    """k/2 |p - anchor|^2 between ``point`` (in link ``link``'s frame) and ``anchor`` (world)."""
+
+    link: int
+    point: Sequence[float]
+    anchor: Sequence[float]
+    k: float
+    name: str = ""
+
+
+@dataclass
+class Robot:
+    """A tree of :class:`TreeLink` driven by n coordinates through the constant map B
+    (rows ``link.drive``): joint displacements theta = B q, so generalized forces are
+    B^T times joint forces (virtual work) and M_q = B^T M_joint B.
+
+    The dynamics of a tree is the sum over its links k of the dynamics of the chain
+    from the base to k with link k alone massive (each link's energy depends on its
+    own chain only), so :func:`rnea` on serial chains is all that is needed.
+    """
+
+    name: str
+    coordinates: Sequence[str]
+    links: List[TreeLink]
+    convention: str = "standard"
+    gravity: Sequence[float] = (0.0, 0.0, -9.81)
+    base: np.ndarray = field(default_factory=lambda: np.eye(4))
+    tool: np.ndarray = field(default_factory=lambda: np.eye(4))
+    end_effector: Optional[int] = None
+    springs: List[PointSpring] = field(default_factory=list)
+
+    def __post_init__(self):
+        self.gravity = np.asarray(self.gravity, dtype=float).reshape(3)
+        self.base = np.asarray(self.base, dtype=float).reshape(4, 4)
+        self.tool = np.asarray(self.tool, dtype=float).reshape(4, 4)
+        if self.end_effector is None:
+            self.end_effector = len(self.links)
+        for link in self.links:
+            if link.drive.shape != (self.n,):
+                raise ValueError(f"{self.name}: drive {link.drive} is not {self.n} long")
+        self._chains = {}
+
+    @property
+    def n(self) -> int:
+        return len(self.coordinates)
+
+    @property
+    def B(self) -> np.ndarray:
+        return np.array([link.drive for link in self.links])
+
+    def path(self, index: int) -> List[int]:
+        """0-based indices of the links from the base to link ``index`` (1-based)."""
+        rows = []
+        while index:
+            rows.append(index - 1)
+            index = self.links[index - 1].parent
+        return rows[::-1]
+
+    def chain(self, index: int, massive: Optional[int] = None):
+        """(SerialRobot from the base to link ``index``, its link rows); only link
+        ``massive`` (1-based) keeps its mass and inertia (None: all do)."""
+        key = (index, massive)
+        if key not in self._chains:
+            rows = self.path(index)
+            links = []
+            for r in rows:
+                body = self.links[r].body
+                if massive is not None and r != massive - 1:
+                    body = SerialLink(body.joint, body.a, body.alpha, body.d, body.theta)
+                links.append(body)
+            robot = SerialRobot(links, convention=self.convention, gravity=self.gravity, base=self.base,
+                                tool=self.tool)
+            self._chains[key] = robot, rows
+        return self._chains[key]
+
+    def joints(self, q) -> np.ndarray:
+        """Joint displacements B q (the joint values minus their offsets)."""
+        return self.B @ np.asarray(q, dtype=float).reshape(self.n)
+
+    # -- kinematics ---------------------------------------------------------
+    def frames(self, q) -> List[np.ndarray]:
+        """H_0^i of every link, base included, tool excluded."""
+        theta = self.joints(q)
+        out = []
+        for i in range(1, len(self.links) + 1):
+            robot, rows = self.chain(i)
+            out.append(fkine_all(robot, theta[rows])[-1])
+        return out
+
+    def fk(self, q) -> np.ndarray:
+        """End-effector pose: H_0^ee times the tool."""
+        return self.frames(q)[self.end_effector - 1] @ self.tool
+
+    def jacobian(self, q, link: Optional[int] = None, point=None) -> np.ndarray:
+        """Geometric Jacobian 6 x n ([v; omega], world) of ``point`` (world; default the
+        end-effector origin, tool included) carried by ``link`` (default the end effector)."""
+        link = self.end_effector if link is None else link
+        robot, rows = self.chain(link)
+        theta = self.joints(q)[rows]
+        if point is None:
+            if link != self.end_effector:
+                point = fkine_all(robot, theta)[-1][:3, 3]
+            else:
+                point = self.fk(q)[:3, 3]
+        return jacobian_geometric(robot, theta, point=point, link=len(rows)) @ self.B[rows]
+
+    # -- dynamics (generalized forces conjugate to q) -------------------------
+    def _joint_sum(self, function, theta, *rates) -> np.ndarray:
+        m = len(self.links)
+        total = None
+        for i in range(1, m + 1):
+            robot, rows = self.chain(i, massive=i)
+            value = np.asarray(function(robot, theta[rows], *(r[rows] for r in rates)))
+            embedded = np.zeros((m,) * value.ndim)
+            embedded[np.ix_(*[rows] * value.ndim)] = value
+            total = embedded if total is None else total + embedded
+        return total
+
+    def motor_matrix(self) -> np.ndarray:
+        """B^T diag(r^2 Jm) B: the rotors' inertia in coordinate space."""
+        return self.B.T @ np.diag([link.motor for link in self.links]) @ self.B
+
+    def M(self, q) -> np.ndarray:
+        """M(q) = B^T (M_joint + diag(r^2 Jm)) B."""
+        return self.B.T @ self._joint_sum(mass_matrix, self.joints(q)) @ self.B + self.motor_matrix()
+
+    def g(self, q) -> np.ndarray:
+        """g(q) = B^T g_joint: gravity alone."""
+        return self.B.T @ self._joint_sum(gravity_vector, self.joints(q))
+
+    def cqd(self, q, qd) -> np.ndarray:
+        """C(q, qd) qd = B^T (C qd)_joint (B is constant: no extra velocity terms)."""
+        return self.B.T @ self._joint_sum(coriolis_vector, self.joints(q), self.joints(qd))
+
+    def extras(self, q, qd) -> np.ndarray:
+        """Damping, joint springs and point springs, on the left-hand side."""
+        theta, theta_d = self.joints(q), self.joints(qd)
+        joint = np.zeros(len(self.links))
+        for j, link in enumerate(self.links):
+            joint[j] += link.damping * theta_d[j]
+            if link.spring is not None:
+                k, rest = link.spring
+                joint[j] += k * (theta[j] - rest)
+        out = self.B.T @ joint
+        frames = self.frames(q)
+        for spring in self.springs:
+            H = frames[spring.link - 1]
+            p = H[:3, :3] @ np.asarray(spring.point, dtype=float) + H[:3, 3]
+            J = self.jacobian(q, link=spring.link, point=p)[:3]
+            out += spring.k * J.T @ (p - np.asarray(spring.anchor, dtype=float))
+        return out
+
+    def tau(self, q, qd, qdd) -> np.ndarray:
+        """tau = M qdd + C qd + g + damping and spring forces."""
+        theta, theta_d, theta_dd = self.joints(q), self.joints(qd), self.joints(qdd)
+        rigid = self.B.T @ self._joint_sum(rnea, theta, theta_d, theta_dd)
+        return rigid + self.motor_matrix() @ np.asarray(qdd, dtype=float) + self.extras(q, qd)

@@ -1,0 +1,112 @@
+"""robotspec against Pinocchio, an outside library, on every shipped spec.
+
+Pinocchio's models are built (tests/pin_model.py) from the robots typed in
+tests/robot_data.py from their sources, never from robotspec's loader; specs
+with symbolic parameters get robot_data's typed sample values (passed to
+robotspec as --set would). At seeded configurations, to 1e-9:
+
+- every link frame H_0^i (robotspec.kinematics.forward.forward_kinematics) against
+  Pinocchio's frame placements oMf;
+- the end effector (tool included) and the geometric Jacobian [v; omega] in the
+  world frame (geometric_jacobian) against pin.computeFrameJacobian in
+  LOCAL_WORLD_ALIGNED;
+- D (pin.crba, rotor inertias as armature), C qd (pin.nonLinearEffects minus
+  g), g (pin.computeGeneralizedGravity) and tau (pin.rnea plus the point
+  springs' k J^T (p - p0)) against robotspec.dynamics.lagrange.numeric, the
+  exact equations of motion evaluated at numbers.
+
+Coordinates that are not the joint variables (belt-2r's absolute angles, the
+five-bar's tree) go through the coordinate map: Pinocchio's joints move by
+theta = B q, so J_q = J B, D_q = B^T D B and tau_q = B^T tau (B is constant).
+The oracle of the other tests (tests/reference.py's Robot from the same data)
+is checked against Pinocchio here too.
+"""
+
+from __future__ import annotations
+
+import functools
+import os
+import sys
+
+import numpy as np
+import pytest
+import sympy
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import pin_model  # noqa: E402
+import robot_data  # noqa: E402
+
+from robotspec import forward_kinematics, geometric_jacobian, load_spec  # noqa: E402
+from robotspec.dynamics.lagrange import equations_of_motion, numeric  # noqa: E402
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+TOL = 1e-9
+
+
+def close(actual, expected, what):
+    np.testing.assert_allclose(np.asarray(actual, dtype=float), expected, rtol=TOL, atol=TOL, err_msg=what)
+
+
+def configurations(robot, count=3, seed=0):
+    """Seeded (q, qd, qdd): angles in [-pi, pi], slide extensions in [0.1, 1]."""
+    rng = np.random.default_rng(seed)
+    slides = [k for k, link in enumerate(robot.links) if link.body.joint == "P"]
+    for _ in range(count):
+        q = rng.uniform(-np.pi, np.pi, robot.n)
+        q[slides] = rng.uniform(0.1, 1.0, len(slides))
+        yield q, rng.uniform(-2, 2, robot.n), rng.uniform(-2, 2, robot.n)
+
+
+@functools.lru_cache(maxsize=None)
+def robotspec_functions(name):
+    """robotspec's frames, end effector, Jacobian and dynamics of spec ``name`` as functions of q."""
+    spec = load_spec(os.path.join(ROOT, "specs", f"{name}.yaml"))
+    values = spec.parameter_values(robot_data.SAMPLES[name])
+    fk = forward_kinematics(spec, values)
+    kinematics = sympy.lambdify([spec.coordinates], [list(fk.frames), fk.end_effector, geometric_jacobian(fk)],
+                                "numpy")
+    return kinematics, numeric(equations_of_motion(spec, values))
+
+
+@pytest.mark.parametrize("name", robot_data.SHIPPED)
+def test_robotspec_equals_pinocchio(name):
+    robot = robot_data.robot(name)
+    pinocchio = pin_model.PinRobot(robot)
+    kinematics, dynamics = robotspec_functions(name)
+    for q, qd, qdd in configurations(robot):
+        frames, end, J = kinematics(q)
+        for i, (frame, expected) in enumerate(zip(frames, pinocchio.frames(q)), 1):
+            close(frame, expected, f"{name} H_0^{i}")
+        close(end, pinocchio.fk(q), f"{name} end effector")
+        close(J, pinocchio.jacobian(q), f"{name} J")
+        D, cqd, g, extra, tau = dynamics(q, qd, qdd)
+        close(D, pinocchio.M(q), f"{name} D")
+        close(cqd, pinocchio.cqd(q, qd), f"{name} C qd")
+        close(g, pinocchio.g(q), f"{name} g")
+        close(tau, pinocchio.rnea(q, qd, qdd), f"{name} tau")
+
+
+@pytest.mark.parametrize("name", sorted(robot_data.BUILDERS))
+def test_the_oracle_equals_pinocchio(name):
+    """tests/reference.py's Robot (the oracle of the other tests) from the same typed data."""
+    robot = robot_data.robot(name)
+    pinocchio = pin_model.PinRobot(robot)
+    for q, qd, qdd in configurations(robot, seed=1):
+        for i, (frame, expected) in enumerate(zip(robot.frames(q), pinocchio.frames(q)), 1):
+            close(frame, expected, f"{name} H_0^{i}")
+        close(robot.fk(q), pinocchio.fk(q), f"{name} end effector")
+        close(robot.jacobian(q), pinocchio.jacobian(q), f"{name} J")
+        close(robot.M(q), pinocchio.M(q), f"{name} M")
+        close(robot.cqd(q, qd), pinocchio.cqd(q, qd), f"{name} C qd")
+        close(robot.g(q), pinocchio.g(q), f"{name} g")
+        close(robot.tau(q, qd, qdd), pinocchio.rnea(q, qd, qdd), f"{name} tau")
+
+
+def test_a_wrong_model_is_seen():
+    """The comparison can fail: the PUMA with one COM component changed differs from Pinocchio's."""
+    robot = robot_data.robot("puma560")
+    pinocchio = pin_model.PinRobot(robot)
+    robot.links[2].body.com[1] += 1e-3
+    q, qd, qdd = next(configurations(robot))
+    with pytest.raises(AssertionError):
+        close(robot.tau(q, qd, qdd), pinocchio.rnea(q, qd, qdd), "tau")
