@@ -1,6 +1,6 @@
-"""Test support for the Jacobian and singularity tests: specs by name, parameter values
-and configurations for checks, the tests/reference.py robot of a spec, and
-finite-difference Jacobians of a pose function.
+"""Test support for the kinematics tests: specs by name, parameter values and configurations
+for checks, the oracle robot of a spec (tests/robot_data.py's typed data, never the loader's
+values), and finite-difference Jacobians of a pose function.
 """
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ import sympy
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import reference as ref  # noqa: E402,F401
-import spec_reference  # noqa: E402
+import robot_data  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -27,9 +27,34 @@ def spec_path(name: str) -> str:
     raise FileNotFoundError(name)
 
 
-def reference_robot(spec, values):
-    """tests/spec_reference.py's robot, with ``values`` ({symbol: number}) for the parameters."""
-    return spec_reference.reference_robot(spec, {symbol.name: value for symbol, value in values.items()})
+def typed_values(spec, values=None) -> dict:
+    """{parameter name: float} of ``values`` ({symbol or name: value}) that the typed robot needs:
+    every value but those equal to the spec's own (which came from the loader; the typed data
+    has its own copy of them). Coordinates are left out."""
+    own = {p.name: p.value for p in spec.parameters}
+    out = {}
+    for key, value in (values or {}).items():
+        name = key if isinstance(key, str) else key.name
+        if name not in own:
+            continue
+        number = float(sympy.sympify(value))
+        if own[name] is not None and float(own[name]) == number:
+            continue
+        out[name] = number
+    return out
+
+
+def oracle(spec, values=None) -> "ref.Robot":
+    """The typed robot (tests/robot_data.py) of the spec file ``spec`` came from, with ``values``."""
+    name = os.path.splitext(os.path.basename(spec.path))[0]
+    if name not in robot_data.BUILDERS:
+        raise KeyError(f"{spec.path}: no typed data in tests/robot_data.py")
+    return robot_data.robot(name, **typed_values(spec, values))
+
+
+def reference_robot(spec, values=None) -> "ref.SerialRobot":
+    """tests/reference.py's SerialRobot of a serial spec, from the typed data with ``values``."""
+    return oracle(spec, values).serial()
 
 
 def values_for(spec, rng=None) -> dict:

@@ -497,6 +497,13 @@ class Robot:
             self._chains[key] = robot, rows
         return self._chains[key]
 
+    def serial(self) -> SerialRobot:
+        """The plain :class:`SerialRobot` of a chain whose joint i is moved by coordinate i alone."""
+        if any(link.parent != i for i, link in enumerate(self.links)) or not np.array_equal(self.B, np.eye(self.n)):
+            raise ValueError(f"{self.name} is not a serial chain driven joint by joint by its coordinates")
+        return SerialRobot([link.body for link in self.links], convention=self.convention, gravity=self.gravity,
+                           base=self.base, tool=self.tool)
+
     def joints(self, q) -> np.ndarray:
         """Joint displacements B q (the joint values minus their offsets)."""
         return self.B @ np.asarray(q, dtype=float).reshape(self.n)

@@ -1,14 +1,11 @@
 """Generated code (robotspec.codegen.generate) against independent references.
 
-- NumPy and C functions of every robot in specs/ against tests/reference.py
-  (rnea, mass_matrix, gravity_vector, fkine, jacobian_geometric) at random
-  configurations, to 1e-10. Trees and affine coordinates are checked by
-  linearity: the dynamics of a tree is the sum over its links of the dynamics
-  of the link's chain from the base with that link alone massive, and
-  generalized forces are B^T times joint forces (B = d joint values / dq).
-  Motor inertia, damping, joint springs and point springs are added to tau from
-  their definitions (a point spring's force through the reference Jacobian); g
-  is gravity alone, as in robotspec.dynamics.lagrange.
+- NumPy, C and Python functions (fk, jacobian, M, C, g, tau) of every robot in
+  specs/ against the oracle, tests/reference.py's Robot built from the robots
+  typed in tests/robot_data.py (trees and coordinate maps by linearity, motor
+  inertia, damping, joint and point springs from their definitions; g is
+  gravity alone, as in robotspec.dynamics.lagrange), at random configurations,
+  to 1e-10; C(q, qd) qd against the oracle's Newton-Euler velocity terms.
 - fk and jacobian against robotspec.kinematics.forward' symbolic results.
 - The operation counts in the header against a count of the printed C
   operators (Python's ast on each C expression), and the counting rules on
@@ -44,6 +41,7 @@ from robotspec.spec.loader import load_spec, loads_spec
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import reference as ref  # noqa: E402
+import robot_data  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 SPECS = sorted((ROOT / "specs").glob("*.yaml"))
@@ -59,107 +57,6 @@ def close(actual, expected, what=""):
 def random_values(spec, rng):
     """Every symbolic parameter gets a random value (a random, not necessarily physical, robot)."""
     return {p.name: sympy.Float(rng.uniform(0.3, 1.2)) for p in spec.parameters if p.value is None}
-
-
-# ----------------------------------------------------------------------------
-# the reference model of a spec (trees and affine coordinates by linearity)
-
-
-class Reference:
-    """tests/reference.py evaluations of a spec with numeric ``values`` ({symbol: value})."""
-
-    def __init__(self, spec, values):
-        self.spec = spec
-        self.values = values
-        self.number = lambda e: float(sympy.sympify(e).subs(values))
-        self.B = np.array([[self.number(sympy.diff(L.joint_value, c)) for c in spec.coordinates]
-                           for L in spec.links])
-        self.gravity = np.array([self.number(g) for g in spec.gravity])
-        self.base = np.array(spec.base.subs(values), dtype=float)
-        self.tool = np.array(spec.tool.subs(values), dtype=float)
-        self._joint_values = sympy.lambdify([spec.coordinates], [L.joint_value.subs(values) for L in spec.links])
-        self._chains = {}
-
-    def joint_values(self, q):
-        return np.array(self._joint_values(q), dtype=float)
-
-    def serial_link(self, L, massive):
-        num = self.number
-        revolute = L.joint == "revolute"
-        return ref.SerialLink(joint="R" if revolute else "P", a=num(L.a), alpha=num(L.alpha),
-                              d=0.0 if not revolute else num(L.d), theta=0.0 if revolute else num(L.theta),
-                              mass=num(L.mass) if massive else 0.0,
-                              com=[num(c) for c in L.com] if massive else [0, 0, 0],
-                              inertia=np.array(L.inertia.subs(self.values), dtype=float) if massive
-                              else np.zeros((3, 3)))
-
-    def chain(self, index, massive=None):
-        if (index, massive) not in self._chains:
-            links = self.spec.chain(index)
-            robot = ref.SerialRobot([self.serial_link(L, L.index == massive) for L in links],
-                                    convention=self.spec.convention, gravity=self.gravity, base=self.base,
-                                    tool=self.tool)
-            self._chains[index, massive] = robot, [L.index - 1 for L in links]
-        return self._chains[index, massive]
-
-    def joint_sum(self, function, theta, *rates):
-        """sum over links k of function(chain_k with link k massive) embedded in joint space."""
-        m = len(self.spec.links)
-        total = None
-        for L in self.spec.links:
-            robot, rows = self.chain(L.index, massive=L.index)
-            value = np.asarray(function(robot, theta[rows], *(r[rows] for r in rates)))
-            embedded = np.zeros((m,) * value.ndim)
-            embedded[np.ix_(*[rows] * value.ndim)] = value
-            total = embedded if total is None else total + embedded
-        return total
-
-    def extras(self, theta, theta_d, theta_dd):
-        """Motor inertia, damping and joint springs on the joints."""
-        out = np.zeros(len(self.spec.links))
-        for j, L in enumerate(self.spec.links):
-            if L.motor:
-                out[j] += self.number(L.motor.gear_ratio ** 2 * L.motor.inertia) * theta_dd[j]
-            if L.damping is not None:
-                out[j] += self.number(L.damping) * theta_d[j]
-            if L.spring:  # deflection: the joint value minus its value at q = 0
-                deflection = theta[j] - self.joint_values(np.zeros(self.spec.n))[j]
-                out[j] += self.number(L.spring.k) * (deflection - self.number(L.spring.rest))
-        return out
-
-    def point_springs(self, theta):
-        """k J_p^T (p - p0): the gradient of k/2 |p - p0|^2, through the reference Jacobian."""
-        out = np.zeros(len(self.spec.coordinates))
-        for spring in self.spec.springs:
-            robot, rows = self.chain(spring.link)
-            frame = ref.fkine_all(robot, theta[rows])[-1]
-            p = frame[:3, :3] @ [self.number(x) for x in spring.point] + frame[:3, 3]
-            J = ref.jacobian_geometric(robot, theta[rows], point=p, link=len(rows))[:3]
-            gap = p - [self.number(x) for x in spring.anchor]
-            out += self.number(spring.k) * (J.T @ gap) @ self.B[rows]
-        return out
-
-    def tau(self, q, qd, qdd):
-        theta, theta_d, theta_dd = self.joint_values(q), self.B @ qd, self.B @ qdd
-        joint = self.joint_sum(ref.rnea, theta, theta_d, theta_dd) + self.extras(theta, theta_d, theta_dd)
-        return self.B.T @ joint + self.point_springs(theta)
-
-    def g(self, q):
-        return self.B.T @ self.joint_sum(ref.gravity_vector, self.joint_values(q))
-
-    def M(self, q):
-        theta = self.joint_values(q)
-        motors = np.diag([self.number(L.motor.gear_ratio ** 2 * L.motor.inertia) if L.motor else 0.0
-                          for L in self.spec.links])
-        return self.B.T @ (self.joint_sum(ref.mass_matrix, theta) + motors) @ self.B
-
-    def fk(self, q):
-        robot, rows = self.chain(self.spec.end_effector)
-        return ref.fkine(robot, self.joint_values(q)[rows])
-
-    def jacobian(self, q):
-        robot, rows = self.chain(self.spec.end_effector)
-        return ref.jacobian_geometric(robot, self.joint_values(q)[rows]) @ self.B[rows]
 
 
 # ----------------------------------------------------------------------------
@@ -212,12 +109,12 @@ _MODELS = {}
 
 
 def baked(path):
+    """(spec, model, oracle, values): symbolic parameters get random values, in both."""
     if path not in _MODELS:
         spec = load_spec(str(path))
         overrides = random_values(spec, np.random.default_rng(zlib.crc32(path.name.encode())))
         model = code_model(spec, parameters="baked", overrides=overrides)
-        values = spec.parameter_values(overrides)
-        _MODELS[path] = (spec, model, Reference(spec, values))
+        _MODELS[path] = (spec, model, robot_data.robot(path.stem, **overrides), spec.parameter_values(overrides))
     return _MODELS[path]
 
 
@@ -237,7 +134,7 @@ def samples(spec, rng, count=3):
 
 @pytest.mark.parametrize("path", SPECS, ids=lambda p: p.stem)
 def test_numpy_against_reference(path):
-    spec, model, reference = baked(path)
+    spec, model, reference, _ = baked(path)
     module = numpy_module(model)
     rng = np.random.default_rng(3)
     for q, qd, qdd in samples(spec, rng):
@@ -251,13 +148,12 @@ def test_numpy_against_reference(path):
 @pytest.mark.parametrize("path", SPECS, ids=lambda p: p.stem)
 def test_coriolis_matrix_against_reference_and_skew_symmetry(path):
     """C qd equals Newton-Euler's velocity terms; Mdot - 2C is skew (Mdot by central differences)."""
-    spec, model, reference = baked(path)
+    spec, model, reference, _ = baked(path)
     module = numpy_module(model)
     rng = np.random.default_rng(11)
-    zero = np.zeros(spec.n)
     for q, qd, _ in samples(spec, rng, count=2):
         C = module.C(q, qd)
-        close(C @ qd, reference.tau(q, qd, zero) - reference.tau(q, zero, zero), f"{spec.name} C qd")
+        close(C @ qd, reference.cqd(q, qd), f"{spec.name} C qd")
         h = 1e-6
         Mdot = (module.M(q + h * qd) - module.M(q - h * qd)) / (2 * h)
         N = Mdot - 2 * C
@@ -266,9 +162,9 @@ def test_coriolis_matrix_against_reference_and_skew_symmetry(path):
 
 @pytest.mark.parametrize("path", SPECS, ids=lambda p: p.stem)
 def test_fk_and_jacobian_against_symbolic_kinematics(path):
-    spec, model, reference = baked(path)
+    spec, model, _, values = baked(path)
     module = numpy_module(model)
-    fk = forward_kinematics(spec, reference.values)
+    fk = forward_kinematics(spec, values)
     symbolic = sympy.lambdify([spec.coordinates], [fk.end_effector, geometric_jacobian(fk)], "numpy")
     q = np.random.default_rng(5).uniform(-1.5, 1.5, spec.n)
     pose, jacobian = (np.array(m, dtype=float) for m in symbolic(q))
@@ -278,19 +174,19 @@ def test_fk_and_jacobian_against_symbolic_kinematics(path):
 
 @pytest.mark.skipif(CC is None, reason="no C compiler (cc) on this machine: the C flavour is not compiled")
 @pytest.mark.parametrize("path", SPECS, ids=lambda p: p.stem)
-def test_c_equals_numpy(path, tmp_path):
-    spec, model, _ = baked(path)
-    module = numpy_module(model)
+def test_c_against_reference(path, tmp_path):
+    spec, model, reference, _ = baked(path)
     library = CLibrary(model, tmp_path)
     rng = np.random.default_rng(11)
     for q, qd, qdd in samples(spec, rng, 2):
-        close(library("tau", q, qd, qdd), module.tau(q, qd, qdd))
+        close(library("tau", q, qd, qdd), reference.tau(q, qd, qdd), f"{spec.name} C tau")
+        close(library("C", q, qd) @ qd, reference.cqd(q, qd), f"{spec.name} C C(q, qd) qd")
         for name in ("g", "M", "fk", "jacobian"):
-            close(library(name, q), getattr(module, name)(q), name)
+            close(library(name, q), getattr(reference, name)(q), f"{spec.name} C {name}")
 
 
 def test_batches_and_shapes():
-    spec, model, reference = baked(ROOT / "specs" / "puma560.yaml")
+    spec, model, reference, _ = baked(ROOT / "specs" / "puma560.yaml")
     module = numpy_module(model)
     rng = np.random.default_rng(2)
     q, qd, qdd = (rng.uniform(-2, 2, (5, 6)) for _ in range(3))
@@ -314,7 +210,7 @@ def test_parameters_as_argument(tmp_path):
     for _ in range(2):
         values = random_values(spec, rng)
         params = [float(values[s.name]) for s in model.parameters]
-        reference = Reference(spec, spec.parameter_values(values))
+        reference = robot_data.robot("puma560-symbolic", **values)
         q, qd, qdd = (rng.uniform(-2, 2, 6) for _ in range(3))
         close(module.tau(q, qd, qdd, params), reference.tau(q, qd, qdd))
         close(module.M(q, params), reference.M(q))
@@ -325,18 +221,20 @@ def test_parameters_as_argument(tmp_path):
     assert module.PARAMETERS == tuple(p.name for p in spec.parameters)
 
 
-def test_python_flavour_equals_numpy():
-    spec, model, _ = baked(ROOT / "specs" / "stanford.yaml")
-    module, plain = numpy_module(model), python_module(model)
-    q, qd, qdd = next(samples(spec, np.random.default_rng(4)))
-    close(np.array(plain.tau(list(q), list(qd), list(qdd))), module.tau(q, qd, qdd))
-    close(np.array(plain.M(list(q))), module.M(q))
-    close(np.array(plain.fk(list(q))), module.fk(q))
+@pytest.mark.parametrize("name", ["stanford", "five-bar", "belt-2r"])
+def test_python_flavour_against_reference(name):
+    spec, model, reference, _ = baked(ROOT / "specs" / f"{name}.yaml")
+    plain = python_module(model)
+    for q, qd, qdd in samples(spec, np.random.default_rng(4), 2):
+        close(np.array(plain.tau(list(q), list(qd), list(qdd))), reference.tau(q, qd, qdd), f"{name} tau")
+        close(np.array(plain.C(list(q), list(qd))) @ qd, reference.cqd(q, qd), f"{name} C(q, qd) qd")
+        for function in ("M", "g", "fk", "jacobian"):
+            close(np.array(getattr(plain, function)(list(q))), getattr(reference, function)(q), f"{name} {function}")
 
 
 def test_crba_agrees_with_newton_euler_columns():
     """M from the composite-body algorithm = tau(q, 0, e_k) - g(q) from Newton-Euler."""
-    spec, model, _ = baked(ROOT / "specs" / "panda.yaml")
+    spec, model, _, _ = baked(ROOT / "specs" / "panda.yaml")
     module = numpy_module(model)
     q = np.random.default_rng(8).uniform(-1, 1, 7)
     columns = np.array([module.tau(q, np.zeros(7), e) - module.g(q) for e in np.eye(7)]).T
@@ -350,7 +248,7 @@ def test_other_routes_agree_with_reference(route, grouped, name):
     model = code_model(spec, ("M", "g", "tau"), parameters="argument", route=route, base_parameters=grouped)
     values = random_values(spec, np.random.default_rng(6))
     params = [float(values.get(p.name, p.value)) for p in spec.parameters]
-    module, reference = numpy_module(model), Reference(spec, spec.parameter_values(values))
+    module, reference = numpy_module(model), robot_data.robot(name, **values)
     q, qd, qdd = next(samples(spec, np.random.default_rng(6)))
     close(module.tau(q, qd, qdd, params), reference.tau(q, qd, qdd))
     close(module.M(q, params), reference.M(q))
@@ -371,7 +269,16 @@ links:
      inertia: {ixx: 0.01, iyy: 0.02, izz: 0.03, ixy: 0.001}, spring: {k: 5, rest: -0.1}, damping: 0.2}
 """)
     model = code_model(spec, ("M", "g", "tau"))
-    module, reference = numpy_module(model), Reference(spec, spec.parameter_values())
+    reference = ref.Robot("motors-springs", ["q1", "d2", "q3"], [  # the spec above, typed
+        ref.TreeLink(ref.SerialLink("R", d=0.3, mass=2, com=(0.1, 0.02, 0), inertia=np.diag([0, 0, 0.1])), 0,
+                     [1, 0, 0], damping=0.4, motor=5**2 * 0.01),
+        ref.TreeLink(ref.SerialLink("P", alpha=np.pi / 2, theta=np.pi / 6, mass=1.5, com=(0, 0.05, 0.1),
+                                    inertia=np.diag([0.02, 0.03, 0])), 1, [0, 1, 0], spring=(30, 0.2)),
+        ref.TreeLink(ref.SerialLink("R", alpha=-np.pi / 3, a=0.2, theta=np.pi / 6, mass=1, com=(0.1, 0, 0),
+                                    inertia=[[0.01, 0.001, 0], [0.001, 0.02, 0], [0, 0, 0.03]]), 2, [0, 0, 1],
+                     spring=(5, -0.1), damping=0.2),
+    ], convention="modified")
+    module = numpy_module(model)
     lagrange = dynamics_numeric(equations_of_motion(spec, spec.parameter_values()))
     for q, qd, qdd in samples(spec, np.random.default_rng(12), 2):
         close(module.tau(q, qd, qdd), reference.tau(q, qd, qdd))

@@ -5,7 +5,7 @@ produce: closed forms derived by hand here (belt-driven arm, seed Q8), Spong's
 textbook results (two-link arm, five-bar), the textbook formula
 D = sum m Jv^T Jv + Jw^T R I R^T Jw computed here with sympy from the
 foundation's forward kinematics, and the recursive Newton-Euler reference of
-tests/reference.py built from each spec's numbers.
+tests/reference.py built from the robots typed in tests/robot_data.py.
 """
 
 import dataclasses
@@ -19,7 +19,7 @@ import sympy
 from typer.testing import CliRunner
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import reference as ref  # noqa: E402
+import robot_data  # noqa: E402
 
 from robotspec import equations_of_motion, load_spec, loads_spec  # noqa: E402
 from robotspec.cli import app  # noqa: E402
@@ -242,43 +242,19 @@ def test_positive_definite_at_sampled_configurations():
 # numbers against recursive Newton-Euler
 
 
-def reference_robot(spec):
-    """tests/reference.py's robot from the spec's numbers: offsets are the joint values at q = 0."""
-    values = spec.parameter_values()
-
-    def number(expr):
-        return float(sympy.sympify(expr).subs(values))
-
-    links = []
-    for link, q in zip(spec.links, spec.coordinates):
-        links.append(ref.SerialLink(
-            joint="R" if link.joint == "revolute" else "P", a=number(link.a), alpha=number(link.alpha),
-            d=number(link.d.subs(q, 0)), theta=number(link.theta.subs(q, 0)), mass=number(link.mass),
-            com=[number(x) for x in link.com],
-            inertia=np.array([[number(link.inertia[r, c]) for c in range(3)] for r in range(3)])))
-    return ref.SerialRobot(links, convention=spec.convention, gravity=[number(x) for x in spec.gravity])
-
-
-def motor_diagonal(spec):
-    values = spec.parameter_values()
-    return np.diag([float((link.motor.gear_ratio**2 * link.motor.inertia).subs(values)) if link.motor else 0.0
-                    for link in spec.links])
-
-
 @pytest.mark.parametrize("name", ["puma560", "stanford", "panda"])
 def test_numbers_agree_with_recursive_newton_euler(name):
     spec = load_spec(spec_path(name))
     evaluate = numeric(equations_of_motion(spec, spec.parameter_values()))
-    robot = reference_robot(spec)
-    motors = motor_diagonal(spec)
+    robot = robot_data.robot(name)
     rng = np.random.default_rng(7)
     for _ in range(4):
         q, qd, qdd = rng.uniform(-2, 2, (3, spec.n))
         D, cqd, g, extra, tau = evaluate(q, qd, qdd)
-        assert np.allclose(D - motors, ref.mass_matrix(robot, q), atol=1e-9, rtol=0)
-        assert np.allclose(cqd, ref.coriolis_vector(robot, q, qd), atol=1e-9, rtol=0)
-        assert np.allclose(g, ref.gravity_vector(robot, q), atol=1e-9, rtol=0)
-        assert np.allclose(tau - motors @ qdd, ref.rnea(robot, q, qd, qdd), atol=1e-9, rtol=0)
+        assert np.allclose(D, robot.M(q), atol=1e-9, rtol=0)
+        assert np.allclose(cqd, robot.cqd(q, qd), atol=1e-9, rtol=0)
+        assert np.allclose(g, robot.g(q), atol=1e-9, rtol=0)
+        assert np.allclose(tau, robot.tau(q, qd, qdd), atol=1e-9, rtol=0)
 
 
 # ----------------------------------------------------------------------------
@@ -389,18 +365,16 @@ def test_json_document_has_the_issue_schema_and_parses_back():
 
 
 def test_inverse_dynamics_numbers_from_the_command_match_newton_euler():
-    spec = load_spec(spec_path("puma560"))
     q, qd, qdd = [0.1, -0.4, 0.7, 0.2, -1.1, 0.5], [0.3, 0.2, -0.1, 0.6, 0.4, -0.2], [1.0, -0.5, 0.2, 0.3, 0.1, 0.7]
     vector = lambda values: ",".join(str(v) for v in values)  # noqa: E731
     result = run(spec_path("puma560"), "--at", vector(q), "--qd", vector(qd), "--qdd", vector(qdd), "-f", "json")
     assert result.exit_code == 0, result.output
     document = json.loads(result.stdout)
-    robot = reference_robot(spec)
-    motors = motor_diagonal(spec)
-    assert np.allclose(np.array(document["D"], dtype=float) - motors, ref.mass_matrix(robot, q), atol=1e-9)
-    assert np.allclose(document["g"], ref.gravity_vector(robot, q), atol=1e-9)
-    assert np.allclose(np.array(document["C"], dtype=float) @ qd, ref.coriolis_vector(robot, q, qd), atol=1e-9)
-    assert np.allclose(np.array(document["tau"]) - motors @ qdd, ref.rnea(robot, q, qd, qdd), atol=1e-9)
+    robot = robot_data.robot("puma560")
+    assert np.allclose(np.array(document["D"], dtype=float), robot.M(q), atol=1e-9)
+    assert np.allclose(document["g"], robot.g(q), atol=1e-9)
+    assert np.allclose(np.array(document["C"], dtype=float) @ qd, robot.cqd(q, qd), atol=1e-9)
+    assert np.allclose(np.array(document["tau"]), robot.tau(q, qd, qdd), atol=1e-9)
 
 
 def test_text_output_names_the_terms_and_abbreviates():

@@ -14,7 +14,7 @@ from reference import fkine, fkine_all
 from robotspec import forward_kinematics, load_spec
 from robotspec.spec.configuration import parse_vector
 from robotspec.spec.expr import parse_expression
-from spec_reference import reference_robot
+from jacobian_support import reference_robot
 
 RNG = np.random.default_rng(20261214)
 

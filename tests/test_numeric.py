@@ -9,7 +9,7 @@ from reference import fkine, fkine_all, jacobian_geometric
 from robotspec import RobotspecError, forward_kinematics, geometric_jacobian, load_spec
 from robotspec.codegen import numeric
 from robotspec.codegen.numeric import compile_kernel
-from spec_reference import reference_robot
+from jacobian_support import reference_robot
 
 RNG = np.random.default_rng(5)
 x, y, a = sympy.symbols("x y a")

@@ -5,8 +5,9 @@ dynamics of Spong et al. (Ch. 7, "two-link planar elbow manipulator") in both
 DH conventions, standard <-> modified DH equivalence for random 6-axis robots,
 energy identities (K = qd'M qd/2, g = dP/dq, dE/dt = qd'tau, Christoffel
 symbols from finite differences of M), Jacobians vs finite differences of
-fkine, M symmetric positive definite, base-frame invariance, and the Corke
-PUMA 560 pose at q = 0.
+fkine, M symmetric positive definite, base-frame invariance, the Corke
+PUMA 560 pose at q = 0, and Pinocchio on random chains and trees (the tree and
+coordinate-map Robot included).
 """
 import os
 import sys
@@ -324,15 +325,41 @@ def test_puma560_fkine_zero():
 
 
 # --------------------------------------------------------------------------
-# Optional cross-check with Corke's Robotics Toolbox (skipped if absent)
+# Cross-check with Pinocchio (the test extra installs it: nothing is skipped)
 # --------------------------------------------------------------------------
-def test_cross_check_roboticstoolbox(rng):
-    rtb = pytest.importorskip("roboticstoolbox")
-    rob = random_robot(rng, "standard", joints="RRRRRR")
-    rob.tool = np.eye(4)
-    links = [rtb.RevoluteDH(a=L.a, alpha=L.alpha, d=L.d, offset=L.theta, m=L.mass, r=L.com, I=L.inertia)
-             for L in rob.links]
-    r = rtb.DHRobot(links, gravity=rob.gravity)
-    q, qd, qdd = rng.normal(size=(3, 6))
-    np.testing.assert_allclose(np.asarray(r.fkine(q).A), ref.fkine(rob, q), atol=1e-10)
-    np.testing.assert_allclose(np.asarray(r.rne(q, qd, qdd)).ravel(), ref.rnea(rob, q, qd, qdd), rtol=1e-8, atol=1e-8)
+def as_tree(rob, parents=None, B=None):
+    """A reference.Robot of a SerialRobot's links, with other ``parents`` (1-based) and coordinate map B."""
+    n = rob.n
+    parents = list(range(n)) if parents is None else parents
+    B = np.eye(n) if B is None else B
+    links = [ref.TreeLink(L, parent, B[i]) for i, (L, parent) in enumerate(zip(rob.links, parents))]
+    return ref.Robot("random", [f"q{i}" for i in range(1, n + 1)], links, convention=rob.convention,
+                     gravity=rob.gravity, base=rob.base, tool=rob.tool)
+
+
+@pytest.mark.parametrize("convention", ["standard", "modified"])
+def test_reference_equals_pinocchio_on_random_robots(rng, convention):
+    """Random RRPRPR chains with base and tool, and random trees with a coupled coordinate map:
+    frames, J, M, C qd, g and rnea of the reference against Pinocchio (tests/pin_model.py)."""
+    import pin_model
+
+    base = ref.transl(*rng.uniform(-1, 1, 3)) @ ref.rotz(rng.uniform(-3, 3)) @ ref.rotx(rng.uniform(-3, 3))
+    serial = random_robot(rng, convention, base=base)
+    chain = as_tree(serial)
+    tree = as_tree(serial, parents=[0, 1, 1, 0, 4, 3], B=np.eye(6) + np.triu(rng.normal(size=(6, 6)), 1))
+    for robot in (chain, tree):
+        pinocchio = pin_model.PinRobot(robot)
+        for _ in range(2):
+            q, qd, qdd = rng.normal(size=(3, 6))
+            for mine, theirs in zip(robot.frames(q), pinocchio.frames(q)):
+                np.testing.assert_allclose(mine, theirs, atol=1e-12)
+            np.testing.assert_allclose(robot.fk(q), pinocchio.fk(q), atol=1e-12)
+            np.testing.assert_allclose(robot.jacobian(q), pinocchio.jacobian(q), atol=1e-10)
+            np.testing.assert_allclose(robot.M(q), pinocchio.M(q), rtol=1e-10, atol=1e-10)
+            np.testing.assert_allclose(robot.cqd(q, qd), pinocchio.cqd(q, qd), rtol=1e-10, atol=1e-10)
+            np.testing.assert_allclose(robot.g(q), pinocchio.g(q), rtol=1e-10, atol=1e-10)
+            np.testing.assert_allclose(robot.tau(q, qd, qdd), pinocchio.rnea(q, qd, qdd), rtol=1e-10, atol=1e-10)
+    # the chain as a Robot is the SerialRobot
+    q = rng.normal(size=6)
+    np.testing.assert_allclose(chain.fk(q), ref.fkine(serial, q), atol=1e-12)
+    np.testing.assert_allclose(chain.tau(q, q, q), ref.rnea(serial, q, q, q), rtol=1e-12, atol=1e-12)

@@ -5,8 +5,12 @@ Textbook closed forms: Spong, Hutchinson & Vidyasagar (2006) sec. 4.10 for the
 elbow manipulator with a spherical wrist, det J11 = a2 a3 s3 (a2 c2 + a3 c23),
 det J22 = +/- s5; the planar 2R's det = l1 l2 s2; the Stanford arm's d3^2 s2 s5;
 the SCARA's a1 a2 s2; the UR5's a2 a3 s3 s5 (a2 c2 + a3 c23 + d5 s234). The
-determinants and the rank drops are also checked with tests/reference.py's
-plain-numpy Jacobian, which shares no code with robotspec.
+determinants and the rank drops are also checked with the oracle's Jacobian
+(tests/reference.py from the robots typed in tests/robot_data.py), which shares
+no code or data with robotspec: for every condition of every shipped spec, numpy's
+SVD of the oracle's task rows has a lower rank at points on the condition (robotspec's
+examples and points made from its solved roots at random other coordinates) and
+the generic rank at points off it.
 """
 
 import functools
@@ -16,7 +20,8 @@ import numpy as np
 import pytest
 import sympy
 
-from jacobian_support import ref, reference_robot, spec_path, spec_reference, values_for
+import robot_data
+from jacobian_support import oracle, ref, spec_path, values_for
 from robotspec import load_spec, loads_spec, singularities
 from robotspec.singular.analysis import exact_spec, spherical_wrist
 from robotspec.algebra.trigpoly import TrigRing, factor_trig, is_zero, solve_for
@@ -162,7 +167,7 @@ def test_elbow_arm_matches_spong():
     assert [s[q3] for s in elbow.solutions] == [0, sympy.pi]
     assert "stretched (q3 = 0)" in elbow.meaning and "folded back (q3 = pi)" in elbow.meaning
     assert "z3 (joint 4) and z5 (joint 6)" in conditions(result)[(sympy.sin(q5),)].meaning
-    assert "axis z0" in names and True or "axis z0" in conditions(result)[
+    assert "the wrist centre lies on the axis z0 (joint 1)" in conditions(result)[
         (a2 * sympy.cos(q2) + a3 * sympy.cos(q2 + q3),)].meaning
     assert all(check.passed for check in result.checks)
     assert {check.name for check in result.checks} == {"J12 = 0", "det J = det J11 det J22", "end effector point"}
@@ -199,14 +204,14 @@ def test_determinant_equals_reference(name):
     result = analysis(name)
     spec = result.spec
     values = check_values(result)
-    robot = reference_robot(spec, values)
+    robot = oracle(spec, values)
     determinant = sympy.lambdify(spec.coordinates, result.determinant.xreplace(values), "numpy")
     rng = np.random.default_rng(4)
     for _ in range(3):
         q = rng.uniform(-np.pi, np.pi, spec.n)
         q[[k for k, c in enumerate(spec.coordinates) if c.name.startswith("d")]] = rng.uniform(0.2, 1.0)
         # det J does not depend on the reference point: compare with the end effector's
-        assert float(determinant(*q)) == pytest.approx(np.linalg.det(ref.jacobian_geometric(robot, q)),
+        assert float(determinant(*q)) == pytest.approx(np.linalg.det(robot.jacobian(q)),
                                                        rel=1e-9, abs=1e-12)
 
 
@@ -238,8 +243,7 @@ def test_stanford():
     result = analysis("stanford")
     d3 = result.spec.symbol("d3")
     assert result.decoupled
-    assert factors_of(result.blocks["arm"]) == {d3**2, sympy.sin(q2)} or \
-        (factors_of(result.blocks["arm"]) == {d3 ** 2, sympy.sin(q2)})
+    assert factors_of(result.blocks["arm"]) == {d3**2, sympy.sin(q2)}
     assert {s.factor: s.name for s in result.singularities} == {d3: "other", sympy.sin(q2): "shoulder",
                                                               sympy.sin(q5): "wrist"}
     assert "axis z1 (joint 2)" in conditions(result)[(d3,)].meaning
@@ -303,7 +307,8 @@ def test_angles_in_radians_stay_exact(cli, write_spec):
     result = singularities(load_spec(path))
     assert result.singularities and all(s.verified for s in result.singularities)
     assert any("alpha[1] = 0.5" in note and "theta[2] = 0.3" in note for note in result.notes)
-    robot = reference_robot(result.spec, {})
+    robot = ref.SerialRobot([ref.SerialLink("R", a=0.3, alpha=0.5, d=0.2), ref.SerialLink("R", a=1, alpha=1.2, theta=0.3),
+                             ref.SerialLink("R", a=0.6)])  # the spec above, typed
     for s in result.singularities:
         for example in s.examples:
             q = [float(example.configuration[c]) for c in result.spec.coordinates]
@@ -338,21 +343,98 @@ def test_every_condition_verified(name):
             assert example.rank < result.generic_rank == example.nearby_rank
 
 
-@pytest.mark.parametrize("name", SERIAL)
-def test_rank_drop_confirmed_by_reference(name):
+ORACLE = robot_data.SHIPPED + ["elbow-arm", "skew-3r"]
+
+
+class OracleJacobian:
+    """The oracle's Jacobian at the analysis's reference point (``offset`` in frame ``anchor``,
+    carried by link ``body``: the wrist centre, the end effector, ...); the rank does not depend
+    on the point when J is square, the task rows do when it is not."""
+
+    def __init__(self, robot, point, values):
+        self.robot, self.body, self.anchor = robot, point.body, point.anchor
+        self.offset = np.array([float(sympy.sympify(x).xreplace(values)) for x in point.offset])
+
+    def __call__(self, q):
+        q = np.asarray(q, dtype=float)
+        H = self.robot.base if self.anchor == 0 else self.robot.frames(q)[self.anchor - 1]
+        return self.robot.jacobian(q, link=self.body, point=H[:3, :3] @ self.offset + H[:3, 3])
+
+
+def oracle_rank(jacobian, q, rows):
+    """Numeric rank of the oracle's task rows at q: singular values above 1e-8 of the largest."""
+    sigma = np.linalg.svd(jacobian(q)[list(rows)], compute_uv=False)
+    return int(np.sum(sigma > 1e-8 * sigma[0]))
+
+
+def oracle_task_rows(jacobian, robot, rng):
+    """The first rows (vx vy vz wx wy wz) that raise the rank at a random configuration."""
+    J = jacobian(random_configuration(robot, rng))
+    rows = []
+    for r in range(6):
+        if np.linalg.matrix_rank(J[rows + [r]], tol=1e-9) > len(rows):
+            rows.append(r)
+    return rows
+
+
+def random_configuration(robot, rng):
+    q = rng.uniform(-np.pi, np.pi, robot.n)
+    slides = [k for k, name in enumerate(robot.coordinates) if name.startswith("d")]
+    q[slides] = rng.uniform(0.2, 1.0, len(slides))
+    return q
+
+
+def points_on(condition, spec, values, rng, draws=3):
+    """Configurations on a condition: robotspec's examples, and each solved root at random other coordinates."""
+    points = [example.configuration for example in condition.examples]
+    for solution in condition.solutions or ():
+        for _ in range(draws):
+            at = {q: sympy.Float(x) for q, x in zip(spec.coordinates, rng.uniform(-np.pi, np.pi, spec.n))}
+            at.update({q: sympy.Float(x) for q, x in zip(spec.coordinates, rng.uniform(0.2, 1.0, spec.n))
+                       if q.name.startswith("d")})
+            at.update({q: root.xreplace(values).xreplace(at) for q, root in solution.items()})
+            points.append(at)
+    return points
+
+
+@pytest.mark.parametrize("name", ORACLE)
+def test_rank_drops_on_every_condition_by_the_oracle(name):
+    """On each condition the oracle's task Jacobian loses rank; off it (robotspec's nearby point and
+    random configurations) it has the generic rank. Task rows and generic rank are the oracle's own."""
     result = analysis(name)
     spec = result.spec
-    if not spec_reference.is_serial(spec):
-        pytest.skip("the reference takes joints driven by +q only")
-    robot = reference_robot(spec, check_values(result))
-    rows = [("vx", "vy", "vz", "wx", "wy", "wz").index(r) for r in result.task_rows]
-    for s in result.singularities:
+    values = check_values(result)
+    robot = oracle(spec, values)
+    jacobian = OracleJacobian(robot, result.point, values)
+    rng = np.random.default_rng(17)
+    rows = oracle_task_rows(jacobian, robot, rng)
+    assert tuple(("vx", "vy", "vz", "wx", "wy", "wz")[r] for r in rows) == result.task_rows
+    assert len(rows) == result.generic_rank
+    conditions_met = [sympy.lambdify(spec.coordinates, sympy.Matrix(s.equations).xreplace(values), "numpy")
+                      for s in result.singularities]
+    for s, met in zip(result.singularities, conditions_met):
+        for point in points_on(s, spec, values, rng):
+            q = [float(sympy.N(point[c], 30)) for c in spec.coordinates]
+            assert np.allclose(np.array(met(*q), dtype=float), 0, atol=1e-9), (s.name, point)
+            assert oracle_rank(jacobian, q, rows) < len(rows), (s.name, point)
         for example in s.examples:
-            for configuration, expect_drop in ((example.configuration, True), (example.nearby, False)):
-                q = [float(sympy.N(configuration[c], 30)) for c in spec.coordinates]
-                sigma = np.linalg.svd(ref.jacobian_geometric(robot, q)[rows], compute_uv=False)
-                rank = int(np.sum(sigma > 1e-8 * sigma[0]))
-                assert (rank < result.generic_rank) == expect_drop
+            q = [float(sympy.N(example.configuration[c], 30)) for c in spec.coordinates]
+            assert example.rank == oracle_rank(jacobian, q, rows), (s.name, "the reported rank")
+            nearby = [float(sympy.N(example.nearby[c], 30)) for c in spec.coordinates]
+            assert example.nearby_rank == oracle_rank(jacobian, nearby, rows) == len(rows), (s.name, "nearby")
+    for _ in range(5):
+        q = random_configuration(robot, rng)
+        assert oracle_rank(jacobian, q, rows) == len(rows)
+        assert all(np.abs(np.array(met(*q), dtype=float)).max() > 1e-6 for met in conditions_met)
+
+
+def test_the_rank_check_sees_a_missing_condition():
+    """The oracle finds the PUMA's wrist singularity (q5 = 0): had robotspec missed it, a point there would
+    be reported full rank; it is not."""
+    robot = oracle(load_spec(spec_path("puma560")))
+    jacobian = robot.jacobian
+    assert oracle_rank(jacobian, [0.3, -0.4, 0.7, 0.2, 0.0, 0.5], range(6)) == 5
+    assert oracle_rank(jacobian, [0.3, -0.4, 0.7, 0.2, 0.4, 0.5], range(6)) == 6
 
 
 # ----------------------------------------------------------------------------

@@ -19,14 +19,14 @@ from rerun.blueprint.components import ContainerKind
 from rerun.chunk import RrdReader
 
 from conftest import SPECS
-from reference import fkine, fkine_all, gravity_vector, jacobian_geometric
+from reference import SerialLink, SerialRobot, fkine, fkine_all, gravity_vector, jacobian_geometric
 from robotspec import RobotspecError, forward_kinematics, load_spec
 from robotspec import record
 from robotspec.spec.configuration import parse_vector
 from robotspec.codegen.numeric import compile_kernel
 from robotspec.sweep import (compile_kinematics, evaluate, joint_sweep, limit_warnings, path_sweep,
                              sample_sweep)
-from spec_reference import reference_robot
+from jacobian_support import reference_robot
 
 FLOAT32 = dict(rtol=1e-5, atol=2e-6)
 PLANAR = {"l1": 1, "l2": 0.7}
@@ -193,7 +193,7 @@ def test_redundant_arm_uses_sqrt_det_j_jt_and_has_no_determinant(write_spec):
     values = numbers(spec)
     result = evaluate(spec, compile_kinematics(spec, values), sample_sweep(spec, values, 20, seed=2))
     assert result.kinematics.task_rows == (0, 1, 5) and result.determinant is None
-    robot = reference_robot(spec)
+    robot = SerialRobot([SerialLink("R", a=length) for length in (1, 0.8, 0.6, 0.4)])  # the spec above, typed
     for k, row in enumerate(result.configurations.q):
         task = jacobian_geometric(robot, row)[[0, 1, 5]]
         np.testing.assert_allclose(result.manipulability[k], np.sqrt(np.linalg.det(task @ task.T)), rtol=1e-10)
