@@ -199,6 +199,9 @@ def codegen(
     parameters: Annotated[Optional[str], typer.Option(
         "--parameters", help="baked | argument (default: baked when every parameter has a value).")] = None,
     set_: SetOption = None,
+    prefix: Annotated[Optional[str], typer.Option(
+        "--prefix", help="C only: the symbols' prefix, PREFIX_fk, PREFIX_tau, ... and the guard PREFIX_H "
+        "(default: the robot's name made a C identifier).")] = None,
     stats: Annotated[bool, typer.Option("--stats", help="Print operation counts instead of code.")] = False,
     fmt: Annotated[str, typer.Option("--format", "-f", help="text | json (with --stats).")] = "text",
 ) -> None:
@@ -206,10 +209,15 @@ def codegen(
 
     Common subexpressions are shared; operation counts are in the file header and in --stats.
     """
+    from robotspec.codegen.escape import checked_c_identifier
     from robotspec.codegen.generate import LANGUAGES, code_model, default_parameters, header_path, parse_what, render, stats_text
     from robotspec.spec.configuration import parse_overrides
     if lang not in LANGUAGES:
         raise RobotspecError(f"--lang '{lang}' is not known; expected one of {', '.join(LANGUAGES)}")
+    if prefix is not None:
+        if lang != "c":
+            raise RobotspecError("--prefix names the C symbols; it applies to --lang c only")
+        checked_c_identifier(prefix)
     if fmt not in ("text", "json"):
         raise RobotspecError(f"--format '{fmt}' is not known for codegen; expected text or json")
     header = header_path(output) if lang == "c" and output is not None and not stats else None
@@ -219,7 +227,7 @@ def codegen(
     if stats:
         emit(stats_text(model, fmt), output)
         return
-    files = render(model, lang, os.path.basename(header) if header else None)
+    files = render(model, lang, os.path.basename(header) if header else None, prefix)
     if "header" in files:
         emit(files["header"], header)
     emit(files["source"], output)

@@ -35,7 +35,7 @@ import sympy
 from typer.testing import CliRunner
 
 from robotspec.cli import app, main
-from robotspec.codegen.generate import code_model, render
+from robotspec.codegen.generate import c_prefix, code_model, render
 from robotspec.dynamics.lagrange import equations_of_motion, numeric as dynamics_numeric
 from robotspec.spec.errors import RobotspecError
 from robotspec.kinematics.forward import forward_kinematics, geometric_jacobian
@@ -191,6 +191,7 @@ class CLibrary:
         assert result.returncode == 0, result.stderr
         self.lib = ctypes.CDLL(str(library))
         self.model = model
+        self.prefix = c_prefix(model)
 
     def __call__(self, name, *args, params=None):
         function = self.model.function(name)
@@ -200,7 +201,7 @@ class CLibrary:
         rows, cols = function.shape
         out = np.zeros(rows * cols)
         pointer = ctypes.POINTER(ctypes.c_double)
-        getattr(self.lib, name)(*(a.ctypes.data_as(pointer) for a in arrays), out.ctypes.data_as(pointer))
+        getattr(self.lib, f"{self.prefix}_{name}")(*(a.ctypes.data_as(pointer) for a in arrays), out.ctypes.data_as(pointer))
         return out if cols == 1 else out.reshape(rows, cols)
 
 
@@ -430,7 +431,7 @@ def test_header_counts_are_the_printed_operations(name):
     model = argument_model()[1] if name == "puma560-symbolic" else baked(ROOT / "specs" / f"{name}.yaml")[1]
     source = render(model, "c")["source"]
     for function in model.functions:
-        body = source.split(f"void {function.name}(")[2].split("\n}")[0].split("{", 1)[1]
+        body = source.split(f"void {c_prefix(model)}_{function.name}(")[2].split("\n}")[0].split("{", 1)[1]
         counter = _CCounter()
         for line in body.strip().splitlines():
             expression = line.split("=", 1)[1].strip().rstrip(";")
@@ -457,8 +458,8 @@ def test_cli_stats_json_and_files(tmp_path):
     result = runner.invoke(app, ["codegen", str(ROOT / "specs" / "planar-2r.yaml"), "--lang", "c", "--what", "M,tau",
                                  "-o", str(target)])
     assert result.exit_code == 0, result.output
-    assert '#include "arm.h"' in target.read_text() and "void tau(" in (tmp_path / "arm.h").read_text()
-    assert "void fk(" not in target.read_text()
+    assert '#include "arm.h"' in target.read_text() and "void planar_2r_tau(" in (tmp_path / "arm.h").read_text()
+    assert "planar_2r_fk(" not in target.read_text() and "#ifndef PLANAR_2R_H" in (tmp_path / "arm.h").read_text()
     if CC:  # without -o, header and source come as one compilable file
         result = runner.invoke(app, ["codegen", str(ROOT / "specs" / "planar-2r.yaml"), "--lang", "c"])
         single = tmp_path / "single.c"
