@@ -24,6 +24,7 @@ app = typer.Typer(
     add_completion=False,
     no_args_is_help=True,
     pretty_exceptions_enable=False,
+    rich_markup_mode=None,  # help texts are plain: [v; omega] is text, not rich markup
 )
 
 SpecArgument = Annotated[str, typer.Argument(help="The robot spec (YAML).", metavar="SPEC")]

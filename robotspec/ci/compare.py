@@ -3,8 +3,11 @@
 A derived JSON document is flattened into named entries (``H_0^3[0,3]``,
 ``D[1,2]``, ``c_221``, ``g[1]``); two documents are compared entry by entry.
 Entries written differently but algebraically equal count as unchanged: proved
-exactly when cheap (expand after expanding trig sums), otherwise by evaluation
-at seeded random points; the result says which. Metadata (versions, the spec's
+exactly when the difference is a rational function of sines, cosines and
+symbols of at most EXACT_OPS_LIMIT operations (robotspec.algebra.trigpoly.is_zero:
+the canonical form modulo cos^2 + sin^2 = 1, so sin(q)**2 + cos(q)**2 - 1 and
+cos(q1 + q2) - (c1 c2 - s1 s2) are proved zero), otherwise by evaluation at
+seeded random points; the result says which. Metadata (versions, the spec's
 hash and path) is not compared.
 """
 
@@ -21,6 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import sympy
 
+from robotspec.algebra.trigpoly import is_zero
 from robotspec.spec.errors import RobotspecError
 from robotspec.spec.expr import RESERVED, ExpressionError, parse_expression
 
@@ -182,10 +186,17 @@ def equal_by(name: str, old, new) -> str | None:
     if a is None or b is None:
         return None
     difference = a - b
-    if sympy.count_ops(difference) <= EXACT_OPS_LIMIT:
-        if sympy.expand(sympy.expand_trig(difference)) == 0:
-            return "exact"
+    if sympy.count_ops(difference) <= EXACT_OPS_LIMIT and _proved_zero(difference):
+        return "exact"
     return "numeric" if _numerically_equal(name, a, b, names) else None
+
+
+def _proved_zero(difference: sympy.Expr) -> bool:
+    """The exact trigonometric zero test; False when it does not apply (sqrt, atan2, half angles)."""
+    try:
+        return is_zero(difference)
+    except ValueError:
+        return False
 
 
 def _numerically_equal(name: str, a: sympy.Expr, b: sympy.Expr, names: Mapping[str, sympy.Symbol]) -> bool:

@@ -13,7 +13,9 @@ names the condition (Spong sec. 4.10 uses the same pictures):
 - the point on another joint's axis: that joint no longer moves it;
 - elbow: two parallel axes and p lie in one plane (the arm fully stretched or
   folded back: the edge of the workspace those joints reach), or three
-  parallel axes lie in one plane;
+  parallel axes lie in one plane; folded back so far that p lies on the first
+  of the two axes (equal link lengths: the tip on the base axis) is the elbow
+  too, "folded onto the base axis z0", where that joint does not move p at all;
 - otherwise "other", with the joints whose columns become dependent and the
   direction the point cannot move in.
 
@@ -22,6 +24,9 @@ standard DH, about z_i in modified DH), so a student can check it on a sketch.
 """
 
 from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -84,81 +89,131 @@ class _Scene:
         return float(np.dot(u, w)) > 0
 
 
+@dataclass(frozen=True)
+class _Reading:
+    """What one example shows: a name and a sentence; an elbow's sentence is composed from the shapes
+    of all the examples (``compose(text, shapes)``: the shapes with their places, and the shapes)."""
+
+    name: str
+    sentence: str = ""
+    shape: str = ""
+    compose: Callable[[str, tuple[str, ...]], str] | None = None
+
+    def text(self, shapes: str | None = None, keys: tuple[str, ...] = ()) -> str:
+        if self.compose is None:
+            return self.sentence
+        return self.compose(self.shape, (self.shape,)) if shapes is None else self.compose(shapes, keys)
+
+
 def classify(builder, block: str, examples) -> tuple[str, str, str]:
-    """(kind, name, meaning) of a condition from its examples (module docstring)."""
+    """(kind, name, meaning) of a condition from its examples (module docstring).
+
+    When the examples disagree (one stretched, one with the point on an axis) the
+    condition is "other" and the meaning says what each example shows.
+    """
     if not examples:
         return block, "other", "no configuration on it was found to look at"
     readings = [_read(builder, example, block) for example in examples]
-    name = readings[0][0]
-    if any(r[0] != name for r in readings):
-        name = "other"
-    sentence = readings[0][1]
+    name = readings[0].name
+    if any(r.name != name for r in readings):
+        sentences = dict.fromkeys(f"at {_where(example) or 'the example'}: {reading.text()}"
+                                  for reading, example in zip(readings, examples))
+        return ("wrist" if block == "wrist" else "arm"), "other", "; ".join(sentences)
+    sentence = readings[0].text()
     if name == "elbow":
         where: dict[str, list[str]] = {}
-        for (_, _, shape), example in zip(readings, examples):
-            moved = ", ".join(f"{q} = {expression_text(v)}" for q, v in example.configuration.items()
-                              if q in _moved(example))
-            where.setdefault(shape, []).append(moved)
+        for reading, example in zip(readings, examples):
+            where.setdefault(reading.shape, []).append(_where(example))
         shapes = [f"{shape} ({' or '.join(places)})" if all(places) else shape for shape, places in where.items()]
-        sentence = sentence.replace("{shape}", " or ".join(shapes))
+        sentence = readings[0].text(" or ".join(shapes), tuple(where))
     kind = "wrist" if name == "wrist" or block == "wrist" else "arm"
     return kind, name, sentence
 
 
-def _moved(example) -> set:
-    return {q for q in example.configuration if example.configuration[q] != example.nearby.get(q)}
+def _where(example) -> str:
+    """The coordinates that the example sets on the condition (those its nearby point moves)."""
+    return ", ".join(f"{q} = {expression_text(v)}" for q, v in example.configuration.items()
+                     if example.configuration[q] != example.nearby.get(q))
 
 
-def _read(builder, example, block) -> tuple[str, str, str]:
-    """(name, sentence, shape) at one example."""
+FOLDED_ONTO = "folded onto "
+
+
+def _edge(point: str, shapes: tuple[str, ...]) -> str:
+    """What follows an elbow's sentence: the workspace's edge, and for a point folded onto an axis, that axis."""
+    onto = [shape[len(FOLDED_ONTO):] for shape in shapes if shape.startswith(FOLDED_ONTO)]
+    edges = [shape for shape in shapes if not shape.startswith(FOLDED_ONTO)]
+    if not onto:
+        return " (the edge of the workspace they reach)"
+    text = "".join(f"; folded onto {axis}, the {point} lies on that axis and turning that joint does not move it "
+                   "at all" for axis in onto)
+    return text + (f"; {' or '.join(edges)}, it is at the edge of the workspace they reach" if edges else "")
+
+
+def _read(builder, example, block) -> _Reading:
+    """What the example on the condition shows (module docstring)."""
     spec, wrist = builder.spec, builder.wrist
     scene = _Scene(builder, example.configuration)
     links = scene.links
     point = builder.model.point.name
     if block == "wrist":
-        return _wrist_axes(builder, scene) or ("other", "the wrist block loses rank without two wrist axes "
-                                                         "lining up", "")
+        return _wrist_axes(builder, scene) or _Reading("other", "the wrist block loses rank without two wrist "
+                                                                "axes lining up")
     wrist_links = set(wrist.links) if builder.method == "decoupled" else set()
     generic = _Scene(builder, builder.generics[0])
     arm = [i for i, link in enumerate(links) if link.index not in wrist_links]
     revolute = [i for i in arm if links[i].joint == "revolute" and not generic.on_axis(i)]
+    parallel_pairs = [(i, j) for k, i in enumerate(revolute) for j in revolute[k + 1:]
+                      if _parallel(scene.z[i], scene.z[j])]
     for i in revolute:
         if scene.on_axis(i):
+            folded = next(((a, b) for a, b in parallel_pairs if i in (a, b) and not scene.collinear(a, b)), None)
+            if folded is not None:
+                return _elbow(spec, links, point, *folded, shape=FOLDED_ONTO + _axis_words(spec, links[i]))
             name = "shoulder" if i == 0 else "other"
-            return (name, f"the {point} lies on the axis {_joint(spec, links[i])}, so turning joint "
-                    f"{links[i].index} does not move it", "")
+            return _Reading(name, f"the {point} lies on the axis {_joint(spec, links[i])}, so turning joint "
+                            f"{links[i].index} does not move it")
     if revolute and revolute[0] == 0:
         second = next((i for i in arm[1:] if links[i].joint == "revolute" and not _parallel(scene.z[0], scene.z[i])),
                       None)
         if second is not None:
             normal = _unit(np.cross(scene.z[0], scene.z[second]))
             if scene.small(float(np.dot(scene.p - scene.o[0], normal))):
-                return ("shoulder", f"the {point} lies in the plane through the axis {_joint(spec, links[0])} "
-                        f"parallel to the axis {_joint(spec, links[second])}; the motion joint {links[0].index} "
-                        f"gives it, perpendicular to that plane, is one the other joints also give", "")
-    parallel_pairs = [(i, j) for k, i in enumerate(revolute) for j in revolute[k + 1:]
-                      if _parallel(scene.z[i], scene.z[j])]
+                return _Reading("shoulder", f"the {point} lies in the plane through the axis "
+                                f"{_joint(spec, links[0])} parallel to the axis {_joint(spec, links[second])}; the "
+                                f"motion joint {links[0].index} gives it, perpendicular to that plane, is one the "
+                                "other joints also give")
     for i, j in parallel_pairs:
         if scene.in_plane(i, j, scene.p):
-            shape = "stretched" if scene.stretched(i, j) else "folded back"
-            return ("elbow", f"the arm is {{shape}}: the parallel axes {_joint(spec, links[i])} and "
-                    f"{_joint(spec, links[j])} and the {point} lie in one plane, so joints {links[i].index} and "
-                    f"{links[j].index} move the {point} in the same direction (the edge of the workspace they reach)",
-                    shape)
+            return _elbow(spec, links, point, i, j, shape="stretched" if scene.stretched(i, j) else "folded back")
         for k in revolute:
             if k not in (i, j) and _parallel(scene.z[i], scene.z[k]) and scene.in_plane(i, j, scene.o[k]):
-                return ("elbow", f"the parallel axes {_joint(spec, links[i])}, {_joint(spec, links[j])} and "
-                        f"{_joint(spec, links[k])} lie in one plane, so the arm is {{shape}} and those joints "
-                        f"move the {point} within fewer directions",
-                        "stretched" if scene.stretched(i, j) else "folded back")
+                axes = f"{_joint(spec, links[i])}, {_joint(spec, links[j])} and {_joint(spec, links[k])}"
+                return _Reading("elbow", shape="stretched" if scene.stretched(i, j) else "folded back",
+                                compose=lambda shapes, keys: f"the parallel axes {axes} lie in one plane, so the arm "
+                                f"is {shapes} and those joints move the {point} within fewer directions")
     if wrist.spherical or len(links) >= 6:
         found = _wrist_axes(builder, scene)
         if found:
             return found
-    return "other", _dependence(builder, example), ""
+    return _Reading("other", _dependence(builder, example))
 
 
-def _wrist_axes(builder, scene) -> tuple[str, str, str] | None:
+def _axis_words(spec, link) -> str:
+    """'the base axis z0 (joint 1)' for the first joint, 'the axis z2 (joint 3)' for another."""
+    return f"the {'base ' if link.parent == 0 else ''}axis {_joint(spec, link)}"
+
+
+def _elbow(spec, links, point, i, j, shape: str) -> _Reading:
+    """Parallel axes i and j and the point in one plane: the arm stretched or folded (module docstring)."""
+    def compose(shapes: str, keys: tuple[str, ...]) -> str:
+        return (f"the arm is {shapes}: the parallel axes {_joint(spec, links[i])} and {_joint(spec, links[j])} and "
+                f"the {point} lie in one plane, so joints {links[i].index} and {links[j].index} move the {point} in "
+                f"the same direction{_edge(point, keys)}")
+    return _Reading("elbow", shape=shape, compose=compose)
+
+
+def _wrist_axes(builder, scene) -> _Reading | None:
     """Two of the last three revolute axes parallel (collinear for a spherical wrist)."""
     spec, links = builder.spec, scene.links
     last = [i for i in range(max(0, len(links) - 3), len(links)) if links[i].joint == "revolute"]
@@ -166,8 +221,9 @@ def _wrist_axes(builder, scene) -> tuple[str, str, str] | None:
         if _parallel(scene.z[a], scene.z[b]):
             how = "line up (collinear: both pass through the wrist centre)" if builder.wrist.spherical \
                 else "are parallel"
-            return ("wrist", f"the wrist axes {_joint(spec, links[a])} and {_joint(spec, links[b])} {how}, so "
-                    f"those joints turn the hand about the same direction and one direction of rotation is lost", "")
+            return _Reading("wrist", f"the wrist axes {_joint(spec, links[a])} and {_joint(spec, links[b])} {how}, "
+                            "so those joints turn the hand about the same direction and one direction of rotation "
+                            "is lost")
     return None
 
 
