@@ -1,0 +1,1 @@
+"""Writers between robotspec specs and URDF, and DH extraction from a URDF chain."""

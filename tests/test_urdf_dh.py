@@ -1,0 +1,91 @@
+"""URDF -> DH spec (convert --dh), checked against Pinocchio's own URDF parser on the same files.
+
+Pinocchio reads the shipped URDF; robotspec reads it, merges fixed joints,
+lumps inertials, snaps decimals and rewrites the chain as DH rows. The end
+effector's pose and geometric Jacobian, M (crba), g and the rigid-body tau
+(rnea, damping taken out) must agree to 1e-9 at seeded configurations.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import sympy
+
+from robotspec.codegen.generate import frame_jacobian
+from robotspec.convert.dh import dh_document
+from robotspec.dynamics.newton_euler import acceleration_symbols, dynamics_program, velocity_symbols
+from robotspec.kinematics.forward import forward_kinematics
+from robotspec.spec.loader import loads_spec
+from robotspec.spec.urdf import read_urdf
+from urdf_support import URDFS, PinocchioRobot, evaluate_program
+
+TOL = 1e-9
+CASES = [  # (file, tip, Pinocchio frame of the tip)
+    ("ur5.urdf", None, "ee_link"),
+    ("panda.urdf", "panda_hand_tcp", "panda_hand_tcp"),
+    ("double_pendulum.urdf", None, "link2"),
+    ("double_pendulum_continuous.urdf", None, "link2"),
+]
+
+
+def convert(name, convention, tip):
+    path = URDFS / name
+    robot = read_urdf(path.read_bytes(), str(path))
+    document = dh_document(robot, convention, tip)
+    return robot, document, loads_spec(document.text, str(path))
+
+
+@pytest.mark.parametrize("convention", ["standard", "modified"])
+@pytest.mark.parametrize("name, tip, frame", CASES)
+def test_dh_spec_matches_pinocchio(name, tip, frame, convention):
+    robot, document, spec = convert(name, convention, tip)
+    oracle = PinocchioRobot(URDFS / name)
+    joints = [j for j in robot.chain(document.tip) if j.moving]
+    assert [c.name for c in spec.coordinates] == [j.name for j in joints]
+    index = [oracle.velocity_index(j.name) for j in joints]
+    for jid in range(1, oracle.model.njoints):   # bodies --dh leaves out (the Panda's fingers): massless here too
+        if oracle.model.names[jid] not in {j.name for j in joints}:
+            oracle.model.inertias[jid] = oracle.pin.Inertia.Zero()
+    oracle.data = oracle.model.createData()
+    values = spec.parameter_values()
+    program = dynamics_program(spec, values, base_parameters=False)
+    qd_symbols, qdd_symbols = velocity_symbols(spec), acceleration_symbols(spec)
+    damping = np.array([float(link.damping or 0) for link in spec.links])
+    rng = np.random.default_rng(7)
+    for _ in range(3):
+        q, qd, qdd = (rng.uniform(-1.5, 1.5, spec.n) for _ in range(3))
+        by_name = dict(zip((j.name for j in joints), q))
+        # joints off the chain (the Panda's fingers) at 0
+        displacement = {n: by_name.get(n, 0.0) for n in oracle.model.names[1:]}
+        frames, M, g, tau = oracle.compute(displacement, dict(zip(by_name, qd)), dict(zip(by_name, qdd)))
+        at = {**values, **{c: sympy.Float(v) for c, v in zip(spec.coordinates, q)}}
+        fk = forward_kinematics(spec, at)
+        assert np.allclose(np.array(fk.end_effector.evalf(), dtype=float), frames[frame], atol=TOL)
+        J = np.array(frame_jacobian(fk).evalf(), dtype=float)
+        assert np.allclose(J, oracle.jacobian(displacement, frame)[:, index], atol=TOL)
+        point = {**{c: v for c, v in zip(spec.coordinates, q)}, **dict(zip(qd_symbols, qd)),
+                 **dict(zip(qdd_symbols, qdd))}
+        ours = evaluate_program(program, point)
+        assert np.allclose(ours["M"], M[np.ix_(index, index)], atol=TOL)
+        assert np.allclose(ours["g"].ravel(), g[index], atol=TOL)
+        assert np.allclose(ours["tau"].ravel() - damping * qd, tau[index], atol=TOL)
+
+
+def test_ur5_rows_are_the_textbook_geometry():
+    """The UR5's standard DH rows (hand-read from the UR5's data sheet): d1, a2, a3, d4, d5, d6; alpha +-pi/2."""
+    _, _, spec = convert("ur5.urdf", "standard", None)
+    rows = [(link.a, link.alpha, link.d) for link in spec.links]
+    a = [abs(float(r[0])) for r in rows]
+    d = [abs(float(r[2])) for r in rows]
+    assert a == pytest.approx([0, 0.425, 0.39225, 0, 0, 0], abs=1e-12)
+    assert d == pytest.approx([0.089159, 0, 0, 0.10915, 0.09465, 0.0823], abs=1e-12)
+    assert [abs(r[1]) for r in rows] == [sympy.pi / 2, 0, 0, sympy.pi / 2, sympy.pi / 2, 0]
+    q = spec.coordinates
+    assert [link.theta for link in spec.links] == list(q)          # no offsets: exact angles
+
+
+def test_converting_a_seven_axis_urdf_writes_the_chain_and_says_what_was_left_out():
+    _, document, spec = convert("panda.urdf", "standard", "panda_hand_tcp")
+    assert spec.n == 7
+    assert any("left out: panda_leftfinger, panda_rightfinger" in note for note in document.notes)
