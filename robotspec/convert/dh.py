@@ -35,8 +35,9 @@ import sympy
 from robotspec.kinematics.forward import link_transform
 from robotspec.spec.errors import RobotspecError
 from robotspec.spec.loader import RobotSpec, loads_spec
-from robotspec.spec.urdf import (SpecDocument, UrdfRobot, YamlLines, expression_text, identifier, lump,
-                                 mimic_value, number_text, quote, rpy_from_rotation, snap, spec_document, welded)
+from robotspec.spec.urdf import (SpecDocument, UrdfRobot, YamlLines, expression_text, gravity_line, identifier,
+                                 inertial_lines, joint_lines as extra_lines, lump, mimic_value, quote,
+                                 rpy_from_rotation, snap, spec_document, welded)
 
 TOLERANCE = 1e-9
 CHECKS = 5
@@ -231,6 +232,8 @@ def dh_document(robot: UrdfRobot, convention: str, tip: str | None = None) -> Sp
     base = frames[0]
     out.add(f"base: {{xyz: [{', '.join(expression_text(exact(v, 0.0)) for v in base[:3, 3])}], "
             f"rpy: {_rpy_text(base[:3, :3])}}}")
+    for text in gravity_line(robot):
+        out.add(text)
     out.add("links:")
     for i, joint in enumerate(chain, 1):
         line = joint.where.line
@@ -257,21 +260,10 @@ def dh_document(robot: UrdfRobot, convention: str, tip: str | None = None) -> Sp
         to_dh = np.linalg.solve(frames[i], lines[i - 1].body_frame)   # DH frame i is fixed to body i
         inertial = lump([(part, sympy.Matrix(to_dh) * sympy.Matrix(weld)) for part, weld in bodies.parts.get(joint.child, [])])
         if inertial is not None:
-            link_line = robot.links[joint.child].where.line
-            t = inertial.inertia
-            out.add(f"    mass: {number_text(inertial.mass)}", link_line)
-            out.add(f"    com: [{', '.join(number_text(_tidy(c)) for c in inertial.com)}]", link_line)
-            out.add(f"    inertia: {{ixx: {number_text(_tidy(t[0, 0]))}, iyy: {number_text(_tidy(t[1, 1]))}, "
-                    f"izz: {number_text(_tidy(t[2, 2]))}, ixy: {number_text(_tidy(t[0, 1]))}, "
-                    f"ixz: {number_text(_tidy(t[0, 2]))}, iyz: {number_text(_tidy(t[1, 2]))}}}", link_line)
-        if joint.limits is not None:
-            out.add(f"    limits: [{number_text(joint.limits[0])}, {number_text(joint.limits[1])}]", line)
-        if joint.damping:
-            out.add(f"    damping: {number_text(joint.damping)}", line)
-        kept = [f"{key} {number_text(v)}" for key, v in (("velocity", joint.velocity), ("effort", joint.effort),
-                                                          ("friction", joint.friction)) if v is not None]
-        if kept:
-            out.add(f"    # URDF {joint.name}: " + ", ".join(kept), line)
+            for text in inertial_lines(inertial):
+                out.add(text, robot.links[joint.child].where.line)
+        for text in extra_lines(joint):
+            out.add(text, line)
     tool = np.linalg.solve(frames[n], tip_frame)
     out.add(f"tool: {{xyz: [{', '.join(expression_text(exact(v, 0.0)) for v in tool[:3, 3])}], "
             f"rpy: {_rpy_text(tool[:3, :3])}}}", robot.links[tip].where.line)
@@ -288,11 +280,6 @@ def dh_document(robot: UrdfRobot, convention: str, tip: str | None = None) -> Sp
     check_frames(robot, chain, spec, [np.linalg.solve(frames[i], lines[i - 1].body_frame) for i in range(1, n + 1)],
                  tip_frame, names)
     return document
-
-
-def _tidy(value: float) -> float:
-    """Rotation noise below 1e-15 (a product of cos(pi/2) = 6e-17) is zero."""
-    return 0.0 if abs(value) < 1e-15 else value
 
 
 def _rpy_text(rotation: np.ndarray) -> str:

@@ -111,6 +111,8 @@ class UrdfJoint:
     friction: float | None
     mimic: Mimic | None
     where: Located
+    motor: tuple | None = None     # robotspec extension <robotspec_motor inertia gear_ratio/>
+    spring: tuple | None = None    # robotspec extension <robotspec_spring k rest/>
 
     @property
     def origin(self) -> sympy.ImmutableMatrix:
@@ -133,6 +135,7 @@ class UrdfRobot:
     snapped: int
     parent_joint: dict = field(repr=False)
     children: dict = field(repr=False)
+    gravity: tuple | None = None   # robotspec extension <robotspec_gravity xyz/>
 
     def chain(self, link: str) -> list[UrdfJoint]:
         """The joints from the root down to ``link``, root first."""
@@ -364,8 +367,12 @@ class _Reader:
             if joint.mimic is not None:
                 self.check_mimic(joint, joints)
         self.fail()
+        gravity = None
+        for element in root.find_all("robotspec_gravity"):
+            gravity = self.triple(element, "xyz")
+        self.fail()
         return UrdfRobot(name=name, path=self.path, links=links, joints=joints, root=roots[0], snapped=self.snapped,
-                         parent_joint=parent_joint, children=children)
+                         parent_joint=parent_joint, children=children, gravity=gravity)
 
     def check_mimic(self, joint: UrdfJoint, joints) -> None:
         seen, current = [joint.name], joint
@@ -483,9 +490,14 @@ class _Reader:
                 multiplier = _exact(self.number(found[0], "multiplier", 1.0))
                 offset = _exact(self.number(found[0], "offset", 0.0))
                 mimic = Mimic(leader, multiplier, offset)
-        if None in ends.values():
+        motor = spring = None
+        for element_ in element.find_all("robotspec_motor"):
+            motor = (self.number(element_, "inertia", required=True), self.number(element_, "gear_ratio", 1.0))
+        for element_ in element.find_all("robotspec_spring"):
+            spring = (self.number(element_, "k", required=True), self.number(element_, "rest", 0.0))
+        if None in ends.values() or None in (motor or ()) or None in (spring or ()):
             return None
-        return UrdfJoint(name=name, kind=kind, parent=ends["parent"], child=ends["child"], xyz=xyz, rpy=rpy,
+        return UrdfJoint(motor=motor, spring=spring, name=name, kind=kind, parent=ends["parent"], child=ends["child"], xyz=xyz, rpy=rpy,
                          axis=axis, limits=limits, velocity=velocity, effort=effort, damping=damping,
                          friction=friction, mimic=mimic, where=Located(element.line, element.col, element.describe()))
 
@@ -681,6 +693,44 @@ def number_text(value: float) -> str:
     return str(int(value)) if value.is_integer() else repr(value)
 
 
+def joint_lines(joint: UrdfJoint) -> list[str]:
+    """The spec lines a moving joint adds to its link beyond geometry and inertia (4-space indent):
+    limits, damping, the robotspec extensions, and a comment keeping velocity, effort, friction."""
+    lines = []
+    if joint.limits is not None:
+        lines.append(f"    limits: [{number_text(joint.limits[0])}, {number_text(joint.limits[1])}]")
+    if joint.damping:
+        lines.append(f"    damping: {number_text(joint.damping)}")
+    if joint.motor is not None:
+        lines.append(f"    motor: {{inertia: {number_text(joint.motor[0])}, gear_ratio: {number_text(joint.motor[1])}}}")
+    if joint.spring is not None:
+        lines.append(f"    spring: {{k: {number_text(joint.spring[0])}, rest: {number_text(joint.spring[1])}}}")
+    kept = [f"{key} {number_text(value)}" for key, value in (("velocity", joint.velocity), ("effort", joint.effort),
+                                                             ("friction", joint.friction)) if value is not None]
+    if kept:
+        lines.append(f"    # URDF {joint.name}: " + ", ".join(kept))
+    return lines
+
+
+def inertial_lines(inertial: Inertial) -> list[str]:
+    """mass, com and inertia of a body as spec lines (4-space indent)."""
+    i, c = inertial.inertia, inertial.com
+    return [f"    mass: {number_text(inertial.mass)}",
+            f"    com: [{', '.join(number_text(_zero_noise(v)) for v in c)}]",
+            f"    inertia: {{ixx: {number_text(_zero_noise(i[0, 0]))}, iyy: {number_text(_zero_noise(i[1, 1]))}, "
+            f"izz: {number_text(_zero_noise(i[2, 2]))}, ixy: {number_text(_zero_noise(i[0, 1]))}, "
+            f"ixz: {number_text(_zero_noise(i[0, 2]))}, iyz: {number_text(_zero_noise(i[1, 2]))}}}"]
+
+
+def _zero_noise(value: float) -> float:
+    """Rotation noise below 1e-15 (products with cos(pi/2) = 6e-17) is zero."""
+    return 0.0 if abs(value) < 1e-15 else float(value)
+
+
+def gravity_line(robot: UrdfRobot) -> list[str]:
+    return [f"gravity: [{', '.join(number_text(g) for g in robot.gravity)}]"] if robot.gravity is not None else []
+
+
 @dataclass(frozen=True)
 class Bodies:
     """The rigid bodies of a URDF once fixed joints are merged.
@@ -772,6 +822,8 @@ def spec_document(robot: UrdfRobot, tip: str | None = None) -> SpecDocument:
     out.add(f"source: {quote('URDF ' + os.path.basename(path))}")
     if mimics:
         out.add("coordinates: [" + ", ".join(names[j.name] for j in order if j.mimic is None) + "]")
+    for text in gravity_line(robot):
+        out.add(text)
     out.add("links:")
     previous = ""
     for joint in order:
@@ -794,20 +846,10 @@ def spec_document(robot: UrdfRobot, tip: str | None = None) -> SpecDocument:
         out.add(f"    axis: {vector_text(joint.axis)}", line)
         inertial = lump(parts.get(joint.child, []))
         if inertial is not None:
-            link_line = robot.links[joint.child].where.line
-            i = inertial.inertia
-            out.add(f"    mass: {number_text(inertial.mass)}", link_line)
-            out.add(f"    com: [{', '.join(number_text(c) for c in inertial.com)}]", link_line)
-            out.add(f"    inertia: {{ixx: {number_text(i[0, 0])}, iyy: {number_text(i[1, 1])}, izz: {number_text(i[2, 2])}, "
-                    f"ixy: {number_text(i[0, 1])}, ixz: {number_text(i[0, 2])}, iyz: {number_text(i[1, 2])}}}", link_line)
-        if joint.limits is not None:
-            out.add(f"    limits: [{number_text(joint.limits[0])}, {number_text(joint.limits[1])}]", line)
-        if joint.damping:
-            out.add(f"    damping: {number_text(joint.damping)}", line)
-        kept = [f"{key} {number_text(value)}" for key, value in (("velocity", joint.velocity), ("effort", joint.effort),
-                                                             ("friction", joint.friction)) if value is not None]
-        if kept:
-            out.add(f"    # URDF {joint.name}: " + ", ".join(kept), line)
+            for text in inertial_lines(inertial):
+                out.add(text, robot.links[joint.child].where.line)
+        for text in joint_lines(joint):
+            out.add(text, line)
         previous = joint.child
     tip_body = body[tip]
     if tip_body != order[-1].child:
