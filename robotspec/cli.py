@@ -384,6 +384,50 @@ values and the Jacobian's manipulability, determinant and smallest singular valu
 # --- URDF: convert ---------------------------------------------------------------------
 
 
+@app.command()
+def convert(
+    source: Annotated[str, typer.Argument(help="A URDF (.urdf) or a robot spec (YAML).", metavar="FILE")],
+    output: Annotated[Optional[str], typer.Option(
+        "--output", "-o", help="Write to FILE (a spec from a URDF, a URDF from a spec) instead of stdout.")] = None,
+    dh: Annotated[Optional[str], typer.Option(
+        "--dh", help="From a URDF: rewrite the chain as DH rows, standard | modified.")] = None,
+    tip: Annotated[Optional[str], typer.Option(
+        "--tip", help="From a URDF: the end-effector link (default: the leaf of the longest chain).")] = None,
+    set_: SetOption = None,
+) -> None:
+    """Convert between URDF and robotspec: FILE.urdf -> spec YAML (general joints, or DH rows with --dh), \
+or a spec -> URDF (parameters without values named, or given with --set).
+
+    What the conversion did (the tip chosen, names changed, decimals snapped) is said on stderr.
+    """
+    if source.endswith(".urdf"):
+        if set_:
+            raise RobotspecError("--set applies to a spec written as URDF, not to reading a URDF")
+        if dh is not None and dh not in ("standard", "modified"):
+            raise RobotspecError(f"--dh '{dh}' is not known; expected standard or modified")
+        from robotspec.spec.loader import loads_spec
+        from robotspec.spec.urdf import load_urdf_file, spec_document
+        robot = load_urdf_file(source)
+        if dh is None:
+            document = spec_document(robot, tip)
+            loads_spec(document.text, source)     # what is written loads
+        else:
+            from robotspec.convert.dh import dh_document
+            document = dh_document(robot, dh, tip)
+        for note in document.notes:
+            print(f"robotspec: note: {note}", file=sys.stderr)
+        emit(document.text, output)
+    else:
+        if dh is not None or tip is not None:
+            raise RobotspecError("--dh and --tip apply to reading a URDF; a spec is written as URDF as it is")
+        from robotspec.convert.urdf_writer import write_urdf
+        from robotspec.spec.configuration import parse_overrides
+        robot = _load(source)
+        emit(write_urdf(robot, parse_overrides(robot, set_ or [])), output)
+    if output is not None:
+        print(f"wrote {output}", file=sys.stderr)
+
+
 # --- identification: regressor, identify, excite ------------------------------------------
 
 

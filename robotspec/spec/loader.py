@@ -187,8 +187,11 @@ class RobotSpec:
 
 
 def load_spec(path: str | os.PathLike) -> RobotSpec:
-    """Read and validate the spec file at ``path``."""
+    """Read and validate the spec file at ``path``; a ``.urdf`` file is read as URDF (robotspec.spec.urdf)."""
     path = os.fspath(path)
+    if path.endswith(".urdf"):
+        from robotspec.spec.urdf import load_urdf
+        return load_urdf(path)
     try:
         with open(path, "rb") as handle:
             data = handle.read()

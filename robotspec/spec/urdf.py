@@ -904,15 +904,24 @@ def loads_urdf(data: bytes | str, path: str = "<urdf>", tip: str | None = None):
     return replace(spec, warnings=notes + tuple(relocate(w) for w in spec.warnings))
 
 
+def _read_file(path: str) -> bytes:
+    try:
+        with open(path, "rb") as handle:
+            return handle.read(MAX_BYTES + 1)
+    except OSError as exc:
+        raise SpecError([Diagnostic(path, 1, 1, f"cannot read URDF: {exc.strerror or exc}")]) from None
+
+
+def load_urdf_file(path: str | os.PathLike) -> UrdfRobot:
+    """Read and validate the URDF file at ``path`` (:func:`read_urdf`)."""
+    path = os.fspath(path)
+    return read_urdf(_read_file(path), path)
+
+
 def load_urdf(path: str | os.PathLike, tip: str | None = None):
     """Read the URDF file at ``path`` as a RobotSpec (:func:`loads_urdf`)."""
     path = os.fspath(path)
-    try:
-        with open(path, "rb") as handle:
-            data = handle.read(MAX_BYTES + 1)
-    except OSError as exc:
-        raise SpecError([Diagnostic(path, 1, 1, f"cannot read URDF: {exc.strerror or exc}")]) from None
-    return loads_urdf(data, path, tip)
+    return loads_urdf(_read_file(path), path, tip)
 
 
 # ----------------------------------------------------------------------------

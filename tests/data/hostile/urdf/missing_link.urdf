@@ -1,0 +1,7 @@
+<robot name="r">
+  <link name="a"/>
+  <joint name="j" type="continuous">
+    <parent link="a"/>
+    <child link="ghost"/>
+  </joint>
+</robot>

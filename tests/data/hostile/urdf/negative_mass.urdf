@@ -1,0 +1,7 @@
+<robot name="r">
+  <link name="a"/>
+  <link name="b">
+    <inertial><mass value="-1"/><inertia ixx="1" iyy="1" izz="1"/></inertial>
+  </link>
+  <joint name="j" type="continuous"><parent link="a"/><child link="b"/></joint>
+</robot>

@@ -1,0 +1,167 @@
+"""Reading URDF: hostile files refused with located errors, merging, lumping, snapping, names, the CLI."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import sympy
+
+from robotspec.convert.dh import dh_document
+from robotspec.spec.errors import SpecError
+from robotspec.spec.loader import loads_spec
+from robotspec.spec.urdf import identifier, read_urdf, spec_document
+from urdf_support import HOSTILE, URDFS, PinocchioRobot
+
+HOSTILE_CASES = {   # file: (line, what the message says)
+    "billion_laughs.urdf": (2, "document type declaration (<!DOCTYPE>) is not allowed"),
+    "external_entity.urdf": (2, "document type declaration (<!DOCTYPE>) is not allowed"),
+    "external_dtd.urdf": (2, "document type declaration (<!DOCTYPE>) is not allowed"),
+    "xacro.urdf": (3, "run xacro first"),
+    "floating.urdf": (4, '<joint name="free_flyer">: floating joints are not supported'),
+    "planar.urdf": (4, '<joint name="slide">: planar joints are not supported'),
+    "zero_axis.urdf": (4, '<joint name="elbow_joint">: axis is zero'),
+    "cycle.urdf": (7, '<joint name="j2">: link \'a\' already has a parent joint'),
+    "not_xml.urdf": (3, "not well-formed XML: mismatched tag"),
+    "binary.urdf": (1, "not well-formed XML"),
+    "nan.urdf": (7, 'xyz="nan 0 0" is not finite'),
+    "missing_link.urdf": (3, "child link 'ghost' is not a link"),
+    "mimic_unknown.urdf": (4, "mimics 'nobody', which is not a joint"),
+    "negative_mass.urdf": (4, "mass -1 is negative"),
+    "not_robot.urdf": (1, "the root element is not <robot>"),
+}
+
+
+def test_every_hostile_file_has_a_case():
+    assert sorted(p.name for p in HOSTILE.glob("*.urdf")) == sorted(HOSTILE_CASES)
+
+
+@pytest.mark.parametrize("name", sorted(HOSTILE_CASES))
+def test_hostile_urdf_is_refused_with_file_line_and_element(name, cli):
+    line, fragment = HOSTILE_CASES[name]
+    path = HOSTILE / name
+    for args in (("convert", path), ("convert", path, "--dh", "standard"), ("fk", path)):
+        result = cli(*args)
+        assert result.status == 2, result
+        assert result.stderr.startswith(f"{path}:{line}:"), result
+        assert fragment in result.stderr, result
+        assert "Traceback" not in result.stderr and result.stdout == ""
+
+
+def test_external_entities_are_never_resolved(tmp_path):
+    secret = tmp_path / "secret.txt"
+    secret.write_text("TOP SECRET")
+    text = f'<?xml version="1.0"?><!DOCTYPE r [<!ENTITY s SYSTEM "file://{secret}">]><robot name="&s;"/>'
+    with pytest.raises(SpecError) as caught:
+        read_urdf(text, "x.urdf")
+    assert "TOP SECRET" not in str(caught.value)
+
+
+def _robot(name):
+    path = URDFS / name
+    return read_urdf(path.read_bytes(), str(path))
+
+
+def test_fixed_joints_merge_and_lump_the_inertials_exactly():
+    """panda_link7 + link8 (massless) + panda_hand (0.73 kg at [-0.01, 0, 0.03], yawed -pi/4, 0.107 up):
+    hand computation of the lumped mass, COM and inertia by the parallel-axis theorem."""
+    document = spec_document(_robot("panda.urdf"), "panda_hand_tcp")
+    text = document.text
+    block = text[text.index('- name: "panda_link7"'):]
+    spec_lines = block.splitlines()
+    mass = float(next(l for l in spec_lines if l.strip().startswith("mass:")).split(":")[1])
+    m7, mh = 0.735522, 0.73
+    assert mass == pytest.approx(m7 + mh, abs=1e-12)
+    c7 = np.array([0.010517, -0.004252, 0.061597])
+    yaw = -np.pi / 4
+    R = np.array([[np.cos(yaw), -np.sin(yaw), 0], [np.sin(yaw), np.cos(yaw), 0], [0, 0, 1]])
+    ch = R @ np.array([-0.01, 0, 0.03]) + np.array([0, 0, 0.107])
+    com = (m7 * c7 + mh * ch) / (m7 + mh)
+    com_line = next(l for l in spec_lines if l.strip().startswith("com:"))
+    written = np.array([float(v) for v in com_line.split("[")[1].rstrip("]").split(",")])
+    assert np.allclose(written, com, atol=1e-15)
+    I7 = np.array([[0.012516, -0.000428, -0.001196], [-0.000428, 0.010027, -0.000741],
+                   [-0.001196, -0.000741, 0.004815]])
+    Ih = R @ np.diag([0.001, 0.0025, 0.0017]) @ R.T
+    def shift(m, d):
+        return m * (d @ d * np.eye(3) - np.outer(d, d))
+    expected = I7 + shift(m7, c7 - com) + Ih + shift(mh, ch - com)
+    spec = loads_spec(dh_document(_robot("panda.urdf"), "modified", "panda_hand_tcp").text)
+    assert float(spec.links[6].mass) == pytest.approx(m7 + mh)
+    inertia_line = next(l for l in spec_lines if l.strip().startswith("inertia:"))
+    entries = dict(part.split(": ") for part in inertia_line.split("{")[1].rstrip("}").split(", "))
+    got = np.array([[entries["ixx"], entries["ixy"], entries["ixz"]], [entries["ixy"], entries["iyy"], entries["iyz"]],
+                    [entries["ixz"], entries["iyz"], entries["izz"]]], dtype=float)
+    assert np.allclose(got, expected, atol=1e-15)
+
+
+def test_ur5_decimals_near_pi_over_2_become_exact_and_the_count_is_said():
+    robot = _robot("ur5.urdf")
+    joint = robot.joints["shoulder_lift_joint"]
+    assert joint.rpy[1] == sympy.pi / 2          # written 1.57079632679
+    assert robot.snapped == 5      # four rpy entries written +-1.57079632679 and one written -3.14159265359
+    document = spec_document(robot)
+    assert any("snapped 5 xyz/rpy decimals" in note for note in document.notes)
+    assert any("leaf of the longest chain" in note and "'ee_link'" in note for note in document.notes)
+
+
+def test_mimic_joint_is_a_dependent_coordinate():
+    document = spec_document(_robot("panda.urdf"))
+    assert "panda_finger_joint2" not in document.coordinates
+    assert 'value: "panda_finger_joint1"' in document.text.split('- name: "panda_rightfinger"')[1]
+
+
+def test_joint_names_become_identifiers_and_the_change_is_said():
+    assert identifier("shoulder-pan joint", set()) == "shoulder_pan_joint"
+    assert identifier("1st", set()) == "q_1st"
+    assert identifier("sin", set()) == "sin_joint"
+    assert identifier("a.b", {"a_b"}) == "a_b_2"
+    text = (URDFS / "double_pendulum.urdf").read_text().replace('name="joint1"', 'name="joint-1"')
+    document = spec_document(read_urdf(text, "p.urdf"))
+    assert document.coordinates[0] == "joint_1"
+    assert any("joint 'joint-1': coordinate named joint_1" in note for note in document.notes)
+
+
+def test_skew_chain_with_a_prismatic_joint_as_dh_matches_pinocchio(tmp_path):
+    """A chain with skew, intersecting and parallel axes and a prismatic joint, typed here."""
+    joints = [("revolute", "0 0 0.3", "0.2 -0.4 0.9", "0 0 1"), ("revolute", "0.1 0.2 0", "0.7 0.1 -0.3", "1 0 0"),
+              ("prismatic", "0 0.3 0.1", "0 0 0", "0 1 0"), ("revolute", "0.2 0 0", "0 0 0", "0 1 0"),
+              ("revolute", "0 0 0", "1.5707963267948966 0 0", "0 0 1")]
+    parts = ['<robot name="skew">', '<link name="l0"/>']
+    for i, (kind, xyz, rpy, axis) in enumerate(joints, 1):
+        parts += [f'<link name="l{i}"><inertial><origin xyz="0.05 0.01 0.02" rpy="0.3 0.2 0.1"/><mass value="{i}"/>'
+                  f'<inertia ixx="0.3" iyy="0.2" izz="0.25" ixy="0.01" ixz="0.02" iyz="0.03"/></inertial></link>',
+                  f'<joint name="j{i}" type="{kind}"><parent link="l{i-1}"/><child link="l{i}"/>'
+                  f'<origin xyz="{xyz}" rpy="{rpy}"/><axis xyz="{axis}"/>'
+                  '<limit lower="-2" upper="2" effort="1" velocity="1"/></joint>']
+    parts.append("</robot>")
+    path = tmp_path / "skew.urdf"
+    path.write_text("\n".join(parts))
+    robot = read_urdf(path.read_bytes(), str(path))
+    oracle = PinocchioRobot(path)
+    from robotspec.kinematics.forward import forward_kinematics
+    for convention in ("standard", "modified"):
+        spec = loads_spec(dh_document(robot, convention).text)
+        q = np.random.default_rng(1).uniform(-1, 1, 5)
+        frames, _, _, _ = oracle.compute({f"j{i}": v for i, v in enumerate(q, 1)})
+        at = dict(zip(spec.coordinates, map(sympy.Float, q)))
+        ee = np.array(forward_kinematics(spec, at).end_effector.evalf(), dtype=float)
+        assert np.allclose(ee, frames["l5"], atol=1e-9)
+
+
+def test_convert_writes_a_spec_and_a_urdf(cli, tmp_path):
+    out = tmp_path / "ur5.yaml"
+    result = cli("convert", URDFS / "ur5.urdf", "--dh", "standard", "-o", out)
+    assert result.status == 0, result
+    assert "note: end effector: link 'ee_link'" in result.stderr
+    assert loads_spec(out.read_text()).n == 6
+    back = tmp_path / "ur5.urdf"
+    result = cli("convert", out, "-o", back)
+    assert result.status == 0, result
+    assert read_urdf(back.read_bytes(), str(back)).joints["shoulder_pan_joint"].kind == "revolute"
+
+
+def test_convert_options_in_the_wrong_direction_are_refused(cli):
+    assert "apply to reading a URDF" in cli("convert", "specs/ur5.yaml", "--dh", "standard").stderr
+    assert "expected standard or modified" in cli("convert", URDFS / "ur5.urdf", "--dh", "craig").stderr
+    result = cli("convert", URDFS / "ur5.urdf", "--tip", "nowhere", "--dh", "standard")
+    assert result.status == 2 and "--tip 'nowhere' is not a link" in result.stderr
