@@ -387,6 +387,122 @@ values and the Jacobian's manipulability, determinant and smallest singular valu
 # --- identification: regressor, identify, excite ------------------------------------------
 
 
+RigidOption = Annotated[bool, typer.Option(
+    "--rigid", help="The links' inertial parameters only: leave out motor inertia and friction.")]
+SeedOption = Annotated[int, typer.Option("--seed", help="Seed of the random samples and searches.")]
+
+
+def _regression(robot, set_, numeric: bool, rigid: bool, seed: int):
+    from robotspec.spec.configuration import parse_overrides, substitution
+    from robotspec.dynamics.identification import regression
+    overrides = parse_overrides(robot, set_ or [])
+    values = substitution(robot, overrides, numeric=numeric)
+    return overrides, regression(robot, values, drives=not rigid, seed=seed)
+
+
+def _numeric_values(robot, overrides) -> dict:
+    from robotspec.spec.configuration import substitution
+    return substitution(robot, overrides, numeric=True)
+
+
+@app.command()
+def regressor(spec: SpecArgument, at: AtOption = None,
+              qd: Annotated[Optional[str], typer.Option("--qd", help="Velocities, written like --at.")] = None,
+              qdd: Annotated[Optional[str], typer.Option("--qdd", help="Accelerations, written like --at.")] = None,
+              set_: SetOption = None, numeric: NumericOption = False, rigid: RigidOption = False,
+              seed: SeedOption = 0, fmt: FormatOption = "text", output: OutputOption = None,
+              abbreviate: AbbreviateOption = True) -> None:
+    """The dynamic regressor tau = Y(q, qd, qdd) beta and the base parameters tau = Yb beta_b.
+
+    beta: Khalil's ten standard parameters per link about its frame's origin, then each joint's
+    rotor inertia and friction. The base parameters are printed as regrouping formulas and checked
+    numerically (rank, Yb beta_b = Y beta). With --at (and --qd, --qdd) Y and Yb are numbers.
+    """
+    from robotspec.spec.configuration import parse_vector
+    from robotspec.render.identification import View, render_regressor
+    _check_format(fmt)
+    robot = _load(spec)
+    at_values = parse_vector(robot, at) if at is not None else None
+    if at_values is None and (qd is not None or qdd is not None):
+        raise RobotspecError("--qd and --qdd need --at (the configuration they belong to)")
+    overrides, result = _regression(robot, set_, numeric, rigid, seed)
+    view = View(overrides=overrides)
+    if at_values is not None:
+        view = View(at=at_values, qd=parse_vector(robot, qd, "--qd") if qd is not None else None,
+                    qdd=parse_vector(robot, qdd, "--qdd") if qdd is not None else None,
+                    values=_numeric_values(robot, overrides), overrides=overrides)
+    emit(render_regressor(result, fmt, view, abbreviate), output)
+
+
+@app.command()
+def identify(spec: SpecArgument,
+             data: Annotated[str, typer.Argument(help="Samples: columns q1, q1_dot, q1_ddot, tau_q1, ...",
+                                                 metavar="DATA.csv")],
+             method: Annotated[str, typer.Option("--method", help="wls (weighted, Gautier) | ols.")] = "wls",
+             set_: SetOption = None, rigid: RigidOption = False, seed: SeedOption = 0,
+             fmt: FormatOption = "text", output: OutputOption = None,
+             record: Annotated[Optional[str], typer.Option(
+                 "--record", "-r", help="Also write FILE.rrd: measured against predicted torque per joint.")] = None,
+             ) -> None:
+    """Fit the base parameters to measured torques by least squares: estimates, standard deviations,
+    condition number, residual RMS per joint."""
+    from robotspec.dynamics.identification import identify as fit_samples, read_samples
+    from robotspec.render.identification import render_identify
+    _check_format(fmt)
+    if output is not None and output.endswith(".rrd") and record is None:
+        record, output = output, None
+    robot = _load(spec)
+    samples = read_samples(data, robot)
+    overrides, result = _regression(robot, set_, False, rigid, seed)
+    fit = fit_samples(result, samples, _numeric_values(robot, overrides), method)
+    if record is not None:
+        from robotspec.record import RecordingFile
+        with RecordingFile(record) as recording:
+            recording.write_fit(robot, fit, samples.time)
+    emit(render_identify(result, fit, fmt), output)
+
+
+@app.command()
+def excite(spec: SpecArgument,
+           output: Annotated[str, typer.Option("--output", "-o", help="The trajectory CSV to write.")],
+           period: Annotated[float, typer.Option("--period", help="Period T of the trajectory, s.")] = 10.0,
+           harmonics: Annotated[int, typer.Option("--harmonics", help="Harmonics L of the Fourier series.")] = 5,
+           samples: Annotated[int, typer.Option("--samples", help="Samples over one period.")] = 100,
+           qd_max: Annotated[float, typer.Option("--qd-max", help="Velocity limit of every joint (rad/s or m/s).")] = 1.0,
+           qdd_max: Annotated[float, typer.Option(
+               "--qdd-max", help="Acceleration limit of every joint (rad/s^2 or m/s^2).")] = 2.0,
+           iterations: Annotated[int, typer.Option("--iterations", help="Steps of the descent.")] = 80,
+           simulate: Annotated[bool, typer.Option(
+               "--simulate", help="Fill tau from the spec's own parameter values.")] = False,
+           noise: Annotated[float, typer.Option("--noise", help="With --simulate: Gaussian noise sigma on tau.")] = 0.0,
+           set_: SetOption = None, rigid: RigidOption = False, seed: SeedOption = 0,
+           fmt: FormatOption = "text", summary: Annotated[Optional[str], typer.Option(
+               "--summary", help="Write the summary to FILE instead of stdout.")] = None) -> None:
+    """Write an exciting trajectory (Swevers' Fourier series within the joint limits) as DATA.csv for identify.
+
+    Reports the stacked base regressor's condition number beside a random trajectory's.
+    """
+    from robotspec.dynamics.excitation import excite as optimize, joint_limits, simulate as torques, write_csv
+    from robotspec.render.identification import render_excite
+    _check_format(fmt)
+    if noise < 0:
+        raise RobotspecError("--noise must be >= 0")
+    if noise > 0 and not simulate:
+        raise RobotspecError("--noise applies to --simulate")
+    robot = _load(spec)
+    overrides, result = _regression(robot, set_, False, rigid, seed)
+    values = _numeric_values(robot, overrides)
+    excitation = optimize(result, values, joint_limits(robot, values, qd_max, qdd_max), period, harmonics,
+                          samples, iterations=iterations, seed=seed)
+    trajectory = excitation.optimized
+    tau = None
+    if simulate:
+        tau = torques(result, values, trajectory.rows(), noise, seed)
+    write_csv(output, robot, trajectory, tau)
+    emit(render_excite(result, excitation, fmt, output), summary)
+
+
+
 # --- inverse kinematics: ik ---------------------------------------------------------------
 
 

@@ -34,6 +34,11 @@ Entity paths (stable; i is the 1-based link index, q a coordinate's name):
 ``/plots/gravity/{q}``         Scalars: the gravity torque g_q(q), when dynamics were given
 ============================== ==========================================================
 
+A fit (``robotspec identify -o fit.rrd``, :meth:`RecordingFile.write_fit`) has the timeline
+``sample`` (0 .. N-1) and, when the data has a ``t`` column, ``time`` (seconds); per
+coordinate q ``/fit/{q}/measured``, ``/fit/{q}/predicted`` (Yb beta_b at the estimate) and
+``/fit/{q}/residual`` (Scalars), and ``/fit/summary`` (static text: method, condition number).
+
 Positions and rotations are stored as float32, rerun's type for them.
 """
 
@@ -257,6 +262,28 @@ class RecordingFile:
                 raise RobotspecError(f"cannot write {self.path}: {exc.strerror or exc}") from None
         if os.path.exists(self._partial):
             os.remove(self._partial)
+
+    def write_fit(self, spec: RobotSpec, fit, time: np.ndarray | None = None) -> str:
+        """Send an identification fit (robotspec.dynamics.identification.Fit): measured and predicted torques."""
+        digest = hashlib.sha256(json.dumps([spec.content_hash, fit.method, fit.measured.tolist()]).encode())
+        self.recording_id = str(uuid.UUID(digest.hexdigest()[:32]))
+        stream = rr.RecordingStream(APPLICATION_ID, recording_id=self.recording_id, send_properties=False)
+        stream.set_sinks(rr.FileSink(self._partial))
+        stream.send_recording_name(f"{spec.name} identification ({fit.method})")
+        stream.log("/fit/summary", rr.TextDocument(
+            f"{spec.name}: {fit.method}, {fit.samples} samples, condition number {fit.condition_number:.4g}"),
+            static=True)
+        indexes = [rr.TimeColumn("sample", sequence=np.arange(fit.samples))]
+        if time is not None:
+            indexes.append(rr.TimeColumn("time", duration=np.asarray(time, dtype=float)))
+        for k, name in enumerate(spec.coordinate_names):
+            for kind, values in (("measured", fit.measured[:, k]), ("predicted", fit.predicted[:, k]),
+                                 ("residual", fit.measured[:, k] - fit.predicted[:, k])):
+                stream.send_columns(f"/fit/{name}/{kind}", indexes=indexes,
+                                    columns=rr.Scalars.columns(scalars=np.asarray(values, dtype=float)))
+        stream.flush()
+        stream.disconnect()
+        return self.recording_id
 
     def write(self, result: SweepResult, *, spawn: bool = False, connect: str | None = None,
               progress: Progress | None = None) -> str:

@@ -48,7 +48,7 @@ DESCRIPTIONS = {
     "M": "joint-space inertia matrix M(q) (n x n)",
     "C": "Coriolis and centrifugal matrix C(q, qd) (n x n) of the Christoffel symbols, M qdd + C qd + g = tau",
     "g": "gravity forces g(q) = dV_gravity/dq (n)",
-    "tau": "inverse dynamics tau = M(q) qdd + C(q, qd) qd + g(q) + damping and spring forces (n)",
+    "tau": "inverse dynamics tau = M(q) qdd + C(q, qd) qd + g(q) + damping, friction and spring forces (n)",
 }
 
 

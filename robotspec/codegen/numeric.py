@@ -32,7 +32,7 @@ import numpy as np
 import sympy
 
 from robotspec.spec.errors import RobotspecError
-from robotspec.codegen.straightline import ExpressionPrinter, optimize, program_from_matrices
+from robotspec.codegen.straightline import ExpressionPrinter, Program, optimize, program_from_matrices
 
 BLOCK = 2048
 """Rows evaluated per pass: the subexpressions of one block stay in cache."""
@@ -121,3 +121,43 @@ def _source(entries: list[sympy.Expr], inputs: int) -> tuple[str, int]:
     lines += [f"    out[:, {k}] = {printer(expr)}" for k, expr in enumerate(program.outputs["out"]) if expr != 0]
     lines.append("    return out")
     return "\n".join(lines) + "\n", program.count().total
+
+
+def compile_program(program: Program, names: Sequence[str], inputs: Sequence[sympy.Symbol],
+                    values: Mapping[sympy.Symbol, sympy.Expr] | None = None) -> Kernel:
+    """A :class:`Kernel` of the outputs ``names`` of a straight-line ``program``, printed line by line.
+
+    The program is already shared (robotspec.dynamics' customized recursions), so
+    its live assignments are printed as they are, without another CSE pass.
+    ``values`` is substituted first; a symbol left that is not an input is an error.
+    """
+    inputs = tuple(inputs)
+    placeholders = {symbol: sympy.Symbol(f"_x{i}") for i, symbol in enumerate(inputs)}
+    substitution = {**dict(values or {}), **placeholders}
+    live = program.live(names)
+    renamed = {symbol: sympy.Symbol(f"x{k}") for k, (symbol, _) in enumerate(live)}
+    substitution.update(renamed)
+    lines = [(renamed[symbol], expr.xreplace(substitution)) for symbol, expr in live]
+    shapes, entries = {}, []
+    for name in names:
+        matrix = program.outputs[name]
+        shapes[name] = matrix.shape
+        entries.extend(entry.xreplace(substitution) for entry in matrix)
+    known = set(placeholders.values()) | set(renamed.values())
+    unknown = set().union(*(e.free_symbols for _, e in lines), *(e.free_symbols for e in entries)) - known
+    if unknown:
+        names_left = sorted(symbol.name for symbol in unknown)
+        raise RobotspecError(f"no numeric value for {', '.join(names_left)}; give "
+                             f"{'it' if len(names_left) == 1 else 'each'} a value (--set NAME=VALUE)")
+    printer = ExpressionPrinter("numpy", {s: s.name for s in known})
+    source = ["def kernel(q):"]
+    source += [f"    _x{i} = q[:, {i}]" for i in range(len(inputs))]
+    source += [f"    {symbol.name} = {printer(expr)}" for symbol, expr in lines]
+    source.append(f"    out = np.zeros((q.shape[0], {len(entries)}))")
+    source += [f"    out[:, {k}] = {printer(expr)}" for k, expr in enumerate(entries) if expr != 0]
+    source.append("    return out")
+    text = "\n".join(source) + "\n"
+    namespace = {"np": np}
+    exec(compile(text, "<robotspec.codegen.numeric program>", "exec"), namespace)  # generated, no user text
+    operations = Program(tuple(lines), {"out": sympy.ImmutableMatrix(len(entries), 1, entries)}).count().total
+    return Kernel(inputs, MappingProxyType(shapes), text, operations, namespace["kernel"])

@@ -232,7 +232,7 @@ def coriolis_from_mass_matrix(program: Program, coordinates, velocities, prefix:
 # printing
 
 _FUNCTIONS = {"sin": "sin", "cos": "cos", "tan": "tan", "asin": "asin", "acos": "acos", "atan": "atan",
-              "atan2": "atan2", "exp": "exp", "log": "log"}
+              "atan2": "atan2", "exp": "exp", "log": "log", "tanh": "tanh"}
 _MODULE = {"numpy": "np.", "python": "math.", "c": ""}
 
 
@@ -263,9 +263,19 @@ class ExpressionPrinter:
         if e.is_Pow:
             return self.power(e)
         name = type(e).__name__
+        if name == "sign":
+            return self.sign(e.args[0])
         if name not in _FUNCTIONS:
             raise RobotspecError(f"cannot generate code for the function {name}")
         return f"{self.module}{_FUNCTIONS[name]}({', '.join(self(a) for a in e.args)})"
+
+    def sign(self, x) -> str:
+        """sign(x): -1, 0 or 1 (Coulomb friction)."""
+        if self.lang == "numpy":
+            return f"np.sign({self(x)})"
+        text = self.factor(x)
+        zero = "0.0" if self.lang == "c" else "0"
+        return f"(({text} > {zero}) - ({text} < {zero}))" if self.lang == "c" else f"float(({text} > 0) - ({text} < 0))"
 
     def literal(self, e) -> str:
         value = float(e)

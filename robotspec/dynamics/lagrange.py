@@ -27,6 +27,9 @@ D qdd + C qd + g + sum(terms) = tau):
 - joint springs: V = k/2 (deflection - rest)^2, the deflection being the joint value
   minus its value at q = 0; force k (deflection - rest) d(deflection)/dq;
 - viscous damping: b (d value/dt) dvalue/dq (Rayleigh dissipation b/2 value_dot^2);
+- joint friction (``friction``): f(v) dvalue/dq with v = d value/dt and
+  f(v) = fv v + fc sign(v) + f0 (fc tanh(v / smooth) when smoothed), the spec's
+  Friction.force; its viscous part adds to damping's b (both are kept as named terms);
 - point springs: V = k/2 |p - p0|^2 between a link point and a base point,
   force k J^T (p - p0), J = dp/dq;
 - motor rotor inertia: a joint-mounted motor with gear ratio r turns at r times
@@ -354,7 +357,7 @@ def _extra_terms(model: _Model, frames, velocities) -> tuple[dict, se.Basic, lis
         terms[name] = [algebra.reduce(a + b) for a, b in zip(current, vector)]
 
     for link in spec.links:
-        if link.spring is None and link.damping is None and link.motor is None:
+        if link.spring is None and link.damping is None and link.motor is None and link.friction is None:
             continue
         joint = _joint(model, link)
         if link.spring is not None:
@@ -367,6 +370,10 @@ def _extra_terms(model: _Model, frames, velocities) -> tuple[dict, se.Basic, lis
             b = model.convert(link.damping)
             rate = sum(r * v for r, v in zip(joint.rates, velocities))
             add("damping", [b * rate * r for r in joint.rates])
+        if link.friction is not None:
+            rate = sum(r * v for r, v in zip(joint.rates, velocities))
+            force = link.friction.force(rate, se.sign, se.tanh, model.convert)
+            add("friction", [force * r for r in joint.rates])
         if link.motor is not None:
             reflected = model.convert(link.motor.gear_ratio) ** 2 * model.convert(link.motor.inertia)
             motor = motor or [[ZERO] * n for _ in range(n)]
@@ -527,7 +534,7 @@ def _used(barycentric: dict, D, potential) -> dict:
 
 
 def _term_order(name: str) -> tuple:
-    kinds = ("joint_springs", "damping")
+    kinds = ("joint_springs", "damping", "friction")
     return (kinds.index(name), name) if name in kinds else (len(kinds), name)
 
 

@@ -48,9 +48,10 @@ at random samples are then dropped.
 
 Joint values may be affine in the coordinates (``theta: q2 - q1``): joint rates
 are ``B qd`` and the generalized forces ``B^T tau``. Link trees are supported.
-Joint springs, point springs, viscous damping and motor inertia add their terms
+Joint springs, point springs, viscous damping, friction and motor inertia add their terms
 to tau (as in robotspec.dynamics.lagrange: D qdd + C qd + g + terms = tau): ``r^2 Jm qdd_j``
-(also in M) and ``b qd_j`` on joint j, and the springs' gradients of
+(also in M), ``b qd_j`` and the friction force ``fv qd_j + fc sign(qd_j) + f0`` (the spec's
+Friction.force) on joint j, and the springs' gradients of
 ``k/2 (deflection - rest)^2`` (deflection: the joint value minus its value at q = 0)
 and ``k/2 |p - p0|^2``.
 """
@@ -68,7 +69,7 @@ from robotspec.spec.expr import as_sympy
 from robotspec.spec.errors import RobotspecError
 from robotspec.kinematics.forward import forward_kinematics
 from robotspec.codegen.straightline import Program
-from robotspec.spec.loader import RobotSpec
+from robotspec.spec.loader import Friction, RobotSpec
 
 INERTIAL_NAMES = ("XX", "XY", "XZ", "YY", "YZ", "ZZ", "MX", "MY", "MZ", "M")
 OUTPUTS = ("tau", "g", "M")
@@ -108,6 +109,7 @@ class JointFrame:
     motor: sympy.Expr
     damping: sympy.Expr
     spring: tuple[sympy.Expr, sympy.Expr] | None
+    friction: Friction | None = None
 
     @property
     def joint_value(self) -> sympy.Expr:
@@ -165,7 +167,7 @@ def joint_frames(spec: RobotSpec, values: Mapping | None = None) -> tuple[JointF
         centroid = (link.mass, *com, *(inertia[i, k] for i, k in _UPPER))
         frame = JointFrame(link.index, link.parent, link.joint == "prismatic", alpha, a, link.theta, link.d,
                            rates, tuple(sympy.expand(e) for e in body), tuple(sympy.expand(e) for e in centroid), motor,
-                           link.damping if link.damping is not None else sympy.Integer(0), spring)
+                           link.damping if link.damping is not None else sympy.Integer(0), spring, link.friction)
         frames.append(_substitute(frame, values) if values else frame)
     return tuple(frames)
 
@@ -174,7 +176,11 @@ def _substitute(frame: JointFrame, values: Mapping) -> JointFrame:
     def sub(e):
         return as_sympy(e).subs(values)
     spring = (sub(frame.spring[0]), sub(frame.spring[1])) if frame.spring else None
-    return replace(frame, alpha=sub(frame.alpha), a=sub(frame.a), theta=sub(frame.theta), d=sub(frame.d),
+    friction = frame.friction
+    if friction is not None:
+        friction = Friction(*(None if x is None else sub(x) for x in
+                              (friction.viscous, friction.coulomb, friction.offset, friction.smooth)))
+    return replace(frame, friction=friction, alpha=sub(frame.alpha), a=sub(frame.a), theta=sub(frame.theta), d=sub(frame.d),
                    rates=tuple(sub(r) for r in frame.rates), body=tuple(sub(e) for e in frame.body),
                    centroid=tuple(sub(e) for e in frame.centroid),
                    motor=sub(frame.motor), damping=sub(frame.damping), spring=spring)
@@ -219,6 +225,12 @@ class Symbolic:
     def sin(self, x):
         return self.let(sympy.sin(x))
 
+    def sign(self, x):
+        return self.let(sympy.sign(x))
+
+    def tanh(self, x):
+        return self.let(sympy.tanh(x))
+
     @staticmethod
     def is_number(x) -> bool:
         return as_sympy(x).is_number
@@ -233,6 +245,11 @@ class Numeric:
 
     cos = staticmethod(math.cos)
     sin = staticmethod(math.sin)
+    tanh = staticmethod(math.tanh)
+
+    @staticmethod
+    def sign(x) -> float:
+        return float((x > 0) - (x < 0))
 
     @staticmethod
     def is_number(x) -> bool:
@@ -371,7 +388,7 @@ def rnea(b, frames: Sequence[JointFrame], gravity, qd, qdd) -> list:
     for f in reversed(order):
         j, p = f.index, f.parent
         tau[j] = force[j][2] if f.prismatic else moment[j][2]
-        tau[j] = b.let(tau[j] + f.motor * accel[j] + f.damping * rate[j])
+        tau[j] = b.let(tau[j] + f.motor * accel[j] + f.damping * rate[j] + friction_force(b, f, rate[j]))
         if p:
             joint = joints[j]
             f_p = joint.to_parent(force[j])
@@ -379,6 +396,13 @@ def rnea(b, frames: Sequence[JointFrame], gravity, qd, qdd) -> list:
             force[p] = _add(b, force[p], f_p)
             moment[p] = _add(b, moment[p], n_p)
     return [tau[f.index] for f in frames]
+
+
+def friction_force(b, frame: JointFrame, rate):
+    """The joint's friction force at joint rate ``rate`` (0 without friction), through builder ``b``."""
+    if frame.friction is None:
+        return 0
+    return b.let(frame.friction.force(rate, b.sign, b.tanh))
 
 
 def _u_times(b, w, dw, r):
@@ -422,6 +446,17 @@ def crba(b, frames: Sequence[JointFrame]) -> list[list]:
             entry = force[2] if child.prismatic else moment[2]
             M[index[child.index]][k] = M[k][index[child.index]] = entry
     return M
+
+
+def carry_to_joint_frame(b, body, alpha, a) -> list:
+    """A body's ten parameters about standard-DH frame i, carried into joint frame i.
+
+    Frame i sits at Tx(a_i) Rx(alpha_i) in joint frame i (module docstring), so
+    this is the parallel-axis transfer of :func:`_transfer` with theta = d = 0.
+    """
+    zero = sympy.Integer(0)
+    frame = JointFrame(0, 0, False, alpha, a, zero, zero, (), (), (), zero, zero, None)
+    return _transfer(b, body, _Joint(b, frame))
 
 
 def _transfer(b, body, joint: _Joint):
@@ -521,7 +556,8 @@ def _numeric_frame(frame: JointFrame, point: Mapping) -> JointFrame:
     def number(e):
         return float(as_sympy(e).subs(point))
     return replace(frame, alpha=number(frame.alpha), a=number(frame.a), theta=number(frame.theta),
-                   d=number(frame.d), rates=tuple(number(r) for r in frame.rates), motor=0.0, damping=0.0)
+                   d=number(frame.d), rates=tuple(number(r) for r in frame.rates), motor=0.0, damping=0.0,
+                   friction=None)
 
 
 # ----------------------------------------------------------------------------
@@ -568,7 +604,8 @@ def craig_rnea(b, frames: Sequence[JointFrame], gravity, qd, qdd) -> list:
     tau = {}
     for f in reversed(order):
         j, p = f.index, f.parent
-        tau[j] = (force[j] if f.prismatic else moment[j])[2] + f.motor * accel[j] + f.damping * rate[j]
+        tau[j] = (force[j] if f.prismatic else moment[j])[2] + f.motor * accel[j] + f.damping * rate[j] \
+            + friction_force(b, f, rate[j])
         if p:
             f_p = _matvec(b, rotation[j], force[j])
             force[p] = _add(b, force[p], f_p)
@@ -608,7 +645,7 @@ def spring_forces(spec: RobotSpec, frames: Sequence[JointFrame], values: Mapping
     return [sympy.expand(sympy.diff(potential, q)) for q in spec.coordinates]
 
 
-def _generalized(b, frames, joint_forces):
+def generalized_forces(b, frames, joint_forces):
     """B^T tau: joint-space forces to generalized forces (B_jk = d q_j / d coordinate k)."""
     n = len(frames[0].rates) if frames else 0
     return [b.let(sum(f.rates[k] * t for f, t in zip(frames, joint_forces))) for k in range(n)]
@@ -670,7 +707,7 @@ def dynamics_program(spec: RobotSpec, values: Mapping | None = None, outputs: Se
             M = _generalized_matrix(b, frames, joint_space)
             result[name] = sympy.ImmutableMatrix(M)
         else:
-            forces = _generalized(b, frames, joint_space)
+            forces = generalized_forces(b, frames, joint_space)
             if name == "tau":
                 forces = [b.let(x + s) for x, s in zip(forces, springs)]
             result[name] = sympy.ImmutableMatrix(forces)
@@ -692,12 +729,12 @@ def plain_program(spec: RobotSpec, values: Mapping | None = None, outputs: Seque
     entries = {}
     for name in outputs:
         if name == "tau":
-            entries[name] = [x + s for x, s in zip(_generalized(b, frames, craig_rnea(b, frames, gravity, qd, qdd)),
+            entries[name] = [x + s for x, s in zip(generalized_forces(b, frames, craig_rnea(b, frames, gravity, qd, qdd)),
                                                    springs)]
         elif name == "g":
-            entries[name] = _generalized(b, frames, craig_rnea(b, frames, gravity, zeros, zeros))
+            entries[name] = generalized_forces(b, frames, craig_rnea(b, frames, gravity, zeros, zeros))
         elif name == "M":
-            columns = [_generalized(b, frames, craig_rnea(b, frames, [0, 0, 0], zeros,
+            columns = [generalized_forces(b, frames, craig_rnea(b, frames, [0, 0, 0], zeros,
                                                           [int(i == k) for i in range(n)])) for k in range(n)]
             entries[name] = [columns[c][r] for r in range(n) for c in range(n)]
         else:

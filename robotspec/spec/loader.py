@@ -32,11 +32,12 @@ JOINT_TYPES = {"revolute": "revolute", "R": "revolute", "prismatic": "prismatic"
 TOP_KEYS = ("robotspec", "name", "description", "source", "convention", "coordinates", "parameters",
             "gravity", "links", "base", "tool", "end_effector", "configurations", "springs")
 LINK_KEYS = ("name", "joint", "variable", "parent", "a", "alpha", "d", "theta", "mass", "com",
-             "inertia", "limits", "spring", "damping", "motor")
+             "inertia", "limits", "spring", "damping", "motor", "friction")
 INERTIA_KEYS = ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
 TRANSFORM_KEYS = ("xyz", "rpy")
 JOINT_SPRING_KEYS = ("k", "rest")
 MOTOR_KEYS = ("inertia", "gear_ratio")
+FRICTION_KEYS = ("viscous", "coulomb", "offset", "smooth")
 POINT_SPRING_KEYS = ("name", "link", "point", "anchor", "k")
 
 ANGLE_SNAP_TOLERANCE = 1e-6
@@ -73,6 +74,38 @@ class Motor:
 
     inertia: sympy.Expr
     gear_ratio: sympy.Expr
+
+
+@dataclass(frozen=True)
+class Friction:
+    """Joint friction, a generalized force on the joint's own rate v (left-hand side, like damping):
+    fv v + fc sign(v) + f0, or fc tanh(v / smooth) when ``smooth`` is given. A missing
+    coefficient is None (the term is absent, not a zero parameter)."""
+
+    viscous: sympy.Expr | None
+    coulomb: sympy.Expr | None
+    offset: sympy.Expr | None
+    smooth: sympy.Expr | None
+
+    def basis(self, rate, sign, tanh, convert=lambda x: x) -> dict:
+        """{'viscous': v, 'coulomb': sign(v) or tanh(v / smooth), 'offset': 1} for the coefficients present.
+
+        The friction force is sum(coefficient * basis); ``sign``, ``tanh`` and
+        ``convert`` (applied to ``smooth``) come from the caller's algebra.
+        """
+        result = {}
+        if self.viscous is not None:
+            result["viscous"] = rate
+        if self.coulomb is not None:
+            result["coulomb"] = sign(rate) if self.smooth is None else tanh(rate / convert(self.smooth))
+        if self.offset is not None:
+            result["offset"] = 1
+        return result
+
+    def force(self, rate, sign, tanh, convert=lambda x: x):
+        """fv v + fc sign(v) + f0 (fc tanh(v / smooth) when smooth), coefficients through ``convert``."""
+        return sum(convert(getattr(self, key)) * value
+                   for key, value in self.basis(rate, sign, tanh, convert).items())
 
 
 @dataclass(frozen=True)
@@ -113,6 +146,7 @@ class Link:
     damping: sympy.Expr | None
     motor: Motor | None
     position: Position
+    friction: Friction | None = None
 
     @property
     def joint_value(self) -> sympy.Expr:
@@ -549,11 +583,12 @@ class _Loader:
         spring = self.joint_spring(fields.get("spring"), what)
         damping = self.expression(fields["damping"], f"{what} damping") if "damping" in fields else None
         motor = self.motor(fields.get("motor"), what)
+        friction = self.friction(fields.get("friction"), what, values)
         line, col = _mark(node)
         return Link(index=i, name=name, joint=joint or "revolute",
                     parent=parent, a=row["a"], alpha=row["alpha"], d=row["d"], theta=row["theta"], mass=mass,
                     com=com, inertia=inertia, limits=limits, spring=spring, damping=damping, motor=motor,
-                    position=Position(line, col))
+                    position=Position(line, col), friction=friction)
 
     def check_angle(self, node, value, what) -> None:
         """Warn when a float in an angle is within 1e-6 of a multiple of pi/2."""
@@ -642,6 +677,28 @@ class _Loader:
         ratio = self.expression(fields["gear_ratio"], f"{what} motor gear_ratio") if "gear_ratio" in fields \
             else sympy.Integer(1)
         return Motor(inertia, ratio) if inertia is not None and ratio is not None else None
+
+    def friction(self, node, what, values):
+        if node is None:
+            return None
+        fields = self.mapping(node, FRICTION_KEYS, f"{what} friction")
+        if isinstance(node, yaml.MappingNode) and not fields.keys() & {"viscous", "coulomb", "offset"}:
+            self.error(node, f"{what} friction: expected at least one of viscous, coulomb, offset")
+            return None
+        entries = {key: self.expression(fields[key], f"{what} friction {key}") if key in fields else None
+                   for key in FRICTION_KEYS}
+        if any(entries[key] is None for key in fields):
+            return None
+        if entries["smooth"] is not None:
+            if entries["coulomb"] is None:
+                self.error(fields["smooth"], f"{what} friction: 'smooth' needs 'coulomb' (it smooths fc sign(v) "
+                           "into fc tanh(v / smooth))")
+                return None
+            number = _numeric(entries["smooth"], values)
+            if number is not None and number <= 0:
+                self.error(fields["smooth"], f"{what} friction: smooth is {number:g}; expected a velocity > 0")
+                return None
+        return Friction(entries["viscous"], entries["coulomb"], entries["offset"], entries["smooth"])
 
     def transform(self, node, what) -> sympy.ImmutableMatrix:
         """{xyz, rpy} -> T(xyz) Rz(yaw) Ry(pitch) Rx(roll)."""

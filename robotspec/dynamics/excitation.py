@@ -1,0 +1,190 @@
+"""Exciting trajectories for identification: periodic Fourier series (Swevers et al.).
+
+Swevers, Ganseman, Tukel, De Schutter & Van Brussel, "Optimal robot excitation
+and identification", IEEE Trans. Robotics and Automation 13(5), 1997, eq. 7:
+each coordinate follows a finite Fourier series of base pulsation w = 2 pi / T,
+
+    q_j(t)   = q0_j + sum_l a_jl / (w l) sin(w l t) - b_jl / (w l) cos(w l t)
+    qd_j(t)  = sum_l a_jl cos(w l t) + b_jl sin(w l t)
+    qdd_j(t) = sum_l -a_jl w l sin(w l t) + b_jl w l cos(w l t)      (l = 1 .. L)
+
+periodic, so that the data can be averaged over periods and the velocities and
+accelerations are known exactly. Each candidate's oscillation is centred in the
+joint's position range and scaled down (never up) until it stays within 90 % of
+the half-range and within the velocity and acceleration limits. The criterion
+is the condition number of the base regressor Yb stacked over one period's
+samples; it is minimized by a seeded random search (``candidates`` draws) then
+a shrinking random-perturbation descent (``iterations`` steps). The first random
+draw is reported beside it (a random trajectory, for comparison).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from robotspec.spec.errors import RobotspecError
+from robotspec.spec.expr import as_sympy
+from robotspec.spec.loader import RobotSpec
+from robotspec.dynamics.identification import condition_number, sample_columns, stacked
+
+DEFAULT_RANGE = {"revolute": (-math.pi, math.pi), "prismatic": (-0.5, 0.5)}
+
+
+@dataclass(frozen=True)
+class Limits:
+    """Per coordinate: position range [low, high], velocity and acceleration bounds (absolute values)."""
+
+    low: np.ndarray
+    high: np.ndarray
+    velocity: np.ndarray
+    acceleration: np.ndarray
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """Samples of one period of a Fourier trajectory and its coefficients (n x L) and offsets."""
+
+    time: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+    a: np.ndarray
+    b: np.ndarray
+    q0: np.ndarray
+    period: float
+    condition: float
+
+    def rows(self) -> np.ndarray:
+        return np.hstack([self.q, self.qd, self.qdd])
+
+
+@dataclass(frozen=True)
+class Excitation:
+    """The optimized trajectory and the random one it started from."""
+
+    optimized: Trajectory
+    random: Trajectory
+    harmonics: int
+    evaluations: int
+
+
+def joint_limits(spec: RobotSpec, values, velocity: float, acceleration: float) -> Limits:
+    """The spec's position limits (default +-pi rad, +-0.5 m) for each coordinate that is a link's joint value."""
+    low, high = [], []
+    for index, q in enumerate(spec.coordinates):
+        link = next((link for link in spec.links if link.joint_value.has(q)), None)
+        kind = link.joint if link is not None else "revolute"
+        lo, hi = DEFAULT_RANGE[kind]
+        if link is not None and link.limits is not None and index < len(spec.links):
+            bounds = [link.limits[0].subs(values), link.limits[1].subs(values)]
+            if not all(bound.is_number for bound in bounds):
+                raise RobotspecError(f"the limits of {q.name} need numbers; give their parameters with --set")
+            lo, hi = float(bounds[0]), float(bounds[1])
+        low.append(lo)
+        high.append(hi)
+    if velocity <= 0 or acceleration <= 0:
+        raise RobotspecError("--qd-max and --qdd-max must be > 0")
+    n = spec.n
+    return Limits(np.array(low), np.array(high), np.full(n, velocity), np.full(n, acceleration))
+
+
+def fourier(a: np.ndarray, b: np.ndarray, q0: np.ndarray, period: float, time: np.ndarray):
+    """(q, qd, qdd) at ``time`` (N,), each (N, n), of Swevers' series (module docstring)."""
+    w = 2 * math.pi / period
+    L = a.shape[1]
+    l = np.arange(1, L + 1)
+    phase = w * np.outer(time, l)  # (N, L)
+    s, c = np.sin(phase), np.cos(phase)
+    q = q0 + (s @ (a / (w * l)).T) - (c @ (b / (w * l)).T)
+    qd = c @ a.T + s @ b.T
+    qdd = -(s @ (a * w * l).T) + c @ (b * w * l).T
+    return q, qd, qdd
+
+
+def _feasible(a, b, limits: Limits, period, time):
+    """Centre each joint's oscillation in its range and scale it into the limits."""
+    oscillation, qd, qdd = fourier(a, b, np.zeros(len(a)), period, time)
+    half = 0.9 * (limits.high - limits.low) / 2
+    spread = (oscillation.max(axis=0) - oscillation.min(axis=0)) / 2
+    with np.errstate(divide="ignore"):
+        factor = np.minimum.reduce([np.ones(len(a)), half / spread,
+                                    limits.velocity / np.abs(qd).max(axis=0),
+                                    limits.acceleration / np.abs(qdd).max(axis=0)])
+    factor = np.where(np.isfinite(factor), factor, 1.0)
+    a, b = a * factor[:, None], b * factor[:, None]
+    middle = (oscillation.max(axis=0) + oscillation.min(axis=0)) / 2 * factor
+    q0 = (limits.high + limits.low) / 2 - middle
+    return a, b, q0
+
+
+def excite(result, values, limits: Limits, period: float = 10.0, harmonics: int = 5, samples: int = 100,
+           candidates: int = 20, iterations: int = 80, seed: int = 0) -> Excitation:
+    """A Fourier trajectory with a small condition number of the stacked Yb (module docstring)."""
+    if period <= 0 or harmonics < 1 or samples < 2:
+        raise RobotspecError("--period must be > 0, --harmonics >= 1 and --samples >= 2")
+    n = result.spec.n
+    if samples * n <= len(result.base):
+        raise RobotspecError(f"--samples {samples} gives {samples * n} equations for {len(result.base)} base "
+                             "parameters; expected more samples")
+    kernel = result.kernel(values, ("Yb",))
+    rng = np.random.default_rng(seed)
+    time = np.arange(samples) * period / samples
+
+    def evaluate(a, b):
+        a, b, q0 = _feasible(a, b, limits, period, time)
+        q, qd, qdd = fourier(a, b, q0, period, time)
+        W = stacked(kernel, np.hstack([q, qd, qdd])).reshape(samples * n, -1)
+        return Trajectory(time, q, qd, qdd, a, b, q0, period, condition_number(W))
+
+    draws = [evaluate(*rng.normal(size=(2, n, harmonics))) for _ in range(max(candidates, 1))]
+    first = draws[0]
+    best = min(draws, key=lambda t: t.condition)
+    step = 0.3
+    for _ in range(iterations):
+        scale = np.maximum(np.abs(best.a).max(), np.abs(best.b).max()) or 1.0
+        trial = evaluate(best.a + step * scale * rng.normal(size=best.a.shape),
+                         best.b + step * scale * rng.normal(size=best.b.shape))
+        if trial.condition < best.condition:
+            best = trial
+        else:
+            step = max(step * 0.95, 0.01)
+    return Excitation(best, first, harmonics, len(draws) + iterations)
+
+
+def spec_beta(result, values) -> np.ndarray:
+    """beta at the spec's values (``values`` for its parameters); an error names those without one."""
+    beta = [as_sympy(p.value).xreplace(values) for p in result.standard]
+    missing = sorted({s.name for b in beta for s in b.free_symbols})
+    if missing:
+        raise RobotspecError(f"simulating needs a value for every parameter; without one: {', '.join(missing)} "
+                             "(give them with --set NAME=VALUE)")
+    return np.array([float(b) for b in beta])
+
+
+def simulate(result, values, rows: np.ndarray, noise: float, seed: int = 0) -> np.ndarray:
+    """tau = Y beta at the spec's beta (+ Gaussian noise of standard deviation ``noise``) at ``rows``, (N, n)."""
+    beta = spec_beta(result, values)
+    Y = stacked(result.kernel(values, ("Y",)), rows, "Y")
+    tau = Y @ beta
+    if noise > 0:
+        tau = tau + np.random.default_rng(seed).normal(scale=noise, size=tau.shape)
+    return tau
+
+
+def write_csv(path: str, spec: RobotSpec, trajectory: Trajectory, tau: np.ndarray | None) -> None:
+    """DATA.csv: t, q1.., q1_dot.., q1_ddot.., tau_q1.. (tau blank without ``tau``), numbers in repr form."""
+    q, qd, qdd, names = sample_columns(spec)
+    lines = [",".join(["t", *q, *qd, *qdd, *names])]
+    for k, t in enumerate(trajectory.time):
+        cells = [t, *trajectory.q[k], *trajectory.qd[k], *trajectory.qdd[k]]
+        text = [repr(float(x)) for x in cells]
+        text += [repr(float(x)) for x in tau[k]] if tau is not None else [""] * spec.n
+        lines.append(",".join(text))
+    try:
+        with open(path, "w", encoding="utf-8") as handle:
+            handle.write("\n".join(lines) + "\n")
+    except OSError as exc:
+        raise RobotspecError(f"cannot write {path}: {exc.strerror or exc}") from None

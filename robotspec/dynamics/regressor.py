@@ -1,0 +1,265 @@
+"""The dynamic regressor: tau = Y(q, qd, qdd) beta, linear in the standard parameters beta.
+
+beta, per link i in the spec's order (Khalil & Dombre, "Modeling, Identification
+and Control of Robots", sec. 9.3.3 and 14.2):
+
+- the ten standard inertial parameters of link i about the origin of its own
+  frame i (the frame the spec gives ``com`` and ``inertia`` in), in frame-i axes,
+  Khalil's order XX_i XY_i XZ_i YY_i YZ_i ZZ_i (the inertia tensor about the
+  origin), MX_i MY_i MZ_i (the first moments m c), M_i. They relate to the spec's
+  centre of mass c and inertia about it I_c by the parallel-axis theorem
+  J = I_c + m (c.c 1 - c c^T), MS = m c (newton_euler.origin_parameters);
+- then the joint's drive parameters where the spec has them: Ia_i (the motor's
+  reflected rotor inertia r^2 Jm), fv_i (viscous: the link's ``damping`` b and its
+  ``friction.viscous`` summed, both being a force proportional to the joint rate),
+  fc_i (Coulomb, column sign(v) or tanh(v / smooth)) and f0_i (offset, column 1).
+
+tau is the generalized force of robotspec.dynamics.lagrange (D qdd + C qd + g +
+terms = tau) without the springs, whose forces are not linear in beta (a spring's
+k is not identified here).
+
+Derivation: the customized Newton-Euler recursion of robotspec.dynamics.newton_euler
+(:func:`~robotspec.dynamics.newton_euler.rnea`) run once with every body entry a
+:class:`LinearForm`, a linear combination of parameter symbols whose coefficients
+are the builder's named intermediates; tau comes out as n linear forms and Y is
+their coefficients. Link i's spec-frame parameters enter through the joint frame
+(for standard DH, carried through Tx(a_i) Rx(alpha_i) by
+newton_euler.carry_to_joint_frame), so Y is in the spec frames' parameters while
+the recursion runs in Khalil's joint frames.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, replace
+
+import sympy
+
+from robotspec.spec.expr import as_sympy
+from robotspec.spec.loader import RobotSpec
+from robotspec.codegen.straightline import Program
+from robotspec.dynamics.newton_euler import (INERTIAL_NAMES, Symbolic, acceleration_symbols, base_gravity,
+                                             carry_to_joint_frame, generalized_forces, joint_frames,
+                                             origin_parameters, rnea, velocity_symbols)
+
+DRIVE_NAMES = ("Ia", "fv", "fc", "f0")
+PARALLEL_AXIS = ("XX = Ixx + M (cy^2 + cz^2), YY = Iyy + M (cx^2 + cz^2), ZZ = Izz + M (cx^2 + cy^2), "
+                 "XY = Ixy - M cx cy, XZ = Ixz - M cx cz, YZ = Iyz - M cy cz, MX = M cx, MY = M cy, MZ = M cz "
+                 "(about link i's frame origin; c and I_c the spec's com and inertia)")
+
+
+@dataclass(frozen=True)
+class StandardParameter:
+    """One entry of beta: ``kind`` in INERTIAL_NAMES or DRIVE_NAMES of ``link`` (1-based).
+
+    ``value`` is its value from the spec, an expression in the spec's parameters
+    (a number when they all have values).
+    """
+
+    name: str
+    symbol: sympy.Symbol
+    link: int
+    kind: str
+    value: sympy.Expr
+
+
+def parameter_name(kind: str, link: int) -> str:
+    """XX2, M3, Ia1, fv1, fc1, f0_1 (the offset's index set apart from its 0)."""
+    return f"{kind}_{link}" if kind == "f0" else f"{kind}{link}"
+
+
+def _drive_values(link) -> dict:
+    values = {}
+    if link.motor is not None:
+        values["Ia"] = link.motor.gear_ratio ** 2 * link.motor.inertia
+    friction = link.friction
+    viscous = [x for x in (link.damping, friction.viscous if friction else None) if x is not None]
+    if viscous:
+        values["fv"] = sum(viscous, sympy.Integer(0))
+    if friction is not None and friction.coulomb is not None:
+        values["fc"] = friction.coulomb
+    if friction is not None and friction.offset is not None:
+        values["f0"] = friction.offset
+    return values
+
+
+def standard_parameters(spec: RobotSpec, drives: bool = True) -> tuple[StandardParameter, ...]:
+    """beta in order: per link its ten inertial parameters, then (``drives``) Ia, fv, fc, f0 where present.
+
+    A name that the spec already uses (a parameter or coordinate) gets an 'o'
+    appended until it is free, as the barycentric symbols of the equations of motion do.
+    """
+    taken = {p.name for p in spec.parameters} | set(spec.coordinate_names)
+    result = []
+
+    def add(kind, link, value):
+        name = parameter_name(kind, link.index)
+        while name in taken:
+            name += "o"
+        taken.add(name)
+        result.append(StandardParameter(name, sympy.Symbol(name, real=True), link.index, kind,
+                                        sympy.expand(as_sympy(value))))
+
+    for link in spec.links:
+        for kind, value in zip(INERTIAL_NAMES, origin_parameters(link.mass, link.com, link.inertia)):
+            add(kind, link, value)
+        if drives:
+            values = _drive_values(link)
+            for kind in DRIVE_NAMES:
+                if kind in values:
+                    add(kind, link, values[kind])
+    return tuple(result)
+
+
+# ----------------------------------------------------------------------------
+# linear forms through the Newton-Euler builder
+
+
+class LinearForm:
+    """sum_k coefficient_k * symbol_k: a quantity linear in the parameters (no constant term).
+
+    Supports what the recursions do with a body entry: sums with other forms (or
+    0), products with scalars, negation. Zero coefficients are dropped, so a
+    form equals 0 exactly when it has no terms.
+    """
+
+    __slots__ = ("terms",)
+
+    def __init__(self, terms: Mapping):
+        self.terms = {k: v for k, v in terms.items() if v != 0}
+
+    @classmethod
+    def of(cls, symbol) -> "LinearForm":
+        return cls({symbol: sympy.Integer(1)})
+
+    def __add__(self, other):
+        if isinstance(other, LinearForm):
+            terms = dict(self.terms)
+            for k, v in other.terms.items():
+                terms[k] = terms[k] + v if k in terms else v
+            return LinearForm(terms)
+        if other == 0:
+            return self
+        raise TypeError(f"a linear form plus the constant {other!r}: the dynamics are linear in the parameters")
+
+    __radd__ = __add__
+
+    def __neg__(self):
+        return LinearForm({k: -v for k, v in self.terms.items()})
+
+    def __sub__(self, other):
+        return self + (-other)
+
+    def __rsub__(self, other):
+        return (-self) + other
+
+    def __mul__(self, scalar):
+        if isinstance(scalar, LinearForm):
+            raise TypeError("a product of two linear forms is not linear in the parameters")
+        if scalar == 0:
+            return LinearForm({})
+        return LinearForm({k: v * scalar for k, v in self.terms.items()})
+
+    __rmul__ = __mul__
+
+    def __eq__(self, other):
+        if isinstance(other, LinearForm):
+            return self.terms == other.terms
+        return other == 0 and not self.terms
+
+    __hash__ = None
+
+    def coefficient(self, symbol):
+        return self.terms.get(symbol, sympy.Integer(0))
+
+    def expression(self) -> sympy.Expr:
+        return sympy.Add(*(v * k for k, v in self.terms.items()))
+
+
+class LinearBuilder(Symbolic):
+    """The Newton-Euler builder on linear forms: each coefficient becomes a named intermediate."""
+
+    def let(self, expr):
+        if isinstance(expr, LinearForm):
+            return LinearForm({k: Symbolic.let(self, v) for k, v in expr.terms.items()})
+        return Symbolic.let(self, expr)
+
+
+def spec_frame_bodies(spec: RobotSpec, parameters: Sequence[StandardParameter], values: Mapping | None = None) -> dict:
+    """{link index: its ten joint-frame body entries as linear forms in the spec-frame parameters}.
+
+    Modified DH: the frames coincide. Standard DH: carried through Tx(a_i) Rx(alpha_i)
+    (newton_euler.carry_to_joint_frame), coefficients in a_i and exact trig of alpha_i.
+    """
+    values = dict(values or {})
+    builder = LinearBuilder(name_all=False)
+    symbols = {(p.link, p.kind): p.symbol for p in parameters}
+    bodies = {}
+    for link in spec.links:
+        body = [LinearForm.of(symbols[link.index, kind]) for kind in INERTIAL_NAMES]
+        if spec.convention == "standard":
+            alpha, a = (as_sympy(x).subs(values) if values else as_sympy(x) for x in (link.alpha, link.a))
+            body = [LinearForm({k: sympy.expand(v) for k, v in x.terms.items()})
+                    for x in carry_to_joint_frame(builder, body, alpha, a)]
+        bodies[link.index] = body
+    return bodies
+
+
+def linear_tau(b, spec: RobotSpec, frames, gravity, bodies: Mapping, drives: Mapping, qd, qdd) -> list:
+    """The generalized forces as linear forms: rnea with ``bodies`` ({link: 10 forms or 0}) and ``drives``.
+
+    ``drives`` maps (link, kind) for kind in DRIVE_NAMES to the form standing for
+    that parameter: Ia enters as the motor inertia, fv as the damping coefficient,
+    fc times sign(v) (or tanh(v / smooth)) and f0 are added to the joint's force.
+    """
+    zero = LinearForm({})
+    prepared = [replace(f, body=tuple(bodies.get(f.index, [zero] * 10)), motor=drives.get((f.index, "Ia"), zero),
+                        damping=drives.get((f.index, "fv"), zero), friction=None) for f in frames]
+    joint_space = rnea(b, prepared, gravity, qd, qdd)
+    for k, f in enumerate(frames):
+        coulomb, offset = drives.get((f.index, "fc")), drives.get((f.index, "f0"))
+        if coulomb is None and offset is None:
+            continue
+        rate = b.let(sum(r * v for r, v in zip(f.rates, qd)))
+        basis = f.friction.basis(rate, b.sign, b.tanh)
+        extra = zero + (coulomb * basis["coulomb"] if coulomb is not None else 0) + (offset if offset is not None else 0)
+        joint_space[k] = b.let(joint_space[k] + extra)
+    return generalized_forces(b, frames, joint_space)
+
+
+def coefficient_matrix(forces: Sequence, symbols: Sequence) -> sympy.ImmutableMatrix:
+    """Y_kj = the coefficient of symbols[j] in forces[k]."""
+    return sympy.ImmutableMatrix([[f.coefficient(s) if isinstance(f, LinearForm) else 0 for s in symbols]
+                                  for f in forces])
+
+
+def regressor_program(spec: RobotSpec, parameters: Sequence[StandardParameter], values: Mapping | None = None,
+                      base=None, prefix: str = "r") -> Program:
+    """A straight-line Program with output "Y" (n x p, columns ``parameters``) and, with ``base``, "Yb".
+
+    ``base`` (robotspec.dynamics.base_parameters.BaseParameters) gives the base
+    parameters' columns: each is the column of one joint-frame slot (link, kind)
+    or drive parameter after regrouping. ``values`` ({symbol: value}) is
+    substituted first; the symbols left are the coordinates,
+    newton_euler.velocity_symbols / acceleration_symbols and the spec's parameters.
+    """
+    frames = joint_frames(spec, values)
+    gravity = base_gravity(spec, values)
+    qd, qdd = velocity_symbols(spec), acceleration_symbols(spec)
+    b = LinearBuilder(prefix)
+    bodies = spec_frame_bodies(spec, parameters, values)
+    drives = {(p.link, p.kind): LinearForm.of(p.symbol) for p in parameters if p.kind in DRIVE_NAMES}
+    outputs = {"Y": coefficient_matrix(linear_tau(b, spec, frames, gravity, bodies, drives, qd, qdd),
+                                       [p.symbol for p in parameters])}
+    if base is not None:
+        base_bodies, base_drives = {}, {}
+        for parameter in base.parameters:
+            form = LinearForm.of(parameter.symbol)
+            if parameter.kind in DRIVE_NAMES:
+                base_drives[parameter.link, parameter.kind] = form
+            else:
+                body = base_bodies.setdefault(parameter.link, [LinearForm({})] * 10)
+                body[INERTIAL_NAMES.index(parameter.kind)] = form
+        forces = linear_tau(b, spec, frames, gravity, base_bodies, base_drives, qd, qdd)
+        outputs["Yb"] = coefficient_matrix(forces, [p.symbol for p in base.parameters])
+    return Program(tuple(b.assignments), outputs)

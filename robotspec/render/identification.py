@@ -1,0 +1,329 @@
+"""Views of identification: ``robotspec regressor``, ``identify`` and ``excite`` (text, LaTeX, Markdown, JSON).
+
+Symbolic entries of Y and Yb are the reduced trigonometric polynomials of
+robotspec.dynamics.identification.symbolic_outputs printed in product form by
+robotspec.algebra.compact (text with the c1/s23 abbreviations and a legend; JSON
+strings that parse back with the spec's names plus q1_dot, q1_ddot and the
+parameter names of beta). With a configuration they are numbers.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import sympy
+
+from robotspec import __version__
+from robotspec.spec.expr import as_sympy
+from robotspec.algebra.canonical import expression_text, json_value, round_float
+from robotspec.algebra.compact import AngleNames, Trig, compact, to_latex, to_text
+from robotspec.dynamics.identification import Fit, Regression, symbolic_outputs
+from robotspec.dynamics.regressor import PARALLEL_AXIS
+from robotspec.render.common import Abbreviations, TextReport, header_lines, latex_name, to_json
+
+EQUATION = "tau = Y(q, qd, qdd) beta = Yb(q, qd, qdd) beta_b"
+BETA = ("beta per link i: XX_i XY_i XZ_i YY_i YZ_i ZZ_i MX_i MY_i MZ_i M_i about the origin of link i's frame "
+        "(Khalil's standard parameters), then the joint's Ia_i (rotor inertia r^2 Jm), fv_i (viscous: damping b "
+        "plus friction viscous), fc_i (Coulomb), f0_i (offset) where the spec has them; springs are not in Y")
+BASE = ("base parameters: the columns of Khalil's joint-frame parameters left after regrouping "
+        "(Gautier & Khalil 1990), each written as its formula in beta")
+
+
+@dataclass(frozen=True)
+class View:
+    """How to show a regression: symbolic, or numbers at (at, qd, qdd) with the parameters' ``values``."""
+
+    at: dict | None = None
+    qd: dict | None = None
+    qdd: dict | None = None
+    values: dict | None = None
+    overrides: dict | None = None
+
+
+class _Printer:
+    """Reduced polynomials (symengine) of one algebra as text or LaTeX."""
+
+    def __init__(self, spec, algebra, latex: bool = False, abbreviations: Abbreviations | None = None):
+        self.spec, self.algebra, self.latex, self.abbreviations = spec, algebra, latex, abbreviations
+        self.names = AngleNames(tuple(a.c.name for a in algebra.angles), tuple(a.s.name for a in algebra.angles))
+        self.dotted = {}
+        for q in spec.coordinates:
+            self.dotted[f"{q.name}_dot"] = rf"\dot{{{sympy.latex(q)}}}"
+            self.dotted[f"{q.name}_ddot"] = rf"\ddot{{{sympy.latex(q)}}}"
+
+    def __call__(self, expr) -> str:
+        tree = compact(expr, self.names, (), self.algebra.inexact)
+        return to_latex(tree, self.atom) if self.latex else to_text(tree, self.atom)
+
+    def atom(self, base) -> str:
+        if isinstance(base, Trig):
+            argument = sympy.Add(*[k * angle.value for k, angle in zip(base.k, self.algebra.angles) if k])
+            function = (sympy.cos if base.kind == "cos" else sympy.sin)(argument, evaluate=False)
+            if self.abbreviations is not None:
+                short = self.abbreviations(function)
+                if short.is_Symbol:
+                    return short.name
+            return sympy.latex(function) if self.latex else expression_text(function)
+        if not self.latex:
+            return base
+        return self.dotted.get(base) or latex_name(base)
+
+
+def _numbers(result: Regression, view: View) -> dict:
+    """{"Y": (n, p), "Yb": (n, b)} at the view's configuration."""
+    n = result.spec.n
+    row = np.zeros(3 * n)
+    for k, q in enumerate(result.spec.coordinates):
+        for block, given in enumerate((view.at, view.qd, view.qdd)):
+            if given is not None:
+                row[block * n + k] = float(as_sympy(given[q]).xreplace(view.values or {}))
+    out = result.kernel(view.values or {})(row)
+    return {name: out[name][0] for name in ("Y", "Yb")}
+
+
+def _value(expr):
+    """A JSON number, or None when the value is symbolic."""
+    expr = as_sympy(expr)
+    return json_value(expr) if expr.is_number else None
+
+
+def regressor_document(result: Regression, view: View) -> dict:
+    """The JSON document of ``robotspec regressor`` (docs/output.md)."""
+    spec = result.spec
+    document = {
+        "robotspec": 1, "version": __version__, "command": "regressor", "robot": spec.name,
+        "coordinates": list(spec.coordinate_names),
+        "velocities": [f"{c}_dot" for c in spec.coordinate_names],
+        "accelerations": [f"{c}_ddot" for c in spec.coordinate_names],
+        "parameters": [{"name": p.name, "link": p.link, "kind": p.kind, "value": _value(p.value)}
+                       for p in result.standard],
+        "base_parameters": [{"name": p.name, "definition": expression_text(p.definition), "value": _value(p.value)}
+                            for p in result.base.parameters],
+        "checks": _checks_json(result),
+    }
+    if view.at is not None:
+        numbers = _numbers(result, view)
+        document.update({name: [[round_float(float(x)) for x in row] for row in numbers[name]]
+                         for name in ("Y", "Yb")})
+        for key, given in (("at", view.at), ("qd", view.qd), ("qdd", view.qdd)):
+            if given is not None:
+                document[key] = {s.name: json_value(v) for s, v in given.items()}
+    else:
+        algebra, outputs = symbolic_outputs(result)
+        printer = _Printer(spec, algebra)
+        document.update({name: [[json_value(as_sympy(x)) if not x.free_symbols else printer(x) for x in row]
+                                for row in outputs[name]] for name in ("Y", "Yb")})
+    if view.overrides:
+        document["set"] = {name: json_value(value) for name, value in sorted(view.overrides.items())}
+    return document
+
+
+def _checks_json(result: Regression) -> dict:
+    c = result.check
+    return {"samples": c.samples, "rank": {"value": c.rank, "expected": c.count, "ok": c.rank_ok},
+            "equal": {"max_relative_error": float(f"{c.error:.3g}"), "ok": c.equal_ok},
+            "sampled": list(c.sampled), "unresolved": list(result.base.unresolved)}
+
+
+def check_lines(result: Regression) -> list[str]:
+    c = result.check
+    sampled = f" (symbolic parameters drawn from [0.5, 1.5]: {', '.join(c.sampled)})" if c.sampled else ""
+    lines = [f"[{'ok' if c.rank_ok else 'FAILED'}] numeric rank of Y stacked over {c.samples} random samples "
+             f"= {c.rank}; base parameters: {c.count}{sampled}",
+             f"[{'ok' if c.equal_ok else 'FAILED'}] Yb beta_b = Y beta at the same samples for random beta: largest "
+             f"relative difference {c.error:.2g}"]
+    if result.base.unresolved:
+        lines.append(f"[FAILED] columns left dependent (no symbolic regrouping found): "
+                     f"{', '.join(result.base.unresolved)}")
+    return lines
+
+
+def _entries(name, rows, columns, show) -> list[str]:
+    lines = []
+    for k, row in enumerate(rows):
+        for column, x in zip(columns, row):
+            if x != 0:
+                lines.append(f"{name}[{k + 1}, {column}] = {show(x)}")
+    return lines or [f"{name} = 0"]
+
+
+def _number(x) -> str:
+    return f"{round_float(float(x)):.6g}"
+
+
+def render_regressor(result: Regression, fmt: str, view: View, abbreviate: bool = True):
+    if fmt == "json":
+        return to_json(regressor_document(result, view))
+    spec = result.spec
+    latex = fmt == "latex"
+    p_names = [p.name for p in result.standard]
+    b_names = [p.name for p in result.base.parameters]
+    if view.at is not None:
+        numbers = _numbers(result, view)
+        y = _entries("Y", numbers["Y"], p_names, _number)
+        yb = _entries("Yb", numbers["Yb"], b_names, _number)
+        abbreviations = None
+    else:
+        algebra, outputs = symbolic_outputs(result)
+        abbreviations = Abbreviations(spec, latex) if abbreviate and fmt != "markdown" else None
+        printer = _Printer(spec, algebra, latex, abbreviations)
+        y = _entries("Y", outputs["Y"], p_names, printer)
+        yb = _entries("Yb", outputs["Yb"], b_names, printer)
+    standard = [f"{p.name} = {expression_text(p.value)}" for p in result.standard]
+    base = [f"{p.name} = {expression_text(p.definition)}" + ("" if _value(p.value) is None or
+                                                              p.definition == p.value else
+                                                              f"  (= {_number(p.value)})")
+            for p in result.base.parameters]
+    sections = [("standard parameters beta (p = %d), values from the spec" % len(p_names), standard),
+                ("Y, nonzero entries [row, parameter]", y),
+                ("base parameters beta_b (b = %d)" % len(b_names), base),
+                ("Yb, nonzero entries [row, base parameter]", yb),
+                ("checks", check_lines(result))]
+    intro = [EQUATION, BETA, "parallel axes: " + PARALLEL_AXIS, BASE]
+    if view.at is not None:
+        intro.append("at: " + ", ".join(f"{s} = {expression_text(v)}" for given in (view.at, view.qd, view.qdd)
+                                         if given for s, v in given.items()))
+    if fmt == "markdown":
+        out = [f"# Regressor of {spec.name}", "", *(f"- {line}" for line in intro), ""]
+        for title, lines in sections:
+            out += [f"## {title}", "", *(f"- `{line}`" for line in lines), ""]
+        return "\n".join(out)
+    if latex:
+        out = [f"% robotspec {__version__}: regressor of {spec.name}", *(f"% {line}" for line in intro),
+               r"\begin{align*}"]
+        latex_sections = [(sections[0][0], [(p.name, sympy.latex(p.value)) for p in result.standard]),
+                          (sections[1][0], [tuple(line.split(" = ", 1)) for line in y]),
+                          (sections[2][0], [(p.name, sympy.latex(p.definition)) for p in result.base.parameters]),
+                          (sections[3][0], [tuple(line.split(" = ", 1)) for line in yb])]
+        for title, pairs in latex_sections:
+            out.append(rf"&\text{{{title}}} \\")
+            out += [rf"{_latex_left(left)} &= {right} \\" for left, right in pairs]
+        out.append(r"\end{align*}")
+        out += [f"% {line}" for line in check_lines(result)]
+        return "\n".join(out) + "\n"
+    report = TextReport(spec, abbreviate=False)
+    report.abbreviations = abbreviations
+    for line in header_lines(spec):
+        report.line(line)
+    report.line()
+    for line in intro:
+        report.line(line)
+    for title, lines in sections:
+        report.line()
+        report.heading(title)
+        for line in lines:
+            style = "red" if line.startswith("[FAILED]") else "green" if line.startswith("[ok]") else None
+            report.line("  " + line, style=style)
+    return report.finish()
+
+
+def _latex_left(name: str) -> str:
+    if "[" in name:
+        head, _, rest = name.partition("[")
+        return f"{head}_{{{rest.rstrip(']').replace(' ', '')}}}"
+    return latex_name(name)
+
+
+# ----------------------------------------------------------------------------
+# identify
+
+
+def identify_document(result: Regression, fit: Fit) -> dict:
+    """The JSON document of ``robotspec identify`` (docs/output.md)."""
+    def number(x):
+        return None if not math.isfinite(float(x)) else round_float(float(x))
+    return {
+        "robotspec": 1, "version": __version__, "command": "identify", "robot": result.spec.name,
+        "method": fit.method, "samples": fit.samples,
+        "base_parameters": [{"name": name, "definition": expression_text(p.definition), "estimate": number(e),
+                             "std": number(s), "relative_std": number(r)}
+                            for name, p, e, s, r in zip(fit.names, result.base.parameters, fit.estimate, fit.std,
+                                                        fit.relative_std)],
+        "condition_number": number(fit.condition_number),
+        "residual_rms": [number(x) for x in fit.residual_rms],
+        "coordinates": list(result.spec.coordinate_names),
+    }
+
+
+def render_identify(result: Regression, fit: Fit, fmt: str):
+    document = identify_document(result, fit)
+    if fmt == "json":
+        return to_json(document)
+    method = {"wls": "weighted least squares (Gautier: weights 1/sigma_j from each joint's residual)",
+              "ols": "ordinary least squares"}[fit.method]
+    head = ["parameter", "estimate", "std", "relative std %"]
+    rows = [[p["name"], _cell(p["estimate"]), _cell(p["std"]), _cell(p["relative_std"], 3)]
+            for p in document["base_parameters"]]
+    summary = [f"{fit.samples} samples x {len(fit.residual_rms)} joints, {len(rows)} base parameters; {method}",
+               f"condition number of the stacked regressor: {_cell(fit.condition_number, 4)}",
+               "residual RMS per joint: " + ", ".join(f"{c} {_cell(x, 4)}" for c, x in
+                                                     zip(result.spec.coordinate_names, fit.residual_rms))]
+    if fmt in ("markdown", "latex"):
+        if fmt == "latex":
+            body = " \\\\\n".join(" & ".join(f"${latex_name(r[0])}$" if i == 0 else r[i] for i in range(4)) for r in rows)
+            return ("% " + "\n% ".join(summary) + "\n\\begin{tabular}{lrrr}\n" + " & ".join(head)
+                    + " \\\\\n\\hline\n" + body + "\n\\end{tabular}\n")
+        table = ["| " + " | ".join(head) + " |", "|---|---:|---:|---:|"]
+        table += ["| `" + r[0] + "` | " + " | ".join(r[1:]) + " |" for r in rows]
+        return f"# Identified base parameters of {result.spec.name}\n\n" + "\n".join(f"- {s}" for s in summary) \
+            + "\n\n" + "\n".join(table) + "\n"
+    report = TextReport(result.spec, abbreviate=False)
+    for line in header_lines(result.spec):
+        report.line(line)
+    report.line()
+    for line in summary:
+        report.line(line)
+    report.line()
+    report.heading("base parameters")
+    widths = [max(len(head[i]), *(len(r[i]) for r in rows)) for i in range(4)]
+    report.line("  " + "  ".join(h.ljust(widths[0]) if i == 0 else h.rjust(widths[i]) for i, h in enumerate(head)))
+    for r in rows:
+        report.line("  " + "  ".join(c.ljust(widths[0]) if i == 0 else c.rjust(widths[i]) for i, c in enumerate(r)))
+    return report.finish()
+
+
+def _cell(value, digits: int = 6) -> str:
+    if value is None or (isinstance(value, float) and not math.isfinite(value)):
+        return "inf"
+    return f"{value:.{digits}g}"
+
+
+# ----------------------------------------------------------------------------
+# excite
+
+
+def excite_document(result: Regression, excitation, path: str | None) -> dict:
+    """The JSON summary of ``robotspec excite`` (docs/output.md)."""
+    best, first = excitation.optimized, excitation.random
+    return {
+        "robotspec": 1, "version": __version__, "command": "excite", "robot": result.spec.name,
+        "condition_number": round_float(best.condition) if math.isfinite(best.condition) else None,
+        "random_condition_number": round_float(first.condition) if math.isfinite(first.condition) else None,
+        "period": best.period, "harmonics": excitation.harmonics, "samples": len(best.time),
+        "evaluations": excitation.evaluations, "output": path,
+        "a": [[round_float(x) for x in row] for row in best.a], "b": [[round_float(x) for x in row] for row in best.b],
+        "q0": [round_float(x) for x in best.q0],
+    }
+
+
+def render_excite(result: Regression, excitation, fmt: str, path: str | None):
+    document = excite_document(result, excitation, path)
+    if fmt == "json":
+        return to_json(document)
+    lines = [f"Fourier trajectory (Swevers): period {document['period']:g} s, {document['harmonics']} harmonics, "
+             f"{document['samples']} samples, {len(result.base)} base parameters",
+             f"condition number of the stacked base regressor: {_cell(excitation.optimized.condition, 4)} "
+             f"(a random trajectory of the same form: {_cell(excitation.random.condition, 4)}; "
+             f"{document['evaluations']} trajectories tried)"]
+    if path:
+        lines.append(f"wrote {path}")
+    if fmt == "markdown":
+        return "\n".join(f"- {line}" for line in lines) + "\n"
+    if fmt == "latex":
+        return "\n".join(f"% {line}" for line in lines) + "\n"
+    report = TextReport(result.spec, abbreviate=False)
+    for line in lines:
+        report.line(line)
+    return report.finish()
