@@ -1,0 +1,328 @@
+"""Generated inverse kinematics: a closed form (robotspec.ik.closed_form) as NumPy or C99.
+
+The program follows the closed form's order of evaluation along a tree of branches:
+a two-branch step (a sign sigma = +1, -1) splits the remaining program in two, so
+that what comes before it is computed once. Each step is printed as
+robotspec.ik.closed_form documents it:
+
+- pair: for each kept pair (S, C, D); the one with the largest |D| gives
+  q = atan2(S D, C D);
+- single: q = atan2(b, a) + sigma atan2(sqrt(max(a^2 + b^2 - e^2, 0)), e); the branch is
+  valid where a^2 + b^2 - e^2 >= -TOLERANCE (a^2 + b^2 + e^2);
+- linear: d = -e/a with the largest |a| of the kept equations;
+- quadratic: d = (-b + sigma sqrt(max(b^2 - 4 a e, 0)))/(2a), valid likewise.
+
+Angles are returned in (-pi, pi] (q = pi - ((pi - q) mod 2 pi)). The input T is the
+world pose of the end effector, tool included; base^-1 T tool^-1 is formed first.
+Every expression goes through robotspec.codegen.straightline.ExpressionPrinter, the
+printer of every generated function; only the selections (np.where / if) and the
+clamped square roots are written here.
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+
+import sympy
+
+from robotspec import __version__
+from robotspec.codegen.straightline import ExpressionPrinter
+from robotspec.ik.closed_form import ClosedForm, Definition, Step
+
+TOLERANCE = 1e-10
+"""A discriminant counts as >= 0 down to -TOLERANCE times the squared size of its terms."""
+
+
+@dataclass(frozen=True)
+class IKProgram:
+    """The generated ik's shape: k solutions of n coordinates, and whether angles wrap."""
+
+    solutions: int
+    coordinates: tuple[str, ...]
+    angles: tuple[bool, ...]
+
+
+def _c_identifier(text: str) -> str:
+    out = "".join(ch if ch.isalnum() or ch == "_" else "_" for ch in text)
+    return out if out and not out[0].isdigit() else f"robot_{out}"
+
+
+class _Writer:
+    """Lines of one language for the branch tree of a closed form."""
+
+    def __init__(self, form: ClosedForm, lang: str, base: sympy.Matrix, tool: sympy.Matrix):
+        self.form = form
+        self.lang = lang
+        self.numpy = lang == "numpy"
+        self.lines: list[str] = []
+        self.counter = itertools.count()
+        self.coordinates = list(form.spec.coordinates)
+        self.angles = [q in _angles(form) for q in self.coordinates]
+        self.branches = form.branch_signs()
+        self.base = base
+        self.tool = tool
+        self.mutable: set = set()
+
+    def name(self, stem: str) -> str:
+        return f"{stem}{next(self.counter)}"
+
+    def assign(self, indent: str, expr: sympy.Expr, env: dict, stem: str = "t") -> str:
+        """Print ``expr`` (symbols renamed by ``env``) into a new variable; its name."""
+        expr = expr.xreplace(env["subs"])
+        replacements, (reduced,) = sympy.cse([expr], symbols=sympy.numbered_symbols("_cse"), optimizations=None)
+        names = dict(env["names"])
+        for symbol, sub in replacements:
+            local = self.name("t")
+            names[symbol] = local
+            self.line(indent, local, ExpressionPrinter(self.lang, names)(sub))
+        target = self.name(stem)
+        self.line(indent, target, ExpressionPrinter(self.lang, names)(reduced))
+        return target
+
+    def line(self, indent: str, target: str, text: str) -> None:
+        if self.numpy:
+            self.lines.append(f"{indent}{target} = {text}")
+        elif target in self.mutable:
+            self.lines.append(f"{indent}{target} = {text};")
+        else:
+            self.lines.append(f"{indent}const double {target} = {text};")
+
+    def known(self, env: dict, symbol: sympy.Symbol, name: str, angle: bool, indent: str) -> dict:
+        """``env`` with ``symbol`` named; an angle's cos and sin computed once."""
+        env = {"subs": dict(env["subs"]), "names": dict(env["names"])}
+        stand_in = sympy.Symbol(name)
+        env["names"][stand_in] = name
+        env["subs"][symbol] = stand_in
+        if angle:
+            module = "np." if self.numpy else ""
+            for function in (sympy.cos, sympy.sin):
+                local = self.name("c" if function is sympy.cos else "s")
+                self.line(indent, local, f"{module}{function.__name__}({name})")
+                local_symbol = sympy.Symbol(local)
+                env["names"][local_symbol] = local
+                env["subs"][function(symbol)] = local_symbol
+        return env
+
+    def select(self, indent: str, chosen: list[str], options: list[list[str]]) -> None:
+        """chosen = the option with the largest |first entry| (a determinant or a coefficient)."""
+        first = options[0]
+        if self.numpy:
+            for target, value in zip(chosen, first):
+                self.line(indent, target, value)
+            for option in options[1:]:
+                mask = self.name("m")
+                self.line(indent, mask, f"np.abs({option[0]}) > np.abs({chosen[0]})")
+                for target, value in zip(chosen[::-1], option[::-1]):
+                    self.line(indent, target, f"np.where({mask}, {value}, {target})")
+        else:
+            for target, value in zip(chosen, first):
+                self.lines.append(f"{indent}double {target} = {value};")
+            for option in options[1:]:
+                assignments = " ".join(f"{t} = {v};" for t, v in zip(chosen, option))
+                self.lines.append(f"{indent}if (fabs({option[0]}) > fabs({chosen[0]})) {{ {assignments} }}")
+
+    def clamp_sqrt(self, indent: str, disc: str) -> str:
+        root = self.name("r")
+        self.line(indent, root, f"np.sqrt(np.maximum({disc}, 0.0))" if self.numpy else f"sqrt(fmax({disc}, 0.0))")
+        return root
+
+    def validity(self, indent: str, disc: str, terms: list[str], valid: str) -> str:
+        scale = " + ".join(f"{t}*{t}" for t in terms)
+        out = self.name("v")
+        if self.numpy:
+            self.line(indent, out, f"{valid} & ({disc} >= -{TOLERANCE!r}*({scale}))")
+        else:
+            self.lines.append(f"{indent}const int {out} = {valid} && ({disc} >= -{TOLERANCE!r}*({scale}));")
+        return out
+
+    def emit(self, index: int, path: tuple[int, ...], env: dict, valid: str, values: dict, indent: str) -> None:
+        order = self.form.order
+        if index == len(order):
+            self.leaf(path, values, valid, indent)
+            return
+        item = order[index]
+        if isinstance(item, Definition):
+            for symbol, expr in zip(item.symbols, item.exprs):
+                name = self.assign(indent, expr, env, "w")
+                env = self.known(env, symbol, name, False, indent)
+            self.emit(index + 1, path, env, valid, values, indent)
+            return
+        step: Step = item
+        angle = step.coordinate in _angles(self.form)
+        if step.kind == "pair":
+            options = []
+            for s, c, d in step.options:
+                options.append([self.assign(indent, d, env), self.assign(indent, s, env), self.assign(indent, c, env)])
+            chosen = [self.name("d"), self.name("sn"), self.name("cs")]
+            self.mutable.update(chosen)
+            self.select(indent, chosen, options)
+            value = self.name("q")
+            self.line(indent, value, f"{'np.' if self.numpy else ''}atan2({chosen[1]}*{chosen[0]}, {chosen[2]}*{chosen[0]})")
+            self.emit(index + 1, path, self.known(env, step.coordinate, value, angle, indent), valid,
+                      {**values, step.coordinate: value}, indent)
+            return
+        if step.kind == "linear":
+            options = [[self.assign(indent, a, env), self.assign(indent, e, env)] for a, e in step.options]
+            chosen = [self.name("a"), self.name("e")]
+            self.mutable.update(chosen)
+            self.select(indent, chosen, options)
+            value = self.name("q")
+            self.line(indent, value, f"-{chosen[1]}/{chosen[0]}")
+            self.emit(index + 1, path, self.known(env, step.coordinate, value, angle, indent), valid,
+                      {**values, step.coordinate: value}, indent)
+            return
+        a, b, e = (self.assign(indent, x, env) for x in step.coefficients)
+        if step.kind == "single":
+            disc = self.name("disc")
+            self.line(indent, disc, f"{a}*{a} + {b}*{b} - {e}*{e}")
+            ok = self.validity(indent, disc, [a, b, e], valid)
+            root = self.clamp_sqrt(indent, disc)
+            module = "np." if self.numpy else ""
+            base = self.name("t")
+            self.line(indent, base, f"{module}atan2({b}, {a})")
+            for sign in (1, -1):
+                value = self.name("q")
+                self.line(indent, value, f"{base} {'+' if sign > 0 else '-'} {module}atan2({root}, {e})")
+                self.emit(index + 1, path + (sign,), self.known(env, step.coordinate, value, angle, indent), ok,
+                          {**values, step.coordinate: value}, indent)
+            return
+        disc = self.name("disc")
+        self.line(indent, disc, f"{b}*{b} - 4.0*{a}*{e}")
+        ok = self.validity(indent, disc, [b, f"2.0*{a}", f"2.0*{e}"], valid)
+        root = self.clamp_sqrt(indent, disc)
+        for sign in (1, -1):
+            value = self.name("q")
+            self.line(indent, value, f"(-{b} {'+' if sign > 0 else '-'} {root})/(2.0*{a})")
+            self.emit(index + 1, path + (sign,), self.known(env, step.coordinate, value, angle, indent), ok,
+                      {**values, step.coordinate: value}, indent)
+
+    def leaf(self, path, values, valid, indent) -> None:
+        k = self.branches.index(path)
+        n = len(self.coordinates)
+        for j, q in enumerate(self.coordinates):
+            value = values[q]
+            if self.angles[j]:
+                value = f"_wrap({value})"
+            if self.numpy:
+                self.lines.append(f"{indent}q[:, {k}, {j}] = {value}")
+            else:
+                self.lines.append(f"{indent}q[{k * n + j}] = {value};")
+        if self.numpy:
+            self.lines.append(f"{indent}valid[:, {k}] = {valid} & np.all(np.isfinite(q[:, {k}]), axis=-1)")
+        else:
+            check = " && ".join(f"isfinite(q[{k * n + j}])" for j in range(n))
+            self.lines.append(f"{indent}valid[{k}] = {valid} && {check};")
+            self.lines.append(f"{indent}found += valid[{k}];")
+
+    def inputs(self, indent: str) -> dict:
+        """T' = base^-1 T tool^-1 entries named for the target's symbols."""
+        form = self.form
+        t = sympy.Matrix(4, 4, lambda r, c: sympy.Symbol(f"T{r}{c}") if r < 3 else (1 if r == c else 0))
+        names = {t[r, c]: (f"Tc[{r}, {c}]" if self.numpy else f"T[{4 * r + c}]") for r in range(3) for c in range(4)}
+        pose = (_inverse(self.base) * t * _inverse(self.tool)).applyfunc(sympy.expand)
+        env = {"subs": {}, "names": names}
+        if form.point is not None:
+            point = pose * sympy.Matrix([*form.point, 1])
+            for symbol, expr in zip(form.target, point[:3]):
+                env = self.known(env, symbol, self.assign(indent, expr, env, "p"), False, indent)
+        else:
+            for r in range(3):
+                for c in range(4):
+                    env = self.known(env, form.target[r, c], self.assign(indent, pose[r, c], env, "p"), False, indent)
+        return env
+
+
+def _inverse(h: sympy.Matrix) -> sympy.Matrix:
+    r = h[:3, :3].T
+    return sympy.Matrix(sympy.BlockMatrix([[r, -r * h[:3, 3]], [sympy.zeros(1, 3), sympy.ones(1, 1)]]))
+
+
+def _angles(form: ClosedForm) -> set:
+    spec = form.spec
+    return {q for q in spec.coordinates if any(link.joint == "revolute" and link.theta.has(q) for link in spec.links)}
+
+
+def _shape(form: ClosedForm) -> IKProgram:
+    coordinates = form.spec.coordinates
+    return IKProgram(form.solutions, tuple(q.name for q in coordinates), tuple(q in _angles(form) for q in coordinates))
+
+
+def numpy_source(form: ClosedForm, base, tool, header: bool = True) -> str:
+    """The NumPy module text of ``ik(T)`` (module docstring); ``header``: the docstring."""
+    writer = _Writer(form, "numpy", sympy.Matrix(base), sympy.Matrix(tool))
+    shape = _shape(form)
+    k, n = shape.solutions, len(shape.coordinates)
+    body = "    "
+    writer.lines = []
+    env = writer.inputs(body)
+    writer.emit(0, (), env, "ok", {}, body)
+    out = []
+    if header:
+        out += ['"""' + _doc(form, "numpy") + '"""', ""]
+    out += ["import numpy as np", "", f"COORDINATES = {shape.coordinates!r}", f"SOLUTIONS = {k}",
+            f"BRANCHES = {tuple(_branch_names(form))!r}", "", "",
+            "def _wrap(q):", '    """Angles into (-pi, pi]."""', "    return np.pi - np.mod(np.pi - q, 2.0*np.pi)", "", "",
+            "def ik(T):",
+            '    """Every closed-form solution reaching the pose T ((4, 4) or (N, 4, 4), world frame, tool included).',
+            "",
+            f"    Returns (q, valid): q of shape ({k}, {n}) or (N, {k}, {n}), solution i the branch BRANCHES[i]; valid",
+            f"    ({k},) or (N, {k}), False where a square root's argument is negative (out of reach).",
+            '    """',
+            "    T = np.asarray(T, dtype=float)",
+            "    single = T.ndim == 2",
+            "    if T.shape[-2:] != (4, 4) or T.ndim not in (2, 3):",
+            "        raise ValueError(f'expected T of shape (4, 4) or (N, 4, 4); got {T.shape}')",
+            "    T = T.reshape(-1, 4, 4)",
+            "    Tc = np.ascontiguousarray(np.moveaxis(T, 0, -1))",
+            f"    q = np.full((T.shape[0], {k}, {n}), np.nan)",
+            f"    valid = np.zeros((T.shape[0], {k}), dtype=bool)",
+            "    ok = np.ones(T.shape[0], dtype=bool)",
+            "    with np.errstate(invalid='ignore', divide='ignore'):"]
+    out += ["    " + line for line in writer.lines]
+    out += ["    if single:", "        return q[0], valid[0]", "    return q, valid", ""]
+    return "\n".join(out)
+
+
+def c_source(form: ClosedForm, base, tool, prefix: str) -> dict[str, str]:
+    """{"header": ..., "source": ...} of ``int <prefix>_ik(const double T[16], double q[k*n], int valid[k])``."""
+    writer = _Writer(form, "c", sympy.Matrix(base), sympy.Matrix(tool))
+    shape = _shape(form)
+    k, n = shape.solutions, len(shape.coordinates)
+    prefix = _c_identifier(prefix)
+    writer.lines = []
+    env = writer.inputs("    ")
+    writer.emit(0, (), env, "1", {}, "    ")
+    signature = f"int {prefix}_ik(const double T[16], double q[{k * n}], int valid[{k}])"
+    doc = ["/*", *(f" * {line}".rstrip() for line in _doc(form, "c").splitlines()), " */"]
+    header = [*doc, f"#ifndef {prefix.upper()}_IK_H", f"#define {prefix.upper()}_IK_H", "",
+              f"#define {prefix.upper()}_IK_SOLUTIONS {k}", f"#define {prefix.upper()}_IK_COORDINATES {n}", "",
+              f"{signature};", "", f"#endif /* {prefix.upper()}_IK_H */", ""]
+    source = ["#include <math.h>", "",
+              "static double wrap_angle(double q)", "{",
+              "    double r = fmod(M_PI - q, 2.0*M_PI);", "    if (r < 0.0) r += 2.0*M_PI;", "    return M_PI - r;", "}",
+              "", signature, "{", "    int found = 0;"]
+    source += [line.replace("_wrap(", "wrap_angle(").replace("atan2(", "atan2(") for line in writer.lines]
+    source += ["    return found;", "}", ""]
+    return {"header": "\n".join(header), "source": "\n".join(source)}
+
+
+def _branch_names(form: ClosedForm) -> list[str]:
+    from robotspec.ik.branches import branch_name
+    return [branch_name(form, signs) for signs in form.branch_signs()]
+
+
+def _doc(form: ClosedForm, lang: str) -> str:
+    spec = form.spec
+    name = "".join(ch for ch in spec.name if ch.isalnum() or ch in "-_ .")
+    shape = _shape(form)
+    lines = [f"{name}: closed-form inverse kinematics ik(T), generated by robotspec {__version__}.",
+             "Do not edit: regenerate with `robotspec codegen --what ik`.",
+             "",
+             f"Coordinates: {', '.join(shape.coordinates)}; {shape.solutions} solutions (branches):"]
+    lines += [f"  {i}: {b}" for i, b in enumerate(_branch_names(form))]
+    lines += ["T: the end effector's pose in the world frame (tool included), 4 x 4"
+              + (" row-major." if lang == "c" else "."),
+              "Angles in (-pi, pi] rad; lengths in the spec's units. A solution is not valid where its",
+              "formulas have no real value (the pose is out of reach on that branch)."]
+    return "\n".join(lines) + "\n"
