@@ -1,12 +1,17 @@
 """Symbolic recursive Newton-Euler: tau(q, qd, qdd), g(q) and M(q) as straight-line programs.
 
 The robot is first recast in joint frames (Craig's modified DH, Khalil's
-notation): the frame of link j sits on joint j's axis, reached from its
-parent's joint frame by ``Rx(alpha) Tx(a) Rz(theta) Tz(d)``. A standard-DH
-chain (Spong) becomes one by regrouping ``A_1 A_2 ... = Rz Tz [Tx(a_1) Rx(alpha_1)
-Rz Tz] ...``: link j's joint frame takes its parent's (a, alpha), and the link's
-centre of mass and inertia are carried from its distal DH frame into the joint
-frame through the constant ``Tx(a_j) Rx(alpha_j)``.
+notation), from the factors of robotspec.kinematics.model: each moving factor
+becomes a joint frame on its axis (its z axis), reached from the previous joint
+frame by ``F Rx(alpha) Tx(a) Rz(theta) Tz(d)``, where ``F`` is a fixed
+transform (identity for DH rows) and the constant factors along the moving axis
+join theta or d. A standard-DH chain (Spong) becomes one by regrouping
+``A_1 A_2 ... = Rz Tz [Tx(a_1) Rx(alpha_1) Rz Tz] ...``: link j's joint frame takes
+its parent's (a, alpha), and the link's centre of mass and inertia are carried
+from its own frame into the joint frame through the constant factors left after
+the last motion (``Tx(a_j) Rx(alpha_j)``). A link with several moving factors (a
+coordinate in a or alpha) gets a massless joint frame for each but the last; a
+general joint's axis u is turned onto z by a constant rotation.
 
 Each body is described by Khalil's ten standard inertial parameters about the
 frame origin, linear in the dynamics: the inertia tensor J (XX XY XZ YY YZ ZZ),
@@ -67,6 +72,7 @@ import sympy
 from robotspec.spec.expr import as_sympy
 from robotspec.spec.errors import RobotspecError
 from robotspec.kinematics.forward import forward_kinematics
+from robotspec.kinematics.model import FIXED, ROTATION, TRANSLATION, Factor, joint_factor, joint_factors, moves
 from robotspec.codegen.straightline import Program
 from robotspec.spec.loader import RobotSpec
 
@@ -87,7 +93,11 @@ def acceleration_symbols(spec: RobotSpec) -> tuple[sympy.Symbol, ...]:
 
 @dataclass(frozen=True)
 class JointFrame:
-    """Link ``index`` seen from its parent's joint frame: Rx(alpha) Tx(a) Rz(theta) Tz(d).
+    """Joint frame ``index`` seen from its parent's: F Rx(alpha) Tx(a) Rz(theta) Tz(d).
+
+    ``index`` is the link's index for the frame that carries the link's body,
+    above the number of links for a massless frame of an earlier moving factor.
+    ``fixed`` is F as (R rows, P), or None for the identity.
 
     ``rates[k]`` is d(joint value)/d(q_k), constant; ``body`` holds the ten
     inertial parameters (INERTIAL_NAMES) about the frame origin in frame axes;
@@ -108,6 +118,7 @@ class JointFrame:
     motor: sympy.Expr
     damping: sympy.Expr
     spring: tuple[sympy.Expr, sympy.Expr] | None
+    fixed: tuple | None = None
 
     @property
     def joint_value(self) -> sympy.Expr:
@@ -130,57 +141,149 @@ def origin_parameters(mass, com, inertia) -> tuple[sympy.Expr, ...]:
             mass * c[0], mass * c[1], mass * c[2], mass)
 
 
+def _z_to(u) -> sympy.Matrix:
+    """A constant rotation taking e_z to the unit vector u (Rodrigues about e_z x u)."""
+    u = sympy.Matrix(u)
+    if list(u) == [0, 0, 1]:
+        return sympy.eye(3)
+    if list(u) == [0, 0, -1]:
+        return sympy.diag(1, -1, -1)
+    v = sympy.Matrix([-u[1], u[0], 0])
+    skew = sympy.Matrix([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
+    return (sympy.eye(3) + skew + skew * skew / (1 + u[2])).applyfunc(sympy.simplify)
+
+
+def _along(factor: Factor, axis: int) -> bool:
+    """A constant screw factor about/along local coordinate axis ``axis``."""
+    return factor.kind != FIXED and factor.coordinate_axis == axis
+
+
+def _product(factors) -> sympy.Matrix:
+    product = sympy.eye(4)
+    for factor in factors:
+        product = product * factor.transform()
+    return product
+
+
+def _rotation_factor(matrix: sympy.Matrix) -> Factor:
+    transform = sympy.eye(4)
+    transform[:3, :3] = matrix
+    return Factor(FIXED, "axis", matrix=sympy.ImmutableMatrix(transform))
+
+
 def joint_frames(spec: RobotSpec, values: Mapping | None = None) -> tuple[JointFrame, ...]:
     """The spec's links as joint frames, with ``values`` substituted; see the module docstring.
 
-    Raises RobotspecError when a joint value is not affine in the coordinates or a
-    fixed DH entry depends on them.
+    Raises RobotspecError when a moving factor's value is not affine in the coordinates.
     """
     values = dict(values or {})
     coordinates = set(spec.coordinates)
+    zero = sympy.Integer(0)
     frames = []
-    for link in spec.links:
-        if link.origin is not None:
-            raise RobotspecError(f"link {link.index} ({link.name}): the Newton-Euler route does not take general "
-                                 "joints yet")
-        fixed = [("a", link.a), ("alpha", link.alpha),
-                 ("theta" if link.joint == "prismatic" else "d", link.theta if link.joint == "prismatic" else link.d)]
-        for name, entry in fixed:
-            if entry.free_symbols & coordinates:
-                raise RobotspecError(f"link {link.index} ({link.name}): {name} = {entry} depends on the coordinates; "
-                                     "the Newton-Euler route needs only the joint's own value to move")
-        rates = tuple(sympy.diff(link.joint_value, q) for q in spec.coordinates)
-        if any(rate.free_symbols & coordinates for rate in rates):
-            raise RobotspecError(f"link {link.index} ({link.name}): joint value {link.joint_value} is not affine in "
-                                 "the coordinates; the Newton-Euler route needs constant + linear combination of them")
-        if spec.convention == "standard":
-            parent = spec.links[link.parent - 1] if link.parent else None
-            alpha, a = (parent.alpha, parent.a) if parent else (sympy.Integer(0), sympy.Integer(0))
-            carry = _rx(link.alpha)
-            com = carry * sympy.Matrix(link.com) + sympy.Matrix([link.a, 0, 0])
-            inertia = carry * sympy.Matrix(link.inertia) * carry.T
-        else:
-            alpha, a = link.alpha, link.a
-            com, inertia = sympy.Matrix(link.com), sympy.Matrix(link.inertia)
-        body = origin_parameters(link.mass, com, inertia)
-        motor = link.motor.gear_ratio ** 2 * link.motor.inertia if link.motor else sympy.Integer(0)
-        spring = (link.spring.k, link.spring.rest) if link.spring else None
-        centroid = (link.mass, *com, *(inertia[i, k] for i, k in _UPPER))
-        frame = JointFrame(link.index, link.parent, link.joint == "prismatic", alpha, a, link.theta, link.d,
-                           rates, tuple(sympy.expand(e) for e in body), tuple(sympy.expand(e) for e in centroid), motor,
-                           link.damping if link.damping is not None else sympy.Integer(0), spring)
-        frames.append(_substitute(frame, values) if values else frame)
+    carry: dict[int, list] = {0: []}   # constant factors from a link's last joint frame to its frame
+    frame_of: dict[int, int] = {0: 0}  # the joint frame a link's frame hangs on
+    virtual = len(spec.links)
+    for link in _tree(spec):
+        factors = joint_factors(spec, link)
+        moving = [k for k, f in enumerate(factors) if moves(f, coordinates)]
+        own = joint_factor(spec, link)
+        pending = list(carry[link.parent])
+        parent = frame_of[link.parent]
+        k = 0
+        while k < len(factors):
+            factor = factors[k]
+            if k not in moving:
+                if factor.kind == FIXED or factor.value != 0:
+                    pending.append(factor)
+                k += 1
+                continue
+            position = k
+            rates = tuple(sympy.diff(factor.value, q) for q in spec.coordinates)
+            if any(rate.free_symbols & coordinates for rate in rates):
+                raise RobotspecError(f"link {link.index} ({link.name}): {factor.name} = {factor.value} is not affine "
+                                     "in the coordinates; the Newton-Euler route needs constant + linear combination "
+                                     "of them")
+            post = []
+            if factor.coordinate_axis != 2:
+                turn = _z_to(factor.axis)
+                pending.append(_rotation_factor(turn))
+                post = [_rotation_factor(turn.T)]
+            theta, d = zero, zero
+            while pending and _along(pending[-1], 2):  # Rz, Tz commute with the motion about z
+                last = pending.pop()
+                theta, d = (theta + last.value, d) if last.kind == ROTATION else (theta, d + last.value)
+            if factor.kind == ROTATION:
+                theta = factor.value + theta
+            else:
+                d = factor.value + d
+            k += 1
+            while not post and k < len(factors) and k not in moving and _along(factors[k], 2):
+                theta, d = (theta + factors[k].value, d) if factors[k].kind == ROTATION else (theta, d + factors[k].value)
+                k += 1
+            if all(_along(f, 0) for f in pending):  # Rx, Tx commute: alpha, a
+                alpha = sum((f.value for f in pending if f.kind == ROTATION), zero)
+                a = sum((f.value for f in pending if f.kind == TRANSLATION), zero)
+                fixed = None
+            else:
+                alpha, a = zero, zero
+                F = _product(pending)
+                fixed = (tuple(tuple(F[r, c] for c in range(3)) for r in range(3)), tuple(F[r, 3] for r in range(3)))
+            last = k > moving[-1]
+            if last:
+                index = link.index
+                C = _product(post + [f for f in factors[k:] if f.kind == FIXED or f.value != 0])
+                R = C[:3, :3]
+                com = R * sympy.Matrix(link.com) + C[:3, 3]
+                inertia = R * sympy.Matrix(link.inertia) * R.T
+                mass = link.mass
+            else:
+                virtual += 1
+                index, mass = virtual, zero
+                com, inertia = sympy.zeros(3, 1), sympy.zeros(3, 3)
+            frames.append(_frame(link, index, parent, factor, alpha, a, theta, d, rates, mass, com, inertia,
+                                 fixed, own_joint=position == own, values=values))
+            parent = index
+            pending = post
+        carry[link.index] = pending
+        frame_of[link.index] = link.index
     return tuple(frames)
+
+
+def _frame(link, index, parent, factor, alpha, a, theta, d, rates, mass, com, inertia, fixed, own_joint, values):
+    """One JointFrame; the link's motor, damping and spring go with its own joint factor."""
+    zero = sympy.Integer(0)
+    body = origin_parameters(mass, com, inertia)
+    motor = link.motor.gear_ratio ** 2 * link.motor.inertia if link.motor and own_joint else zero
+    spring = (link.spring.k, link.spring.rest) if link.spring and own_joint else None
+    damping = link.damping if link.damping is not None and own_joint else zero
+    centroid = (mass, *com, *(inertia[i, k] for i, k in _UPPER))
+    frame = JointFrame(index, parent, factor.kind == TRANSLATION, alpha, a, theta, d, rates,
+                       tuple(sympy.expand(e) for e in body), tuple(sympy.expand(e) for e in centroid), motor,
+                       damping, spring, fixed)
+    return _substitute(frame, values) if values else frame
+
+
+def _tree(spec: RobotSpec) -> list:
+    """The links, parents before children."""
+    done, order, pending = {0}, [], list(spec.links)
+    while pending:
+        ready = [link for link in pending if link.parent in done]
+        order += ready
+        done |= {link.index for link in ready}
+        pending = [link for link in pending if link.index not in done]
+    return order
 
 
 def _substitute(frame: JointFrame, values: Mapping) -> JointFrame:
     def sub(e):
         return as_sympy(e).subs(values)
     spring = (sub(frame.spring[0]), sub(frame.spring[1])) if frame.spring else None
+    fixed = None if frame.fixed is None else (tuple(tuple(sub(x) for x in row) for row in frame.fixed[0]),
+                                              tuple(sub(x) for x in frame.fixed[1]))
     return replace(frame, alpha=sub(frame.alpha), a=sub(frame.a), theta=sub(frame.theta), d=sub(frame.d),
                    rates=tuple(sub(r) for r in frame.rates), body=tuple(sub(e) for e in frame.body),
                    centroid=tuple(sub(e) for e in frame.centroid),
-                   motor=sub(frame.motor), damping=sub(frame.damping), spring=spring)
+                   motor=sub(frame.motor), damping=sub(frame.damping), spring=spring, fixed=fixed)
 
 
 def base_gravity(spec: RobotSpec, values: Mapping | None = None) -> tuple[sympy.Expr, ...]:
@@ -264,7 +367,7 @@ def _symmetric(body):
 
 
 class _Joint:
-    """Trig of one joint frame's rotation ^pR_j = Rx(alpha) Rz(theta), through a builder."""
+    """Trig of one joint frame's rotation ^pR_j = R_F Rx(alpha) Rz(theta), through a builder."""
 
     def __init__(self, b, frame: JointFrame):
         self.b = b
@@ -272,27 +375,43 @@ class _Joint:
         self.ct, self.st = b.cos(theta), b.sin(theta)
         self.ca, self.sa = b.cos(alpha), b.sin(alpha)
         self.a, self.d = frame.a, frame.d
+        self.fixed = frame.fixed
 
     def to_child(self, v):
-        """^jR_p v = Rz(theta)^T Rx(alpha)^T v."""
+        """^jR_p v = Rz(theta)^T Rx(alpha)^T R_F^T v."""
         b, ca, sa, ct, st = self.b, self.ca, self.sa, self.ct, self.st
+        if self.fixed is not None:
+            v = _matvec(b, [list(row) for row in zip(*self.fixed[0])], v)
         w = [v[0], b.let(ca * v[1] + sa * v[2]), b.let(ca * v[2] - sa * v[1])]
         return [b.let(ct * w[0] + st * w[1]), b.let(ct * w[1] - st * w[0]), w[2]]
 
     def to_parent(self, v):
-        """^pR_j v = Rx(alpha) Rz(theta) v."""
+        """^pR_j v = R_F Rx(alpha) Rz(theta) v."""
         b, ca, sa, ct, st = self.b, self.ca, self.sa, self.ct, self.st
         w = [b.let(ct * v[0] - st * v[1]), b.let(st * v[0] + ct * v[1]), v[2]]
-        return [w[0], b.let(ca * w[1] - sa * w[2]), b.let(sa * w[1] + ca * w[2])]
+        w = [w[0], b.let(ca * w[1] - sa * w[2]), b.let(sa * w[1] + ca * w[2])]
+        return w if self.fixed is None else _matvec(b, self.fixed[0], w)
 
     def origin(self):
-        """^pP_j = Rx(alpha) [a, 0, d]."""
+        """^pP_j = P_F + R_F Rx(alpha) [a, 0, d]."""
         b = self.b
-        return [b.let(self.a), b.let(-self.sa * self.d), b.let(self.ca * self.d)]
+        P = [b.let(self.a), b.let(-self.sa * self.d), b.let(self.ca * self.d)]
+        if self.fixed is None:
+            return P
+        return _add(b, self.fixed[1], _matvec(b, self.fixed[0], P))
 
     def rotate_tensor(self, J):
-        """^pR_j J ^pR_j^T of a symmetric tensor: about z by theta, then about x by alpha."""
-        return _rotate_plane(self.b, _rotate_plane(self.b, J, self.ct, self.st, (0, 1, 2)), self.ca, self.sa, (1, 2, 0))
+        """^pR_j J ^pR_j^T of a symmetric tensor: about z by theta, then about x by alpha, then R_F."""
+        J = _rotate_plane(self.b, _rotate_plane(self.b, J, self.ct, self.st, (0, 1, 2)), self.ca, self.sa, (1, 2, 0))
+        if self.fixed is None:
+            return J
+        b, R = self.b, self.fixed[0]
+        RJ = [_matvec(b, [list(row) for row in zip(*J)], list(R[i])) for i in range(3)]  # rows of R J
+        out = [[0] * 3 for _ in range(3)]
+        for i in range(3):
+            for k in range(i, 3):
+                out[i][k] = out[k][i] = b.let(sum(RJ[i][t] * R[k][t] for t in range(3)))
+        return out
 
 
 def _rotate_plane(b, J, c, s, axes):
@@ -494,8 +613,8 @@ def drop_ineffective(frames: Sequence[JointFrame], gravity, coordinates, evaluat
     """
     rng = random.Random(seed)
     free = set().union(*(as_sympy(e).free_symbols for f in frames for e in
-                         (f.alpha, f.a, f.theta, f.d, *f.rates, f.motor, f.damping)), *(as_sympy(g).free_symbols
-                                                                                         for g in gravity))
+                         (f.alpha, f.a, f.theta, f.d, *f.rates, f.motor, f.damping, *_fixed_entries(f))),
+                       *(as_sympy(g).free_symbols for g in gravity))
     draws = []
     for _ in range(samples):
         point = {s: rng.uniform(0.3, 1.3) for s in sorted(free, key=str)}
@@ -520,11 +639,18 @@ def drop_ineffective(frames: Sequence[JointFrame], gravity, coordinates, evaluat
                                        for k, e in enumerate(f.body))) for f in frames)
 
 
+def _fixed_entries(frame: JointFrame) -> tuple:
+    return () if frame.fixed is None else (*(x for row in frame.fixed[0] for x in row), *frame.fixed[1])
+
+
 def _numeric_frame(frame: JointFrame, point: Mapping) -> JointFrame:
     def number(e):
         return float(as_sympy(e).subs(point))
+    fixed = None if frame.fixed is None else (tuple(tuple(number(x) for x in row) for row in frame.fixed[0]),
+                                              tuple(number(x) for x in frame.fixed[1]))
     return replace(frame, alpha=number(frame.alpha), a=number(frame.a), theta=number(frame.theta),
-                   d=number(frame.d), rates=tuple(number(r) for r in frame.rates), motor=0.0, damping=0.0)
+                   d=number(frame.d), rates=tuple(number(r) for r in frame.rates), motor=0.0, damping=0.0,
+                   fixed=fixed)
 
 
 # ----------------------------------------------------------------------------
@@ -544,8 +670,11 @@ def craig_rnea(b, frames: Sequence[JointFrame], gravity, qd, qdd) -> list:
     for f in order:
         R = _rx(f.alpha) * sympy.Matrix([[b.cos(f.theta), -b.sin(f.theta), 0], [b.sin(f.theta), b.cos(f.theta), 0],
                                          [0, 0, 1]])
+        P = sympy.Matrix([f.a, -sympy.sin(f.alpha) * f.d, sympy.cos(f.alpha) * f.d])
+        if f.fixed is not None:
+            R, P = sympy.Matrix(f.fixed[0]) * R, sympy.Matrix(f.fixed[1]) + sympy.Matrix(f.fixed[0]) * P
         rotation[f.index] = [[R[i, k] for k in range(3)] for i in range(3)]
-        origin[f.index] = [f.a, -sympy.sin(f.alpha) * f.d, sympy.cos(f.alpha) * f.d]
+        origin[f.index] = list(P)
     zero = [0, 0, 0]
     w, dw, dv = {0: zero}, {0: zero}, {0: [-g for g in gravity]}
     force, moment = {}, {}
