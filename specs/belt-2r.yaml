@@ -1,14 +1,14 @@
 # Belt-driven (remotely actuated) two-link planar arm in absolute angles, with a
 # spring from the tip to the base: the seed homework's questions 7 and 8.
 #
-# Source: the seed homework (shared/seed/000_a17319b2531e5016.txt, Q7-Q8) and
+# Source: the seed homework (Q7-Q8; not part of this repository) and
 #   Spong, Hutchinson & Vidyasagar, "Robot Modeling and Control" (2006),
 #   Sec. 7.4, "Planar Elbow Manipulator with Remotely Driven Link". This is
-#   exactly the example of design/spec-format.md, plus the spring.
+#   the example of docs/spec-format.md, plus the spring and three configurations.
 # Coordinates: q1 is link 1's angle and q2 link 2's angle, both measured from
 #   the base x axis (the belt drives joint 2 from the base), so link 2's DH
 #   theta is q2 - q1. Links are uniform (centres of mass at the midpoints).
-# Expected (the seed's results, corrected as NOTES.md says):
+# Expected (the seed's results, with the corrections noted in parentheses):
 #   D = [[m1 l1^2/4 + m2 l1^2 + I1,    m2 l1 (l2/2) cos(q2 - q1)],
 #        [m2 l1 (l2/2) cos(q2 - q1),   m2 l2^2/4 + I2           ]]
 #     (the seed's d12 lacks the 1/2)
@@ -29,7 +29,7 @@
 robotspec: 1
 name: planar-2r-belt
 description: Seed Q7-Q8 belt-driven two-link arm, absolute angles, with a tip-to-base spring.
-source: seed homework Q7-Q8; Spong, Hutchinson & Vidyasagar (2006) Sec. 7.4 remotely driven link; design/spec-format.md example
+source: seed homework Q7-Q8; Spong, Hutchinson & Vidyasagar (2006) Sec. 7.4 remotely driven link; docs/spec-format.md example
 convention: standard
 coordinates: [q1, q2]
 parameters:

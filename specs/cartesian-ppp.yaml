@@ -1,6 +1,6 @@
 # Cartesian (PPP) manipulator of the seed homework, question 5.
 #
-# Source: the seed homework (shared/seed/000_a17319b2531e5016.txt, Q5), in
+# Source: the seed homework (Q5; not part of this repository), in
 #   Spong, Hutchinson & Vidyasagar's standard DH convention. Its DH table:
 #     joint  type  a   alpha   d        theta
 #     0-1    P     0   pi/2    l0 + d1  pi/2

@@ -16,7 +16,7 @@
 #              [sin(angle), -cos(angle),  0],
 #              [0,           0,          -1]]
 #   The position and the linear Jacobian equal scara-negative-d's; the
-#   orientation does not (there z4 points down, here up: see NOTES.md, Q4).
+#   orientation does not (there z4 points up, here down: the seed's Q4 point).
 # Lengths are symbolic; Spong gives no masses, so none are given here.
 robotspec: 1
 name: scara-alpha

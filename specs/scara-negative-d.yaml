@@ -15,7 +15,7 @@
 #     R_0^4 = Rz(q1 + q2 + q4)                             (differs: z4 up)
 #   The linear Jacobian equals scara-alpha's (the d3 column is [0, 0, -1] in
 #   both); the angular part differs (z axes [0,0,1] here, [0,0,-1] for joints
-#   3 and 4 there). This is the NOTES.md point for Q4: same position, not the
+#   3 and 4 there). This is the seed's point for Q4: same position, not the
 #   same orientation.
 # Lengths are symbolic; no masses (Spong gives none).
 robotspec: 1

@@ -1,6 +1,6 @@
 # Six-axis revolute arm of the seed homework, question 6, with its DH table corrected.
 #
-# Source: the seed homework (shared/seed/000_a17319b2531e5016.txt, Q6), standard
+# Source: the seed homework (Q6; not part of this repository), standard
 #   DH (Spong, Hutchinson & Vidyasagar's convention). Corrected table:
 #     joint  a    alpha   d     theta
 #     1 R    0    pi/2    l1    q1
@@ -11,7 +11,7 @@
 #     6 R    l6   0       0     q6
 # What was corrected, checked against the seed's own link matrices:
 #   - Row 4: the OCR "a = l4 - pi/2, alpha = 0" is a garble of a = l4,
-#     alpha = -pi/2 (NOTES.md). The seed's H_3^4 has third row [0, -1, 0, 0],
+#     alpha = -pi/2. The seed's H_3^4 has third row [0, -1, 0, 0],
 #     which only alpha = -pi/2 gives.
 #   - H_3^4 as printed has slips: its (2,1) entry -S4 must be -C4, and the
 #     position entries l4 S_{q24}, -l4 C_{q24} must be l4 S4, -l4 C4. From the
@@ -27,7 +27,7 @@
 robotspec: 1
 name: seed-q6-arm
 description: Seed Q6 six-axis revolute arm, DH table corrected (row 4 a = l4, alpha = -pi/2).
-source: seed homework Q6, standard DH; row 4 and H_3^4 corrected as NOTES.md says
+source: seed homework Q6, standard DH; row 4 and H_3^4 corrected as the header says
 convention: standard
 parameters:
   l1: null
