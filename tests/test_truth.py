@@ -140,3 +140,21 @@ def test_validate_prints_what_the_readme_says(cli):
                         + r"\d+ warnings?\)\n", result.stdout), result.stdout
     readme = (ROOT / "README.md").read_text()
     assert "`SPEC: ok (NAME: N links, standard\\|modified DH, W warnings)`" in readme
+
+
+EXTERNAL = {"Stanford.py", "UR5.py", "config/ur5/physical_parameters.yaml", "physical_parameters.yaml"}
+"""Files of other projects that the headers cite with the project's name (Robotics Toolbox, UR's descriptions)."""
+
+
+@pytest.mark.parametrize("path", ALL_SPECS, ids=[p.stem for p in ALL_SPECS])
+def test_spec_headers_cite_only_files_in_the_checkout(path):
+    text = path.read_text()
+    cited = set(re.findall(r"(?<![\w/.-])([\w-]+(?:/[\w.-]+)*\.(?:md|txt|yaml|py|json))\b", text))
+    for name in cited - EXTERNAL:
+        assert (ROOT / name).exists() or (ROOT / "specs" / name).exists(), f"{path.name} cites {name}, not in the checkout"
+
+
+def test_readme_has_no_stale_statements():
+    readme = (ROOT / "README.md").read_text()
+    assert "not generated yet" not in readme
+    assert "Common options:" not in readme
