@@ -27,7 +27,7 @@ from math import pi
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from reference import PointSpring, Robot, SerialLink, TreeLink, rotx, rotz, transl  # noqa: E402
+from reference import PointSpring, Robot, SerialLink, TreeLink, transl  # noqa: E402
 
 DEG = pi / 180
 INCH = 0.0254
@@ -60,14 +60,6 @@ def chain(links):
         if item.parent == -1:
             item.parent = i - 1
     return links
-
-
-def rpy(xyz, roll_pitch_yaw):
-    """URDF-style fixed transform Trans(xyz) Rz(yaw) Ry(pitch) Rx(roll), typed from the definition."""
-    roll, pitch, yaw = roll_pitch_yaw
-    c, s = np.cos(pitch), np.sin(pitch)
-    roty = np.array([[c, 0, s, 0], [0, 1, 0, 0], [-s, 0, c, 0], [0, 0, 0, 1.0]])
-    return transl(*xyz) @ rotz(yaw) @ roty @ rotx(roll)
 
 
 # ----------------------------------------------------------------------------

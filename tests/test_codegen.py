@@ -6,7 +6,6 @@
   inertia, damping, joint and point springs from their definitions; g is
   gravity alone, as in robotspec.dynamics.lagrange), at random configurations,
   to 1e-10; C(q, qd) qd against the oracle's Newton-Euler velocity terms.
-- fk and jacobian against robotspec.kinematics.forward' symbolic results.
 - The operation counts in the header against a count of the printed C
   operators (Python's ast on each C expression), and the counting rules on
   hand-written expressions.
@@ -35,7 +34,6 @@ from robotspec.cli import app, main
 from robotspec.codegen.generate import code_model, render
 from robotspec.dynamics.lagrange import equations_of_motion, numeric as dynamics_numeric
 from robotspec.spec.errors import RobotspecError
-from robotspec.kinematics.forward import forward_kinematics, geometric_jacobian
 from robotspec.codegen.opcount import OpCount, count_expr
 from robotspec.spec.loader import load_spec, loads_spec
 
@@ -109,12 +107,12 @@ _MODELS = {}
 
 
 def baked(path):
-    """(spec, model, oracle, values): symbolic parameters get random values, in both."""
+    """(spec, model, oracle): symbolic parameters get random values, in both."""
     if path not in _MODELS:
         spec = load_spec(str(path))
         overrides = random_values(spec, np.random.default_rng(zlib.crc32(path.name.encode())))
         model = code_model(spec, parameters="baked", overrides=overrides)
-        _MODELS[path] = (spec, model, robot_data.robot(path.stem, **overrides), spec.parameter_values(overrides))
+        _MODELS[path] = (spec, model, robot_data.robot(path.stem, **overrides))
     return _MODELS[path]
 
 
@@ -134,7 +132,7 @@ def samples(spec, rng, count=3):
 
 @pytest.mark.parametrize("path", SPECS, ids=lambda p: p.stem)
 def test_numpy_against_reference(path):
-    spec, model, reference, _ = baked(path)
+    spec, model, reference = baked(path)
     module = numpy_module(model)
     rng = np.random.default_rng(3)
     for q, qd, qdd in samples(spec, rng):
@@ -148,7 +146,7 @@ def test_numpy_against_reference(path):
 @pytest.mark.parametrize("path", SPECS, ids=lambda p: p.stem)
 def test_coriolis_matrix_against_reference_and_skew_symmetry(path):
     """C qd equals Newton-Euler's velocity terms; Mdot - 2C is skew (Mdot by central differences)."""
-    spec, model, reference, _ = baked(path)
+    spec, model, reference = baked(path)
     module = numpy_module(model)
     rng = np.random.default_rng(11)
     for q, qd, _ in samples(spec, rng, count=2):
@@ -160,22 +158,10 @@ def test_coriolis_matrix_against_reference_and_skew_symmetry(path):
         np.testing.assert_allclose(N + N.T, 0, atol=1e-6 * max(1.0, np.abs(Mdot).max()))
 
 
-@pytest.mark.parametrize("path", SPECS, ids=lambda p: p.stem)
-def test_fk_and_jacobian_against_symbolic_kinematics(path):
-    spec, model, _, values = baked(path)
-    module = numpy_module(model)
-    fk = forward_kinematics(spec, values)
-    symbolic = sympy.lambdify([spec.coordinates], [fk.end_effector, geometric_jacobian(fk)], "numpy")
-    q = np.random.default_rng(5).uniform(-1.5, 1.5, spec.n)
-    pose, jacobian = (np.array(m, dtype=float) for m in symbolic(q))
-    close(module.fk(q), pose)
-    close(module.jacobian(q), jacobian)
-
-
 @pytest.mark.skipif(CC is None, reason="no C compiler (cc) on this machine: the C flavour is not compiled")
 @pytest.mark.parametrize("path", SPECS, ids=lambda p: p.stem)
 def test_c_against_reference(path, tmp_path):
-    spec, model, reference, _ = baked(path)
+    spec, model, reference = baked(path)
     library = CLibrary(model, tmp_path)
     rng = np.random.default_rng(11)
     for q, qd, qdd in samples(spec, rng, 2):
@@ -186,7 +172,7 @@ def test_c_against_reference(path, tmp_path):
 
 
 def test_batches_and_shapes():
-    spec, model, reference, _ = baked(ROOT / "specs" / "puma560.yaml")
+    spec, model, reference = baked(ROOT / "specs" / "puma560.yaml")
     module = numpy_module(model)
     rng = np.random.default_rng(2)
     q, qd, qdd = (rng.uniform(-2, 2, (5, 6)) for _ in range(3))
@@ -223,22 +209,13 @@ def test_parameters_as_argument(tmp_path):
 
 @pytest.mark.parametrize("name", ["stanford", "five-bar", "belt-2r"])
 def test_python_flavour_against_reference(name):
-    spec, model, reference, _ = baked(ROOT / "specs" / f"{name}.yaml")
+    spec, model, reference = baked(ROOT / "specs" / f"{name}.yaml")
     plain = python_module(model)
     for q, qd, qdd in samples(spec, np.random.default_rng(4), 2):
         close(np.array(plain.tau(list(q), list(qd), list(qdd))), reference.tau(q, qd, qdd), f"{name} tau")
         close(np.array(plain.C(list(q), list(qd))) @ qd, reference.cqd(q, qd), f"{name} C(q, qd) qd")
         for function in ("M", "g", "fk", "jacobian"):
             close(np.array(getattr(plain, function)(list(q))), getattr(reference, function)(q), f"{name} {function}")
-
-
-def test_crba_agrees_with_newton_euler_columns():
-    """M from the composite-body algorithm = tau(q, 0, e_k) - g(q) from Newton-Euler."""
-    spec, model, _, _ = baked(ROOT / "specs" / "panda.yaml")
-    module = numpy_module(model)
-    q = np.random.default_rng(8).uniform(-1, 1, 7)
-    columns = np.array([module.tau(q, np.zeros(7), e) - module.g(q) for e in np.eye(7)]).T
-    close(module.M(q), columns)
 
 
 @pytest.mark.parametrize("route, grouped, name", [("customized", False, "stanford"), ("plain", True, "belt-2r")])

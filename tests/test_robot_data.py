@@ -20,7 +20,6 @@ import pytest
 import sympy
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import reference as ref  # noqa: E402
 import robot_data  # noqa: E402
 
 from robotspec import load_spec  # noqa: E402
@@ -114,10 +113,20 @@ def test_the_comparison_sees_a_wrong_entry(monkeypatch):
         test_parsed_spec_equals_the_typed_data("panda")
 
 
-def test_rpy_follows_the_urdf_definition():
-    """robot_data.rpy (for typed bases and tools): Rz(yaw) Ry(pitch) Rx(roll), checked on axes."""
-    T = robot_data.rpy((1, 2, 3), (0, 0, np.pi / 2))
-    np.testing.assert_allclose(T @ [1, 0, 0, 1], [1, 3, 3, 1], atol=1e-12)
-    T = robot_data.rpy((0, 0, 0), (0, np.pi / 2, 0))
-    np.testing.assert_allclose(T[:3, :3] @ [0, 0, 1], [1, 0, 0], atol=1e-12)
-    np.testing.assert_allclose(robot_data.rpy((0, 0, 0), (0.3, 0, 0)), ref.rotx(0.3), atol=1e-12)
+def test_base_and_tool_rpy_are_parsed_as_urdf_does(write_spec):
+    """No shipped spec has a base, so a spec here: base and tool {xyz, rpy} against their matrices
+    written out by hand from URDF's definition (roll about x, then pitch about y, then yaw about z, all
+    about fixed axes: R = Rz(yaw) Ry(pitch) Rx(roll)). Roll = pitch = 90 deg: x -> -z, y -> x, z -> -y;
+    roll = yaw = 90 deg: x -> y, y -> z, z -> x."""
+    spec = load_spec(write_spec("""
+        robotspec: 1
+        convention: standard
+        base: {xyz: [1, 2, 3], rpy: [pi/2, pi/2, 0]}
+        tool: {xyz: [0.1, 0, 0], rpy: [pi/2, 0, pi/2]}
+        links:
+          - {joint: R, a: 1}
+    """))
+    base = [[0, 1, 0, 1], [0, 0, -1, 2], [-1, 0, 0, 3], [0, 0, 0, 1]]
+    tool = [[0, 0, 1, 0.1], [1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 0, 1]]
+    np.testing.assert_allclose(np.array(spec.base, dtype=float), base, atol=1e-15)
+    np.testing.assert_allclose(np.array(spec.tool, dtype=float), tool, atol=1e-15)

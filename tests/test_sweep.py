@@ -20,13 +20,13 @@ from rerun.chunk import RrdReader
 
 from conftest import SPECS
 from reference import SerialLink, SerialRobot, fkine, fkine_all, gravity_vector, jacobian_geometric
-from robotspec import RobotspecError, forward_kinematics, load_spec
+from robotspec import RobotspecError, load_spec
 from robotspec import record
 from robotspec.spec.configuration import parse_vector
 from robotspec.codegen.numeric import compile_kernel
 from robotspec.sweep import (compile_kinematics, evaluate, joint_sweep, limit_warnings, path_sweep,
                              sample_sweep)
-from jacobian_support import reference_robot
+from jacobian_support import oracle, reference_robot
 
 FLOAT32 = dict(rtol=1e-5, atol=2e-6)
 PLANAR = {"l1": 1, "l2": 0.7}
@@ -261,19 +261,20 @@ def pose(data, entity, step):
 
 
 def check_poses_against_fk(spec, values, data, steps):
-    """At each step: the logged joint values -> robotspec fk by sympy substitution -> the logged poses."""
+    """At each step: the logged joint values -> the oracle's frames (tests/robot_data.py) -> the logged poses."""
+    robot = oracle(spec, values)
     for step in steps:
         q = [data[f"/plots/joints/{c.name}"]["Scalars:scalars"][step][0] for c in spec.coordinates]
-        fk = forward_kinematics(spec, {**values, **dict(zip(spec.coordinates, q))})
-        for i, frame in enumerate(fk.frames, 1):
-            np.testing.assert_allclose(pose(data, f"/world/frames/{i}", step), np.array(frame, dtype=float), **FLOAT32)
-        end = np.array(fk.end_effector, dtype=float)
+        frames = robot.frames(q)
+        for i, frame in enumerate(frames, 1):
+            np.testing.assert_allclose(pose(data, f"/world/frames/{i}", step), frame, **FLOAT32)
+        end = robot.fk(q)
         np.testing.assert_allclose(pose(data, "/world/frames/ee", step), end, **FLOAT32)
         np.testing.assert_allclose(data["/world/end_effector"]["Points3D:positions"][step], [end[:3, 3]], **FLOAT32)
         np.testing.assert_allclose(data["/world/trail"]["Points3D:positions"][step], [end[:3, 3]], **FLOAT32)
         strips = np.array(data["/world/links"]["LineStrips3D:strips"][step])
-        origins = [np.array(spec.base, dtype=float)[:3, 3]] + [np.array(f, dtype=float)[:3, 3] for f in fk.frames]
-        expected = [[origins[link.parent], origins[link.index]] for link in spec.links]
+        origins = [robot.base[:3, 3]] + [f[:3, 3] for f in frames]
+        expected = [[origins[link.parent], origins[i]] for i, link in enumerate(robot.links, 1)]
         np.testing.assert_allclose(strips, expected, **FLOAT32)
 
 
