@@ -19,12 +19,14 @@ Coordinates that are not the joint variables (belt-2r's absolute angles, the
 five-bar's tree) go through the coordinate map: Pinocchio's joints move by
 theta = B q, so J_q = J B, D_q = B^T D B and tau_q = B^T tau (B is constant).
 The oracle of the other tests (tests/reference.py's Robot from the same data)
-is checked against Pinocchio here too.
+is checked against Pinocchio here too, and so are the numbers the commands print
+(fk, jacobian and dynamics --at, JSON).
 """
 
 from __future__ import annotations
 
 import functools
+import json
 import os
 import sys
 
@@ -110,3 +112,38 @@ def test_a_wrong_model_is_seen():
     q, qd, qdd = next(configurations(robot))
     with pytest.raises(AssertionError):
         close(robot.tau(q, qd, qdd), pinocchio.rnea(q, qd, qdd), "tau")
+
+
+def vector(values):
+    return ",".join(repr(float(v)) for v in values)
+
+
+@pytest.mark.parametrize("name", robot_data.SHIPPED)
+def test_command_numbers_equal_pinocchio(cli, name):
+    """What a user reads: `fk`, `jacobian` and `dynamics` --at (JSON, 12 significant digits) against
+    Pinocchio, the symbolic parameters given their typed sample values with --set."""
+    robot = robot_data.robot(name)
+    pinocchio = pin_model.PinRobot(robot)
+    q, qd, qdd = next(configurations(robot, count=1, seed=2))
+    path = os.path.join(ROOT, "specs", f"{name}.yaml")
+    sets = [arg for key, value in robot_data.SAMPLES[name].items() for arg in ("--set", f"{key}={value!r}")]
+    at = ["--at", vector(q), *sets, "-f", "json"]
+
+    def run(*args):
+        result = cli(*args)
+        assert result.status == 0, result
+        return json.loads(result.stdout)
+
+    def near(actual, expected, what):
+        np.testing.assert_allclose(np.asarray(actual, dtype=float), expected, rtol=1e-9, atol=1e-9, err_msg=what)
+
+    fk = run("fk", path, *at)
+    for i, (frame, expected) in enumerate(zip(fk["frames"], pinocchio.frames(q)), 1):
+        near(frame["matrix"], expected, f"{name} fk H_0^{i}")
+    near(fk["end_effector"]["matrix"], pinocchio.fk(q), f"{name} fk end effector")
+    near(run("jacobian", path, *at)["jacobian"], pinocchio.jacobian(q), f"{name} jacobian")
+    dynamics = run("dynamics", path, *at, "--qd", vector(qd), "--qdd", vector(qdd))
+    near(dynamics["D"], pinocchio.M(q), f"{name} dynamics D")
+    near(np.asarray(dynamics["C"], dtype=float) @ qd, pinocchio.cqd(q, qd), f"{name} dynamics C qd")
+    near(dynamics["g"], pinocchio.g(q), f"{name} dynamics g")
+    near(dynamics["tau"], pinocchio.rnea(q, qd, qdd), f"{name} dynamics tau")
