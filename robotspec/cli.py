@@ -16,7 +16,7 @@ from rich.console import Console
 from rich.text import Text
 
 from robotspec import __version__
-from robotspec.spec.errors import RobotspecError, SpecError
+from robotspec.spec.errors import RobotspecError, SpecError, printable
 
 app = typer.Typer(
     name="robotspec",
@@ -84,7 +84,7 @@ def fk(spec: SpecArgument, at: AtOption = None, set_: SetOption = None, fmt: For
     values = substitution(robot, overrides)
     at_values = None
     if at is not None:
-        at_values = parse_vector(robot, at)
+        at_values = parse_vector(robot, at, overrides=overrides)
         values = {**substitution(robot, overrides, numeric=True), **at_values}
     result = forward_kinematics(robot, values)
     emit(render_fk(result, fmt, at_values, overrides, abbreviate), output)
@@ -112,7 +112,7 @@ def jacobian(spec: SpecArgument, at: AtOption = None, point: PointOption = "end_
     _check_format(fmt)
     robot = _load(spec)
     overrides = parse_overrides(robot, set_ or [])
-    at_values = parse_vector(robot, at) if at is not None else None
+    at_values = parse_vector(robot, at, overrides=overrides) if at is not None else None
     if with_measures and at_values is None:
         raise RobotspecError("--measures needs a configuration: give --at")
     values = substitution(robot, overrides, numeric=numeric or at_values is not None)
@@ -157,11 +157,11 @@ def dynamics(spec: SpecArgument, at: AtOption = None,
     _check_format(fmt)
     robot = _load(spec)
     overrides = parse_overrides(robot, set_ or [])
-    at_values = parse_vector(robot, at) if at is not None else None
+    at_values = parse_vector(robot, at, overrides=overrides) if at is not None else None
     if at_values is None and (qd is not None or qdd is not None):
         raise RobotspecError("--qd and --qdd need --at (the configuration they belong to)")
-    qd_values = parse_vector(robot, qd, "--qd") if qd is not None else None
-    qdd_values = parse_vector(robot, qdd, "--qdd") if qdd is not None else None
+    qd_values = parse_vector(robot, qd, "--qd", overrides) if qd is not None else None
+    qdd_values = parse_vector(robot, qdd, "--qdd", overrides) if qdd is not None else None
     values = substitution(robot, overrides, numeric=numeric or at_values is not None)
     eom = equations_of_motion(robot, values)
     checks = None
@@ -299,6 +299,31 @@ class _SweepProgress:
         return lambda done, total: self._progress.update(task, completed=done, total=total)
 
 
+def _check_viewer_address(address: str) -> str:
+    """``--connect``'s HOST:PORT or rerun+http(s)://HOST:PORT/... checked before any work.
+
+    rerun raises a RuntimeError deep in the sweep for an address it cannot
+    parse; this refuses it up front with what is expected.
+    """
+    import re
+    from urllib.parse import urlsplit
+    url = address if "://" in address else f"rerun+http://{address}"
+    expected = (f"--connect '{address}' is not a viewer address; expected HOST:PORT (such as 127.0.0.1:9876) "
+                "or a rerun+http://HOST:PORT/proxy URL")
+    try:
+        parts = urlsplit(url)
+        port = parts.port
+    except ValueError:
+        raise RobotspecError(expected) from None
+    host = parts.hostname or ""
+    if (parts.scheme not in ("rerun+http", "rerun+https", "rerun") or port is None
+            or not re.fullmatch(r"[A-Za-z0-9.-]+|[0-9A-Fa-f:]+", host) or parts.query or parts.fragment
+            or parts.username or parts.password or parts.path != ("/proxy" if "://" in address else "")
+            or any(c.isspace() or not c.isprintable() for c in address)):
+        raise RobotspecError(expected)
+    return address
+
+
 @app.command()
 def sweep(
     spec: SpecArgument,
@@ -342,6 +367,8 @@ values and the Jacobian's manipulability, determinant and smallest singular valu
                              f"--joint NAME, --path A,B or --samples N{got}")
     if spawn and connect is not None:
         raise RobotspecError("--spawn and --connect both name a viewer; use one")
+    if connect is not None:
+        _check_viewer_address(connect)
     misplaced = [name for name, value, allowed in (("--from", start, joint), ("--to", stop, joint),
                                                    ("--at", at, joint), ("--steps", steps, joint or path))
                  if value is not None and not allowed]
@@ -349,13 +376,14 @@ values and the Jacobian's manipulability, determinant and smallest singular valu
         raise RobotspecError(f"{', '.join(misplaced)} {'does' if len(misplaced) == 1 else 'do'} "
                              f"not apply to {chosen[0]}")
     robot = _load(spec)
-    values = substitution(robot, parse_overrides(robot, set_ or []), numeric=True)
+    overrides = parse_overrides(robot, set_ or [])
+    values = substitution(robot, overrides, numeric=True)
     steps = DEFAULT_STEPS if steps is None else steps
     if joint is not None:
-        bounds = [None if text is None else parse_value(robot, text, option)
+        bounds = [None if text is None else parse_value(robot, text, option, overrides)
                   for option, text in (("--from", start), ("--to", stop))]
         configurations = joint_sweep(robot, values, joint, *bounds, steps=steps,
-                                     at=None if at is None else parse_vector(robot, at))
+                                     at=None if at is None else parse_vector(robot, at, overrides=overrides))
     elif path is not None:
         configurations = path_sweep(robot, values, [name.strip() for name in path.split(",") if name.strip()], steps)
     else:
@@ -411,7 +439,7 @@ def main(argv: Optional[list[str]] = None) -> None:
             print(str(diagnostic), file=sys.stderr)
         sys.exit(2)
     except RobotspecError as exc:
-        print(f"robotspec: error: {exc}", file=sys.stderr)
+        print(printable(f"robotspec: error: {exc}"), file=sys.stderr)
         sys.exit(2)
     except BrokenPipeError:
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())

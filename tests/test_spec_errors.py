@@ -52,7 +52,7 @@ CASES = [
     ("prismatic-without-variable", GOOD_HEAD + "links:\n  - joint: P\n    d: l1\n",
      "prismatic joint's d 'l1' does not contain its variable q1", 6, 8),
     ("parent-missing", GOOD_HEAD + "links:\n  - joint: R\n  - joint: R\n    parent: shoulder\n",
-     "parent 'shoulder' is not a link", 7, 13),
+     "parent 'shoulder' is not a link; expected 'base' or one of link1, link2", 7, 13),
     ("parent-cycle", GOOD_HEAD + "links:\n  - {name: a, joint: R, parent: b}\n  - {name: b, joint: R, parent: a}\n",
      "link 1: parent chain makes a cycle", 5, 33),
     ("inertia-not-symmetric", GOOD_HEAD + "links:\n  - joint: R\n    inertia: [[1, 2, 0], [0, 1, 0], [0, 0, 1]]\n",
@@ -67,7 +67,7 @@ CASES = [
      "unknown key 'q2'", 7, 10),
     ("version", "robotspec: 2\nconvention: standard\nlinks: [{joint: R}]\n", "unsupported format version 2", 1, 12),
     ("gravity-size", GOOD_HEAD + "gravity: [0, -9.81]\nlinks:\n  - joint: R\n", "'gravity' has 2 entries; expected 3", 4, 10),
-    ("end-effector", GOOD_HEAD + "end_effector: tip\nlinks:\n  - joint: R\n", "end_effector 'tip' is not a link", 4, 15),
+    ("end-effector", GOOD_HEAD + "end_effector: tip\nlinks:\n  - joint: R\n", "end_effector 'tip' is not a link; expected one of link1", 4, 15),
     ("coupled-a", GOOD_HEAD + "links:\n  - joint: R\n  - joint: R\n    a: q1\n", "a depends on a joint variable", 7, 8),
     ("links-empty", GOOD_HEAD + "links: []\n", "'links' is empty", 4, 8),
     ("spring-names", GOOD_HEAD + "links:\n  - {name: a, joint: R}\nsprings:\n  - {name: s, link: a, k: 1}\n"
@@ -109,6 +109,79 @@ CASES = [
     ("tool-of-q", GOOD_HEAD + "tool: {xyz: [q1, 0, 0]}\nlinks: [{joint: R}]\n", "tool xyz[0] depends on the coordinate", 4, 14),
     ("configuration-of-q", GOOD_HEAD + "links: [{joint: R}]\nconfigurations:\n  home: [q1]\n",
      "configuration 'home' q1 depends on the coordinate q1", 6, 10),
+    # YAML tags whose text does not fit them: constructed inside the error handling
+    ("tag-int", "robotspec: !!int abc\nconvention: standard\nlinks: [{joint: R}]\n",
+     "'abc' is not a valid !!int; expected an integer", 1, 12),
+    ("tag-float", GOOD_HEAD + "links:\n  - joint: R\n    a: !!float abc\n", "'abc' is not a valid !!float", 6, 8),
+    ("tag-bool", GOOD_HEAD + "links:\n  - joint: !!bool maybe\n", "'maybe' is not a valid !!bool", 5, 12),
+    ("tag-timestamp", GOOD_HEAD + "links:\n  - joint: R\n    a: !!timestamp x\n", "tag '!!timestamp' is not supported", 6, 8),
+    ("tag-map-on-scalar", GOOD_HEAD + "links:\n  - joint: !!map R\n", "tag '!!map' is not supported", 5, 12),
+    ("tag-set", GOOD_HEAD + "links: !!set {a: null}\n", "tag '!!set' is not supported", 4, 8),
+    ("tag-omap", GOOD_HEAD + "links: !!omap [{a: 1}]\n", "tag '!!omap' is not supported", 4, 8),
+    ("tag-binary", GOOD_HEAD + "name: !!binary aGk=\nlinks: [{joint: R}]\n", "tag '!!binary' is not supported", 4, 7),
+    ("tag-huge-int", "robotspec: !!int 1" + "0" * 5000 + "\nconvention: standard\nlinks: [{joint: R}]\n",
+     "is not a valid !!int", 1, 12),
+    # nesting is bounded while the YAML is read
+    ("deep-flow", GOOD_HEAD + "links: " + "[" * 3000 + "]" * 3000 + "\n", "nested more than 32 levels deep", 4, None),
+    ("deep-block", GOOD_HEAD + "links:\n  " + "- " * 1500 + "1\n",
+     "nested more than 32 levels deep", None, None),
+    ("deep-mapping", GOOD_HEAD + "links: " + "{a: " * 500 + "1" + "}" * 500 + "\n", "nested more than 32", 4, None),
+    # values put in: non-finite at the parameters' values, at the expression's place
+    ("singular-at-values", "robotspec: 1\nconvention: standard\nparameters: {l: 1}\nlinks:\n  - joint: R\n    a: 1/(l - 1)\n",
+     "link 1 a: '1/(l - 1)' is not a finite real value with the parameters' values: 1/(l - 1) divides by zero", 6, 8),
+    ("log-at-values", "robotspec: 1\nconvention: standard\nparameters: {l: 0}\nlinks:\n  - joint: R\n    d: log(l)\n",
+     "link 1 d: 'log(l)' is not a finite real value with the parameters' values", 6, 8),
+    ("complex-at-values", "robotspec: 1\nconvention: standard\nparameters: {l: 2}\nlinks:\n  - joint: R\n    mass: asin(l)\n",
+     "link 1 mass: 'asin(l)' is not a finite real value", 6, 11),
+    ("large-at-values", "robotspec: 1\nconvention: standard\nparameters: {l: 1e30}\nlinks:\n  - joint: R\n    a: l**2\n",
+     "is larger than 1e+50 in magnitude", 6, 8),
+    # overflow: powers of powers, towers, huge literals; bounded without evaluating them
+    ("power-tower", "robotspec: 1\nconvention: standard\nparameters: {l1: 2}\nlinks:\n  - joint: R\n"
+     "    a: ((l1**64)**64)**64\n", "powers of powers make the exponent 4096; expected at most 64", 6, 9),
+    ("power-of-product", GOOD_HEAD + "links:\n  - joint: R\n    a: ((l1*l2)**64)**64\n", "powers of powers", 6, 8),
+    ("exp-tower", GOOD_HEAD + "links:\n  - joint: R\n    a: exp(exp(exp(100)))\n",
+     "exp(exp(100)) is larger than 1e+50 in magnitude", 6, 8),
+    ("exp-tower-symbolic", GOOD_HEAD + "links:\n  - joint: R\n    a: l1*exp(exp(exp(100)))\n", "larger than 1e+50", 6, 8),
+    ("huge-float", GOOD_HEAD + "links:\n  - joint: R\n    a: 1e60*l1\n", "larger than 1e+50", 6, 8),
+    ("huge-integer-power", GOOD_HEAD + "links:\n  - joint: R\n    a: (2**64)**64\n", "larger than 1e+50", 6, 8),
+    # expansion: a power of a sum is bounded by the terms it expands to
+    ("expansion", "robotspec: 1\nconvention: standard\nparameters: {a: null, b: null, c: null, d: null, e: null, f: null}\n"
+     "links:\n  - joint: R\n    a: (a+b+c+d+e+f)**64\n", "expands to more than 100 terms", 6, 8),
+    ("expansion-product", GOOD_HEAD + "links:\n  - joint: R\n    a: (l1 + l2)**8 * (l1 - l2)**8 * (l1 + m1)**8\n",
+     "expands to more than 100 terms", 6, 8),
+    ("nested-deep", GOOD_HEAD + "links:\n  - joint: R\n    a: " + "sin(" * 40 + "l1" + ")" * 40 + "\n",
+     "nested more than 32 levels deep", 6, None),
+    # unused coordinates
+    ("unused-coordinate", GOOD_HEAD + "coordinates: [q1, q2, q3]\nlinks:\n  - joint: R\n    theta: q1\n",
+     "coordinate 'q2' is declared but no link's a, alpha, d or theta uses it", 4, 19),
+    # names: ASCII identifiers only (Python folds \u2113 to l and \ufb01 to fi), quoted as written
+    ("nfkc-parameter", "robotspec: 1\nconvention: standard\nparameters: {\ufb01: 1, fi: 2}\nlinks: [{joint: R}]\n",
+     "parameter name '\ufb01' has the non-ASCII character '\ufb01' (U+FB01)", 3, 17),
+    ("nfkc-expression", GOOD_HEAD + "links:\n  - joint: R\n    a: \u21131\n",
+     "'\u21131' has the non-ASCII character '\u2113' (U+2113)", 6, 8),
+    ("nfkc-coordinate", GOOD_HEAD + "coordinates: [\u03b8]\nlinks:\n  - {joint: R, theta: q1}\n",
+     "coordinate '\u03b8' has the non-ASCII character", 4, 15),
+    ("nfkc-variable", GOOD_HEAD + "links:\n  - {joint: R, variable: \u03b81}\n", "variable '\u03b81' has the non-ASCII", 5, 26),
+    ("keyword-parameter", "robotspec: 1\nconvention: standard\nparameters: {lambda: 1}\nlinks: [{joint: R}]\n",
+     "parameter name 'lambda' is a Python keyword", 3, 22),
+    ("underscore-coordinate", GOOD_HEAD + "coordinates: [_x0]\nlinks:\n  - {joint: R, theta: _x0}\n",
+     "coordinate '_x0' starts with '_'", 4, 15),
+    # without coordinates, a joint's theta or d may use its own variable only
+    ("other-variable", GOOD_HEAD + "links:\n  - joint: R\n  - joint: R\n    theta: q2 - q1\n",
+     "link 2: theta depends on q1, another joint's variable; declare 'coordinates'", 7, 12),
+    ("other-variable-prismatic", GOOD_HEAD + "links:\n  - joint: R\n  - joint: P\n    d: q2 + l1*q1\n",
+     "link 2: d depends on q1, another joint's variable", 7, 8),
+    # a spring's link lists the valid names like every other error
+    ("spring-link-unknown", GOOD_HEAD + "links:\n  - {name: upper, joint: R}\n  - {name: fore, joint: R}\n"
+     "springs:\n  - {link: lower, k: 1}\n", "spring 1: link 'lower' is not a link; expected one of upper, fore", 8, 12),
+    # names the output uses for its own symbols
+    ("abbreviation-name", "robotspec: 1\nconvention: standard\nparameters: {c1: 1}\nlinks: [{joint: R}]\n",
+     "name 'c1' reads like the output's abbreviation c1 = cos(...)", 3, 18),
+    ("velocity-name", "robotspec: 1\nconvention: standard\nparameters: {q1_ddot: 1}\nlinks: [{joint: R}]\n",
+     "name 'q1_ddot' is the name of q1's acceleration in the equations of motion", 3, 23),
+    ("velocity-variable", GOOD_HEAD + "links:\n  - {joint: R}\n  - {joint: R, variable: q1_dot}\n",
+     "name 'q1_dot' is the name of q1's velocity", 6, 26),
+    ("too-large", GOOD_HEAD + "links: [{joint: R}]\n" + "#" * 1_000_001 + "\n", "bytes; expected at most 1,000,000", 1, 1),
 ]
 
 
@@ -186,3 +259,63 @@ def test_each_problem_is_reported_once(cli, write_spec):
     result = cli("validate", path)
     assert result.status == 2
     assert result.stderr.strip().splitlines() == [f"{path}:6:11: 'link 1 name' is a list; expected text"]
+
+
+SINGULAR_WHEN_SET = """\
+robotspec: 1
+convention: standard
+coordinates: [q1, q2]
+parameters: {l: 2, k: null}
+links:
+  - joint: R
+    theta: q1
+    a: 1/(k - 1)
+  - joint: R
+    theta: q2/(l - q1)
+"""
+
+
+@pytest.mark.parametrize("args, message", [
+    (("fk", "--set", "k=1"), "8:8: link 1 a: '1/(k - 1)' is not a finite real value with --set k=1: 1/(k - 1) divides by zero"),
+    (("fk", "--set", "k=3", "--at", "2,0"), "10:12: link 2 theta: 'q2/(l - q1)' is not a finite real value at --at 2,0"),
+    (("fk", "--set", "k=3", "--set", "l=1", "--at", "1,0"), "10:12: link 2 theta: 'q2/(l - q1)' is not a finite real "
+     "value at --at 1,0 with --set k=3 --set l=1"),
+    (("jacobian", "--set", "k=3", "--at", "q1=l,q2=0"), "10:12: link 2 theta"),
+    (("dynamics", "--set", "k=3", "--at", "2,0"), "10:12: link 2 theta"),
+    (("singular", "--set", "k=1"), "8:8: link 1 a"),
+    (("codegen", "--set", "k=1"), "8:8: link 1 a"),
+])
+def test_values_put_in_on_the_command_line_are_checked_at_the_expression(cli, write_spec, args, message):
+    path = write_spec(SINGULAR_WHEN_SET)
+    result = cli(args[0], path, *args[1:])
+    assert result.status == 2, result
+    assert "Traceback" not in result.stderr
+    assert result.stderr.startswith(f"{path}:{message}"), result.stderr
+
+
+@pytest.mark.parametrize("args, message", [
+    (("dynamics", "--set", "k=3", "--at", "0,0", "--qd", "1/(l - 2),0"), "--qd q1: 1/(l - 2) divides by zero"),
+    (("dynamics", "--set", "k=3", "--at", "0,0", "--qd", "0,0", "--qdd", "exp(exp(exp(100))),0"), "--qdd q1:"),
+    (("fk", "--at", "q1=1e400,q2=0"), "--at q1:"),
+    (("fk", "--set", "k=1e60"), "--set k:"),
+    (("fk", "--set", "k=\u21131"), "--set k: '\u21131' has the non-ASCII character"),
+    (("sweep", "--joint", "q2", "--from", "log(0)"), "--from:"),
+    (("sweep", "--joint", "q2", "--set", "k=3", "--connect", "not a host"), "--connect 'not a host' is not a viewer address"),
+    (("sweep", "--joint", "q2", "--set", "k=3", "--connect", "localhost:99999"), "--connect 'localhost:99999' is not a"),
+    (("sweep", "--joint", "q2", "--set", "k=3", "--connect", "rerun+http://x:1/other"), "--connect 'rerun+http://x:1/other' is not"),
+])
+def test_bad_command_line_values_are_errors(cli, write_spec, tmp_path, args, message):
+    path = write_spec(SINGULAR_WHEN_SET)
+    result = cli(args[0], path, *args[1:], *(("-o", tmp_path / "x.rrd") if args[0] == "sweep" else ()))
+    assert result.status == 2, result
+    assert "Traceback" not in result.stderr
+    assert f"robotspec: error: {message}" in result.stderr, result.stderr
+    assert not (tmp_path / "x.rrd").exists()
+
+
+def test_named_configurations_are_checked_at_load(cli, write_spec):
+    path = write_spec(SINGULAR_WHEN_SET.replace("k: null", "k: 3") + "configurations:\n  bad: [2, 0]\n")
+    result = cli("validate", path)
+    assert result.status == 2, result
+    assert result.stderr.startswith(f"{path}:10:12: link 2 theta: 'q2/(l - q1)' is not a finite real value "
+                                    "in configuration 'bad'"), result.stderr

@@ -14,24 +14,46 @@ from collections.abc import Iterable, Mapping
 import sympy
 
 from robotspec.spec.errors import RobotspecError
-from robotspec.spec.expr import CONSTANTS, ExpressionError, parse_expression
-from robotspec.spec.loader import RobotSpec
+from robotspec.spec.expr import CONSTANTS, ExpressionError, numeric_value, parse_expression
+from robotspec.spec.loader import RobotSpec, check_finite
 
 
 def _parameter_names(spec: RobotSpec) -> dict[str, sympy.Symbol]:
     return {p.name: p.symbol for p in spec.parameters}
 
 
-def parse_value(spec: RobotSpec, text: str, what: str) -> sympy.Expr:
-    """One safe expression in the spec's parameters (``pi/2``, ``90*deg``, ``l1``)."""
+def parse_value(spec: RobotSpec, text: str, what: str,
+                overrides: Mapping[str, sympy.Expr] | None = None) -> sympy.Expr:
+    """One safe expression in the spec's parameters (``pi/2``, ``90*deg``, ``l1``).
+
+    It must be finite and real once the parameters' values (after ``overrides``)
+    are put in: ``--at q1=1/(l - 1)`` with l = 1 is refused here.
+    """
     try:
-        return parse_expression(text, _parameter_names(spec))
+        value = parse_expression(text, _parameter_names(spec))
+        numeric_value(value, spec.parameter_values(overrides))
     except ExpressionError as exc:
         raise RobotspecError(f"{what}: {exc}") from None
+    return value
 
 
-def parse_vector(spec: RobotSpec, text: str, what: str = "--at") -> dict[sympy.Symbol, sympy.Expr]:
-    """{coordinate: value} from pairs, a positional list or a configuration name."""
+def parse_vector(spec: RobotSpec, text: str, what: str = "--at",
+                 overrides: Mapping[str, sympy.Expr] | None = None) -> dict[sympy.Symbol, sympy.Expr]:
+    """{coordinate: value} from pairs, a positional list or a configuration name.
+
+    For a configuration (``--at``), every expression of the spec must stay
+    finite there with the parameters' values (after ``overrides``): a SpecError
+    names the expression's place otherwise. ``--qd`` and ``--qdd`` values only
+    need to be finite themselves.
+    """
+    values = _parse_vector(spec, text, what, overrides)
+    if what == "--at":
+        where = f"at --at {text.strip()}" + (f" {_sets(overrides)}" if overrides else "")
+        check_finite(spec, {**spec.parameter_values(overrides), **values}, where)
+    return values
+
+
+def _parse_vector(spec, text, what, overrides) -> dict[sympy.Symbol, sympy.Expr]:
     text = text.strip()
     if text in spec.configurations:
         return dict(zip(spec.coordinates, spec.configurations[text]))
@@ -48,7 +70,7 @@ def parse_vector(spec: RobotSpec, text: str, what: str = "--at") -> dict[sympy.S
                 raise RobotspecError(f"{what}: '{name}' is not a coordinate{hint}; expected one of {', '.join(names)}")
             if spec.coordinates[names.index(name)] in result:
                 raise RobotspecError(f"{what}: {name} is given twice; expected each coordinate once")
-            result[spec.coordinates[names.index(name)]] = parse_value(spec, value, f"{what} {name}")
+            result[spec.coordinates[names.index(name)]] = parse_value(spec, value, f"{what} {name}", overrides)
         missing = [c.name for c in spec.coordinates if c not in result]
         if missing:
             raise RobotspecError(f"{what}: no value for {', '.join(missing)}; expected all of {', '.join(names)}")
@@ -62,7 +84,7 @@ def parse_vector(spec: RobotSpec, text: str, what: str = "--at") -> dict[sympy.S
     if len(parts) != len(names):
         raise RobotspecError(f"{what}: '{text}' has {len(parts)} values; expected {len(names)} "
                              f"({', '.join(names)}) or a named configuration (the spec has: {known})")
-    return {c: parse_value(spec, part, f"{what} {c.name}") for c, part in zip(spec.coordinates, parts)}
+    return {c: parse_value(spec, part, f"{what} {c.name}", overrides) for c, part in zip(spec.coordinates, parts)}
 
 
 def parse_overrides(spec: RobotSpec, assignments: Iterable[str]) -> dict[str, sympy.Expr]:
@@ -84,7 +106,13 @@ def parse_overrides(spec: RobotSpec, assignments: Iterable[str]) -> dict[str, sy
         if not parsed.is_number:
             raise RobotspecError(f"--set {name}: '{value}' is not a number")
         result[name] = parsed
+    if result:
+        check_finite(spec, spec.parameter_values(result), _sets(result))
     return result
+
+
+def _sets(overrides: Mapping[str, sympy.Expr]) -> str:
+    return "with " + " ".join(f"--set {name}={value}" for name, value in overrides.items())
 
 
 def substitution(spec: RobotSpec, overrides: Mapping[str, sympy.Expr] | None = None,

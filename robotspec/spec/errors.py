@@ -8,7 +8,20 @@ each on its own line and exits with status 2.
 
 from __future__ import annotations
 
+import unicodedata
 from dataclasses import dataclass
+
+
+def printable(text: str) -> str:
+    """``text`` on one line with nothing hidden: control and format characters (newlines, ANSI
+    escapes, bidirectional overrides, zero-width characters) and line separators written as
+    ``\\x1b``, ``\\u202e``. Every message that can quote a spec passes through here."""
+    def escape(char: str) -> str:
+        if unicodedata.category(char)[0] == "C" or unicodedata.category(char) in ("Zl", "Zp"):
+            code = ord(char)
+            return f"\\x{code:02x}" if code < 0x100 else f"\\u{code:04x}" if code < 0x10000 else f"\\U{code:08x}"
+        return char
+    return "".join(escape(char) for char in text)
 
 
 @dataclass(frozen=True)
@@ -23,7 +36,7 @@ class Diagnostic:
 
     def __str__(self) -> str:
         prefix = "warning: " if self.severity == "warning" else ""
-        return f"{self.path}:{self.line}:{self.col}: {prefix}{self.message}"
+        return printable(f"{self.path}:{self.line}:{self.col}: {prefix}{self.message}")
 
 
 class RobotspecError(Exception):

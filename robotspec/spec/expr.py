@@ -10,12 +10,22 @@ A spec is untrusted input, so nothing here calls ``eval``, ``sympify`` or
 ``deg`` is pi/180. Integers and ratios of integers stay exact (``pi/2`` is
 pi/2); a decimal literal becomes a sympy Float. Exponents must be numbers of
 modest size so that ``9**9**9`` is refused before anything is computed.
+
+The work an expression can cause is bounded before anything expensive runs:
+its text is ASCII (Python folds ``ℓ1`` into ``l1``, ``ﬁ`` into ``fi``), its
+syntax tree at most MAX_DEPTH deep, and its expanded form (the number of terms
+``(a + b)**n`` becomes, :func:`expanded_terms`) at most MAX_TERMS. Values are
+checked by :func:`numeric_value`, a float evaluation bottom-up with every
+intermediate bounded by MAX_MAGNITUDE, so ``exp(exp(exp(100)))`` or
+``((l**64)**64)**64`` stop at the first part that is too large instead of
+running an arbitrary-precision evaluation.
 """
 
 from __future__ import annotations
 
 import ast
 import difflib
+import keyword
 import math
 from collections.abc import Mapping
 
@@ -39,6 +49,34 @@ RESERVED = frozenset(FUNCTIONS) | frozenset(CONSTANTS)
 MAX_TEXT = 2000          # characters in one expression
 MAX_EXPONENT = 64        # |n| in x**n
 MAX_INTEGER_DIGITS = 60  # digits of an integer literal
+MAX_DEPTH = 32           # nesting of the syntax tree (operators, calls, parentheses)
+MAX_TERMS = 100          # terms of the fully expanded expression (expanded_terms)
+MAX_MAGNITUDE = 1e50     # |value| of any number or computed part
+
+
+def name_problem(name) -> str | None:
+    """Why ``name`` cannot name a parameter or coordinate, or None when it can.
+
+    A name is an ASCII identifier (Python folds ``ℓ1`` into ``l1`` and ``ﬁ``
+    into ``fi`` when it reads an expression, so other letters would alias),
+    not a Python keyword (it could not be written in an expression), not a
+    function or constant of the grammar, and not starting with ``_`` (kept
+    for generated code).
+    """
+    if not isinstance(name, str) or not name:
+        return "is not a name"
+    foreign = next((char for char in name if not char.isascii()), None)
+    if foreign is not None:
+        return f"has the non-ASCII character '{foreign}' (U+{ord(foreign):04X}); expected ASCII letters, digits and _"
+    if not name.isidentifier():
+        return "is not an identifier (letters, digits and _, not starting with a digit)"
+    if keyword.iskeyword(name):
+        return "is a Python keyword"
+    if name in RESERVED:
+        return "is the name of a function or constant (" + ", ".join(sorted(RESERVED)) + ")"
+    if name.startswith("_"):
+        return "starts with '_' (reserved for generated code)"
+    return None
 
 
 def as_sympy(value) -> sympy.Basic:
@@ -76,7 +114,16 @@ def parse_expression(text: str | int | float, names: Mapping[str, sympy.Symbol])
     >>> parse_expression("90*deg", {})
     pi/2
     """
-    return _finite_real(_parse(text, names), text)
+    result = _parse(text, names)
+    terms = expanded_terms(result)
+    if terms > MAX_TERMS:
+        raise ExpressionError(f"'{text}' expands to more than {MAX_TERMS} terms; "
+                              "expected a smaller expression (write the sum out, or use a parameter)")
+    try:
+        numeric_value(result)
+    except ExpressionError as exc:
+        raise ExpressionError(f"'{text}' is not a finite real value: {exc}") from None
+    return result
 
 
 def _parse(text: str | int | float, names: Mapping[str, sympy.Symbol]) -> sympy.Expr:
@@ -92,6 +139,10 @@ def _parse(text: str | int | float, names: Mapping[str, sympy.Symbol]) -> sympy.
         raise ExpressionError(f"expression longer than {MAX_TEXT} characters")
     if not text.strip():
         raise ExpressionError("empty expression")
+    foreign = next((i for i, char in enumerate(text) if not char.isascii()), None)
+    if foreign is not None:
+        raise ExpressionError(f"'{text}' has the non-ASCII character '{text[foreign]}' (U+{ord(text[foreign]):04X}); "
+                              "expected ASCII names, numbers and operators", foreign)
     try:
         tree = ast.parse(text.strip(), mode="eval")
     except SyntaxError as exc:
@@ -109,6 +160,7 @@ class _Walker:
 
     def __init__(self, names: Mapping[str, sympy.Symbol]):
         self.names = names
+        self.depth = 0
 
     def visit(self, node: ast.AST) -> sympy.Expr:
         method = getattr(self, "visit_" + type(node).__name__, None)
@@ -116,7 +168,13 @@ class _Walker:
             raise ExpressionError(f"{_describe(node)} is not allowed in an expression; "
                                   "expected numbers, names, + - * / ** and "
                                   + ", ".join(FUNCTIONS), getattr(node, "col_offset", 0))
-        return method(node)
+        self.depth += 1
+        if self.depth > MAX_DEPTH:
+            raise ExpressionError(f"nested more than {MAX_DEPTH} levels deep", getattr(node, "col_offset", 0))
+        try:
+            return method(node)
+        finally:
+            self.depth -= 1
 
     def visit_Constant(self, node: ast.Constant) -> sympy.Expr:
         value = node.value
@@ -172,18 +230,123 @@ class _Walker:
         return function(*(self.visit(arg) for arg in node.args))
 
 
-def _finite_real(result: sympy.Expr, text) -> sympy.Expr:
-    """``result`` unless one of its constant parts is infinite, undefined or complex
-    (``log(0)``, ``-.inf``, ``1e308*10``, ``asin(2)``, ``sqrt(-1)``)."""
-    walk = sympy.preorder_traversal(result)
-    for part in walk:
-        if not part.is_number:
-            continue
-        walk.skip()
-        value = part.evalf()
-        if value.has(sympy.zoo, sympy.nan) or not value.is_real or not math.isfinite(float(value)):
-            raise ExpressionError(f"'{text}' is not a finite real value")
-    return result
+def numeric_value(expr: sympy.Basic, values: Mapping[sympy.Symbol, sympy.Basic] | None = None) -> float | None:
+    """The float value of ``expr`` with ``values`` put in, or None while symbols remain.
+
+    Evaluated bottom-up in IEEE doubles (what generated code and the numeric
+    kernels compute in), each part checked as it is computed: every part that
+    is constant (once ``values`` are in) must be finite, real and at most
+    MAX_MAGNITUDE in size, or an :class:`ExpressionError` names it
+    (``log(0)``, ``asin(2)``, ``1/(l - 1)`` at l = 1, ``exp(exp(100))``). The
+    work is linear in the size of the tree: nothing is evaluated to arbitrary
+    precision and no tower is ever built.
+    """
+    return _Evaluator(values or {}).value(expr)
+
+
+class _Evaluator:
+    """Float evaluation of a sympy tree with a check at every node (numeric_value)."""
+
+    FUNCTIONS = {"sin": math.sin, "cos": math.cos, "tan": math.tan, "asin": math.asin, "acos": math.acos,
+                 "atan": math.atan, "exp": math.exp, "log": math.log, "Abs": abs,
+                 "atan2": math.atan2, "sign": lambda x: math.copysign(1.0, x) if x else 0.0}
+
+    def __init__(self, values: Mapping[sympy.Symbol, sympy.Basic]):
+        self.values = values
+        self.cache: dict[sympy.Basic, float | None] = {}
+
+    def value(self, expr) -> float | None:
+        if expr in self.cache:
+            return self.cache[expr]
+        result = self.cache[expr] = self._checked(expr, self._compute(expr))
+        return result
+
+    def _checked(self, expr, result):
+        if result is None:
+            return None
+        if isinstance(result, complex) or not math.isfinite(result):
+            raise ExpressionError(f"{_short(expr)} is {'complex' if isinstance(result, complex) else 'not finite'}")
+        if abs(result) > MAX_MAGNITUDE:
+            raise ExpressionError(f"{_short(expr)} is larger than {MAX_MAGNITUDE:g} in magnitude")
+        return result
+
+    def _compute(self, expr):
+        if expr.is_Symbol:
+            return self.value(as_sympy(self.values[expr])) if expr in self.values else None
+        if expr in (sympy.zoo, sympy.oo, -sympy.oo, sympy.nan):
+            raise ExpressionError(f"{_short(expr)} is not finite (a division by zero or an infinite value)")
+        if expr is sympy.I:
+            raise ExpressionError(f"{_short(expr)} is complex")
+        if expr.is_Rational:
+            return self._float(expr.p) / self._float(expr.q) if expr.q != 1 else self._float(expr.p)
+        if expr.is_Float or expr.is_NumberSymbol:
+            return float(expr)
+        args = [self.value(arg) for arg in expr.args]  # every part is checked, even beside a symbol
+        if any(a is None for a in args):
+            return None
+        function = self.FUNCTIONS.get(type(expr).__name__)
+        if expr.is_Pow and args[0] == 0 and args[1] < 0:
+            raise ExpressionError(f"{_short(expr)} divides by zero")
+        if function is None and not (expr.is_Add or expr.is_Mul or expr.is_Pow):
+            raise ExpressionError(f"{_short(expr)} cannot be evaluated")
+        try:
+            if expr.is_Add:
+                return math.fsum(args)
+            if expr.is_Mul:
+                return math.prod(args)
+            if expr.is_Pow:
+                return math.pow(*args)
+            return function(*args)
+        except OverflowError:
+            raise ExpressionError(f"{_short(expr)} is larger than {MAX_MAGNITUDE:g} in magnitude") from None
+        except ValueError:
+            raise ExpressionError(f"{_short(expr)} is undefined or complex (outside its function's domain)") from None
+        except ZeroDivisionError:
+            raise ExpressionError(f"{_short(expr)} divides by zero") from None
+
+    @staticmethod
+    def _float(integer: int) -> float:
+        if abs(integer) > MAX_MAGNITUDE:
+            raise ExpressionError(f"{_short(sympy.Integer(integer))} is larger than {MAX_MAGNITUDE:g} in magnitude")
+        return float(integer)
+
+
+def expanded_terms(expr: sympy.Basic, limit: int = MAX_TERMS) -> int:
+    """How many terms ``expr`` has once fully expanded, capped just above ``limit``.
+
+    A sum has the sum of its parts' counts, a product their product, and a
+    power of a sum with t terms to a whole exponent n the multinomial count
+    C(t + n - 1, n) (``(a+b+c+d+e+f)**64``: 10,939,383 terms). Inside a
+    function the argument is counted on its own (``sin(x + y)`` is one term).
+    Computed from the tree without expanding anything.
+    """
+    cap = limit + 1
+
+    def count(e) -> int:
+        if e.is_Add:
+            return min(cap, sum(count(a) for a in e.args))
+        if e.is_Mul:
+            return min(cap, math.prod(count(a) for a in e.args))
+        if e.is_Pow:
+            base = count(e.base)
+            n = e.exp
+            if n.is_Integer and base > 1:
+                return min(cap, math.comb(base + abs(int(n)) - 1, abs(int(n))))
+            return base
+        if e.args and not e.is_Atom:
+            if max(count(a) for a in e.args) >= cap:
+                return cap
+        return 1
+
+    return count(expr)
+
+
+def _short(expr) -> str:
+    """``expr`` as text for a message, at most 60 characters."""
+    if expr.is_Rational and max(abs(expr.p), expr.q) > 10**20:
+        return f"a number of about {int(max(abs(expr.p), expr.q).bit_length() * math.log10(2)) + 1} digits"
+    text = sympy.sstr(expr)
+    return text if len(text) <= 60 else text[:57] + "..."
 
 
 def _power(base: sympy.Expr, exponent: sympy.Expr, node: ast.BinOp) -> sympy.Expr:
@@ -195,7 +358,12 @@ def _power(base: sympy.Expr, exponent: sympy.Expr, node: ast.BinOp) -> sympy.Exp
                               node.right.col_offset)
     if base.is_Rational and abs(base.p) > 10**MAX_INTEGER_DIGITS:
         raise ExpressionError("power of a very large number", node.col_offset)
-    return base**exponent
+    result = base**exponent
+    for power in sympy.preorder_traversal(result):
+        if power.is_Pow and power.exp.is_Rational and (abs(power.exp) > MAX_EXPONENT or power.exp.q > MAX_EXPONENT):
+            raise ExpressionError(f"powers of powers make the exponent {power.exp}; expected at most {MAX_EXPONENT}",
+                                  node.col_offset)
+    return result
 
 
 def _describe(node: ast.AST) -> str:

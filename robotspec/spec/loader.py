@@ -13,6 +13,7 @@ import difflib
 import hashlib
 import math
 import os
+import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
@@ -22,7 +23,7 @@ import sympy
 import yaml
 
 from robotspec.spec.errors import Diagnostic, SpecError
-from robotspec.spec.expr import RESERVED, ExpressionError, parse_expression
+from robotspec.spec.expr import ExpressionError, name_problem, numeric_value, parse_expression
 from robotspec.spec.transforms import rpy_transform
 
 FORMAT_VERSION = 1
@@ -40,6 +41,13 @@ MOTOR_KEYS = ("inertia", "gear_ratio")
 POINT_SPRING_KEYS = ("name", "link", "point", "anchor", "k")
 
 ANGLE_SNAP_TOLERANCE = 1e-6
+MAX_SPEC_BYTES = 1_000_000
+"""A spec larger than this is refused before it is parsed (the shipped ones are under 10 kB)."""
+MAX_NESTING = 32
+"""Lists and mappings nested deeper than this are refused while the YAML is read (specs need 6)."""
+_YAML = "tag:yaml.org,2002:"
+SCALAR_TAGS = frozenset(_YAML + t for t in ("null", "bool", "int", "float", "str"))
+COLLECTION_TAGS = frozenset(_YAML + t for t in ("seq", "map"))
 
 
 @dataclass(frozen=True)
@@ -48,6 +56,16 @@ class Position:
 
     line: int
     col: int
+
+
+@dataclass(frozen=True)
+class LocatedExpression:
+    """An expression of the spec that has names in it, with its place, for checks once values are known."""
+
+    what: str
+    text: str
+    expr: sympy.Expr
+    position: Position
 
 
 @dataclass(frozen=True)
@@ -143,6 +161,7 @@ class RobotSpec:
     source: str
     content_hash: str
     warnings: tuple[Diagnostic, ...] = field(default=(), compare=False)
+    expressions: tuple[LocatedExpression, ...] = field(default=(), compare=False, repr=False)
 
     @property
     def n(self) -> int:
@@ -212,6 +231,10 @@ class _Loader:
         self.warnings: list[Diagnostic] = []
         self.names: dict[str, sympy.Symbol] = {}
         self.coordinate_set: frozenset[sympy.Symbol] = frozenset()
+        self.values: dict[sympy.Symbol, sympy.Expr] = {}
+        self.located: list[LocatedExpression] = []
+        self.coordinate_nodes: dict[sympy.Symbol, object] = {}
+        self.parameter_nodes: dict[str, object] = {}
 
     # -- diagnostics --------------------------------------------------------
     def error(self, node, message: str, col_offset: int = 0) -> None:
@@ -230,12 +253,21 @@ class _Loader:
 
     # -- entry ----------------------------------------------------------------
     def load(self) -> RobotSpec:
+        if len(self.data) > MAX_SPEC_BYTES:
+            raise SpecError([Diagnostic(self.path, 1, 1, f"the spec is {len(self.data):,} bytes; expected at most "
+                                        f"{MAX_SPEC_BYTES:,}")])
         try:
             text = self.data.decode("utf-8")
         except UnicodeDecodeError as exc:
             raise SpecError([Diagnostic(self.path, 1, 1, f"not UTF-8 text (byte {exc.start}); expected a YAML file")]) from None
         try:
-            documents = list(yaml.compose_all(text, Loader=yaml.SafeLoader))
+            documents = list(yaml.compose_all(text, Loader=_YAMLReader))
+        except yaml.reader.ReaderError as exc:  # a character YAML does not allow; located by its offset
+            before = text[:exc.position]
+            line, col = before.count("\n") + 1, exc.position - (before.rfind("\n") + 1) + 1
+            character = f"U+{exc.character:04X}" if isinstance(exc.character, int) else repr(exc.character)
+            raise SpecError([Diagnostic(self.path, line, col, f"not valid YAML: the character {character} is not "
+                                        "allowed in YAML text")]) from None
         except yaml.YAMLError as exc:
             mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
             line, col = (mark.line + 1, mark.column + 1) if mark else (1, 1)
@@ -259,17 +291,33 @@ class _Loader:
         return self.build(root, top)
 
     def check_tags(self, root) -> None:
-        """Plain YAML only: a node tagged otherwise (``!foo``, ``!!python/...``, a ``<<`` merge key) is an error."""
+        """Plain YAML only: text, numbers, booleans, null, lists and mappings.
+
+        A node tagged otherwise (``!foo``, ``!!python/...``, ``!!timestamp``,
+        ``!!set``, a ``<<`` merge key) is an error, and so is a scalar whose
+        tag does not fit its text (``!!int abc``, ``!!bool maybe``): every
+        scalar is constructed here, once, inside the error handling, so that
+        no later reader meets one that fails.
+        """
         seen, stack = set(), [root]
         while stack:
             node = stack.pop()
             if id(node) in seen:
                 continue
             seen.add(id(node))
-            if node.tag == "tag:yaml.org,2002:merge":
+            allowed = SCALAR_TAGS if isinstance(node, yaml.ScalarNode) else COLLECTION_TAGS
+            if node.tag == _YAML + "merge":
                 self.error(node, "merge keys (<<) are not supported; write the keys out")
-            elif not node.tag.startswith("tag:yaml.org,2002:") or node.tag.startswith("tag:yaml.org,2002:python/"):
-                self.error(node, f"tag '{node.tag}' is not supported; expected plain YAML values")
+            elif node.tag not in allowed:
+                tag = "!!" + node.tag[len(_YAML):] if node.tag.startswith(_YAML) else node.tag
+                self.error(node, f"tag '{tag}' is not supported; expected plain YAML values (text, numbers, "
+                           "true/false, null, lists, mappings)")
+            elif isinstance(node, yaml.ScalarNode):
+                try:
+                    _scalar_value(node)
+                except Exception:  # noqa: BLE001 - any failure of YAML's constructors is the spec's error
+                    self.error(node, f"'{_clip(node.value)}' is not a valid !!{node.tag[len(_YAML):]}; expected "
+                               + _TAG_EXPECTS[node.tag])
             if isinstance(node, yaml.MappingNode):
                 stack.extend(item for pair in node.value for item in pair)
             elif isinstance(node, yaml.SequenceNode):
@@ -292,6 +340,7 @@ class _Loader:
         source = self.text(top.get("source"), "source") or ""
 
         parameters = self.parameters(top.get("parameters"))
+        self.values = {p.symbol: p.value for p in parameters if p.value is not None}
         link_nodes = self.sequence(top["links"], "links")
         if not link_nodes and isinstance(top["links"], yaml.SequenceNode):
             self.error(top["links"], "'links' is empty; expected at least one link")
@@ -300,14 +349,17 @@ class _Loader:
                      else self.not_mapping(node, f"link {i}") for i, node in enumerate(link_nodes, 1)]
         coordinates, explicit = self.coordinates(top.get("coordinates"), link_maps)
         self.coordinate_set = frozenset(coordinates)
+        self.check_output_names(coordinates, link_maps)
         if "g" not in self.names:
             g = sympy.Symbol("g", real=True)
             parameters.append(Parameter("g", g, sympy.Float(9.81)))
             self.names["g"] = g
         self.fail()
 
-        values = {p.symbol: p.value for p in parameters if p.value is not None}
+        values = self.values
         links = self.links(link_nodes, link_maps, coordinates, explicit, values)
+        if explicit:
+            self.check_coordinates_used(coordinates, links)
         gravity = self.vector(top["gravity"], "gravity") if "gravity" in top else (
             sympy.Integer(0), sympy.Integer(0), -self.names["g"])
         base = self.transform(top.get("base"), "base")
@@ -319,7 +371,8 @@ class _Loader:
             if wanted in names:
                 end_effector = names.index(wanted) + 1
             elif wanted is not None:
-                self.error(top["end_effector"], f"end_effector {wanted!r} is not a link{_suggest(str(wanted), names)}")
+                self.error(top["end_effector"], f"end_effector {wanted!r} is not a link{_suggest(str(wanted), names)}; "
+                           "expected one of " + ", ".join(names))
         springs = self.point_springs(top.get("springs"), links)
         self.fail()
         configurations = self.configurations(top.get("configurations"), coordinates, links, values)
@@ -329,7 +382,8 @@ class _Loader:
             parameters=tuple(parameters), links=tuple(links), gravity=gravity, base=base, tool=tool,
             end_effector=end_effector, configurations=MappingProxyType(configurations),
             springs=tuple(springs), description=description, source=source,
-            content_hash=hashlib.sha256(self.data).hexdigest(), warnings=tuple(self.warnings))
+            content_hash=hashlib.sha256(self.data).hexdigest(), warnings=tuple(self.warnings),
+            expressions=tuple(self.located))
 
     # -- generic node readers -------------------------------------------------
     def mapping(self, node, allowed, what) -> dict:
@@ -405,6 +459,15 @@ class _Loader:
             self.error(node, f"{what} depends on the coordinate{'s' if len(moving) > 1 else ''} {', '.join(moving)}; "
                        "expected a constant (numbers and parameters)")
             return None
+        if result.free_symbols:
+            try:
+                numeric_value(result, self.values)
+            except ExpressionError as exc:
+                self.error(node, f"{what}: '{_clip(str(value), 60)}' is not a finite real value with the parameters' "
+                           f"values: {exc}")
+                return None
+            line, col = _mark(node)
+            self.located.append(LocatedExpression(what, str(value), result, Position(line, col)))
         return result
 
     def vector(self, node, what, size=3) -> tuple | None:
@@ -424,9 +487,9 @@ class _Loader:
         if node is None:
             return params
         for key, value_node in self.mapping(node, None, "parameters").items():
-            if not key.isidentifier() or key in RESERVED or key.startswith("_"):
-                self.error(value_node, f"parameter name '{key}' is not allowed; expected an identifier other than "
-                           + ", ".join(sorted(RESERVED)))
+            problem = name_problem(key)
+            if problem:
+                self.error(value_node, f"parameter name '{key}' {problem}")
                 continue
             symbol = sympy.Symbol(key, real=True)
             value = None
@@ -436,6 +499,7 @@ class _Loader:
                     self.error(value_node, f"parameter '{key}': value must be a number")
                     value = None
             self.names[key] = symbol
+            self.parameter_nodes[key] = value_node
             params.append(Parameter(key, symbol, value))
         return params
 
@@ -445,13 +509,15 @@ class _Loader:
             symbols = []
             for item in self.sequence(node, "coordinates"):
                 name = self.scalar(item)
-                if not isinstance(name, str) or not name.isidentifier() or name in RESERVED:
-                    self.error(item, f"coordinate {name!r} is not a valid name; expected an identifier")
+                problem = name_problem(name)
+                if problem:
+                    self.error(item, f"coordinate {_quote(item)} {problem}")
                 elif name in self.names:
                     self.error(item, f"coordinate '{name}' is declared twice (or is also a parameter)")
                 else:
                     symbol = sympy.Symbol(name, real=True)
                     self.names[name] = symbol
+                    self.coordinate_nodes[symbol] = item
                     symbols.append(symbol)
             if not symbols and isinstance(node, yaml.SequenceNode) and not node.value:
                 self.error(node, "'coordinates' is empty; expected a list of names")
@@ -460,8 +526,9 @@ class _Loader:
         for i, link in enumerate(link_maps, 1):
             variable_node = link.get("variable")
             name = self.scalar(variable_node) if variable_node is not None else f"q{i}"
-            if not isinstance(name, str) or not name.isidentifier() or name in RESERVED:
-                self.error(variable_node, f"link {i}: variable {name!r} is not a valid name; expected an identifier")
+            problem = name_problem(name)
+            if problem:
+                self.error(variable_node, f"link {i}: variable {_quote(variable_node)} {problem}")
                 continue
             if name in self.names:
                 self.error(variable_node if variable_node is not None else link.get("joint"),
@@ -516,6 +583,10 @@ class _Loader:
             elif row[own] is not None and not row[own].has(variable):
                 self.error(fields[own], f"{what}: {joint} joint's {own} '{self.scalar(fields[own])}' does not contain "
                            f"its variable {variable}")
+            elif row[own] is not None and row[own].free_symbols & set(coordinates) - {variable}:
+                others = sorted(str(c) for c in row[own].free_symbols & set(coordinates) - {variable})
+                self.error(fields[own], f"{what}: {own} depends on {', '.join(others)}, another joint's variable; "
+                           "declare 'coordinates' to write a joint in terms of others (see \"Joint variables\")")
         for key in ("a", "alpha", "d", "theta"):
             other = "d" if joint == "revolute" else "theta"
             if row[key] is not None and key in ("a", "alpha", other) and row[key].free_symbols & set(coordinates):
@@ -545,7 +616,7 @@ class _Loader:
                 parent = names[wanted]
             elif wanted is not None:
                 self.error(fields["parent"], f"{what}: parent {wanted!r} is not a link{_suggest(str(wanted), list(names))}; "
-                           "expected a link name or 'base'")
+                           "expected 'base' or one of " + ", ".join(names))
         spring = self.joint_spring(fields.get("spring"), what)
         damping = self.expression(fields["damping"], f"{what} damping") if "damping" in fields else None
         motor = self.motor(fields.get("motor"), what)
@@ -655,6 +726,37 @@ class _Loader:
             return sympy.ImmutableMatrix.eye(4)
         return rpy_transform(xyz, rpy)
 
+    def check_output_names(self, coordinates, link_maps) -> None:
+        """No name may read like a symbol of the output: ``c1``/``s23`` (cos q1, sin(q2 + q3) abbreviated)
+        or ``q1_dot``/``q1_ddot`` (the velocities and accelerations of the equations of motion)."""
+        derived = {f"{c}{suffix}": (c, word) for c in coordinates
+                   for suffix, word in (("_dot", "velocity"), ("_ddot", "acceleration"))}
+        for name, symbol in self.names.items():
+            node = self.parameter_nodes.get(name) or self.coordinate_nodes.get(symbol)
+            if node is None:  # a joint's variable: at its link's 'variable' or 'joint'
+                index = next((i for i, c in enumerate(coordinates) if c == symbol), None)
+                fields = link_maps[index] if index is not None and index < len(link_maps) else {}
+                node = fields.get("variable", fields.get("joint"))
+            if re.fullmatch(r"[cs][1-9][0-9]*", name):
+                self.error(node, f"name '{name}' reads like the output's abbreviation {name} = "
+                           f"{'cos' if name[0] == 'c' else 'sin'}(...) of the coordinates; expected another name")
+            elif name in derived:
+                coordinate, word = derived[name]
+                self.error(node, f"name '{name}' is the name of {coordinate}'s {word} in the equations of motion; "
+                           "expected another name")
+
+    def check_coordinates_used(self, coordinates, links) -> None:
+        """Every declared coordinate moves some link: an unused one would be a zero Jacobian column."""
+        used = set()
+        for link in links:
+            for entry in (link.a, link.alpha, link.d, link.theta):
+                if entry is not None:
+                    used |= entry.free_symbols
+        for coordinate in coordinates:
+            if coordinate not in used:
+                self.error(self.coordinate_nodes[coordinate], f"coordinate '{coordinate}' is declared but no link's "
+                           "a, alpha, d or theta uses it; expected every coordinate to move a joint")
+
     def check_tree(self, links, link_nodes, link_maps) -> None:
         for link in links:
             seen, index = set(), link.index
@@ -682,7 +784,8 @@ class _Loader:
             if link_name is None:
                 continue
             if link_name not in names:
-                self.error(fields["link"], f"{what}: link {link_name!r} is not a link{_suggest(str(link_name), names)}")
+                self.error(fields["link"], f"{what}: link {link_name!r} is not a link{_suggest(str(link_name), names)}; "
+                           "expected one of " + ", ".join(names))
                 continue
             zero = (sympy.Integer(0),) * 3
             point = self.vector(fields["point"], f"{what} point") if "point" in fields else zero
@@ -723,6 +826,10 @@ class _Loader:
             if any(e is None for e in exprs):
                 continue
             result[key] = tuple(exprs)
+            problem = _non_finite(self.path, self.located, {**values, **dict(zip(coordinates, exprs))},
+                                  f"in configuration '{key}'")
+            if problem is not None:
+                self.errors.append(problem)
             if len(links) == len(coordinates):
                 self.check_within_limits(value_node, what, exprs, links, values)
         return result
@@ -735,6 +842,32 @@ class _Loader:
             lo, hi = (_numeric(v, values) for v in link.limits)
             if None not in (number, lo, hi) and not lo - 1e-12 <= number <= hi + 1e-12:
                 self.warn(node, f"{what}: link {link.index} value {number:g} is outside its limits [{lo:g}, {hi:g}]")
+
+
+def check_finite(spec: RobotSpec, values: Mapping, where: str) -> None:
+    """Raise a SpecError at the first of the spec's expressions that ``values`` make non-finite.
+
+    ``values`` maps symbols to numbers (parameters, and coordinates for a
+    configuration); ``where`` says what put them in ("with --at q1=0") and
+    ends the message. Every located expression is evaluated by
+    :func:`~robotspec.spec.expr.numeric_value` (bounded float work, no
+    symbolic substitution), so ``theta: q1/q2`` at q2 = 0 or ``a: 1/(l - 1)``
+    with ``--set l=1`` is reported at its file, line and column.
+    """
+    problem = _non_finite(spec.path, spec.expressions, values, where)
+    if problem is not None:
+        raise SpecError([problem])
+
+
+def _non_finite(path, expressions, values, where) -> Diagnostic | None:
+    for located in expressions:
+        try:
+            numeric_value(located.expr, values)
+        except ExpressionError as exc:
+            position = located.position
+            return Diagnostic(path, position.line, position.col, f"{located.what}: '{_clip(located.text, 60)}' is not "
+                              f"a finite real value {where}: {exc}")
+    return None
 
 
 # ----------------------------------------------------------------------------
@@ -795,11 +928,57 @@ def _numeric_matrix(matrix, values):
     return np.array(entries, dtype=float).reshape(3, 3)
 
 
+class _YAMLReader(yaml.SafeLoader):
+    """PyYAML's safe loader with nesting bounded and no implicit dates.
+
+    The composer is recursive, so 3,000 nested ``[`` would exhaust Python's
+    stack; nesting deeper than MAX_NESTING is a YAMLError at the node that goes
+    too deep. ``2001-12-14`` stays text (a spec has no dates, and ``2001-13-45``
+    would fail to construct), and ``=`` is text too.
+    """
+
+    yaml_implicit_resolvers = {
+        first: [(tag, regexp) for tag, regexp in resolvers if tag not in (_YAML + "timestamp", _YAML + "value")]
+        for first, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()}
+
+    def __init__(self, stream):
+        super().__init__(stream)
+        self._depth = 0
+
+    def compose_node(self, parent, index):
+        self._depth += 1
+        try:
+            if self._depth > MAX_NESTING:
+                raise yaml.composer.ComposerError(None, None, f"nested more than {MAX_NESTING} levels deep; "
+                                                  "expected a spec's few levels of lists and mappings",
+                                                  self.peek_event().start_mark)
+            return super().compose_node(parent, index)
+        finally:
+            self._depth -= 1
+
+
 _SAFE_CONSTRUCTOR = yaml.constructor.SafeConstructor()
+_TAG_EXPECTS = {_YAML + "null": "null or ~", _YAML + "bool": "true or false", _YAML + "int": "an integer",
+                _YAML + "float": "a number", _YAML + "str": "text"}
 
 
 def _scalar_value(node):
-    """The Python value of a scalar node under YAML's safe schema (None for others)."""
+    """The Python value of a scalar node under YAML's safe schema (None for others).
+
+    Calls the tag's constructor directly: SafeConstructor.construct_object
+    would keep every node it has seen.
+    """
     if not isinstance(node, yaml.ScalarNode):
         return None
-    return _SAFE_CONSTRUCTOR.construct_object(node)
+    return _SAFE_CONSTRUCTOR.yaml_constructors[node.tag](_SAFE_CONSTRUCTOR, node)
+
+
+def _quote(node) -> str:
+    """A scalar as the user wrote it, quoted, for a message; or what kind of node it is."""
+    if isinstance(node, yaml.ScalarNode):
+        return f"'{_clip(node.value)}'"
+    return _kind(node)
+
+
+def _clip(text: str, size: int = 40) -> str:
+    return text if len(text) <= size else text[:size - 3] + "..."

@@ -1,0 +1,5 @@
+# expect: ok
+# The smallest spec: one revolute joint, everything zero.
+robotspec: 1
+convention: standard
+links: [{joint: R}]

@@ -1,0 +1,7 @@
+# expect: 4:19 coordinate 'q2' is declared but no link's a, alpha, d or theta uses it
+robotspec: 1
+convention: standard
+coordinates: [q1, q2, q3]
+links:
+  - joint: R
+    theta: q1
