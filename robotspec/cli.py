@@ -68,15 +68,19 @@ def emit(output, path: Optional[str]) -> None:
     sys.stdout.write(output.plain if isinstance(output, Text) else output)
 
 
+ExactOption = Annotated[bool, typer.Option(
+    "--exact", help="With --at: exact numbers (radicals, pi) and the symbolic route, not decimals.")]
+
+
 @app.command()
 def fk(spec: SpecArgument, at: AtOption = None, set_: SetOption = None, fmt: FormatOption = "text",
-       output: OutputOption = None, abbreviate: AbbreviateOption = True) -> None:
+       output: OutputOption = None, abbreviate: AbbreviateOption = True, exact: ExactOption = False) -> None:
     """Forward kinematics: every H_{i-1}^i, the product H_0^n, P_0 and R_0^n.
 
-    With --at the parameters' values are used too, giving numbers.
+    With --at the parameters' values are used too, giving numbers: computed numerically
+    when every value is known, printed as decimals (--exact: exact, by the symbolic route).
     """
     from robotspec.spec.configuration import parse_overrides, parse_vector, substitution
-    from robotspec.kinematics.forward import forward_kinematics
     from robotspec.render.common import render_fk
     _check_format(fmt)
     robot = _load(spec)
@@ -86,8 +90,56 @@ def fk(spec: SpecArgument, at: AtOption = None, set_: SetOption = None, fmt: For
     if at is not None:
         at_values = parse_vector(robot, at)
         values = {**substitution(robot, overrides, numeric=True), **at_values}
-    result = forward_kinematics(robot, values)
+    if at_values is not None and not exact and _numeric_question(robot, values, at_values):
+        from robotspec.codegen.pointwise import forward_kinematics_at
+        result = forward_kinematics_at(robot, values, at_values)
+    else:
+        from robotspec.kinematics.forward import forward_kinematics
+        with _Stages(robot, "fk") as stages:
+            stages.stage("multiplying the link transforms")
+            result = forward_kinematics(robot, values)
+        if at_values is not None and not exact and fmt != "json":
+            from robotspec.render.numbers import decimal_fk
+            result = decimal_fk(result)
     emit(render_fk(result, fmt, at_values, overrides, abbreviate), output)
+
+
+def _numeric_question(robot, values, at_values, dynamics: bool = False) -> bool:
+    """True when the configuration and every parameter it needs have numbers: a numeric question."""
+    from robotspec.codegen.pointwise import known_values
+    return known_values(robot, {k: v for k, v in values.items() if k not in set(robot.coordinates)},
+                        at_values, dynamics) is not None
+
+
+class _Stages:
+    """'robotspec: fk of NAME: STAGE ...' lines on stderr for long symbolic derivations.
+
+    Shown when the chain has more than LONG links and stderr is a terminal, or always with
+    ROBOTSPEC_PROGRESS=1; each stage line is written when the stage starts, and the
+    elapsed time when the derivation ends.
+    """
+
+    LONG = 8
+
+    def __init__(self, robot, command: str):
+        self.enabled = (len(robot.links) > self.LONG and sys.stderr.isatty()) or \
+            os.environ.get("ROBOTSPEC_PROGRESS") == "1"
+        self.prefix = f"robotspec: {command} of {robot.name} ({len(robot.links)} links, symbolic)"
+
+    def __enter__(self):
+        import time
+        self.start = time.monotonic()
+        return self
+
+    def stage(self, text: str) -> None:
+        if self.enabled:
+            print(f"{self.prefix}: {text} ...", file=sys.stderr, flush=True)
+
+    def __exit__(self, kind, *exc) -> None:
+        import time
+        if self.enabled:
+            state = "done" if kind is None else "stopped"
+            print(f"{self.prefix}: {state} in {time.monotonic() - self.start:.1f} s", file=sys.stderr, flush=True)
 
 
 PointOption = Annotated[str, typer.Option(
@@ -101,13 +153,15 @@ def jacobian(spec: SpecArgument, at: AtOption = None, point: PointOption = "end_
              with_measures: Annotated[bool, typer.Option(
                  "--measures", help="Add Yoshikawa manipulability, condition number and smallest singular value "
                  "on the task rows (needs --at).")] = False,
-             fmt: FormatOption = "text", output: OutputOption = None, abbreviate: AbbreviateOption = True) -> None:
+             fmt: FormatOption = "text", output: OutputOption = None, abbreviate: AbbreviateOption = True,
+             exact: ExactOption = False) -> None:
     """The geometric Jacobian [v; omega] in the world frame, columns in coordinate order.
 
-    With --at the parameters' values are used too, giving numbers.
+    With --at the parameters' values are used too, giving numbers: computed numerically
+    when every value is known, printed as decimals (--exact: exact, by the symbolic route).
     """
     from robotspec.spec.configuration import parse_overrides, parse_vector, substitution
-    from robotspec.singular.jacobian import jacobian_measures, point_jacobian
+    from robotspec.singular.jacobian import jacobian_measures, numeric_point_jacobian, point_jacobian
     from robotspec.render.singular import render_jacobian
     _check_format(fmt)
     robot = _load(spec)
@@ -116,7 +170,15 @@ def jacobian(spec: SpecArgument, at: AtOption = None, point: PointOption = "end_
     if with_measures and at_values is None:
         raise RobotspecError("--measures needs a configuration: give --at")
     values = substitution(robot, overrides, numeric=numeric or at_values is not None)
-    result = point_jacobian(robot, point, values, at_values, overrides)
+    if at_values is not None and not exact and _numeric_question(robot, values, at_values):
+        result = numeric_point_jacobian(robot, point, values, at_values, overrides)
+    else:
+        with _Stages(robot, "jacobian") as stages:
+            stages.stage("differentiating the forward kinematics")
+            result = point_jacobian(robot, point, values, at_values, overrides)
+        if at_values is not None and not exact and fmt != "json":
+            from robotspec.render.numbers import decimal_jacobian
+            result = decimal_jacobian(result)
     conditioning = jacobian_measures(robot, point, values, at_values) if with_measures else None
     emit(render_jacobian(result, fmt, conditioning, abbreviate), output)
 
@@ -143,13 +205,15 @@ def dynamics(spec: SpecArgument, at: AtOption = None,
              numeric: Annotated[bool, typer.Option("--numeric", help="Use the parameters' values.")] = False,
              check: Annotated[bool, typer.Option(
                  "--check", help="Prove D symmetric and Ddot - 2C skew-symmetric; test D positive definite.")] = False,
-             fmt: FormatOption = "text", output: OutputOption = None, abbreviate: AbbreviateOption = True) -> None:
+             fmt: FormatOption = "text", output: OutputOption = None, abbreviate: AbbreviateOption = True,
+             exact: ExactOption = False) -> None:
     """Equations of motion D(q) qdd + C(q, qd) qd + g(q) = tau (Euler-Lagrange, Spong ch. 7).
 
     Prints D, the nonzero Christoffel symbols, C, the potential, g, the extra
     terms (springs, damping) and each tau_k written out; tau is the generalized
     force conjugate to the coordinates. With --at (and --qd, --qdd) the
-    parameters' values are used too, giving numbers (inverse dynamics).
+    parameters' values are used too, giving numbers (inverse dynamics): computed
+    numerically when every value is known, printed as decimals (--exact: exact).
     """
     from robotspec.spec.configuration import parse_overrides, parse_vector, substitution
     from robotspec.dynamics.lagrange import couplings, equations_of_motion, positive_definite, skew_symmetric, symmetric
@@ -163,13 +227,27 @@ def dynamics(spec: SpecArgument, at: AtOption = None,
     qd_values = parse_vector(robot, qd, "--qd") if qd is not None else None
     qdd_values = parse_vector(robot, qdd, "--qdd") if qdd is not None else None
     values = substitution(robot, overrides, numeric=numeric or at_values is not None)
-    eom = equations_of_motion(robot, values)
+    if at_values is not None and not exact and not check and _numeric_question(robot, values, at_values, True):
+        from robotspec.codegen.pointwise import numeric_dynamics, numeric_dynamics_supported
+        from robotspec.render.numeric import render_numeric_dynamics
+        if numeric_dynamics_supported(robot) is None:
+            try:
+                result = numeric_dynamics(robot, values, at_values, qd_values, qdd_values)
+            except RobotspecError:  # the recursions need affine joint values; the exact route does not
+                result = None
+            if result is not None:
+                view = View(at=at_values, qd=qd_values, qdd=qdd_values, overrides=overrides)
+                emit(render_numeric_dynamics(result, fmt, view), output)
+                return
+    with _Stages(robot, "dynamics") as stages:
+        stages.stage("Euler-Lagrange equations (composite inertias, Christoffel symbols, gravity)")
+        eom = equations_of_motion(robot, values)
     checks = None
     if check:
         checks = {"symmetric": symmetric(eom), "skew": skew_symmetric(eom), "definite": positive_definite(eom)}
     view = View(at=at_values, qd=qd_values, qdd=qdd_values, overrides=overrides, checks=checks,
                 couplings=couplings(eom) if at_values is None else None,
-                fourier=choose_fourier(eom) if at_values is None else ())
+                fourier=choose_fourier(eom) if at_values is None else (), decimals=at_values is not None and not exact)
     emit(render_dynamics(eom, fmt, view, abbreviate), output)
 
 

@@ -60,15 +60,18 @@ class Kernel:
     def __call__(self, values) -> dict[str, np.ndarray]:
         """{name: (N, rows, cols) float64 array} at the rows of ``values`` (N, len(inputs)).
 
-        A single row of shape (len(inputs),) is taken as N = 1.
+        A single row of shape (len(inputs),) is taken as N = 1. A complex array gives
+        complex results (the kernel is analytic where its functions are: complex-step
+        derivatives, robotspec.codegen.pointwise).
         """
-        batch = np.asarray(values, dtype=float)
+        batch = np.asarray(values)
+        batch = batch.astype(complex if np.iscomplexobj(batch) else float, copy=False)
         if batch.ndim == 1:
             batch = batch[None, :]
         if batch.ndim != 2 or batch.shape[1] != len(self.inputs):
             raise ValueError(f"expected an array of shape (N, {len(self.inputs)}) for inputs "
                              f"{', '.join(s.name for s in self.inputs)}; got {batch.shape}")
-        flat = np.empty((len(batch), sum(rows * cols for rows, cols in self.shapes.values())))
+        flat = np.empty((len(batch), sum(rows * cols for rows, cols in self.shapes.values())), dtype=batch.dtype)
         for start in range(0, len(batch), BLOCK):
             flat[start:start + BLOCK] = self._function(batch[start:start + BLOCK])
         result, start = {}, 0
@@ -117,7 +120,7 @@ def _source(entries: list[sympy.Expr], inputs: int) -> tuple[str, int]:
     lines = ["def kernel(q):"]
     lines += [f"    _x{i} = q[:, {i}]" for i in range(inputs)]
     lines += [f"    {symbol.name} = {printer(expr)}" for symbol, expr in program.assignments]
-    lines.append(f"    out = np.zeros((q.shape[0], {len(entries)}))")
+    lines.append(f"    out = np.zeros((q.shape[0], {len(entries)}), dtype=q.dtype)")
     lines += [f"    out[:, {k}] = {printer(expr)}" for k, expr in enumerate(program.outputs["out"]) if expr != 0]
     lines.append("    return out")
     return "\n".join(lines) + "\n", program.count().total

@@ -146,7 +146,8 @@ def joint_frames(spec: RobotSpec, values: Mapping | None = None) -> tuple[JointF
             if entry.free_symbols & coordinates:
                 raise RobotspecError(f"link {link.index} ({link.name}): {name} = {entry} depends on the coordinates; "
                                      "the Newton-Euler route needs only the joint's own value to move")
-        rates = tuple(sympy.diff(link.joint_value, q) for q in spec.coordinates)
+        moving = link.joint_value.free_symbols
+        rates = tuple(sympy.diff(link.joint_value, q) if q in moving else sympy.Integer(0) for q in spec.coordinates)
         if any(rate.free_symbols & coordinates for rate in rates):
             raise RobotspecError(f"link {link.index} ({link.name}): joint value {link.joint_value} is not affine in "
                                  "the coordinates; the Newton-Euler route needs constant + linear combination of them")

@@ -176,12 +176,17 @@ class Rendered:
     tau: list
 
 
-def rendered(eom: EquationsOfMotion, printer: Printer, json: bool = False, at=None, qd=None, qdd=None) -> Rendered:
-    """The printed entries; with ``at`` (and ``qd``, ``qdd``) evaluated there."""
+def rendered(eom: EquationsOfMotion, printer: Printer, json: bool = False, at=None, qd=None, qdd=None,
+             decimals: bool = False) -> Rendered:
+    """The printed entries; with ``at`` (and ``qd``, ``qdd``) evaluated there, numbers as
+    decimals with ``decimals`` (robotspec.render.numbers)."""
     n = eom.n
     show = printer.json if json else printer
     if at is not None:
-        return _rendered_at(eom, show, at, qd or {}, qdd or {})
+        if decimals:
+            from robotspec.render.numbers import decimal_printer
+            show = decimal_printer(json, printer.latex)
+        return _rendered_at(eom, show, at, qd or {}, qdd or {}, decimals)
     latex = printer.latex
     velocity = [printer.atom(v.name) for v in eom.velocities]
     acceleration = [printer.atom(a.name) for a in eom.accelerations]
@@ -226,7 +231,7 @@ def _json_text(text: str):
     return 0 if text == "0" else text
 
 
-def _rendered_at(eom: EquationsOfMotion, show, at, qd, qdd) -> Rendered:
+def _rendered_at(eom: EquationsOfMotion, show, at, qd, qdd, decimals: bool = False) -> Rendered:
     import symengine as se
 
     n = eom.n
@@ -234,6 +239,8 @@ def _rendered_at(eom: EquationsOfMotion, show, at, qd, qdd) -> Rendered:
     values.update({se.Symbol(f"{k.name}_dot"): se.sympify(as_sympy(v).xreplace(eom.values)) for k, v in qd.items()})
     values.update({se.Symbol(f"{k.name}_ddot"): se.sympify(as_sympy(v).xreplace(eom.values))
                    for k, v in qdd.items()})
+    if decimals:  # numbers as floats before the products, so that each monomial gets one coefficient
+        values = {key: se.RealDouble(float(value)) if value.is_number else value for key, value in values.items()}
 
     def at_point(expr):
         return evaluate(expr, values)
@@ -359,12 +366,14 @@ class View:
     checks: dict | None = None
     couplings: list | None = None
     fourier: tuple = ()
+    decimals: bool = False
 
 
 def dynamics_document(eom: EquationsOfMotion, view: View) -> dict:
     """The JSON document of ``robotspec dynamics``."""
     spec = eom.spec
-    entries = rendered(eom, Printer(eom, view.fourier), json=True, at=view.at, qd=view.qd, qdd=view.qdd)
+    entries = rendered(eom, Printer(eom, view.fourier), json=True, at=view.at, qd=view.qd, qdd=view.qdd,
+                       decimals=view.decimals)
     document = {
         "robotspec": 1, "version": __version__, "command": "dynamics", "robot": spec.name,
         "convention": spec.convention,
@@ -415,7 +424,7 @@ def _text(eom: EquationsOfMotion, view: View, abbreviate: bool):
     spec, n = eom.spec, eom.n
     report = TextReport(spec, abbreviate)
     printer = Printer(eom, view.fourier, abbreviations=report.abbreviations)
-    entries = rendered(eom, printer, at=view.at, qd=view.qd, qdd=view.qdd)
+    entries = rendered(eom, printer, at=view.at, qd=view.qd, qdd=view.qdd, decimals=view.decimals)
     for line in header_lines(spec):
         report.line(line)
     report.line(f"equations of motion: {EQUATION}" + ("" if not eom.terms else "  (plus the extra terms below)"))
@@ -496,7 +505,7 @@ def _latex_blocks(eom: EquationsOfMotion, view: View, abbreviations: Abbreviatio
     """(title, LaTeX display) pairs shared by the LaTeX and Markdown views."""
     n = eom.n
     printer = Printer(eom, view.fourier, latex=True, abbreviations=abbreviations)
-    entries = rendered(eom, printer, at=view.at, qd=view.qd, qdd=view.qdd)
+    entries = rendered(eom, printer, at=view.at, qd=view.qd, qdd=view.qdd, decimals=view.decimals)
     blocks = []
     if eom.barycentric and view.at is None:
         lines = [f"{printer.atom(str(symbol))} &= {printer(value)}" for symbol, value in eom.barycentric.items()]

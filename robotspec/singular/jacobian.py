@@ -80,31 +80,53 @@ def point_jacobian(spec: RobotSpec, point: str = "end_effector", values: Mapping
                           MappingProxyType(dict(at)) if at is not None else None, MappingProxyType(dict(overrides or {})))
 
 
-def _numbers(matrix, what: str) -> np.ndarray:
-    try:
-        return np.array(sympy.N(matrix, 30).tolist(), dtype=float)
-    except TypeError:
-        names = ", ".join(sorted(str(s) for s in sympy.Matrix(matrix).free_symbols))
-        raise RobotspecError(f"{what} needs numbers; {names} have no value (give --at and --set NAME=VALUE)") from None
+def numeric_point_jacobian(spec: RobotSpec, point: str, values: Mapping, at: Mapping,
+                           overrides: Mapping | None = None) -> JacobianResult:
+    """J at ``point`` and ``at`` in floats (every value known; robotspec.codegen.pointwise):
+    the same result as :func:`point_jacobian`, from the link transforms evaluated numerically."""
+    from robotspec.codegen.pointwise import chain_kernel, chain_state, float_matrix
+
+    where = reference_point(spec, point, values)
+    chain = chain_kernel(spec, values)
+    position, matrix = _evaluate(chain, where, values, [_coordinates(spec, values, at)])
+    return JacobianResult(spec, where, float_matrix(position[0][:, None]), float_matrix(matrix[0]),
+                          MappingProxyType(dict(at)), MappingProxyType(dict(overrides or {})))
+
+
+def _coordinates(spec: RobotSpec, values: Mapping, at: Mapping) -> list[float]:
+    numbers = {symbol: sympy.sympify(value) for symbol, value in values.items()}
+    return [float(sympy.N(sympy.sympify(at[q]).xreplace(numbers), 17)) for q in spec.coordinates]
+
+
+def _evaluate(chain, where: ReferencePoint, values: Mapping, configurations) -> tuple[np.ndarray, np.ndarray]:
+    from robotspec.codegen.pointwise import chain_state, numeric_offset, point_jacobian_at
+
+    state = chain_state(chain, np.array(configurations, dtype=float))
+    return point_jacobian_at(chain, state, where.anchor, where.body, numeric_offset(where.offset, values))
 
 
 def jacobian_measures(spec: RobotSpec, point: str, values: Mapping, at: Mapping) -> Measures:
     """Yoshikawa manipulability, condition number and smallest singular value on the task rows.
 
     ``values`` must give every parameter a number. The task rows are those the
-    Jacobian spans at generic configurations (robotspec.singular.analysis.task_rows).
+    Jacobian spans at generic configurations (robotspec.singular.analysis.task_rows);
+    J is evaluated numerically (robotspec.codegen.pointwise).
     """
-    symbolic = point_jacobian(spec, point, values).matrix
-    free = symbolic.free_symbols - set(spec.coordinates)
-    if free:
-        names = ", ".join(sorted(str(s) for s in free))
+    from robotspec.codegen.pointwise import chain_kernel, known_values
+
+    if known_values(spec, values, at) is None:
+        free = set().union(*(sympy.sympify(e).free_symbols for link in spec.links
+                             for e in (link.a, link.alpha, link.d, link.theta)), spec.base.free_symbols,
+                           spec.tool.free_symbols) - set(spec.coordinates) - set(values)
+        names = ", ".join(sorted(str(s) for s in free)) or "the configuration"
         raise RobotspecError(f"--measures needs numbers; {names} have no value (give --set NAME=VALUE or --numeric)")
-    function = sympy.lambdify(spec.coordinates, symbolic, "numpy")
+    where = reference_point(spec, point, values)
+    chain = chain_kernel(spec, values)
     rng = np.random.default_rng(SEED)
-    generic = [np.array(function(*[float(v) for v in generic_configuration(spec, rng).values()]), dtype=float)
-               for _ in range(3)]
-    rows = task_rows(generic)
-    here = _numbers(symbolic.subs(at), "--measures")[[ROWS.index(r) for r in rows], :]
+    generic = [[float(v) for v in generic_configuration(spec, rng).values()] for _ in range(3)]
+    _, matrices = _evaluate(chain, where, values, generic + [_coordinates(spec, values, at)])
+    rows = task_rows(list(matrices[:3]))
+    here = matrices[3][[ROWS.index(r) for r in rows], :]
     sigma = np.linalg.svd(here, compute_uv=False)
     smallest = float(sigma[-1]) if sigma.size else 0.0
     largest = float(sigma[0]) if sigma.size else 0.0
