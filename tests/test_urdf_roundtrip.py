@@ -2,7 +2,7 @@
 
 For every shipped serial spec (symbolic parameters given seeded values with
 --set), the end-effector pose, the geometric Jacobian, M and tau (damping,
-motors and joint springs included) of the spec read back from its URDF equal
+motors, joint and point springs and gravity included) of the spec read back from its URDF equal
 the original's to 1e-12 at random configurations; Pinocchio and yourdfpy load
 every written URDF, and Pinocchio's M and end-effector pose agree with the spec's.
 """
@@ -32,13 +32,8 @@ def serial(spec) -> bool:
 
 
 def overrides_for(spec):
-    """Seeded positive values for the parameters without one; point springs (not written yet) at k = 0."""
-    names = unresolved(spec)
-    values = {name: sympy.Float(0.3 + 0.1 * k) for k, name in enumerate(names)}
-    for spring in spec.springs:
-        for symbol in sympy.sympify(spring.k).free_symbols:
-            values[symbol.name] = sympy.Integer(0)
-    return values
+    """Seeded positive values for the parameters without one."""
+    return {name: sympy.Float(0.3 + 0.1 * k) for k, name in enumerate(unresolved(spec))}
 
 
 def numbers(spec, program, fk_values, q, qd, qdd):

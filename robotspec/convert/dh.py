@@ -36,7 +36,8 @@ from robotspec.kinematics.forward import link_transform
 from robotspec.spec.errors import RobotspecError
 from robotspec.spec.loader import RobotSpec, loads_spec
 from robotspec.spec.urdf import (SpecDocument, UrdfRobot, YamlLines, expression_text, gravity_line, identifier,
-                                 inertial_lines, joint_lines as extra_lines, lump, mimic_value, quote,
+                                 inertial_lines, joint_lines as extra_lines, lump, mimic_value, point_spring_lines,
+                                 quote,
                                  rpy_from_rotation, snap, spec_document, welded)
 
 TOLERANCE = 1e-9
@@ -267,6 +268,14 @@ def dh_document(robot: UrdfRobot, convention: str, tip: str | None = None) -> Sp
     tool = np.linalg.solve(frames[n], tip_frame)
     out.add(f"tool: {{xyz: [{', '.join(expression_text(exact(v, 0.0)) for v in tool[:3, 3])}], "
             f"rpy: {_rpy_text(tool[:3, :3])}}}", robot.links[tip].where.line)
+    to_dh_of = {joint.child: np.linalg.solve(frames[i], lines[i - 1].body_frame) for i, joint in enumerate(chain, 1)}
+    off_chain = [spring.name for spring in robot.point_springs if bodies.body[spring.link] not in on_chain]
+    if off_chain:
+        raise RobotspecError(f"{robot.path}: the point springs {', '.join(off_chain)} hang on links off the chain "
+                             f"to '{tip}'; --dh writes one chain")
+    for text in point_spring_lines(robot, bodies.body,
+                                   lambda link: to_dh_of[bodies.body[link]] @ numeric(bodies.weld[link])):
+        out.add(text)
     if snapped:
         notes.append(f"--dh: {snapped} DH entr{'ies' if snapped != 1 else 'y'} within 1e-09 of 0 or a multiple of "
                      "pi/2 made exact")

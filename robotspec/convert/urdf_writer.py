@@ -21,13 +21,12 @@ effector is a link ``tool0`` welded on by a fixed joint carrying Post * tool. Vi
 cylinder along each link segment and one along each joint axis.
 What URDF cannot say goes into robotspec extension elements, which other URDF readers
 ignore: ``<robotspec_gravity xyz/>`` (a gravity other than 9.81 down z),
-``<robotspec_motor inertia gear_ratio/>`` and ``<robotspec_spring k rest/>`` in a joint.
-Point springs are not written yet (a comment says so).
+``<robotspec_motor inertia gear_ratio/>`` and ``<robotspec_spring k rest/>`` in a joint,
+``<robotspec_point_spring name link point anchor k/>`` (point in the link's URDF frame).
 """
 
 from __future__ import annotations
 
-import math
 from xml.sax.saxutils import quoteattr
 
 import numpy as np
@@ -77,6 +76,9 @@ def unresolved(spec: RobotSpec, overrides=None) -> list[str]:
         used |= matrix.free_symbols
     for g in spec.gravity:
         used |= sympy.sympify(g).free_symbols
+    for spring in spec.springs:
+        for expr in (*spring.point, *spring.anchor, spring.k):
+            used |= sympy.sympify(expr).free_symbols
     return sorted(s.name for s in used - coordinates if s not in values or values[s] is None)
 
 
@@ -132,9 +134,6 @@ def write_urdf(spec: RobotSpec, overrides=None) -> str:
         post[link.index] = p
     lines = ['<?xml version="1.0"?>',
              f"<!-- {spec.name}: written by robotspec convert from {spec.path.replace('--', '- -')}. -->"]
-    if spec.springs:
-        lines.append(f"<!-- not written (no URDF form yet): the point springs "
-                     f"{', '.join(s.name for s in spec.springs)}. -->")
     lines += [f"<robot name={quoteattr(spec.name)}>",
               '  <material name="robotspec_link"><color rgba="0.6 0.6 0.7 1"/></material>',
               '  <material name="robotspec_axis"><color rgba="0.9 0.5 0.1 1"/></material>',
@@ -162,6 +161,14 @@ def write_urdf(spec: RobotSpec, overrides=None) -> str:
                 lines.append(f"  <link name={quoteattr(child)}/>")
             parent = child
         lines += _link(link, p, values, children.get(link.index, []))
+    for spring in spec.springs:
+        point = post[spring.link] @ np.array([*(float(sympy.sympify(v).subs(values)) for v in spring.point), 1.0])
+        anchor = [float(sympy.sympify(v).subs(values)) for v in spring.anchor]
+        lines.append(f"  <robotspec_point_spring name={quoteattr(spring.name)} "
+                     f"link={quoteattr(spec.links[spring.link - 1].name)} "
+                     f'point="{" ".join(number_text(_tidy(v)) for v in point[:3])}" '
+                     f'anchor="{" ".join(number_text(v) for v in anchor)}" '
+                     f'k="{number_text(float(sympy.sympify(spring.k).subs(values)))}"/>')
     lines.append(f'  <joint name={quoteattr(tool_name + "_joint")} type="fixed">')
     lines.append(f"    <parent link={quoteattr(spec.links[spec.end_effector - 1].name)}/>")
     lines.append(f"    <child link={quoteattr(tool_name)}/>")
@@ -187,7 +194,7 @@ def _joint(name, kind, parent, child, origin, link, values, mimic, q, c, last) -
         lo, hi = (float(v.subs(values)) for v in limits)
         out.append(f'    <limit lower="{number_text(lo)}" upper="{number_text(hi)}" effort="0" velocity="0"/>')
     elif urdf_type == "prismatic":
-        out.append(f"    <!-- no limits in the spec; URDF requires some -->")
+        out.append("    <!-- no limits in the spec; URDF requires some -->")
         out.append(f'    <limit lower="{-UNLIMITED_PRISMATIC:g}" upper="{UNLIMITED_PRISMATIC:g}" effort="0" velocity="0"/>')
     if mimic:
         out.append(f"    <mimic joint={quoteattr(q.name)} multiplier=\"{number_text(c)}\" offset=\"0\"/>")

@@ -94,6 +94,17 @@ class Mimic:
 
 
 @dataclass(frozen=True)
+class PointSpringData:
+    """A robotspec point spring: ``point`` in link ``link``'s frame, ``anchor`` in the world frame."""
+
+    name: str
+    link: str
+    point: tuple
+    anchor: tuple
+    k: float
+
+
+@dataclass(frozen=True)
 class UrdfJoint:
     """One <joint>; ``origin`` is the exact 4x4 Origin(xyz, rpy), ``axis`` a unit vector."""
 
@@ -136,6 +147,7 @@ class UrdfRobot:
     parent_joint: dict = field(repr=False)
     children: dict = field(repr=False)
     gravity: tuple | None = None   # robotspec extension <robotspec_gravity xyz/>
+    point_springs: tuple = ()      # robotspec extension <robotspec_point_spring name link point anchor k/>
 
     def chain(self, link: str) -> list[UrdfJoint]:
         """The joints from the root down to ``link``, root first."""
@@ -370,9 +382,19 @@ class _Reader:
         gravity = None
         for element in root.find_all("robotspec_gravity"):
             gravity = self.triple(element, "xyz")
+        springs = []
+        for element in root.find_all("robotspec_point_spring"):
+            link = element.attrib.get("link", "")
+            if link not in links:
+                self.error(element, f"link '{link}' is not a link{_suggest(link, links)}")
+            point, anchor = self.triple(element, "point"), self.triple(element, "anchor")
+            k = self.number(element, "k", required=True)
+            springs.append(PointSpringData(element.attrib.get("name") or f"spring{len(springs) + 1}", link,
+                                           point, anchor, k))
         self.fail()
         return UrdfRobot(name=name, path=self.path, links=links, joints=joints, root=roots[0], snapped=self.snapped,
-                         parent_joint=parent_joint, children=children, gravity=gravity)
+                         parent_joint=parent_joint, children=children, gravity=gravity,
+                         point_springs=tuple(springs))
 
     def check_mimic(self, joint: UrdfJoint, joints) -> None:
         seen, current = [joint.name], joint
@@ -727,6 +749,20 @@ def _zero_noise(value: float) -> float:
     return 0.0 if abs(value) < 1e-15 else float(value)
 
 
+def point_spring_lines(robot: UrdfRobot, body: dict, to_body) -> list[str]:
+    """The spec's ``springs`` section: each point carried into its body's frame by ``to_body(link)`` (4x4)."""
+    if not robot.point_springs:
+        return []
+    lines = ["springs:"]
+    for spring in robot.point_springs:
+        point = to_body(spring.link) @ np.array([*spring.point, 1.0])
+        lines += [f"  - name: {quote(spring.name)}", f"    link: {quote(body[spring.link])}",
+                  f"    point: [{', '.join(number_text(_zero_noise(v)) for v in point[:3])}]",
+                  f"    anchor: [{', '.join(number_text(v) for v in spring.anchor)}]",
+                  f"    k: {number_text(spring.k)}"]
+    return lines
+
+
 def gravity_line(robot: UrdfRobot) -> list[str]:
     return [f"gravity: [{', '.join(number_text(g) for g in robot.gravity)}]"] if robot.gravity is not None else []
 
@@ -858,6 +894,9 @@ def spec_document(robot: UrdfRobot, tip: str | None = None) -> SpecDocument:
         tool = weld[tip]
         out.add(f"tool: {{xyz: {vector_text(tool[:3, 3])}, rpy: {vector_text(rpy_from_rotation(tool[:3, :3]))}}}",
                 robot.links[tip].where.line)
+    for text in point_spring_lines(robot, body, lambda link: np.array(sympy.Matrix(weld[link]).evalf(17).tolist(),
+                                                                        dtype=float)):
+        out.add(text)
     return SpecDocument("\n".join(out.lines) + "\n", tuple(out.sources), tuple(notes), tip,
                         tuple(names[j.name] for j in order if j.mimic is None))
 
