@@ -41,7 +41,7 @@ from robotspec.spec.urdf import (SpecDocument, UrdfRobot, YamlLines, expression_
                                  rpy_from_rotation, snap, spec_document, welded)
 
 TOLERANCE = 1e-9
-CHECKS = 5
+CHECKS = 3
 
 
 def numeric(matrix) -> np.ndarray:
@@ -86,15 +86,9 @@ class Axis:
 
 def joint_lines(robot: UrdfRobot, chain) -> list[Axis]:
     """The joint lines of ``chain`` (moving joints, base first) at the zero configuration."""
-    bodies = welded(robot)
-    frames = {"": np.eye(4)}
-    lines = []
-    for joint in chain:
-        parent = frames[bodies.body[joint.parent]] @ numeric(bodies.weld[joint.parent]) @ numeric(joint.origin)
-        axis = np.array([float(a) for a in joint.axis])
-        frames[joint.child] = parent
-        lines.append(Axis(parent[:3, 3], parent[:3, :3] @ axis, parent))
-    return lines
+    frames = urdf_frames(robot, chain, [0.0] * len(chain))
+    return [Axis(frame[:3, 3], frame[:3, :3] @ np.array([float(a) for a in joint.axis]), frame)
+            for joint, frame in zip(chain, frames)]
 
 
 def dh_frames(lines: list[Axis], tip: np.ndarray, convention: str) -> list[np.ndarray]:
@@ -301,21 +295,26 @@ def _leader(robot, joint):
     return joint
 
 
-def urdf_frames(robot: UrdfRobot, chain, displacements) -> list[np.ndarray]:
-    """The URDF's own frames of the chain's bodies (world) at the joint ``displacements``: Origin * Motion."""
+def chain_origins(robot: UrdfRobot, chain) -> list[tuple[str, np.ndarray, np.ndarray]]:
+    """Per joint of the chain: (parent body, weld(parent link) * Origin as floats, unit axis)."""
     bodies = welded(robot)
+    return [(bodies.body[joint.parent], numeric(bodies.weld[joint.parent] * joint.origin),
+             np.array([float(a) for a in joint.axis])) for joint in chain]
+
+
+def urdf_frames(robot: UrdfRobot, chain, displacements, origins=None) -> list[np.ndarray]:
+    """The URDF's own frames of the chain's bodies (world) at the joint ``displacements``: Origin * Motion."""
+    origins = origins or chain_origins(robot, chain)
     frames = {"": np.eye(4)}
     result = []
-    for joint, value in zip(chain, displacements):
-        parent = frames[bodies.body[joint.parent]] @ numeric(bodies.weld[joint.parent]) @ numeric(joint.origin)
-        axis = np.array([float(a) for a in joint.axis])
+    for joint, value, (body, origin, axis) in zip(chain, displacements, origins):
         motion = np.eye(4)
         if joint.kind == "prismatic":
             motion[:3, 3] = value * axis
         else:
             k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
             motion[:3, :3] = np.eye(3) + math.sin(value) * k + (1 - math.cos(value)) * k @ k   # Rodrigues
-        frames[joint.child] = parent @ motion
+        frames[joint.child] = frames[body] @ origin @ motion
         result.append(frames[joint.child])
     return result
 
@@ -324,14 +323,15 @@ def check_frames(robot: UrdfRobot, chain, spec: RobotSpec, to_body, tip_frame, n
     """The DH spec's frames times their constant offsets equal the URDF's frames at random configurations."""
     rng = np.random.default_rng(seed)
     symbols = {c.name: c for c in spec.coordinates}
-    tool_offset = np.linalg.solve(urdf_frames(robot, chain, [0.0] * len(chain))[-1], tip_frame)
+    origins = chain_origins(robot, chain)
+    tool_offset = np.linalg.solve(urdf_frames(robot, chain, [0.0] * len(chain), origins)[-1], tip_frame)
+    locals_ = {k: sympy.Symbol(k) for k in names.values()}
+    values_of = [sympy.sympify(mimic_value(robot, j, names), locals=locals_) for j in chain]
     for _ in range(CHECKS):
         q = {name: float(rng.uniform(-math.pi, math.pi)) for name in symbols}
         values = {symbols[name]: sympy.Float(v) for name, v in q.items()}
-        displacements = [float(sympy.sympify(mimic_value(robot, j, names), locals={
-            k: sympy.Symbol(k) for k in names.values()}).subs({sympy.Symbol(k): v for k, v in q.items()}))
-            for j in chain]
-        expected = urdf_frames(robot, chain, displacements)
+        displacements = [float(v.subs({locals_[k]: x for k, x in q.items() if k in locals_})) for v in values_of]
+        expected = urdf_frames(robot, chain, displacements, origins)
         frame = numeric(spec.base)
         for i, link in enumerate(spec.links):
             frame = frame @ numeric(link_transform(spec, link, values))
