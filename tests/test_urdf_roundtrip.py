@@ -107,3 +107,69 @@ def test_symbolic_parameters_are_named_or_set():
     spec = load_spec([p for p in ALL_SPECS if p.stem == "planar-2r"][0])
     with pytest.raises(RobotspecError, match=r"no value for I1, I2, g, l1, l2, lc1, lc2, m1, m2; .*--set"):
         write_urdf(spec)
+
+
+# -- through general joints: every shipped spec (trees too), and every URDF in tests/data/urdf ------------------
+
+def general_numbers(spec, values, q, qd, qdd, dynamics=None):
+    at = {**values, **{c: sympy.Float(v) for c, v in zip(spec.coordinates, q)}}
+    fk = forward_kinematics(spec, at)
+    result = [np.array(fk.end_effector.evalf(), dtype=float), np.array(frame_jacobian(fk).evalf(), dtype=float)]
+    if dynamics is not None:
+        D, _, _, _, tau = dynamics(q, qd, qdd)
+        result += [D, tau]
+    return result
+
+
+@pytest.mark.parametrize("path", ALL_SPECS, ids=lambda p: p.stem)
+def test_spec_to_urdf_to_general_spec_is_the_same_robot(path):
+    """fk and J for every shipped spec; M and tau (Lagrange) where the spec has at most 3 coordinates."""
+    from robotspec.dynamics.lagrange import equations_of_motion, numeric
+    from robotspec.spec.urdf import loads_urdf
+    spec = load_spec(path)
+    overrides = overrides_for(spec)
+    back = loads_urdf(write_urdf(spec, overrides), f"{path.stem}.urdf", tip="tool0")
+    assert [c.name for c in back.coordinates] == [c.name for c in spec.coordinates]
+    values = spec.parameter_values(overrides)
+    with_dynamics = spec.n <= 3
+    ours_dynamics = numeric(equations_of_motion(spec, values)) if with_dynamics else None
+    back_dynamics = numeric(equations_of_motion(back, back.parameter_values())) if with_dynamics else None
+    rng = np.random.default_rng(4)
+    for _ in range(2):
+        q, qd, qdd = (rng.uniform(-1.2, 1.2, spec.n) for _ in range(3))
+        for a, b in zip(general_numbers(spec, values, q, qd, qdd, ours_dynamics),
+                        general_numbers(back, back.parameter_values(), q, qd, qdd, back_dynamics)):
+            assert np.allclose(a, b, atol=TOL, rtol=0), (a, b)
+
+
+@pytest.mark.parametrize("name", ["ur5.urdf", "panda.urdf", "double_pendulum.urdf", "double_pendulum_continuous.urdf"])
+def test_urdf_to_spec_to_urdf_is_the_same_robot(name, tmp_path):
+    """Pinocchio on the written URDF and on the original: every link frame, M, g, rnea at the same joints."""
+    from urdf_support import URDFS
+    original = PinocchioRobot(URDFS / name)
+    spec = load_spec(URDFS / name)
+    written = tmp_path / name
+    written.write_text(write_urdf(spec))
+    again = PinocchioRobot(written)
+    rng = np.random.default_rng(9)
+    for _ in range(2):
+        q = dict(zip(spec.coordinate_names, rng.uniform(-1, 1, spec.n)))
+        qd = dict(zip(spec.coordinate_names, rng.uniform(-1, 1, spec.n)))
+        displacement = {n: q.get(n, q.get(_leader(original, n), 0.0)) for n in original.model.names[1:]}
+        rates = {n: qd.get(n, qd.get(_leader(original, n), 0.0)) for n in original.model.names[1:]}
+        frames, M, g, tau = original.compute(displacement, rates)
+        names = again.model.names[1:]
+        frames2, M2, g2, tau2 = again.compute({n: displacement.get(n, displacement[n.split("__")[-1]]) for n in names},
+                                              {n: rates.get(n, rates[n.split("__")[-1]]) for n in names})
+        for link in spec.links:
+            assert np.allclose(frames[link.name], frames2[link.name], atol=TOL), link.name
+        order = [again.velocity_index(n) for n in original.model.names[1:] if n in names]
+        keep = [original.velocity_index(n) for n in original.model.names[1:] if n in names]
+        assert np.allclose(M[np.ix_(keep, keep)], M2[np.ix_(order, order)], atol=TOL)
+        assert np.allclose(g[keep], g2[order], atol=TOL)
+        assert np.allclose(tau[keep], tau2[order], atol=TOL)
+
+
+def _leader(oracle, joint):
+    """The Panda's finger_joint2 mimics finger_joint1 (multiplier 1): the same displacement."""
+    return {"panda_finger_joint2": "panda_finger_joint1"}.get(joint, joint)

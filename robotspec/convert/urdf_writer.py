@@ -9,7 +9,8 @@ refactored to that form with the transform functions of robotspec.spec.transform
   origins of the joints below (and the inertial, tool and visuals of the link);
 - modified DH (Craig eq. 3.6): A = Rx(alpha) Tx(a) Rz(theta) Tz(d) = Origin * Motion with
   Origin = A at the joint offset (rpy from its rotation matrix), so the URDF link frame is
-  the DH frame.
+  the DH frame;
+- a general joint is URDF's form already: Origin * Motion(offset) as the origin, its axis.
 
 A joint value affine in the coordinates, ``c_1 q_1 + ... + offset``, becomes one coaxial
 URDF joint per term: the first link with coefficient +-1 on q_k owns q_k (a joint named q_k,
@@ -21,7 +22,9 @@ effector is a link ``tool0`` welded on by a fixed joint carrying Post * tool. Vi
 cylinder along each link segment and one along each joint axis.
 What URDF cannot say goes into robotspec extension elements, which other URDF readers
 ignore: ``<robotspec_gravity xyz/>`` (a gravity other than 9.81 down z),
-``<robotspec_motor inertia gear_ratio/>`` and ``<robotspec_spring k rest/>`` in a joint,
+``<robotspec_motor inertia gear_ratio/>``, ``<robotspec_spring k rest/>`` and
+``<robotspec_friction viscous offset smooth/>`` (the Coulomb coefficient is URDF's
+``<dynamics friction>``) in a joint,
 ``<robotspec_point_spring name link point anchor k/>`` (point in the link's URDF frame).
 """
 
@@ -34,7 +37,7 @@ import sympy
 
 from robotspec.spec.errors import RobotspecError
 from robotspec.spec.loader import RobotSpec
-from robotspec.spec.transforms import dh_modified, dh_standard
+from robotspec.spec.transforms import axis_rotation, dh_modified, dh_standard, translation
 from robotspec.spec.urdf import number_text, rpy_from_rotation
 
 SEGMENT_RADIUS = 0.02
@@ -67,10 +70,15 @@ def unresolved(spec: RobotSpec, overrides=None) -> list[str]:
     coordinates = set(spec.coordinates)
     used = set()
     for link in spec.links:
+        if not link.is_dh:
+            used |= link.origin.free_symbols | set().union(*(sympy.sympify(a).free_symbols for a in link.axis))
+            used |= sympy.sympify(link.value).free_symbols
         for expr in (link.a, link.alpha, link.d, link.theta, link.mass, *link.com, *link.inertia,
                      *(link.limits or ()), link.damping or 0,
                      *((link.motor.inertia, link.motor.gear_ratio) if link.motor else ()),
-                     *((link.spring.k, link.spring.rest) if link.spring else ())):
+                     *((link.spring.k, link.spring.rest) if link.spring else ()),
+                     *((v for v in (link.friction.viscous, link.friction.coulomb, link.friction.offset,
+                                      link.friction.smooth) if v is not None) if link.friction else ())):
             used |= sympy.sympify(expr).free_symbols
     for matrix in (spec.base, spec.tool):
         used |= matrix.free_symbols
@@ -83,7 +91,8 @@ def unresolved(spec: RobotSpec, overrides=None) -> list[str]:
 
 
 def _split(spec: RobotSpec, link, values):
-    """(Origin, Motion axis kind, Post, terms [(coordinate, coefficient)]) of one link, numerically."""
+    """(Origin, Post, terms [(coordinate, coefficient)], axis) of one link, numerically:
+    A_i = Origin * Motion(sum of coefficient * coordinate about/along axis) * Post."""
     value = link.joint_value.subs(values)
     terms = []
     for q in spec.coordinates:
@@ -95,13 +104,19 @@ def _split(spec: RobotSpec, link, values):
                                      "multiplier * q + offset only")
             terms.append((q, float(c)))
     offset = value.subs({q: 0 for q in spec.coordinates})
+    if not link.is_dh:        # URDF's own form: Origin * Motion(offset) * Motion(c . q)
+        axis = [sympy.sympify(a).subs(values) for a in link.axis]
+        motion = axis_rotation(axis, offset) if link.joint == "revolute" else \
+            translation(*(offset * a for a in axis))
+        return _numeric(link.origin.subs(values) * motion), np.eye(4), terms, np.array(axis, dtype=float)
     row = {key: getattr(link, key).subs(values) for key in ("a", "alpha", "d", "theta")}
     row["theta" if link.joint == "revolute" else "d"] = offset
     transform = dh_standard if spec.convention == "standard" else dh_modified
     fixed = _numeric(transform(row["a"], row["alpha"], row["d"], row["theta"]))
+    z = np.array([0.0, 0.0, 1.0])
     if spec.convention == "standard":
-        return np.eye(4), fixed, terms
-    return fixed, np.eye(4), terms
+        return np.eye(4), fixed, terms, z
+    return fixed, np.eye(4), terms, z
 
 
 def owns_earlier(q, k, terms) -> bool:
@@ -121,7 +136,7 @@ def write_urdf(spec: RobotSpec, overrides=None) -> str:
     tool_name = "tool0" if "tool0" not in names else "robotspec_tool"
     split = [_split(spec, link, values) for link in spec.links]
     owner = {}
-    for link, (_, _, terms) in zip(spec.links, split):
+    for link, (_, _, terms, _) in zip(spec.links, split):
         for q, c in terms:
             if abs(c) == 1 and q not in owner:
                 owner[q] = link.index
@@ -130,7 +145,7 @@ def write_urdf(spec: RobotSpec, overrides=None) -> str:
             raise RobotspecError(f"{spec.path}: coordinate {q} enters no joint with coefficient +-1; URDF needs one "
                                  "joint whose displacement is the coordinate itself")
     post = {0: _numeric(spec.base.subs(values))}
-    for link, (_, p, _) in zip(spec.links, split):
+    for link, (_, p, _, _) in zip(spec.links, split):
         post[link.index] = p
     lines = ['<?xml version="1.0"?>',
              f"<!-- {spec.name}: written by robotspec convert from {spec.path.replace('--', '- -')}. -->"]
@@ -143,11 +158,11 @@ def write_urdf(spec: RobotSpec, overrides=None) -> str:
         lines.append("  <!-- robotspec extension: other URDF readers assume 9.81 down z -->")
         lines.append(f'  <robotspec_gravity xyz="{" ".join(number_text(g) for g in gravity)}"/>')
     children: dict[int, list] = {}
-    for link, (origin, _, _) in zip(spec.links, split):
+    for link, (origin, _, _, _) in zip(spec.links, split):
         children.setdefault(link.parent, []).append(post[link.parent] @ origin)
     ee_tool = post[spec.end_effector] @ _numeric(spec.tool.subs(values))
     children.setdefault(spec.end_effector, []).append(ee_tool)
-    for link, (origin, p, terms) in zip(spec.links, split):
+    for link, (origin, p, terms, axis) in zip(spec.links, split):
         parent = root if link.parent == 0 else spec.links[link.parent - 1].name
         kind = link.joint
         for k, (q, c) in enumerate(terms):
@@ -156,7 +171,7 @@ def write_urdf(spec: RobotSpec, overrides=None) -> str:
             joint_origin = post[link.parent] @ origin if k == 0 else np.eye(4)
             mimic = not (owner[q] == link.index and abs(c) == 1 and not owns_earlier(q, k, terms))
             joint_name = f"{link.name}__{q.name}" if mimic else q.name
-            lines += _joint(joint_name, kind, parent, child, joint_origin, link, values, mimic, q, c, last)
+            lines += _joint(joint_name, kind, parent, child, joint_origin, link, values, mimic, q, c, last, axis)
             if not last:
                 lines.append(f"  <link name={quoteattr(child)}/>")
             parent = child
@@ -179,7 +194,7 @@ def write_urdf(spec: RobotSpec, overrides=None) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _joint(name, kind, parent, child, origin, link, values, mimic, q, c, last) -> list[str]:
+def _joint(name, kind, parent, child, origin, link, values, mimic, q, c, last, axis) -> list[str]:
     limits = link.limits if not mimic else None
     if kind == "revolute":
         urdf_type = "revolute" if limits is not None else "continuous"
@@ -189,7 +204,7 @@ def _joint(name, kind, parent, child, origin, link, values, mimic, q, c, last) -
            f"    <parent link={quoteattr(parent)}/>",
            f"    <child link={quoteattr(child)}/>",
            f"    {_origin(origin)}",
-           f'    <axis xyz="0 0 {-1 if (c == -1 and not mimic) else 1}"/>']
+           f'    <axis xyz="{" ".join(number_text(_tidy(v)) for v in (-axis if (c == -1 and not mimic) else axis))}"/>']
     if limits is not None:
         lo, hi = (float(v.subs(values)) for v in limits)
         out.append(f'    <limit lower="{number_text(lo)}" upper="{number_text(hi)}" effort="0" velocity="0"/>')
@@ -198,8 +213,19 @@ def _joint(name, kind, parent, child, origin, link, values, mimic, q, c, last) -
         out.append(f'    <limit lower="{-UNLIMITED_PRISMATIC:g}" upper="{UNLIMITED_PRISMATIC:g}" effort="0" velocity="0"/>')
     if mimic:
         out.append(f"    <mimic joint={quoteattr(q.name)} multiplier=\"{number_text(c)}\" offset=\"0\"/>")
+    friction = link.friction if last else None
+    dynamics = []
     if last and link.damping is not None:
-        out.append(f'    <dynamics damping="{number_text(float(link.damping.subs(values)))}"/>')
+        dynamics.append(f'damping="{number_text(float(link.damping.subs(values)))}"')
+    if friction is not None and friction.coulomb is not None:
+        dynamics.append(f'friction="{number_text(float(friction.coulomb.subs(values)))}"')
+    if dynamics:
+        out.append(f"    <dynamics {' '.join(dynamics)}/>")
+    others = [(key, getattr(friction, key)) for key in ("viscous", "offset", "smooth")
+              if friction is not None and getattr(friction, key) is not None]
+    if others:
+        out.append("    <robotspec_friction " + " ".join(f'{key}="{number_text(float(v.subs(values)))}"'
+                                                        for key, v in others) + "/>")
     if last and link.motor is not None:
         out.append(f'    <robotspec_motor inertia="{number_text(float(link.motor.inertia.subs(values)))}" '
                    f'gear_ratio="{number_text(float(link.motor.gear_ratio.subs(values)))}"/>')

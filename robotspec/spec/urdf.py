@@ -123,6 +123,7 @@ class UrdfJoint:
     mimic: Mimic | None
     where: Located
     motor: tuple | None = None     # robotspec extension <robotspec_motor inertia gear_ratio/>
+    friction_terms: tuple = ()     # robotspec extension <robotspec_friction viscous offset smooth/>: ((key, value),)
     spring: tuple | None = None    # robotspec extension <robotspec_spring k rest/>
 
     @property
@@ -515,11 +516,18 @@ class _Reader:
         motor = spring = None
         for element_ in element.find_all("robotspec_motor"):
             motor = (self.number(element_, "inertia", required=True), self.number(element_, "gear_ratio", 1.0))
+        friction_terms = []
+        for element_ in element.find_all("robotspec_friction"):
+            for key in ("viscous", "offset", "smooth"):
+                if key in element_.attrib:
+                    friction_terms.append((key, self.number(element_, key)))
         for element_ in element.find_all("robotspec_spring"):
             spring = (self.number(element_, "k", required=True), self.number(element_, "rest", 0.0))
         if None in ends.values() or None in (motor or ()) or None in (spring or ()):
             return None
-        return UrdfJoint(motor=motor, spring=spring, name=name, kind=kind, parent=ends["parent"], child=ends["child"], xyz=xyz, rpy=rpy,
+        if any(value is None for _, value in friction_terms):
+            return None
+        return UrdfJoint(motor=motor, spring=spring, friction_terms=tuple(friction_terms), name=name, kind=kind, parent=ends["parent"], child=ends["child"], xyz=xyz, rpy=rpy,
                          axis=axis, limits=limits, velocity=velocity, effort=effort, damping=damping,
                          friction=friction, mimic=mimic, where=Located(element.line, element.col, element.describe()))
 
@@ -717,7 +725,8 @@ def number_text(value: float) -> str:
 
 def joint_lines(joint: UrdfJoint) -> list[str]:
     """The spec lines a moving joint adds to its link beyond geometry and inertia (4-space indent):
-    limits, damping, the robotspec extensions, and a comment keeping velocity, effort, friction."""
+    limits, damping, ``<dynamics friction>`` as the Coulomb friction (with robotspec_friction's
+    viscous, offset, smooth), the robotspec extensions, and a comment keeping velocity and effort."""
     lines = []
     if joint.limits is not None:
         lines.append(f"    limits: [{number_text(joint.limits[0])}, {number_text(joint.limits[1])}]")
@@ -727,8 +736,11 @@ def joint_lines(joint: UrdfJoint) -> list[str]:
         lines.append(f"    motor: {{inertia: {number_text(joint.motor[0])}, gear_ratio: {number_text(joint.motor[1])}}}")
     if joint.spring is not None:
         lines.append(f"    spring: {{k: {number_text(joint.spring[0])}, rest: {number_text(joint.spring[1])}}}")
-    kept = [f"{key} {number_text(value)}" for key, value in (("velocity", joint.velocity), ("effort", joint.effort),
-                                                             ("friction", joint.friction)) if value is not None]
+    terms = (([("coulomb", joint.friction)] if joint.friction else []) + list(joint.friction_terms))
+    if any(key != "smooth" for key, _ in terms):
+        lines.append("    friction: {" + ", ".join(f"{key}: {number_text(value)}" for key, value in terms) + "}")
+    kept = [f"{key} {number_text(value)}" for key, value in (("velocity", joint.velocity), ("effort", joint.effort))
+            if value is not None]
     if kept:
         lines.append(f"    # URDF {joint.name}: " + ", ".join(kept))
     return lines
