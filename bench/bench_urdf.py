@@ -3,8 +3,9 @@
     python bench/bench_urdf.py
 
 - command wall times (start-up included), best of three: converting the 7-axis
-  Panda URDF and the UR5 URDF to DH specs, beside `robotspec validate` of the
-  shipped YAML Panda (the start-up baseline);
+  Panda URDF (to DH rows and to general joints) and the UR5 URDF, singular and
+  dynamics of the UR5 URDF, beside `robotspec validate` of the shipped YAML Panda
+  (the start-up baseline) and singular/dynamics of the typed DH UR5;
 - codegen operation counts (baked parameters) of the UR5 read from its URDF
   (convert --dh standard) beside the hand-typed DH spec specs/ur5.yaml. The two
   differ in their inertial numbers (the URDF's own), not in their form.
@@ -36,7 +37,10 @@ def main() -> None:
     print("|---|---|")
     for args in (["validate", ROOT / "specs" / "panda.yaml"],
                  ["convert", URDF / "panda.urdf", "--dh", "modified", "--tip", "panda_hand_tcp"],
-                 ["convert", URDF / "ur5.urdf", "--dh", "standard"]):
+                 ["convert", URDF / "panda.urdf"],
+                 ["convert", URDF / "ur5.urdf", "--dh", "standard"],
+                 ["singular", ROOT / "specs" / "ur5.yaml"], ["singular", URDF / "ur5.urdf"],
+                 ["dynamics", ROOT / "specs" / "ur5.yaml"], ["dynamics", URDF / "ur5.urdf"]):
         print(f"| robotspec {' '.join(a if isinstance(a, str) else a.name for a in args)} | {wall(args):.2f} |")
 
     from robotspec.codegen.generate import code_model
@@ -49,9 +53,13 @@ def main() -> None:
     print("| UR5 operations (baked) | fk | jacobian | M | C | g | tau |")
     print("|---|---|---|---|---|---|---|")
     for label, spec in (("specs/ur5.yaml (typed DH)", typed), ("ur5.urdf via convert --dh standard", from_urdf)):
-        stats = code_model(spec).stats()
+        stats = code_model(spec, ("fk", "jacobian")).stats()
+        stats.update(code_model(spec, ("M", "C", "g", "tau")).stats())
         print(f"| {label} | " + " | ".join(str(stats[name]["total"]) for name in ("fk", "jacobian", "M", "C", "g", "tau"))
               + " |")
+    general = code_model(load_spec(URDF / "ur5.urdf"), ("fk", "jacobian")).stats()
+    print(f"| ur5.urdf as general joints | {general['fk']['total']} | {general['jacobian']['total']} | "
+          "(no general joints in Newton-Euler) | | | |")
 
 
 if __name__ == "__main__":

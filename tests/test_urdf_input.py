@@ -165,3 +165,18 @@ def test_convert_options_in_the_wrong_direction_are_refused(cli):
     assert "expected standard or modified" in cli("convert", URDFS / "ur5.urdf", "--dh", "craig").stderr
     result = cli("convert", URDFS / "ur5.urdf", "--tip", "nowhere", "--dh", "standard")
     assert result.status == 2 and "--tip 'nowhere' is not a link" in result.stderr
+
+
+def test_convert_without_dh_writes_the_spec_every_command_reads(cli, tmp_path):
+    out = tmp_path / "panda.yaml"
+    result = cli("convert", URDFS / "panda.urdf", "-o", out)
+    assert result.status == 0, result
+    from robotspec.spec.loader import load_spec
+    from robotspec.kinematics.forward import forward_kinematics
+    written, direct = loads_spec(out.read_text()), load_spec(URDFS / "panda.urdf")
+    at = {c: sympy.Float(0.1 * k) for k, c in enumerate(direct.coordinates)}
+    a = np.array(forward_kinematics(written, at).end_effector.evalf(), dtype=float)
+    b = np.array(forward_kinematics(direct, at).end_effector.evalf(), dtype=float)
+    assert np.array_equal(a, b)
+    result = cli("fk", URDFS / "double_pendulum.urdf", "--at", "0.1,0.2")
+    assert result.status == 0 and "warning: snapped" in result.stderr
