@@ -180,3 +180,37 @@ def test_convert_without_dh_writes_the_spec_every_command_reads(cli, tmp_path):
     assert np.array_equal(a, b)
     result = cli("fk", URDFS / "double_pendulum.urdf", "--at", "0.1,0.2")
     assert result.status == 0 and "warning: snapped" in result.stderr
+
+
+def test_names_cannot_inject_lines_into_the_written_yaml_or_urdf(cli, tmp_path):
+    """Character references put newlines, quotes and '-->' into names; they stay inside their names."""
+    evil = "x&#10;links: []&#10;# --&gt; &quot;'"
+    text = (f'<robot name="{evil}"><link name="base{evil}"/><link name="arm{evil}"/>'
+            f'<joint name="j{evil}" type="continuous"><parent link="base{evil}"/><child link="arm{evil}"/>'
+            '<axis xyz="0 0 1"/><limit effort="1" velocity="2"/></joint></robot>')
+    path = tmp_path / "evil.urdf"
+    path.write_text(text)
+    out = tmp_path / "evil.yaml"
+    result = cli("convert", path, "-o", out)
+    assert result.status == 0, result
+    spec = loads_spec(out.read_text())
+    assert spec.name == "x\nlinks: []\n# --> \"'" and spec.links[0].name.startswith("armx\n")
+    assert all(line.startswith(("#", " ", "robotspec", "name", "source", "links", "tool", "end_effector"))
+               for line in out.read_text().splitlines())
+    back = tmp_path / "back.urdf"
+    assert cli("convert", out, "-o", back).status == 0
+    written = back.read_text()
+    assert written.count("-->") == written.count("<!--")
+    assert read_urdf(written, str(back)).name == spec.name
+
+
+def test_what_the_spec_loader_finds_is_reported_at_the_urdf_element():
+    """A non-physical inertia (principal moments 1, 1, 5 break the triangle inequality): the loader's
+    warning names the URDF file, the <link> element's line and the element."""
+    from robotspec.spec.urdf import loads_urdf
+    text = ('<robot name="r">\n<link name="a"/>\n<link name="b">\n  <inertial><mass value="1"/>'
+            '<inertia ixx="1" iyy="1" izz="5"/></inertial>\n</link>\n'
+            '<joint name="j" type="continuous"><parent link="a"/><child link="b"/></joint>\n</robot>\n')
+    spec = loads_urdf(text, "bad.urdf")
+    warning = next(w for w in spec.warnings if "triangle inequality" in w.message)
+    assert (warning.path, warning.line) == ("bad.urdf", 3) and warning.message.startswith('<link name="b">: ')

@@ -38,7 +38,7 @@ from robotspec.spec.loader import RobotSpec, loads_spec
 from robotspec.spec.urdf import (SpecDocument, UrdfRobot, YamlLines, expression_text, gravity_line, identifier,
                                  inertial_lines, joint_lines as extra_lines, lump, mimic_value, point_spring_lines,
                                  quote,
-                                 rpy_from_rotation, snap, spec_document, welded)
+                                 printable, rpy_from_rotation, snap, spec_document, welded)
 
 TOLERANCE = 1e-9
 CHECKS = 3
@@ -215,8 +215,9 @@ def dh_document(robot: UrdfRobot, convention: str, tip: str | None = None) -> Sp
     out = YamlLines()
     notes = list(general.notes)
     if dropped:
-        notes.append(f"--dh writes the chain to '{tip}'; left out: {', '.join(dropped)}")
-    out.add(f"# {robot.name}: converted from {os.path.basename(robot.path)} by robotspec convert --dh {convention}.")
+        notes.append(f"--dh writes the chain to '{printable(tip)}'; left out: {', '.join(map(printable, dropped))}")
+    out.add(f"# {printable(robot.name)}: converted from {printable(os.path.basename(robot.path))} by robotspec "
+            f"convert --dh {convention}.")
     body_notes_at = len(out.lines)
     out.add("robotspec: 1")
     out.add(f"name: {quote(robot.name)}")

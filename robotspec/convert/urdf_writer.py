@@ -38,7 +38,7 @@ import sympy
 from robotspec.spec.errors import RobotspecError
 from robotspec.spec.loader import RobotSpec
 from robotspec.spec.transforms import axis_rotation, dh_modified, dh_standard, translation
-from robotspec.spec.urdf import number_text, rpy_from_rotation
+from robotspec.spec.urdf import number_text, printable, rpy_from_rotation
 
 SEGMENT_RADIUS = 0.02
 AXIS_RADIUS = 0.03
@@ -148,7 +148,7 @@ def write_urdf(spec: RobotSpec, overrides=None) -> str:
     for link, (_, p, _, _) in zip(spec.links, split):
         post[link.index] = p
     lines = ['<?xml version="1.0"?>',
-             f"<!-- {spec.name}: written by robotspec convert from {spec.path.replace('--', '- -')}. -->"]
+             f"<!-- {printable(spec.name)}: written by robotspec convert from {printable(spec.path)}. -->"]
     lines += [f"<robot name={quoteattr(spec.name)}>",
               '  <material name="robotspec_link"><color rgba="0.6 0.6 0.7 1"/></material>',
               '  <material name="robotspec_axis"><color rgba="0.9 0.5 0.1 1"/></material>',

@@ -189,7 +189,8 @@ class _Element:
 
     def describe(self) -> str:
         name = self.attrib.get("name")
-        return f'<{self.tag} name="{name}">' if name is not None else f"<{self.tag}>"
+        tag = printable(self.tag)
+        return f'<{tag} name="{printable(name)}">' if name is not None else f"<{tag}>"
 
 
 def _parse_xml(data: bytes, path: str) -> _Element:
@@ -667,7 +668,7 @@ def identifier(name: str, taken) -> str:
 
 
 class YamlLines:
-    """YAML lines, each with the URDF line it comes from (1 for the header)."""
+    """YAML lines, each with where in the URDF it comes from: a :class:`Located` element or a line (1)."""
 
     def __init__(self):
         self.lines: list[str] = []
@@ -742,7 +743,7 @@ def joint_lines(joint: UrdfJoint) -> list[str]:
     kept = [f"{key} {number_text(value)}" for key, value in (("velocity", joint.velocity), ("effort", joint.effort))
             if value is not None]
     if kept:
-        lines.append(f"    # URDF {joint.name}: " + ", ".join(kept))
+        lines.append(f"    # URDF {printable(joint.name)}: " + ", ".join(kept))
     return lines
 
 
@@ -830,7 +831,7 @@ def spec_document(robot: UrdfRobot, tip: str | None = None) -> SpecDocument:
     if tip is None:
         tip = robot.default_tip()
         moving = sum(j.moving for j in robot.chain(tip))
-        notes.append(f"end effector: link '{tip}', the leaf of the longest chain ({moving} moving joints); "
+        notes.append(f"end effector: link '{printable(tip)}', the leaf of the longest chain ({moving} moving joints); "
                      "choose another with --tip LINK")
     elif tip not in robot.links:
         raise SpecError([Diagnostic(path, 1, 1, f"--tip '{tip}' is not a link of {robot.name}"
@@ -851,7 +852,7 @@ def spec_document(robot: UrdfRobot, tip: str | None = None) -> SpecDocument:
             names[joint.name] = identifier(joint.name, taken)
             taken.add(names[joint.name])
             if names[joint.name] != joint.name:
-                notes.append(f"joint '{joint.name}': coordinate named {names[joint.name]} (a valid identifier)")
+                notes.append(f"joint '{printable(joint.name)}': coordinate named {names[joint.name]} (a valid identifier)")
     mimics = any(joint.mimic is not None for joint in order)
     parts = bodies.parts
     base_mass = sum(inertial.mass for inertial, _ in parts.get("", []))
@@ -862,7 +863,7 @@ def spec_document(robot: UrdfRobot, tip: str | None = None) -> SpecDocument:
                      f"{SNAP_TOLERANCE:g} of 0 or a multiple of pi/2 to exact values")
 
     out = YamlLines()
-    out.add(f"# {robot.name}: converted from {os.path.basename(path)} by robotspec convert.")
+    out.add(f"# {printable(robot.name)}: converted from {printable(os.path.basename(path))} by robotspec convert.")
     for note in notes:
         out.add(f"# {note}")
     out.add("robotspec: 1")
@@ -875,7 +876,7 @@ def spec_document(robot: UrdfRobot, tip: str | None = None) -> SpecDocument:
     out.add("links:")
     previous = ""
     for joint in order:
-        line = joint.where.line
+        line = joint.where
         parent = body[joint.parent]
         origin = _clean(weld[joint.parent] * joint.origin)
         out.add(f"  - name: {quote(joint.child)}", line)
@@ -895,17 +896,17 @@ def spec_document(robot: UrdfRobot, tip: str | None = None) -> SpecDocument:
         inertial = lump(parts.get(joint.child, []))
         if inertial is not None:
             for text in inertial_lines(inertial):
-                out.add(text, robot.links[joint.child].where.line)
+                out.add(text, robot.links[joint.child].where)
         for text in joint_lines(joint):
             out.add(text, line)
         previous = joint.child
     tip_body = body[tip]
     if tip_body != order[-1].child:
-        out.add(f"end_effector: {quote(tip_body)}", robot.links[tip].where.line)
+        out.add(f"end_effector: {quote(tip_body)}", robot.links[tip].where)
     if weld[tip] != sympy.eye(4):
         tool = weld[tip]
         out.add(f"tool: {{xyz: {vector_text(tool[:3, 3])}, rpy: {vector_text(rpy_from_rotation(tool[:3, :3]))}}}",
-                robot.links[tip].where.line)
+                robot.links[tip].where)
     for text in point_spring_lines(robot, body, lambda link: np.array(sympy.Matrix(weld[link]).evalf(17).tolist(),
                                                                         dtype=float)):
         out.add(text)
@@ -944,8 +945,11 @@ def loads_urdf(data: bytes | str, path: str = "<urdf>", tip: str | None = None):
     document = spec_document(robot, tip)
 
     def relocate(diagnostic: Diagnostic) -> Diagnostic:
-        line = document.source_lines[min(diagnostic.line, len(document.source_lines)) - 1]
-        return replace(diagnostic, path=path, line=line, col=1)
+        source = document.source_lines[min(max(diagnostic.line, 1), len(document.source_lines)) - 1]
+        if isinstance(source, Located):
+            return replace(diagnostic, path=path, line=source.line, col=source.col,
+                           message=f"{source.element}: {diagnostic.message}")
+        return replace(diagnostic, path=path, line=source, col=1)
 
     try:
         spec = loads_spec(document.text, path)
@@ -980,7 +984,14 @@ def load_urdf(path: str | os.PathLike, tip: str | None = None):
 
 
 def _clip(text: str, width: int = 40) -> str:
+    text = printable(text)
     return text if len(text) <= width else text[:width] + "..."
+
+
+def printable(text: str) -> str:
+    """``text`` with every control, non-ASCII and quote character escaped as in JSON (a name from an
+    untrusted file reaches a terminal, a YAML comment or an XML comment as one inert line)."""
+    return json.dumps(str(text), ensure_ascii=True)[1:-1].replace("--", "-\\u002d")
 
 
 def _stem(path: str) -> str:
