@@ -122,10 +122,12 @@ def test_joint_names_become_identifiers_and_the_change_is_said():
 
 
 def test_skew_chain_with_a_prismatic_joint_as_dh_matches_pinocchio(tmp_path):
-    """A chain with skew, intersecting and parallel axes and a prismatic joint, typed here."""
+    """A chain with skew, parallel, collinear and intersecting axes and a prismatic joint, typed here."""
     joints = [("revolute", "0 0 0.3", "0.2 -0.4 0.9", "0 0 1"), ("revolute", "0.1 0.2 0", "0.7 0.1 -0.3", "1 0 0"),
               ("prismatic", "0 0.3 0.1", "0 0 0", "0 1 0"), ("revolute", "0.2 0 0", "0 0 0", "0 1 0"),
-              ("revolute", "0 0 0", "1.5707963267948966 0 0", "0 0 1")]
+              ("revolute", "0 0 0", "1.5707963267948966 0 0", "0 0 1"),
+              ("revolute", "0 0 0.1", "0 0 0", "0 0 1"),       # collinear with the last axis
+              ("revolute", "0 0 0", "0 0 0", "1 0 0")]         # intersecting it
     parts = ['<robot name="skew">', '<link name="l0"/>']
     for i, (kind, xyz, rpy, axis) in enumerate(joints, 1):
         parts += [f'<link name="l{i}"><inertial><origin xyz="0.05 0.01 0.02" rpy="0.3 0.2 0.1"/><mass value="{i}"/>'
@@ -141,11 +143,11 @@ def test_skew_chain_with_a_prismatic_joint_as_dh_matches_pinocchio(tmp_path):
     from robotspec.kinematics.forward import forward_kinematics
     for convention in ("standard", "modified"):
         spec = loads_spec(dh_document(robot, convention).text)
-        q = np.random.default_rng(1).uniform(-1, 1, 5)
+        q = np.random.default_rng(1).uniform(-1, 1, len(joints))
         frames, _, _, _ = oracle.compute({f"j{i}": v for i, v in enumerate(q, 1)})
         at = dict(zip(spec.coordinates, map(sympy.Float, q)))
         ee = np.array(forward_kinematics(spec, at).end_effector.evalf(), dtype=float)
-        assert np.allclose(ee, frames["l5"], atol=1e-9)
+        assert np.allclose(ee, frames[f"l{len(joints)}"], atol=1e-9)
 
 
 def test_convert_writes_a_spec_and_a_urdf(cli, tmp_path):
