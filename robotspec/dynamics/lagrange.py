@@ -681,7 +681,8 @@ def numeric(eom: EquationsOfMotion):
     n = eom.n
     algebra = eom.algebra
     keys = sorted(eom.christoffel)
-    extra = [sum((vector[k] for vector in eom.terms.values()), ZERO) for k in range(n)]
+    polynomial_terms = {name: vector for name, vector in eom.terms.items() if name != "friction"}
+    extra = [sum((vector[k] for vector in polynomial_terms.values()), ZERO) for k in range(n)]
     outputs = [x for row in eom.D for x in row] + [eom.christoffel[key] for key in keys] + list(eom.gravity) + extra
     outputs = [eom.expanded(x) for x in outputs]
     known = set(algebra.q) | set(eom.velocities) | {s for a in algebra.angles for s in (a.c, a.s)}
@@ -696,6 +697,11 @@ def numeric(eom: EquationsOfMotion):
     angles = sympy.lambdify([sympy.Symbol(q.name) for q in algebra.q],
                             [as_sympy(algebra.convert(a.value)) for a in algebra.angles], "numpy")
     pairs = [(i, j, k, 1.0 if i == j else 2.0) for i, j, k in keys]
+    friction = None
+    if "friction" in eom.terms:  # sign and tanh of the rates: not polynomials, evaluated by numpy
+        arguments = [sympy.Symbol(q.name) for q in algebra.q] + [sympy.Symbol(v.name) for v in eom.velocities]
+        names = {**eom.algebra.to_sympy_functions()}
+        friction = sympy.lambdify(arguments, [as_sympy(x).xreplace(names) for x in eom.terms["friction"]], "numpy")
 
     def evaluate_at(q, qd, qdd):
         q, qd, qdd = (np.asarray(x, dtype=float).reshape(n) for x in (q, qd, qdd))
@@ -705,6 +711,8 @@ def numeric(eom: EquationsOfMotion):
         symbols = values[n * n: n * n + len(keys)]
         g = values[n * n + len(keys): n * n + len(keys) + n]
         e = values[n * n + len(keys) + n:]
+        if friction is not None:
+            e = e + np.asarray(friction(*q, *qd), dtype=float).reshape(n)
         c = np.zeros(n)
         for (i, j, k, weight), value in zip(pairs, symbols):
             c[k] += weight * value * qd[i] * qd[j]
