@@ -24,6 +24,7 @@ app = typer.Typer(
     add_completion=False,
     no_args_is_help=True,
     pretty_exceptions_enable=False,
+    rich_markup_mode=None,  # help texts are plain: [v; omega] is text, not rich markup
 )
 
 SpecArgument = Annotated[str, typer.Argument(help="The robot spec (YAML).", metavar="SPEC")]
@@ -199,6 +200,9 @@ def codegen(
     parameters: Annotated[Optional[str], typer.Option(
         "--parameters", help="baked | argument (default: baked when every parameter has a value).")] = None,
     set_: SetOption = None,
+    prefix: Annotated[Optional[str], typer.Option(
+        "--prefix", help="C only: the symbols' prefix, PREFIX_fk, PREFIX_tau, ... and the guard PREFIX_H "
+        "(default: the robot's name made a C identifier).")] = None,
     stats: Annotated[bool, typer.Option("--stats", help="Print operation counts instead of code.")] = False,
     fmt: Annotated[str, typer.Option("--format", "-f", help="text | json (with --stats).")] = "text",
 ) -> None:
@@ -206,10 +210,15 @@ def codegen(
 
     Common subexpressions are shared; operation counts are in the file header and in --stats.
     """
+    from robotspec.codegen.escape import checked_c_identifier
     from robotspec.codegen.generate import LANGUAGES, code_model, default_parameters, header_path, parse_what, render, stats_text
     from robotspec.spec.configuration import parse_overrides
     if lang not in LANGUAGES:
         raise RobotspecError(f"--lang '{lang}' is not known; expected one of {', '.join(LANGUAGES)}")
+    if prefix is not None:
+        if lang != "c":
+            raise RobotspecError("--prefix names the C symbols; it applies to --lang c only")
+        checked_c_identifier(prefix)
     if fmt not in ("text", "json"):
         raise RobotspecError(f"--format '{fmt}' is not known for codegen; expected text or json")
     header = header_path(output) if lang == "c" and output is not None and not stats else None
@@ -219,7 +228,7 @@ def codegen(
     if stats:
         emit(stats_text(model, fmt), output)
         return
-    files = render(model, lang, os.path.basename(header) if header else None)
+    files = render(model, lang, os.path.basename(header) if header else None, prefix)
     if "header" in files:
         emit(files["header"], header)
     emit(files["source"], output)
@@ -382,6 +391,50 @@ values and the Jacobian's manipulability, determinant and smallest singular valu
 
 
 # --- URDF: convert ---------------------------------------------------------------------
+
+
+@app.command()
+def convert(
+    source: Annotated[str, typer.Argument(help="A URDF (.urdf) or a robot spec (YAML).", metavar="FILE")],
+    output: Annotated[Optional[str], typer.Option(
+        "--output", "-o", help="Write to FILE (a spec from a URDF, a URDF from a spec) instead of stdout.")] = None,
+    dh: Annotated[Optional[str], typer.Option(
+        "--dh", help="From a URDF: rewrite the chain as DH rows, standard | modified.")] = None,
+    tip: Annotated[Optional[str], typer.Option(
+        "--tip", help="From a URDF: the end-effector link (default: the leaf of the longest chain).")] = None,
+    set_: SetOption = None,
+) -> None:
+    """Convert between URDF and robotspec: FILE.urdf -> spec YAML (general joints, or DH rows with --dh), \
+or a spec -> URDF (parameters without values named, or given with --set).
+
+    What the conversion did (the tip chosen, names changed, decimals snapped) is said on stderr.
+    """
+    if source.endswith(".urdf"):
+        if set_:
+            raise RobotspecError("--set applies to a spec written as URDF, not to reading a URDF")
+        if dh is not None and dh not in ("standard", "modified"):
+            raise RobotspecError(f"--dh '{dh}' is not known; expected standard or modified")
+        from robotspec.spec.loader import loads_spec
+        from robotspec.spec.urdf import load_urdf_file, spec_document
+        robot = load_urdf_file(source)
+        if dh is None:
+            document = spec_document(robot, tip)
+            loads_spec(document.text, source)     # what is written loads
+        else:
+            from robotspec.convert.dh import dh_document
+            document = dh_document(robot, dh, tip)
+        for note in document.notes:
+            print(f"robotspec: note: {note}", file=sys.stderr)
+        emit(document.text, output)
+    else:
+        if dh is not None or tip is not None:
+            raise RobotspecError("--dh and --tip apply to reading a URDF; a spec is written as URDF as it is")
+        from robotspec.convert.urdf_writer import write_urdf
+        from robotspec.spec.configuration import parse_overrides
+        robot = _load(source)
+        emit(write_urdf(robot, parse_overrides(robot, set_ or [])), output)
+    if output is not None:
+        print(f"wrote {output}", file=sys.stderr)
 
 
 # --- identification: regressor, identify, excite ------------------------------------------

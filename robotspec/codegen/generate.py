@@ -23,6 +23,7 @@ with take their (base) inertial parameters as inputs.
 from __future__ import annotations
 
 import json
+import keyword
 import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -32,7 +33,9 @@ import sympy
 from robotspec import __version__
 from robotspec.spec.errors import RobotspecError
 from robotspec.kinematics.forward import ForwardKinematics, forward_kinematics
+from robotspec.kinematics.model import jacobian, screws
 from robotspec.dynamics.newton_euler import acceleration_symbols, dynamics_program, plain_program, velocity_symbols
+from robotspec.codegen.escape import c_comment, c_identifier, checked_c_identifier, python_text
 from robotspec.codegen.opcount import OpCount, count_expr
 from robotspec.spec.loader import RobotSpec
 from robotspec.codegen.straightline import ExpressionPrinter, Program, coriolis_from_mass_matrix, optimize, program_from_matrices
@@ -44,7 +47,7 @@ ARGUMENTS = {"fk": ("q",), "jacobian": ("q",), "M": ("q",), "C": ("q", "qd"), "g
              "tau": ("q", "qd", "qdd")}
 DESCRIPTIONS = {
     "fk": "end-effector pose H_0^n (4 x 4 homogeneous transform, tool included; position in m)",
-    "jacobian": "geometric Jacobian [J_v; J_omega] (6 x n, base frame; v in m/s, omega in rad/s per unit qd)",
+    "jacobian": "geometric Jacobian [J_v; J_omega] (6 x n, world frame; v in m/s, omega in rad/s per unit qd)",
     "M": "joint-space inertia matrix M(q) (n x n)",
     "C": "Coriolis and centrifugal matrix C(q, qd) (n x n) of the Christoffel symbols, M qdd + C qd + g = tau",
     "g": "gravity forces g(q) = dV_gravity/dq (n)",
@@ -200,6 +203,8 @@ def code_model(spec: RobotSpec, what: Sequence[str] = WHAT, parameters: str = "b
                 program = Program(program.assignments, {k: v for k, v in program.outputs.items() if k != "M"})
         programs.append(program)
     if matrices:
+        for name in matrices:
+            _check_function_name(name)
         extra = {name: sympy.ImmutableMatrix(m).subs(values) if values else sympy.ImmutableMatrix(m)
                  for name, m in matrices.items()}
         programs.append(program_from_matrices(extra, "e"))
@@ -215,27 +220,27 @@ def code_model(spec: RobotSpec, what: Sequence[str] = WHAT, parameters: str = "b
                      defaults, program, functions)
 
 
-def frame_jacobian(fk: ForwardKinematics) -> sympy.ImmutableMatrix:
-    """The geometric Jacobian from the frames, Spong eq. 4.64 in cross-product form.
+RESERVED_NAMES = frozenset({*WHAT, "np", "math", "COORDINATES", "PARAMETERS", "PARAMETER_DEFAULTS"})
 
-    Joint j contributes [z_j x (p - o_j); z_j] (revolute) or [z_j; 0] (prismatic),
-    with (z_j, o_j) its axis (kinematics.joint_axis) and p the end-effector origin,
-    times d(joint value)/dq_k in column k (the chain rule for coordinates that are
-    not the joint variables). It shares the frames' subexpressions with fk, where
+
+def _check_function_name(name: str) -> None:
+    """A further function's name must be a C and Python identifier of its own (no clash, no keyword)."""
+    if (name in RESERVED_NAMES or name.startswith("_") or keyword.iskeyword(name)
+            or checked_c_identifier(name, "function name") != name):
+        raise RobotspecError(f"function name {name!r} is taken or reserved ({', '.join(sorted(RESERVED_NAMES))}, "
+                             "names starting with _, Python keywords); choose another")
+
+
+def frame_jacobian(fk: ForwardKinematics) -> sympy.ImmutableMatrix:
+    """The geometric Jacobian of the end effector from the kinematic model's screws
+    (robotspec.kinematics.model.jacobian: every moving factor's [w x (p - o); w] or [w; 0]
+    times d value/dq_k), unexpanded: it shares the frames' subexpressions with fk, where
     differentiating the position would expand them.
     """
     spec = fk.spec
-    p = fk.position
-    J = sympy.zeros(6, spec.n)
-    for link in spec.chain(spec.end_effector):
-        z, o = fk.joint_axis(link)
-        column = sympy.Matrix.vstack(z.cross(p - o), z) if link.joint == "revolute" else \
-            sympy.Matrix.vstack(z, sympy.zeros(3, 1))
-        for k, q in enumerate(spec.coordinates):
-            rate = sympy.diff(link.joint_value, q)
-            if rate != 0:
-                J[:, k] += rate * column
-    return sympy.ImmutableMatrix(J)
+    chain = spec.chain(spec.end_effector)
+    frames = {j: fk.frame(j) for j in {0, *(link.index for link in chain), *(link.parent for link in chain)}}
+    return sympy.ImmutableMatrix(jacobian(spec, screws(spec, frames, spec.end_effector), fk.position))
 
 
 def _arguments(name: str, program: Program, inputs) -> tuple[str, ...]:
@@ -266,30 +271,34 @@ def _counts_table(model: CodeModel, prefix: str) -> list[str]:
     return lines
 
 
-def _signature_doc(model: CodeModel, function: Function) -> list[str]:
+def _signature_doc(model: CodeModel, function: Function, escape) -> list[str]:
+    """The function's documentation lines; every user string passed through ``escape`` (codegen.escape)."""
     n = len(model.coordinates)
     dims = {"q": "", "qd": "/s", "qdd": "/s^2"}
     lines = [DESCRIPTIONS.get(function.name, f"{function.name} ({function.shape[0]} x {function.shape[1]})") + "."]
     for arg in function.arguments:
-        units = ", ".join(f"{c} [{u.replace(' or ', '|')}{dims[arg]}]" for c, u in zip(model.coordinates, model.units))
+        units = ", ".join(f"{escape(c)} [{u.replace(' or ', '|')}{dims[arg]}]"
+                          for c, u in zip(model.coordinates, model.units))
         lines.append(f"{arg} ({n}): {units}")
     if model.parameters:
-        lines.append(f"params ({len(model.parameters)}): {', '.join(s.name for s in model.parameters)} "
+        lines.append(f"params ({len(model.parameters)}): {', '.join(escape(s.name) for s in model.parameters)} "
                      "(the spec's parameters, SI units)")
     return lines
 
 
-def _header_lines(model: CodeModel, lang: str) -> list[str]:
-    coordinates = ", ".join(f"{c} [{u}]" for c, u in zip(model.coordinates, model.units))
-    mode = ("parameters: an argument, params = (" + ", ".join(s.name for s in model.parameters) + ")"
+def _header_lines(model: CodeModel, lang: str, escape) -> list[str]:
+    """The file header's lines; every user string passed through ``escape`` (codegen.escape)."""
+    coordinates = ", ".join(f"{escape(c)} [{u}]" for c, u in zip(model.coordinates, model.units))
+    mode = ("parameters: an argument, params = (" + ", ".join(escape(s.name) for s in model.parameters) + ")"
             if model.parameters else "parameters: baked in as numbers")
     shapes = ("Each function takes one configuration (arrays of shape (n,)) or a batch (N, n) and returns\n"
               "arrays of shape (rows, cols) or (N, rows, cols), vectors (n,) or (N, n)."
               if lang == "numpy" else
               "Matrices are returned row-major (out[r*cols + c])." if lang == "c" else
               "Each function takes sequences of floats and returns lists (matrices as lists of rows).")
-    return [f"{model.robot}: {', '.join(f.name for f in model.functions)}, generated by robotspec {__version__}",
-            f"from {model.source} ({model.convention} DH). Do not edit: regenerate with `robotspec codegen`.",
+    return [f"{escape(model.robot)}: {', '.join(f.name for f in model.functions)}, generated by robotspec "
+            f"{__version__}",
+            f"from {escape(model.source)} ({model.convention} DH). Do not edit: regenerate with `robotspec codegen`.",
             "",
             f"Coordinates (argument order): {coordinates}.",
             f"Units: SI as in the spec; {mode}.",
@@ -300,7 +309,7 @@ def _header_lines(model: CodeModel, lang: str) -> list[str]:
 
 def _python_like(model: CodeModel, lang: str) -> str:
     numpy = lang == "numpy"
-    out = ['"""' + "\n".join(_header_lines(model, lang)).rstrip() + '\n"""', ""]
+    out = ['"""' + "\n".join(_header_lines(model, lang, python_text)).rstrip() + '\n"""', ""]
     out.append("import numpy as np" if numpy else "import math")
     out += ["", f"COORDINATES = {tuple(model.coordinates)!r}"]
     if model.parameters:
@@ -344,7 +353,7 @@ def _python_function(model: CodeModel, function: Function, numpy: bool) -> list[
     printer = ExpressionPrinter(lang, names)
     arguments = list(function.arguments) + (["params"] if model.parameters else [])
     per, block = model.counts(function.name)
-    doc = _signature_doc(model, function)
+    doc = _signature_doc(model, function, python_text)
     doc.append(f"Operations per configuration: {per.mul} mul, {per.add} add, {per.func} func ({per.total}); "
                f"parameter block {block.total}.")
     lines = [f"def {function.name}({', '.join(arguments)}):", '    """' + doc[0]]
@@ -391,44 +400,46 @@ def _python_function(model: CodeModel, function: Function, numpy: bool) -> list[
     return lines
 
 
-def _c_prototype(model: CodeModel, function: Function) -> str:
+def _c_prototype(model: CodeModel, function: Function, prefix: str) -> str:
     n = len(model.coordinates)
     args = [f"const double {arg}[{n}]" for arg in function.arguments]
     if model.parameters:
         args.append(f"const double p[{len(model.parameters)}]")
     rows, cols = function.shape
     args.append(f"double out[{rows * cols}]")
-    return f"void {function.name}({', '.join(args)})"
+    return f"void {prefix}_{function.name}({', '.join(args)})"
 
 
-def _c_header(model: CodeModel, guard: str) -> str:
-    lines = ["/*", *(f" * {line}".rstrip() for line in _header_lines(model, "c")), " */",
+def _c_header(model: CodeModel, prefix: str) -> str:
+    guard = prefix.upper() + "_H"
+    lines = ["/*", *(f" * {line}".rstrip() for line in _header_lines(model, "c", c_comment)), " */",
              f"#ifndef {guard}", f"#define {guard}", ""]
     if model.parameters:
-        lines.append(f"#define {guard[:-2]}_PARAMETERS {len(model.parameters)}  "
-                     f"/* p = {', '.join(s.name for s in model.parameters)} */")
+        lines.append(f"#define {prefix.upper()}_PARAMETERS {len(model.parameters)}  "
+                     f"/* p = {', '.join(c_comment(s.name) for s in model.parameters)} */")
         lines.append("")
     for function in model.functions:
         per, block = model.counts(function.name)
-        doc = _signature_doc(model, function)
+        doc = _signature_doc(model, function, c_comment)
         rows, cols = function.shape
         doc.append(f"out ({rows} x {cols}{', row-major' if cols > 1 else ''}).")
         doc.append(f"Operations per configuration: {per.mul} mul, {per.add} add, {per.func} func ({per.total}); "
                    f"parameter block {block.total}.")
-        lines += ["/*", *(f" * {d}" for d in doc), " */", _c_prototype(model, function) + ";", ""]
+        lines += ["/*", *(f" * {d}" for d in doc), " */", _c_prototype(model, function, prefix) + ";", ""]
     lines.append(f"#endif /* {guard} */")
     return "\n".join(lines) + "\n"
 
 
-def _c_source(model: CodeModel, header: str | None) -> str:
-    lines = [f"/* {model.robot}: generated by robotspec {__version__} from {model.source}; see the header. */",
+def _c_source(model: CodeModel, header: str | None, prefix: str) -> str:
+    lines = [f"/* {c_comment(model.robot)}: generated by robotspec {__version__} from {c_comment(model.source)}; "
+             "see the header. */",
              "#include <math.h>"]
     if header:
-        lines.append(f'#include "{header}"')
+        lines.append(f'#include "{_c_include_name(header)}"')
     for function in model.functions:
         printer = ExpressionPrinter("c", _names(model, function, "c"))
         fixed, varying = model.block(function.name)
-        lines += ["", _c_prototype(model, function), "{"]
+        lines += ["", _c_prototype(model, function, prefix), "{"]
         for symbol, expr in fixed + varying:
             lines.append(f"    const double {symbol.name} = {printer(expr)};")
         rows, cols = function.shape
@@ -442,22 +453,38 @@ def _c_source(model: CodeModel, header: str | None) -> str:
     return "\n".join(lines) + "\n"
 
 
-def render(model: CodeModel, lang: str, header_name: str | None = None) -> dict[str, str]:
+def c_prefix(model: CodeModel, prefix: str | None = None) -> str:
+    """The C symbols' prefix: ``prefix`` (checked to be a C identifier) or the robot's name made one."""
+    return c_identifier(model.robot) if prefix is None else checked_c_identifier(prefix)
+
+
+def _c_include_name(header: str) -> str:
+    """The header's file name inside ``#include "..."``, which has no escapes: refused unless plain."""
+    if any(ch in header for ch in '"\\') or not header.isprintable():
+        raise RobotspecError(f"cannot #include the header {header!r}: its name has a quote, a backslash or a "
+                             "control character; choose another -o FILE.c")
+    return header
+
+
+def render(model: CodeModel, lang: str, header_name: str | None = None, prefix: str | None = None) -> dict[str, str]:
     """The generated files: {"source": text} (numpy, python) or {"header": .h, "source": .c} (c).
 
     For C, ``header_name`` is the file name the source includes; without one the
-    header's declarations come first in a single self-contained source.
+    header's declarations come first in a single self-contained source. C
+    symbols are ``PREFIX_fk``, ``PREFIX_tau``, ... with :func:`c_prefix`'s
+    prefix, the include guard ``PREFIX_H`` (upper case).
     """
     if lang not in LANGUAGES:
         raise RobotspecError(f"--lang '{lang}' is not known; expected one of {', '.join(LANGUAGES)}")
     if lang != "c":
+        if prefix is not None:
+            raise RobotspecError("--prefix names the C symbols; it applies to --lang c only")
         return {"source": _python_like(model, lang)}
-    base = header_name.rsplit(".", 1)[0] if header_name else model.robot
-    guard = "".join(ch if ch.isalnum() else "_" for ch in base).upper() + "_H"
-    header = _c_header(model, guard)
+    prefix = c_prefix(model, prefix)
+    header = _c_header(model, prefix)
     if header_name:
-        return {"header": header, "source": _c_source(model, header_name)}
-    return {"source": header + "\n" + _c_source(model, None)}
+        return {"header": header, "source": _c_source(model, header_name, prefix)}
+    return {"source": header + "\n" + _c_source(model, None, prefix)}
 
 
 def header_path(source: str) -> str:
