@@ -194,7 +194,7 @@ def info(spec: SpecArgument, fmt: FormatOption = "text", output: OutputOption = 
 def codegen(
     spec: SpecArgument,
     lang: Annotated[str, typer.Option("--lang", help="numpy | c | python.")] = "numpy",
-    what: Annotated[str, typer.Option("--what", help="Comma-separated: fk, jacobian, M, C, g, tau, or all.")] = "all",
+    what: Annotated[str, typer.Option("--what", help="Comma-separated: fk, jacobian, M, C, g, tau, Y, Yb, or all (all but Y, Yb).")] = "all",
     output: Annotated[Optional[str], typer.Option(
         "--output", "-o", help="Write to FILE (for c also FILE's .h header) instead of stdout.")] = None,
     parameters: Annotated[Optional[str], typer.Option(

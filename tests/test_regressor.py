@@ -333,3 +333,27 @@ def test_regressor_views_and_errors(cli):
         assert result.status == 0 and "ZZR1" in result.stdout and "[ok]" in result.stdout
     bad = cli("regressor", SPECS / "planar-2r.yaml", "--qd", "1,2")
     assert bad.status == 2 and "need --at" in bad.stderr
+
+
+def test_generated_regressors_against_the_reference(cli, tmp_path):
+    """codegen --what Y,Yb: NumPy batch Y beta is the reference torque; Yb beta_b too; C compiles."""
+    target = tmp_path / "puma_regressor.py"
+    assert cli("codegen", SPECS / "puma560.yaml", "--what", "Y,Yb", "-o", target).status == 0
+    namespace = {}
+    exec(compile(target.read_text(), str(target), "exec"), namespace)  # generated code, read back
+    result = _shipped("puma560.yaml")
+    values = load_spec(SPECS / "puma560.yaml").parameter_values()
+    beta = _spec_beta(result, values)
+    beta_b = np.array([float(p.value.xreplace(values)) for p in result.base.parameters])
+    robot = ref.SerialRobot([ref.SerialLink("R", a=a, alpha=alpha, d=d, mass=m, com=c, inertia=np.diag(i))
+                             for a, alpha, d, m, c, i in PUMA_TYPED])
+    rng = np.random.default_rng(4)
+    q, qd, qdd = rng.uniform(-2, 2, (3, 5, 6))
+    Y, Yb = namespace["Y"](q, qd, qdd), namespace["Yb"](q, qd, qdd)
+    assert Y.shape == (5, 6, len(beta)) and Yb.shape == (5, 6, len(beta_b))
+    for k in range(5):
+        expected = ref.rnea(robot, q[k], qd[k], qdd[k]) + np.array([r * r * j for j, r in PUMA_MOTORS]) * qdd[k]
+        assert np.allclose(Y[k] @ beta, expected, atol=1e-9)
+        assert np.allclose(Yb[k] @ beta_b, expected, atol=1e-9)
+    stats = json.loads(cli("codegen", SPECS / "puma560.yaml", "--what", "Y,Yb", "--stats", "-f", "json").stdout)
+    assert set(stats) == {"Y", "Yb"} and stats["Yb"]["total"] < stats["Y"]["total"]

@@ -26,7 +26,8 @@ import json
 import keyword
 import os
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from types import MappingProxyType
 
 import sympy
 
@@ -42,15 +43,18 @@ from robotspec.codegen.straightline import ExpressionPrinter, Program, coriolis_
 
 LANGUAGES = ("numpy", "c", "python")
 WHAT = ("fk", "jacobian", "M", "C", "g", "tau")
+REGRESSORS = ("Y", "Yb")  # on request only, not in 'all'
 PARAMETER_MODES = ("baked", "argument")
 ARGUMENTS = {"fk": ("q",), "jacobian": ("q",), "M": ("q",), "C": ("q", "qd"), "g": ("q",),
-             "tau": ("q", "qd", "qdd")}
+             "tau": ("q", "qd", "qdd"), "Y": ("q", "qd", "qdd"), "Yb": ("q", "qd", "qdd")}
 DESCRIPTIONS = {
     "fk": "end-effector pose H_0^n (4 x 4 homogeneous transform, tool included; position in m)",
     "jacobian": "geometric Jacobian [J_v; J_omega] (6 x n, world frame; v in m/s, omega in rad/s per unit qd)",
     "M": "joint-space inertia matrix M(q) (n x n)",
     "C": "Coriolis and centrifugal matrix C(q, qd) (n x n) of the Christoffel symbols, M qdd + C qd + g = tau",
     "g": "gravity forces g(q) = dV_gravity/dq (n)",
+    "Y": "dynamic regressor Y(q, qd, qdd) (n x p), tau = Y beta without springs (robotspec regressor)",
+    "Yb": "base regressor Yb(q, qd, qdd) (n x b), tau = Yb beta_b without springs (robotspec regressor)",
     "tau": "inverse dynamics tau = M(q) qdd + C(q, qd) qd + g(q) + damping, friction and spring forces (n)",
 }
 
@@ -83,6 +87,7 @@ class CodeModel:
     defaults: tuple[float | None, ...]
     program: Program
     functions: tuple[Function, ...]
+    columns: Mapping[str, tuple[str, ...]] = field(default_factory=dict)  # Y, Yb: the parameters of their columns
 
     def function(self, name: str) -> Function:
         return next(f for f in self.functions if f.name == name)
@@ -141,17 +146,16 @@ def _varying(assignments, inputs) -> set:
 
 
 def parse_what(text: str) -> tuple[str, ...]:
-    """``fk,jacobian,M,C,g,tau`` or ``all`` into names in WHAT order."""
+    """``fk,jacobian,M,C,g,tau,Y,Yb`` or ``all`` (WHAT, without the regressors) into names in that order."""
     wanted = [part.strip() for part in text.split(",") if part.strip()]
     if not wanted:
-        raise RobotspecError(f"--what is empty; expected a list of {', '.join(WHAT)} or 'all'")
-    if "all" in wanted:
-        return WHAT
-    unknown = [w for w in wanted if w not in WHAT]
+        raise RobotspecError(f"--what is empty; expected a list of {', '.join(WHAT + REGRESSORS)} or 'all'")
+    known = WHAT + REGRESSORS
+    unknown = [w for w in wanted if w not in known and w != "all"]
     if unknown:
         raise RobotspecError(f"--what: unknown output {', '.join(repr(u) for u in unknown)}; expected "
-                             f"{', '.join(WHAT)} or all")
-    return tuple(w for w in WHAT if w in wanted)
+                             f"{', '.join(known)} or all")
+    return tuple(w for w in known if w in wanted or ("all" in wanted and w in WHAT))
 
 
 def code_model(spec: RobotSpec, what: Sequence[str] = WHAT, parameters: str = "baked",
@@ -202,6 +206,10 @@ def code_model(spec: RobotSpec, what: Sequence[str] = WHAT, parameters: str = "b
             if "M" not in what:
                 program = Program(program.assignments, {k: v for k, v in program.outputs.items() if k != "M"})
         programs.append(program)
+    columns = {}
+    if "Y" in what or "Yb" in what:
+        program, columns = _regressor_program(spec, values, what)
+        programs.append(program)
     if matrices:
         for name in matrices:
             _check_function_name(name)
@@ -212,12 +220,26 @@ def code_model(spec: RobotSpec, what: Sequence[str] = WHAT, parameters: str = "b
                      {name: m for p in programs for name, m in p.outputs.items()})
     inputs = {"q": spec.coordinates, "qd": velocity_symbols(spec), "qdd": acceleration_symbols(spec)}
     program = optimize(merged, {s for group in inputs.values() for s in group})
-    order = [name for name in (*WHAT, *(matrices or {})) if name in program.outputs]
+    order = [name for name in (*WHAT, *REGRESSORS, *(matrices or {})) if name in program.outputs]
     functions = tuple(Function(name, _arguments(name, program, inputs), program.outputs[name],
                                name == "M") for name in order)
     units = tuple(_unit(spec, c) for c in spec.coordinates)
     return CodeModel(spec.name, spec.path, spec.convention, spec.coordinate_names, units, inputs, symbols,
-                     defaults, program, functions)
+                     defaults, program, functions, MappingProxyType(columns))
+
+
+def _regressor_program(spec: RobotSpec, values: Mapping, what) -> tuple[Program, dict]:
+    """Y and/or Yb of robotspec.dynamics.regressor (base parameters derived first), and their columns' names."""
+    from robotspec.dynamics.base_parameters import base_parameters
+    from robotspec.dynamics.regressor import regressor_program, standard_parameters
+    standard = standard_parameters(spec)
+    base = base_parameters(spec, standard, values or None) if "Yb" in what else None
+    program = regressor_program(spec, standard, values or None, base)
+    kept = {name: m for name, m in program.outputs.items() if name in what}
+    columns = {"Y": tuple(p.name for p in standard)}
+    if base is not None:
+        columns["Yb"] = tuple(p.name for p in base.parameters)
+    return Program(program.assignments, kept), {name: columns[name] for name in kept}
 
 
 RESERVED_NAMES = frozenset({*WHAT, "np", "math", "COORDINATES", "PARAMETERS", "PARAMETER_DEFAULTS"})
@@ -276,6 +298,8 @@ def _signature_doc(model: CodeModel, function: Function, escape) -> list[str]:
     n = len(model.coordinates)
     dims = {"q": "", "qd": "/s", "qdd": "/s^2"}
     lines = [DESCRIPTIONS.get(function.name, f"{function.name} ({function.shape[0]} x {function.shape[1]})") + "."]
+    if function.name in model.columns:
+        lines.append(f"columns ({len(model.columns[function.name])}): {', '.join(model.columns[function.name])}")
     for arg in function.arguments:
         units = ", ".join(f"{escape(c)} [{u.replace(' or ', '|')}{dims[arg]}]"
                           for c, u in zip(model.coordinates, model.units))
