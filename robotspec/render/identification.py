@@ -123,8 +123,13 @@ def regressor_document(result: Regression, view: View) -> dict:
 def _checks_json(result: Regression) -> dict:
     c = result.check
     return {"samples": c.samples, "rank": {"value": c.rank, "expected": c.count, "ok": c.rank_ok},
-            "equal": {"max_relative_error": float(f"{c.error:.3g}"), "ok": c.equal_ok},
+            "equal": {"max_relative_error": _power_of_ten(c.error), "ok": c.equal_ok},
             "sampled": list(c.sampled), "unresolved": list(result.base.unresolved)}
+
+
+def _power_of_ten(error: float) -> float:
+    """The smallest power of ten >= ``error`` (1e-16 at least): stable across machines' last bits."""
+    return 10.0 ** max(-16, math.ceil(math.log10(error))) if error > 0 else 1e-16
 
 
 def check_lines(result: Regression) -> list[str]:
@@ -133,7 +138,7 @@ def check_lines(result: Regression) -> list[str]:
     lines = [f"[{'ok' if c.rank_ok else 'FAILED'}] numeric rank of Y stacked over {c.samples} random samples "
              f"= {c.rank}; base parameters: {c.count}{sampled}",
              f"[{'ok' if c.equal_ok else 'FAILED'}] Yb beta_b = Y beta at the same samples for random beta: largest "
-             f"relative difference {c.error:.2g}"]
+             f"relative difference at most {_power_of_ten(c.error):g}"]
     if result.base.unresolved:
         lines.append(f"[FAILED] columns left dependent (no symbolic regrouping found): "
                      f"{', '.join(result.base.unresolved)}")
