@@ -141,7 +141,7 @@ def test_bad_data_files_are_located_errors(cli, tmp_path):
     nan = run("\n".join(lines[:4] + [",".join(cells)] + lines[5:]) + "\n")
     assert nan.status == 2 and "row 5, column 3 (q3) is nan" in nan.stderr
     short = run("\n".join(lines[:3]) + "\n")
-    assert short.status == 2 and "2 rows give 6 equations" in short.stderr
+    assert short.status == 2 and "2 data rows for" in short.stderr and "expected at least" in short.stderr
     assert "Traceback" not in short.stderr + nan.stderr + text.stderr + missing.stderr
 
 

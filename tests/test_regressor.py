@@ -205,7 +205,8 @@ def test_corke_puma_rigid_has_36_and_motors_add_their_columns():
 
 
 def _pinocchio_model(convention, rows):
-    """rows: (joint 'R'|'P', a, alpha, d, theta) with constants; the joint's own value adds to theta or d."""
+    """rows: (joint 'R'|'P', a, alpha, d, theta[, parent]) with constants; the joint's own value adds to theta
+    or d; parent is a 1-based row index (default the previous row, 0 the base)."""
     pin = pytest.importorskip("pinocchio")
     model = pin.Model()
 
@@ -218,22 +219,22 @@ def _pinocchio_model(convention, rows):
     def se3(R=np.eye(3), p=(0, 0, 0)):
         return pin.SE3(np.asarray(R, dtype=float), np.asarray(p, dtype=float))
 
-    parent, placement = 0, se3()
-    for joint, a, alpha, d, theta in rows:
+    after = {0: se3()}  # row -> fixed transform from its joint frame to its link frame (the base: identity)
+    indices = {0: 0}
+    for i, (joint, a, alpha, d, theta, *parent) in enumerate(rows, 1):
+        parent = parent[0] if parent else i - 1
+        placement = after[parent]
         if convention == "modified":
             placement = placement * se3(rot("x", alpha)) * se3(p=(a, 0, 0))
-        kind = pin.JointModelRZ() if joint == "R" else pin.JointModelPZ()
-        offset = se3(rot("z", theta)) if joint == "P" else se3(p=(0, 0, d))
         if joint == "R" and theta:
             placement = placement * se3(rot("z", theta))
         if joint == "P" and d:
             placement = placement * se3(p=(0, 0, d))
-        index = model.addJoint(parent, kind, placement, f"j{len(model.names)}")
-        model.appendBodyToJoint(index, pin.Inertia.Random(), pin.SE3.Identity())
-        parent = index
-        placement = offset
-        if convention == "standard":
-            placement = placement * se3(p=(a, 0, 0)) * se3(rot("x", alpha))
+        kind = pin.JointModelRZ() if joint == "R" else pin.JointModelPZ()
+        indices[i] = model.addJoint(indices[parent], kind, placement, f"j{i}")
+        model.appendBodyToJoint(indices[i], pin.Inertia.Random(), pin.SE3.Identity())
+        own = se3(rot("z", theta)) if joint == "P" else se3(p=(0, 0, d))
+        after[i] = own * se3(p=(a, 0, 0)) * se3(rot("x", alpha)) if convention == "standard" else own
     return pin, model
 
 
@@ -357,3 +358,24 @@ def test_generated_regressors_against_the_reference(cli, tmp_path):
         assert np.allclose(Yb[k] @ beta_b, expected, atol=1e-9)
     stats = json.loads(cli("codegen", SPECS / "puma560.yaml", "--what", "Y,Yb", "--stats", "-f", "json").stdout)
     assert set(stats) == {"Y", "Yb"} and stats["Yb"]["total"] < stats["Y"]["total"]
+
+
+TREE = """
+robotspec: 1
+name: two-arms
+convention: standard
+links:
+  - {name: torso, joint: R, d: 0.4, alpha: pi/2}
+  - {name: left, joint: R, parent: torso, a: 0.3, d: 0.1}
+  - {name: left2, joint: R, a: 0.25}
+  - {name: right, joint: P, parent: torso, theta: pi/2, alpha: -pi/2}
+  - {name: right2, joint: R, a: 0.2, alpha: pi/2}
+"""
+
+
+def test_tree_base_parameters_against_pinocchio():
+    rows = [("R", 0, PI / 2, 0.4, 0), ("R", 0.3, 0, 0.1, 0, 1), ("R", 0.25, 0, 0, 0, 2),
+            ("P", 0, -PI / 2, 0, PI / 2, 1), ("R", 0.2, PI / 2, 0, 0, 4)]
+    result = _regression(loads_spec(TREE, "tree.yaml"), drives=False)
+    assert len(result.base) == _pinocchio_rank("standard", rows)
+    assert result.check.ok

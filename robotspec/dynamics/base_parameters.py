@@ -2,7 +2,7 @@
 
 Gautier & Khalil, "Direct calculation of minimum set of inertial parameters of
 serial robots", IEEE Trans. Robotics and Automation 6(3), 1990; Khalil & Dombre,
-"Modeling, Identification and Control of Robots", sec. 14.5. Three steps, each a
+"Modeling, Identification and Control of Robots", sec. 14.5. Two steps, each a
 rule that keeps tau unchanged:
 
 1. Regrouping (newton_euler.group_base_parameters, the one home of the rules):
@@ -10,19 +10,21 @@ rule that keeps tau unchanged:
    (XXR_j = XX_j - YY_j, ZZR_{j-1} = ZZ_{j-1} + YY_j + ..., MXR_{j-1} = MX_{j-1} + a_j M_j, ...);
    for a prismatic joint the whole inertia tensor does. The parameters are those
    of the joint frames (Khalil's), each a formula in the spec-frame parameters.
-2. Parameters without effect (newton_euler.drop_ineffective): a column of the
-   regressor that vanishes identically (the first links' parameters about axes
-   that do not move, the parameters gravity cannot see, parallel axes' XX, XY, ...).
-3. Remaining linear relations (the particular cases of parallel and orthogonal
-   consecutive axes and gravity's direction that the first two rules leave, and
-   the drive parameters: Ia_1 and ZZR_1 share one column when joint 1 is revolute):
-   the columns are stacked over random samples (random geometry too), each column
-   that is a combination of earlier ones is removed and its parameter added to
-   them with the coefficients of the combination. A coefficient must be the same
-   number at three independent geometry draws, or such a number times one of the
-   spec's parameters, a product or a ratio of two, or an inverse (g, a2, a2*d3, l1/l3);
-   otherwise the column
-   stays and :func:`check` reports the rank deficit.
+2. Parameters without effect and remaining linear relations: the regressor
+   columns of the parameters left (Khalil's joint-frame slots and the drive
+   parameters) are evaluated together, by the Newton-Euler recursion on floats with
+   each body entry a vector over the candidates, and stacked over random samples
+   (random geometry too). A column that vanishes identically (the first links'
+   parameters about axes that do not move, those gravity cannot see, parallel
+   axes' XX, XY, ...: newton_euler.drop_ineffective's test, here on all columns at
+   once) is dropped; a column that is a combination of earlier ones (the particular
+   cases of parallel and orthogonal consecutive axes and of gravity's direction that
+   step 1 leaves, and the drive parameters: Ia_1 and ZZR_1 share one column when
+   joint 1 is revolute) is removed and its parameter added to them with the
+   coefficients of the combination. A coefficient must be the same number at three
+   independent geometry draws, or such a number times one of the spec's parameters,
+   a product or a ratio of two, or an inverse (g, a2, a2*d3, l1/l3); otherwise the
+   column stays, is listed as unresolved, and :func:`check` reports the rank deficit.
 
 :func:`check` then tests the result numerically, at the spec's values (random
 values for symbolic parameters): the numeric rank of Y stacked over random
@@ -48,7 +50,6 @@ from robotspec.dynamics.newton_euler import (INERTIAL_NAMES, Numeric, base_gravi
                                              joint_frames, rnea)
 from robotspec.dynamics.regressor import DRIVE_NAMES, StandardParameter, parameter_name, spec_frame_bodies
 
-TOLERANCE = 1e-9
 
 
 @dataclass(frozen=True)

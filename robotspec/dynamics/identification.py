@@ -249,9 +249,9 @@ def identify(result: Regression, samples: Samples, values: Mapping, method: str 
         raise RobotspecError(f"{samples.path}: no torques; expected tau_ columns")
     spec, b = result.spec, len(result.base)
     n = spec.n
-    if samples.count * n < b + 1 or samples.count < 2:
-        raise RobotspecError(f"{samples.path}: {samples.count} rows give {samples.count * n} equations for {b} base "
-                             f"parameters; expected more than {b // n + 1} rows")
+    if samples.count < max(b, 2) or samples.count * n <= b:
+        raise RobotspecError(f"{samples.path}: {samples.count} data rows for {b} base "
+                             f"parameters; expected at least {max(b, 2)} rows")
     Yb = stacked(result.kernel(values, ("Yb",)), samples.rows())
     W = Yb.reshape(samples.count * n, b)
     tau = samples.tau.reshape(-1)

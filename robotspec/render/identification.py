@@ -21,7 +21,7 @@ from robotspec.algebra.canonical import expression_text, json_value, round_float
 from robotspec.algebra.compact import AngleNames, Trig, compact, to_latex, to_text
 from robotspec.dynamics.identification import Fit, Regression, symbolic_outputs
 from robotspec.dynamics.regressor import PARALLEL_AXIS
-from robotspec.render.common import Abbreviations, TextReport, header_lines, latex_name, to_json
+from robotspec.render.common import Abbreviations, TextReport, header_lines, to_json
 
 EQUATION = "tau = Y(q, qd, qdd) beta = Yb(q, qd, qdd) beta_b"
 BETA = ("beta per link i: XX_i XY_i XZ_i YY_i YZ_i ZZ_i MX_i MY_i MZ_i M_i about the origin of link i's frame "
@@ -68,7 +68,7 @@ class _Printer:
             return sympy.latex(function) if self.latex else expression_text(function)
         if not self.latex:
             return base
-        return self.dotted.get(base) or latex_name(base)
+        return self.dotted.get(base) or sympy.latex(sympy.Symbol(base))
 
 
 def _numbers(result: Regression, view: View) -> dict:
@@ -203,7 +203,7 @@ def render_regressor(result: Regression, fmt: str, view: View, abbreviate: bool 
                           (sections[2][0], [(p.name, sympy.latex(p.definition)) for p in result.base.parameters]),
                           (sections[3][0], [tuple(line.split(" = ", 1)) for line in yb])]
         for title, pairs in latex_sections:
-            out.append(rf"&\text{{{title}}} \\")
+            out.append(rf"&\text{{{title.replace('_', chr(92) + '_')}}} \\")
             out += [rf"{_latex_left(left)} &= {right} \\" for left, right in pairs]
         out.append(r"\end{align*}")
         out += [f"% {line}" for line in check_lines(result)]
@@ -228,7 +228,7 @@ def _latex_left(name: str) -> str:
     if "[" in name:
         head, _, rest = name.partition("[")
         return f"{head}_{{{rest.rstrip(']').replace(' ', '')}}}"
-    return latex_name(name)
+    return sympy.latex(sympy.Symbol(name))
 
 
 # ----------------------------------------------------------------------------
@@ -267,7 +267,7 @@ def render_identify(result: Regression, fit: Fit, fmt: str):
                                                      zip(result.spec.coordinate_names, fit.residual_rms))]
     if fmt in ("markdown", "latex"):
         if fmt == "latex":
-            body = " \\\\\n".join(" & ".join(f"${latex_name(r[0])}$" if i == 0 else r[i] for i in range(4)) for r in rows)
+            body = " \\\\\n".join(" & ".join(f"${sympy.latex(sympy.Symbol(r[0]))}$" if i == 0 else r[i] for i in range(4)) for r in rows)
             return ("% " + "\n% ".join(summary) + "\n\\begin{tabular}{lrrr}\n" + " & ".join(head)
                     + " \\\\\n\\hline\n" + body + "\n\\end{tabular}\n")
         table = ["| " + " | ".join(head) + " |", "|---|---:|---:|---:|"]
