@@ -390,6 +390,65 @@ values and the Jacobian's manipulability, determinant and smallest singular valu
 # --- inverse kinematics: ik ---------------------------------------------------------------
 
 
+@app.command()
+def ik(spec: SpecArgument,
+       target: Annotated[Optional[str], typer.Option(
+           "--target", help="Pose to reach: a 4 x 4 matrix as JSON, world frame, tool included.")] = None,
+       target_of: Annotated[Optional[str], typer.Option(
+           "--target-of", help="Reach the pose of this configuration (written like --at).")] = None,
+       xyz: Annotated[Optional[str], typer.Option("--xyz", help="Position X,Y,Z of the target.")] = None,
+       rpy: Annotated[Optional[str], typer.Option(
+           "--rpy", help="Orientation R,P,Y of the target (Rz(Y) Ry(P) Rx(R); default 0,0,0).")] = None,
+       set_: SetOption = None, numeric: NumericOption = False, fmt: FormatOption = "text",
+       output: OutputOption = None, abbreviate: AbbreviateOption = True) -> None:
+    """Inverse kinematics: the closed form (each joint's formula, branches, order, degenerate poses),
+    or with a target every solution with its branch, fk residual and joint-limit flag."""
+    from robotspec.spec.configuration import parse_overrides, parse_value, parse_vector, substitution
+    from robotspec.render.ik import render_ik
+    _check_format(fmt)
+    robot = _load(spec)
+    overrides = parse_overrides(robot, set_ or [])
+    given = [name for name, value in (("--target", target), ("--target-of", target_of), ("--xyz", xyz))
+             if value is not None]
+    if len(given) > 1:
+        raise RobotspecError(f"{' and '.join(given)} each give a target; use one")
+    if rpy is not None and xyz is None:
+        raise RobotspecError("--rpy needs --xyz (the position of the target)")
+    if given:
+        import numpy as np
+        from robotspec.ik.solve import Solver, target_pose, xyz_rpy_pose
+        solver = Solver(robot, overrides)
+        if target is not None:
+            pose = target_pose(target)
+        elif target_of is not None:
+            at = parse_vector(robot, target_of, "--target-of")
+            values = substitution(robot, overrides, numeric=True)
+            q = np.array([float(at[c].xreplace(values)) for c in robot.coordinates])
+            pose = solver.poses(q)[0]
+        else:
+            def triple(text, option):
+                parts = [p.strip() for p in text.split(",")]
+                if len(parts) != 3:
+                    raise RobotspecError(f"{option} '{text}': expected three values X,Y,Z")
+                values = [parse_value(robot, p, option) for p in parts]
+                if not all(v.xreplace(substitution(robot, overrides, numeric=True)).is_number for v in values):
+                    raise RobotspecError(f"{option} '{text}': expected numbers")
+                return tuple(float(v.xreplace(substitution(robot, overrides, numeric=True))) for v in values)
+            pose = xyz_rpy_pose(triple(xyz, "--xyz"), triple(rpy or "0,0,0", "--rpy"))
+        result = solver.solve(pose)
+        emit(render_ik(solver.form, fmt, result, abbreviate, "the spec's values"), output)
+        return
+    from robotspec.ik.closed_form import derive
+    from robotspec.ik.solve import task_of
+    from robotspec.singular.analysis import exact_spec
+    values = substitution(robot, overrides, numeric=numeric)
+    exact, _, _ = exact_spec(robot, values)
+    form = derive(exact, task_of(robot, substitution(robot, overrides, numeric=True)))
+    settings = "the spec's values" if numeric else ("symbolic" + (f", {', '.join(f'{k} = {v}' for k, v in overrides.items())}"
+                                                                  if overrides else ""))
+    emit(render_ik(form, fmt, None, abbreviate, settings), output)
+
+
 def _version_callback(value: bool) -> None:
     if value:
         print(f"robotspec {__version__}")

@@ -52,8 +52,9 @@ from dataclasses import dataclass
 import sympy
 
 from sympy.polys.rings import PolyRing
+from sympy.simplify.fu import TR10i
 
-from robotspec.algebra.trigpoly import TrigRing, factor_trig
+from robotspec.algebra.trigpoly import TrigRing, factor_trig, normalized_angle
 from robotspec.kinematics.forward import link_transform
 from robotspec.spec.loader import Link, RobotSpec
 
@@ -181,6 +182,7 @@ class ClosedForm:
     reason: str | None
     unsolved: tuple[sympy.Symbol, ...]
     values: Mapping[sympy.Symbol, sympy.Expr]
+    families: tuple[tuple[sympy.Symbol, sympy.Expr, sympy.Expr], ...] = ()
 
     @property
     def steps(self) -> tuple[Step, ...]:
@@ -541,8 +543,18 @@ def derive(spec: RobotSpec, task: tuple[str, ...], values: Mapping | None = None
     """The closed-form inverse kinematics of ``spec`` for the task directions ``task``
     (names of robotspec.singular.analysis.ROWS), ``values`` substituted first.
 
-    ``spec`` must already be exact (robotspec.singular.analysis.exact_spec).
+    ``spec`` must already be exact (robotspec.singular.analysis.exact_spec). Entries
+    that are not polynomials in sines and cosines of the coordinates (a constant angle
+    whose cosine is not algebraic, a symbolic twist) give no closed form, reason "algebra".
     """
+    try:
+        return _derive(spec, task, values)
+    except (ValueError, sympy.PolynomialError, sympy.polys.polyerrors.CoercionFailed):
+        return ClosedForm(spec, "chain", task, _target_symbols("r", 4), None, (), False, "algebra",
+                          tuple(spec.coordinates), dict(values or {}))
+
+
+def _derive(spec: RobotSpec, task: tuple[str, ...], values: Mapping | None = None) -> ClosedForm:
     from robotspec.singular.analysis import spherical_wrist
 
     values = dict(values or {})
@@ -553,8 +565,9 @@ def derive(spec: RobotSpec, task: tuple[str, ...], values: Mapping | None = None
     def transforms_of(links: tuple[Link, ...]):
         return [sympy.Matrix(link_transform(spec, link, values)) for link in links]
 
-    def result(method, order, found, reason, unsolved, target, point=None) -> ClosedForm:
-        return ClosedForm(spec, method, task, target, point, tuple(order), found, reason, tuple(unsolved), values)
+    def result(method, order, found, reason, unsolved, target, point=None, families=()) -> ClosedForm:
+        return ClosedForm(spec, method, task, target, point, tuple(order), found, reason, tuple(unsolved), values,
+                          tuple(families))
 
     if len(chain) != spec.n or any(link.parent != k for k, link in enumerate(chain)):
         return result("chain", [], False, "structure", coordinates, _target_symbols("r", 4))
@@ -625,4 +638,29 @@ def _decoupled(spec, values, wrist, roles, transforms_of, result, samples) -> Cl
     equations = _split_equations(search, hand_t, m4, "R", 3, True, False)
     steps, left = search.run(equations, hand_q, "orientation", roles)
     order += steps
-    return result("decoupled", order, not left, "stuck" if left else None, left, target)
+    return result("decoupled", order, not left, "stuck" if left else None, left, target,
+                  families=wrist_families(hand_t, hand_q))
+
+
+def wrist_families(transforms, coordinates) -> list[tuple[sympy.Symbol, sympy.Expr, sympy.Expr]]:
+    """Where the first and last wrist axes line up (z_5 . z_3 = +/-1 in frame 3, solved for the
+    middle wrist coordinate) and the combination of the other two that R_3^6 then depends on
+    (q5 = 0: R_3^6 is a function of q4 + q6): the wrist singularity of robotspec.singular."""
+    first, middle, last = coordinates
+    r35 = _product(transforms, 0, 2)
+    r36 = _product(transforms, 0, 3)[:3, :3]
+    out = []
+    for side in (1, -1):
+        for root in sympy.solve(sympy.Eq(r35[2, 2], side), middle):
+            root = normalized_angle(root)
+            if not root.is_real or any(root == known for _, known, _ in out):
+                continue
+            at = r36.subs(middle, root).applyfunc(lambda e: TR10i(sympy.expand(sympy.expand_trig(e))))
+            arguments = {a.args[0] for e in at for a in e.atoms(sympy.sin, sympy.cos) if a.args[0].has(first, last)}
+            combos = {sympy.expand(a - a.as_independent(first, last, as_Add=True)[0]) for a in arguments}
+            if len(combos) == 1:
+                combo = combos.pop()
+                if combo.could_extract_minus_sign():
+                    combo = -combo
+                out.append((middle, root, combo))
+    return out

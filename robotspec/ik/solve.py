@@ -1,0 +1,318 @@
+"""Every solution for a target pose: the closed form evaluated, checked and repaired by
+fk, or a numeric solver where there is no closed form.
+
+- The closed form (robotspec.ik.closed_form) is evaluated by the same NumPy code that
+  ``robotspec codegen --what ik`` writes (robotspec.codegen.ik), every branch at once.
+- Each candidate is checked by forward kinematics (robotspec.sweep.compile_kinematics:
+  the world pose with the tool): position residual |p - p_target| (m) and orientation
+  residual, the angle of R_target^T R (rad; only when the task has angular
+  directions). A candidate off by more than 1e-12 is polished by damped least squares
+  (below); one that stays off by more than ACCEPT is dropped.
+- Damped least squares (Wampler 1986; Buss 2004): dq = J^T (J J^T + lambda^2 I)^-1 e on
+  the task rows of the geometric Jacobian, e = [p_target - p; theta axis of
+  R_target R^T], lambda = min(|e|, 1)/2 (Gauss-Newton near the solution), steps no
+  longer than MAX_STEP, all seeds at once. The numeric method starts from the spec's
+  configurations and SEEDS seeded random configurations within the limits.
+- Free families: at a solution where the task Jacobian loses rank, the null direction v
+  is followed 0.5 rad both ways; if the pose stays put the solution is one of a
+  family, the joints along v are free and their combination orthogonal to v (q4 + q6
+  at q5 = 0 for a PUMA's wrist) is what the pose fixes. The family is represented
+  once, moved along v so that its first free joint is 0.
+- Angles are returned in (-pi, pi]; ``within_limits`` is True when some q + 2 pi k of
+  each angle (each prismatic value itself) lies within the spec's limits.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+import sympy
+
+from robotspec.spec.errors import RobotspecError
+from robotspec.spec.loader import RobotSpec
+
+ACCEPT = 1e-9
+"""A solution reproduces the target to this (m and rad)."""
+POLISH = 1e-12
+SEEDS = 32
+MAX_STEP = 0.3
+"""The largest damped-least-squares step (rad or m, Euclidean over the coordinates)."""
+RANK_TOLERANCE = 1e-8
+SAME = 1e-7
+"""Two solutions closer than this (rad or m, in every coordinate) are one."""
+
+
+@dataclass(frozen=True)
+class Solution:
+    """One joint configuration reaching the target, in coordinate order."""
+
+    q: tuple[float, ...]
+    branch: str
+    position: float
+    orientation: float | None
+    within_limits: bool
+    free: tuple[str, ...]
+    fixed: str | None
+
+    @property
+    def residual(self) -> float:
+        return max(self.position, self.orientation or 0.0)
+
+
+@dataclass(frozen=True)
+class IKResult:
+    """The solutions for one target; ``distance``: (m, rad) to the nearest pose found when
+    there is none. ``method``: "closed form" or "numeric"."""
+
+    coordinates: tuple[str, ...]
+    target: tuple[tuple[float, ...], ...]
+    method: str
+    solutions: tuple[Solution, ...]
+    distance: tuple[float, float | None] | None
+
+    @property
+    def reachable(self) -> bool:
+        return bool(self.solutions)
+
+
+def _error(target: np.ndarray, poses: np.ndarray) -> np.ndarray:
+    """(N, 6): [p_t - p, theta axis of R_t R^T] (the rotation vector, world frame)."""
+    e = np.empty(poses.shape[:-2] + (6,))
+    e[..., :3] = target[:3, 3] - poses[..., :3, 3]
+    r = target[:3, :3] @ np.swapaxes(poses[..., :3, :3], -1, -2)
+    vee = 0.5 * np.stack([r[..., 2, 1] - r[..., 1, 2], r[..., 0, 2] - r[..., 2, 0], r[..., 1, 0] - r[..., 0, 1]], -1)
+    sin = np.linalg.norm(vee, axis=-1)
+    cos = 0.5 * (np.trace(r, axis1=-2, axis2=-1) - 1.0)
+    angle = np.arctan2(sin, cos)
+    scale = np.where(sin > 1e-12, angle / np.where(sin > 1e-12, sin, 1.0), 1.0)
+    e[..., 3:] = vee * scale[..., None]
+    return e
+
+
+class Solver:
+    """Inverse kinematics of one spec with every parameter valued (``overrides`` applied)."""
+
+    def __init__(self, spec: RobotSpec, overrides: Mapping | None = None):
+        from robotspec.codegen.ik import numpy_source
+        from robotspec.ik.closed_form import derive
+        from robotspec.singular.analysis import ROWS, exact_spec
+        from robotspec.sweep import compile_kinematics
+
+        values = spec.parameter_values(overrides)
+        kinematic = set().union(*(sympy.sympify(e).free_symbols for link in spec.links
+                                  for e in (link.a, link.alpha, link.d, link.theta)),
+                                spec.base.free_symbols, spec.tool.free_symbols)
+        missing = [p.name for p in spec.parameters if p.symbol not in values and p.symbol in kinematic]
+        if missing:
+            raise RobotspecError(f"no value for {', '.join(missing)}; give "
+                                 f"{'it' if len(missing) == 1 else 'each'} a value (--set NAME=VALUE)")
+        self.spec = spec
+        self.values = values
+        self.kinematics = compile_kinematics(spec, values)
+        self.rows = list(self.kinematics.task_rows)
+        self.task = tuple(ROWS[i] for i in self.rows)
+        exact, _, constants = exact_spec(spec, values)
+        self.form = derive(exact, self.task)
+        self.angles = np.array([link.joint == "revolute" for link in self._joint_links()])
+        self.limits = self._limits()
+        self._ik = None
+        if self.form.found:
+            namespace: dict = {}
+            source = numpy_source(self.form, exact.base, exact.tool, header=False)
+            exec(compile(source, "<robotspec.codegen.ik>", "exec"), namespace)  # generated: numbers and names only
+            self._ik = namespace["ik"]
+            self.branches = namespace["BRANCHES"]
+        self.angular = any(r >= 3 for r in self.rows)
+
+    @property
+    def method(self) -> str:
+        return "closed form" if self._ik is not None else "numeric"
+
+    def _joint_links(self):
+        links = []
+        for q in self.spec.coordinates:
+            link = next((link for link in self.spec.links if link.joint_value.has(q)), None)
+            links.append(link if link is not None else self.spec.links[0])
+        return links
+
+    def _limits(self) -> list[tuple[float, float] | None]:
+        out = []
+        for q, link in zip(self.spec.coordinates, self._joint_links()):
+            if link.limits is None or link.joint_value != q and not (link.joint_value - q).is_number:
+                out.append(None)
+                continue
+            lo, hi = (float(sympy.sympify(v).xreplace(self.values)) for v in link.limits)
+            out.append((lo, hi))
+        return out
+
+    # -- evaluation -------------------------------------------------------------------
+    def poses(self, q: np.ndarray) -> np.ndarray:
+        return self.kinematics.kernel(np.atleast_2d(q))["end_effector"]
+
+    def residuals(self, target: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+        e = _error(target, self.poses(q))
+        position = np.linalg.norm(e[:, :3], axis=-1)
+        return position, (np.linalg.norm(e[:, 3:], axis=-1) if self.angular else None)
+
+    def dls(self, target: np.ndarray, q: np.ndarray, iterations: int = 60) -> np.ndarray:
+        """Damped least squares from every row of ``q`` at once (module docstring); each row's best iterate."""
+        q = np.array(np.atleast_2d(q), dtype=float)
+        rows = self.rows
+        best, best_norm = q.copy(), np.full(len(q), np.inf)
+        for _ in range(iterations):
+            out = self.kinematics.kernel(q)
+            e = _error(target, out["end_effector"])[:, rows]
+            norm = np.linalg.norm(e, axis=-1)
+            better = norm < best_norm
+            best[better], best_norm[better] = q[better], norm[better]
+            if np.all(norm < 1e-14):
+                break
+            j = out["jacobian"][:, rows, :]
+            damping = (0.5 * np.minimum(1.0, norm))[:, None, None] ** 2 + 1e-12
+            jjt = j @ np.swapaxes(j, -1, -2) + damping * np.eye(len(rows))
+            step = (np.swapaxes(j, -1, -2) @ np.linalg.solve(jjt, e[..., None]))[..., 0]
+            size = np.linalg.norm(step, axis=-1, keepdims=True)
+            q = q + step * np.minimum(1.0, MAX_STEP / np.maximum(size, 1e-300))
+        return best
+
+    def wrap(self, q: np.ndarray) -> np.ndarray:
+        q = np.array(q, dtype=float)
+        q[..., self.angles] = np.pi - np.mod(np.pi - q[..., self.angles], 2 * np.pi)
+        return q
+
+    def within_limits(self, q: np.ndarray) -> bool:
+        for value, limits, angle in zip(q, self.limits, self.angles):
+            if limits is None:
+                continue
+            lo, hi = limits
+            if angle:
+                k = math.ceil((lo - value) / (2 * math.pi) - 1e-12)
+                value = value + 2 * math.pi * k
+            if not lo - 1e-9 <= value <= hi + 1e-9:
+                return False
+        return True
+
+    def family(self, target: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, tuple[str, ...], str | None]:
+        """(q moved to the family's representative, free coordinates, fixed combination) or (q, (), None)."""
+        j = self.kinematics.kernel(q[None])["jacobian"][0][self.rows]
+        _, sigma, vt = np.linalg.svd(j)
+        if len(sigma) == 0 or len(sigma) == self.spec.n and sigma[-1] > RANK_TOLERANCE * sigma[0]:
+            return q, (), None
+        v = vt[-1]
+        moved = np.array([q + 0.5 * v, q - 0.5 * v])
+        position, orientation = self.residuals(target, moved)
+        if max(position.max(), 0.0 if orientation is None else orientation.max()) > ACCEPT:
+            return q, (), None
+        names = self.spec.coordinate_names
+        involved = [i for i in range(len(v)) if abs(v[i]) > 1e-6]
+        first = involved[0]
+        representative = self.dls(target, (q - (q[first] / v[first]) * v)[None], 20)[0]
+        fixed = None
+        if len(involved) == 2:
+            a, b = involved
+            ratio = -v[a] / v[b]
+            coefficient = "" if abs(abs(ratio) - 1) < 1e-9 else f"{abs(ratio):.6g}*"
+            fixed = f"{names[a]} {'+' if ratio > 0 else '-'} {coefficient}{names[b]}"
+        return representative, tuple(names[i] for i in involved), fixed
+
+    # -- solving ----------------------------------------------------------------------
+    def solve(self, target) -> IKResult:
+        target = np.asarray(target, dtype=float)
+        if self._ik is not None:
+            q, valid = self._ik(target)
+            candidates = [(np.nan_to_num(q[k]), self.branches[k], bool(valid[k])) for k in range(len(valid))]
+        else:
+            candidates = [(seed, "numeric", True) for seed in self.seeds()]
+        starts = np.array([c[0] for c in candidates])
+        position, orientation = self.residuals(target, starts)
+        worst = position if orientation is None else np.maximum(position, orientation)
+        polish = worst > POLISH
+        if np.any(polish):
+            starts[polish] = self.dls(target, starts[polish], 60 if self._ik is not None else 200)
+            position, orientation = self.residuals(target, starts)
+        solutions: list[Solution] = []
+        kept: list[np.ndarray] = []
+        for k, (start, branch, _) in enumerate(candidates):
+            bad = position[k] > ACCEPT or (orientation is not None and orientation[k] > ACCEPT)
+            if bad or not np.all(np.isfinite(starts[k])):
+                continue
+            q, free, fixed = self.family(target, starts[k])
+            q = self.wrap(q)
+            if any(self._same(q, other) for other in kept):
+                continue
+            p, o = self.residuals(target, q)
+            if p[0] > ACCEPT or (o is not None and o[0] > ACCEPT):
+                continue
+            kept.append(q)
+            solutions.append(Solution(tuple(float(x) for x in q), branch, float(p[0]),
+                                      None if o is None else float(o[0]), self.within_limits(q), free, fixed))
+        distance = None
+        if not solutions:
+            nearest = self.dls(target, np.vstack([starts, self.seeds()]), 200)
+            p, o = self.residuals(target, nearest)
+            best = int(np.argmin(p + (0 if o is None else o)))
+            distance = (float(p[best]), None if o is None else float(o[best]))
+        return IKResult(self.spec.coordinate_names, tuple(tuple(float(x) for x in row) for row in target),
+                        self.method, tuple(solutions), distance)
+
+    def _same(self, a: np.ndarray, b: np.ndarray) -> bool:
+        d = a - b
+        d[self.angles] = np.pi - np.mod(np.pi - d[self.angles], 2 * np.pi)
+        return bool(np.all(np.abs(d) < SAME))
+
+    def seeds(self) -> np.ndarray:
+        """The spec's configurations and SEEDS seeded random configurations within the limits."""
+        rng = np.random.default_rng(0)
+        rows = []
+        for values in self.spec.configurations.values():
+            rows.append([float(sympy.sympify(v).xreplace(self.values)) for v in values])
+        for _ in range(SEEDS):
+            row = []
+            for limits, angle in zip(self.limits, self.angles):
+                lo, hi = limits if limits is not None else ((-math.pi, math.pi) if angle else (-1.0, 1.0))
+                row.append(rng.uniform(lo, hi))
+            rows.append(row)
+        return np.array(rows, dtype=float)
+
+
+def task_of(spec: RobotSpec, values: Mapping) -> tuple[str, ...]:
+    """The task directions (robotspec.sweep.task_rows at generic configurations); parameters
+    without a value get generic ones (the directions do not depend on the lengths)."""
+    from robotspec.singular.analysis import ROWS
+    from robotspec.sweep import compile_kinematics
+    values = dict(values)
+    rng = np.random.default_rng(0)
+    for p in spec.parameters:
+        values.setdefault(p.symbol, sympy.Float(rng.uniform(0.3, 1.3)))
+    return tuple(ROWS[i] for i in compile_kinematics(spec, values).task_rows)
+
+
+def target_pose(text: str) -> np.ndarray:
+    """A 4 x 4 homogeneous matrix from JSON text; its rotation must be orthonormal (1e-6)."""
+    import json
+    try:
+        value = json.loads(text)
+    except (ValueError, RecursionError) as exc:
+        raise RobotspecError(f"--target: not JSON ({exc}); expected [[r11, r12, r13, x], ..., [0, 0, 0, 1]]") from None
+    if (not isinstance(value, list) or len(value) != 4
+            or not all(isinstance(row, list) and len(row) == 4 for row in value)
+            or not all(isinstance(x, (int, float)) and not isinstance(x, bool) for row in value for x in row)):
+        raise RobotspecError("--target: expected a 4 x 4 matrix of numbers [[r11, r12, r13, x], ..., [0, 0, 0, 1]]")
+    pose = np.array(value, dtype=float)
+    if not np.all(np.isfinite(pose)):
+        raise RobotspecError("--target: every entry must be finite")
+    if not np.allclose(pose[3], [0, 0, 0, 1], atol=1e-9):
+        raise RobotspecError("--target: the last row must be [0, 0, 0, 1]")
+    r = pose[:3, :3]
+    if not np.allclose(r.T @ r, np.eye(3), atol=1e-6) or np.linalg.det(r) < 0:
+        raise RobotspecError("--target: the rotation part is not a rotation (R^T R = I, det R = 1, to 1e-6)")
+    return pose
+
+
+def xyz_rpy_pose(xyz: tuple[float, float, float], rpy: tuple[float, float, float]) -> np.ndarray:
+    """Trans(xyz) Rz(yaw) Ry(pitch) Rx(roll), the spec format's base/tool convention."""
+    from robotspec.spec.transforms import rpy_transform
+    return np.array(rpy_transform(xyz, rpy).evalf(), dtype=float)

@@ -1,0 +1,279 @@
+"""``robotspec ik``: the closed form (or why there is none) and the solutions for a target,
+as text, LaTeX, Markdown or JSON (docs/output.md, "ik")."""
+
+from __future__ import annotations
+
+import math
+
+import sympy
+from rich.text import Text
+
+from robotspec import __version__
+from robotspec.algebra.canonical import expression_text, json_value, round_float
+from robotspec.ik.branches import WORDS, branch_name
+from robotspec.ik.closed_form import ClosedForm, Definition, Step
+from robotspec.ik.solve import SEEDS
+from robotspec.render.common import CONVENTION_TEXT, Abbreviations, header_lines, to_json
+
+REASONS = {
+    "redundant": "the arm has more joints ({n}) than task directions ({dof}): the solutions form families, "
+                 "with no finite list to write",
+    "stuck": "after {solved} every remaining equation of the chain involves two or more of {left} "
+             "(no spherical wrist, no three parallel axes to decouple them)",
+    "structure": "the end effector's chain is not a serial chain of all the coordinates",
+    "algebra": "some link entries are not polynomials in sines and cosines of the coordinates "
+               "(a constant angle whose cosine is not algebraic, or a symbolic twist)",
+}
+METHODS = {
+    "decoupled": "kinematic decoupling at the spherical wrist: the wrist centre, the arm's position "
+                 "problem, then the wrist's rotation (Euler angles of the wrist axes)",
+    "wrist": "the rotation of a spherical wrist (Euler angles of its axes)",
+    "chain": "the chain's equations (A_1..A_i)^-1 T' (A_j+1..A_n)^-1 = A_i+1..A_j, one unknown at a time",
+}
+DEFINITIONS = {"wrist_centre": "wrist centre w = T' c6 (the point the wrist joints do not move)",
+               "wrist_rotation": "rotation left to the wrist M = (R_0^3)^T R'"}
+
+
+def _plain(form: ClosedForm) -> dict:
+    """Dummy symbols (target entries, definitions) under their plain names."""
+    out = {}
+    for entry in form.target:
+        if isinstance(entry, sympy.Dummy):
+            out[entry] = sympy.Symbol(entry.name)
+    for item in form.order:
+        if isinstance(item, Definition):
+            for s in item.symbols:
+                out[s] = sympy.Symbol(s.name)
+    return out
+
+
+def reason_text(form: ClosedForm) -> str:
+    solved = [step.coordinate.name for step in form.steps]
+    return REASONS[form.reason].format(
+        n=form.spec.n, dof=len(form.task), left=", ".join(q.name for q in form.unsolved),
+        solved="solving " + ", ".join(solved) if solved else "writing the equations")
+
+
+class _Show:
+    """Expressions in one format (text with abbreviations, LaTeX, Markdown)."""
+
+    def __init__(self, form: ClosedForm, fmt: str, abbreviate: bool):
+        self.fmt = fmt
+        self.plain = _plain(form)
+        self.abbreviations = Abbreviations(form.spec, latex=fmt == "latex") if abbreviate and fmt != "markdown" \
+            else None
+
+    def __call__(self, expr) -> str:
+        expr = sympy.sympify(expr).xreplace(self.plain)
+        if self.abbreviations is not None:
+            expr = self.abbreviations(expr)
+        if self.fmt == "latex":
+            return f"${sympy.latex(expr)}$"
+        text = expression_text(expr)
+        return f"`{text}`" if self.fmt == "markdown" else text
+
+    def name(self, text: str) -> str:
+        return f"`{text}`" if self.fmt == "markdown" else (f"${text}$" if self.fmt == "latex" else text)
+
+
+def _step_lines(step: Step, index: int, show: _Show) -> list[str]:
+    q = step.coordinate.name
+    source = ", ".join(step.equations[:2] if step.kind in ("single", "quadratic") else step.equations)
+    lines = []
+    if step.kind == "pair":
+        s, c, d = step.options[0]
+        lines.append(f"{index}. {q} from two equations a cos {q} + b sin {q} = e ({source})")
+        lines.append(f"     {q} = atan2(S D, C D)   S = {show(s)},  C = {show(c)},  D = {show(d)}")
+        if len(step.options) > 1:
+            lines.append(f"     {len(step.options) - 1} more such pair(s), used where |D| is larger: "
+                         + "; ".join(f"D = {show(o[2])}" for o in step.options[1:]))
+        lines.append(f"     degenerates where every D = 0")
+    elif step.kind == "single":
+        a, b, e = step.coefficients
+        plus, minus = WORDS.get(step.role, ("+", "-"))
+        lines.append(f"{index}. {q} from a cos {q} + b sin {q} = e ({source})")
+        lines.append(f"     a = {show(a)},  b = {show(b)},  e = {show(e)}")
+        lines.append(f"     {q} = atan2(b, a) +/- atan2(sqrt(a^2 + b^2 - e^2), e)   "
+                     f"[{step.role} {plus}: +, {step.role} {minus}: -]")
+        lines.append(f"     real where a^2 + b^2 >= e^2 (the two branches meet where equal); "
+                     f"{q} is free where a = b = 0")
+    elif step.kind == "linear":
+        a, e = step.options[0]
+        lines.append(f"{index}. {q} from a {q} + e = 0 ({source})")
+        lines.append(f"     {q} = -e/a   a = {show(a)},  e = {show(e)}")
+        if len(step.options) > 1:
+            lines.append(f"     {len(step.options) - 1} more such equation(s), used where |a| is larger")
+    else:
+        a, b, e = step.coefficients
+        plus, minus = WORDS.get(step.role, ("+", "-"))
+        lines.append(f"{index}. {q} from a {q}^2 + b {q} + e = 0 ({source})")
+        lines.append(f"     a = {show(a)},  b = {show(b)},  e = {show(e)}")
+        lines.append(f"     {q} = (-b +/- sqrt(b^2 - 4 a e))/(2 a)   [{step.role} {plus}: +, {step.role} {minus}: -]")
+        lines.append("     real where b^2 >= 4 a e")
+    return lines
+
+
+def derivation_sections(form: ClosedForm, show: _Show) -> list[tuple[str, list[str]]]:
+    spec = form.spec
+    sections = []
+    task = ", ".join(form.task)
+    if not form.found:
+        sections.append(("method", [f"no closed form found, because {reason_text(form)}",
+                                    "numeric instead: damped least squares from the spec's configurations and "
+                                    f"{SEEDS} seeded random ones within the limits (give a target: --target, "
+                                    "--target-of or --xyz)"]))
+        return sections
+    target = ("T' = base^-1 T tool^-1 = [r11 r12 r13 px; r21 r22 r23 py; r31 r32 r33 pz; 0 0 0 1]"
+              if form.point is None else
+              f"p = base^-1 p_target, the point {', '.join(expression_text(x) for x in form.point)} of frame "
+              f"{spec.end_effector}")
+    sections.append(("method", [METHODS[form.method], f"task directions: {task}", f"target: {target}",
+                                f"{form.solutions} solution(s) (branches), evaluated in this order:"]))
+    lines = []
+    index = 1
+    for item in form.order:
+        if isinstance(item, Definition):
+            lines.append(f"{index}. {DEFINITIONS[item.kind]}")
+            if item.kind == "wrist_centre":
+                lines += [f"     {s.name} = {show(e)}" for s, e in zip(item.symbols, item.exprs)]
+            else:
+                lines += [f"     {s.name} = {show(e)}" for s, e in zip(item.symbols, item.exprs)]
+        else:
+            lines += _step_lines(item, index, show)
+        index += 1
+    sections.append(("evaluation", lines))
+    sections.append(("branches", [f"{k}: {branch_name(form, signs)}" for k, signs in enumerate(form.branch_signs())]))
+    if form.families:
+        sections.append(("degenerate poses (wrist singularity, robotspec singular)",
+                         [f"at {q.name} = {show(value)} the first and last wrist axes line up: only "
+                          f"{show(combo)} is fixed by the pose (one solution per family is given, its first "
+                          "free joint set to 0)" for q, value, combo in form.families]))
+    return sections
+
+
+def derivation_document(form: ClosedForm) -> dict:
+    plain = _plain(form)
+
+    def value(expr):
+        return json_value(sympy.sympify(expr).xreplace(plain))
+
+    steps = []
+    order = []
+    for item in form.order:
+        if isinstance(item, Definition):
+            order.append({"definition": item.kind,
+                          "values": {s.name: value(e) for s, e in zip(item.symbols, item.exprs)}})
+            continue
+        entry = {"coordinate": item.coordinate.name, "kind": item.kind, "subproblem": item.subproblem,
+                 "equations": list(item.equations), "branches": None, "role": item.role}
+        if item.kind == "pair":
+            entry["options"] = [{"S": value(s), "C": value(c), "D": value(d)} for s, c, d in item.options]
+        elif item.kind == "linear":
+            entry["options"] = [{"a": value(a), "e": value(e)} for a, e in item.options]
+        else:
+            entry["coefficients"] = dict(zip("abe", (value(x) for x in item.coefficients)))
+            entry["branches"] = list(WORDS.get(item.role, ("+", "-")))
+        order.append(entry)
+        steps.append(item.coordinate.name)
+    return {"robot": form.spec.name, "coordinates": list(form.spec.coordinate_names),
+            "method": "closed form" if form.found else "numeric",
+            "structure": form.method if form.found else None, "task": list(form.task),
+            "reason": reason_text(form) if not form.found else None,
+            "order": order, "solutions_count": form.solutions if form.found else None,
+            "branches": [branch_name(form, s) for s in form.branch_signs()] if form.found else [],
+            "families": [{"at": {q.name: value(v)}, "fixed": value(c)} for q, v, c in form.families]}
+
+
+def _number(x: float) -> float:
+    return round_float(x) if x != 0 else 0.0
+
+
+def solutions_document(result, form: ClosedForm | None) -> dict:
+    return {"robot": form.spec.name if form is not None else None,
+            "coordinates": list(result.coordinates), "method": result.method,
+            "target": [list(row) for row in result.target],
+            "reachable": result.reachable,
+            "distance": None if result.distance is None else
+            {"position": result.distance[0], "orientation": result.distance[1]},
+            "reason": reason_text(form) if form is not None and not form.found else None,
+            "solutions": [{"q": dict(zip(result.coordinates, s.q)), "branch": s.branch, "residual": s.residual,
+                           "residual_position": s.position, "residual_orientation": s.orientation,
+                           "within_limits": s.within_limits, "free": list(s.free), "fixed": s.fixed}
+                          for s in result.solutions]}
+
+
+def _solution_lines(result, form: ClosedForm | None) -> list[str]:
+    lines = [f"method: {result.method}" + ("" if form is None or form.found else
+                                           f" (no closed form found, because {reason_text(form)})")]
+    if not result.solutions:
+        p, o = result.distance
+        lines.append(f"out of reach: the nearest pose found is {p:.6g} m" + ("" if o is None else f" and {o:.6g} rad")
+                     + " away")
+        return lines
+    names = list(result.coordinates)
+    lines.append(f"{len(result.solutions)} solution(s); angles in rad, (-pi, pi]")
+    for k, s in enumerate(result.solutions):
+        values = ", ".join(f"{n} = {v:.9g}" for n, v in zip(names, s.q))
+        flag = "within limits" if s.within_limits else "OUT OF LIMITS"
+        residual = f"residual {s.position:.1e} m" + ("" if s.orientation is None else f", {s.orientation:.1e} rad")
+        lines.append(f"{k + 1}. [{s.branch}] {values}")
+        lines.append(f"     {residual}; {flag}" + (f"; singular: only {s.fixed} is fixed "
+                                                   f"({', '.join(s.free)} free)" if s.free else ""))
+    return lines
+
+
+def render_ik(form: ClosedForm | None, fmt: str, result=None, abbreviate: bool = True, settings: str = ""):
+    """``robotspec ik`` in ``fmt``: the derivation (no target) or the solutions (a target)."""
+    if fmt == "json":
+        return to_json(solutions_document(result, form) if result is not None else derivation_document(form))
+    spec = form.spec
+    if result is not None:
+        sections = [("target", [" ".join(f"{x + 0.0:.9g}" for x in row) for row in result.target]),
+                    ("solutions", _solution_lines(result, form))]
+        show = None
+    else:
+        show = _Show(form, fmt, abbreviate)
+        sections = derivation_sections(form, show)
+    legend = []
+    if show is not None and show.abbreviations is not None:
+        legend = [f"{name} = {expression_text(expr)}" for name, expr in show.abbreviations.legend()]
+    if fmt == "latex":
+        lines = [f"% robotspec {__version__}: inverse kinematics of {spec.name}, {CONVENTION_TEXT[spec.convention]}",
+                 f"% {settings}"]
+        for heading, body in sections:
+            lines.append(f"\\paragraph{{{heading.capitalize()}}}")
+            lines += [f"{_latex_text(line)}\\\\" for line in body]
+        if legend:
+            lines.append("where " + ", ".join(legend) + ".")
+        return "\n".join(lines) + "\n"
+    if fmt == "markdown":
+        lines = [f"# Inverse kinematics of {spec.name}", "", f"- convention: {CONVENTION_TEXT[spec.convention]}",
+                 f"- parameters: {settings}"]
+        for heading, body in sections:
+            lines += ["", f"## {heading.capitalize()}", ""]
+            lines += [f"  - {line.strip()}" if line.startswith(" ") else f"- {line}" for line in body]
+        return "\n".join(lines) + "\n"
+    text = Text()
+    for line in header_lines(spec):
+        text.append(line + "\n")
+    if settings:
+        text.append(f"parameters: {settings}\n")
+    for heading, body in sections:
+        text.append("\n" + heading + "\n", style="bold")
+        for line in body:
+            text.append("  " + line + "\n")
+    if legend:
+        text.append("\nwhere " + ", ".join(legend) + "\n")
+    return text
+
+
+def _latex_text(line: str) -> str:
+    parts = line.split("$")
+    out = []
+    for k, part in enumerate(parts):
+        if k % 2:
+            out.append(f"${part}$")
+        else:
+            out.append(part.replace("\\", "\\textbackslash{}").replace("_", "\\_").replace("^", "\\^{}")
+                       .replace("#", "\\#").replace("%", "\\%").replace("&", "\\&"))
+    return "".join(out)
