@@ -240,6 +240,7 @@ class _Search:
         self.ring = ring
         self.pring = PolyRing(ring.gens, ring.domain)
         self.points = [self._point(p) for p in points]
+        self.factor_cache: dict = {}
         self.angle_slots = {x: 2 * i for i, x in enumerate(ring.angles)}
         self.other_slots = {x: 2 * len(ring.angles) + i for i, x in enumerate(ring.others)}
         self.back = {}
@@ -281,15 +282,59 @@ class _Search:
         return self.pring.from_dict(dict(poly.as_dict(native=True)))
 
     def reduce(self, element):
-        """Normal form modulo c^2 + s^2 - 1 (robotspec.algebra.trigpoly.TrigRing.reduce)."""
-        if not element:
+        """Normal form modulo c^2 + s^2 - 1: s^k (k >= 2) -> s^(k mod 2) (1 - c^2)^(k // 2)
+        (the rule of robotspec.algebra.trigpoly.TrigRing.reduce, in the sparse ring)."""
+        k = len(self.ring.angles)
+        if not any(monom[2 * i + 1] >= 2 for monom in element.itermonoms() for i in range(k)):
             return element
-        poly = sympy.Poly.from_dict(dict(element), *self.ring.gens, domain=self.ring.domain)
-        return self.element(self.ring.reduce(poly))
+        gens = self.pring.gens
+        total = self.pring.zero
+        for monom, coeff in element.items():
+            base = list(monom)
+            factor = self.pring.one
+            for i in range(k):
+                power = base[2 * i + 1]
+                if power >= 2:
+                    base[2 * i + 1] = power % 2
+                    factor = factor * (1 - gens[2 * i] ** 2) ** (power // 2)
+            total += self.pring({tuple(base): coeff}) * factor
+        return total
 
-    def equation(self, label: str, expr: sympy.Expr) -> _Equation | None:
-        poly = self.ring.polynomial(expr)
-        return None if poly.is_zero else _Equation(label, self.element(poly))
+    def matrix(self, matrix) -> list[list]:
+        """A sympy matrix's entries as reduced ring elements."""
+        return [[self.element(self.ring.polynomial(matrix[r, col])) for col in range(matrix.shape[1])]
+                for r in range(matrix.shape[0])]
+
+    def multiply(self, a: list[list], b: list[list]) -> list[list]:
+        """The reduced product of two matrices of ring elements."""
+        zero = self.pring.zero
+        out = []
+        for row in a:
+            out.append([])
+            for col in range(len(b[0])):
+                total = zero
+                for k, x in enumerate(row):
+                    if x and b[k][col]:
+                        total += x * b[k][col]
+                out[-1].append(self.reduce(total))
+        return out
+
+    def invert(self, h: list[list]) -> list[list]:
+        """[R p; 0 1]^-1 = [R^T -R^T p; 0 1]."""
+        rt = [[h[c][r] for c in range(3)] for r in range(3)]
+        p = [[h[r][3]] for r in range(3)]
+        minus = self.multiply(rt, p)
+        return [rt[r] + [-minus[r][0]] for r in range(3)] + [h[3]]
+
+    def factors(self, det) -> frozenset:
+        """The trigonometric factors of a determinant (cached; large ones count as one factor)."""
+        expr = self.expr(det)
+        if expr not in self.factor_cache:
+            self.factor_cache[expr] = _factors(expr) if len(det) <= FACTOR_TERMS else frozenset({expr})
+        return self.factor_cache[expr]
+
+    def make(self, label: str, element) -> _Equation | None:
+        return _Equation(label, element) if element else None
 
     def slots(self, x: sympy.Symbol) -> tuple[int, ...]:
         return (self.angle_slots[x], self.angle_slots[x] + 1) if x in self.angle_slots else (self.other_slots[x],)
@@ -404,7 +449,7 @@ class _Search:
         for size, formula, labels, det in options:
             if any(det * other.LC == other * det.LC for *_, other in kept):
                 continue
-            factors = _factors(self.expr(det)) if len(det) <= FACTOR_TERMS else frozenset({det})
+            factors = self.factors(det)
             if common is not None and common & factors == common:
                 continue
             common = factors if common is None else common & factors
@@ -422,36 +467,47 @@ def _factors(expr: sympy.Expr) -> frozenset:
         return frozenset({expr})
 
 
+def _chain_products(search: _Search, transforms):
+    """Each A_i and its inverse as matrices of ring elements."""
+    forward = [search.matrix(t) for t in transforms]
+    return forward, [search.invert(a) for a in forward]
+
+
 def _split_equations(search: _Search, transforms, target: sympy.Matrix, name: str, offset: int,
                      rotation: bool, position: bool) -> list[_Equation]:
-    """The equations (A_1..A_i)^-1 T (A_j+1..A_m)^-1 = A_i+1..A_j (module docstring)."""
+    """The equations (A_1..A_i)^-1 T (A_j+1..A_m)^-1 = A_i+1..A_j (module docstring), i < SPLITS
+    and j > m - SPLITS, computed in the sparse ring."""
     m = len(transforms)
-    inverses = [_inverse(t) for t in transforms]
+    forward, inverses = _chain_products(search, transforms)
+    t = search.matrix(target)
+    one = [[search.pring.one if r == c else search.pring.zero for c in range(4)] for r in range(4)]
+    entries = ([(r, c) for r in range(3) for c in range(3)] if rotation else []) + \
+              ([(r, 3) for r in range(3)] if position else [])
     equations = []
+    left = t
     for i in range(min(m, SPLITS)):
-        left = sympy.eye(4)
-        for t in inverses[:i]:
-            left = t * left
-        left = left * target
+        if i:
+            left = search.multiply(inverses[i - 1], left)
+        right, lhs = one, left
+        rhs_full = one
+        for a in forward[i:]:
+            rhs_full = search.multiply(rhs_full, a)
+        rhs = rhs_full
         for j in range(m, max(i, m - SPLITS), -1):
-            right = sympy.eye(4)
-            for t in inverses[j:]:
-                right = t * right
-            lhs = (left * right).applyfunc(sympy.expand) if j < m else left.applyfunc(sympy.expand)
-            rhs = _product(transforms, i, j)
+            if j < m:
+                right = search.multiply(right, inverses[j])
+                lhs = search.multiply(left, right)
+                rhs = one
+                for a in forward[i:j]:
+                    rhs = search.multiply(rhs, a)
             label = f"{name}_{i + offset}^{j + offset}"
-            entries = []
-            if rotation:
-                entries += [(r, c) for r in range(3) for c in range(3)]
-            if position:
-                entries += [(r, 3) for r in range(3)]
-            for r, c in entries:
-                eq = search.equation(f"{label}[{r + 1},{c + 1}]", lhs[r, c] - rhs[r, c])
+            for r, col in entries:
+                eq = search.make(f"{label}[{r + 1},{col + 1}]", lhs[r][col] - rhs[r][col])
                 if eq is not None:
                     equations.append(eq)
             if position:
-                norm = sum(lhs[r, 3] ** 2 for r in range(3)) - sum(rhs[r, 3] ** 2 for r in range(3))
-                eq = search.equation(f"|{label} p|^2", norm)
+                norm = sum((lhs[r][3] ** 2 - rhs[r][3] ** 2 for r in range(3)), search.pring.zero)
+                eq = search.make(f"|{label} p|^2", search.reduce(norm))
                 if eq is not None:
                     equations.append(eq)
     return equations
@@ -460,23 +516,23 @@ def _split_equations(search: _Search, transforms, target: sympy.Matrix, name: st
 def _point_equations(search: _Search, transforms, point, target_point, offset: int) -> list[_Equation]:
     """(A_1..A_i)^-1 w = A_i+1..A_m c for every i, components and squared lengths."""
     m = len(transforms)
-    inverses = [_inverse(t) for t in transforms]
-    c = sympy.Matrix([*point, 1])
-    w = sympy.Matrix([*target_point, 1])
+    forward, inverses = _chain_products(search, transforms)
+    c = search.matrix(sympy.Matrix([*point, 1]))
+    lhs = search.matrix(sympy.Matrix([*target_point, 1]))
     equations = []
     for i in range(m):
-        lhs = w
-        for t in inverses[:i]:
-            lhs = t * lhs
-        lhs = lhs.applyfunc(sympy.expand)
-        rhs = (_product(transforms, i, m) * c).applyfunc(sympy.expand)
+        if i:
+            lhs = search.multiply(inverses[i - 1], lhs)
+        rhs = c
+        for a in forward[i:][::-1]:
+            rhs = search.multiply(a, rhs)
         label = f"H_{i + offset}^{m + offset}"
         for r in range(3):
-            eq = search.equation(f"{label} c[{r + 1}]", lhs[r] - rhs[r])
+            eq = search.make(f"{label} c[{r + 1}]", lhs[r][0] - rhs[r][0])
             if eq is not None:
                 equations.append(eq)
-        norm = sum(lhs[r] ** 2 for r in range(3)) - sum(rhs[r] ** 2 for r in range(3))
-        eq = search.equation(f"|{label} c|^2", norm)
+        norm = sum((lhs[r][0] ** 2 - rhs[r][0] ** 2 for r in range(3)), search.pring.zero)
+        eq = search.make(f"|{label} c|^2", search.reduce(norm))
         if eq is not None:
             equations.append(eq)
     return equations
