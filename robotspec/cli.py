@@ -224,6 +224,9 @@ def codegen(
     header = header_path(output) if lang == "c" and output is not None and not stats else None
     robot = _load(spec)
     overrides = parse_overrides(robot, set_ or [])
+    if [w.strip() for w in what.split(",")] == ["ik"]:
+        _codegen_ik(robot, overrides, lang, output, header, prefix, parameters, stats)
+        return
     model = code_model(robot, parse_what(what), parameters or default_parameters(robot, overrides), overrides)
     if stats:
         emit(stats_text(model, fmt), output)
@@ -557,6 +560,33 @@ def excite(spec: SpecArgument,
 
 
 # --- inverse kinematics: ik ---------------------------------------------------------------
+
+
+def _codegen_ik(robot, overrides, lang: str, output, header, prefix, parameters, stats) -> None:
+    """``robotspec codegen --what ik``: the closed form as NumPy ik(T) or C PREFIX_ik (robotspec.codegen.ik)."""
+    from robotspec.codegen.ik import c_source, numpy_source
+    from robotspec.ik.solve import Solver
+    if lang not in ("numpy", "c"):
+        raise RobotspecError(f"--what ik is generated for --lang numpy or c, not {lang}")
+    if stats:
+        raise RobotspecError("--stats counts the operations of fk, jacobian, M, C, g, tau; not of --what ik")
+    if parameters == "argument":
+        raise RobotspecError("--what ik bakes the parameters in (--parameters baked); give values with --set")
+    solver = Solver(robot, overrides)
+    if not solver.form.found:
+        from robotspec.render.ik import reason_text
+        raise RobotspecError(f"{robot.name}: no closed form found, because {reason_text(solver.form)}; "
+                             "`robotspec ik SPEC --target ...` solves numerically")
+    if lang == "numpy":
+        emit(numpy_source(solver.form, solver.exact.base, solver.exact.tool), output)
+        return
+    name = os.path.basename(header) if header else None
+    if name is not None and (any(ch in name for ch in '"\\') or not name.isprintable()):
+        raise RobotspecError(f"cannot #include the header {name!r}: choose another -o FILE.c")
+    files = c_source(solver.form, solver.exact.base, solver.exact.tool, prefix, name)
+    if "header" in files:
+        emit(files["header"], header)
+    emit(files["source"], output)
 
 
 @app.command()

@@ -27,7 +27,9 @@ from dataclasses import dataclass
 import sympy
 
 from robotspec import __version__
+from robotspec.codegen.escape import c_identifier
 from robotspec.codegen.straightline import ExpressionPrinter
+from robotspec.kinematics.model import angle_coordinates
 from robotspec.ik.closed_form import ClosedForm, Definition, Step
 
 TOLERANCE = 1e-10
@@ -41,11 +43,6 @@ class IKProgram:
     solutions: int
     coordinates: tuple[str, ...]
     angles: tuple[bool, ...]
-
-
-def _c_identifier(text: str) -> str:
-    out = "".join(ch if ch.isalnum() or ch == "_" else "_" for ch in text)
-    return out if out and not out[0].isdigit() else f"robot_{out}"
 
 
 class _Writer:
@@ -88,21 +85,39 @@ class _Writer:
         else:
             self.lines.append(f"{indent}const double {target} = {text};")
 
-    def known(self, env: dict, symbol: sympy.Symbol, name: str, angle: bool, indent: str) -> dict:
-        """``env`` with ``symbol`` named; an angle's cos and sin computed once."""
+    def known(self, env: dict, symbol: sympy.Symbol, name: str, angle: bool, indent: str, index: int = -1) -> dict:
+        """``env`` with ``symbol`` named; an angle's cos and sin computed once, where the
+        items after ``index`` use them."""
         env = {"subs": dict(env["subs"]), "names": dict(env["names"])}
         stand_in = sympy.Symbol(name)
         env["names"][stand_in] = name
         env["subs"][symbol] = stand_in
         if angle:
             module = "np." if self.numpy else ""
+            later = self.trig_after(index)
             for function in (sympy.cos, sympy.sin):
+                if function(symbol) not in later:
+                    continue
                 local = self.name("c" if function is sympy.cos else "s")
                 self.line(indent, local, f"{module}{function.__name__}({name})")
                 local_symbol = sympy.Symbol(local)
                 env["names"][local_symbol] = local
                 env["subs"][function(symbol)] = local_symbol
         return env
+
+    def _exprs_after(self, index: int):
+        for item in self.form.order[index + 1:]:
+            exprs = item.exprs if isinstance(item, Definition) else \
+                [e for option in item.options for e in option] + list(item.coefficients)
+            yield from (sympy.sympify(e) for e in exprs)
+
+    def trig_after(self, index: int) -> set:
+        """The cos and sin atoms of the items after ``index`` of the order."""
+        return set().union(*(e.atoms(sympy.cos, sympy.sin) for e in self._exprs_after(index)))
+
+    def used_after(self, index: int) -> set:
+        """The symbols the items after ``index`` of the order use."""
+        return set().union(*(e.free_symbols for e in self._exprs_after(index)))
 
     def select(self, indent: str, chosen: list[str], options: list[list[str]]) -> None:
         """chosen = the option with the largest |first entry| (a determinant or a coefficient)."""
@@ -143,7 +158,10 @@ class _Writer:
             return
         item = order[index]
         if isinstance(item, Definition):
+            used = self.used_after(index)
             for symbol, expr in zip(item.symbols, item.exprs):
+                if symbol not in used:
+                    continue
                 name = self.assign(indent, expr, env, "w")
                 env = self.known(env, symbol, name, False, indent)
             self.emit(index + 1, path, env, valid, values, indent)
@@ -159,7 +177,7 @@ class _Writer:
             self.select(indent, chosen, options)
             value = self.name("q")
             self.line(indent, value, f"{'np.' if self.numpy else ''}atan2({chosen[1]}*{chosen[0]}, {chosen[2]}*{chosen[0]})")
-            self.emit(index + 1, path, self.known(env, step.coordinate, value, angle, indent), valid,
+            self.emit(index + 1, path, self.known(env, step.coordinate, value, angle, indent, index), valid,
                       {**values, step.coordinate: value}, indent)
             return
         if step.kind == "linear":
@@ -169,7 +187,7 @@ class _Writer:
             self.select(indent, chosen, options)
             value = self.name("q")
             self.line(indent, value, f"-{chosen[1]}/{chosen[0]}")
-            self.emit(index + 1, path, self.known(env, step.coordinate, value, angle, indent), valid,
+            self.emit(index + 1, path, self.known(env, step.coordinate, value, angle, indent, index), valid,
                       {**values, step.coordinate: value}, indent)
             return
         a, b, e = (self.assign(indent, x, env) for x in step.coefficients)
@@ -184,7 +202,7 @@ class _Writer:
             for sign in (1, -1):
                 value = self.name("q")
                 self.line(indent, value, f"{base} {'+' if sign > 0 else '-'} {module}atan2({root}, {e})")
-                self.emit(index + 1, path + (sign,), self.known(env, step.coordinate, value, angle, indent), ok,
+                self.emit(index + 1, path + (sign,), self.known(env, step.coordinate, value, angle, indent, index), ok,
                           {**values, step.coordinate: value}, indent)
             return
         disc = self.name("disc")
@@ -194,7 +212,7 @@ class _Writer:
         for sign in (1, -1):
             value = self.name("q")
             self.line(indent, value, f"(-{b} {'+' if sign > 0 else '-'} {root})/(2.0*{a})")
-            self.emit(index + 1, path + (sign,), self.known(env, step.coordinate, value, angle, indent), ok,
+            self.emit(index + 1, path + (sign,), self.known(env, step.coordinate, value, angle, indent, index), ok,
                       {**values, step.coordinate: value}, indent)
 
     def leaf(self, path, values, valid, indent) -> None:
@@ -222,14 +240,18 @@ class _Writer:
         names = {t[r, c]: (f"Tc[{r}, {c}]" if self.numpy else f"T[{4 * r + c}]") for r in range(3) for c in range(4)}
         pose = (_inverse(self.base) * t * _inverse(self.tool)).applyfunc(sympy.expand)
         env = {"subs": {}, "names": names}
+        used = self.used_after(-1)
         if form.point is not None:
             point = pose * sympy.Matrix([*form.point, 1])
             for symbol, expr in zip(form.target, point[:3]):
-                env = self.known(env, symbol, self.assign(indent, expr, env, "p"), False, indent)
+                if symbol in used:
+                    env = self.known(env, symbol, self.assign(indent, expr, env, "p"), False, indent)
         else:
             for r in range(3):
                 for c in range(4):
-                    env = self.known(env, form.target[r, c], self.assign(indent, pose[r, c], env, "p"), False, indent)
+                    if form.target[r, c] in used:
+                        env = self.known(env, form.target[r, c], self.assign(indent, pose[r, c], env, "p"), False,
+                                         indent)
         return env
 
 
@@ -239,8 +261,7 @@ def _inverse(h: sympy.Matrix) -> sympy.Matrix:
 
 
 def _angles(form: ClosedForm) -> set:
-    spec = form.spec
-    return {q for q in spec.coordinates if any(link.joint == "revolute" and link.theta.has(q) for link in spec.links)}
+    return angle_coordinates(form.spec)
 
 
 def _shape(form: ClosedForm) -> IKProgram:
@@ -284,12 +305,14 @@ def numpy_source(form: ClosedForm, base, tool, header: bool = True) -> str:
     return "\n".join(out)
 
 
-def c_source(form: ClosedForm, base, tool, prefix: str) -> dict[str, str]:
-    """{"header": ..., "source": ...} of ``int <prefix>_ik(const double T[16], double q[k*n], int valid[k])``."""
+def c_source(form: ClosedForm, base, tool, prefix: str | None = None, header_name: str | None = None) -> dict[str, str]:
+    """{"header": ..., "source": ...} of ``int <prefix>_ik(const double T[16], double q[k*n], int valid[k])``
+    (``prefix`` default: the robot's name made a C identifier); without ``header_name`` one
+    self-contained source."""
     writer = _Writer(form, "c", sympy.Matrix(base), sympy.Matrix(tool))
     shape = _shape(form)
     k, n = shape.solutions, len(shape.coordinates)
-    prefix = _c_identifier(prefix)
+    prefix = c_identifier(form.spec.name) if prefix is None else prefix
     writer.lines = []
     env = writer.inputs("    ")
     writer.emit(0, (), env, "1", {}, "    ")
@@ -298,12 +321,15 @@ def c_source(form: ClosedForm, base, tool, prefix: str) -> dict[str, str]:
     header = [*doc, f"#ifndef {prefix.upper()}_IK_H", f"#define {prefix.upper()}_IK_H", "",
               f"#define {prefix.upper()}_IK_SOLUTIONS {k}", f"#define {prefix.upper()}_IK_COORDINATES {n}", "",
               f"{signature};", "", f"#endif /* {prefix.upper()}_IK_H */", ""]
-    source = ["#include <math.h>", "",
+    source = ["#include <math.h>", *([f'#include "{header_name}"'] if header_name else []), "",
               "static double wrap_angle(double q)", "{",
-              "    double r = fmod(M_PI - q, 2.0*M_PI);", "    if (r < 0.0) r += 2.0*M_PI;", "    return M_PI - r;", "}",
+              "    const double pi = 3.141592653589793;",
+              "    double r = fmod(pi - q, 2.0*pi);", "    if (r < 0.0) r += 2.0*pi;", "    return pi - r;", "}",
               "", signature, "{", "    int found = 0;"]
     source += [line.replace("_wrap(", "wrap_angle(").replace("atan2(", "atan2(") for line in writer.lines]
     source += ["    return found;", "}", ""]
+    if header_name is None:
+        return {"source": "\n".join(header) + "\n" + "\n".join(source)}
     return {"header": "\n".join(header), "source": "\n".join(source)}
 
 

@@ -55,7 +55,7 @@ from sympy.polys.rings import PolyRing
 from sympy.simplify.fu import TR10i
 
 from robotspec.algebra.trigpoly import TrigRing, factor_trig, normalized_angle
-from robotspec.kinematics.forward import link_transform
+from robotspec.kinematics.model import angle_coordinates, link_transform
 from robotspec.spec.loader import Link, RobotSpec
 
 PAIR_CANDIDATES = 3
@@ -563,9 +563,8 @@ def _roles(spec: RobotSpec, wrist: tuple[sympy.Symbol, ...]) -> dict:
 
 
 def _ring(spec: RobotSpec, exprs) -> TrigRing:
-    revolute = tuple(q for q in spec.coordinates
-                     if any(link.joint == "revolute" and link.theta.has(q) for link in spec.links)
-                     or any(link.alpha.has(q) for link in spec.links))
+    angles = angle_coordinates(spec)
+    revolute = tuple(q for q in spec.coordinates if q in angles)
     found = TrigRing.of(*exprs)
     others = tuple(sorted((set(found.others) | set(found.angles)) - set(revolute), key=sympy.default_sort_key))
     return TrigRing(revolute, others, found.radicals)

@@ -115,6 +115,7 @@ class Solver:
         self.rows = list(self.kinematics.task_rows)
         self.task = tuple(ROWS[i] for i in self.rows)
         exact, _, constants = exact_spec(spec, values)
+        self.exact = exact
         self.form = derive(exact, self.task)
         self.angles = np.array([link.joint == "revolute" for link in self._joint_links()])
         self.limits = self._limits()
