@@ -1,0 +1,322 @@
+"""Inverse kinematics (robotspec.ik, robotspec.codegen.ik) against an independent forward kinematics.
+
+The oracle is tests/reference.py's numeric DH (it does not import robotspec), fed DH
+rows typed below from each spec's source (Corke's PUMA 560, Spong/Corke Stanford arm,
+UR's UR5 table, Spong's SCARA, the planar arms, the seed's six-axis arm), not read
+by robotspec's loader.
+
+- Generated NumPy ik(T) at seeded random configurations (10,000 for the PUMA, 1,000
+  for the others; the pose check on the first 2,000 solutions): ik(fk(q)) contains q (angles mod 2 pi, 1e-9; within 1e-15/sigma_min(J)
+  next to a singularity, sigma_min < 1e-6, where two branches meet), every valid solution
+  reproduces the pose to 1e-9, and generic poses have the known number of solutions.
+- The command's solver (robotspec ik --target ...): solutions reproduce the pose, the
+  joint-limit flag against the typed limits, the wrist family at q5 = 0, the distance
+  of a target out of reach, the numeric solver for the seed's arm (no closed form).
+- The generated C against the NumPy function (cc -O2 -Wall -Werror; skipped without cc).
+"""
+
+from __future__ import annotations
+
+import ctypes
+import json
+import math
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from robotspec.cli import app
+from robotspec.codegen.ik import c_source, numpy_source
+from robotspec.ik.solve import Solver
+from robotspec.spec.loader import load_spec
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import reference as ref  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+CC = shutil.which("cc")
+PI = math.pi
+R, P = "R", "P"
+
+# (spec file, --set values, typed DH rows (joint, a, alpha, d, theta offset), prismatic range)
+ROBOTS = {
+    "puma560": ("puma560.yaml", {}, [(R, 0, PI / 2, 0, 0), (R, 0.4318, 0, 0, 0), (R, 0.0203, -PI / 2, 0.15005, 0),
+                                     (R, 0, PI / 2, 0.4318, 0), (R, 0, -PI / 2, 0, 0), (R, 0, 0, 0, 0)]),
+    "stanford": ("stanford.yaml", {}, [(R, 0, -PI / 2, 0.412, 0), (R, 0, PI / 2, 0.154, 0), (P, 0, 0, 0, -PI / 2),
+                                       (R, 0, -PI / 2, 0, 0), (R, 0, PI / 2, 0, 0), (R, 0, 0, 0.263, 0)]),
+    "ur5": ("ur5.yaml", {}, [(R, 0, PI / 2, 0.089159, 0), (R, -0.425, 0, 0, 0), (R, -0.39225, 0, 0, 0),
+                             (R, 0, PI / 2, 0.10915, 0), (R, 0, -PI / 2, 0.09465, 0), (R, 0, 0, 0.0823, 0)]),
+    "scara": ("scara-alpha.yaml", {"a1": "0.4", "a2": "0.3", "d4": "0.1"},
+              [(R, 0.4, 0, 0, 0), (R, 0.3, PI, 0, 0), (P, 0, 0, 0, 0), (R, 0, 0, 0.1, 0)]),
+    "planar3r": ("planar-3r.yaml", {}, [(R, 1.0, 0, 0, 0), (R, 0.8, 0, 0, 0), (R, 0.5, 0, 0, 0)]),
+    "planar2r": ("planar-2r.yaml", {"l1": "1", "l2": "0.7"}, [(R, 1.0, 0, 0, 0), (R, 0.7, 0, 0, 0)]),
+}
+SEED_ARM = {"l1": "0.5", "l2": "0.4", "l3": "0.35", "l4": "0.1", "l5": "0.08", "l6": "0.06"}
+SEED_ROWS = [(R, 0, PI / 2, 0.5, 0), (R, 0.4, 0, 0, 0), (R, 0.35, 0, 0, PI / 2), (R, 0.1, -PI / 2, 0, -PI / 2),
+             (R, 0.08, PI / 2, -0.1, PI / 2), (R, 0.06, 0, 0, 0)]
+# generic poses: exactly this many valid solutions (UR5: up to 8, reach decides per shoulder branch)
+POSITION_ONLY = {"planar2r"}
+CHECKED = 2_000
+COUNTS = {"puma560": 8, "stanford": 8, "scara": 2, "planar3r": 2, "planar2r": 2}
+
+
+def robot(rows) -> ref.SerialRobot:
+    links = []
+    for joint, a, alpha, d, theta in rows:
+        links.append(ref.SerialLink(joint=joint, a=a, alpha=alpha, d=d, theta=theta))
+    return ref.SerialRobot(links)
+
+
+def fk_reference(rows, q: np.ndarray) -> np.ndarray:
+    model = robot(rows)
+    return np.array([ref.fkine(model, row) for row in np.atleast_2d(q)])
+
+
+def configurations(rows, count: int, seed: int) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    q = rng.uniform(-PI, PI, (count, len(rows)))
+    for j, row in enumerate(rows):
+        if row[0] == P:
+            q[:, j] = rng.uniform(0.3, 1.2, count)
+    return q
+
+
+def angle_mask(rows) -> np.ndarray:
+    return np.array([row[0] == R for row in rows])
+
+
+def wrapped_difference(a: np.ndarray, b: np.ndarray, angles: np.ndarray) -> np.ndarray:
+    d = a - b
+    d[..., angles] = np.remainder(d[..., angles] + PI, 2 * PI) - PI
+    return d
+
+
+_SOLVERS: dict = {}
+
+
+def solver(name: str) -> Solver:
+    if name not in _SOLVERS:
+        path, values, _ = ROBOTS[name] if name in ROBOTS else ("seed-q6-arm.yaml", SEED_ARM, None)
+        spec = load_spec(ROOT / "specs" / path)
+        from robotspec.spec.configuration import parse_overrides
+        _SOLVERS[name] = Solver(spec, parse_overrides(spec, [f"{k}={v}" for k, v in values.items()]))
+    return _SOLVERS[name]
+
+
+def generated_ik(name: str):
+    s = solver(name)
+    namespace: dict = {}
+    exec(numpy_source(s.form, s.exact.base, s.exact.tool), namespace)
+    return namespace
+
+
+@pytest.mark.parametrize("name", sorted(ROBOTS))
+def test_generated_numpy_inverts_reference_fk(name):
+    rows = ROBOTS[name][2]
+    count = 10_000 if name == "puma560" else 1_000
+    q = configurations(rows, count, seed=len(name))
+    poses = fk_reference(rows, q)
+    module = generated_ik(name)
+    assert solver(name).method == "closed form"
+    solutions, valid = module["ik"](poses)
+    k, n = module["SOLUTIONS"], len(rows)
+    assert solutions.shape == (count, k, n) and valid.shape == (count, k)
+    angles = angle_mask(rows)
+    # ik(fk(q)) contains q
+    distance = np.abs(wrapped_difference(solutions, q[:, None, :], angles)).max(axis=-1)
+    distance = np.where(valid, distance, np.inf).min(axis=-1)
+    for i in np.flatnonzero(distance >= 1e-9):  # only next to a singularity: the error grows as 1/sigma_min
+        sigma = np.linalg.svd(ref.jacobian_geometric(robot(rows), q[i]), compute_uv=False)[-1]
+        assert distance[i] < 1e-9 * 1e-6 / sigma, (name, q[i], float(distance[i]), sigma)
+    # every valid solution reproduces the pose (the independent fk; the first 2,000 of them)
+    flat = solutions[valid][:CHECKED]
+    again = fk_reference(rows, flat)
+    expected = np.repeat(poses[:, None], k, axis=1)[valid][:CHECKED]
+    if name in POSITION_ONLY:  # the task is the position: the orientation is whatever it is
+        again, expected = again[:, :3, 3], expected[:, :3, 3]
+    assert np.abs(again - expected).max() < 1e-9
+    # generic poses: the known number of solutions
+    found = valid.sum(axis=1)
+    if name in COUNTS:
+        assert np.all(found == COUNTS[name]), np.bincount(found)
+    else:  # UR5: 2, 4, 6 or 8, all 8 at most poses
+        assert set(np.unique(found)) <= {2, 4, 6, 8} and np.mean(found == 8) > 0.5
+
+
+def test_single_pose_shapes():
+    module = generated_ik("planar2r")
+    pose = fk_reference(ROBOTS["planar2r"][2], np.array([[0.3, 1.1]]))[0]
+    q, valid = module["ik"](pose)
+    assert q.shape == (2, 2) and valid.shape == (2,) and valid.all()
+    assert module["BRANCHES"] == ("elbow up", "elbow down")
+
+
+@pytest.mark.parametrize("name", ["puma560", "stanford", "ur5", "scara", "planar3r"])
+def test_solver_targets(name):
+    rows = ROBOTS[name][2]
+    s = solver(name)
+    angles = angle_mask(rows)
+    for q in configurations(rows, 5, seed=100 + len(name)):
+        pose = fk_reference(rows, q)[0]
+        result = s.solve(pose)
+        assert result.method == "closed form" and result.reachable
+        found = np.array([sol.q for sol in result.solutions])
+        assert np.abs(wrapped_difference(found, q[None], angles)).max(axis=-1).min() < 1e-9
+        again = fk_reference(rows, found)
+        assert np.abs(again - pose).max() < 1e-9
+        for sol in result.solutions:
+            assert sol.residual < 1e-9
+            assert all(-PI < x <= PI for x, a in zip(sol.q, angles) if a)
+
+
+def test_within_limits_flag_against_typed_limits():
+    # PUMA 560 limits (Corke), degrees
+    limits = np.radians([(-160, 160), (-45, 225), (-225, 45), (-110, 170), (-100, 100), (-266, 266)])
+    rows = ROBOTS["puma560"][2]
+    s = solver("puma560")
+    flags = []
+    for q in configurations(rows, 6, seed=7):
+        for sol in s.solve(fk_reference(rows, q)[0]).solutions:
+            inside = all(any(lo - 1e-9 <= x + 2 * PI * k <= hi + 1e-9 for k in (-2, -1, 0, 1, 2))
+                         for x, (lo, hi) in zip(sol.q, limits))
+            assert sol.within_limits == inside
+            flags.append(inside)
+    assert any(flags) and not all(flags)  # out-of-limit ones are listed, flagged, not dropped
+
+
+def test_wrist_family_at_q5_zero():
+    rows = ROBOTS["puma560"][2]
+    q = np.array([0.4, 0.9, -1.2, 0.7, 0.0, -0.2])
+    pose = fk_reference(rows, q)[0]
+    result = solver("puma560").solve(pose)
+    family = [sol for sol in result.solutions if sol.free]
+    assert family, "the wrist singularity is named"
+    for sol in family:
+        assert sol.free == ("q4", "q6") and sol.fixed == "q4 + q6" and abs(sol.q[3]) < 1e-9
+        assert np.abs(fk_reference(rows, np.array(sol.q)) - pose).max() < 1e-9
+    # the arm configuration of q has one representative, carrying q4 + q6 of q
+    match = [sol for sol in family if np.allclose(sol.q[:3], q[:3], atol=1e-9)]
+    assert len(match) == 1 and abs(match[0].q[5] - (q[3] + q[5])) < 1e-9
+
+
+def test_out_of_reach_distance():
+    result = solver("planar2r").solve(np.array([[1, 0, 0, 3.0], [0, 1, 0, 0.5], [0, 0, 1, 0], [0, 0, 0, 1]]))
+    assert not result.reachable
+    assert abs(result.distance[0] - (math.hypot(3.0, 0.5) - 1.7)) < 1e-6
+
+
+def test_seed_arm_numeric_solver():
+    s = solver("seed")
+    assert not s.form.found and s.method == "numeric"
+    for q in configurations(SEED_ROWS, 2, seed=3):
+        pose = fk_reference(SEED_ROWS, q)[0]
+        result = s.solve(pose)
+        assert result.method == "numeric" and result.solutions
+        for sol in result.solutions:
+            assert np.abs(fk_reference(SEED_ROWS, np.array(sol.q)) - pose).max() < 1e-9
+
+
+def run(*args):
+    result = CliRunner().invoke(app, [str(a) for a in args])
+    return result.exit_code, result.output
+
+
+def test_command_derivation_text():
+    code, out = run("ik", ROOT / "specs/puma560.yaml")
+    assert code == 0
+    for text in ("kinematic decoupling", "wrist centre", "shoulder left", "elbow down", "wrist flip",
+                 "only q4 + q6 is fixed", "8 solution(s)"):
+        assert text in out
+    code, out = run("ik", ROOT / "specs/seed-q6-arm.yaml")
+    assert code == 0 and "no closed form found, because" in out and "damped least squares" in out
+
+
+def test_command_json_and_targets():
+    spec = ROOT / "specs/planar-3r.yaml"
+    code, out = run("ik", spec, "--target-of", "ready", "--format", "json")
+    assert code == 0
+    document = json.loads(out)
+    assert document["method"] == "closed form" and document["reachable"]
+    assert {"q", "branch", "residual", "within_limits"} <= set(document["solutions"][0])
+    assert any(abs(s["q"]["q1"] - PI / 4) < 1e-9 and abs(s["q"]["q2"] + PI / 2) < 1e-9 for s in document["solutions"])
+    pose = fk_reference(ROBOTS["planar3r"][2], np.array([[0.2, 0.5, -0.4]]))[0]
+    code, out = run("ik", spec, "--target", json.dumps(pose.tolist()), "--format", "json")
+    assert code == 0 and len(json.loads(out)["solutions"]) == 2
+    x, y, yaw = pose[0, 3], pose[1, 3], 0.3
+    code, out = run("ik", spec, "--xyz", f"{x},{y},0", "--rpy", f"0,0,{yaw}", "--format", "json")
+    assert code == 0
+    for sol in json.loads(out)["solutions"]:
+        assert abs(sum(sol["q"].values()) - yaw) < 1e-9
+    code, out = run("ik", spec, "--format", "json")
+    assert code == 0 and json.loads(out)["method"] == "closed form"
+    for fmt in ("latex", "markdown"):
+        assert run("ik", spec, "--format", fmt)[0] == 0
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--target", "[[1, 0]]"], "4 x 4"),
+    (["--target", "nope"], "not JSON"),
+    (["--target", "[[2,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]"], "not a rotation"),
+    (["--rpy", "0,0,1"], "--rpy needs --xyz"),
+    (["--xyz", "1,2"], "three values"),
+    (["--xyz", "1,0,0", "--target-of", "home"], "use one"),
+])
+def test_command_errors(args, message):
+    from robotspec.cli import main
+    import contextlib
+    import io
+    stderr = io.StringIO()
+    with contextlib.redirect_stderr(stderr), pytest.raises(SystemExit) as exit_info:
+        main(["ik", str(ROOT / "specs/planar-3r.yaml"), *args])
+    assert exit_info.value.code == 2 and message in stderr.getvalue() and "Traceback" not in stderr.getvalue()
+
+
+def test_codegen_command_numpy(tmp_path):
+    out = tmp_path / "ik3r.py"
+    code, _ = run("codegen", ROOT / "specs/planar-3r.yaml", "--what", "ik", "-o", out)
+    assert code == 0
+    namespace: dict = {}
+    exec(out.read_text(), namespace)
+    rows = ROBOTS["planar3r"][2]
+    q = configurations(rows, 50, seed=11)
+    solutions, valid = namespace["ik"](fk_reference(rows, q))
+    assert valid.all()
+    assert np.abs(wrapped_difference(solutions, q[:, None], angle_mask(rows))).max(axis=-1).min(axis=-1).max() < 1e-9
+    from robotspec.cli import main
+    import contextlib
+    import io
+    stderr = io.StringIO()
+    with contextlib.redirect_stderr(stderr), pytest.raises(SystemExit) as exit_info:
+        main(["codegen", str(ROOT / "specs/seed-q6-arm.yaml"), "--what", "ik",
+              *sum((["--set", f"{k}={v}"] for k, v in SEED_ARM.items()), [])])
+    assert exit_info.value.code == 2 and "no closed form found, because" in stderr.getvalue()
+
+
+@pytest.mark.skipif(CC is None, reason="no C compiler")
+def test_generated_c_matches_numpy(tmp_path):
+    s = solver("puma560")
+    files = c_source(s.form, s.exact.base, s.exact.tool, "puma", "puma_ik.h")
+    (tmp_path / "puma_ik.h").write_text(files["header"])
+    (tmp_path / "puma_ik.c").write_text(files["source"])
+    library = tmp_path / "libik.so"
+    result = subprocess.run([CC, "-std=c99", "-O2", "-Wall", "-Werror", "-shared", "-fPIC", "-o", str(library),
+                             str(tmp_path / "puma_ik.c"), "-lm"], capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    lib = ctypes.CDLL(str(library))
+    rows = ROBOTS["puma560"][2]
+    poses = fk_reference(rows, configurations(rows, 200, seed=5))
+    expected, expected_valid = generated_ik("puma560")["ik"](poses)
+    double = ctypes.POINTER(ctypes.c_double)
+    for pose, want, want_valid in zip(poses, expected, expected_valid):
+        t = np.ascontiguousarray(pose.reshape(16))
+        q = np.zeros(48)
+        valid = np.zeros(8, dtype=np.intc)
+        found = lib.puma_ik(t.ctypes.data_as(double), q.ctypes.data_as(double),
+                            valid.ctypes.data_as(ctypes.POINTER(ctypes.c_int)))
+        assert found == want_valid.sum() == valid.sum()
+        assert np.abs(q.reshape(8, 6) - want).max() < 1e-12
