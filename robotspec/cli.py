@@ -322,6 +322,9 @@ def sweep(
     path: Annotated[Optional[str], typer.Option(
         "--path", help="A straight joint-space path through named configurations: home,ready.")] = None,
     samples: Annotated[Optional[int], typer.Option("--samples", help="N random configurations within the limits.")] = None,
+    line: Annotated[Optional[str], typer.Option(
+        "--line", help="A straight task-space line between the poses of two named configurations A,B, solved by ik "
+        "on one branch.")] = None,
     seed: Annotated[int, typer.Option("--seed", help="Seed of --samples.")] = 0,
     steps: Annotated[Optional[int], typer.Option(
         "--steps", help="Steps of --joint or --path, both ends included (default: 101).")] = None,
@@ -346,16 +349,16 @@ values and the Jacobian's manipulability, determinant and smallest singular valu
     from robotspec.spec.configuration import parse_overrides, parse_value, parse_vector, substitution
     from robotspec.sweep import (DEFAULT_STEPS, compile_gravity, compile_kinematics, evaluate, joint_sweep, limit_warnings,
                         path_sweep, sample_sweep)
-    chosen = [option for option, value in (("--joint", joint), ("--path", path), ("--samples", samples))
-              if value is not None]
+    chosen = [option for option, value in (("--joint", joint), ("--path", path), ("--samples", samples),
+                                           ("--line", line)) if value is not None]
     if len(chosen) != 1:
         got = f" (got {' and '.join(chosen)})" if chosen else ""
         raise RobotspecError(f"{'choose one of' if chosen else 'choose what to sweep:'} "
-                             f"--joint NAME, --path A,B or --samples N{got}")
+                             f"--joint NAME, --path A,B, --line A,B or --samples N{got}")
     if spawn and connect is not None:
         raise RobotspecError("--spawn and --connect both name a viewer; use one")
     misplaced = [name for name, value, allowed in (("--from", start, joint), ("--to", stop, joint),
-                                                   ("--at", at, joint), ("--steps", steps, joint or path))
+                                                   ("--at", at, joint), ("--steps", steps, joint or path or line))
                  if value is not None and not allowed]
     if misplaced:
         raise RobotspecError(f"{', '.join(misplaced)} {'does' if len(misplaced) == 1 else 'do'} "
@@ -370,6 +373,14 @@ values and the Jacobian's manipulability, determinant and smallest singular valu
                                      at=None if at is None else parse_vector(robot, at))
     elif path is not None:
         configurations = path_sweep(robot, values, [name.strip() for name in path.split(",") if name.strip()], steps)
+    elif line is not None:
+        from robotspec.sweep import line_sweep
+        configurations, events = line_sweep(robot, parse_overrides(robot, set_ or []),
+                                            [name.strip() for name in line.split(",") if name.strip()], steps)
+        for kind, step, t in events:
+            what = ("crosses a singularity (the branch's solution jumps)" if kind == "singularity"
+                    else "leaves the workspace on its branch; the sweep stops there")
+            print(f"robotspec: warning: the line {what} at step {step} (t = {t:.4g})", file=sys.stderr)
     else:
         configurations = sample_sweep(robot, values, samples, seed)
     warnings = limit_warnings(robot, values, configurations)

@@ -32,6 +32,7 @@ Entity paths (stable; i is the 1-based link index, q a coordinate's name):
 ``/plots/jacobian/det``        Scalars: det J_t, when the task Jacobian J_t is square
 ``/plots/jacobian/sigma_min``  Scalars: the smallest singular value of J_t
 ``/plots/gravity/{q}``         Scalars: the gravity torque g_q(q), when dynamics were given
+``/plots/line/branch``         Scalars: the index of the ik branch followed (``--line``)
 ============================== ==========================================================
 
 A fit (``robotspec identify -o fit.rrd``, :meth:`RecordingFile.write_fit`) has the timeline
@@ -89,6 +90,8 @@ def recording_name(result: SweepResult) -> str:
         what = f"{described['joint']} from {described['from']} to {described['to']}"
     elif kind == "path":
         what = f"path {described['path']}"
+    elif kind == "line":
+        what = f"line {described['line']} ({described['branch']})"
     else:
         what = f"{described['samples']} samples, seed {described['seed']}"
     return f"{result.spec.name}: {what}"
@@ -106,6 +109,8 @@ def blueprint(result: SweepResult) -> rrb.Blueprint:
              rrb.TimeSeriesView(origin="/plots/jacobian", name="Jacobian measures")]
     if result.gravity is not None:
         plots.append(rrb.TimeSeriesView(origin="/plots/gravity", name="gravity torques g(q)"))
+    if result.configurations.series:
+        plots.append(rrb.TimeSeriesView(origin="/plots/line", name="ik branch followed"))
     plots.append(rrb.Tabs(rrb.TextDocumentView(origin="/robot/dh", name="DH table"),
                           rrb.TextDocumentView(origin="/robot/sweep", name="sweep"),
                           rrb.TextDocumentView(origin="/robot/name", name="robot")))
@@ -205,6 +210,8 @@ def _send_block(stream: rr.RecordingStream, result: SweepResult, segments: np.nd
         _scalars(stream, f"/plots/joints/{name}", index, configurations.q[block, k])
     if configurations.swept is not None:
         _scalars(stream, f"/plots/sweep/{configurations.swept_name}", index, configurations.swept[block])
+    for name, series in configurations.series:
+        _scalars(stream, f"/plots/line/{name}", index, series[block])
     _scalars(stream, "/plots/jacobian/manipulability", index, result.manipulability[block])
     _scalars(stream, "/plots/jacobian/sigma_min", index, result.sigma_min[block])
     if result.determinant is not None:

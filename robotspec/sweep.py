@@ -68,6 +68,8 @@ class Configurations:
     swept_name: str | None
     swept: np.ndarray | None
     description: tuple[tuple[str, str], ...]
+    series: tuple[tuple[str, np.ndarray], ...] = ()
+    """Further values per step to plot (a --line sweep: the ik branch followed)."""
 
     @property
     def steps(self) -> int:
@@ -199,6 +201,26 @@ def sample_sweep(spec: RobotSpec, values: Mapping, samples: int, seed: int = 0) 
     q = lo + (hi - lo) * np.random.default_rng(seed).random((samples, spec.n))
     description = (("kind", "samples"), ("samples", str(samples)), ("seed", str(seed)))
     return Configurations("samples", q, None, None, description)
+
+
+def line_sweep(spec: RobotSpec, overrides: Mapping, names: Sequence[str],
+               steps: int = DEFAULT_STEPS) -> tuple[Configurations, tuple]:
+    """A straight task-space line between the poses of two named configurations, solved by
+    the closed-form ik on one branch (robotspec.ik.line); (configurations, events)."""
+    from robotspec.ik.line import line_path
+    from robotspec.ik.solve import Solver
+    if len(names) != 2:
+        raise RobotspecError(f"--line {','.join(names)}: expected two configurations A,B")
+    values = spec.parameter_values(overrides)
+    ends = path_sweep(spec, values, names, 2).q
+    _check_steps(steps)
+    solver = Solver(spec, overrides)
+    line = line_path(solver, ends[0], ends[1], steps)
+    description = (("kind", "line"), ("line", ", ".join(names)), ("steps", str(steps)),
+                   ("branch", line.names[int(line.branch[0])]))
+    configurations = Configurations("line", line.q, "t", line.t, description,
+                                    (("branch", line.branch.astype(float)),))
+    return configurations, line.events
 
 
 def limit_warnings(spec: RobotSpec, values: Mapping, configurations: Configurations) -> list[str]:

@@ -320,3 +320,33 @@ def test_generated_c_matches_numpy(tmp_path):
                             valid.ctypes.data_as(ctypes.POINTER(ctypes.c_int)))
         assert found == want_valid.sum() == valid.sum()
         assert np.abs(q.reshape(8, 6) - want).max() < 1e-12
+
+
+def test_line_follows_one_branch_on_a_straight_line(tmp_path):
+    from robotspec.ik.line import line_path
+    rows = ROBOTS["planar3r"][2]
+    s = solver("planar3r")
+    a, b = np.array([PI / 4, -PI / 2, PI / 4]), np.array([0.3, 0.9, -0.4])
+    line = line_path(s, a, b, 41)
+    assert not line.events and len(set(line.branch)) == 1
+    poses = fk_reference(rows, line.q)
+    start, end = fk_reference(rows, a)[0], fk_reference(rows, b)[0]
+    for t, pose in zip(line.t, poses):
+        assert np.abs(pose[:3, 3] - (start[:3, 3] + t * (end[:3, 3] - start[:3, 3]))).max() < 1e-9
+    yaw = np.unwrap(np.arctan2(poses[:, 1, 0], poses[:, 0, 0]))
+    assert np.abs(np.diff(yaw, 2)).max() < 1e-9  # the rotation turns at a constant rate
+    assert np.abs(line.q[0] - a).max() < 1e-9
+    code, _ = run("sweep", ROOT / "specs/planar-3r.yaml", "--line", "ready,up", "--steps", "11",
+                  "-o", tmp_path / "line.rrd", "--quiet")
+    assert code == 0 and (tmp_path / "line.rrd").stat().st_size > 0
+
+
+def test_line_through_the_hole_leaves_the_workspace():
+    from robotspec.ik.line import line_path
+    s = solver("planar2r")  # l1 = 1, l2 = 0.7: nothing within 0.3 of the base is reachable
+    line = line_path(s, np.array([0.0, 2.6]), np.array([PI, 2.6]), 41)
+    kinds = [kind for kind, _, _ in line.events]
+    assert kinds and kinds[-1] == "leaves"
+    step = line.events[-1][1]
+    tip = fk_reference(ROBOTS["planar2r"][2], line.q[-1])[0][:3, 3]
+    assert len(line.q) == step and np.hypot(tip[0], tip[1]) >= 0.3 - 1e-9

@@ -128,6 +128,10 @@ class Solver:
             self.branches = namespace["BRANCHES"]
         self.angular = any(r >= 3 for r in self.rows)
 
+    def closed_form(self, poses: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The generated ik(T) on a batch of poses: (q (N, k, n), valid (N, k))."""
+        return self._ik(poses)
+
     @property
     def method(self) -> str:
         return "closed form" if self._ik is not None else "numeric"

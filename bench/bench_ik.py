@@ -1,0 +1,153 @@
+"""Inverse kinematics: derivation time and throughput, beside baselines in the same run.
+
+    python bench/bench_ik.py [--batch 10000] [--repeat 5]
+
+1. Derivation: the time to derive the closed form (robotspec.ik.closed_form.derive,
+   the spec's values substituted) for the PUMA 560, the Stanford arm and the UR5,
+   best of --repeat, and the whole `robotspec ik specs/puma560.yaml` command
+   (symbolic parameters, start-up included).
+2. Throughput per pose over a batch of seeded random poses (fk of random
+   configurations): the generated NumPy ik(T) (one call on the batch), the generated
+   C (a compiled loop timed in C with clock_gettime, when cc exists), and the in-repo
+   baseline, the damped-least-squares solver of robotspec.ik.solve run on the batch
+   from one seed per pose (which finds one solution, not all). Quoted: IKFast's own
+   figure for the PUMA-class arms, about 4 microseconds per pose (OpenRAVE's
+   documentation); IKFast needs Python 2 and is not run here.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from robotspec.codegen.ik import c_source, numpy_source  # noqa: E402
+from robotspec.ik.closed_form import derive  # noqa: E402
+from robotspec.ik.solve import Solver  # noqa: E402
+from robotspec.singular.analysis import exact_spec  # noqa: E402
+from robotspec.spec.loader import load_spec  # noqa: E402
+
+ROBOTS = ("puma560", "stanford", "ur5")
+HARNESS = r"""
+#include <stdio.h>
+#include <stdlib.h>
+#include <time.h>
+#include "ik.h"
+int main(int argc, char **argv)
+{
+    FILE *f = fopen(argv[1], "rb");
+    int n = atoi(argv[2]), repeat = atoi(argv[3]);
+    double *T = malloc(sizeof(double) * 16 * n);
+    if (fread(T, sizeof(double), 16 * n, f) != (size_t)(16 * n)) return 1;
+    fclose(f);
+    double q[SOLUTIONS * COORDINATES];
+    int valid[SOLUTIONS];
+    double best = 1e30;
+    long found = 0;
+    for (int r = 0; r < repeat; r++) {
+        struct timespec a, b;
+        clock_gettime(CLOCK_MONOTONIC, &a);
+        for (int i = 0; i < n; i++) found += PREFIX_ik(T + 16 * i, q, valid);
+        clock_gettime(CLOCK_MONOTONIC, &b);
+        double t = (b.tv_sec - a.tv_sec) + 1e-9 * (b.tv_nsec - a.tv_nsec);
+        if (t < best) best = t;
+    }
+    printf("%.6e %ld\n", best / n, found / repeat);
+    return 0;
+}
+"""
+
+
+def best_of(function, repeat: int) -> float:
+    times = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        function()
+        times.append(time.perf_counter() - start)
+    return min(times)
+
+
+def derivation(repeat: int) -> None:
+    print("## Derivation (the spec's values; best of", repeat, "runs)\n")
+    print("| robot | derive s | solutions |")
+    print("|---|---|---|")
+    for name in ROBOTS:
+        spec = load_spec(ROOT / "specs" / f"{name}.yaml")
+        exact, _, _ = exact_spec(spec, spec.parameter_values())
+        task = ("vx", "vy", "vz", "wx", "wy", "wz")
+        forms = []
+        seconds = best_of(lambda: forms.append(derive(exact, task)), repeat)
+        print(f"| {name} | {seconds:.2f} | {forms[-1].solutions} |")
+    command = [sys.executable, "-m", "robotspec", "ik", str(ROOT / "specs/puma560.yaml")]
+    seconds = best_of(lambda: subprocess.run(command, capture_output=True, check=True), min(repeat, 3))
+    print(f"\nwhole command `robotspec ik specs/puma560.yaml` (symbolic parameters): {seconds:.2f} s\n")
+
+
+def throughput(batch: int, repeat: int) -> None:
+    print(f"## Throughput, microseconds per pose (batch of {batch}; best of {repeat})\n")
+    print("| robot | NumPy ik(T) | C PREFIX_ik | baseline: DLS, one solution | solutions per pose |")
+    print("|---|---|---|---|---|")
+    cc = shutil.which("cc")
+    for name in ROBOTS:
+        spec = load_spec(ROOT / "specs" / f"{name}.yaml")
+        solver = Solver(spec)
+        rng = np.random.default_rng(0)
+        q = rng.uniform(-np.pi, np.pi, (batch, spec.n))
+        for j, link in enumerate(spec.links):
+            if link.joint == "prismatic":
+                q[:, j] = rng.uniform(0.3, 1.2, batch)
+        poses = solver.poses(q)
+        namespace: dict = {}
+        exec(numpy_source(solver.form, solver.exact.base, solver.exact.tool), namespace)
+        ik = namespace["ik"]
+        numpy_time = best_of(lambda: ik(poses), repeat) / batch
+        _, valid = ik(poses)
+        c_time = "no cc"
+        if cc is not None:
+            c_time = f"{c_throughput(cc, solver, poses, repeat) * 1e6:.3f}"
+        subset = poses[: min(batch, 500)]
+        start = q[: len(subset)] + rng.normal(0, 0.3, (len(subset), spec.n))
+        dls_time = best_of(lambda: [solver.dls(t, s[None], 60) for t, s in zip(subset, start)], 1) / len(subset)
+        print(f"| {name} | {numpy_time * 1e6:.3f} | {c_time} | {dls_time * 1e6:.0f} | {valid.sum(1).mean():.2f} |")
+    print("\nQuoted: IKFast, about 4 microseconds per pose for a 6-axis arm (its own documentation).")
+
+
+def c_throughput(cc: str, solver: Solver, poses: np.ndarray, repeat: int) -> float:
+    files = c_source(solver.form, solver.exact.base, solver.exact.tool, "bench", "ik.h")
+    k, n = solver.form.solutions, solver.spec.n
+    with tempfile.TemporaryDirectory() as directory:
+        path = Path(directory)
+        (path / "ik.h").write_text(files["header"])
+        (path / "ik.c").write_text(files["source"])
+        (path / "main.c").write_text(HARNESS.replace("PREFIX_ik", "bench_ik")
+                                     .replace("SOLUTIONS", str(k)).replace("COORDINATES", str(n)))
+        (path / "poses.bin").write_bytes(np.ascontiguousarray(poses, dtype=np.float64).tobytes())
+        subprocess.run([cc, "-std=gnu99", "-O2", "-o", str(path / "bench"), str(path / "ik.c"), str(path / "main.c"),
+                        "-lm"], check=True)
+        out = subprocess.run([str(path / "bench"), str(path / "poses.bin"), str(len(poses)), str(repeat)],
+                             capture_output=True, text=True, check=True).stdout.split()
+        return float(out[0])
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--batch", type=int, default=10_000)
+    parser.add_argument("--repeat", type=int, default=5)
+    args = parser.parse_args()
+    print(f"robotspec bench_ik: {os.cpu_count()} CPUs, numpy {np.__version__}\n")
+    derivation(args.repeat)
+    throughput(args.batch, args.repeat)
+
+
+if __name__ == "__main__":
+    main()
