@@ -543,8 +543,9 @@ def _point_equations(search: _Search, transforms, point, target_point, offset: i
 
 
 def _roles(spec: RobotSpec, wrist: tuple[sympy.Symbol, ...]) -> dict:
-    """Branch role of each coordinate: the first joint "shoulder", wrist joints "wrist",
-    other revolute joints "elbow", prismatic ones "reach"."""
+    """Branch role of each coordinate: the first joint "shoulder", wrist joints (a spherical
+    wrist's, or the last three of a 6-axis arm) "wrist", other revolute joints "elbow",
+    prismatic ones "reach"."""
     roles = {}
     for k, link in enumerate(spec.chain(spec.end_effector)):
         variable = link.joint_value
@@ -629,7 +630,8 @@ def _derive(spec: RobotSpec, task: tuple[str, ...], values: Mapping | None = Non
     if spec.n > dof:
         return result("chain", [], False, "redundant", coordinates, _target_symbols("r", 4))
     wrist = spherical_wrist(spec)
-    roles = _roles(spec, wrist.coordinates if wrist.spherical else ())
+    last = tuple(q for q in spec.coordinates if any(link.joint_value.has(q) for link in chain[-3:]))
+    roles = _roles(spec, wrist.coordinates if wrist.spherical else last if spec.n == 6 else ())
     angular = any(t.startswith("w") for t in task)
     linear = any(t.startswith("v") for t in task)
     transforms = transforms_of(chain)

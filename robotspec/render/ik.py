@@ -175,7 +175,8 @@ def derivation_document(form: ClosedForm) -> dict:
             entry["branches"] = list(WORDS.get(item.role, ("+", "-")))
         order.append(entry)
         steps.append(item.coordinate.name)
-    return {"robot": form.spec.name, "coordinates": list(form.spec.coordinate_names),
+    return {"robotspec": 1, "version": __version__, "command": "ik",
+            "robot": form.spec.name, "coordinates": list(form.spec.coordinate_names),
             "method": "closed form" if form.found else "numeric",
             "structure": form.method if form.found else None, "task": list(form.task),
             "reason": reason_text(form) if not form.found else None,
@@ -189,14 +190,15 @@ def _number(x: float) -> float:
 
 
 def solutions_document(result, form: ClosedForm | None) -> dict:
-    return {"robot": form.spec.name if form is not None else None,
+    return {"robotspec": 1, "version": __version__, "command": "ik",
+            "robot": form.spec.name if form is not None else None,
             "coordinates": list(result.coordinates), "method": result.method,
             "target": [list(row) for row in result.target],
             "reachable": result.reachable,
             "distance": None if result.distance is None else
             {"position": result.distance[0], "orientation": result.distance[1]},
             "reason": reason_text(form) if form is not None and not form.found else None,
-            "solutions": [{"q": dict(zip(result.coordinates, s.q)), "branch": s.branch, "residual": s.residual,
+            "solutions": [{"q": {c: _number(v) for c, v in zip(result.coordinates, s.q)}, "branch": s.branch, "residual": s.residual,
                            "residual_position": s.position, "residual_orientation": s.orientation,
                            "within_limits": s.within_limits, "free": list(s.free), "fixed": s.fixed}
                           for s in result.solutions]}
