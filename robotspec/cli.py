@@ -256,7 +256,10 @@ def dynamics(spec: SpecArgument, at: AtOption = None,
 def validate(spec: SpecArgument) -> None:
     """Check a spec: 'ok', or every error with its file, line and column."""
     robot = _load(spec)
-    print(f"{spec}: ok ({robot.name}: {len(robot.links)} links, {robot.convention} DH, "
+    general = sum(link.origin is not None for link in robot.links)
+    kinds = [f"{robot.convention} DH"] if general < len(robot.links) else []
+    kinds += ["general joints"] if general else []
+    print(f"{spec}: ok ({robot.name}: {len(robot.links)} links, {' and '.join(kinds)}, "
           f"{len(robot.warnings)} warning{'s' if len(robot.warnings) != 1 else ''})")
 
 
