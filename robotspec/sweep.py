@@ -257,7 +257,7 @@ def compile_kinematics(spec: RobotSpec, values: Mapping) -> KinematicsKernel:
     fk = forward_kinematics(spec, values)
     matrices = {f"frame{i}": frame for i, frame in enumerate(fk.frames, 1)}
     matrices["end_effector"] = fk.end_effector
-    matrices["jacobian"] = geometric_jacobian(fk)
+    matrices["jacobian"] = geometric_jacobian(fk, simplify=False)  # shares the frames' subexpressions
     kernel = compile_kernel(matrices, spec.coordinates, values)
     base = compile_kernel({"base": spec.base}, (), values)(np.zeros((1, 0)))["base"][0]
     parameters = tuple((p.name, _text(_number(values[p.symbol], values, p.name)))

@@ -1,7 +1,8 @@
 """Generated code: a robot's fk, jacobian, M, g and tau as straight-line NumPy, C99 or Python.
 
 :func:`code_model` gathers the outputs as one :class:`~robotspec.codegen.straightline.Program`
-(fk from robotspec.kinematics.forward and the geometric Jacobian from its frames; tau, g
+(fk and the geometric Jacobian from robotspec.kinematics.forward, the Jacobian left as
+products of the frames' entries so that it shares their subexpressions; tau, g
 and M from the customized recursions of robotspec.dynamics.newton_euler; any further
 ``{name: sympy matrix}`` given), then :func:`~robotspec.codegen.straightline.optimize`
 shares common subexpressions across all of them and moves every subexpression
@@ -31,8 +32,7 @@ import sympy
 
 from robotspec import __version__
 from robotspec.spec.errors import RobotspecError
-from robotspec.kinematics.forward import ForwardKinematics, forward_kinematics
-from robotspec.kinematics.model import jacobian, screws
+from robotspec.kinematics.forward import forward_kinematics, geometric_jacobian
 from robotspec.dynamics.newton_euler import acceleration_symbols, dynamics_program, plain_program, velocity_symbols
 from robotspec.codegen.opcount import OpCount, count_expr
 from robotspec.spec.loader import RobotSpec
@@ -187,7 +187,7 @@ def code_model(spec: RobotSpec, what: Sequence[str] = WHAT, parameters: str = "b
         if "fk" in what:
             kinematic["fk"] = fk.end_effector
         if "jacobian" in what:
-            kinematic["jacobian"] = frame_jacobian(fk)
+            kinematic["jacobian"] = geometric_jacobian(fk, simplify=False)
         programs.append(program_from_matrices(kinematic, "k"))
     dynamic = [name for name in ("tau", "g", "M") if name in what or (name == "M" and "C" in what)]
     if dynamic:
@@ -214,18 +214,6 @@ def code_model(spec: RobotSpec, what: Sequence[str] = WHAT, parameters: str = "b
     units = tuple(_unit(spec, c) for c in spec.coordinates)
     return CodeModel(spec.name, spec.path, spec.convention, spec.coordinate_names, units, inputs, symbols,
                      defaults, program, functions)
-
-
-def frame_jacobian(fk: ForwardKinematics) -> sympy.ImmutableMatrix:
-    """The geometric Jacobian of the end effector from the kinematic model's screws
-    (robotspec.kinematics.model.jacobian: every moving factor's [w x (p - o); w] or [w; 0]
-    times d value/dq_k), unexpanded: it shares the frames' subexpressions with fk, where
-    differentiating the position would expand them.
-    """
-    spec = fk.spec
-    chain = spec.chain(spec.end_effector)
-    frames = {j: fk.frame(j) for j in {0, *(link.index for link in chain), *(link.parent for link in chain)}}
-    return sympy.ImmutableMatrix(jacobian(spec, screws(spec, frames, spec.end_effector), fk.position))
 
 
 def _arguments(name: str, program: Program, inputs) -> tuple[str, ...]:

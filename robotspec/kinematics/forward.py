@@ -139,13 +139,15 @@ def _pythagoras(expr: sympy.Expr) -> sympy.Expr:
 
 
 def geometric_jacobian(fk: ForwardKinematics, index: int | None = None,
-                       point: sympy.ImmutableMatrix | None = None) -> sympy.ImmutableMatrix:
+                       point: sympy.ImmutableMatrix | None = None, simplify: bool = True) -> sympy.ImmutableMatrix:
     """The geometric Jacobian [J_v; J_omega] (6 x n, world frame; Spong eq. 4.64 over the factors
     of robotspec.kinematics.model: every moving factor's world screw times d value/d q_k).
 
     ``index`` names the link the point moves with (default: the end effector's
     link); ``point`` the reference point in world coordinates (default: the
-    end-effector origin, tool included).
+    end-effector origin, tool included). ``simplify=False`` leaves the entries as
+    products of the frames' entries (for compiled code: they share the frames'
+    subexpressions, where expanding would not).
     """
     spec = fk.spec
     index = spec.end_effector if index is None else index
@@ -154,4 +156,4 @@ def geometric_jacobian(fk: ForwardKinematics, index: int | None = None,
     frames = {j: fk.frame(j) for j in {0, *(link.index for link in spec.chain(index)),
                                        *(link.parent for link in spec.chain(index))}}
     matrix = jacobian(spec, screws(spec, frames, index), point)
-    return sympy.ImmutableMatrix(matrix.applyfunc(_simplifier(spec)))
+    return sympy.ImmutableMatrix(matrix.applyfunc(_simplifier(spec)) if simplify else matrix)

@@ -434,7 +434,7 @@ class SingularityAnalysis:
 # the analysis
 
 
-class _Model:
+class JacobianModel:
     """The symbolic Jacobian in the analysis frame, with its numeric twin."""
 
     def __init__(self, spec: RobotSpec, point: ReferencePoint, frame: int | None, check_values: Mapping):
@@ -486,12 +486,12 @@ def singularities(spec: RobotSpec, overrides: Mapping[str, sympy.Expr] | None = 
         point, frame = wrist.point(work), wrist.anchor
     else:
         point, frame = meeting_point(work), chain[(len(chain) - 1) // 2].index
-    model = _Model(work, point, frame, check_values)
+    model = JacobianModel(work, point, frame, check_values)
     generics = [generic_configuration(work, rng) for _ in range(3)]
     generic_rank = max(numeric_rank(model.jacobian(g)) for g in generics)
     notes = []
     if generic_rank < 6:
-        model = _Model(work, point, None, check_values)
+        model = JacobianModel(work, point, None, check_values)
         rows = task_rows([model.jacobian(g) for g in generics])
         notes.append(f"{len(work.coordinates)} coordinates, generic rank {generic_rank}: the task rows are "
                      f"{', '.join(ROW_WORDS[r] for r in rows)} of the {point.name}, in the world frame")
@@ -629,7 +629,7 @@ class _Builder:
     def _end_effector_check(self) -> None:
         """det J is the same with the end effector as the reference point (unimodular change of point)."""
         spec = self.spec
-        end = _Model(spec, end_effector_point(spec), self.model.frame, self.model.check_values)
+        end = JacobianModel(spec, end_effector_point(spec), self.model.frame, self.model.check_values)
         rng = np.random.default_rng(SEED + 2)
         worst, j12 = 0.0, 0.0
         wrist_columns = [spec.coordinates.index(q) for q in self.wrist.coordinates]
