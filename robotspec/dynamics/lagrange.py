@@ -28,6 +28,9 @@ D qdd + C qd + g + sum(terms) = tau):
 - joint springs: V = k/2 (deflection - rest)^2, the deflection being the joint value
   minus its value at q = 0; force k (deflection - rest) d(deflection)/dq;
 - viscous damping: b (d value/dt) dvalue/dq (Rayleigh dissipation b/2 value_dot^2);
+- joint friction (``friction``): f(v) dvalue/dq with v = d value/dt and
+  f(v) = fv v + fc sign(v) + f0 (fc tanh(v / smooth) when smoothed), the spec's
+  Friction.force; its viscous part adds to damping's b (both are kept as named terms);
 - point springs: V = k/2 |p - p0|^2 between a link point and a base point,
   force k J^T (p - p0), J = dp/dq;
 - motor rotor inertia: a joint-mounted motor with gear ratio r turns at r times
@@ -325,7 +328,7 @@ def _extra_terms(model: _Model, frames, velocities) -> tuple[dict, se.Basic, lis
         terms[name] = [algebra.reduce(a + b) for a, b in zip(current, vector)]
 
     for link in spec.links:
-        if link.spring is None and link.damping is None and link.motor is None:
+        if link.spring is None and link.damping is None and link.motor is None and link.friction is None:
             continue
         joint = _joint(model, link)
         if link.spring is not None:
@@ -338,6 +341,10 @@ def _extra_terms(model: _Model, frames, velocities) -> tuple[dict, se.Basic, lis
             b = model.convert(link.damping)
             rate = sum(r * v for r, v in zip(joint.rates, velocities))
             add("damping", [b * rate * r for r in joint.rates])
+        if link.friction is not None:
+            rate = sum(r * v for r, v in zip(joint.rates, velocities))
+            force = link.friction.force(rate, se.sign, se.tanh, model.convert)
+            add("friction", [force * r for r in joint.rates])
         if link.motor is not None:
             reflected = model.convert(link.motor.gear_ratio) ** 2 * model.convert(link.motor.inertia)
             motor = motor or [[ZERO] * n for _ in range(n)]
@@ -498,7 +505,7 @@ def _used(barycentric: dict, D, potential) -> dict:
 
 
 def _term_order(name: str) -> tuple:
-    kinds = ("joint_springs", "damping")
+    kinds = ("joint_springs", "damping", "friction")
     return (kinds.index(name), name) if name in kinds else (len(kinds), name)
 
 
@@ -645,7 +652,8 @@ def numeric(eom: EquationsOfMotion):
     n = eom.n
     algebra = eom.algebra
     keys = sorted(eom.christoffel)
-    extra = [sum((vector[k] for vector in eom.terms.values()), ZERO) for k in range(n)]
+    polynomial_terms = {name: vector for name, vector in eom.terms.items() if name != "friction"}
+    extra = [sum((vector[k] for vector in polynomial_terms.values()), ZERO) for k in range(n)]
     outputs = [x for row in eom.D for x in row] + [eom.christoffel[key] for key in keys] + list(eom.gravity) + extra
     outputs = [eom.expanded(x) for x in outputs]
     known = set(algebra.q) | set(eom.velocities) | {s for a in algebra.angles for s in (a.c, a.s)}
@@ -660,6 +668,11 @@ def numeric(eom: EquationsOfMotion):
     angles = sympy.lambdify([sympy.Symbol(q.name) for q in algebra.q],
                             [as_sympy(algebra.convert(a.value)) for a in algebra.angles], "numpy")
     pairs = [(i, j, k, 1.0 if i == j else 2.0) for i, j, k in keys]
+    friction = None
+    if "friction" in eom.terms:  # sign and tanh of the rates: not polynomials, evaluated by numpy
+        arguments = [sympy.Symbol(q.name) for q in algebra.q] + [sympy.Symbol(v.name) for v in eom.velocities]
+        names = {**eom.algebra.to_sympy_functions()}
+        friction = sympy.lambdify(arguments, [as_sympy(x).xreplace(names) for x in eom.terms["friction"]], "numpy")
 
     def evaluate_at(q, qd, qdd):
         q, qd, qdd = (np.asarray(x, dtype=float).reshape(n) for x in (q, qd, qdd))
@@ -669,6 +682,8 @@ def numeric(eom: EquationsOfMotion):
         symbols = values[n * n: n * n + len(keys)]
         g = values[n * n + len(keys): n * n + len(keys) + n]
         e = values[n * n + len(keys) + n:]
+        if friction is not None:
+            e = e + np.asarray(friction(*q, *qd), dtype=float).reshape(n)
         c = np.zeros(n)
         for (i, j, k, weight), value in zip(pairs, symbols):
             c[k] += weight * value * qd[i] * qd[j]
