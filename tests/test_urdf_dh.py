@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 import sympy
 
-from robotspec.codegen.generate import frame_jacobian
+from robotspec.kinematics.forward import geometric_jacobian
 from robotspec.convert.dh import dh_document
 from robotspec.dynamics.newton_euler import acceleration_symbols, dynamics_program, velocity_symbols
 from robotspec.kinematics.forward import forward_kinematics
@@ -62,7 +62,7 @@ def test_dh_spec_matches_pinocchio(name, tip, frame, convention):
         at = {**values, **{c: sympy.Float(v) for c, v in zip(spec.coordinates, q)}}
         fk = forward_kinematics(spec, at)
         assert np.allclose(np.array(fk.end_effector.evalf(), dtype=float), frames[frame], atol=TOL)
-        J = np.array(frame_jacobian(fk).evalf(), dtype=float)
+        J = np.array(geometric_jacobian(fk, simplify=False).evalf(), dtype=float)
         assert np.allclose(J, oracle.jacobian(displacement, frame)[:, index], atol=TOL)
         point = {**{c: v for c, v in zip(spec.coordinates, q)}, **dict(zip(qd_symbols, qd)),
                  **dict(zip(qdd_symbols, qdd))}

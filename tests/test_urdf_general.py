@@ -14,7 +14,8 @@ import numpy as np
 import pytest
 import sympy
 
-from robotspec.codegen.generate import code_model, frame_jacobian
+from robotspec.codegen.generate import code_model
+from robotspec.kinematics.forward import geometric_jacobian
 from robotspec.dynamics.lagrange import equations_of_motion, numeric
 from robotspec.kinematics.forward import forward_kinematics
 from robotspec.spec.loader import load_spec
@@ -60,7 +61,7 @@ def test_urdf_spec_matches_pinocchio(name):
         assert np.allclose(np.array(fk.end_effector.evalf(), dtype=float), frames[tip], atol=TOL)
         assert np.allclose(np.array(fk.end_effector.evalf(), dtype=float),
                            frames[spec.links[spec.end_effector - 1].name] @ tool, atol=TOL)
-        J = np.array(frame_jacobian(fk).evalf(), dtype=float)
+        J = np.array(geometric_jacobian(fk, simplify=False).evalf(), dtype=float)
         assert np.allclose(J, oracle.jacobian(by_joint(oracle, B @ q), tip) @ B, atol=TOL)
         D, _, gravity, extra, total = dynamics(q, qd, qdd)
         assert np.allclose(D, B.T @ M @ B, atol=TOL)

@@ -14,7 +14,7 @@ import pytest
 import sympy
 
 from conftest import ALL_SPECS
-from robotspec.codegen.generate import frame_jacobian
+from robotspec.kinematics.forward import geometric_jacobian
 from robotspec.convert.dh import dh_document
 from robotspec.convert.urdf_writer import unresolved, write_urdf
 from robotspec.dynamics.newton_euler import acceleration_symbols, dynamics_program, velocity_symbols
@@ -42,7 +42,7 @@ def numbers(spec, program, fk_values, q, qd, qdd):
     point = {**dict(zip(spec.coordinates, q)), **dict(zip(velocity_symbols(spec), qd)),
              **dict(zip(acceleration_symbols(spec), qdd))}
     out = evaluate_program(program, point)
-    return (np.array(fk.end_effector.evalf(), dtype=float), np.array(frame_jacobian(fk).evalf(), dtype=float),
+    return (np.array(fk.end_effector.evalf(), dtype=float), np.array(geometric_jacobian(fk, simplify=False).evalf(), dtype=float),
             out["M"], out["tau"].ravel())
 
 
@@ -114,7 +114,7 @@ def test_symbolic_parameters_are_named_or_set():
 def general_numbers(spec, values, q, qd, qdd, dynamics=None):
     at = {**values, **{c: sympy.Float(v) for c, v in zip(spec.coordinates, q)}}
     fk = forward_kinematics(spec, at)
-    result = [np.array(fk.end_effector.evalf(), dtype=float), np.array(frame_jacobian(fk).evalf(), dtype=float)]
+    result = [np.array(fk.end_effector.evalf(), dtype=float), np.array(geometric_jacobian(fk, simplify=False).evalf(), dtype=float)]
     if dynamics is not None:
         D, _, _, _, tau = dynamics(q, qd, qdd)
         result += [D, tau]
