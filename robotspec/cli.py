@@ -356,7 +356,7 @@ or random samples within the limits (--samples).
     The recording shows the links, their frames and the end-effector path in 3D, beside plots of the joint \
 values and the Jacobian's manipulability, determinant and smallest singular value.
     """
-    from robotspec.spec.configuration import parse_overrides, parse_value, parse_vector, substitution
+    from robotspec.spec.configuration import check_range, parse_overrides, parse_value, parse_vector, substitution
     from robotspec.sweep import (DEFAULT_STEPS, compile_gravity, compile_kinematics, evaluate, joint_sweep, limit_warnings,
                         path_sweep, sample_sweep)
     chosen = [option for option, value in (("--joint", joint), ("--path", path), ("--samples", samples))
@@ -388,6 +388,7 @@ values and the Jacobian's manipulability, determinant and smallest singular valu
         configurations = path_sweep(robot, values, [name.strip() for name in path.split(",") if name.strip()], steps)
     else:
         configurations = sample_sweep(robot, values, samples, seed)
+    check_range(robot, values, configurations.q)
     warnings = limit_warnings(robot, values, configurations)
     for warning in warnings:
         print(f"robotspec: warning: {warning}", file=sys.stderr)

@@ -2,10 +2,12 @@
 
 Each spec's first line says what it must give: ``# expect: ok`` (it loads and
 every command exits 0 or 2), or ``# expect: [LINE:COL] FRAGMENT`` (every
-command refuses it at load with that located message). One subprocess per
-spec runs the commands through ``robotspec.cli.main`` in turn (so a hang or a
-crash of the interpreter is caught by the subprocess's timeout and exit
-status, and the imports are paid once per spec, not once per command).
+command refuses it at load with that located message). A subprocess runs the
+commands through ``robotspec.cli.main`` in turn, so a hang or a crash of the
+interpreter is caught by the subprocess's timeout and exit status: one
+subprocess per spec that loads (all the commands), one for all the specs that
+are refused (the cheap commands; they stop at load), so that the imports are
+paid a few times, not once per command.
 """
 
 from __future__ import annotations
@@ -31,38 +33,41 @@ from robotspec.cli import main
 from robotspec.spec.errors import SpecError
 from robotspec.spec.loader import load_spec
 
-spec, tmp = sys.argv[1], sys.argv[2]
-try:
+def run(spec, tmp):
+  try:
     n = load_spec(spec).n
     loads = True
-except SpecError:
+  except SpecError:
     n, loads = 1, False
-zeros = ",".join(["0"] * n)
-half = ",".join(["0.5"] * n)
-commands = [["validate"], ["info"], ["fk"], ["fk", "--at", zeros], ["codegen", "--lang", "c", "-o", f"{tmp}/x.c"]]
-if loads:
-    commands += [
-        ["info", "-f", "json"], ["fk", "--at", half, "-f", "json"], ["jacobian", "--at", half], ["jacobian"],
-        ["singular"], ["dynamics"], ["dynamics", "--at", half, "--qd", half, "--qdd", half, "-f", "json"],
-        ["codegen", "--lang", "numpy", "-o", f"{tmp}/x_numpy.py"], ["codegen", "--lang", "python", "-o", f"{tmp}/x.py"],
-        ["codegen", "--stats", "-f", "json"],
-        ["sweep", "--samples", "5", "-q", "-o", f"{tmp}/x.rrd"], ["derive", "-o", f"{tmp}/derived"],
-    ]
-results = []
-for command in commands:
-    out, err = io.StringIO(), io.StringIO()
-    status = 0
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        try:
-            main([command[0], spec, *command[1:]])
-        except SystemExit as exc:
-            status = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
-        except BaseException:
-            status = "crash"
-            err.write(traceback.format_exc())
-    results.append({"command": command, "status": status, "stdout": out.getvalue()[:2000],
-                    "stderr": err.getvalue()})
-print(json.dumps({"loads": loads, "results": results}))
+  zeros = ",".join(["0"] * n)
+  half = ",".join(["0.5"] * n)
+  commands = [["validate"], ["info"], ["fk"], ["fk", "--at", zeros], ["codegen", "--lang", "c", "-o", f"{tmp}/x.c"]]
+  if loads:
+      commands += [
+          ["info", "-f", "json"], ["fk", "--at", half, "-f", "json"], ["jacobian", "--at", half], ["jacobian"],
+          ["singular"], ["dynamics"], ["dynamics", "--at", half, "--qd", half, "--qdd", half, "-f", "json"],
+          ["codegen", "--lang", "numpy", "-o", f"{tmp}/x_numpy.py"], ["codegen", "--lang", "python", "-o", f"{tmp}/x.py"],
+          ["codegen", "--stats", "-f", "json"],
+          ["sweep", "--samples", "5", "-q", "-o", f"{tmp}/x.rrd"], ["derive", "-o", f"{tmp}/derived"],
+      ]
+  results = []
+  for command in commands:
+      out, err = io.StringIO(), io.StringIO()
+      status = 0
+      with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+          try:
+              main([command[0], spec, *command[1:]])
+          except SystemExit as exc:
+              status = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
+          except BaseException:
+              status = "crash"
+              err.write(traceback.format_exc())
+      results.append({"command": command, "status": status, "stdout": out.getvalue()[:2000],
+                      "stderr": err.getvalue()})
+  return {"loads": loads, "results": results}
+
+tmp = sys.argv[1]
+print(json.dumps({spec: run(spec, tmp) for spec in sys.argv[2:]}))
 """
 
 
@@ -75,26 +80,46 @@ def expectation(path: pathlib.Path) -> tuple[str | None, str | None]:
     return (None, None) if fragment == "ok" and place is None else (place, fragment)
 
 
-def run_all(path: pathlib.Path, tmp: pathlib.Path) -> dict:
+def run_all(paths: list[pathlib.Path], tmp: pathlib.Path) -> dict:
+    """{spec path: {"loads": bool, "results": [...]}} from one driver subprocess."""
     env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
-    done = subprocess.run([sys.executable, "-c", DRIVER, str(path), str(tmp)], cwd=tmp, env=env,
+    done = subprocess.run([sys.executable, "-c", DRIVER, str(tmp), *map(str, paths)], cwd=tmp, env=env,
                           capture_output=True, text=True, timeout=TIMEOUT)
-    assert done.returncode == 0, f"the driver itself failed on {path.name}:\n{done.stderr[-3000:]}"
+    assert done.returncode == 0, f"the driver itself failed on {[p.name for p in paths]}:\n{done.stderr[-3000:]}"
     return json.loads(done.stdout.splitlines()[-1])
+
+
+REFUSED = [path for path in SPECS if expectation(path)[1] is not None]
+LOADING = [path for path in SPECS if expectation(path)[1] is None]
+
+
+@pytest.fixture(scope="module")
+def refused_reports(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("refused")
+    return tmp, run_all(REFUSED, tmp)
 
 
 def test_the_corpus_covers_every_class():
     names = {path.stem for path in SPECS}
     for required in ("tag-int", "tag-float", "tag-bool", "tag-timestamp", "deep-flow", "deep-block",
-                     "singular-values", "power-tower", "unused-coordinate", "nfkc-parameters", "nfkc-expression",
+                     "singular-values", "singular-configuration", "unsmooth", "power-tower", "unused-coordinate", "nfkc-parameters", "nfkc-expression",
                      "exp-tower", "expansion", "other-variable", "spring-unknown-link"):
         assert required in names
 
 
-@pytest.mark.parametrize("path", SPECS, ids=[p.stem for p in SPECS])
-def test_every_command_refuses_or_answers(path, tmp_path):
+@pytest.mark.parametrize("path", LOADING, ids=[p.stem for p in LOADING])
+def test_every_command_answers_or_refuses_a_spec_that_loads(path, tmp_path):
+    check(path, run_all([path], tmp_path)[str(path)], tmp_path)
+
+
+@pytest.mark.parametrize("path", REFUSED, ids=[p.stem for p in REFUSED])
+def test_every_command_refuses_a_hostile_spec_at_its_place(path, refused_reports):
+    tmp, reports = refused_reports
+    check(path, reports[str(path)], tmp)
+
+
+def check(path: pathlib.Path, report: dict, tmp_path: pathlib.Path) -> None:
     place, fragment = expectation(path)
-    report = run_all(path, tmp_path)
     assert report["loads"] == (fragment is None), report["results"][0]
     for result in report["results"]:
         what = f"{path.name}: robotspec {' '.join(result['command'])}"

@@ -151,6 +151,14 @@ CASES = [
      "expands to more than 100 terms", 6, 8),
     ("nested-deep", GOOD_HEAD + "links:\n  - joint: R\n    a: " + "sin(" * 40 + "l1" + ")" * 40 + "\n",
      "nested more than 32 levels deep", 6, None),
+    # the coordinates enter the DH rows smoothly: no division by them, roots, log, tan, asin, acos, atan2
+    ("unsmooth-root", GOOD_HEAD + "links:\n  - joint: P\n    d: sqrt(q1)\n",
+     "link 1 d: sqrt(q1) is not defined and smooth for every value of the coordinates", 6, 8),
+    ("unsmooth-division", GOOD_HEAD + "coordinates: [q1, q2]\nlinks:\n  - {joint: R, theta: q1}\n"
+     "  - {joint: R, theta: q2/(l1 - q1)}\n", "link 2 theta: 1/(l1 - q1) is not defined and smooth", 7, 23),
+    ("unsmooth-acos", GOOD_HEAD + "links:\n  - joint: R\n    theta: acos(q1)\n", "acos(q1) is not defined", 6, 12),
+    ("unsmooth-alpha", GOOD_HEAD + "coordinates: [q1]\nlinks:\n  - {joint: R, theta: q1, alpha: log(q1)}\n",
+     "link 1 alpha: log(q1) is not defined", 6, 34),
     # unused coordinates
     ("unused-coordinate", GOOD_HEAD + "coordinates: [q1, q2, q3]\nlinks:\n  - joint: R\n    theta: q1\n",
      "coordinate 'q2' is declared but no link's a, alpha, d or theta uses it", 4, 19),
@@ -181,7 +189,7 @@ CASES = [
      "name 'q1_ddot' is the name of q1's acceleration in the equations of motion", 3, 23),
     ("velocity-variable", GOOD_HEAD + "links:\n  - {joint: R}\n  - {joint: R, variable: q1_dot}\n",
      "name 'q1_dot' is the name of q1's velocity", 6, 26),
-    ("too-large", GOOD_HEAD + "links: [{joint: R}]\n" + "#" * 1_000_001 + "\n", "bytes; expected at most 1,000,000", 1, 1),
+    ("too-large", GOOD_HEAD + "links: [{joint: R}]\n" + "#" * 1_000_001 + "\n", "the spec is larger than 1,000,000 bytes", 1, 1),
 ]
 
 
@@ -221,6 +229,11 @@ def test_warnings_keep_the_spec_loading(cli, write_spec, text, fragment, line):
     assert ": ok" in result.stdout
     warning = next(w for w in result.stderr.splitlines() if fragment in w)
     assert warning.startswith(f"{path}:{line}:") and "warning:" in warning
+
+
+def test_an_endless_file_is_read_boundedly(cli):
+    result = cli("validate", "/dev/zero")
+    assert result.status == 2 and "/dev/zero:1:1: the spec is larger than 1,000,000 bytes" in result.stderr
 
 
 def test_missing_file(cli, tmp_path):
@@ -271,17 +284,18 @@ links:
     theta: q1
     a: 1/(k - 1)
   - joint: R
-    theta: q2/(l - q1)
+    theta: q2 + exp(l*q1)
 """
 
 
 @pytest.mark.parametrize("args, message", [
     (("fk", "--set", "k=1"), "8:8: link 1 a: '1/(k - 1)' is not a finite real value with --set k=1: 1/(k - 1) divides by zero"),
-    (("fk", "--set", "k=3", "--at", "2,0"), "10:12: link 2 theta: 'q2/(l - q1)' is not a finite real value at --at 2,0"),
-    (("fk", "--set", "k=3", "--set", "l=1", "--at", "1,0"), "10:12: link 2 theta: 'q2/(l - q1)' is not a finite real "
-     "value at --at 1,0 with --set k=3 --set l=1"),
-    (("jacobian", "--set", "k=3", "--at", "q1=l,q2=0"), "10:12: link 2 theta"),
-    (("dynamics", "--set", "k=3", "--at", "2,0"), "10:12: link 2 theta"),
+    (("fk", "--set", "k=3", "--at", "100,0"), "10:12: link 2 theta: 'q2 + exp(l*q1)' is not a finite real value at "
+     "--at 100,0 with --set k=3: exp(l*q1) is larger than 1e+50 in magnitude"),
+    (("fk", "--set", "k=3", "--set", "l=3", "--at", "50,0"), "10:12: link 2 theta: 'q2 + exp(l*q1)' is not a finite "
+     "real value at --at 50,0 with --set k=3 --set l=3"),
+    (("jacobian", "--set", "k=3", "--at", "q1=100,q2=0"), "10:12: link 2 theta"),
+    (("dynamics", "--set", "k=3", "--at", "100,0"), "10:12: link 2 theta"),
     (("singular", "--set", "k=1"), "8:8: link 1 a"),
     (("codegen", "--set", "k=1"), "8:8: link 1 a"),
 ])
@@ -314,8 +328,59 @@ def test_bad_command_line_values_are_errors(cli, write_spec, tmp_path, args, mes
 
 
 def test_named_configurations_are_checked_at_load(cli, write_spec):
-    path = write_spec(SINGULAR_WHEN_SET.replace("k: null", "k: 3") + "configurations:\n  bad: [2, 0]\n")
+    path = write_spec(SINGULAR_WHEN_SET.replace("k: null", "k: 3") + "configurations:\n  bad: [100, 0]\n")
     result = cli("validate", path)
     assert result.status == 2, result
-    assert result.stderr.startswith(f"{path}:10:12: link 2 theta: 'q2/(l - q1)' is not a finite real value "
+    assert result.stderr.startswith(f"{path}:10:12: link 2 theta: 'q2 + exp(l*q1)' is not a finite real value "
                                     "in configuration 'bad'"), result.stderr
+
+
+def test_the_number_of_errors_is_bounded(cli, write_spec):
+    """A spec with thousands of errors stops after MAX_ERRORS, each located; the last line says so."""
+    from robotspec.spec.loader import MAX_ERRORS
+    text = GOOD_HEAD + "links:\n" + "".join(f"  - {{joint: R, a: zz{i}}}\n" for i in range(2000))
+    result = cli("validate", write_spec(text))
+    assert result.status == 2
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == MAX_ERRORS + 1 and lines[-1].endswith(f"stopping after {MAX_ERRORS} errors"), lines[-3:]
+    assert all("undeclared name 'zz" in line for line in lines[:-1])
+
+
+def test_a_long_chain_loads_and_a_cycle_is_found(cli, write_spec):
+    """The parent check is linear: 3,000 links load; a cycle at the end of a long chain is still found."""
+    chain = GOOD_HEAD + "links:\n" + "".join(f"  - {{name: l{i}, joint: R, a: 1}}\n" for i in range(3000))
+    assert cli("validate", write_spec(chain)).status == 0
+    cycle = chain.replace("{name: l0, joint: R,", "{name: l0, joint: R, parent: l2999,")
+    result = cli("validate", write_spec(cycle, "cycle.yaml"))
+    assert result.status == 2 and "link 1: parent chain makes a cycle through link 1" in result.stderr, result.stderr
+
+
+def test_a_sweep_is_checked_over_its_range(cli, write_spec, tmp_path):
+    """d = exp(q1) swept to q1 = 800 would be inf (NaN frames); bounded over the range, at the expression."""
+    path = write_spec(GOOD_HEAD + "links:\n  - joint: P\n    d: exp(q1)\n    mass: m1\n  - {joint: R, a: l1}\n")
+    out = tmp_path / "x.rrd"
+    result = cli("sweep", path, "--joint", "q1", "--from", "0", "--to", "800", "--force", "-q", "-o", out)
+    assert result.status == 2, result
+    assert result.stderr.startswith(f"{path}:6:8: link 1 d: 'exp(q1)' can exceed 1e+50 in magnitude over the sweep "
+                                    "(|q1| <= 800)"), result.stderr
+    assert not out.exists()
+    assert cli("sweep", path, "--joint", "q1", "--from", "0", "--to", "10", "--force", "-q", "-o", out).status == 0
+
+
+def test_magnitude_bound_holds():
+    """The interval bound is an upper bound of |expr| on the box (checked on a grid) and finite where it should be."""
+    import itertools
+    import math
+
+    import sympy
+
+    from robotspec.spec.expr import magnitude_bound, numeric_value, parse_expression
+    q1, q2, l = (sympy.Symbol(n, real=True) for n in ("q1", "q2", "l"))
+    names = {"q1": q1, "q2": q2, "l": l}
+    for text in ("q1 + l*q2", "exp(q1)*sin(q2) - q1**3", "atan(q1*q2) + cos(q1 - q2)**2", "(q1 - 2*q2)**4 / 7"):
+        expr = parse_expression(text, names)
+        bound = magnitude_bound(expr, {q1: 3.0, q2: 2.0}, {l: 1.5})
+        assert math.isfinite(bound)
+        for a, b in itertools.product([-3, -1.2, 0, 0.7, 3], [-2, -0.4, 0, 1.1, 2]):
+            assert abs(numeric_value(expr, {q1: a, q2: b, l: 1.5})) <= bound * (1 + 1e-12), (text, a, b)
+    assert magnitude_bound(parse_expression("exp(exp(q1))", names), {q1: 10.0}) == math.inf

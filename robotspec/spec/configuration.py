@@ -13,8 +13,8 @@ from collections.abc import Iterable, Mapping
 
 import sympy
 
-from robotspec.spec.errors import RobotspecError
-from robotspec.spec.expr import CONSTANTS, ExpressionError, numeric_value, parse_expression
+from robotspec.spec.errors import Diagnostic, RobotspecError, SpecError
+from robotspec.spec.expr import MAX_MAGNITUDE, CONSTANTS, ExpressionError, magnitude_bound, numeric_value, parse_expression
 from robotspec.spec.loader import RobotSpec, check_finite
 
 
@@ -109,6 +109,27 @@ def parse_overrides(spec: RobotSpec, assignments: Iterable[str]) -> dict[str, sy
     if result:
         check_finite(spec, spec.parameter_values(result), _sets(result))
     return result
+
+
+def check_range(spec: RobotSpec, values: Mapping[sympy.Symbol, sympy.Expr], q) -> None:
+    """Every expression of the spec stays within MAX_MAGNITUDE over the configurations ``q`` (N, n).
+
+    For a sweep: one bound per expression over the box |q_i| <= max |q[:, i]|
+    (magnitude_bound), not one evaluation per step; a SpecError names the
+    expression's place otherwise (``d: exp(q1)`` swept to q1 = 800).
+    """
+    import numpy as np
+    reach = np.max(np.abs(np.asarray(q, dtype=float)), axis=0) if len(q) else np.zeros(spec.n)
+    bounds = {c: float(r) for c, r in zip(spec.coordinates, reach)}
+    for located in spec.expressions:
+        if not located.expr.free_symbols & bounds.keys():
+            continue
+        if magnitude_bound(located.expr, bounds, values) > MAX_MAGNITUDE:
+            reaches = ", ".join(f"|{c}| <= {bounds[c]:g}" for c in spec.coordinates
+                                if c in located.expr.free_symbols)
+            raise SpecError([Diagnostic(spec.path, located.position.line, located.position.col,
+                                        f"{located.what}: '{located.text}' can exceed {MAX_MAGNITUDE:g} in magnitude "
+                                        f"over the sweep ({reaches}); expected a sweep within a smaller range")])
 
 
 def _sets(overrides: Mapping[str, sympy.Expr]) -> str:

@@ -311,6 +311,65 @@ class _Evaluator:
         return float(integer)
 
 
+def magnitude_bound(expr: sympy.Basic, bounds: Mapping[sympy.Symbol, float],
+                    values: Mapping[sympy.Symbol, sympy.Basic] | None = None) -> float:
+    """An upper bound of |expr| when each symbol s has |s| <= bounds[s] (others take ``values``).
+
+    Interval reasoning on the tree, no expansion: |a + b| <= |a| + |b|,
+    |a b| <= |a| |b|, |x^n| <= |x|^n, |sin|, |cos| <= 1, |atan| <= pi/2,
+    |exp(x)| <= exp(|x|). A part without the bounded symbols counts its value
+    (numeric_value). math.inf when the bound overflows or cannot be given.
+    """
+    def bound(e) -> float:
+        if not e.free_symbols & bounds.keys():
+            value = numeric_value(e, values)
+            return math.inf if value is None else abs(value)
+        try:
+            if e.is_Symbol:
+                return bounds[e]
+            if e.is_Add:
+                return math.fsum(bound(a) for a in e.args)
+            if e.is_Mul:
+                return math.prod(bound(a) for a in e.args)
+            if e.is_Pow and e.exp.is_Integer and e.exp >= 0:
+                return math.pow(bound(e.base), int(e.exp))
+            name = type(e).__name__
+            if name in ("sin", "cos"):
+                return 1.0
+            if name == "atan":
+                return math.pi / 2
+            if name == "exp":
+                return math.exp(bound(e.args[0]))
+        except OverflowError:
+            return math.inf
+        return math.inf
+
+    return bound(expr)
+
+
+SMOOTH_FUNCTIONS = frozenset({"sin", "cos", "atan", "exp"})
+
+
+def unsmooth_part(expr: sympy.Basic, symbols: frozenset) -> sympy.Basic | None:
+    """The first part of ``expr`` that is not smooth on all of R^n in ``symbols``, or None.
+
+    The coordinates may enter a DH row through + - *, whole powers and sin,
+    cos, atan, exp only: a division by them, a root (``sqrt(q1)``), ``log``,
+    ``tan``, ``asin``, ``acos``, ``atan2`` or ``Abs`` of them is undefined or
+    has an infinite derivative somewhere, where the Jacobian and the equations
+    of motion would be infinite.
+    """
+    for part in sympy.preorder_traversal(expr):
+        if not part.free_symbols & symbols:
+            continue
+        if part.is_Pow:
+            if not (part.exp.is_Integer and part.exp >= 0) and part.base.free_symbols & symbols:
+                return part
+        elif part.is_Function and type(part).__name__ not in SMOOTH_FUNCTIONS:
+            return part
+    return None
+
+
 def expanded_terms(expr: sympy.Basic, limit: int = MAX_TERMS) -> int:
     """How many terms ``expr`` has once fully expanded, capped just above ``limit``.
 

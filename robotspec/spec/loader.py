@@ -23,7 +23,7 @@ import sympy
 import yaml
 
 from robotspec.spec.errors import Diagnostic, SpecError
-from robotspec.spec.expr import ExpressionError, name_problem, numeric_value, parse_expression
+from robotspec.spec.expr import ExpressionError, name_problem, numeric_value, parse_expression, unsmooth_part
 from robotspec.spec.transforms import rpy_transform
 
 FORMAT_VERSION = 1
@@ -45,6 +45,8 @@ MAX_SPEC_BYTES = 1_000_000
 """A spec larger than this is refused before it is parsed (the shipped ones are under 10 kB)."""
 MAX_NESTING = 32
 """Lists and mappings nested deeper than this are refused while the YAML is read (specs need 6)."""
+MAX_ERRORS = 50
+"""The loader stops after this many errors (each may search the names for a suggestion)."""
 _YAML = "tag:yaml.org,2002:"
 SCALAR_TAGS = frozenset(_YAML + t for t in ("null", "bool", "int", "float", "str"))
 COLLECTION_TAGS = frozenset(_YAML + t for t in ("seq", "map"))
@@ -210,7 +212,7 @@ def load_spec(path: str | os.PathLike) -> RobotSpec:
     path = os.fspath(path)
     try:
         with open(path, "rb") as handle:
-            data = handle.read()
+            data = handle.read(MAX_SPEC_BYTES + 1)  # bounded: /dev/zero is not a spec
     except OSError as exc:
         raise SpecError([Diagnostic(path, 1, 1, f"cannot read spec: {exc.strerror or exc}")]) from None
     return loads_spec(data, path)
@@ -239,6 +241,8 @@ class _Loader:
     # -- diagnostics --------------------------------------------------------
     def error(self, node, message: str, col_offset: int = 0) -> None:
         self.errors.append(self._diagnostic(node, message, col_offset, "error"))
+        if len(self.errors) >= MAX_ERRORS:
+            self.fail()
 
     def warn(self, node, message: str) -> None:
         self.warnings.append(self._diagnostic(node, message, 0, "warning"))
@@ -249,13 +253,17 @@ class _Loader:
 
     def fail(self) -> None:
         if self.errors:
-            raise SpecError(sorted(set(self.errors), key=lambda d: (d.line, d.col, d.message)))
+            errors = sorted(set(self.errors), key=lambda d: (d.line, d.col, d.message))
+            if len(self.errors) >= MAX_ERRORS:
+                last = max(self.errors, key=lambda d: (d.line, d.col))
+                errors.append(Diagnostic(self.path, last.line, last.col, f"stopping after {MAX_ERRORS} errors"))
+            raise SpecError(errors)
 
     # -- entry ----------------------------------------------------------------
     def load(self) -> RobotSpec:
         if len(self.data) > MAX_SPEC_BYTES:
-            raise SpecError([Diagnostic(self.path, 1, 1, f"the spec is {len(self.data):,} bytes; expected at most "
-                                        f"{MAX_SPEC_BYTES:,}")])
+            raise SpecError([Diagnostic(self.path, 1, 1, f"the spec is larger than {MAX_SPEC_BYTES:,} bytes; "
+                                        "expected a smaller file (the format's bound)")])
         try:
             text = self.data.decode("utf-8")
         except UnicodeDecodeError as exc:
@@ -358,7 +366,7 @@ class _Loader:
 
         values = self.values
         links = self.links(link_nodes, link_maps, coordinates, explicit, values)
-        if explicit:
+        if explicit and not self.errors:  # an entry refused above would make a coordinate look unused
             self.check_coordinates_used(coordinates, links)
         gravity = self.vector(top["gravity"], "gravity") if "gravity" in top else (
             sympy.Integer(0), sympy.Integer(0), -self.names["g"])
@@ -458,6 +466,11 @@ class _Loader:
         if moving:
             self.error(node, f"{what} depends on the coordinate{'s' if len(moving) > 1 else ''} {', '.join(moving)}; "
                        "expected a constant (numbers and parameters)")
+            return None
+        rough = unsmooth_part(result, self.coordinate_set) if not constant else None
+        if rough is not None:
+            self.error(node, f"{what}: {sympy.sstr(rough)} is not defined and smooth for every value of the "
+                       "coordinates; expected them only in + - *, whole powers, sin, cos, atan and exp")
             return None
         if result.free_symbols:
             try:
@@ -583,17 +596,17 @@ class _Loader:
             elif row[own] is not None and not row[own].has(variable):
                 self.error(fields[own], f"{what}: {joint} joint's {own} '{self.scalar(fields[own])}' does not contain "
                            f"its variable {variable}")
-            elif row[own] is not None and row[own].free_symbols & set(coordinates) - {variable}:
-                others = sorted(str(c) for c in row[own].free_symbols & set(coordinates) - {variable})
+            elif row[own] is not None and row[own].free_symbols & self.coordinate_set - {variable}:
+                others = sorted(str(c) for c in row[own].free_symbols & self.coordinate_set - {variable})
                 self.error(fields[own], f"{what}: {own} depends on {', '.join(others)}, another joint's variable; "
                            "declare 'coordinates' to write a joint in terms of others (see \"Joint variables\")")
         for key in ("a", "alpha", "d", "theta"):
             other = "d" if joint == "revolute" else "theta"
-            if row[key] is not None and key in ("a", "alpha", other) and row[key].free_symbols & set(coordinates):
+            if row[key] is not None and key in ("a", "alpha", other) and row[key].free_symbols & self.coordinate_set:
                 if not explicit:
                     self.error(fields[key], f"{what}: {key} depends on a joint variable; only the joint's own "
                                f"{own} may (declare 'coordinates' for coupled joints)")
-        if explicit and joint is not None and row[own] is not None and not row[own].free_symbols & set(coordinates):
+        if explicit and joint is not None and row[own] is not None and not row[own].free_symbols & self.coordinate_set:
             self.error(fields.get(own, node), f"{what}: {joint} joint's {own} does not depend on any coordinate")
         for key in ("alpha", "theta"):
             if key in fields and row[key] is not None:
@@ -731,10 +744,11 @@ class _Loader:
         or ``q1_dot``/``q1_ddot`` (the velocities and accelerations of the equations of motion)."""
         derived = {f"{c}{suffix}": (c, word) for c in coordinates
                    for suffix, word in (("_dot", "velocity"), ("_ddot", "acceleration"))}
+        position = {c.name: i for i, c in enumerate(coordinates)}
         for name, symbol in self.names.items():
             node = self.parameter_nodes.get(name) or self.coordinate_nodes.get(symbol)
             if node is None:  # a joint's variable: at its link's 'variable' or 'joint'
-                index = next((i for i, c in enumerate(coordinates) if c == symbol), None)
+                index = position.get(name)
                 fields = link_maps[index] if index is not None and index < len(link_maps) else {}
                 node = fields.get("variable", fields.get("joint"))
             if re.fullmatch(r"[cs][1-9][0-9]*", name):
@@ -758,12 +772,17 @@ class _Loader:
                            "a, alpha, d or theta uses it; expected every coordinate to move a joint")
 
     def check_tree(self, links, link_nodes, link_maps) -> None:
+        """Every parent chain reaches the base; linear in the links (a link known to reach it ends a walk)."""
+        rooted = {0}
         for link in links:
-            seen, index = set(), link.index
-            while index and index not in seen:
+            seen, path, index = set(), [], link.index
+            while index not in rooted and index not in seen:
                 seen.add(index)
+                path.append(index)
                 index = links[index - 1].parent
-            if index:
+            if index in rooted:
+                rooted.update(path)
+            else:
                 node = link_maps[link.index - 1].get("parent", link_nodes[link.index - 1])
                 self.error(node, f"link {link.index}: parent chain makes a cycle through link {index}; "
                            "expected links to form a tree rooted at the base")

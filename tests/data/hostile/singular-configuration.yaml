@@ -1,4 +1,4 @@
-# expect: 10:12 link 2 theta: 'q2/(l - q1)' is not a finite real value in configuration 'bad'
+# expect: 10:12 link 2 theta: 'q2 + exp(l*q1)' is not a finite real value in configuration 'far'
 robotspec: 1
 convention: standard
 coordinates: [q1, q2]
@@ -7,6 +7,6 @@ links:
   - joint: R
     theta: q1
   - joint: R
-    theta: q2/(l - q1)
+    theta: q2 + exp(l*q1)
 configurations:
-  bad: [l, 0]
+  far: [100, 0]

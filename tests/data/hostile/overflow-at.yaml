@@ -1,5 +1,5 @@
 # expect: ok
-# Loads, and every command works at --at 0,...; only q1 = 2 is singular.
+# Loads, and every command works at the test's configurations; exp(l*q1) overflows only far out (--at 100,0).
 robotspec: 1
 convention: standard
 coordinates: [q1, q2]
@@ -10,6 +10,6 @@ links:
     a: 1
     mass: m
   - joint: R
-    theta: q2/(l - q1)
+    theta: q2 + exp(l*q1)/100
     a: 1
     mass: m
