@@ -32,7 +32,13 @@ Entity paths (stable; i is the 1-based link index, q a coordinate's name):
 ``/plots/jacobian/det``        Scalars: det J_t, when the task Jacobian J_t is square
 ``/plots/jacobian/sigma_min``  Scalars: the smallest singular value of J_t
 ``/plots/gravity/{q}``         Scalars: the gravity torque g_q(q), when dynamics were given
+``/plots/line/branch``         Scalars: the index of the ik branch followed (``--line``)
 ============================== ==========================================================
+
+A fit (``robotspec identify -o fit.rrd``, :meth:`RecordingFile.write_fit`) has the timeline
+``sample`` (0 .. N-1) and, when the data has a ``t`` column, ``time`` (seconds); per
+coordinate q ``/fit/{q}/measured``, ``/fit/{q}/predicted`` (Yb beta_b at the estimate) and
+``/fit/{q}/residual`` (Scalars), and ``/fit/summary`` (static text: method, condition number).
 
 Positions and rotations are stored as float32, rerun's type for them.
 """
@@ -84,6 +90,8 @@ def recording_name(result: SweepResult) -> str:
         what = f"{described['joint']} from {described['from']} to {described['to']}"
     elif kind == "path":
         what = f"path {described['path']}"
+    elif kind == "line":
+        what = f"line {described['line']} ({described['branch']})"
     else:
         what = f"{described['samples']} samples, seed {described['seed']}"
     return f"{result.spec.name}: {what}"
@@ -101,6 +109,8 @@ def blueprint(result: SweepResult) -> rrb.Blueprint:
              rrb.TimeSeriesView(origin="/plots/jacobian", name="Jacobian measures")]
     if result.gravity is not None:
         plots.append(rrb.TimeSeriesView(origin="/plots/gravity", name="gravity torques g(q)"))
+    if result.configurations.series:
+        plots.append(rrb.TimeSeriesView(origin="/plots/line", name="ik branch followed"))
     plots.append(rrb.Tabs(rrb.TextDocumentView(origin="/robot/dh", name="DH table"),
                           rrb.TextDocumentView(origin="/robot/sweep", name="sweep"),
                           rrb.TextDocumentView(origin="/robot/name", name="robot")))
@@ -200,6 +210,8 @@ def _send_block(stream: rr.RecordingStream, result: SweepResult, segments: np.nd
         _scalars(stream, f"/plots/joints/{name}", index, configurations.q[block, k])
     if configurations.swept is not None:
         _scalars(stream, f"/plots/sweep/{configurations.swept_name}", index, configurations.swept[block])
+    for name, series in configurations.series:
+        _scalars(stream, f"/plots/line/{name}", index, series[block])
     _scalars(stream, "/plots/jacobian/manipulability", index, result.manipulability[block])
     _scalars(stream, "/plots/jacobian/sigma_min", index, result.sigma_min[block])
     if result.determinant is not None:
@@ -257,6 +269,28 @@ class RecordingFile:
                 raise RobotspecError(f"cannot write {self.path}: {exc.strerror or exc}") from None
         if os.path.exists(self._partial):
             os.remove(self._partial)
+
+    def write_fit(self, spec: RobotSpec, fit, time: np.ndarray | None = None) -> str:
+        """Send an identification fit (robotspec.dynamics.identification.Fit): measured and predicted torques."""
+        digest = hashlib.sha256(json.dumps([spec.content_hash, fit.method, fit.measured.tolist()]).encode())
+        self.recording_id = str(uuid.UUID(digest.hexdigest()[:32]))
+        stream = rr.RecordingStream(APPLICATION_ID, recording_id=self.recording_id, send_properties=False)
+        stream.set_sinks(rr.FileSink(self._partial))
+        stream.send_recording_name(f"{spec.name} identification ({fit.method})")
+        stream.log("/fit/summary", rr.TextDocument(
+            f"{spec.name}: {fit.method}, {fit.samples} samples, condition number {fit.condition_number:.4g}"),
+            static=True)
+        indexes = [rr.TimeColumn("sample", sequence=np.arange(fit.samples))]
+        if time is not None:
+            indexes.append(rr.TimeColumn("time", duration=np.asarray(time, dtype=float)))
+        for k, name in enumerate(spec.coordinate_names):
+            for kind, values in (("measured", fit.measured[:, k]), ("predicted", fit.predicted[:, k]),
+                                 ("residual", fit.measured[:, k] - fit.predicted[:, k])):
+                stream.send_columns(f"/fit/{name}/{kind}", indexes=indexes,
+                                    columns=rr.Scalars.columns(scalars=np.asarray(values, dtype=float)))
+        stream.flush()
+        stream.disconnect()
+        return self.recording_id
 
     def write(self, result: SweepResult, *, spawn: bool = False, connect: str | None = None,
               progress: Progress | None = None) -> str:
