@@ -113,34 +113,55 @@ def _numeric_question(robot, values, at_values, dynamics: bool = False) -> bool:
 
 
 class _Stages:
-    """'robotspec: fk of NAME: STAGE ...' lines on stderr for long symbolic derivations.
+    """'robotspec: fk of NAME (N links, symbolic): STAGE ...' lines on stderr for long symbolic derivations.
 
-    Shown when the chain has more than LONG links and stderr is a terminal, or always with
-    ROBOTSPEC_PROGRESS=1; each stage line is written when the stage starts, and the
-    elapsed time when the derivation ends.
+    Shown when the chain has more than LONG links and stderr is a terminal, or whenever
+    ROBOTSPEC_PROGRESS=1 (never with ROBOTSPEC_PROGRESS=0): a line when a stage starts, one
+    every HEARTBEAT seconds while it runs, and the elapsed time when the derivation ends
+    or is interrupted.
     """
 
     LONG = 8
+    HEARTBEAT = 15.0
 
     def __init__(self, robot, command: str):
-        self.enabled = (len(robot.links) > self.LONG and sys.stderr.isatty()) or \
-            os.environ.get("ROBOTSPEC_PROGRESS") == "1"
+        setting = os.environ.get("ROBOTSPEC_PROGRESS")
+        self.enabled = setting == "1" or (setting != "0" and len(robot.links) > self.LONG and sys.stderr.isatty())
         self.prefix = f"robotspec: {command} of {robot.name} ({len(robot.links)} links, symbolic)"
+        self._timer = None
 
     def __enter__(self):
         import time
         self.start = time.monotonic()
         return self
 
+    def _elapsed(self) -> float:
+        import time
+        return time.monotonic() - self.start
+
+    def _beat(self, text: str) -> None:
+        import threading
+        self._timer = threading.Timer(self.HEARTBEAT, self._tick, args=(text,))
+        self._timer.daemon = True
+        self._timer.start()
+
+    def _tick(self, text: str) -> None:
+        print(f"{self.prefix}: still {text}, {self._elapsed():.0f} s", file=sys.stderr, flush=True)
+        self._beat(text)
+
     def stage(self, text: str) -> None:
         if self.enabled:
+            if self._timer is not None:
+                self._timer.cancel()
             print(f"{self.prefix}: {text} ...", file=sys.stderr, flush=True)
+            self._beat(text)
 
     def __exit__(self, kind, *exc) -> None:
-        import time
+        if self._timer is not None:
+            self._timer.cancel()
         if self.enabled:
             state = "done" if kind is None else "stopped"
-            print(f"{self.prefix}: {state} in {time.monotonic() - self.start:.1f} s", file=sys.stderr, flush=True)
+            print(f"{self.prefix}: {state} after {self._elapsed():.1f} s", file=sys.stderr, flush=True)
 
 
 PointOption = Annotated[str, typer.Option(
@@ -663,3 +684,6 @@ def main(argv: Optional[list[str]] = None) -> None:
     except BrokenPipeError:
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         sys.exit(1)
+    except KeyboardInterrupt:
+        print("robotspec: interrupted", file=sys.stderr)
+        sys.exit(130)

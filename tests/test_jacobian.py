@@ -17,7 +17,8 @@ from jacobian_support import (configuration, finite_difference_jacobian, ref, re
                               values_for)
 from robotspec import forward_kinematics, load_spec
 from robotspec.singular.jacobian import jacobian_measures, point_jacobian
-from robotspec.singular.analysis import chain_axes, column_jacobian, end_effector_point, spherical_wrist
+from robotspec.kinematics.model import jacobian, screws
+from robotspec.singular.analysis import chain_axes, end_effector_point, spherical_wrist
 
 
 def numeric(matrix, at):
@@ -55,7 +56,9 @@ def test_matches_reference_and_column_formula_in_every_frame(name):
     assert np.max(np.abs(np.array(function(*q), dtype=float) - expected)) < 1e-9
     world = forward_kinematics(spec, {**values, **at})
     for frame in (None, 0, spec.n // 2, spec.n):
-        local = column_jacobian(spec, chain_axes(spec, end_effector_point(spec), frame))
+        point = end_effector_point(spec)
+        axes, frames = chain_axes(spec, point, frame)
+        local = sympy.Matrix(jacobian(spec, screws(spec, frames, point.body), axes.point))
         rotation = np.eye(3) if frame is None else numeric(world.frame(frame)[:3, :3], {})
         rotate = np.block([[rotation, np.zeros((3, 3))], [np.zeros((3, 3)), rotation]])
         local = np.array(sympy.lambdify(spec.coordinates, local.xreplace(values), "numpy")(*q), dtype=float)

@@ -177,3 +177,13 @@ def test_dynamics_at_a_configuration_prints_decimals(cli):
     assert puma.status == 0 and "numerically" in puma.stdout and "tau1 = " in puma.stdout
     exact = cli("dynamics", SPECS / "planar-2r.yaml", "--at", "pi/6,pi/3", "--exact").stdout
     assert "sqrt(3)" in exact
+
+
+def test_symbolic_derivations_show_their_stages(cli, monkeypatch):
+    monkeypatch.setenv("ROBOTSPEC_PROGRESS", "1")
+    result = cli("fk", SPECS / "planar-2r.yaml")
+    assert result.status == 0
+    assert "fk of planar-2r (2 links, symbolic): multiplying the link transforms ..." in result.stderr
+    assert "fk of planar-2r (2 links, symbolic): done after" in result.stderr
+    monkeypatch.setenv("ROBOTSPEC_PROGRESS", "0")
+    assert cli("fk", SPECS / "planar-2r.yaml").stderr == ""

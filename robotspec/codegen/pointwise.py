@@ -5,8 +5,8 @@ numbers, and the exact route (products of symbolic 4 x 4 matrices, the
 Euler-Lagrange polynomials) grows steeply with the chain. This module answers
 the same questions from the same definitions, evaluated numerically:
 
-- kinematics from the kinematics module's link transforms
-  (robotspec.kinematics.forward.link_transform, the spec's convention) with the
+- kinematics from the kinematic model's link transforms
+  (robotspec.kinematics.model.link_transform: DH rows and general joints) with the
   parameters' values substituted: every A_i and its partial derivatives
   dA_i/dq_k are compiled into one kernel (robotspec.codegen.numeric, the straight-line
   programs of codegen), evaluated at q, and composed along the link tree in floats,
@@ -70,6 +70,8 @@ def known_values(spec: RobotSpec, values: Mapping, at: Mapping | None = None, dy
     entries = [*spec.base, *spec.tool]
     for link in spec.links:
         entries += [link.a, link.alpha, link.d, link.theta]
+        entries += [*link.origin] if link.origin is not None else []
+        entries += [*link.axis, link.value] if link.axis is not None else []
         if dynamics:
             entries += [link.mass, *link.com, *link.inertia, link.damping or 0]
             entries += [link.motor.inertia, link.motor.gear_ratio] if link.motor else []
@@ -117,8 +119,8 @@ class ChainKernel:
 
 
 def chain_kernel(spec: RobotSpec, values: Mapping) -> ChainKernel:
-    """Compile every link transform (robotspec.kinematics.forward.link_transform)."""
-    from robotspec.kinematics.forward import link_transform
+    """Compile every link transform (robotspec.kinematics.model.link_transform)."""
+    from robotspec.kinematics.model import link_transform
 
     coordinates = list(spec.coordinates)
     values = _sympy_values({symbol: value for symbol, value in values.items() if symbol not in set(coordinates)})
@@ -288,9 +290,12 @@ class NumericDynamics:
 
 
 def numeric_dynamics_supported(spec: RobotSpec) -> str | None:
-    """Why the numeric route cannot answer (point or joint springs need the potential), or None."""
+    """Why the numeric route does not answer, or None: springs (their terms come from the
+    potential) and friction (a named term of its own) are left to the exact route."""
     if spec.springs or any(link.spring is not None for link in spec.links):
         return "springs"
+    if any(getattr(link, "friction", None) is not None for link in spec.links):
+        return "friction"
     return None
 
 

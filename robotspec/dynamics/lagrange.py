@@ -644,7 +644,8 @@ def numeric(eom: EquationsOfMotion):
 
     Every result is a polynomial in the coordinates, the angles' cosines and
     sines, and the velocities (robotspec.algebra.trig.PolynomialFunction), so a loop
-    over configurations evaluates arrays of monomials, not expression trees.
+    over configurations evaluates arrays of monomials, not expression trees; the
+    angles themselves come from a compiled kernel (robotspec.codegen.numeric).
     Raises RobotspecError naming the parameters that have no value.
     """
     import numpy as np
@@ -664,13 +665,14 @@ def numeric(eom: EquationsOfMotion):
     variables = list(algebra.q) + list(eom.velocities)
     variables += [a.c for a in algebra.angles] + [a.s for a in algebra.angles]
     polynomial = PolynomialFunction(outputs, variables)
-    angles = sympy.lambdify([sympy.Symbol(q.name) for q in algebra.q],
-                            [as_sympy(algebra.convert(a.value)) for a in algebra.angles], "numpy")
+    from robotspec.codegen.numeric import compile_kernel
+    angle_values = sympy.Matrix([[as_sympy(algebra.convert(a.value)) for a in algebra.angles]])
+    angles = compile_kernel({"angles": angle_values}, [sympy.Symbol(q.name) for q in algebra.q])
     pairs = [(i, j, k, 1.0 if i == j else 2.0) for i, j, k in keys]
 
     def evaluate_at(q, qd, qdd):
         q, qd, qdd = (np.asarray(x, dtype=float).reshape(n) for x in (q, qd, qdd))
-        theta = np.asarray(angles(*q), dtype=float).reshape(-1)
+        theta = angles(q)["angles"].reshape(-1)
         values = polynomial(np.concatenate([q, qd, np.cos(theta), np.sin(theta)]))
         D = values[: n * n].reshape(n, n)
         symbols = values[n * n: n * n + len(keys)]
