@@ -18,6 +18,7 @@ REPEAT runs:
 from __future__ import annotations
 
 import pathlib
+import resource
 import subprocess
 import sys
 import tempfile
@@ -38,10 +39,12 @@ COMMANDS = {
 
 
 def seconds(arguments: list[str], limit: float | None = None, repeat: int = REPEAT) -> str:
-    """Best wall time of ``robotspec ARGUMENTS -o FILE`` in a fresh interpreter, or '> limit'."""
+    """'wall / cpu': the best wall time of ``robotspec ARGUMENTS -o FILE`` in a fresh interpreter
+    and that run's CPU time (user + system; steadier than wall time on a loaded machine), or '> limit'."""
     best = None
     with tempfile.TemporaryDirectory() as directory:
         for _ in range(repeat):
+            before = resource.getrusage(resource.RUSAGE_CHILDREN)
             start = time.perf_counter()
             try:
                 subprocess.run([sys.executable, "-m", "robotspec", *arguments, "-o", f"{directory}/out"],
@@ -49,14 +52,17 @@ def seconds(arguments: list[str], limit: float | None = None, repeat: int = REPE
             except subprocess.TimeoutExpired:
                 return f"> {limit:.0f} (stopped)"
             elapsed = time.perf_counter() - start
-            best = elapsed if best is None else min(best, elapsed)
-    return f"{best:.2f}"
+            after = resource.getrusage(resource.RUSAGE_CHILDREN)
+            cpu = after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime
+            if best is None or elapsed < best[0]:
+                best = (elapsed, cpu)
+    return f"{best[0]:.2f} / {best[1]:.2f}"
 
 
 def main() -> None:
     quick = "--quick" in sys.argv
     sizes = (12, 60) if quick else (12, 30, 60)
-    print(f"{'chain':<8} {'command':<22} {'numeric route s':>16} {'exact route (--exact) s':>26}")
+    print(f"{'chain':<8} {'command':<22} {'numeric route s (wall / cpu)':>30} {'exact route (--exact) s':>26}")
     with tempfile.TemporaryDirectory() as directory:
         for n in sizes:
             path = pathlib.Path(directory) / f"chain{n}.yaml"
@@ -66,7 +72,7 @@ def main() -> None:
                 arguments = [build(q)[0], str(path), *build(q)[1:]]
                 numeric = seconds(arguments)
                 exact = seconds(arguments + ["--exact"], EXACT_LIMIT, repeat=1) if n == 12 else "(not run)"
-                print(f"{n:<8} {label:<22} {numeric:>16} {exact:>26}", flush=True)
+                print(f"{n:<8} {label:<22} {numeric:>30} {exact:>26}", flush=True)
 
 
 if __name__ == "__main__":
