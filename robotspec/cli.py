@@ -16,7 +16,7 @@ from rich.console import Console
 from rich.text import Text
 
 from robotspec import __version__
-from robotspec.spec.errors import RobotspecError, SpecError
+from robotspec.spec.errors import RobotspecError, SpecError, printable
 
 app = typer.Typer(
     name="robotspec",
@@ -89,7 +89,7 @@ def fk(spec: SpecArgument, at: AtOption = None, set_: SetOption = None, fmt: For
     values = substitution(robot, overrides)
     at_values = None
     if at is not None:
-        at_values = parse_vector(robot, at)
+        at_values = parse_vector(robot, at, overrides=overrides)
         values = {**substitution(robot, overrides, numeric=True), **at_values}
     if at_values is not None and not exact and _numeric_question(robot, values, at_values):
         from robotspec.codegen.pointwise import forward_kinematics_at
@@ -188,7 +188,7 @@ def jacobian(spec: SpecArgument, at: AtOption = None, point: PointOption = "end_
     _check_format(fmt)
     robot = _load(spec)
     overrides = parse_overrides(robot, set_ or [])
-    at_values = parse_vector(robot, at) if at is not None else None
+    at_values = parse_vector(robot, at, overrides=overrides) if at is not None else None
     if with_measures and at_values is None:
         raise RobotspecError("--measures needs a configuration: give --at")
     values = substitution(robot, overrides, numeric=numeric or at_values is not None)
@@ -243,11 +243,11 @@ def dynamics(spec: SpecArgument, at: AtOption = None,
     _check_format(fmt)
     robot = _load(spec)
     overrides = parse_overrides(robot, set_ or [])
-    at_values = parse_vector(robot, at) if at is not None else None
+    at_values = parse_vector(robot, at, overrides=overrides) if at is not None else None
     if at_values is None and (qd is not None or qdd is not None):
         raise RobotspecError("--qd and --qdd need --at (the configuration they belong to)")
-    qd_values = parse_vector(robot, qd, "--qd") if qd is not None else None
-    qdd_values = parse_vector(robot, qdd, "--qdd") if qdd is not None else None
+    qd_values = parse_vector(robot, qd, "--qd", overrides) if qd is not None else None
+    qdd_values = parse_vector(robot, qdd, "--qdd", overrides) if qdd is not None else None
     values = substitution(robot, overrides, numeric=numeric or at_values is not None)
     if at_values is not None and not exact and not check and _numeric_question(robot, values, at_values, True):
         from robotspec.codegen.pointwise import numeric_dynamics, numeric_dynamics_supported
@@ -293,7 +293,7 @@ def info(spec: SpecArgument, fmt: FormatOption = "text", output: OutputOption = 
 def codegen(
     spec: SpecArgument,
     lang: Annotated[str, typer.Option("--lang", help="numpy | c | python.")] = "numpy",
-    what: Annotated[str, typer.Option("--what", help="Comma-separated: fk, jacobian, M, C, g, tau, or all.")] = "all",
+    what: Annotated[str, typer.Option("--what", help="Comma-separated: fk, jacobian, M, C, g, tau, Y, Yb, or all (all but Y, Yb).")] = "all",
     output: Annotated[Optional[str], typer.Option(
         "--output", "-o", help="Write to FILE (for c also FILE's .h header) instead of stdout.")] = None,
     parameters: Annotated[Optional[str], typer.Option(
@@ -323,6 +323,9 @@ def codegen(
     header = header_path(output) if lang == "c" and output is not None and not stats else None
     robot = _load(spec)
     overrides = parse_overrides(robot, set_ or [])
+    if [w.strip() for w in what.split(",")] == ["ik"]:
+        _codegen_ik(robot, overrides, lang, output, header, prefix, parameters, stats)
+        return
     model = code_model(robot, parse_what(what), parameters or default_parameters(robot, overrides), overrides)
     if stats:
         emit(stats_text(model, fmt), output)
@@ -407,6 +410,31 @@ class _SweepProgress:
         return lambda done, total: self._progress.update(task, completed=done, total=total)
 
 
+def _check_viewer_address(address: str) -> str:
+    """``--connect``'s HOST:PORT or rerun+http(s)://HOST:PORT/... checked before any work.
+
+    rerun raises a RuntimeError deep in the sweep for an address it cannot
+    parse; this refuses it up front with what is expected.
+    """
+    import re
+    from urllib.parse import urlsplit
+    url = address if "://" in address else f"rerun+http://{address}"
+    expected = (f"--connect '{address}' is not a viewer address; expected HOST:PORT (such as 127.0.0.1:9876) "
+                "or a rerun+http://HOST:PORT/proxy URL")
+    try:
+        parts = urlsplit(url)
+        port = parts.port
+    except ValueError:
+        raise RobotspecError(expected) from None
+    host = parts.hostname or ""
+    if (parts.scheme not in ("rerun+http", "rerun+https", "rerun") or port is None
+            or not re.fullmatch(r"[A-Za-z0-9.-]+|[0-9A-Fa-f:]+", host) or parts.query or parts.fragment
+            or parts.username or parts.password or parts.path != ("/proxy" if "://" in address else "")
+            or any(c.isspace() or not c.isprintable() for c in address)):
+        raise RobotspecError(expected)
+    return address
+
+
 @app.command()
 def sweep(
     spec: SpecArgument,
@@ -418,6 +446,9 @@ def sweep(
     path: Annotated[Optional[str], typer.Option(
         "--path", help="A straight joint-space path through named configurations: home,ready.")] = None,
     samples: Annotated[Optional[int], typer.Option("--samples", help="N random configurations within the limits.")] = None,
+    line: Annotated[Optional[str], typer.Option(
+        "--line", help="A straight task-space line between the poses of two named configurations A,B, solved by ik "
+        "on one branch.")] = None,
     seed: Annotated[int, typer.Option("--seed", help="Seed of --samples.")] = 0,
     steps: Annotated[Optional[int], typer.Option(
         "--steps", help="Steps of --joint or --path, both ends included (default: 101).")] = None,
@@ -442,30 +473,41 @@ values and the Jacobian's manipulability, determinant and smallest singular valu
     from robotspec.spec.configuration import parse_overrides, parse_value, parse_vector, substitution
     from robotspec.sweep import (DEFAULT_STEPS, compile_gravity, compile_kinematics, evaluate, joint_sweep, limit_warnings,
                         path_sweep, sample_sweep)
-    chosen = [option for option, value in (("--joint", joint), ("--path", path), ("--samples", samples))
-              if value is not None]
+    chosen = [option for option, value in (("--joint", joint), ("--path", path), ("--samples", samples),
+                                           ("--line", line)) if value is not None]
     if len(chosen) != 1:
         got = f" (got {' and '.join(chosen)})" if chosen else ""
         raise RobotspecError(f"{'choose one of' if chosen else 'choose what to sweep:'} "
-                             f"--joint NAME, --path A,B or --samples N{got}")
+                             f"--joint NAME, --path A,B, --line A,B or --samples N{got}")
     if spawn and connect is not None:
         raise RobotspecError("--spawn and --connect both name a viewer; use one")
+    if connect is not None:
+        _check_viewer_address(connect)
     misplaced = [name for name, value, allowed in (("--from", start, joint), ("--to", stop, joint),
-                                                   ("--at", at, joint), ("--steps", steps, joint or path))
+                                                   ("--at", at, joint), ("--steps", steps, joint or path or line))
                  if value is not None and not allowed]
     if misplaced:
         raise RobotspecError(f"{', '.join(misplaced)} {'does' if len(misplaced) == 1 else 'do'} "
                              f"not apply to {chosen[0]}")
     robot = _load(spec)
-    values = substitution(robot, parse_overrides(robot, set_ or []), numeric=True)
+    overrides = parse_overrides(robot, set_ or [])
+    values = substitution(robot, overrides, numeric=True)
     steps = DEFAULT_STEPS if steps is None else steps
     if joint is not None:
-        bounds = [None if text is None else parse_value(robot, text, option)
+        bounds = [None if text is None else parse_value(robot, text, option, overrides)
                   for option, text in (("--from", start), ("--to", stop))]
         configurations = joint_sweep(robot, values, joint, *bounds, steps=steps,
-                                     at=None if at is None else parse_vector(robot, at))
+                                     at=None if at is None else parse_vector(robot, at, overrides=overrides))
     elif path is not None:
         configurations = path_sweep(robot, values, [name.strip() for name in path.split(",") if name.strip()], steps)
+    elif line is not None:
+        from robotspec.sweep import line_sweep
+        configurations, events = line_sweep(robot, parse_overrides(robot, set_ or []),
+                                            [name.strip() for name in line.split(",") if name.strip()], steps)
+        for kind, step, t in events:
+            what = ("crosses a singularity (the branch's solution jumps)" if kind == "singularity"
+                    else "leaves the workspace on its branch; the sweep stops there")
+            print(f"robotspec: warning: the line {what} at step {step} (t = {t:.4g})", file=sys.stderr)
     else:
         configurations = sample_sweep(robot, values, samples, seed)
     warnings = limit_warnings(robot, values, configurations)
@@ -658,6 +700,92 @@ def excite(spec: SpecArgument,
 # --- inverse kinematics: ik ---------------------------------------------------------------
 
 
+def _codegen_ik(robot, overrides, lang: str, output, header, prefix, parameters, stats) -> None:
+    """``robotspec codegen --what ik``: the closed form as NumPy ik(T) or C PREFIX_ik (robotspec.codegen.ik)."""
+    from robotspec.codegen.ik import c_source, numpy_source
+    from robotspec.ik.solve import Solver
+    if lang not in ("numpy", "c"):
+        raise RobotspecError(f"--what ik is generated for --lang numpy or c, not {lang}")
+    if stats:
+        raise RobotspecError("--stats counts the operations of fk, jacobian, M, C, g, tau; not of --what ik")
+    if parameters == "argument":
+        raise RobotspecError("--what ik bakes the parameters in (--parameters baked); give values with --set")
+    solver = Solver(robot, overrides)
+    if not solver.form.found:
+        from robotspec.render.ik import reason_text
+        raise RobotspecError(f"{robot.name}: no closed form found, because {reason_text(solver.form)}; "
+                             "`robotspec ik SPEC --target ...` solves numerically")
+    if lang == "numpy":
+        emit(numpy_source(solver.form, solver.exact.base, solver.exact.tool), output)
+        return
+    name = os.path.basename(header) if header else None
+    if name is not None and (any(ch in name for ch in '"\\') or not name.isprintable()):
+        raise RobotspecError(f"cannot #include the header {name!r}: choose another -o FILE.c")
+    files = c_source(solver.form, solver.exact.base, solver.exact.tool, prefix, name)
+    if "header" in files:
+        emit(files["header"], header)
+    emit(files["source"], output)
+
+
+@app.command()
+def ik(spec: SpecArgument,
+       target: Annotated[Optional[str], typer.Option(
+           "--target", help="Pose to reach: a 4 x 4 matrix as JSON, world frame, tool included.")] = None,
+       target_of: Annotated[Optional[str], typer.Option(
+           "--target-of", help="Reach the pose of this configuration (written like --at).")] = None,
+       xyz: Annotated[Optional[str], typer.Option("--xyz", help="Position X,Y,Z of the target.")] = None,
+       rpy: Annotated[Optional[str], typer.Option(
+           "--rpy", help="Orientation R,P,Y of the target (Rz(Y) Ry(P) Rx(R); default 0,0,0).")] = None,
+       set_: SetOption = None, numeric: NumericOption = False, fmt: FormatOption = "text",
+       output: OutputOption = None, abbreviate: AbbreviateOption = True) -> None:
+    """Inverse kinematics: the closed form (each joint's formula, branches, order, degenerate poses),
+    or with a target every solution with its branch, fk residual and joint-limit flag."""
+    from robotspec.spec.configuration import parse_overrides, parse_value, parse_vector, substitution
+    from robotspec.render.ik import render_ik
+    _check_format(fmt)
+    robot = _load(spec)
+    overrides = parse_overrides(robot, set_ or [])
+    given = [name for name, value in (("--target", target), ("--target-of", target_of), ("--xyz", xyz))
+             if value is not None]
+    if len(given) > 1:
+        raise RobotspecError(f"{' and '.join(given)} each give a target; use one")
+    if rpy is not None and xyz is None:
+        raise RobotspecError("--rpy needs --xyz (the position of the target)")
+    if given:
+        import numpy as np
+        from robotspec.ik.solve import Solver, target_pose, xyz_rpy_pose
+        solver = Solver(robot, overrides)
+        if target is not None:
+            pose = target_pose(target)
+        elif target_of is not None:
+            at = parse_vector(robot, target_of, "--target-of")
+            values = substitution(robot, overrides, numeric=True)
+            q = np.array([float(at[c].xreplace(values)) for c in robot.coordinates])
+            pose = solver.poses(q)[0]
+        else:
+            def triple(text, option):
+                parts = [p.strip() for p in text.split(",")]
+                if len(parts) != 3:
+                    raise RobotspecError(f"{option} '{text}': expected three values X,Y,Z")
+                values = [parse_value(robot, p, option) for p in parts]
+                if not all(v.xreplace(substitution(robot, overrides, numeric=True)).is_number for v in values):
+                    raise RobotspecError(f"{option} '{text}': expected numbers")
+                return tuple(float(v.xreplace(substitution(robot, overrides, numeric=True))) for v in values)
+            pose = xyz_rpy_pose(triple(xyz, "--xyz"), triple(rpy or "0,0,0", "--rpy"))
+        result = solver.solve(pose)
+        emit(render_ik(solver.form, fmt, result, abbreviate, "the spec's values"), output)
+        return
+    from robotspec.ik.closed_form import derive
+    from robotspec.ik.solve import task_of
+    from robotspec.singular.analysis import exact_spec
+    values = substitution(robot, overrides, numeric=numeric)
+    exact, _, _ = exact_spec(robot, values)
+    form = derive(exact, task_of(robot, substitution(robot, overrides, numeric=True)))
+    settings = "the spec's values" if numeric else ("symbolic" + (f", {', '.join(f'{k} = {v}' for k, v in overrides.items())}"
+                                                                  if overrides else ""))
+    emit(render_ik(form, fmt, None, abbreviate, settings), output)
+
+
 def _version_callback(value: bool) -> None:
     if value:
         print(f"robotspec {__version__}")
@@ -679,7 +807,7 @@ def main(argv: Optional[list[str]] = None) -> None:
             print(str(diagnostic), file=sys.stderr)
         sys.exit(2)
     except RobotspecError as exc:
-        print(f"robotspec: error: {exc}", file=sys.stderr)
+        print(printable(f"robotspec: error: {exc}"), file=sys.stderr)
         sys.exit(2)
     except BrokenPipeError:
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
