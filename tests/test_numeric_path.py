@@ -187,3 +187,18 @@ def test_symbolic_derivations_show_their_stages(cli, monkeypatch):
     assert "fk of planar-2r (2 links, symbolic): done after" in result.stderr
     monkeypatch.setenv("ROBOTSPEC_PROGRESS", "0")
     assert cli("fk", SPECS / "planar-2r.yaml").stderr == ""
+
+
+def test_numeric_route_documents_match_their_schemas(cli, tmp_path):
+    from test_schema import check
+    path = tmp_path / "chain12.yaml"
+    path.write_text(chain_yaml(12))
+    q = ",".join(str(x) for x in configuration(12))
+    for command, options in (("fk", []), ("jacobian", ["--measures"]), ("dynamics", ["--qd", q, "--qdd", q]),
+                             ("dynamics", [])):
+        result = cli(command, path, "--at", q, *options, "-f", "json")
+        assert result.status == 0, result.stderr
+        check(command, json.loads(result.stdout), f"{command} {' '.join(options[:1])}")
+    document = json.loads(cli("dynamics", SPECS / "puma560.yaml", "--at", "0.1,0.2,0.3,0.4,0.5,0.6", "-f", "json").stdout)
+    assert document["potential"] is None and document["form"].startswith("numbers:")
+    assert isinstance(document["tau"][0], str) and "q1_ddot" in document["tau"][0]
