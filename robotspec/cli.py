@@ -269,7 +269,8 @@ def dynamics(spec: SpecArgument, at: AtOption = None,
         checks = {"symmetric": symmetric(eom), "skew": skew_symmetric(eom), "definite": positive_definite(eom)}
     view = View(at=at_values, qd=qd_values, qdd=qdd_values, overrides=overrides, checks=checks,
                 couplings=couplings(eom) if at_values is None else None,
-                fourier=choose_fourier(eom) if at_values is None else (), decimals=at_values is not None and not exact)
+                fourier=choose_fourier(eom) if at_values is None else (),
+                decimals=at_values is not None and not exact and fmt != "json")
     emit(render_dynamics(eom, fmt, view, abbreviate), output)
 
 
