@@ -176,7 +176,8 @@ def dynamics(spec: SpecArgument, at: AtOption = None,
 
 @app.command()
 def validate(spec: SpecArgument) -> None:
-    """Check a spec: 'ok', or every error with its file, line and column."""
+    """Check a spec: 'SPEC: ok (NAME: N links, ... DH, W warnings)', or every error as FILE:LINE:COL: message
+    (exit 2)."""
     robot = _load(spec)
     print(f"{spec}: ok ({robot.name}: {len(robot.links)} links, {robot.convention} DH, "
           f"{len(robot.warnings)} warning{'s' if len(robot.warnings) != 1 else ''})")

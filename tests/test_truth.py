@@ -28,7 +28,7 @@ PLACEHOLDER = re.compile(r"(?<![\\\w^_}$])\{[A-Za-z_][A-Za-z0-9_]*\}")
 """A str.format field left in a sentence; LaTeX groups (\\frac{a}{b}, x_{1}, \\text{l1}) do not match."""
 
 EXPENSIVE = {"panda"}  # 7 axes: its singular analysis takes seconds; its sentences come from the same code
-CODEGEN = {"planar-2r", "five-bar"}  # codegen --stats prints a fixed table; the others take seconds each
+CODEGEN = {"planar-2r", "five-bar"}  # codegen --stats and regressor take seconds on the larger arms
 
 
 def lengths(path) -> tuple[list[str], list[str]]:
@@ -66,7 +66,7 @@ def test_no_output_holds_an_unfilled_template(cli, path):
         if label == "as shipped":
             commands += [("info",), ("info", "--format", "markdown"), ("validate",)]
             if path.stem in CODEGEN:
-                commands.append(("codegen", "--stats"))
+                commands += [("codegen", "--stats"), ("regressor",)]
         for command in commands:
             result = cli(command[0], path, *command[1:], *(sets if command[0] not in ("info", "validate") else []))
             where = f"{path.stem} ({label}): robotspec {' '.join(command)}"
@@ -151,7 +151,8 @@ def test_spec_headers_cite_only_files_in_the_checkout(path):
     text = path.read_text()
     cited = set(re.findall(r"(?<![\w/.-])([\w-]+(?:/[\w.-]+)*\.(?:md|txt|yaml|py|json))\b", text))
     for name in cited - EXTERNAL:
-        assert (ROOT / name).exists() or (ROOT / "specs" / name).exists(), f"{path.name} cites {name}, not in the checkout"
+        assert (ROOT / name).exists() or (ROOT / "specs" / name).exists(), \
+            f"{path.name} cites {name}, not in the checkout"
 
 
 def test_readme_has_no_stale_statements():
