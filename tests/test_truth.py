@@ -159,3 +159,27 @@ def test_readme_has_no_stale_statements():
     readme = (ROOT / "README.md").read_text()
     assert "not generated yet" not in readme
     assert "Common options:" not in readme
+
+
+def test_examples_that_disagree_are_described_each(monkeypatch):
+    """A condition whose examples read differently is 'other', and its meaning says what each example shows."""
+    from types import SimpleNamespace
+
+    import sympy
+
+    from robotspec.singular import naming
+    q1, q2 = sympy.symbols("q1 q2")
+    examples = [SimpleNamespace(configuration={q1: sympy.Integer(1), q2: sympy.Integer(0)},
+                                nearby={q1: sympy.Integer(1), q2: sympy.Rational(1, 10)}),
+                SimpleNamespace(configuration={q1: sympy.Integer(1), q2: sympy.pi},
+                                nearby={q1: sympy.Integer(1), q2: sympy.pi + sympy.Rational(1, 10)})]
+    links = [SimpleNamespace(parent=0, index=1, origin=None), SimpleNamespace(parent=1, index=2, origin=None)]
+    readings = iter([naming._elbow(SimpleNamespace(convention="standard"), links, "end effector", 0, 1,
+                                   shape="stretched"),
+                     naming._Reading("shoulder", "the end effector lies on the axis z0 (joint 1)")])
+    monkeypatch.setattr(naming, "_read", lambda builder, example, block: next(readings))
+    kind, name, meaning = naming.classify(None, "arm", examples)
+    assert (kind, name) == ("arm", "other")
+    assert meaning == ("at q2 = 0: the arm is stretched: the parallel axes z0 (joint 1) and z1 (joint 2) and the end "
+                       "effector lie in one plane, so joints 1 and 2 move the end effector in the same direction (the "
+                       "edge of the workspace they reach); at q2 = pi: the end effector lies on the axis z0 (joint 1)")
