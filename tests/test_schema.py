@@ -1,10 +1,10 @@
 """Every JSON document matches its schema in docs/schema/, and docs/output.md names every key.
 
-Real outputs: the cheap commands (fk, fk --at, info, jacobian, jacobian --at --measures)
-on every shipped spec; singular, dynamics --check, dynamics --at and codegen --stats
-on a few; every committed derivation in tests/golden/ (which covers fk, jacobian,
-singular and dynamics of every shipped spec, with derive's `derived_from`); diff
-and check reports. The schemas forbid keys they do not name, so a key added to a
+Real outputs: every committed derivation in tests/golden/ (fk, jacobian, singular
+and dynamics of every shipped spec as derive writes them, `derived_from` included);
+info, fk --at --set and jacobian --at --measures on every shipped spec (keys the
+derivations do not have); dynamics --check, dynamics --at and codegen --stats on a
+few; diff and check reports. The schemas forbid keys they do not name, so a key added to a
 document without its documentation fails here.
 """
 
@@ -22,7 +22,7 @@ from conftest import ALL_SPECS, ROOT
 
 SCHEMAS = ROOT / "docs" / "schema"
 GOLDEN = ROOT / "tests" / "golden"
-FEW = ["planar-2r", "belt-2r", "five-bar", "puma560"]
+FEW = ["planar-2r", "belt-2r", "five-bar"]  # couplings, checks, a spring's terms
 
 
 def validator(name: str) -> jsonschema.Draft202012Validator:
@@ -50,12 +50,10 @@ def json_of(cli, *args):
 
 @pytest.mark.parametrize("path", ALL_SPECS, ids=[p.stem for p in ALL_SPECS])
 def test_cheap_commands_on_every_spec(cli, path):
-    n = len(json_of(cli, "info", path)["coordinates"])
-    zeros = ",".join(["0.3"] * n)
-    check("info", json_of(cli, "info", path), f"info {path.stem}")
-    check("fk", json_of(cli, "fk", path), f"fk {path.stem}")
+    info = json_of(cli, "info", path)
+    zeros = ",".join(["0.3"] * len(info["coordinates"]))
+    check("info", info, f"info {path.stem}")
     check("fk", json_of(cli, "fk", path, "--at", zeros, *values_for(path)), f"fk --at {path.stem}")
-    check("jacobian", json_of(cli, "jacobian", path), f"jacobian {path.stem}")
     check("jacobian", json_of(cli, "jacobian", path, "--at", zeros, "--measures", *values_for(path)),
           f"jacobian --at --measures {path.stem}")
 
@@ -63,13 +61,13 @@ def test_cheap_commands_on_every_spec(cli, path):
 @pytest.mark.parametrize("stem", FEW)
 def test_expensive_commands_on_a_few_specs(cli, stem):
     path = ROOT / "specs" / f"{stem}.yaml"
-    check("singular", json_of(cli, "singular", path), f"singular {stem}")
     check("dynamics", json_of(cli, "dynamics", path, "--check"), f"dynamics --check {stem}")
     n = len(json_of(cli, "info", path)["coordinates"])
     vector = ",".join(["0.2"] * n)
     check("dynamics", json_of(cli, "dynamics", path, "--at", vector, "--qd", vector, "--qdd", vector,
                               *values_for(path)), f"dynamics --at {stem}")
     if stem == "planar-2r":
+        check("singular", json_of(cli, "singular", path, "--set", "l1=1", "--set", "l2=1"), "singular --set")
         result = cli("codegen", path, "--stats", "--format", "json", "--parameters", "argument")
         assert result.status == 0, result
         check("codegen-stats", json.loads(result.stdout), "codegen --stats")

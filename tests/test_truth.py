@@ -1,7 +1,9 @@
 """Outputs and documents that tell the truth.
 
-- No output of any command on a shipped spec, as shipped, with equal lengths or
-  with zero offsets (--set), holds an unfilled template `{name}`.
+- No output of a command on a shipped spec holds an unfilled template `{name}`:
+  fk, jacobian, info, validate (and codegen --stats, regressor on two small arms)
+  as shipped; singular and dynamics, whose sentences depend on the values, also
+  with equal lengths and with zero offsets (--set).
 - The planar 2R with equal lengths: s2 = 0 is the elbow, stretched or folded
   onto the base axis (the tip at the base: |l1 - l2| = 0), checked against the
   geometry typed here.
@@ -60,11 +62,9 @@ def assert_filled(text: str, where: str) -> None:
 @pytest.mark.parametrize("path", ALL_SPECS, ids=[p.stem for p in ALL_SPECS])
 def test_no_output_holds_an_unfilled_template(cli, path):
     for label, sets in variants(path).items():
-        commands = [("fk",), ("fk", "--format", "json"), ("jacobian",), ("dynamics",)]
-        if path.stem not in EXPENSIVE:
-            commands.append(("singular",))
-        if label == "as shipped":
-            commands += [("info",), ("info", "--format", "markdown"), ("validate",)]
+        commands = [("dynamics",)] + ([("singular",)] if path.stem not in EXPENSIVE else [])
+        if label == "as shipped":  # fk, jacobian, info: no sentence of theirs depends on the values
+            commands += [("fk",), ("jacobian",), ("info",), ("info", "--format", "markdown"), ("validate",)]
             if path.stem in CODEGEN:
                 commands += [("codegen", "--stats"), ("regressor",)]
         for command in commands:
