@@ -122,10 +122,12 @@ def test_joint_names_become_identifiers_and_the_change_is_said():
 
 
 def test_skew_chain_with_a_prismatic_joint_as_dh_matches_pinocchio(tmp_path):
-    """A chain with skew, intersecting and parallel axes and a prismatic joint, typed here."""
+    """A chain with skew, parallel, collinear and intersecting axes and a prismatic joint, typed here."""
     joints = [("revolute", "0 0 0.3", "0.2 -0.4 0.9", "0 0 1"), ("revolute", "0.1 0.2 0", "0.7 0.1 -0.3", "1 0 0"),
               ("prismatic", "0 0.3 0.1", "0 0 0", "0 1 0"), ("revolute", "0.2 0 0", "0 0 0", "0 1 0"),
-              ("revolute", "0 0 0", "1.5707963267948966 0 0", "0 0 1")]
+              ("revolute", "0 0 0", "1.5707963267948966 0 0", "0 0 1"),
+              ("revolute", "0 0 0.1", "0 0 0", "0 0 1"),       # collinear with the last axis
+              ("revolute", "0 0 0", "0 0 0", "1 0 0")]         # intersecting it
     parts = ['<robot name="skew">', '<link name="l0"/>']
     for i, (kind, xyz, rpy, axis) in enumerate(joints, 1):
         parts += [f'<link name="l{i}"><inertial><origin xyz="0.05 0.01 0.02" rpy="0.3 0.2 0.1"/><mass value="{i}"/>'
@@ -141,11 +143,11 @@ def test_skew_chain_with_a_prismatic_joint_as_dh_matches_pinocchio(tmp_path):
     from robotspec.kinematics.forward import forward_kinematics
     for convention in ("standard", "modified"):
         spec = loads_spec(dh_document(robot, convention).text)
-        q = np.random.default_rng(1).uniform(-1, 1, 5)
+        q = np.random.default_rng(1).uniform(-1, 1, len(joints))
         frames, _, _, _ = oracle.compute({f"j{i}": v for i, v in enumerate(q, 1)})
         at = dict(zip(spec.coordinates, map(sympy.Float, q)))
         ee = np.array(forward_kinematics(spec, at).end_effector.evalf(), dtype=float)
-        assert np.allclose(ee, frames["l5"], atol=1e-9)
+        assert np.allclose(ee, frames[f"l{len(joints)}"], atol=1e-9)
 
 
 def test_convert_writes_a_spec_and_a_urdf(cli, tmp_path):
@@ -165,3 +167,52 @@ def test_convert_options_in_the_wrong_direction_are_refused(cli):
     assert "expected standard or modified" in cli("convert", URDFS / "ur5.urdf", "--dh", "craig").stderr
     result = cli("convert", URDFS / "ur5.urdf", "--tip", "nowhere", "--dh", "standard")
     assert result.status == 2 and "--tip 'nowhere' is not a link" in result.stderr
+
+
+def test_convert_without_dh_writes_the_spec_every_command_reads(cli, tmp_path):
+    out = tmp_path / "panda.yaml"
+    result = cli("convert", URDFS / "panda.urdf", "-o", out)
+    assert result.status == 0, result
+    from robotspec.spec.loader import load_spec
+    from robotspec.kinematics.forward import forward_kinematics
+    written, direct = loads_spec(out.read_text()), load_spec(URDFS / "panda.urdf")
+    at = {c: sympy.Float(0.1 * k) for k, c in enumerate(direct.coordinates)}
+    a = np.array(forward_kinematics(written, at).end_effector.evalf(), dtype=float)
+    b = np.array(forward_kinematics(direct, at).end_effector.evalf(), dtype=float)
+    assert np.array_equal(a, b)
+    result = cli("fk", URDFS / "double_pendulum.urdf", "--at", "0.1,0.2")
+    assert result.status == 0 and "warning: snapped" in result.stderr
+
+
+def test_names_cannot_inject_lines_into_the_written_yaml_or_urdf(cli, tmp_path):
+    """Character references put newlines, quotes and '-->' into names; they stay inside their names."""
+    evil = "x&#10;links: []&#10;# --&gt; &quot;'"
+    text = (f'<robot name="{evil}"><link name="base{evil}"/><link name="arm{evil}"/>'
+            f'<joint name="j{evil}" type="continuous"><parent link="base{evil}"/><child link="arm{evil}"/>'
+            '<axis xyz="0 0 1"/><limit effort="1" velocity="2"/></joint></robot>')
+    path = tmp_path / "evil.urdf"
+    path.write_text(text)
+    out = tmp_path / "evil.yaml"
+    result = cli("convert", path, "-o", out)
+    assert result.status == 0, result
+    spec = loads_spec(out.read_text())
+    assert spec.name == "x\nlinks: []\n# --> \"'" and spec.links[0].name.startswith("armx\n")
+    assert all(line.startswith(("#", " ", "robotspec", "name", "source", "links", "tool", "end_effector"))
+               for line in out.read_text().splitlines())
+    back = tmp_path / "back.urdf"
+    assert cli("convert", out, "-o", back).status == 0
+    written = back.read_text()
+    assert written.count("-->") == written.count("<!--")
+    assert read_urdf(written, str(back)).name == spec.name
+
+
+def test_what_the_spec_loader_finds_is_reported_at_the_urdf_element():
+    """A non-physical inertia (principal moments 1, 1, 5 break the triangle inequality): the loader's
+    warning names the URDF file, the <link> element's line and the element."""
+    from robotspec.spec.urdf import loads_urdf
+    text = ('<robot name="r">\n<link name="a"/>\n<link name="b">\n  <inertial><mass value="1"/>'
+            '<inertia ixx="1" iyy="1" izz="5"/></inertial>\n</link>\n'
+            '<joint name="j" type="continuous"><parent link="a"/><child link="b"/></joint>\n</robot>\n')
+    spec = loads_urdf(text, "bad.urdf")
+    warning = next(w for w in spec.warnings if "triangle inequality" in w.message)
+    assert (warning.path, warning.line) == ("bad.urdf", 3) and warning.message.startswith('<link name="b">: ')
