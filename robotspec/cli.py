@@ -698,9 +698,8 @@ def _codegen_ik(robot, overrides, lang: str, output, header, prefix, parameters,
     if lang == "numpy":
         emit(numpy_source(solver.form, solver.exact.base, solver.exact.tool), output)
         return
-    name = os.path.basename(header) if header else None
-    if name is not None and (any(ch in name for ch in '"\\') or not name.isprintable()):
-        raise RobotspecError(f"cannot #include the header {name!r}: choose another -o FILE.c")
+    from robotspec.codegen.escape import c_include_name
+    name = c_include_name(os.path.basename(header)) if header else None
     files = c_source(solver.form, solver.exact.base, solver.exact.tool, prefix, name)
     if "header" in files:
         emit(files["header"], header)

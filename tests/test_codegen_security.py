@@ -215,3 +215,27 @@ def test_further_functions_may_not_shadow_generated_ones():
     for name in ("C", "tau", "_arrays", "np", "def", "int", "a-b"):
         with pytest.raises(Exception, match="function name"):
             code_model(spec, ("g",), "argument", matrices={name: sympy.Matrix([[spec.coordinates[0]]])})
+
+
+@pytest.mark.skipif(GCC is None or NM is None, reason="no gcc or nm")
+def test_hostile_name_in_generated_inverse_kinematics(tmp_path, cli):
+    """--what ik prints the name through the same escapes: the module imports, the C declares PREFIX_ik only."""
+    text, prefix = HOSTILE[0]
+    spec = write_spec(tmp_path / "in", text + " */ #define A 1 /* \\", coordinate="q2", parameter="l1")
+    work = tmp_path / "work"
+    work.mkdir()
+    for lang, target in (("numpy", "generated_ik.py"), ("c", "ik.c")):
+        result = cli("codegen", spec, "--what", "ik", "--lang", lang, "-o", work / target)
+        assert result.status == 0, result
+    before = files_in(work)
+    script = "import sys; sys.path.insert(0, '.'); import generated_ik as m; print(m.__doc__.split(': closed')[0])"
+    imported = subprocess.run([sys.executable, "-B", "-c", script], cwd=work, capture_output=True, text=True)
+    assert imported.returncode == 0, imported.stderr
+    assert imported.stdout.rstrip("\n") == text + " */ #define A 1 /* \\"
+    compiled = subprocess.run([GCC, "-std=c99", "-Wall", "-Werror", "-c", "-o", "ik.o", "ik.c"], cwd=work,
+                              capture_output=True, text=True)
+    assert compiled.returncode == 0, compiled.stderr
+    defined = subprocess.run([NM, "--defined-only", "-g", "-j", str(work / "ik.o")], capture_output=True, text=True)
+    assert defined.stdout.split() == [f"{prefix}_define_A_1_ik"]
+    (work / "ik.o").unlink()
+    assert files_in(work) == before

@@ -20,6 +20,9 @@ string through it:
   characters (``_`` included) one ``_``, none at the ends; a leading digit or an empty result gets ``robot_``
   before it. :func:`checked_c_identifier` refuses anything but an identifier
   (``--prefix``).
+- :func:`c_include_name`: a header's file name inside ``#include "..."``, which
+  knows no escapes: refused when it holds a quote, a backslash or a control
+  character.
 """
 
 from __future__ import annotations
@@ -69,3 +72,11 @@ def checked_c_identifier(name: str, what: str = "--prefix") -> str:
         raise RobotspecError(f"{what} {name!r} is not a C identifier; expected ASCII letters, digits and _, "
                              "not starting with a digit, not a C keyword")
     return name
+
+
+def c_include_name(header: str) -> str:
+    """``header`` when it can stand inside ``#include "..."`` (module docstring); otherwise an error."""
+    if any(ch in header for ch in '"\\') or not header.isprintable():
+        raise RobotspecError(f"cannot #include the header {header!r}: its name has a quote, a backslash or a "
+                             "control character; choose another -o FILE.c")
+    return header

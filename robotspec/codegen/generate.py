@@ -36,7 +36,7 @@ from robotspec.spec.errors import RobotspecError
 from robotspec.kinematics.forward import ForwardKinematics, forward_kinematics
 from robotspec.kinematics.model import jacobian, screws
 from robotspec.dynamics.newton_euler import acceleration_symbols, dynamics_program, plain_program, velocity_symbols
-from robotspec.codegen.escape import c_comment, c_identifier, checked_c_identifier, python_text
+from robotspec.codegen.escape import c_comment, c_identifier, c_include_name, checked_c_identifier, python_text
 from robotspec.codegen.opcount import OpCount, count_expr
 from robotspec.spec.loader import RobotSpec
 from robotspec.codegen.straightline import ExpressionPrinter, Program, coriolis_from_mass_matrix, optimize, program_from_matrices
@@ -459,7 +459,7 @@ def _c_source(model: CodeModel, header: str | None, prefix: str) -> str:
              "see the header. */",
              "#include <math.h>"]
     if header:
-        lines.append(f'#include "{_c_include_name(header)}"')
+        lines.append(f'#include "{c_include_name(header)}"')
     for function in model.functions:
         printer = ExpressionPrinter("c", _names(model, function, "c"))
         fixed, varying = model.block(function.name)
@@ -480,14 +480,6 @@ def _c_source(model: CodeModel, header: str | None, prefix: str) -> str:
 def c_prefix(model: CodeModel, prefix: str | None = None) -> str:
     """The C symbols' prefix: ``prefix`` (checked to be a C identifier) or the robot's name made one."""
     return c_identifier(model.robot) if prefix is None else checked_c_identifier(prefix)
-
-
-def _c_include_name(header: str) -> str:
-    """The header's file name inside ``#include "..."``, which has no escapes: refused unless plain."""
-    if any(ch in header for ch in '"\\') or not header.isprintable():
-        raise RobotspecError(f"cannot #include the header {header!r}: its name has a quote, a backslash or a "
-                             "control character; choose another -o FILE.c")
-    return header
 
 
 def render(model: CodeModel, lang: str, header_name: str | None = None, prefix: str | None = None) -> dict[str, str]:
