@@ -5,7 +5,8 @@ produce: closed forms derived by hand here (belt-driven arm, seed Q8), Spong's
 textbook results (two-link arm, five-bar), the textbook formula
 D = sum m Jv^T Jv + Jw^T R I R^T Jw computed here with sympy from the
 foundation's forward kinematics, and the recursive Newton-Euler reference of
-tests/reference.py built from the robots typed in tests/robot_data.py.
+tests/reference.py built from the robots typed in tests/robot_data.py (the
+numbers of every shipped spec against Pinocchio are in tests/test_pinocchio.py).
 """
 
 import dataclasses
@@ -23,7 +24,7 @@ import robot_data  # noqa: E402
 
 from robotspec import equations_of_motion, load_spec, loads_spec  # noqa: E402
 from robotspec.cli import app  # noqa: E402
-from robotspec.dynamics.lagrange import couplings, numeric, positive_definite, skew_symmetric, symmetric  # noqa: E402
+from robotspec.dynamics.lagrange import couplings, positive_definite, skew_symmetric, symmetric  # noqa: E402
 from robotspec.spec.expr import parse_expression  # noqa: E402
 from robotspec.kinematics.forward import forward_kinematics  # noqa: E402
 from robotspec.render.dynamics import Printer, choose_fourier  # noqa: E402
@@ -236,25 +237,6 @@ def test_positive_definite_at_sampled_configurations():
     assert sampled.positive and "m3" in sampled.sampled
     massless = positive_definite(equations_of_motion(load_spec(spec_path("cartesian-ppp"))))
     assert massless.minimum == 0 and not massless.positive
-
-
-# ----------------------------------------------------------------------------
-# numbers against recursive Newton-Euler
-
-
-@pytest.mark.parametrize("name", ["puma560", "stanford", "panda"])
-def test_numbers_agree_with_recursive_newton_euler(name):
-    spec = load_spec(spec_path(name))
-    evaluate = numeric(equations_of_motion(spec, spec.parameter_values()))
-    robot = robot_data.robot(name)
-    rng = np.random.default_rng(7)
-    for _ in range(4):
-        q, qd, qdd = rng.uniform(-2, 2, (3, spec.n))
-        D, cqd, g, extra, tau = evaluate(q, qd, qdd)
-        assert np.allclose(D, robot.M(q), atol=1e-9, rtol=0)
-        assert np.allclose(cqd, robot.cqd(q, qd), atol=1e-9, rtol=0)
-        assert np.allclose(g, robot.g(q), atol=1e-9, rtol=0)
-        assert np.allclose(tau, robot.tau(q, qd, qdd), atol=1e-9, rtol=0)
 
 
 # ----------------------------------------------------------------------------
