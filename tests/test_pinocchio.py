@@ -147,3 +147,61 @@ def test_command_numbers_equal_pinocchio(cli, name):
     near(np.asarray(dynamics["C"], dtype=float) @ qd, pinocchio.cqd(q, qd), f"{name} dynamics C qd")
     near(dynamics["g"], pinocchio.g(q), f"{name} dynamics g")
     near(dynamics["tau"], pinocchio.rnea(q, qd, qdd), f"{name} dynamics tau")
+
+
+BASE_AND_TOOL = """
+robotspec: 1
+name: mounted
+convention: {convention}
+gravity: [0.5, -1.2, -9.7]
+base: {{xyz: [0.1, -0.2, 0.3], rpy: [pi/2, pi/2, 0]}}
+tool: {{xyz: [0.05, 0, 0.1], rpy: [pi/2, 0, pi/2]}}
+links:
+  - {{joint: R, a: 0.3, alpha: pi/3, d: 0.2, theta: q1 + 0.4, mass: 2.0, com: [0.1, 0.02, -0.05],
+     inertia: {{ixx: 0.05, iyy: 0.04, izz: 0.03, ixy: 0.002, ixz: -0.001, iyz: 0.003}}}}
+  - {{joint: P, a: 0.1, alpha: -pi/2, theta: 0.7, d: q2 + 0.15, mass: 1.2, com: [0, 0.05, 0.1],
+     inertia: {{ixx: 0.02, iyy: 0.025, izz: 0.01, ixy: -0.001}}}}
+  - {{joint: R, a: 0.25, alpha: pi/4, d: -0.1, mass: 0.8, com: [0.12, 0, 0.01],
+     inertia: {{ixx: 0.004, iyy: 0.006, izz: 0.005, iyz: 0.0005}}}}
+"""
+
+# base and tool written out by hand from URDF's rpy (R = Rz(yaw) Ry(pitch) Rx(roll)):
+# roll = pitch = 90 deg maps x -> -z, y -> x, z -> -y; roll = yaw = 90 deg maps x -> y, y -> z, z -> x
+MOUNT = np.array([[0, 1, 0, 0.1], [0, 0, -1, -0.2], [-1, 0, 0, 0.3], [0, 0, 0, 1.0]])
+FLANGE = np.array([[0, 0, 1, 0.05], [1, 0, 0, 0], [0, 1, 0, 0.1], [0, 0, 0, 1.0]])
+
+
+@pytest.mark.parametrize("convention", ["standard", "modified"])
+def test_a_mounted_robot_with_base_tool_and_gravity_equals_pinocchio(write_spec, convention):
+    """No shipped spec has a base: a rotated, moved base, a tool with rpy, a slanted gravity, offsets on
+    every joint and full inertia matrices, typed here and given to Pinocchio."""
+    from reference import Robot, SerialLink, TreeLink
+
+    spec = load_spec(write_spec(BASE_AND_TOOL.format(convention=convention)))
+    bodies = [
+        SerialLink("R", a=0.3, alpha=np.pi / 3, d=0.2, theta=0.4, mass=2.0, com=(0.1, 0.02, -0.05),
+                   inertia=robot_data.inertia(0.05, 0.04, 0.03, 0.002, -0.001, 0.003)),
+        SerialLink("P", a=0.1, alpha=-np.pi / 2, theta=0.7, d=0.15, mass=1.2, com=(0, 0.05, 0.1),
+                   inertia=robot_data.inertia(0.02, 0.025, 0.01, -0.001)),
+        SerialLink("R", a=0.25, alpha=np.pi / 4, d=-0.1, mass=0.8, com=(0.12, 0, 0.01),
+                   inertia=robot_data.inertia(0.004, 0.006, 0.005, iyz=0.0005)),
+    ]
+    robot = Robot("mounted", ["q1", "q2", "q3"], [TreeLink(b, i, np.eye(3)[i]) for i, b in enumerate(bodies)],
+                  convention=convention, gravity=(0.5, -1.2, -9.7), base=MOUNT, tool=FLANGE)
+    pinocchio = pin_model.PinRobot(robot)
+    values = spec.parameter_values()
+    fk = forward_kinematics(spec, values)
+    kinematics = sympy.lambdify([spec.coordinates], [list(fk.frames), fk.end_effector, geometric_jacobian(fk)],
+                                "numpy")
+    dynamics = numeric(equations_of_motion(spec, values))
+    for q, qd, qdd in configurations(robot, count=2, seed=5):
+        frames, end, J = kinematics(q)
+        for i, (frame, expected) in enumerate(zip(frames, pinocchio.frames(q)), 1):
+            close(frame, expected, f"H_0^{i}")
+        close(end, pinocchio.fk(q), "end effector")
+        close(J, pinocchio.jacobian(q), "J")
+        D, cqd, g, _, tau = dynamics(q, qd, qdd)
+        close(D, pinocchio.M(q), "D")
+        close(cqd, pinocchio.cqd(q, qd), "C qd")
+        close(g, pinocchio.g(q), "g")
+        close(tau, pinocchio.rnea(q, qd, qdd), "tau")
