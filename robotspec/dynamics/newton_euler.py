@@ -200,7 +200,8 @@ def joint_frames(spec: RobotSpec, values: Mapping | None = None) -> tuple[JointF
                 k += 1
                 continue
             position = k
-            rates = tuple(sympy.diff(factor.value, q) for q in spec.coordinates)
+            moving_with = factor.value.free_symbols
+            rates = tuple(sympy.diff(factor.value, q) if q in moving_with else zero for q in spec.coordinates)
             if any(rate.free_symbols & coordinates for rate in rates):
                 raise RobotspecError(f"link {link.index} ({link.name}): {factor.name} = {factor.value} is not affine "
                                      "in the coordinates; the Newton-Euler route needs constant + linear combination "
