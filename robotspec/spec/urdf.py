@@ -834,12 +834,12 @@ def spec_document(robot: UrdfRobot, tip: str | None = None) -> SpecDocument:
         notes.append(f"end effector: link '{printable(tip)}', the leaf of the longest chain ({moving} moving joints); "
                      "choose another with --tip LINK")
     elif tip not in robot.links:
-        raise SpecError([Diagnostic(path, 1, 1, f"--tip '{tip}' is not a link of {robot.name}"
+        raise SpecError([Diagnostic(path, 1, 1, f"--tip '{printable(tip)}' is not a link of {printable(robot.name)}"
                                     f"{_suggest(tip, robot.links)}")])
     bodies = welded(robot)
     order, body, weld = bodies.order, bodies.body, bodies.weld
     if not order:
-        raise SpecError([Diagnostic(path, 1, 1, f"{robot.name} has no moving joint (revolute, continuous or "
+        raise SpecError([Diagnostic(path, 1, 1, f"{printable(robot.name)} has no moving joint (revolute, continuous or "
                                     "prismatic); nothing to analyse")])
     if body[tip] == "":
         raise SpecError([Diagnostic(path, robot.links[tip].where.line, robot.links[tip].where.col,
