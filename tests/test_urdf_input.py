@@ -216,3 +216,18 @@ def test_what_the_spec_loader_finds_is_reported_at_the_urdf_element():
     spec = loads_urdf(text, "bad.urdf")
     warning = next(w for w in spec.warnings if "triangle inequality" in w.message)
     assert (warning.path, warning.line) == ("bad.urdf", 3) and warning.message.startswith('<link name="b">: ')
+
+
+@pytest.mark.parametrize("name", sorted(HOSTILE_CASES) + ["double_pendulum.urdf"])
+def test_every_command_refuses_or_answers_on_urdf(name, tmp_path):
+    """The hostile corpus's driver (tests/test_hostile.py: every command in one subprocess, exit 0 or 2,
+    no traceback, a timeout) on each hostile URDF (refused at its line) and on a valid one."""
+    from test_hostile import run_all
+    path = HOSTILE / name if name in HOSTILE_CASES else URDFS / name
+    report = run_all(path, tmp_path)
+    assert report["loads"] == (name not in HOSTILE_CASES)
+    for result in report["results"]:
+        assert result["status"] in (0, 2) and "Traceback" not in result["stderr"], (result["command"], result["stderr"])
+        if name in HOSTILE_CASES:
+            line, fragment = HOSTILE_CASES[name]
+            assert result["stderr"].startswith(f"{path}:{line}:") and fragment in result["stderr"], result
