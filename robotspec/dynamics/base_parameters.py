@@ -223,13 +223,22 @@ def base_parameters(spec: RobotSpec, standard: Sequence[StandardParameter], valu
     count = max(4, math.ceil(2.5 * len(candidates) / max(spec.n, 1)) + 2)
     points = [_draw(rng, free) for _ in range(3)]
     sampler = _Sampler(spec, frames, gravity, candidates, free)
-    stacks = [sampler.stack(point, rng, count) for point in points]
-    scales = [max(float(np.max(np.linalg.norm(W, axis=0))), 1e-300) if W.size else 1.0 for W in stacks]
+    stacks, scales = [], []
+
+    def stack(k):
+        """The columns at geometry draw k, computed when first needed (draws 1 and 2 only for a relation)."""
+        while len(stacks) <= k:
+            W = sampler.stack(points[len(stacks)], rng, count)
+            stacks.append(W)
+            scales.append(max(float(np.max(np.linalg.norm(W, axis=0))), 1e-300) if W.size else 1.0)
+        return stacks[k], scales[k]
     monomials = [sympy.Integer(1), *free, *(a * b for a, b in itertools.combinations_with_replacement(free, 2)),
                  *(1 / a for a in free), *(a / b for a, b in itertools.permutations(free, 2))]
     kept, unresolved = [], []
     for j in range(len(candidates)):
-        found = [_dependency(W, kept, j, scale) for W, scale in zip(stacks, scales)]
+        found = [_dependency(*stack(0)[:1], kept, j, stack(0)[1])]
+        if found[0] is not None:
+            found += [_dependency(*stack(k)[:1], kept, j, stack(k)[1]) for k in (1, 2)]
         if any(x is None for x in found):
             kept.append(j)
             continue

@@ -227,39 +227,44 @@ def linear_tau(b, spec: RobotSpec, frames, gravity, bodies: Mapping, drives: Map
     return generalized_forces(b, frames, joint_space)
 
 
-def coefficient_matrix(forces: Sequence, symbols: Sequence) -> sympy.ImmutableMatrix:
-    """Y_kj = the coefficient of symbols[j] in forces[k]."""
-    return sympy.ImmutableMatrix([[f.coefficient(s) if isinstance(f, LinearForm) else 0 for s in symbols]
-                                  for f in forces])
-
-
 def regressor_program(spec: RobotSpec, parameters: Sequence[StandardParameter], values: Mapping | None = None,
                       base=None, prefix: str = "r") -> Program:
     """A straight-line Program with output "Y" (n x p, columns ``parameters``) and, with ``base``, "Yb".
 
-    ``base`` (robotspec.dynamics.base_parameters.BaseParameters) gives the base
-    parameters' columns: each is the column of one joint-frame slot (link, kind)
-    or drive parameter after regrouping. ``values`` ({symbol: value}) is
-    substituted first; the symbols left are the coordinates,
-    newton_euler.velocity_symbols / acceleration_symbols and the spec's parameters.
+    One recursion with the joint-frame parameters (Khalil's) as the linear forms'
+    symbols gives their columns; Y's column of a spec-frame parameter is the
+    combination sum_k Y_joint[:, k] T[k, m] through the carry of
+    :func:`spec_frame_bodies` (T the identity for modified DH). ``base``
+    (robotspec.dynamics.base_parameters.BaseParameters) picks Yb's columns: each
+    base parameter is the column of one joint-frame slot (link, kind) or drive
+    parameter. ``values`` ({symbol: value}) is substituted first; the symbols left
+    are the coordinates, newton_euler.velocity_symbols / acceleration_symbols and
+    the spec's parameters.
     """
     frames = joint_frames(spec, values)
     gravity = base_gravity(spec, values)
     qd, qdd = velocity_symbols(spec), acceleration_symbols(spec)
     b = LinearBuilder(prefix)
-    bodies = spec_frame_bodies(spec, parameters, values)
+    slots = {(link.index, kind): sympy.Dummy(f"{kind}{link.index}") for link in spec.links for kind in INERTIAL_NAMES}
+    bodies = {link.index: [LinearForm.of(slots[link.index, kind]) for kind in INERTIAL_NAMES] for link in spec.links}
     drives = {(p.link, p.kind): LinearForm.of(p.symbol) for p in parameters if p.kind in DRIVE_NAMES}
-    outputs = {"Y": coefficient_matrix(linear_tau(b, spec, frames, gravity, bodies, drives, qd, qdd),
-                                       [p.symbol for p in parameters])}
+    forces = linear_tau(b, spec, frames, gravity, bodies, drives, qd, qdd)
+    carried = spec_frame_bodies(spec, parameters, values)
+
+    def column(parameter):
+        if parameter.kind in DRIVE_NAMES:
+            return [f.coefficient(parameter.symbol) for f in forces]
+        body = carried[parameter.link]
+        return [sympy.Add(*(f.coefficient(slots[parameter.link, kind]) * body[k].coefficient(parameter.symbol)
+                            for k, kind in enumerate(INERTIAL_NAMES))) for f in forces]
+
+    def matrix(columns):
+        return sympy.ImmutableMatrix(len(forces), len(columns), lambda r, c: columns[c][r])
+
+    outputs = {"Y": matrix([column(p) for p in parameters])}
     if base is not None:
-        base_bodies, base_drives = {}, {}
-        for parameter in base.parameters:
-            form = LinearForm.of(parameter.symbol)
-            if parameter.kind in DRIVE_NAMES:
-                base_drives[parameter.link, parameter.kind] = form
-            else:
-                body = base_bodies.setdefault(parameter.link, [LinearForm({})] * 10)
-                body[INERTIAL_NAMES.index(parameter.kind)] = form
-        forces = linear_tau(b, spec, frames, gravity, base_bodies, base_drives, qd, qdd)
-        outputs["Yb"] = coefficient_matrix(forces, [p.symbol for p in base.parameters])
+        symbols = {(p.link, p.kind): p.symbol for p in parameters if p.kind in DRIVE_NAMES}
+        outputs["Yb"] = matrix([[f.coefficient(symbols[p.link, p.kind] if p.kind in DRIVE_NAMES
+                                               else slots[p.link, p.kind]) for f in forces]
+                                for p in base.parameters])
     return Program(tuple(b.assignments), outputs)
