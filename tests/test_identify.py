@@ -34,7 +34,7 @@ links:
     d: q2 + 0.1
     mass: 2.0
     com: [0.02, -0.03, 0.1]
-    inertia: {ixx: 0.02, iyy: 0.03, izz: 0.01, ixy: -0.002}
+    inertia: {ixx: 0.02, iyy: 0.025, izz: 0.01, ixy: -0.002}
     limits: [-0.4, 0.4]
     friction: {coulomb: 1.5}
     motor: {inertia: 1e-4, gear_ratio: 20}
@@ -55,7 +55,7 @@ def _reference_robot():
     return ref.SerialRobot([
         ref.SerialLink("R", mass=3.0, com=(0.1, 0.05, 0.2), inertia=inertia(0.05, 0.06, 0.04, 0.001, 0.002, 0.003)),
         ref.SerialLink("P", a=0.3, alpha=-PI / 2, d=0.1, mass=2.0, com=(0.02, -0.03, 0.1),
-                       inertia=inertia(0.02, 0.03, 0.01, -0.002)),
+                       inertia=inertia(0.02, 0.025, 0.01, -0.002)),
         ref.SerialLink("R", a=0.1, alpha=PI / 2, d=0.7, mass=1.0, com=(0.05, 0.0, -0.04),
                        inertia=inertia(0.004, 0.005, 0.003, yz=0.0005)),
     ], convention="modified")
