@@ -2,13 +2,16 @@
 
     python bench/bench_ik.py [--batch 10000] [--repeat 5]
 
+Times are CPU time (time.process_time; a child's user + system time), best of --repeat,
+so that other jobs on the machine inflate them less than wall time.
+
 1. Derivation: the time to derive the closed form (robotspec.ik.closed_form.derive,
    the spec's values substituted) for the PUMA 560, the Stanford arm and the UR5,
    best of --repeat, and the whole `robotspec ik specs/puma560.yaml` command
    (symbolic parameters, start-up included).
 2. Throughput per pose over a batch of seeded random poses (fk of random
    configurations): the generated NumPy ik(T) (one call on the batch), the generated
-   C (a compiled loop timed in C with clock_gettime, when cc exists), and the in-repo
+   C (a compiled loop timed in C with clock_gettime(CLOCK_PROCESS_CPUTIME_ID), when cc exists), and the in-repo
    baseline, the damped-least-squares solver of robotspec.ik.solve run on the batch
    from one seed per pose (which finds one solution, not all). Quoted: IKFast's own
    figure for the PUMA-class arms, about 4 microseconds per pose (OpenRAVE's
@@ -56,9 +59,9 @@ int main(int argc, char **argv)
     long found = 0;
     for (int r = 0; r < repeat; r++) {
         struct timespec a, b;
-        clock_gettime(CLOCK_MONOTONIC, &a);
+        clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &a);
         for (int i = 0; i < n; i++) found += PREFIX_ik(T + 16 * i, q, valid);
-        clock_gettime(CLOCK_MONOTONIC, &b);
+        clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &b);
         double t = (b.tv_sec - a.tv_sec) + 1e-9 * (b.tv_nsec - a.tv_nsec);
         if (t < best) best = t;
     }
@@ -69,11 +72,22 @@ int main(int argc, char **argv)
 
 
 def best_of(function, repeat: int) -> float:
+    """The smallest CPU time (this process) of ``repeat`` calls."""
     times = []
     for _ in range(repeat):
-        start = time.perf_counter()
+        start = time.process_time()
         function()
-        times.append(time.perf_counter() - start)
+        times.append(time.process_time() - start)
+    return min(times)
+
+
+def command_time(command, repeat: int) -> float:
+    """The smallest CPU time of a child process (user + system), from os.wait4."""
+    times = []
+    for _ in range(repeat):
+        process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        _, _, usage = os.wait4(process.pid, 0)
+        times.append(usage.ru_utime + usage.ru_stime)
     return min(times)
 
 
@@ -89,8 +103,8 @@ def derivation(repeat: int) -> None:
         seconds = best_of(lambda: forms.append(derive(exact, task)), repeat)
         print(f"| {name} | {seconds:.2f} | {forms[-1].solutions} |")
     command = [sys.executable, "-m", "robotspec", "ik", str(ROOT / "specs/puma560.yaml")]
-    seconds = best_of(lambda: subprocess.run(command, capture_output=True, check=True), min(repeat, 3))
-    print(f"\nwhole command `robotspec ik specs/puma560.yaml` (symbolic parameters): {seconds:.2f} s\n")
+    seconds = command_time(command, min(repeat, 3))
+    print(f"\nwhole command `robotspec ik specs/puma560.yaml` (symbolic parameters, CPU time): {seconds:.2f} s\n")
 
 
 def throughput(batch: int, repeat: int) -> None:

@@ -341,7 +341,8 @@ def sweep(
     """Sweep the robot through configurations and write a rerun recording (open it with: rerun FILE.rrd).
 
     Sweeps one joint (--joint; the others at --at or home), a path through named configurations (--path), \
-or random samples within the limits (--samples).
+a straight task-space line between two configurations' poses solved by ik (--line), or random samples \
+within the limits (--samples).
 
     The recording shows the links, their frames and the end-effector path in 3D, beside plots of the joint \
 values and the Jacobian's manipulability, determinant and smallest singular value.

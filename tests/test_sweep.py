@@ -386,8 +386,8 @@ def test_limits_are_a_warning_that_stops_without_force(cli, tmp_path):
 
 
 @pytest.mark.parametrize("arguments, message", [
-    ([], "choose what to sweep: --joint NAME, --path A,B or --samples N"),
-    (["--joint", "q1", "--samples", "3"], "choose one of --joint NAME, --path A,B or --samples N (got --joint and --samples)"),
+    ([], "choose what to sweep: --joint NAME, --path A,B, --line A,B or --samples N"),
+    (["--joint", "q1", "--samples", "3"], "choose one of --joint NAME, --path A,B, --line A,B or --samples N (got --joint and --samples)"),
     (["--path", "home,ready", "--at", "home"], "--at does not apply to --path"),
     (["--samples", "3", "--steps", "4"], "--steps does not apply to --samples"),
     (["--joint", "q1", "--spawn", "--connect", "localhost:9876"], "--spawn and --connect both name a viewer"),

@@ -14,9 +14,11 @@ robotspec.ik.closed_form documents it:
 
 Angles are returned in (-pi, pi] (q = pi - ((pi - q) mod 2 pi)). The input T is the
 world pose of the end effector, tool included; base^-1 T tool^-1 is formed first.
-Every expression goes through robotspec.codegen.straightline.ExpressionPrinter, the
-printer of every generated function; only the selections (np.where / if) and the
-clamped square roots are written here.
+Every expression of the closed form goes through
+robotspec.codegen.straightline.ExpressionPrinter, the printer of every generated
+function; written here are only the glue lines: the selections (np.where / if), the
+clamped square roots, the atan2 of a step, cos and sin of a solved angle, and the
+validity flags.
 """
 
 from __future__ import annotations
@@ -66,16 +68,22 @@ class _Writer:
 
     def assign(self, indent: str, expr: sympy.Expr, env: dict, stem: str = "t") -> str:
         """Print ``expr`` (symbols renamed by ``env``) into a new variable; its name."""
-        expr = expr.xreplace(env["subs"])
-        replacements, (reduced,) = sympy.cse([expr], symbols=sympy.numbered_symbols("_cse"), optimizations=None)
+        return self.assign_many(indent, [expr], env, stem)[0]
+
+    def assign_many(self, indent: str, exprs, env: dict, stem: str = "t") -> list[str]:
+        """Print ``exprs`` into new variables, common subexpressions shared (one sympy CSE pass)."""
+        exprs = [sympy.sympify(e).xreplace(env["subs"]) for e in exprs]
+        replacements, reduced = sympy.cse(exprs, symbols=sympy.numbered_symbols("_cse"), optimizations=None)
         names = dict(env["names"])
         for symbol, sub in replacements:
             local = self.name("t")
             names[symbol] = local
             self.line(indent, local, ExpressionPrinter(self.lang, names)(sub))
-        target = self.name(stem)
-        self.line(indent, target, ExpressionPrinter(self.lang, names)(reduced))
-        return target
+        targets = []
+        for expr in reduced:
+            targets.append(self.name(stem))
+            self.line(indent, targets[-1], ExpressionPrinter(self.lang, names)(expr))
+        return targets
 
     def line(self, indent: str, target: str, text: str) -> None:
         if self.numpy:
@@ -159,19 +167,17 @@ class _Writer:
         item = order[index]
         if isinstance(item, Definition):
             used = self.used_after(index)
-            for symbol, expr in zip(item.symbols, item.exprs):
-                if symbol not in used:
-                    continue
-                name = self.assign(indent, expr, env, "w")
+            kept = [(s, e) for s, e in zip(item.symbols, item.exprs) if s in used]
+            names = self.assign_many(indent, [e for _, e in kept], env, "w")
+            for (symbol, _), name in zip(kept, names):
                 env = self.known(env, symbol, name, False, indent)
             self.emit(index + 1, path, env, valid, values, indent)
             return
         step: Step = item
         angle = step.coordinate in _angles(self.form)
         if step.kind == "pair":
-            options = []
-            for s, c, d in step.options:
-                options.append([self.assign(indent, d, env), self.assign(indent, s, env), self.assign(indent, c, env)])
+            flat = self.assign_many(indent, [x for s, c, d in step.options for x in (d, s, c)], env)
+            options = [flat[i:i + 3] for i in range(0, len(flat), 3)]
             chosen = [self.name("d"), self.name("sn"), self.name("cs")]
             self.mutable.update(chosen)
             self.select(indent, chosen, options)
@@ -181,7 +187,8 @@ class _Writer:
                       {**values, step.coordinate: value}, indent)
             return
         if step.kind == "linear":
-            options = [[self.assign(indent, a, env), self.assign(indent, e, env)] for a, e in step.options]
+            flat = self.assign_many(indent, [x for a, e in step.options for x in (a, e)], env)
+            options = [flat[i:i + 2] for i in range(0, len(flat), 2)]
             chosen = [self.name("a"), self.name("e")]
             self.mutable.update(chosen)
             self.select(indent, chosen, options)
@@ -190,7 +197,7 @@ class _Writer:
             self.emit(index + 1, path, self.known(env, step.coordinate, value, angle, indent, index), valid,
                       {**values, step.coordinate: value}, indent)
             return
-        a, b, e = (self.assign(indent, x, env) for x in step.coefficients)
+        a, b, e = self.assign_many(indent, list(step.coefficients), env)
         if step.kind == "single":
             disc = self.name("disc")
             self.line(indent, disc, f"{a}*{a} + {b}*{b} - {e}*{e}")

@@ -3,8 +3,6 @@ as text, LaTeX, Markdown or JSON (docs/output.md, "ik")."""
 
 from __future__ import annotations
 
-import math
-
 import sympy
 from rich.text import Text
 
@@ -87,7 +85,7 @@ def _step_lines(step: Step, index: int, show: _Show) -> list[str]:
         if len(step.options) > 1:
             lines.append(f"     {len(step.options) - 1} more such pair(s), used where |D| is larger: "
                          + "; ".join(f"D = {show(o[2])}" for o in step.options[1:]))
-        lines.append(f"     degenerates where every D = 0")
+        lines.append("     degenerates where every D = 0")
     elif step.kind == "single":
         a, b, e = step.coefficients
         plus, minus = WORDS.get(step.role, ("+", "-"))
@@ -134,10 +132,7 @@ def derivation_sections(form: ClosedForm, show: _Show) -> list[tuple[str, list[s
     for item in form.order:
         if isinstance(item, Definition):
             lines.append(f"{index}. {DEFINITIONS[item.kind]}")
-            if item.kind == "wrist_centre":
-                lines += [f"     {s.name} = {show(e)}" for s, e in zip(item.symbols, item.exprs)]
-            else:
-                lines += [f"     {s.name} = {show(e)}" for s, e in zip(item.symbols, item.exprs)]
+            lines += [f"     {s.name} = {show(e)}" for s, e in zip(item.symbols, item.exprs)]
         else:
             lines += _step_lines(item, index, show)
         index += 1
