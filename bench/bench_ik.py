@@ -93,15 +93,16 @@ def command_time(command, repeat: int) -> float:
 
 def derivation(repeat: int) -> None:
     print("## Derivation (the spec's values; best of", repeat, "runs)\n")
-    print("| robot | derive s | solutions |")
-    print("|---|---|---|")
+    print("| robot | derive s, first run | derive s, best (sympy's caches warm) | solutions |")
+    print("|---|---|---|---|")
     for name in ROBOTS:
         spec = load_spec(ROOT / "specs" / f"{name}.yaml")
         exact, _, _ = exact_spec(spec, spec.parameter_values())
         task = ("vx", "vy", "vz", "wx", "wy", "wz")
         forms = []
+        first = best_of(lambda: forms.append(derive(exact, task)), 1)
         seconds = best_of(lambda: forms.append(derive(exact, task)), repeat)
-        print(f"| {name} | {seconds:.2f} | {forms[-1].solutions} |")
+        print(f"| {name} | {first:.2f} | {seconds:.2f} | {forms[-1].solutions} |")
     command = [sys.executable, "-m", "robotspec", "ik", str(ROOT / "specs/puma560.yaml")]
     seconds = command_time(command, min(repeat, 3))
     print(f"\nwhole command `robotspec ik specs/puma560.yaml` (symbolic parameters, CPU time): {seconds:.2f} s\n")

@@ -6,19 +6,23 @@ that what comes before it is computed once. Each step is printed as
 robotspec.ik.closed_form documents it:
 
 - pair: for each kept pair (S, C, D); the one with the largest |D| gives
-  q = atan2(S D, C D);
-- single: q = atan2(b, a) + sigma atan2(sqrt(max(a^2 + b^2 - e^2, 0)), e); the branch is
-  valid where a^2 + b^2 - e^2 >= -TOLERANCE (a^2 + b^2 + e^2);
+  (cos q, sin q) = sign(D) (C, S)/sqrt(S^2 + C^2) (Cramer's C/D, S/D normalized),
+  q = atan2(sin q, cos q);
+- single: q = atan2(b, a) + sigma atan2(r, e), r = sqrt(max(a^2 + b^2 - e^2, 0)), written
+  without trigonometry as cos q = (a e - sigma b r)/(a^2 + b^2), sin q =
+  (b e + sigma a r)/(a^2 + b^2) (the angle-sum formulas), q = atan2(sin q, cos q); the
+  branch is valid where a^2 + b^2 - e^2 >= -TOLERANCE (a^2 + b^2 + e^2); where
+  a = b = 0 the joint is free and q = 0;
 - linear: d = -e/a with the largest |a| of the kept equations;
 - quadratic: d = (-b + sigma sqrt(max(b^2 - 4 a e, 0)))/(2a), valid likewise.
 
-Angles are returned in (-pi, pi] (q = pi - ((pi - q) mod 2 pi)). The input T is the
+cos q and sin q of a solved angle are those of its step, not recomputed. Angles are
+returned in (-pi, pi] (atan2's -pi moved to pi). The input T is the
 world pose of the end effector, tool included; base^-1 T tool^-1 is formed first.
 Every expression of the closed form goes through
 robotspec.codegen.straightline.ExpressionPrinter, the printer of every generated
 function; written here are only the glue lines: the selections (np.where / if), the
-clamped square roots, the atan2 of a step, cos and sin of a solved angle, and the
-validity flags.
+clamped square roots, a step's cos, sin and atan2, and the validity flags.
 """
 
 from __future__ import annotations
@@ -93,14 +97,20 @@ class _Writer:
         else:
             self.lines.append(f"{indent}const double {target} = {text};")
 
-    def known(self, env: dict, symbol: sympy.Symbol, name: str, angle: bool, indent: str, index: int = -1) -> dict:
-        """``env`` with ``symbol`` named; an angle's cos and sin computed once, where the
-        items after ``index`` use them."""
+    def known(self, env: dict, symbol: sympy.Symbol, name: str, angle: bool, indent: str, index: int = -1,
+              trig: tuple[str, str] | None = None) -> dict:
+        """``env`` with ``symbol`` named; an angle's cos and sin: ``trig`` (their names, computed
+        by the step) or computed here, where the items after ``index`` use them."""
         env = {"subs": dict(env["subs"]), "names": dict(env["names"])}
         stand_in = sympy.Symbol(name)
         env["names"][stand_in] = name
         env["subs"][symbol] = stand_in
-        if angle:
+        if trig is not None:
+            for function, local in zip((sympy.cos, sympy.sin), trig):
+                local_symbol = sympy.Symbol(local)
+                env["names"][local_symbol] = local
+                env["subs"][function(symbol)] = local_symbol
+        elif angle:
             module = "np." if self.numpy else ""
             later = self.trig_after(index)
             for function in (sympy.cos, sympy.sin):
@@ -145,6 +155,13 @@ class _Writer:
                 assignments = " ".join(f"{t} = {v};" for t, v in zip(chosen, option))
                 self.lines.append(f"{indent}if (fabs({option[0]}) > fabs({chosen[0]})) {{ {assignments} }}")
 
+    def guarded(self, indent: str, target: str, value: str, condition: str, otherwise: str) -> None:
+        """target = value where condition holds, else otherwise (np.where / ?:)."""
+        if self.numpy:
+            self.line(indent, target, f"np.where({condition}, {value}, {otherwise})")
+        else:
+            self.line(indent, target, f"({condition}) ? {value} : {otherwise}")
+
     def clamp_sqrt(self, indent: str, disc: str) -> str:
         root = self.name("r")
         self.line(indent, root, f"np.sqrt(np.maximum({disc}, 0.0))" if self.numpy else f"sqrt(fmax({disc}, 0.0))")
@@ -181,10 +198,18 @@ class _Writer:
             chosen = [self.name("d"), self.name("sn"), self.name("cs")]
             self.mutable.update(chosen)
             self.select(indent, chosen, options)
+            d, s, c = chosen
+            norm, cosine, sine = self.name("n"), self.name("c"), self.name("s")
+            root = "np.sqrt" if self.numpy else "sqrt"
+            self.line(indent, norm, f"{root}({s}*{s} + {c}*{c})")
+            scale = self.name("k")
+            self.guarded(indent, scale, f"1.0/{norm}", f"{d} >= 0.0", f"-1.0/{norm}")
+            self.guarded(indent, cosine, f"{c}*{scale}", f"{norm} > 0.0", "1.0")
+            self.guarded(indent, sine, f"{s}*{scale}", f"{norm} > 0.0", "0.0")
             value = self.name("q")
-            self.line(indent, value, f"{'np.' if self.numpy else ''}atan2({chosen[1]}*{chosen[0]}, {chosen[2]}*{chosen[0]})")
-            self.emit(index + 1, path, self.known(env, step.coordinate, value, angle, indent, index), valid,
-                      {**values, step.coordinate: value}, indent)
+            self.line(indent, value, f"{'np.' if self.numpy else ''}atan2({sine}, {cosine})")
+            self.emit(index + 1, path, self.known(env, step.coordinate, value, angle, indent, index, (cosine, sine)),
+                      valid, {**values, step.coordinate: value}, indent)
             return
         if step.kind == "linear":
             flat = self.assign_many(indent, [x for a, e in step.options for x in (a, e)], env)
@@ -204,12 +229,17 @@ class _Writer:
             ok = self.validity(indent, disc, [a, b, e], valid)
             root = self.clamp_sqrt(indent, disc)
             module = "np." if self.numpy else ""
-            base = self.name("t")
-            self.line(indent, base, f"{module}atan2({b}, {a})")
+            size = self.name("den")
+            self.line(indent, size, f"{a}*{a} + {b}*{b}")
             for sign in (1, -1):
+                plus, minus = ("+", "-") if sign > 0 else ("-", "+")
+                cosine, sine = self.name("c"), self.name("s")
+                self.guarded(indent, cosine, f"({a}*{e} {minus} {b}*{root})/{size}", f"{size} > 0.0", "1.0")
+                self.guarded(indent, sine, f"({b}*{e} {plus} {a}*{root})/{size}", f"{size} > 0.0", "0.0")
                 value = self.name("q")
-                self.line(indent, value, f"{base} {'+' if sign > 0 else '-'} {module}atan2({root}, {e})")
-                self.emit(index + 1, path + (sign,), self.known(env, step.coordinate, value, angle, indent, index), ok,
+                self.line(indent, value, f"{module}atan2({sine}, {cosine})")
+                self.emit(index + 1, path + (sign,),
+                          self.known(env, step.coordinate, value, angle, indent, index, (cosine, sine)), ok,
                           {**values, step.coordinate: value}, indent)
             return
         disc = self.name("disc")
@@ -228,7 +258,7 @@ class _Writer:
         for j, q in enumerate(self.coordinates):
             value = values[q]
             if self.angles[j]:
-                value = f"_wrap({value})"
+                value = f"_wrap({value})"  # atan2's -pi to pi
             if self.numpy:
                 self.lines.append(f"{indent}q[:, {k}, {j}] = {value}")
             else:
@@ -290,7 +320,8 @@ def numpy_source(form: ClosedForm, base, tool, header: bool = True) -> str:
         out += ['"""' + _doc(form, "numpy") + '"""', ""]
     out += ["import numpy as np", "", f"COORDINATES = {shape.coordinates!r}", f"SOLUTIONS = {k}",
             f"BRANCHES = {tuple(_branch_names(form))!r}", "", "",
-            "def _wrap(q):", '    """Angles into (-pi, pi]."""', "    return np.pi - np.mod(np.pi - q, 2.0*np.pi)", "", "",
+            "def _wrap(q):", '    """atan2\'s [-pi, pi] into (-pi, pi]."""', "    return np.where(q <= -np.pi, q + 2.0*np.pi, q)", "",
+            "",
             "def ik(T):",
             '    """Every closed-form solution reaching the pose T ((4, 4) or (N, 4, 4), world frame, tool included).',
             "",
@@ -329,9 +360,8 @@ def c_source(form: ClosedForm, base, tool, prefix: str | None = None, header_nam
               f"#define {prefix.upper()}_IK_SOLUTIONS {k}", f"#define {prefix.upper()}_IK_COORDINATES {n}", "",
               f"{signature};", "", f"#endif /* {prefix.upper()}_IK_H */", ""]
     source = ["#include <math.h>", *([f'#include "{header_name}"'] if header_name else []), "",
-              "static double wrap_angle(double q)", "{",
-              "    const double pi = 3.141592653589793;",
-              "    double r = fmod(pi - q, 2.0*pi);", "    if (r < 0.0) r += 2.0*pi;", "    return pi - r;", "}",
+              "static double wrap_angle(double q)  /* atan2's [-pi, pi] into (-pi, pi] */", "{",
+              "    const double pi = 3.141592653589793;", "    return q <= -pi ? q + 2.0*pi : q;", "}",
               "", signature, "{", "    int found = 0;"]
     source += [line.replace("_wrap(", "wrap_angle(").replace("atan2(", "atan2(") for line in writer.lines]
     source += ["    return found;", "}", ""]
