@@ -94,6 +94,17 @@ class Mimic:
 
 
 @dataclass(frozen=True)
+class PointSpringData:
+    """A robotspec point spring: ``point`` in link ``link``'s frame, ``anchor`` in the world frame."""
+
+    name: str
+    link: str
+    point: tuple
+    anchor: tuple
+    k: float
+
+
+@dataclass(frozen=True)
 class UrdfJoint:
     """One <joint>; ``origin`` is the exact 4x4 Origin(xyz, rpy), ``axis`` a unit vector."""
 
@@ -112,6 +123,7 @@ class UrdfJoint:
     mimic: Mimic | None
     where: Located
     motor: tuple | None = None     # robotspec extension <robotspec_motor inertia gear_ratio/>
+    friction_terms: tuple = ()     # robotspec extension <robotspec_friction viscous offset smooth/>: ((key, value),)
     spring: tuple | None = None    # robotspec extension <robotspec_spring k rest/>
 
     @property
@@ -136,6 +148,7 @@ class UrdfRobot:
     parent_joint: dict = field(repr=False)
     children: dict = field(repr=False)
     gravity: tuple | None = None   # robotspec extension <robotspec_gravity xyz/>
+    point_springs: tuple = ()      # robotspec extension <robotspec_point_spring name link point anchor k/>
 
     def chain(self, link: str) -> list[UrdfJoint]:
         """The joints from the root down to ``link``, root first."""
@@ -176,7 +189,8 @@ class _Element:
 
     def describe(self) -> str:
         name = self.attrib.get("name")
-        return f'<{self.tag} name="{name}">' if name is not None else f"<{self.tag}>"
+        tag = printable(self.tag)
+        return f'<{tag} name="{printable(name)}">' if name is not None else f"<{tag}>"
 
 
 def _parse_xml(data: bytes, path: str) -> _Element:
@@ -370,9 +384,19 @@ class _Reader:
         gravity = None
         for element in root.find_all("robotspec_gravity"):
             gravity = self.triple(element, "xyz")
+        springs = []
+        for element in root.find_all("robotspec_point_spring"):
+            link = element.attrib.get("link", "")
+            if link not in links:
+                self.error(element, f"link '{link}' is not a link{_suggest(link, links)}")
+            point, anchor = self.triple(element, "point"), self.triple(element, "anchor")
+            k = self.number(element, "k", required=True)
+            springs.append(PointSpringData(element.attrib.get("name") or f"spring{len(springs) + 1}", link,
+                                           point, anchor, k))
         self.fail()
         return UrdfRobot(name=name, path=self.path, links=links, joints=joints, root=roots[0], snapped=self.snapped,
-                         parent_joint=parent_joint, children=children, gravity=gravity)
+                         parent_joint=parent_joint, children=children, gravity=gravity,
+                         point_springs=tuple(springs))
 
     def check_mimic(self, joint: UrdfJoint, joints) -> None:
         seen, current = [joint.name], joint
@@ -493,11 +517,18 @@ class _Reader:
         motor = spring = None
         for element_ in element.find_all("robotspec_motor"):
             motor = (self.number(element_, "inertia", required=True), self.number(element_, "gear_ratio", 1.0))
+        friction_terms = []
+        for element_ in element.find_all("robotspec_friction"):
+            for key in ("viscous", "offset", "smooth"):
+                if key in element_.attrib:
+                    friction_terms.append((key, self.number(element_, key)))
         for element_ in element.find_all("robotspec_spring"):
             spring = (self.number(element_, "k", required=True), self.number(element_, "rest", 0.0))
         if None in ends.values() or None in (motor or ()) or None in (spring or ()):
             return None
-        return UrdfJoint(motor=motor, spring=spring, name=name, kind=kind, parent=ends["parent"], child=ends["child"], xyz=xyz, rpy=rpy,
+        if any(value is None for _, value in friction_terms):
+            return None
+        return UrdfJoint(motor=motor, spring=spring, friction_terms=tuple(friction_terms), name=name, kind=kind, parent=ends["parent"], child=ends["child"], xyz=xyz, rpy=rpy,
                          axis=axis, limits=limits, velocity=velocity, effort=effort, damping=damping,
                          friction=friction, mimic=mimic, where=Located(element.line, element.col, element.describe()))
 
@@ -637,7 +668,7 @@ def identifier(name: str, taken) -> str:
 
 
 class YamlLines:
-    """YAML lines, each with the URDF line it comes from (1 for the header)."""
+    """YAML lines, each with where in the URDF it comes from: a :class:`Located` element or a line (1)."""
 
     def __init__(self):
         self.lines: list[str] = []
@@ -695,7 +726,8 @@ def number_text(value: float) -> str:
 
 def joint_lines(joint: UrdfJoint) -> list[str]:
     """The spec lines a moving joint adds to its link beyond geometry and inertia (4-space indent):
-    limits, damping, the robotspec extensions, and a comment keeping velocity, effort, friction."""
+    limits, damping, ``<dynamics friction>`` as the Coulomb friction (with robotspec_friction's
+    viscous, offset, smooth), the robotspec extensions, and a comment keeping velocity and effort."""
     lines = []
     if joint.limits is not None:
         lines.append(f"    limits: [{number_text(joint.limits[0])}, {number_text(joint.limits[1])}]")
@@ -705,10 +737,13 @@ def joint_lines(joint: UrdfJoint) -> list[str]:
         lines.append(f"    motor: {{inertia: {number_text(joint.motor[0])}, gear_ratio: {number_text(joint.motor[1])}}}")
     if joint.spring is not None:
         lines.append(f"    spring: {{k: {number_text(joint.spring[0])}, rest: {number_text(joint.spring[1])}}}")
-    kept = [f"{key} {number_text(value)}" for key, value in (("velocity", joint.velocity), ("effort", joint.effort),
-                                                             ("friction", joint.friction)) if value is not None]
+    terms = (([("coulomb", joint.friction)] if joint.friction else []) + list(joint.friction_terms))
+    if any(key != "smooth" for key, _ in terms):
+        lines.append("    friction: {" + ", ".join(f"{key}: {number_text(value)}" for key, value in terms) + "}")
+    kept = [f"{key} {number_text(value)}" for key, value in (("velocity", joint.velocity), ("effort", joint.effort))
+            if value is not None]
     if kept:
-        lines.append(f"    # URDF {joint.name}: " + ", ".join(kept))
+        lines.append(f"    # URDF {printable(joint.name)}: " + ", ".join(kept))
     return lines
 
 
@@ -725,6 +760,20 @@ def inertial_lines(inertial: Inertial) -> list[str]:
 def _zero_noise(value: float) -> float:
     """Rotation noise below 1e-15 (products with cos(pi/2) = 6e-17) is zero."""
     return 0.0 if abs(value) < 1e-15 else float(value)
+
+
+def point_spring_lines(robot: UrdfRobot, body: dict, to_body) -> list[str]:
+    """The spec's ``springs`` section: each point carried into its body's frame by ``to_body(link)`` (4x4)."""
+    if not robot.point_springs:
+        return []
+    lines = ["springs:"]
+    for spring in robot.point_springs:
+        point = to_body(spring.link) @ np.array([*spring.point, 1.0])
+        lines += [f"  - name: {quote(spring.name)}", f"    link: {quote(body[spring.link])}",
+                  f"    point: [{', '.join(number_text(_zero_noise(v)) for v in point[:3])}]",
+                  f"    anchor: [{', '.join(number_text(v) for v in spring.anchor)}]",
+                  f"    k: {number_text(spring.k)}"]
+    return lines
 
 
 def gravity_line(robot: UrdfRobot) -> list[str]:
@@ -782,7 +831,7 @@ def spec_document(robot: UrdfRobot, tip: str | None = None) -> SpecDocument:
     if tip is None:
         tip = robot.default_tip()
         moving = sum(j.moving for j in robot.chain(tip))
-        notes.append(f"end effector: link '{tip}', the leaf of the longest chain ({moving} moving joints); "
+        notes.append(f"end effector: link '{printable(tip)}', the leaf of the longest chain ({moving} moving joints); "
                      "choose another with --tip LINK")
     elif tip not in robot.links:
         raise SpecError([Diagnostic(path, 1, 1, f"--tip '{tip}' is not a link of {robot.name}"
@@ -803,7 +852,7 @@ def spec_document(robot: UrdfRobot, tip: str | None = None) -> SpecDocument:
             names[joint.name] = identifier(joint.name, taken)
             taken.add(names[joint.name])
             if names[joint.name] != joint.name:
-                notes.append(f"joint '{joint.name}': coordinate named {names[joint.name]} (a valid identifier)")
+                notes.append(f"joint '{printable(joint.name)}': coordinate named {names[joint.name]} (a valid identifier)")
     mimics = any(joint.mimic is not None for joint in order)
     parts = bodies.parts
     base_mass = sum(inertial.mass for inertial, _ in parts.get("", []))
@@ -814,7 +863,7 @@ def spec_document(robot: UrdfRobot, tip: str | None = None) -> SpecDocument:
                      f"{SNAP_TOLERANCE:g} of 0 or a multiple of pi/2 to exact values")
 
     out = YamlLines()
-    out.add(f"# {robot.name}: converted from {os.path.basename(path)} by robotspec convert.")
+    out.add(f"# {printable(robot.name)}: converted from {printable(os.path.basename(path))} by robotspec convert.")
     for note in notes:
         out.add(f"# {note}")
     out.add("robotspec: 1")
@@ -827,7 +876,7 @@ def spec_document(robot: UrdfRobot, tip: str | None = None) -> SpecDocument:
     out.add("links:")
     previous = ""
     for joint in order:
-        line = joint.where.line
+        line = joint.where
         parent = body[joint.parent]
         origin = _clean(weld[joint.parent] * joint.origin)
         out.add(f"  - name: {quote(joint.child)}", line)
@@ -847,17 +896,20 @@ def spec_document(robot: UrdfRobot, tip: str | None = None) -> SpecDocument:
         inertial = lump(parts.get(joint.child, []))
         if inertial is not None:
             for text in inertial_lines(inertial):
-                out.add(text, robot.links[joint.child].where.line)
+                out.add(text, robot.links[joint.child].where)
         for text in joint_lines(joint):
             out.add(text, line)
         previous = joint.child
     tip_body = body[tip]
     if tip_body != order[-1].child:
-        out.add(f"end_effector: {quote(tip_body)}", robot.links[tip].where.line)
+        out.add(f"end_effector: {quote(tip_body)}", robot.links[tip].where)
     if weld[tip] != sympy.eye(4):
         tool = weld[tip]
         out.add(f"tool: {{xyz: {vector_text(tool[:3, 3])}, rpy: {vector_text(rpy_from_rotation(tool[:3, :3]))}}}",
-                robot.links[tip].where.line)
+                robot.links[tip].where)
+    for text in point_spring_lines(robot, body, lambda link: np.array(sympy.Matrix(weld[link]).evalf(17).tolist(),
+                                                                        dtype=float)):
+        out.add(text)
     return SpecDocument("\n".join(out.lines) + "\n", tuple(out.sources), tuple(notes), tip,
                         tuple(names[j.name] for j in order if j.mimic is None))
 
@@ -893,8 +945,11 @@ def loads_urdf(data: bytes | str, path: str = "<urdf>", tip: str | None = None):
     document = spec_document(robot, tip)
 
     def relocate(diagnostic: Diagnostic) -> Diagnostic:
-        line = document.source_lines[min(diagnostic.line, len(document.source_lines)) - 1]
-        return replace(diagnostic, path=path, line=line, col=1)
+        source = document.source_lines[min(max(diagnostic.line, 1), len(document.source_lines)) - 1]
+        if isinstance(source, Located):
+            return replace(diagnostic, path=path, line=source.line, col=source.col,
+                           message=f"{source.element}: {diagnostic.message}")
+        return replace(diagnostic, path=path, line=source, col=1)
 
     try:
         spec = loads_spec(document.text, path)
@@ -929,7 +984,14 @@ def load_urdf(path: str | os.PathLike, tip: str | None = None):
 
 
 def _clip(text: str, width: int = 40) -> str:
+    text = printable(text)
     return text if len(text) <= width else text[:width] + "..."
+
+
+def printable(text: str) -> str:
+    """``text`` with every control, non-ASCII and quote character escaped as in JSON (a name from an
+    untrusted file reaches a terminal, a YAML comment or an XML comment as one inert line)."""
+    return json.dumps(str(text), ensure_ascii=True)[1:-1].replace("--", "-\\u002d")
 
 
 def _stem(path: str) -> str:
