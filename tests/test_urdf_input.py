@@ -218,13 +218,21 @@ def test_what_the_spec_loader_finds_is_reported_at_the_urdf_element():
     assert (warning.path, warning.line) == ("bad.urdf", 3) and warning.message.startswith('<link name="b">: ')
 
 
-@pytest.mark.parametrize("name", sorted(HOSTILE_CASES) + ["double_pendulum.urdf"])
-def test_every_command_refuses_or_answers_on_urdf(name, tmp_path):
-    """The hostile corpus's driver (tests/test_hostile.py: every command in one subprocess, exit 0 or 2,
-    no traceback, a timeout) on each hostile URDF (refused at its line) and on a valid one."""
+@pytest.fixture(scope="module")
+def corpus_reports(tmp_path_factory):
+    """The hostile corpus's driver (tests/test_hostile.py: every command, in one subprocess with a timeout)
+    on every hostile URDF and on a valid one."""
     from test_hostile import run_all
+    tmp = tmp_path_factory.mktemp("urdf-corpus")
+    paths = [HOSTILE / name for name in sorted(HOSTILE_CASES)] + [URDFS / "double_pendulum.urdf"]
+    return run_all(paths, tmp)
+
+
+@pytest.mark.parametrize("name", sorted(HOSTILE_CASES) + ["double_pendulum.urdf"])
+def test_every_command_refuses_or_answers_on_urdf(name, corpus_reports):
+    """Exit 0 or 2, no traceback; a hostile URDF refused by every command at its line."""
     path = HOSTILE / name if name in HOSTILE_CASES else URDFS / name
-    report = run_all(path, tmp_path)
+    report = corpus_reports[str(path)]
     assert report["loads"] == (name not in HOSTILE_CASES)
     for result in report["results"]:
         assert result["status"] in (0, 2) and "Traceback" not in result["stderr"], (result["command"], result["stderr"])
