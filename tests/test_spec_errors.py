@@ -146,9 +146,10 @@ CASES = [
     ("huge-integer-power", GOOD_HEAD + "links:\n  - joint: R\n    a: (2**64)**64\n", "larger than 1e+50", 6, 8),
     # expansion: a power of a sum is bounded by the terms it expands to
     ("expansion", "robotspec: 1\nconvention: standard\nparameters: {a: null, b: null, c: null, d: null, e: null, f: null}\n"
-     "links:\n  - joint: R\n    a: (a+b+c+d+e+f)**64\n", "expands to more than 100 terms", 6, 8),
+     "links:\n  - joint: R\n    a: (a+b+c+d+e+f)**64\n", "expands to more than 24 terms", 6, 8),
     ("expansion-product", GOOD_HEAD + "links:\n  - joint: R\n    a: (l1 + l2)**8 * (l1 - l2)**8 * (l1 + m1)**8\n",
-     "expands to more than 100 terms", 6, 8),
+     "expands to more than 24 terms", 6, 8),
+    ("expansion-bound", GOOD_HEAD + "links:\n  - joint: R\n    a: (l1 + l2)**24\n", "expands to more than 24 terms", 6, 8),
     ("nested-deep", GOOD_HEAD + "links:\n  - joint: R\n    a: " + "sin(" * 40 + "l1" + ")" * 40 + "\n",
      "nested more than 32 levels deep", 6, None),
     # the coordinates enter the DH rows smoothly: no division by them, roots, log, tan, asin, acos, atan2
@@ -384,3 +385,15 @@ def test_magnitude_bound_holds():
         for a, b in itertools.product([-3, -1.2, 0, 0.7, 3], [-2, -0.4, 0, 1.1, 2]):
             assert abs(numeric_value(expr, {q1: a, q2: b, l: 1.5})) <= bound * (1 + 1e-12), (text, a, b)
     assert magnitude_bound(parse_expression("exp(exp(q1))", names), {q1: 10.0}) == math.inf
+
+
+def test_the_expansion_bound_is_exact(cli, write_spec):
+    """(l1 + l2)**23 has 24 terms and loads; **24 (25 terms) is refused above; the count is the multinomial one."""
+    import sympy
+
+    from robotspec.spec.expr import expanded_terms
+    assert cli("validate", write_spec(GOOD_HEAD + "links:\n  - joint: R\n    a: (l1 + l2)**23\n")).status == 0
+    a, b, c = sympy.symbols("a b c")
+    for expr in ((a + b + c)**5, (a + b)**3 * (a - c)**2, (a + 2*b)**4 + c*(a + b)):
+        assert expanded_terms(expr, 10**6) >= len(sympy.Add.make_args(sympy.expand(expr)))
+    assert expanded_terms((a + b + c)**5, 10**6) == len(sympy.Add.make_args(sympy.expand((a + b + c)**5))) == 21

@@ -14,7 +14,8 @@ from collections.abc import Iterable, Mapping
 import sympy
 
 from robotspec.spec.errors import Diagnostic, RobotspecError, SpecError
-from robotspec.spec.expr import MAX_MAGNITUDE, CONSTANTS, ExpressionError, magnitude_bound, numeric_value, parse_expression
+from robotspec.spec.expr import (CONSTANTS, MAX_MAGNITUDE, SPEC_MAX_TERMS, ExpressionError, magnitude_bound,
+                                  numeric_value, parse_expression)
 from robotspec.spec.loader import RobotSpec, check_finite
 
 
@@ -30,7 +31,7 @@ def parse_value(spec: RobotSpec, text: str, what: str,
     are put in: ``--at q1=1/(l - 1)`` with l = 1 is refused here.
     """
     try:
-        value = parse_expression(text, _parameter_names(spec))
+        value = parse_expression(text, _parameter_names(spec), SPEC_MAX_TERMS)
         numeric_value(value, spec.parameter_values(overrides))
     except ExpressionError as exc:
         raise RobotspecError(f"{what}: {exc}") from None

@@ -50,7 +50,8 @@ MAX_TEXT = 2000          # characters in one expression
 MAX_EXPONENT = 64        # |n| in x**n
 MAX_INTEGER_DIGITS = 60  # digits of an integer literal
 MAX_DEPTH = 32           # nesting of the syntax tree (operators, calls, parentheses)
-MAX_TERMS = 100          # terms of the fully expanded expression (expanded_terms)
+MAX_TERMS = 100          # terms of the fully expanded expression (expanded_terms), any text read back
+SPEC_MAX_TERMS = 24      # the same for a spec's own expressions, which every derivation multiplies out
 MAX_MAGNITUDE = 1e50     # |value| of any number or computed part
 
 
@@ -105,7 +106,8 @@ _BINARY = {
 }
 
 
-def parse_expression(text: str | int | float, names: Mapping[str, sympy.Symbol]) -> sympy.Expr:
+def parse_expression(text: str | int | float, names: Mapping[str, sympy.Symbol],
+                     max_terms: int = MAX_TERMS) -> sympy.Expr:
     """Parse ``text`` into a sympy expression whose free names are all in ``names``.
 
     >>> q1 = sympy.Symbol("q1")
@@ -115,9 +117,9 @@ def parse_expression(text: str | int | float, names: Mapping[str, sympy.Symbol])
     pi/2
     """
     result = _parse(text, names)
-    terms = expanded_terms(result)
-    if terms > MAX_TERMS:
-        raise ExpressionError(f"'{text}' expands to more than {MAX_TERMS} terms; "
+    terms = expanded_terms(result, max_terms)
+    if terms > max_terms:
+        raise ExpressionError(f"'{text}' expands to more than {max_terms} terms; "
                               "expected a smaller expression (write the sum out, or use a parameter)")
     try:
         numeric_value(result)

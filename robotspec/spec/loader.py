@@ -23,7 +23,7 @@ import sympy
 import yaml
 
 from robotspec.spec.errors import Diagnostic, SpecError
-from robotspec.spec.expr import ExpressionError, name_problem, numeric_value, parse_expression, unsmooth_part
+from robotspec.spec.expr import SPEC_MAX_TERMS, ExpressionError, name_problem, numeric_value, parse_expression, unsmooth_part
 from robotspec.spec.transforms import rotation_transform, rpy_transform
 
 FORMAT_VERSION = 1
@@ -515,7 +515,7 @@ class _Loader:
             self.error(node, f"{what} is empty; expected an expression")
             return None
         try:
-            result = parse_expression(value, self.names if names is None else names)
+            result = parse_expression(value, self.names if names is None else names, SPEC_MAX_TERMS)
         except ExpressionError as exc:
             self.error(node, f"{what}: {exc}", exc.col if _is_plain(node) else 0)
             return None

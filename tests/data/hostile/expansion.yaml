@@ -1,4 +1,4 @@
-# expect: 7:8 expands to more than 100 terms
+# expect: 7:8 expands to more than 24 terms
 robotspec: 1
 convention: standard
 parameters: {a: null, b: null, c: null, d: null, e: null, f: null}
