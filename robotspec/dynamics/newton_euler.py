@@ -185,7 +185,7 @@ def joint_frames(spec: RobotSpec, values: Mapping | None = None) -> tuple[JointF
     carry: dict[int, list] = {0: []}   # constant factors from a link's last joint frame to its frame
     frame_of: dict[int, int] = {0: 0}  # the joint frame a link's frame hangs on
     virtual = len(spec.links)
-    for link in _tree(spec):
+    for link in _order(spec.links):
         factors = joint_factors(spec, link)
         moving = [k for k, f in enumerate(factors) if moves(f, coordinates)]
         own = joint_factor(spec, link)
@@ -265,17 +265,6 @@ def _frame(link, index, parent, factor, alpha, a, theta, d, rates, mass, com, in
                        tuple(sympy.expand(e) for e in body), tuple(sympy.expand(e) for e in centroid), motor,
                        damping, spring, fixed, friction)
     return _substitute(frame, values) if values else frame
-
-
-def _tree(spec: RobotSpec) -> list:
-    """The links, parents before children."""
-    done, order, pending = {0}, [], list(spec.links)
-    while pending:
-        ready = [link for link in pending if link.parent in done]
-        order += ready
-        done |= {link.index for link in ready}
-        pending = [link for link in pending if link.index not in done]
-    return order
 
 
 def _substitute(frame: JointFrame, values: Mapping) -> JointFrame:
@@ -462,8 +451,8 @@ def _rotate_plane(b, J, c, s, axes):
     return out
 
 
-def _order(frames: Sequence[JointFrame]) -> list[JointFrame]:
-    """Parents before children."""
+def _order(frames: Sequence) -> list:
+    """Parents before children (joint frames or links: anything with ``index`` and ``parent``)."""
     done, order = {0}, []
     pending = list(frames)
     while pending:

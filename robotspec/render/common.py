@@ -298,7 +298,10 @@ def _dh_columns(spec: RobotSpec) -> tuple[list[str], list[list[str]]]:
         head = ["i", "joint", "a_{i-1}", "alpha_{i-1}", "d_i", "theta_i", "parent"]
     rows = [[str(link.index), "R" if link.joint == "revolute" else "P", expression_text(link.a),
              expression_text(link.alpha), expression_text(link.d), expression_text(link.theta),
-             _link_name(spec, link.parent)] for link in spec.links]
+             _link_name(spec, link.parent)] if link.origin is None else
+            [str(link.index), "R" if link.joint == "revolute" else "P", "-", "-", "-",
+             f"general joint, value {expression_text(link.joint_value)}", _link_name(spec, link.parent)]
+            for link in spec.links]
     return head, rows
 
 
