@@ -113,34 +113,55 @@ def _numeric_question(robot, values, at_values, dynamics: bool = False) -> bool:
 
 
 class _Stages:
-    """'robotspec: fk of NAME: STAGE ...' lines on stderr for long symbolic derivations.
+    """'robotspec: fk of NAME (N links, symbolic): STAGE ...' lines on stderr for long symbolic derivations.
 
-    Shown when the chain has more than LONG links and stderr is a terminal, or always with
-    ROBOTSPEC_PROGRESS=1; each stage line is written when the stage starts, and the
-    elapsed time when the derivation ends.
+    Shown when the chain has more than LONG links and stderr is a terminal, or whenever
+    ROBOTSPEC_PROGRESS=1 (never with ROBOTSPEC_PROGRESS=0): a line when a stage starts, one
+    every HEARTBEAT seconds while it runs, and the elapsed time when the derivation ends
+    or is interrupted.
     """
 
     LONG = 8
+    HEARTBEAT = 15.0
 
     def __init__(self, robot, command: str):
-        self.enabled = (len(robot.links) > self.LONG and sys.stderr.isatty()) or \
-            os.environ.get("ROBOTSPEC_PROGRESS") == "1"
+        setting = os.environ.get("ROBOTSPEC_PROGRESS")
+        self.enabled = setting == "1" or (setting != "0" and len(robot.links) > self.LONG and sys.stderr.isatty())
         self.prefix = f"robotspec: {command} of {robot.name} ({len(robot.links)} links, symbolic)"
+        self._timer = None
 
     def __enter__(self):
         import time
         self.start = time.monotonic()
         return self
 
+    def _elapsed(self) -> float:
+        import time
+        return time.monotonic() - self.start
+
+    def _beat(self, text: str) -> None:
+        import threading
+        self._timer = threading.Timer(self.HEARTBEAT, self._tick, args=(text,))
+        self._timer.daemon = True
+        self._timer.start()
+
+    def _tick(self, text: str) -> None:
+        print(f"{self.prefix}: still {text}, {self._elapsed():.0f} s", file=sys.stderr, flush=True)
+        self._beat(text)
+
     def stage(self, text: str) -> None:
         if self.enabled:
+            if self._timer is not None:
+                self._timer.cancel()
             print(f"{self.prefix}: {text} ...", file=sys.stderr, flush=True)
+            self._beat(text)
 
     def __exit__(self, kind, *exc) -> None:
-        import time
+        if self._timer is not None:
+            self._timer.cancel()
         if self.enabled:
             state = "done" if kind is None else "stopped"
-            print(f"{self.prefix}: {state} in {time.monotonic() - self.start:.1f} s", file=sys.stderr, flush=True)
+            print(f"{self.prefix}: {state} after {self._elapsed():.1f} s", file=sys.stderr, flush=True)
 
 
 PointOption = Annotated[str, typer.Option(
@@ -248,15 +269,20 @@ def dynamics(spec: SpecArgument, at: AtOption = None,
         checks = {"symmetric": symmetric(eom), "skew": skew_symmetric(eom), "definite": positive_definite(eom)}
     view = View(at=at_values, qd=qd_values, qdd=qdd_values, overrides=overrides, checks=checks,
                 couplings=couplings(eom) if at_values is None else None,
-                fourier=choose_fourier(eom) if at_values is None else (), decimals=at_values is not None and not exact)
+                fourier=choose_fourier(eom) if at_values is None else (),
+                decimals=at_values is not None and not exact and fmt != "json")
     emit(render_dynamics(eom, fmt, view, abbreviate), output)
 
 
 @app.command()
 def validate(spec: SpecArgument) -> None:
-    """Check a spec: 'ok', or every error with its file, line and column."""
+    """Check a spec: 'SPEC: ok (NAME: N links, ... DH, W warnings)', or every error as FILE:LINE:COL: message
+    (exit 2)."""
     robot = _load(spec)
-    print(f"{spec}: ok ({robot.name}: {len(robot.links)} links, {robot.convention} DH, "
+    general = sum(link.origin is not None for link in robot.links)
+    kinds = [f"{robot.convention} DH"] if general < len(robot.links) else []
+    kinds += ["general joints"] if general else []
+    print(f"{spec}: ok ({robot.name}: {len(robot.links)} links, {' and '.join(kinds)}, "
           f"{len(robot.warnings)} warning{'s' if len(robot.warnings) != 1 else ''})")
 
 
@@ -444,12 +470,13 @@ def sweep(
     """Sweep the robot through configurations and write a rerun recording (open it with: rerun FILE.rrd).
 
     Sweeps one joint (--joint; the others at --at or home), a path through named configurations (--path), \
-or random samples within the limits (--samples).
+a straight task-space line between two configurations' poses solved by ik (--line), or random samples \
+within the limits (--samples).
 
     The recording shows the links, their frames and the end-effector path in 3D, beside plots of the joint \
 values and the Jacobian's manipulability, determinant and smallest singular value.
     """
-    from robotspec.spec.configuration import parse_overrides, parse_value, parse_vector, substitution
+    from robotspec.spec.configuration import check_range, parse_overrides, parse_value, parse_vector, substitution
     from robotspec.sweep import (DEFAULT_STEPS, compile_gravity, compile_kinematics, evaluate, joint_sweep, limit_warnings,
                         path_sweep, sample_sweep)
     chosen = [option for option, value in (("--joint", joint), ("--path", path), ("--samples", samples),
@@ -489,6 +516,7 @@ values and the Jacobian's manipulability, determinant and smallest singular valu
             print(f"robotspec: warning: the line {what} at step {step} (t = {t:.4g})", file=sys.stderr)
     else:
         configurations = sample_sweep(robot, values, samples, seed)
+    check_range(robot, values, configurations.q)
     warnings = limit_warnings(robot, values, configurations)
     for warning in warnings:
         print(f"robotspec: warning: {warning}", file=sys.stderr)
@@ -697,9 +725,8 @@ def _codegen_ik(robot, overrides, lang: str, output, header, prefix, parameters,
     if lang == "numpy":
         emit(numpy_source(solver.form, solver.exact.base, solver.exact.tool), output)
         return
-    name = os.path.basename(header) if header else None
-    if name is not None and (any(ch in name for ch in '"\\') or not name.isprintable()):
-        raise RobotspecError(f"cannot #include the header {name!r}: choose another -o FILE.c")
+    from robotspec.codegen.escape import c_include_name
+    name = c_include_name(os.path.basename(header)) if header else None
     files = c_source(solver.form, solver.exact.base, solver.exact.tool, prefix, name)
     if "header" in files:
         emit(files["header"], header)
@@ -791,3 +818,6 @@ def main(argv: Optional[list[str]] = None) -> None:
     except BrokenPipeError:
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         sys.exit(1)
+    except KeyboardInterrupt:
+        print("robotspec: interrupted", file=sys.stderr)
+        sys.exit(130)
