@@ -1,7 +1,9 @@
 """Outputs and documents that tell the truth.
 
-- No output of any command on a shipped spec, as shipped, with equal lengths or
-  with zero offsets (--set), holds an unfilled template `{name}`.
+- No output of a command on a shipped spec holds an unfilled template `{name}`:
+  fk, jacobian, info, validate (and codegen --stats, regressor on two small arms)
+  as shipped; singular and dynamics, whose sentences depend on the values, also
+  with equal lengths and with zero offsets (--set).
 - The planar 2R with equal lengths: s2 = 0 is the elbow, stretched or folded
   onto the base axis (the tip at the base: |l1 - l2| = 0), checked against the
   geometry typed here.
@@ -28,7 +30,7 @@ PLACEHOLDER = re.compile(r"(?<![\\\w^_}$])\{[A-Za-z_][A-Za-z0-9_]*\}")
 """A str.format field left in a sentence; LaTeX groups (\\frac{a}{b}, x_{1}, \\text{l1}) do not match."""
 
 EXPENSIVE = {"panda"}  # 7 axes: its singular analysis takes seconds; its sentences come from the same code
-CODEGEN = {"planar-2r", "five-bar"}  # codegen --stats prints a fixed table; the others take seconds each
+CODEGEN = {"planar-2r", "five-bar"}  # codegen --stats and regressor take seconds on the larger arms
 
 
 def lengths(path) -> tuple[list[str], list[str]]:
@@ -60,13 +62,11 @@ def assert_filled(text: str, where: str) -> None:
 @pytest.mark.parametrize("path", ALL_SPECS, ids=[p.stem for p in ALL_SPECS])
 def test_no_output_holds_an_unfilled_template(cli, path):
     for label, sets in variants(path).items():
-        commands = [("fk",), ("fk", "--format", "json"), ("jacobian",), ("dynamics",)]
-        if path.stem not in EXPENSIVE:
-            commands.append(("singular",))
-        if label == "as shipped":
-            commands += [("info",), ("info", "--format", "markdown"), ("validate",)]
+        commands = [("dynamics",)] + ([("singular",)] if path.stem not in EXPENSIVE else [])
+        if label == "as shipped":  # fk, jacobian, info: no sentence of theirs depends on the values
+            commands += [("fk",), ("jacobian",), ("info",), ("info", "--format", "markdown"), ("validate",)]
             if path.stem in CODEGEN:
-                commands.append(("codegen", "--stats"))
+                commands += [("codegen", "--stats"), ("regressor",)]
         for command in commands:
             result = cli(command[0], path, *command[1:], *(sets if command[0] not in ("info", "validate") else []))
             where = f"{path.stem} ({label}): robotspec {' '.join(command)}"
@@ -151,10 +151,35 @@ def test_spec_headers_cite_only_files_in_the_checkout(path):
     text = path.read_text()
     cited = set(re.findall(r"(?<![\w/.-])([\w-]+(?:/[\w.-]+)*\.(?:md|txt|yaml|py|json))\b", text))
     for name in cited - EXTERNAL:
-        assert (ROOT / name).exists() or (ROOT / "specs" / name).exists(), f"{path.name} cites {name}, not in the checkout"
+        assert (ROOT / name).exists() or (ROOT / "specs" / name).exists(), \
+            f"{path.name} cites {name}, not in the checkout"
 
 
 def test_readme_has_no_stale_statements():
     readme = (ROOT / "README.md").read_text()
     assert "not generated yet" not in readme
     assert "Common options:" not in readme
+
+
+def test_examples_that_disagree_are_described_each(monkeypatch):
+    """A condition whose examples read differently is 'other', and its meaning says what each example shows."""
+    from types import SimpleNamespace
+
+    import sympy
+
+    from robotspec.singular import naming
+    q1, q2 = sympy.symbols("q1 q2")
+    examples = [SimpleNamespace(configuration={q1: sympy.Integer(1), q2: sympy.Integer(0)},
+                                nearby={q1: sympy.Integer(1), q2: sympy.Rational(1, 10)}),
+                SimpleNamespace(configuration={q1: sympy.Integer(1), q2: sympy.pi},
+                                nearby={q1: sympy.Integer(1), q2: sympy.pi + sympy.Rational(1, 10)})]
+    links = [SimpleNamespace(parent=0, index=1, origin=None), SimpleNamespace(parent=1, index=2, origin=None)]
+    readings = iter([naming._elbow(SimpleNamespace(convention="standard"), links, "end effector", 0, 1,
+                                   shape="stretched"),
+                     naming._Reading("shoulder", "the end effector lies on the axis z0 (joint 1)")])
+    monkeypatch.setattr(naming, "_read", lambda builder, example, block: next(readings))
+    kind, name, meaning = naming.classify(None, "arm", examples)
+    assert (kind, name) == ("arm", "other")
+    assert meaning == ("at q2 = 0: the arm is stretched: the parallel axes z0 (joint 1) and z1 (joint 2) and the end "
+                       "effector lie in one plane, so joints 1 and 2 move the end effector in the same direction (the "
+                       "edge of the workspace they reach); at q2 = pi: the end effector lies on the axis z0 (joint 1)")

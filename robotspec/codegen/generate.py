@@ -1,7 +1,8 @@
 """Generated code: a robot's fk, jacobian, M, g and tau as straight-line NumPy, C99 or Python.
 
 :func:`code_model` gathers the outputs as one :class:`~robotspec.codegen.straightline.Program`
-(fk from robotspec.kinematics.forward and the geometric Jacobian from its frames; tau, g
+(fk and the geometric Jacobian from robotspec.kinematics.forward, the Jacobian left as
+products of the frames' entries so that it shares their subexpressions; tau, g
 and M from the customized recursions of robotspec.dynamics.newton_euler; any further
 ``{name: sympy matrix}`` given), then :func:`~robotspec.codegen.straightline.optimize`
 shares common subexpressions across all of them and moves every subexpression
@@ -33,10 +34,9 @@ import sympy
 
 from robotspec import __version__
 from robotspec.spec.errors import RobotspecError
-from robotspec.kinematics.forward import ForwardKinematics, forward_kinematics
-from robotspec.kinematics.model import jacobian, screws
+from robotspec.kinematics.forward import forward_kinematics, geometric_jacobian
 from robotspec.dynamics.newton_euler import acceleration_symbols, dynamics_program, plain_program, velocity_symbols
-from robotspec.codegen.escape import c_comment, c_identifier, checked_c_identifier, python_text
+from robotspec.codegen.escape import c_comment, c_identifier, c_include_name, checked_c_identifier, python_text
 from robotspec.codegen.opcount import OpCount, count_expr
 from robotspec.spec.loader import RobotSpec
 from robotspec.codegen.straightline import ExpressionPrinter, Program, coriolis_from_mass_matrix, optimize, program_from_matrices
@@ -193,7 +193,7 @@ def code_model(spec: RobotSpec, what: Sequence[str] = WHAT, parameters: str = "b
         if "fk" in what:
             kinematic["fk"] = fk.end_effector
         if "jacobian" in what:
-            kinematic["jacobian"] = frame_jacobian(fk)
+            kinematic["jacobian"] = geometric_jacobian(fk, simplify=False)
         programs.append(program_from_matrices(kinematic, "k"))
     dynamic = [name for name in ("tau", "g", "M") if name in what or (name == "M" and "C" in what)]
     if dynamic:
@@ -251,18 +251,6 @@ def _check_function_name(name: str) -> None:
             or checked_c_identifier(name, "function name") != name):
         raise RobotspecError(f"function name {name!r} is taken or reserved ({', '.join(sorted(RESERVED_NAMES))}, "
                              "names starting with _, Python keywords); choose another")
-
-
-def frame_jacobian(fk: ForwardKinematics) -> sympy.ImmutableMatrix:
-    """The geometric Jacobian of the end effector from the kinematic model's screws
-    (robotspec.kinematics.model.jacobian: every moving factor's [w x (p - o); w] or [w; 0]
-    times d value/dq_k), unexpanded: it shares the frames' subexpressions with fk, where
-    differentiating the position would expand them.
-    """
-    spec = fk.spec
-    chain = spec.chain(spec.end_effector)
-    frames = {j: fk.frame(j) for j in {0, *(link.index for link in chain), *(link.parent for link in chain)}}
-    return sympy.ImmutableMatrix(jacobian(spec, screws(spec, frames, spec.end_effector), fk.position))
 
 
 def _arguments(name: str, program: Program, inputs) -> tuple[str, ...]:
@@ -459,7 +447,7 @@ def _c_source(model: CodeModel, header: str | None, prefix: str) -> str:
              "see the header. */",
              "#include <math.h>"]
     if header:
-        lines.append(f'#include "{_c_include_name(header)}"')
+        lines.append(f'#include "{c_include_name(header)}"')
     for function in model.functions:
         printer = ExpressionPrinter("c", _names(model, function, "c"))
         fixed, varying = model.block(function.name)
@@ -480,14 +468,6 @@ def _c_source(model: CodeModel, header: str | None, prefix: str) -> str:
 def c_prefix(model: CodeModel, prefix: str | None = None) -> str:
     """The C symbols' prefix: ``prefix`` (checked to be a C identifier) or the robot's name made one."""
     return c_identifier(model.robot) if prefix is None else checked_c_identifier(prefix)
-
-
-def _c_include_name(header: str) -> str:
-    """The header's file name inside ``#include "..."``, which has no escapes: refused unless plain."""
-    if any(ch in header for ch in '"\\') or not header.isprintable():
-        raise RobotspecError(f"cannot #include the header {header!r}: its name has a quote, a backslash or a "
-                             "control character; choose another -o FILE.c")
-    return header
 
 
 def render(model: CodeModel, lang: str, header_name: str | None = None, prefix: str | None = None) -> dict[str, str]:
