@@ -34,6 +34,7 @@ import sympy
 
 from robotspec.kinematics.forward import link_transform
 from robotspec.spec.errors import RobotspecError
+from robotspec.spec.expr import parse_expression
 from robotspec.spec.loader import RobotSpec, loads_spec
 from robotspec.spec.urdf import (SpecDocument, UrdfRobot, YamlLines, expression_text, gravity_line, identifier,
                                  inertial_lines, joint_lines as extra_lines, lump, mimic_value, point_spring_lines,
@@ -243,7 +244,7 @@ def dh_document(robot: UrdfRobot, convention: str, tip: str | None = None) -> Sp
         row = {"a": exact(a, 0.0), "alpha": exact(alpha, math.pi / 2), "d": exact(d, 0.0),
                "theta": exact(theta, math.pi / 2)}
         value = sympy.Symbol(names[joint.name]) if joint.mimic is None else \
-            sympy.sympify(mimic_value(robot, joint, names), locals={n_: sympy.Symbol(n_) for n_ in names.values()})
+            parse_expression(mimic_value(robot, joint, names), {n_: sympy.Symbol(n_) for n_ in names.values()})
         own = "d" if joint.kind == "prismatic" else "theta"
         row[own] = value + row[own]
         out.add(f"  - name: {quote(joint.child)}", line)
@@ -327,7 +328,7 @@ def check_frames(robot: UrdfRobot, chain, spec: RobotSpec, to_body, tip_frame, n
     origins = chain_origins(robot, chain)
     tool_offset = np.linalg.solve(urdf_frames(robot, chain, [0.0] * len(chain), origins)[-1], tip_frame)
     locals_ = {k: sympy.Symbol(k) for k in names.values()}
-    values_of = [sympy.sympify(mimic_value(robot, j, names), locals=locals_) for j in chain]
+    values_of = [parse_expression(mimic_value(robot, j, names), locals_) for j in chain]
     for _ in range(CHECKS):
         q = {name: float(rng.uniform(-math.pi, math.pi)) for name in symbols}
         values = {symbols[name]: sympy.Float(v) for name, v in q.items()}

@@ -36,6 +36,7 @@ import numpy as np
 import sympy
 
 from robotspec.spec.errors import RobotspecError
+from robotspec.spec.expr import as_sympy
 from robotspec.spec.loader import RobotSpec
 from robotspec.spec.transforms import axis_rotation, dh_modified, dh_standard, translation
 from robotspec.spec.urdf import number_text, printable, rpy_from_rotation
@@ -71,22 +72,22 @@ def unresolved(spec: RobotSpec, overrides=None) -> list[str]:
     used = set()
     for link in spec.links:
         if not link.is_dh:
-            used |= link.origin.free_symbols | set().union(*(sympy.sympify(a).free_symbols for a in link.axis))
-            used |= sympy.sympify(link.value).free_symbols
+            used |= link.origin.free_symbols | set().union(*(as_sympy(a).free_symbols for a in link.axis))
+            used |= as_sympy(link.value).free_symbols
         for expr in (link.a, link.alpha, link.d, link.theta, link.mass, *link.com, *link.inertia,
                      *(link.limits or ()), link.damping or 0,
                      *((link.motor.inertia, link.motor.gear_ratio) if link.motor else ()),
                      *((link.spring.k, link.spring.rest) if link.spring else ()),
                      *((v for v in (link.friction.viscous, link.friction.coulomb, link.friction.offset,
                                       link.friction.smooth) if v is not None) if link.friction else ())):
-            used |= sympy.sympify(expr).free_symbols
+            used |= as_sympy(expr).free_symbols
     for matrix in (spec.base, spec.tool):
         used |= matrix.free_symbols
     for g in spec.gravity:
-        used |= sympy.sympify(g).free_symbols
+        used |= as_sympy(g).free_symbols
     for spring in spec.springs:
         for expr in (*spring.point, *spring.anchor, spring.k):
-            used |= sympy.sympify(expr).free_symbols
+            used |= as_sympy(expr).free_symbols
     return sorted(s.name for s in used - coordinates if s not in values or values[s] is None)
 
 
@@ -105,7 +106,7 @@ def _split(spec: RobotSpec, link, values):
             terms.append((q, float(c)))
     offset = value.subs({q: 0 for q in spec.coordinates})
     if not link.is_dh:        # URDF's own form: Origin * Motion(offset) * Motion(c . q)
-        axis = [sympy.sympify(a).subs(values) for a in link.axis]
+        axis = [as_sympy(a).subs(values) for a in link.axis]
         motion = axis_rotation(axis, offset) if link.joint == "revolute" else \
             translation(*(offset * a for a in axis))
         return _numeric(link.origin.subs(values) * motion), np.eye(4), terms, np.array(axis, dtype=float)
@@ -153,7 +154,7 @@ def write_urdf(spec: RobotSpec, overrides=None) -> str:
               '  <material name="robotspec_link"><color rgba="0.6 0.6 0.7 1"/></material>',
               '  <material name="robotspec_axis"><color rgba="0.9 0.5 0.1 1"/></material>',
               f"  <link name={quoteattr(root)}/>"]
-    gravity = [float(sympy.sympify(g).subs(values)) for g in spec.gravity]
+    gravity = [float(as_sympy(g).subs(values)) for g in spec.gravity]
     if not np.allclose(gravity, [0, 0, -9.81], atol=1e-12):
         lines.append("  <!-- robotspec extension: other URDF readers assume 9.81 down z -->")
         lines.append(f'  <robotspec_gravity xyz="{" ".join(number_text(g) for g in gravity)}"/>')
@@ -177,13 +178,13 @@ def write_urdf(spec: RobotSpec, overrides=None) -> str:
             parent = child
         lines += _link(link, p, values, children.get(link.index, []))
     for spring in spec.springs:
-        point = post[spring.link] @ np.array([*(float(sympy.sympify(v).subs(values)) for v in spring.point), 1.0])
-        anchor = [float(sympy.sympify(v).subs(values)) for v in spring.anchor]
+        point = post[spring.link] @ np.array([*(float(as_sympy(v).subs(values)) for v in spring.point), 1.0])
+        anchor = [float(as_sympy(v).subs(values)) for v in spring.anchor]
         lines.append(f"  <robotspec_point_spring name={quoteattr(spring.name)} "
                      f"link={quoteattr(spec.links[spring.link - 1].name)} "
                      f'point="{" ".join(number_text(_tidy(v)) for v in point[:3])}" '
                      f'anchor="{" ".join(number_text(v) for v in anchor)}" '
-                     f'k="{number_text(float(sympy.sympify(spring.k).subs(values)))}"/>')
+                     f'k="{number_text(float(as_sympy(spring.k).subs(values)))}"/>')
     lines.append(f'  <joint name={quoteattr(tool_name + "_joint")} type="fixed">')
     lines.append(f"    <parent link={quoteattr(spec.links[spec.end_effector - 1].name)}/>")
     lines.append(f"    <child link={quoteattr(tool_name)}/>")
@@ -240,7 +241,7 @@ def _link(link, post: np.ndarray, values, segments) -> list[str]:
     out = [f"  <link name={quoteattr(link.name)}>"]
     mass = float(link.mass.subs(values))
     if link.has_inertia:
-        com = post @ np.array([*(float(sympy.sympify(c).subs(values)) for c in link.com), 1.0])
+        com = post @ np.array([*(float(as_sympy(c).subs(values)) for c in link.com), 1.0])
         h = post.copy()
         h[:3, 3] = com[:3]
         i = np.array(sympy.Matrix(link.inertia).subs(values).evalf(17).tolist(), dtype=float)

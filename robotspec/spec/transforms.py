@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import sympy
 
+from robotspec.spec.expr import as_sympy
+
 
 def rot_x(angle) -> sympy.ImmutableMatrix:
     """Rot_{x,angle} as a 4x4 homogeneous transform."""
@@ -63,7 +65,7 @@ def dh_modified(a_prev, alpha_prev, d, theta) -> sympy.ImmutableMatrix:
 def axis_rotation(axis, angle) -> sympy.ImmutableMatrix:
     """Rot_{u,angle} about the unit vector u: Rx, Ry, Rz for the coordinate axes, else
     Rodrigues' formula R = c I + s [u]x + (1 - c) u u^T (Spong eq. 2.46)."""
-    axis = tuple(sympy.sympify(x) for x in axis)
+    axis = tuple(as_sympy(x) for x in axis)
     for elementary, unit in ((rot_x, (1, 0, 0)), (rot_y, (0, 1, 0)), (rot_z, (0, 0, 1))):
         if axis == unit:
             return elementary(angle)

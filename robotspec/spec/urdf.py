@@ -41,7 +41,7 @@ import numpy as np
 import sympy
 
 from robotspec.spec.errors import Diagnostic, SpecError
-from robotspec.spec.expr import RESERVED
+from robotspec.spec.expr import RESERVED, as_sympy
 from robotspec.spec.transforms import rpy_transform
 
 MAX_BYTES = 50_000_000
@@ -699,7 +699,7 @@ def tidy(value: float) -> float:
 
 def expression_text(value) -> str:
     """An exact value as spec expression text: pi/2, q1 - pi, 0.13585 (each Float as its :func:`tidy` repr)."""
-    value = sympy.sympify(value)
+    value = as_sympy(value)
     if value.is_Integer:
         return str(int(value))
     if value.is_number and value.has(sympy.Float):
