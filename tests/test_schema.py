@@ -4,8 +4,9 @@ Real outputs: every committed derivation in tests/golden/ (fk, jacobian, singula
 and dynamics of every shipped spec as derive writes them, `derived_from` included);
 info, fk --at --set and jacobian --at --measures on every shipped spec (keys the
 derivations do not have); dynamics --check, dynamics --at and codegen --stats on a
-few; diff and check reports. The schemas forbid keys they do not name, so a key added to a
-document without its documentation fails here.
+few; ik (derivation and --target-of), regressor (symbolic and --at), excite and
+identify on planar-2r (puma560 for ik); diff and check reports. The schemas forbid
+keys they do not name, so a key added to a document without its documentation fails here.
 """
 
 from __future__ import annotations
@@ -95,6 +96,33 @@ def test_diff_and_check_reports(cli, tmp_path):
     assert result.status == 0, result
     check("diff", json.loads(result.stdout), "check")
 
+
+PLANAR = ["--set=l1=1", "--set=l2=0.8"]
+DYNAMIC = [*PLANAR, "--set=g=9.81", "--set=m1=2", "--set=m2=1", "--set=lc1=0.5", "--set=lc2=0.4",
+           "--set=I1=0.1", "--set=I2=0.05"]
+
+
+def test_ik_derivations_and_solutions(cli):
+    planar, puma = ROOT / "specs" / "planar-2r.yaml", ROOT / "specs" / "puma560.yaml"
+    check("ik", json_of(cli, "ik", planar), "ik planar-2r")
+    check("ik", json_of(cli, "ik", puma), "ik puma560")
+    solutions = json_of(cli, "ik", planar, "--target-of", "elbow_up", *PLANAR)
+    assert solutions["solutions"], solutions
+    check("ik", solutions, "ik planar-2r --target-of elbow_up")
+    solutions = json_of(cli, "ik", puma, "--target-of", "qn")
+    assert solutions["solutions"], solutions
+    check("ik", solutions, "ik puma560 --target-of qn")
+
+
+def test_regressor_excite_and_identify(cli, tmp_path):
+    planar = ROOT / "specs" / "planar-2r.yaml"
+    check("regressor", json_of(cli, "regressor", planar), "regressor planar-2r")
+    check("regressor", json_of(cli, "regressor", planar, "--at", "0.2,0.3", "--qd", "0.1,0.2", "--qdd", "0.3,0.4",
+                               "--set=g=9.81", *PLANAR), "regressor planar-2r --at --qd --qdd")
+    data = tmp_path / "tmp.csv"
+    check("excite", json_of(cli, "excite", planar, "-o", data, "--simulate", "--samples", "40", "--iterations", "10",
+                            *DYNAMIC), "excite planar-2r")
+    check("identify", json_of(cli, "identify", planar, data, "--set=g=9.81", *PLANAR), "identify planar-2r")
 
 def test_output_md_documents_every_key_and_names_the_schemas():
     text = (ROOT / "docs" / "output.md").read_text()
