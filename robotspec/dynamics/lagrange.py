@@ -671,10 +671,11 @@ def numeric(eom: EquationsOfMotion):
     angles = compile_kernel({"angles": angle_values}, [sympy.Symbol(q.name) for q in algebra.q])
     pairs = [(i, j, k, 1.0 if i == j else 2.0) for i, j, k in keys]
     friction = None
-    if "friction" in eom.terms:  # sign and tanh of the rates: not polynomials, evaluated by numpy
+    if "friction" in eom.terms:  # sign and tanh of the rates: not polynomials, compiled as a kernel
         arguments = [sympy.Symbol(q.name) for q in algebra.q] + [sympy.Symbol(v.name) for v in eom.velocities]
         names = {**eom.algebra.to_sympy_functions()}
-        friction = sympy.lambdify(arguments, [as_sympy(x).xreplace(names) for x in eom.terms["friction"]], "numpy")
+        friction = compile_kernel({"friction": sympy.Matrix([[as_sympy(x).xreplace(names)
+                                                               for x in eom.terms["friction"]]])}, arguments)
 
     def evaluate_at(q, qd, qdd):
         q, qd, qdd = (np.asarray(x, dtype=float).reshape(n) for x in (q, qd, qdd))
@@ -685,7 +686,7 @@ def numeric(eom: EquationsOfMotion):
         g = values[n * n + len(keys): n * n + len(keys) + n]
         e = values[n * n + len(keys) + n:]
         if friction is not None:
-            e = e + np.asarray(friction(*q, *qd), dtype=float).reshape(n)
+            e = e + friction(np.concatenate([q, qd]))["friction"].reshape(n)
         c = np.zeros(n)
         for (i, j, k, weight), value in zip(pairs, symbols):
             c[k] += weight * value * qd[i] * qd[j]
