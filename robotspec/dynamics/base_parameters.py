@@ -43,6 +43,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 import sympy
 
+from robotspec.codegen.numeric import compile_kernel
 from robotspec.spec.expr import as_sympy
 from robotspec.spec.loader import RobotSpec
 from robotspec.dynamics.newton_euler import (INERTIAL_NAMES, Numeric, base_gravity,
@@ -110,7 +111,7 @@ class _Sampler:
         entries += list(gravity)
         entries += [f.friction.smooth if f.friction is not None and f.friction.smooth is not None else 1
                     for f in frames]
-        self.function = sympy.lambdify(self.inputs, [as_sympy(e) for e in entries], "math")
+        self.kernel = compile_kernel({"entries": sympy.Matrix([[as_sympy(e) for e in entries]])}, self.inputs)
         c = len(candidates)
         self.bodies, self.motors, self.dampings = {}, {}, {}
         for f in frames:
@@ -126,7 +127,8 @@ class _Sampler:
                 self.dampings[link][k] = 1.0
 
     def columns(self, point: Mapping, q, qd, qdd) -> np.ndarray:
-        values = self.function(*[point[s] for s in self.inputs[:len(self.inputs) - len(q)]], *q)
+        arguments = [float(point[s]) for s in self.inputs[:len(self.inputs) - len(q)]] + [float(x) for x in q]
+        values = self.kernel(np.array(arguments))["entries"].reshape(-1).tolist()
         n = len(self.frames[0].rates) if self.frames else 0
         numeric, at = [], 0
         for f in self.frames:
