@@ -217,6 +217,43 @@ def _fk_text(fk: ForwardKinematics, at, abbreviate: bool) -> Text:
     return report.finish()
 
 
+_LATEX_SPECIAL = {"\\": r"\textbackslash{}", "&": r"\&", "%": r"\%", "#": r"\#", "_": r"\_",
+                  "^": r"\^{}", "~": r"\~{}", "{": r"\{", "}": r"\}"}
+
+
+def latex_text(line: str) -> str:
+    """Escape LaTeX's special characters outside $...$ math."""
+    parts = line.split("$")
+    for k in range(0, len(parts), 2):
+        parts[k] = re.sub(r"[\\&%#_^~{}]", lambda m: _LATEX_SPECIAL[m.group()], parts[k])
+    return "$".join(parts)
+
+
+def latex_sections(title: str, settings: str, sections, legend) -> str:
+    """A sectioned report as LaTeX: a comment header, one paragraph per (heading, lines), the legend."""
+    lines = [f"% robotspec {__version__}: {title}", f"% {settings}"]
+    for heading, body in sections:
+        lines.append(f"\\paragraph{{{heading.capitalize()}}}")
+        lines += [f"{latex_text(line)}\\\\" for line in body]
+    if legend:
+        lines.append("where " + ", ".join(legend) + ".")
+    return "\n".join(lines) + "\n"
+
+
+def markdown_sections(title: str, spec: RobotSpec, settings: str, sections, legend) -> str:
+    """A sectioned report as Markdown: a title, convention and parameters, one list per section, the legend.
+
+    Lines of a section that start with a space become sub-items of the line before.
+    """
+    lines = [f"# {title}", "", f"- convention: {CONVENTION_TEXT[spec.convention]}", f"- parameters: {settings}"]
+    for heading, body in sections:
+        lines += ["", f"## {heading.capitalize()}", ""]
+        lines += [f"  - {line.strip()}" if line.startswith(" ") else f"- {line}" for line in body]
+    if legend:
+        lines += ["", "Legend: " + ", ".join(legend)]
+    return "\n".join(lines) + "\n"
+
+
 def latex_matrix(matrix, abbreviations: Abbreviations | None) -> str:
     rows = []
     for r in range(matrix.shape[0]):

@@ -11,7 +11,8 @@ from robotspec.algebra.canonical import expression_text, json_value, round_float
 from robotspec.ik.branches import WORDS, branch_name
 from robotspec.ik.closed_form import ClosedForm, Definition, Step
 from robotspec.ik.solve import SEEDS
-from robotspec.render.common import CONVENTION_TEXT, Abbreviations, header_lines, to_json
+from robotspec.render.common import (CONVENTION_TEXT, Abbreviations, header_lines, latex_sections, markdown_sections,
+                                     to_json)
 
 REASONS = {
     "redundant": "the arm has more joints ({n}) than task directions ({dof}): the solutions form families, "
@@ -235,21 +236,10 @@ def render_ik(form: ClosedForm | None, fmt: str, result=None, abbreviate: bool =
     if show is not None and show.abbreviations is not None:
         legend = [f"{name} = {expression_text(expr)}" for name, expr in show.abbreviations.legend()]
     if fmt == "latex":
-        lines = [f"% robotspec {__version__}: inverse kinematics of {spec.name}, {CONVENTION_TEXT[spec.convention]}",
-                 f"% {settings}"]
-        for heading, body in sections:
-            lines.append(f"\\paragraph{{{heading.capitalize()}}}")
-            lines += [f"{_latex_text(line)}\\\\" for line in body]
-        if legend:
-            lines.append("where " + ", ".join(legend) + ".")
-        return "\n".join(lines) + "\n"
+        return latex_sections(f"inverse kinematics of {spec.name}, {CONVENTION_TEXT[spec.convention]}", settings,
+                              sections, legend)
     if fmt == "markdown":
-        lines = [f"# Inverse kinematics of {spec.name}", "", f"- convention: {CONVENTION_TEXT[spec.convention]}",
-                 f"- parameters: {settings}"]
-        for heading, body in sections:
-            lines += ["", f"## {heading.capitalize()}", ""]
-            lines += [f"  - {line.strip()}" if line.startswith(" ") else f"- {line}" for line in body]
-        return "\n".join(lines) + "\n"
+        return markdown_sections(f"Inverse kinematics of {spec.name}", spec, settings, sections, ())
     text = Text()
     for line in header_lines(spec):
         text.append(line + "\n")
@@ -262,15 +252,3 @@ def render_ik(form: ClosedForm | None, fmt: str, result=None, abbreviate: bool =
     if legend:
         text.append("\nwhere " + ", ".join(legend) + "\n")
     return text
-
-
-def _latex_text(line: str) -> str:
-    parts = line.split("$")
-    out = []
-    for k, part in enumerate(parts):
-        if k % 2:
-            out.append(f"${part}$")
-        else:
-            out.append(part.replace("\\", "\\textbackslash{}").replace("_", "\\_").replace("^", "\\^{}")
-                       .replace("#", "\\#").replace("%", "\\%").replace("&", "\\&"))
-    return "".join(out)

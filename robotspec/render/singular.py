@@ -9,7 +9,6 @@ expressions as strings that parse back with robotspec.spec.expr).
 from __future__ import annotations
 
 import math
-import re
 
 import sympy
 
@@ -18,7 +17,8 @@ from robotspec import __version__
 from robotspec.algebra.canonical import expression_text, json_matrix, json_value, json_vector
 from robotspec.singular.jacobian import JacobianResult, Measures
 from robotspec.singular.naming import ROW_WORDS
-from robotspec.render.common import CONVENTION_TEXT, Abbreviations, TextReport, at_line, header_lines, latex_matrix, to_json
+from robotspec.render.common import (CONVENTION_TEXT, Abbreviations, TextReport, at_line, header_lines, latex_matrix,
+                                     latex_sections, markdown_sections, to_json)
 from robotspec.singular.analysis import ROWS, Example, SingularityAnalysis, Singularity
 
 METHOD_TEXT = {
@@ -282,18 +282,6 @@ class _Writer:
         return [f"${name} = {sympy.latex(atom)}$" for name, atom in self.abbreviations.legend()]
 
 
-_LATEX_SPECIAL = {"\\": r"\textbackslash{}", "&": r"\&", "%": r"\%", "#": r"\#", "_": r"\_",
-                  "^": r"\^{}", "~": r"\~{}", "{": r"\{", "}": r"\}"}
-
-
-def _latex_text(line: str) -> str:
-    """Escape LaTeX's special characters outside $...$ math."""
-    parts = line.split("$")
-    for k in range(0, len(parts), 2):
-        parts[k] = re.sub(r"[\\&%#_^~{}]", lambda m: _LATEX_SPECIAL[m.group()], parts[k])
-    return "$".join(parts)
-
-
 def _short(value):
     """A float to 6 significant digits (exact values stay)."""
     value = as_sympy(value)
@@ -318,25 +306,10 @@ def render_singular(analysis: SingularityAnalysis, fmt: str, abbreviate: bool = 
     writer = _Writer(analysis, fmt, abbreviate)
     sections = writer.sections()
     if fmt == "latex":
-        lines = [f"% robotspec {__version__}: singularities of {spec.name}, {CONVENTION_TEXT[spec.convention]}",
-                 f"% {_settings(analysis)}"]
-        for heading, body in sections:
-            lines.append(f"\\paragraph{{{heading.capitalize()}}}")
-            lines += [f"{_latex_text(line)}\\\\" for line in body]
-        legend = writer.legend()
-        if legend:
-            lines.append("where " + ", ".join(legend) + ".")
-        return "\n".join(lines) + "\n"
+        return latex_sections(f"singularities of {spec.name}, {CONVENTION_TEXT[spec.convention]}",
+                              _settings(analysis), sections, writer.legend())
     if fmt == "markdown":
-        lines = [f"# Singularities of {spec.name}", "", f"- convention: {CONVENTION_TEXT[spec.convention]}",
-                 f"- parameters: {_settings(analysis)}"]
-        for heading, body in sections:
-            lines += ["", f"## {heading.capitalize()}", ""]
-            lines += [f"  - {line.strip()}" if line.startswith(" ") else f"- {line}" for line in body]
-        legend = writer.legend()
-        if legend:
-            lines += ["", "Legend: " + ", ".join(legend)]
-        return "\n".join(lines) + "\n"
+        return markdown_sections(f"Singularities of {spec.name}", spec, _settings(analysis), sections, writer.legend())
     report = TextReport(spec, abbreviate=False)
     report.abbreviations = writer.abbreviations
     for line in header_lines(spec):
