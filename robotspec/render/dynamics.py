@@ -416,8 +416,24 @@ def _form_name(eom: EquationsOfMotion, fourier: tuple) -> str:
     return f"cosines and sines of integer combinations of {names} (parallel joint axes){others}"
 
 
-def _vector_view(values) -> str:
+def vector_view(values) -> str:
+    """``q1 = 0.3, q2 = pi/4``: a configuration, rate or acceleration as the header lines print it."""
     return ", ".join(f"{symbol} = {expression_text(as_sympy(value))}" for symbol, value in values.items())
+
+
+def text_header(report: TextReport, spec, terms: bool, note_lines, view: View, form: str) -> None:
+    """The text view's first lines: the robot, the equation, the notes, --at/--qd/--qdd/--set and the form."""
+    for line in header_lines(spec):
+        report.line(line)
+    report.line(f"equations of motion: {EQUATION}" + ("  (plus the extra terms below)" if terms else ""))
+    for line in note_lines:
+        report.line(line)
+    for label, vector in (("at", view.at), ("qd", view.qd), ("qdd", view.qdd)):
+        if vector is not None:
+            report.line(f"{label}: {vector_view(vector)}")
+    if view.overrides:
+        report.line("set: " + ", ".join(f"{k} = {expression_text(v)}" for k, v in sorted(view.overrides.items())))
+    report.line(f"printed form: {form}")
 
 
 def _text(eom: EquationsOfMotion, view: View, abbreviate: bool):
@@ -425,17 +441,7 @@ def _text(eom: EquationsOfMotion, view: View, abbreviate: bool):
     report = TextReport(spec, abbreviate)
     printer = Printer(eom, view.fourier, abbreviations=report.abbreviations)
     entries = rendered(eom, printer, at=view.at, qd=view.qd, qdd=view.qdd, decimals=view.decimals)
-    for line in header_lines(spec):
-        report.line(line)
-    report.line(f"equations of motion: {EQUATION}" + ("" if not eom.terms else "  (plus the extra terms below)"))
-    for line in notes(eom):
-        report.line(line)
-    for label, vector in (("at", view.at), ("qd", view.qd), ("qdd", view.qdd)):
-        if vector is not None:
-            report.line(f"{label}: {_vector_view(vector)}")
-    if view.overrides:
-        report.line("set: " + ", ".join(f"{k} = {expression_text(v)}" for k, v in sorted(view.overrides.items())))
-    report.line(f"printed form: {_form_name(eom, view.fourier)}")
+    text_header(report, spec, bool(eom.terms), notes(eom), view, _form_name(eom, view.fourier))
     if eom.barycentric and view.at is None:
         _section(report, "barycentric parameters (m c and the inertia at the link's frame origin, frame axes)",
                  [f"{symbol} = {printer(value)}" for symbol, value in eom.barycentric.items()])
@@ -540,7 +546,7 @@ def _latex(eom: EquationsOfMotion, view: View, abbreviate: bool) -> str:
     lines += [f"% {note}" for note in notes(eom)]
     for label, vector in (("at", view.at), ("qd", view.qd), ("qdd", view.qdd)):
         if vector is not None:
-            lines.append(f"% {label}: {_vector_view(vector)}")
+            lines.append(f"% {label}: {vector_view(vector)}")
     for title, body in _latex_blocks(eom, view, abbreviations):
         lines.append(f"% {title}\n\\[\n{body}\n\\]")
     if view.couplings:
@@ -564,7 +570,7 @@ def _markdown(eom: EquationsOfMotion, view: View, abbreviate: bool) -> str:
     lines += [f"- {note}" for note in notes(eom)]
     for label, vector in (("at", view.at), ("qd", view.qd), ("qdd", view.qdd)):
         if vector is not None:
-            lines.append(f"- {label}: {_vector_view(vector)}")
+            lines.append(f"- {label}: {vector_view(vector)}")
     lines.append("")
     for title, body in _latex_blocks(eom, view, abbreviations):
         lines += [f"## {title}", "", "$$", body, "$$", ""]

@@ -12,9 +12,9 @@ from __future__ import annotations
 
 from robotspec import __version__
 from robotspec.algebra.canonical import round_float
-from robotspec.algebra.canonical import expression_text, json_value
-from robotspec.render.common import CONVENTION_TEXT, TextReport, header_lines, matrix_lines, to_json
-from robotspec.render.dynamics import EQUATION, View, christoffel_name, notes
+from robotspec.algebra.canonical import json_value
+from robotspec.render.common import CONVENTION_TEXT, TextReport, matrix_lines, to_json
+from robotspec.render.dynamics import EQUATION, View, christoffel_name, notes, text_header, vector_view
 from robotspec.spec.expr import as_sympy
 
 FORM = "numbers: every value known, computed numerically (Newton-Euler and composite-rigid-body recursions)"
@@ -110,25 +110,11 @@ class _Grid:
         return self.rows[index[0]][index[1]]
 
 
-def _vector_line(values) -> str:
-    return ", ".join(f"{symbol} = {expression_text(as_sympy(value))}" for symbol, value in values.items())
-
-
 def _text(result, view: View):
     spec, n = result.spec, result.spec.n
     entries = _Entries(result, view, json=False)
     report = TextReport(spec, abbreviate=False)
-    for line in header_lines(spec):
-        report.line(line)
-    report.line(f"equations of motion: {EQUATION}" + ("  (plus the extra terms below)" if result.terms else ""))
-    for line in notes(result):
-        report.line(line)
-    for label, vector in (("at", view.at), ("qd", view.qd), ("qdd", view.qdd)):
-        if vector is not None:
-            report.line(f"{label}: {_vector_line(vector)}")
-    if view.overrides:
-        report.line("set: " + ", ".join(f"{k} = {expression_text(v)}" for k, v in sorted(view.overrides.items())))
-    report.line(f"printed form: {FORM}")
+    text_header(report, spec, bool(result.terms), notes(result), view, FORM)
     blocks = [("inertia matrix D(q)", "D", entries.D)]
     if entries.motor is not None:
         blocks.append(("of which motor rotor inertia r^2 Jm", "D_motor", entries.motor))
@@ -192,7 +178,7 @@ def render_numeric_dynamics(result, fmt: str, view: View):
         return to_json(numeric_dynamics_document(result, view))
     if fmt == "text":
         return _text(result, view)
-    at = [f"{label}: {_vector_line(vector)}" for label, vector in (("at", view.at), ("qd", view.qd), ("qdd", view.qdd))
+    at = [f"{label}: {vector_view(vector)}" for label, vector in (("at", view.at), ("qd", view.qd), ("qdd", view.qdd))
           if vector is not None]
     if fmt == "latex":
         lines = [f"% robotspec {__version__}: equations of motion of {spec.name}, {CONVENTION_TEXT[spec.convention]}",
