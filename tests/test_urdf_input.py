@@ -239,3 +239,54 @@ def test_every_command_refuses_or_answers_on_urdf(name, corpus_reports):
         if name in HOSTILE_CASES:
             line, fragment = HOSTILE_CASES[name]
             assert result["stderr"].startswith(f"{path}:{line}:") and fragment in result["stderr"], result
+
+
+def _two_joints(tmp_path, limit1, limit2):
+    text = ('<robot name="rates">\n<link name="l0"/>\n<link name="l1"/>\n<link name="l2"/>\n'
+            '<joint name="j1" type="revolute"><parent link="l0"/><child link="l1"/><axis xyz="0 0 1"/>\n'
+            f'{limit1}</joint>\n'
+            '<joint name="j2" type="continuous"><parent link="l1"/><child link="l2"/><axis xyz="0 1 0"/>\n'
+            f'{limit2}</joint>\n</robot>\n')
+    path = tmp_path / "rates.urdf"
+    path.write_text(text)
+    return path
+
+
+def test_velocity_and_effort_limits_are_kept_both_ways(cli, tmp_path):
+    """<limit velocity effort> becomes velocity_limit / effort_limit (continuous joints too), a 0 is
+    read as not given, and convert writes the numbers back into <limit>."""
+    path = _two_joints(tmp_path, '<limit lower="-2" upper="1.5" effort="150" velocity="3.15"/>',
+                       '<limit effort="0" velocity="2.5"/>')
+    out = tmp_path / "rates.yaml"
+    assert cli("convert", path, "-o", out).status == 0
+    spec = loads_spec(out.read_text())
+    first, second = spec.links
+    assert (float(first.velocity_limit), float(first.effort_limit)) == (3.15, 150.0)
+    assert float(second.velocity_limit) == 2.5 and second.effort_limit is None and second.limits is None
+    info = cli("info", out, "--format", "json")
+    import json
+    links = json.loads(info.stdout)["links"]
+    assert [(link["velocity_limit"], link["effort_limit"]) for link in links] == [(3.15, 150), (2.5, None)]
+    back = tmp_path / "back.urdf"
+    assert cli("convert", out, "-o", back).status == 0
+    written = back.read_text()
+    assert '<limit lower="-2" upper="1.5" effort="150" velocity="3.15"/>' in written
+    assert '<limit effort="0" velocity="2.5"/>' in written
+    again = read_urdf(back.read_bytes(), str(back)).joints
+    assert (again["j1"].velocity, again["j1"].effort, again["j2"].velocity, again["j2"].effort) == (3.15, 150, 2.5, None)
+
+
+def test_negative_velocity_or_effort_is_a_located_error(cli, tmp_path):
+    path = _two_joints(tmp_path, '<limit lower="-2" upper="2" effort="-1" velocity="1"/>', "")
+    result = cli("fk", path)
+    assert result.status == 2 and result.stderr.startswith(f"{path}:6:"), result   # the <limit> line
+    assert 'in <joint name="j1">: effort -1 is negative; expected a bound >= 0' in result.stderr
+
+
+@pytest.mark.parametrize("key", ["velocity_limit", "effort_limit"])
+def test_spec_rate_limits_must_be_finite_and_not_negative(key):
+    text = f"robotspec: 1\nname: r\nconvention: standard\nlinks:\n  - joint: R\n    {key}: -3\n"
+    with pytest.raises(SpecError) as caught:
+        loads_spec(text)
+    assert f"{key} is -3; expected a finite bound >= 0" in str(caught.value) and ":6:" in str(caught.value)
+    assert loads_spec(text.replace("-3", "2*pi")).links[0].__getattribute__(key) == 2 * sympy.pi

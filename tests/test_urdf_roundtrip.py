@@ -5,9 +5,13 @@ For every shipped serial spec (symbolic parameters given seeded values with
 motors, joint and point springs and gravity included) of the spec read back from its URDF equal
 the original's to 1e-12 at random configurations; Pinocchio and yourdfpy load
 every written URDF, and Pinocchio's M and end-effector pose agree with the spec's.
+Read back as general joints instead, every spec (trees and the general-joint specs of
+tests/data too) gives the same fk, J, M and tau.
 """
 
 from __future__ import annotations
+
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -111,35 +115,36 @@ def test_symbolic_parameters_are_named_or_set():
 
 # -- through general joints: every shipped spec (trees too), and every URDF in tests/data/urdf ------------------
 
-def general_numbers(spec, values, q, qd, qdd, dynamics=None):
-    at = {**values, **{c: sympy.Float(v) for c, v in zip(spec.coordinates, q)}}
-    fk = forward_kinematics(spec, at)
-    result = [np.array(fk.end_effector.evalf(), dtype=float), np.array(geometric_jacobian(fk, simplify=False).evalf(), dtype=float)]
-    if dynamics is not None:
-        D, _, _, _, tau = dynamics(q, qd, qdd)
-        result += [D, tau]
-    return result
+DATA = Path(__file__).parent / "data"
+NOT_URDF = {"coupled": "its alpha moves with u", "general-tree": "its alpha moves with q2"}   # a coordinate in alpha
+GENERAL = ALL_SPECS + sorted(p for p in DATA.glob("*.yaml") if p.stem not in NOT_URDF)   # general joints
 
 
-@pytest.mark.parametrize("path", ALL_SPECS, ids=lambda p: p.stem)
+@pytest.mark.parametrize("stem", sorted(NOT_URDF))
+def test_a_coordinate_outside_the_joint_axis_is_refused_with_its_line(stem, cli, tmp_path):
+    result = cli("convert", DATA / f"{stem}.yaml", "-o", tmp_path / "out.urdf")
+    assert result.status == 2 and NOT_URDF[stem] in result.stderr and "Traceback" not in result.stderr, result
+    assert f"{DATA / stem}.yaml:" in result.stderr and not (tmp_path / "out.urdf").exists()
+
+
+@pytest.mark.parametrize("path", GENERAL, ids=lambda p: p.stem)
 def test_spec_to_urdf_to_general_spec_is_the_same_robot(path):
-    """fk and J for every shipped spec; M and tau (Lagrange) where the spec has at most 3 coordinates."""
-    from robotspec.dynamics.lagrange import equations_of_motion, numeric
+    """fk, J, M and tau (Newton-Euler/CRBA programs; damping, motors, springs, gravity) for every
+    shipped spec, trees included, read back from its URDF as general joints."""
     from robotspec.spec.urdf import loads_urdf
     spec = load_spec(path)
     overrides = overrides_for(spec)
     back = loads_urdf(write_urdf(spec, overrides), f"{path.stem}.urdf", tip="tool0")
     assert [c.name for c in back.coordinates] == [c.name for c in spec.coordinates]
-    values = spec.parameter_values(overrides)
-    with_dynamics = spec.n <= 3
-    ours_dynamics = numeric(equations_of_motion(spec, values)) if with_dynamics else None
-    back_dynamics = numeric(equations_of_motion(back, back.parameter_values())) if with_dynamics else None
+    values, back_values = spec.parameter_values(overrides), back.parameter_values()
+    program = dynamics_program(spec, values, base_parameters=False)
+    back_program = dynamics_program(back, back_values, base_parameters=False)
     rng = np.random.default_rng(4)
     for _ in range(2):
         q, qd, qdd = (rng.uniform(-1.2, 1.2, spec.n) for _ in range(3))
-        for a, b in zip(general_numbers(spec, values, q, qd, qdd, ours_dynamics),
-                        general_numbers(back, back.parameter_values(), q, qd, qdd, back_dynamics)):
-            assert np.allclose(a, b, atol=TOL, rtol=0), (a, b)
+        for a, b in zip(numbers(spec, program, values, q, qd, qdd),
+                        numbers(back, back_program, back_values, q, qd, qdd)):
+            assert np.allclose(a, b, atol=TOL * max(1.0, np.abs(a).max()), rtol=0), (a, b)   # 1e-12 of the scale
 
 
 @pytest.mark.parametrize("name", ["ur5.urdf", "panda.urdf", "double_pendulum.urdf", "double_pendulum_continuous.urdf"])

@@ -75,7 +75,7 @@ def unresolved(spec: RobotSpec, overrides=None) -> list[str]:
             used |= link.origin.free_symbols | set().union(*(as_sympy(a).free_symbols for a in link.axis))
             used |= as_sympy(link.value).free_symbols
         for expr in (link.a, link.alpha, link.d, link.theta, link.mass, *link.com, *link.inertia,
-                     *(link.limits or ()), link.damping or 0,
+                     *(link.limits or ()), link.damping or 0, link.velocity_limit or 0, link.effort_limit or 0,
                      *((link.motor.inertia, link.motor.gear_ratio) if link.motor else ()),
                      *((link.spring.k, link.spring.rest) if link.spring else ()),
                      *((v for v in (link.friction.viscous, link.friction.coulomb, link.friction.offset,
@@ -111,7 +111,14 @@ def _split(spec: RobotSpec, link, values):
             translation(*(offset * a for a in axis))
         return _numeric(link.origin.subs(values) * motion), np.eye(4), terms, np.array(axis, dtype=float)
     row = {key: getattr(link, key).subs(values) for key in ("a", "alpha", "d", "theta")}
-    row["theta" if link.joint == "revolute" else "d"] = offset
+    own = "theta" if link.joint == "revolute" else "d"
+    for key in ("a", "alpha", "d", "theta"):
+        moving = sorted(q.name for q in row[key].free_symbols & set(spec.coordinates)) if key != own else []
+        if moving:
+            raise RobotspecError(f"{spec.path}:{link.position.line}: link '{link.name}': its {key} moves with "
+                                 f"{', '.join(moving)}; a URDF joint moves about or along its one axis only "
+                                 f"(expected the coordinates in {own} alone)")
+    row[own] = offset
     transform = dh_standard if spec.convention == "standard" else dh_modified
     fixed = _numeric(transform(row["a"], row["alpha"], row["d"], row["theta"]))
     z = np.array([0.0, 0.0, 1.0])
@@ -206,12 +213,16 @@ def _joint(name, kind, parent, child, origin, link, values, mimic, q, c, last, a
            f"    <child link={quoteattr(child)}/>",
            f"    {_origin(origin)}",
            f'    <axis xyz="{" ".join(number_text(_tidy(v)) for v in (-axis if (c == -1 and not mimic) else axis))}"/>']
+    rates = " ".join(f'{key}="{number_text(float(bound.subs(values))) if bound is not None and not mimic else 0}"'
+                     for key, bound in (("effort", link.effort_limit), ("velocity", link.velocity_limit)))
     if limits is not None:
         lo, hi = (float(v.subs(values)) for v in limits)
-        out.append(f'    <limit lower="{number_text(lo)}" upper="{number_text(hi)}" effort="0" velocity="0"/>')
+        out.append(f'    <limit lower="{number_text(lo)}" upper="{number_text(hi)}" {rates}/>')
     elif urdf_type == "prismatic":
         out.append("    <!-- no limits in the spec; URDF requires some -->")
-        out.append(f'    <limit lower="{-UNLIMITED_PRISMATIC:g}" upper="{UNLIMITED_PRISMATIC:g}" effort="0" velocity="0"/>')
+        out.append(f'    <limit lower="{-UNLIMITED_PRISMATIC:g}" upper="{UNLIMITED_PRISMATIC:g}" {rates}/>')
+    elif not mimic and (link.effort_limit is not None or link.velocity_limit is not None):
+        out.append(f"    <limit {rates}/>")
     if mimic:
         out.append(f"    <mimic joint={quoteattr(q.name)} multiplier=\"{number_text(c)}\" offset=\"0\"/>")
     friction = link.friction if last else None

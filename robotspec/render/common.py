@@ -350,7 +350,10 @@ def info_document(spec: RobotSpec) -> dict:
         "dh": [dict(zip(["index", "joint", "a", "alpha", "d", "theta", "parent"], row)) for row in rows],
         "links": [{"name": link.name, "joint": link.joint, "mass": json_value(link.mass),
                    "com": json_vector(link.com), "inertia": json_matrix(link.inertia),
-                   "limits": json_vector(link.limits) if link.limits else None} for link in spec.links],
+                   "limits": json_vector(link.limits) if link.limits else None,
+                   "velocity_limit": None if link.velocity_limit is None else json_value(link.velocity_limit),
+                   "effort_limit": None if link.effort_limit is None else json_value(link.effort_limit)}
+                  for link in spec.links],
         "parameters": {p.name: (json_value(p.value) if p.value is not None else None) for p in spec.parameters},
         "configurations": {name: json_vector(values) for name, values in sorted(spec.configurations.items())},
         "gravity": json_vector(spec.gravity),

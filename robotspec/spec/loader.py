@@ -33,7 +33,8 @@ JOINT_TYPES = {"revolute": "revolute", "R": "revolute", "prismatic": "prismatic"
 TOP_KEYS = ("robotspec", "name", "description", "source", "convention", "coordinates", "parameters",
             "gravity", "links", "base", "tool", "end_effector", "configurations", "springs")
 LINK_KEYS = ("name", "joint", "variable", "parent", "a", "alpha", "d", "theta", "mass", "com",
-             "inertia", "limits", "spring", "damping", "motor", "friction", "origin", "axis", "value")
+             "inertia", "limits", "velocity_limit", "effort_limit", "spring", "damping", "motor", "friction",
+             "origin", "axis", "value")
 INERTIA_KEYS = ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
 TRANSFORM_KEYS = ("xyz", "rpy")
 ORIGIN_KEYS = ("xyz", "rpy", "rotation")
@@ -176,6 +177,8 @@ class Link:
     origin: sympy.ImmutableMatrix | None = None
     axis: tuple[sympy.Expr, sympy.Expr, sympy.Expr] | None = None
     value: sympy.Expr | None = None
+    velocity_limit: sympy.Expr | None = None
+    effort_limit: sympy.Expr | None = None
 
     @property
     def joint_value(self) -> sympy.Expr:
@@ -681,6 +684,8 @@ class _Loader:
         com = self.vector(fields["com"], f"{what} com") if "com" in fields else (sympy.Integer(0),) * 3
         inertia = self.inertia(fields.get("inertia"), what, values)
         limits = self.limits(fields.get("limits"), what, values)
+        velocity_limit, effort_limit = (self.rate_limit(fields.get(key), what, key, values)
+                                        for key in ("velocity_limit", "effort_limit"))
         parent = i - 1
         if "parent" in fields:
             wanted = self.word(fields["parent"], f"{what} parent", "a link name or 'base'")
@@ -700,7 +705,8 @@ class _Loader:
         return Link(index=i, name=name, joint=joint or "revolute",
                     parent=parent, a=row["a"], alpha=row["alpha"], d=row["d"], theta=row["theta"], mass=mass,
                     com=com, inertia=inertia, limits=limits, spring=spring, damping=damping, motor=motor,
-                    position=Position(line, col), friction=friction, origin=origin, axis=axis, value=value)
+                    position=Position(line, col), friction=friction, origin=origin, axis=axis, value=value,
+                    velocity_limit=velocity_limit, effort_limit=effort_limit)
 
     def general_joint(self, node, fields, what, joint, variable, explicit, coordinates):
         """(origin 4x4, unit axis, value) of a general joint (docs/spec-format.md, "General joints")."""
@@ -856,6 +862,17 @@ class _Loader:
         if lo is not None and hi is not None and lo > hi:
             self.error(node, f"{what}: limits [{lo:g}, {hi:g}] have lo > hi; expected [lo, hi] with lo <= hi")
         return pair
+
+    def rate_limit(self, node, what, key, values):
+        """A ``velocity_limit`` (|qd| bound, rad/s or m/s) or ``effort_limit`` (|tau| bound, N m or N):
+        a constant expression, >= 0 once its parameters have values; None when absent."""
+        if node is None:
+            return None
+        bound = self.expression(node, f"{what} {key}")
+        number = _numeric(bound, values)
+        if number is not None and not 0 <= number < math.inf:
+            self.error(node, f"{what}: {key} is {number:g}; expected a finite bound >= 0")
+        return bound
 
     def joint_spring(self, node, what):
         if node is None:

@@ -279,6 +279,15 @@ class _Reader:
             return default
         return value
 
+    def rate_bound(self, limit, key, joint) -> float | None:
+        """``<limit velocity|effort>`` as a bound >= 0, or None when absent or 0 (the value URDF
+        writers put where they have none: read as "not given", not as "cannot move")."""
+        value = self.number(limit, key)
+        if value is not None and value < 0:
+            self.error(limit, f"in {joint.describe()}: {key} {value:g} is negative; expected a bound >= 0")
+            return None
+        return value or None
+
     def triple(self, element, key, default=(0.0, 0.0, 0.0)) -> tuple | None:
         text = element.attrib.get(key)
         if text is None:
@@ -482,20 +491,17 @@ class _Reader:
                         axis = tuple(sympy.Integer(int(math.copysign(1, float(a)))) if a != 0 else a for a in axis)
         limits = velocity = effort = None
         found = element.find_all("limit")
+        if found and kind in ("revolute", "prismatic", "continuous"):
+            velocity, effort = (self.rate_bound(found[0], key, element) for key in ("velocity", "effort"))
         if found and kind in ("revolute", "prismatic"):
             lower = self.number(found[0], "lower", 0.0)
             upper = self.number(found[0], "upper", 0.0)
-            velocity = self.number(found[0], "velocity")
-            effort = self.number(found[0], "effort")
             if lower is not None and upper is not None:
                 if lower > upper:
                     self.error(found[0], f"in {element.describe()}: lower {lower:g} > upper {upper:g}; "
                                "expected lower <= upper")
                 elif lower != upper:
                     limits = (lower, upper)
-        elif found and kind == "continuous":
-            velocity = self.number(found[0], "velocity")
-            effort = self.number(found[0], "effort")
         damping = friction = None
         found = element.find_all("dynamics")
         if found and kind in MOVING:
@@ -727,7 +733,7 @@ def number_text(value: float) -> str:
 def joint_lines(joint: UrdfJoint) -> list[str]:
     """The spec lines a moving joint adds to its link beyond geometry and inertia (4-space indent):
     limits, damping, ``<dynamics friction>`` as the Coulomb friction (with robotspec_friction's
-    viscous, offset, smooth), the robotspec extensions, and a comment keeping velocity and effort."""
+    viscous, offset, smooth), the robotspec extensions, and the velocity and effort limits."""
     lines = []
     if joint.limits is not None:
         lines.append(f"    limits: [{number_text(joint.limits[0])}, {number_text(joint.limits[1])}]")
@@ -740,10 +746,9 @@ def joint_lines(joint: UrdfJoint) -> list[str]:
     terms = (([("coulomb", joint.friction)] if joint.friction else []) + list(joint.friction_terms))
     if any(key != "smooth" for key, _ in terms):
         lines.append("    friction: {" + ", ".join(f"{key}: {number_text(value)}" for key, value in terms) + "}")
-    kept = [f"{key} {number_text(value)}" for key, value in (("velocity", joint.velocity), ("effort", joint.effort))
-            if value is not None]
-    if kept:
-        lines.append(f"    # URDF {printable(joint.name)}: " + ", ".join(kept))
+    for key, value in (("velocity_limit", joint.velocity), ("effort_limit", joint.effort)):
+        if value is not None:
+            lines.append(f"    {key}: {number_text(value)}")
     return lines
 
 
