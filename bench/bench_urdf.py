@@ -6,9 +6,10 @@
   Panda URDF (to DH rows and to general joints) and the UR5 URDF, singular and
   dynamics of the UR5 URDF, beside `robotspec validate` of the shipped YAML Panda
   (the start-up baseline) and singular/dynamics of the typed DH UR5;
-- codegen operation counts (baked parameters) of the UR5 read from its URDF
-  (convert --dh standard) beside the hand-typed DH spec specs/ur5.yaml. The two
-  differ in their inertial numbers (the URDF's own), not in their form.
+- codegen operation counts (baked parameters) of the UR5 read from its URDF, as
+  general joints (the URDF as it is) and through convert --dh standard, beside the
+  hand-typed DH spec specs/ur5.yaml. The URDF's inertial numbers are its own (diagonal
+  inertias, centres of mass on the link axes), so M, g and tau differ in size too.
 """
 
 from __future__ import annotations
@@ -52,15 +53,12 @@ def main() -> None:
     print()
     print("| UR5 operations (baked) | fk | jacobian | M | C | g | tau |")
     print("|---|---|---|---|---|---|---|")
-    for label, spec in (("specs/ur5.yaml (typed DH)", typed), ("ur5.urdf via convert --dh standard", from_urdf)):
+    for label, spec in (("specs/ur5.yaml (typed DH)", typed), ("ur5.urdf via convert --dh standard", from_urdf),
+                        ("ur5.urdf as general joints", load_spec(URDF / "ur5.urdf"))):
         stats = code_model(spec, ("fk", "jacobian")).stats()
         stats.update(code_model(spec, ("M", "C", "g", "tau")).stats())
         print(f"| {label} | " + " | ".join(str(stats[name]["total"]) for name in ("fk", "jacobian", "M", "C", "g", "tau"))
               + " |")
-    general = code_model(load_spec(URDF / "ur5.urdf"), ("fk", "jacobian")).stats()
-    print(f"| ur5.urdf as general joints | {general['fk']['total']} | {general['jacobian']['total']} | "
-          "(no general joints in Newton-Euler) | | | |")
-
 
 if __name__ == "__main__":
     main()

@@ -5,8 +5,9 @@ At seeded random configurations:
 - fk from robotspec.kinematics.forward, the generated NumPy, C and Python code and the
   sweep kernel; J from the ``jacobian`` command's library function (point_jacobian),
   singular's Jacobian (JacobianModel, world frame), the generated code (three
-  languages), the sweep kernel, the numeric kinematic model, and central differences
-  of the generated fk (fourth order, so the difference error is ~1e-12);
+  languages), the sweep kernel, the numeric route of `jacobian --at`
+  (robotspec.codegen.pointwise) and central differences of the generated fk (fourth
+  order, so the difference error is ~1e-12);
 - D, C qd, g and tau from Euler-Lagrange (robotspec.dynamics.lagrange) and from the
   generated Newton-Euler / CRBA code (NumPy and C);
 - for the specs typed below (general joints, a base rotated in roll, pitch and yaw, a
@@ -33,9 +34,9 @@ from test_codegen import CLibrary, numpy_module, python_module
 from robotspec.codegen.generate import code_model
 from robotspec.dynamics.lagrange import equations_of_motion, numeric as lagrange_numeric
 from robotspec.kinematics.forward import forward_kinematics
-from robotspec.kinematics.model import NumericModel
+from robotspec.codegen.pointwise import chain_kernel, chain_state
 from robotspec.singular.analysis import JacobianModel, end_effector_point
-from robotspec.singular.jacobian import point_jacobian
+from robotspec.singular.jacobian import numeric_point_jacobian, point_jacobian
 from robotspec.spec.loader import load_spec
 from robotspec.sweep import compile_kinematics
 
@@ -272,7 +273,7 @@ def test_every_route_agrees(path, tmp_path):
     fk = forward_kinematics(spec, values)
     kinematics = compile_kinematics(spec, values)
     singular = JacobianModel(spec, end_effector_point(spec), None, values)
-    numeric = NumericModel(spec, values)
+    chain = chain_kernel(spec, values)
     oracle = ORACLES.get(spec.name, lambda: None)()
     command = point_jacobian(spec, "end_effector", values).matrix
     if dynamics:
@@ -286,14 +287,15 @@ def test_every_route_agrees(path, tmp_path):
         close(generated["numpy"].fk(q), pose, "fk: numpy")
         close(generated["python"].fk(list(q)), pose, "fk: python")
         close(sweep["end_effector"][0], pose, "fk: sweep kernel")
-        close(numeric.end_effector(q), pose, "fk: numeric model")
+        close(chain_state(chain, q).end_effector[0], pose, "fk: numeric route")
         for i, frame in enumerate(fk.frames, 1):
             close(sweep[f"frame{i}"][0], np.array(frame.xreplace(at).evalf(), dtype=float), f"frame {i}: sweep")
         close(generated["numpy"].jacobian(q), J, "J: numpy")
         close(generated["python"].jacobian(list(q)), J, "J: python")
         close(sweep["jacobian"][0], J, "J: sweep kernel")
         close(singular.jacobian(at), J, "J: singular")
-        close(numeric.jacobian(q), J, "J: numeric model")
+        close(np.array(numeric_point_jacobian(spec, "end_effector", values, at).matrix, dtype=float), J,
+              "J: numeric route (jacobian --at)")
         close(differenced_jacobian(generated["numpy"].fk, q), J, "J: differences of fk")
         if library is not None:
             close(library("fk", q), pose, "fk: C")

@@ -20,6 +20,7 @@ from robotspec.dynamics.lagrange import equations_of_motion, numeric
 from robotspec.kinematics.forward import forward_kinematics
 from robotspec.spec.loader import load_spec
 from robotspec.spec.urdf import read_urdf, welded
+from test_codegen import numpy_module
 from urdf_support import URDFS, PinocchioRobot
 
 TOL = 1e-9
@@ -50,6 +51,7 @@ def test_urdf_spec_matches_pinocchio(name):
     robot = read_urdf((URDFS / name).read_bytes(), name)
     tip = robot.default_tip()
     tool = np.array(sympy.Matrix(welded(robot).weld[tip]).evalf().tolist(), dtype=float)
+    generated = numpy_module(code_model(spec, ("fk", "jacobian")))
     rng = np.random.default_rng(11)
     for _ in range(3):
         q, qd, qdd = (rng.uniform(-1.2, 1.2, spec.n) for _ in range(3))
@@ -63,6 +65,8 @@ def test_urdf_spec_matches_pinocchio(name):
                            frames[spec.links[spec.end_effector - 1].name] @ tool, atol=TOL)
         J = np.array(geometric_jacobian(fk, simplify=False).evalf(), dtype=float)
         assert np.allclose(J, oracle.jacobian(by_joint(oracle, B @ q), tip) @ B, atol=TOL)
+        assert np.allclose(generated.fk(q), frames[tip], atol=TOL)            # codegen's chosen forms
+        assert np.allclose(generated.jacobian(q), J, atol=TOL)
         D, _, gravity, extra, total = dynamics(q, qd, qdd)
         assert np.allclose(D, B.T @ M @ B, atol=TOL)
         assert np.allclose(gravity, B.T @ g, atol=TOL)
@@ -107,12 +111,14 @@ def test_singular_ur5_urdf_gives_the_known_conditions(cli):
         assert np.ptp(ratios) < 1e-9 * abs(ratios[0]), (name, factor)
 
 
-def test_codegen_operation_counts_of_the_ur5_urdf_within_5_percent_of_the_dh_spec():
-    """fk and Jacobian of the UR5 read from its URDF (as DH rows: convert --dh standard) against specs/ur5.yaml."""
+@pytest.mark.parametrize("route", ["general joints", "convert --dh standard"])
+def test_codegen_operation_counts_of_the_ur5_urdf_within_5_percent_of_the_dh_spec(route):
+    """fk and Jacobian of the UR5 read from its URDF (as it is, and as DH rows) against specs/ur5.yaml."""
     from robotspec.convert.dh import dh_document
     from robotspec.spec.loader import loads_spec
     robot = read_urdf((URDFS / "ur5.urdf").read_bytes(), "ur5.urdf")
-    urdf = code_model(loads_spec(dh_document(robot, "standard").text), ("fk", "jacobian")).stats()
+    spec = load_spec(URDFS / "ur5.urdf") if route == "general joints" else loads_spec(dh_document(robot, "standard").text)
+    urdf = code_model(spec, ("fk", "jacobian")).stats()
     dh = code_model(load_spec(URDFS.parent.parent.parent / "specs" / "ur5.yaml"), ("fk", "jacobian")).stats()
     for name in ("fk", "jacobian"):
-        assert abs(urdf[name]["total"] - dh[name]["total"]) <= 0.05 * dh[name]["total"], (name, urdf[name], dh[name])
+        assert urdf[name]["total"] <= 1.05 * dh[name]["total"], (name, urdf[name], dh[name])

@@ -34,7 +34,7 @@ import sympy
 
 from robotspec import __version__
 from robotspec.spec.errors import RobotspecError
-from robotspec.kinematics.forward import forward_kinematics, geometric_jacobian
+from robotspec.kinematics.forward import forward_kinematics, geometric_jacobian, parallel_to_previous
 from robotspec.dynamics.newton_euler import acceleration_symbols, dynamics_program, plain_program, velocity_symbols
 from robotspec.codegen.escape import c_comment, c_identifier, c_include_name, checked_c_identifier, python_text
 from robotspec.codegen.opcount import OpCount, count_expr
@@ -189,12 +189,7 @@ def code_model(spec: RobotSpec, what: Sequence[str] = WHAT, parameters: str = "b
     programs = []
     kinematic = {}
     if "fk" in what or "jacobian" in what:
-        fk = forward_kinematics(spec, values or None)
-        if "fk" in what:
-            kinematic["fk"] = fk.end_effector
-        if "jacobian" in what:
-            kinematic["jacobian"] = geometric_jacobian(fk, simplify=False)
-        programs.append(program_from_matrices(kinematic, "k"))
+        programs.append(_kinematic_program(spec, forward_kinematics(spec, values or None), values, what))
     dynamic = [name for name in ("tau", "g", "M") if name in what or (name == "M" and "C" in what)]
     if dynamic:
         if route == "plain":
@@ -226,6 +221,55 @@ def code_model(spec: RobotSpec, what: Sequence[str] = WHAT, parameters: str = "b
     units = tuple(_unit(spec, c) for c in spec.coordinates)
     return CodeModel(spec.name, spec.path, spec.convention, spec.coordinate_names, units, inputs, symbols,
                      defaults, program, functions, MappingProxyType(columns))
+
+
+def _held_end_effector(spec: RobotSpec, fk, values) -> tuple[tuple, sympy.Matrix]:
+    """(assignments, H_0^n tool): the end-effector link's frame entries held in symbols f<k>, then
+    times the tool, so that a tool offset multiplies the frame's entries instead of being
+    distributed over their terms (sympy writes 0.08 (a + b) as 0.08 a + 0.08 b, and CSE then
+    cannot share a + b with the rotation). Without a tool: H_0^n itself."""
+    tool = spec.tool.subs(values) if values else spec.tool
+    if tool == sympy.eye(4):
+        return (), fk.end_effector
+    frame = fk.frame(spec.end_effector)
+    held, entries = [], []
+    for entry in frame:
+        if entry.is_number:
+            entries.append(entry)
+        else:
+            symbol = sympy.Symbol(f"f{len(held)}")
+            held.append((symbol, entry))
+            entries.append(symbol)
+    return tuple(held), sympy.ImmutableMatrix(4, 4, entries) * tool
+
+
+def _kinematic_program(spec: RobotSpec, fk, values, what) -> Program:
+    """fk and/or the Jacobian as one program, in whichever of their equal forms compiles to the
+    fewest operations (the generated functions' own counts, summed): H_0^n with or without the end-effector frame held (:func:`_held_end_effector`);
+    J as products of the frames' entries (they share the frames' subexpressions) or, on an arm with
+    parallel joint axes, simplified (expanded, sums of angles recombined: the UR's z row loses its
+    hidden c1^2 + s1^2). All are robotspec.kinematics.forward's fk and geometric_jacobian."""
+    ends = [((), fk.end_effector)]
+    if "fk" in what:
+        held = _held_end_effector(spec, fk, values)
+        ends += [held] if held[0] else []
+    jacobians = [None]
+    if "jacobian" in what:
+        jacobians = [geometric_jacobian(fk, simplify=False)]
+        if any(parallel_to_previous(spec, link) for link in spec.links):
+            jacobians.append(geometric_jacobian(fk))
+    inputs = set(spec.coordinates)
+    best = None
+    for held, end in ends:
+        for jacobian in jacobians:
+            matrices = {**({"fk": end} if "fk" in what else {}), **({"jacobian": jacobian} if "jacobian" in what else {})}
+            program = program_from_matrices(matrices, "k")
+            program = Program(held + program.assignments, program.outputs)
+            optimized = optimize(program, inputs) if len(ends) * len(jacobians) > 1 else None
+            cost = sum(optimized.count([name]).total for name in matrices) if optimized else 0   # each function alone
+            if best is None or cost < best[0]:
+                best = (cost, program)
+    return best[1]
 
 
 def _regressor_program(spec: RobotSpec, values: Mapping, what) -> tuple[Program, dict]:

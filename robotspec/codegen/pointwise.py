@@ -7,15 +7,14 @@ the same questions from the same definitions, evaluated numerically:
 
 - kinematics from the kinematic model's link transforms
   (robotspec.kinematics.model.link_transform: DH rows and general joints) with the
-  parameters' values substituted: every A_i and its partial derivatives
-  dA_i/dq_k are compiled into one kernel (robotspec.codegen.numeric, the straight-line
-  programs of codegen), evaluated at q, and composed along the link tree in floats,
-  H_0^i = base H_0^parent(i) A_i, with the forward-mode chain rule
-  dH_0^i/dq_k = dH_0^parent/dq_k A_i + H_0^parent dA_i/dq_k;
-- the geometric Jacobian (world frame) by its definition: J_v = dp/dq for the
-  point p, and the angular rows from [omega]_x = Rdot R^T, i.e. column k is
-  the axial vector of (dR/dq_k) R^T of the body's frame (Spong eqs. 4.27, 4.64);
-  so any joint whose link transform the kinematics module builds works;
+  parameters' values substituted: every A_i, and every moving factor's screw site
+  (robotspec.kinematics.model.ScrewSite: its rates d value/d q_k, local axis and point),
+  compiled into one kernel (robotspec.codegen.numeric, the straight-line programs of
+  codegen), evaluated at q, and composed along the link tree in floats,
+  H_0^i = base H_0^parent(i) A_i;
+- the geometric Jacobian by the exact route's own formula (Spong eq. 4.64 over the
+  factors): column k = sum over the chain's screws of [w x (p - o); w] d value/d q_k
+  (robotspec.kinematics.model.twist_column), here on arrays over a batch;
 - the dynamics by the Newton-Euler and composite-rigid-body recursions of
   robotspec.dynamics.newton_euler run on dual numbers (value and gradient in q): D and
   dD/dq in one pass, then the Christoffel symbols c_ijk = 1/2 (dD_kj/dq_i +
@@ -31,11 +30,13 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
+from types import MappingProxyType
 
 import numpy as np
 import sympy
 
 from robotspec.codegen.numeric import Kernel, compile_kernel
+from robotspec.kinematics.model import ScrewSite, factor_sites, link_transform, twist_column
 from robotspec.spec.errors import RobotspecError
 from robotspec.spec.expr import as_sympy
 from robotspec.spec.loader import RobotSpec
@@ -106,56 +107,58 @@ def cleaned(array: np.ndarray) -> np.ndarray:
 class ChainKernel:
     """The compiled link transforms of a spec with numbers for its parameters.
 
-    ``kernel`` gives A<i> (4 x 4) for every link, ``base`` and ``tool``; the
-    partials dA_i/dq_k come from evaluating it at q + i h e_k (complex step),
-    or, when a transform holds atan2 of the coordinates (not analytic in numpy),
-    from compiled symbolic partials dA<i>_<k> (``symbolic_partials``).
+    ``kernel`` gives A<i> (4 x 4) for every link, ``base`` and ``tool``, and for every
+    moving factor's :class:`robotspec.kinematics.model.ScrewSite` (``sites[i-1]`` for link
+    i) its rates r<i>_<m> (1 x n) and, where the site needs them, its local axis u<i>_<m>
+    and point t<i>_<m> (3 x 1); those free of the coordinates (most: a DH theta = q + offset
+    has the rates e_k) are numbers in ``constants`` (1, rows, cols) instead.
     """
 
     spec: RobotSpec
     kernel: Kernel
-    depends: tuple[tuple[int, ...], ...]
-    symbolic_partials: bool
+    sites: tuple[tuple[ScrewSite, ...], ...]
+    constants: Mapping[str, np.ndarray]
 
 
 def chain_kernel(spec: RobotSpec, values: Mapping) -> ChainKernel:
-    """Compile every link transform (robotspec.kinematics.model.link_transform)."""
-    from robotspec.kinematics.model import link_transform
-
+    """Compile every link transform (robotspec.kinematics.model.link_transform) and screw site."""
     coordinates = list(spec.coordinates)
     values = _sympy_values({symbol: value for symbol, value in values.items() if symbol not in set(coordinates)})
     matrices: dict[str, sympy.Matrix] = {"base": sympy.Matrix(spec.base).xreplace(values),
                                          "tool": sympy.Matrix(spec.tool).xreplace(values)}
-    depends = []
+    sites, constants = [], {}
+
+    def put(name, matrix):
+        if matrix.free_symbols & set(coordinates):
+            matrices[name] = matrix
+        else:
+            constants[name] = np.array(sympy.N(matrix, 17).tolist(), dtype=float)[None]
     for link in spec.links:
-        A = sympy.Matrix(link_transform(spec, link, values))
-        matrices[f"A{link.index}"] = A
-        moving = A.free_symbols
-        depends.append(tuple(k for k, q in enumerate(coordinates) if q in moving))
-    symbolic = any(atan.has(*coordinates) for A in list(matrices.values()) for atan in A.atoms(sympy.atan2))
-    if symbolic:
-        for link, moving in zip(spec.links, depends):
-            for k in moving:
-                matrices[f"dA{link.index}_{k}"] = matrices[f"A{link.index}"].applyfunc(
-                    lambda entry, q=coordinates[k]: entry.diff(q))
-    return ChainKernel(spec, compile_kernel(matrices, coordinates, values), tuple(depends), symbolic)
+        matrices[f"A{link.index}"] = sympy.Matrix(link_transform(spec, link, values))
+        sites.append(factor_sites(spec, link))
+        for m, site in enumerate(sites[-1]):
+            put(f"r{link.index}_{m}", sympy.Matrix([site.rates]).xreplace(values))
+            if site.column is None:
+                put(f"u{link.index}_{m}", sympy.Matrix(site.local_axis).xreplace(values))
+                put(f"t{link.index}_{m}", sympy.Matrix(site.local_point).xreplace(values))
+    return ChainKernel(spec, compile_kernel(matrices, coordinates, values), tuple(sites),
+                       MappingProxyType(constants))
 
 
 @dataclass(frozen=True)
 class ChainState:
-    """Every link transform, frame and frame partial at a batch of configurations.
+    """Every link transform and frame at a batch of configurations, and the screw sites' numbers.
 
     ``transforms[i-1]`` and ``frames[i-1]`` are (N, 4, 4): A_i and H_0^i (base
-    included); ``partials[i-1]`` is (N, n, 4, 4): dH_0^i/dq_k; ``end_effector``
-    and ``end_partials`` the same for H_0^n times the tool.
+    included); ``end_effector`` is H_0^n times the tool; ``sites`` holds the
+    kernel's r/u/t arrays.
     """
 
     transforms: tuple[np.ndarray, ...]
     frames: tuple[np.ndarray, ...]
-    partials: tuple[np.ndarray, ...]
     base: np.ndarray
     end_effector: np.ndarray
-    end_partials: np.ndarray
+    sites: Mapping[str, np.ndarray]
 
     def frame(self, index: int) -> np.ndarray:
         """H_0^index; index 0 is the base."""
@@ -163,63 +166,38 @@ class ChainState:
 
 
 def chain_state(chain: ChainKernel, q) -> ChainState:
-    """Frames and their partials at the configurations ``q`` ((N, n) or (n,))."""
+    """Frames at the configurations ``q`` ((N, n) or (n,))."""
     spec = chain.spec
     q = np.atleast_2d(np.asarray(q, dtype=float))
-    N, n = q.shape[0], spec.n
-    if chain.symbolic_partials:
-        out = chain.kernel(q)
-
-        def partial(link, k):
-            return out[f"dA{link.index}_{k}"]
-    else:  # rows q, then q + i h e_k for every k, per configuration
-        stepped = q[:, None, :] + 1j * STEP * np.eye(n)[None]
-        rows = np.concatenate([q[:, None, :].astype(complex), stepped], axis=1).reshape(N * (n + 1), n)
-        raw = chain.kernel(rows)
-        out = {name: value.reshape(N, n + 1, *value.shape[1:])[:, 0].real for name, value in raw.items()}
-
-        def partial(link, k):
-            return raw[f"A{link.index}"].reshape(N, n + 1, 4, 4)[:, k + 1].imag / STEP
-    base = out["base"]
-    frames: dict[int, np.ndarray] = {0: base}
-    partials: dict[int, np.ndarray] = {0: np.zeros((N, n, 4, 4))}
+    out = chain.kernel(q)
+    frames: dict[int, np.ndarray] = {0: out["base"]}
     for link in spec.links:  # parents come before children in a spec's link order
-        A = out[f"A{link.index}"]
-        dA = np.zeros((N, n, 4, 4))
-        for k in chain.depends[link.index - 1]:
-            dA[:, k] = partial(link, k)
-        parent, dparent = frames[link.parent], partials[link.parent]
-        frames[link.index] = parent @ A
-        partials[link.index] = dparent @ A[:, None] + parent[:, None] @ dA
-    tool = out["tool"]
-    end = spec.end_effector
+        frames[link.index] = frames[link.parent] @ out[f"A{link.index}"]
+    sites = {**chain.constants, **{name: value for name, value in out.items() if name[0] in "rut"}}
     return ChainState(tuple(out[f"A{link.index}"] for link in spec.links),
                       tuple(frames[link.index] for link in spec.links),
-                      tuple(partials[link.index] for link in spec.links),
-                      base, frames[end] @ tool, partials[end] @ tool[:, None])
+                      out["base"], frames[spec.end_effector] @ out["tool"], MappingProxyType(sites))
 
 
 def point_jacobian_at(chain: ChainKernel, state: ChainState, anchor: int, body: int, offset) -> tuple:
-    """(p (N, 3), J (N, 6, n)): the point ``offset`` of frame ``anchor``, the angular velocity of ``body``.
-
-    J_v[:, k] = dH_anchor/dq_k [offset; 1]; J_w[:, k] = axial((dR_body/dq_k) R_body^T).
-    """
+    """(p (N, 3), J (N, 6, n)): the point ``offset`` of frame ``anchor`` and the geometric Jacobian of
+    p moving with link ``body``: column k = sum over the screws of ``body``'s chain of
+    robotspec.kinematics.model.twist_column times d value/d q_k (the exact route's formula, here on
+    arrays over the batch)."""
     point = np.append(np.asarray(offset, dtype=float), 1.0)
-    H, dH = state.frame(anchor), _partial(state, anchor)
-    R, dR = state.frame(body)[:, :3, :3], _partial(state, body)[:, :, :3, :3]
-    position = (H @ point)[:, :3]
-    linear = (dH @ point)[:, :, :3]                       # (N, n, 3)
-    W = dR @ np.swapaxes(R, -1, -2)[:, None]               # (N, n, 3, 3), skew
-    angular = np.stack([(W[..., 2, 1] - W[..., 1, 2]) / 2, (W[..., 0, 2] - W[..., 2, 0]) / 2,
-                        (W[..., 1, 0] - W[..., 0, 1]) / 2], axis=-1)
-    return position, np.swapaxes(np.concatenate([linear, angular], axis=-1), -1, -2)
-
-
-def _partial(state: ChainState, index: int) -> np.ndarray:
-    if index == 0:
-        N, n = state.partials[0].shape[:2] if state.partials else (state.base.shape[0], 0)
-        return np.zeros((N, n, 4, 4))
-    return state.partials[index - 1]
+    position = (state.frame(anchor) @ point)[:, :3]
+    p = [position[:, r] for r in range(3)]
+    J = np.zeros((position.shape[0], 6, chain.spec.n))
+    for link in chain.spec.chain(body):
+        for m, site in enumerate(chain.sites[link.index - 1]):
+            h = state.frame(site.frame)
+            local = () if site.column is not None else \
+                tuple(state.sites[f"{key}{link.index}_{m}"][:, :, 0].T for key in "ut")
+            axis, origin = site.line(lambda r, c, h=h: h[:, r, c], *local)
+            column = np.stack(np.broadcast_arrays(*twist_column(site.kind, axis, origin, p)), axis=-1)   # (N, 6)
+            rates = state.sites[f"r{link.index}_{m}"][:, 0, :]                                   # (N or 1, n)
+            J += column[:, :, None] * rates[:, None, :]
+    return position, J
 
 
 def numeric_offset(offset: Sequence, values: Mapping) -> list[float]:

@@ -89,6 +89,12 @@ def _rotates_about_z(transform: sympy.ImmutableMatrix) -> bool:
     return (rotation[2, 2] == 1 and rotation != sympy.eye(3))
 
 
+def _signed_permutation(transform: sympy.ImmutableMatrix) -> bool:
+    """A rotation whose entries are 0 and +-1 (a quarter turn, or none): multiplying by it only
+    moves and negates columns, so the product keeps the frame's factored entries as they are."""
+    return all(entry in (0, 1, -1) for entry in transform[:3, :3])
+
+
 def forward_kinematics(spec: RobotSpec, values: Mapping | None = None) -> ForwardKinematics:
     """H_{parent}^i, H_0^i and the end effector, symbolic or with ``values`` substituted.
 
@@ -110,7 +116,7 @@ def forward_kinematics(spec: RobotSpec, values: Mapping | None = None) -> Forwar
     ordered = tuple(frame(link.index) for link in spec.links)
     tool = spec.tool.subs(values) if values else spec.tool
     end = ordered[spec.end_effector - 1] * tool
-    if tool != sympy.eye(4):
+    if tool != sympy.eye(4) and not _signed_permutation(tool):
         end = end.applyfunc(compact if _rotates_about_z(tool) else _shorter_of_expanded)
     return ForwardKinematics(spec, tuple(transforms), ordered, sympy.ImmutableMatrix(end))
 

@@ -25,8 +25,9 @@ that screw times d value/d q_k: coordinates that enter a, alpha, d, theta or a
 general joint's value all count. The same factors give each link's body twists
 in its own frame (:func:`pose_and_twists`, for the dynamics).
 
-Everything here is exact (sympy); :class:`NumericModel` evaluates the same
-factors with numbers.
+Everything here is exact (sympy). Where each screw sits (:class:`ScrewSite`) and the
+twist it gives (:func:`twist_column`) are written once, on any arithmetic:
+robotspec.codegen.pointwise evaluates the same sites and columns with numbers.
 """
 
 from __future__ import annotations
@@ -34,7 +35,6 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
-import numpy as np
 import sympy
 
 from robotspec.spec.loader import Link, RobotSpec
@@ -168,6 +168,68 @@ def axis_label(spec: RobotSpec, link: Link) -> str:
 
 
 @dataclass(frozen=True)
+class ScrewSite:
+    """Where a moving factor of ``link`` sits, read off the link's frames with no new products.
+
+    With ``column`` set, the axis is ``sign`` times that column of frame ``frame``'s rotation,
+    through its origin; otherwise (``column`` None) the axis is R u for the ``local_axis`` u and
+    the point is o + R ``local_point`` (R, o: frame ``frame``'s rotation and origin).
+    ``rates[k]`` is d value/d q_k. Exact expressions of the parameters (and, for rates, of
+    the coordinates); :func:`screws` and robotspec.codegen.pointwise evaluate them.
+    """
+
+    link: int
+    name: str
+    kind: str
+    frame: int
+    column: int | None
+    sign: int
+    local_axis: tuple
+    local_point: tuple
+    rates: tuple
+
+    def line(self, entry: Callable, local_axis=None, local_point=None) -> tuple[list, list]:
+        """(w, o), each three components: ``entry(r, c)`` is entry (r, c) of frame ``frame`` in the
+        common frame, on any arithmetic (sympy, numpy arrays over a batch); ``local_axis`` and
+        ``local_point`` replace the exact ones (numbers for numbers)."""
+        if self.column is not None:
+            return [self.sign * entry(r, self.column) for r in range(3)], [entry(r, 3) for r in range(3)]
+        u = self.local_axis if local_axis is None else local_axis
+        t = self.local_point if local_point is None else local_point
+        axis = [sum(entry(r, c) * u[c] for c in range(3)) for r in range(3)]
+        point = [entry(r, 3) + sum(entry(r, c) * t[c] for c in range(3)) for r in range(3)]
+        return axis, point
+
+
+def twist_column(kind: str, axis: Sequence, point: Sequence, p: Sequence) -> list:
+    """[w x (p - o); w] (rotation) or [w; 0] (translation), six components: the twist of a point p
+    moving with the screw (w through o) per unit rate (Spong eq. 4.64's columns), on any arithmetic."""
+    if kind == TRANSLATION:
+        return [*axis, 0, 0, 0]
+    r = [p[i] - point[i] for i in range(3)]
+    return [axis[1] * r[2] - axis[2] * r[1], axis[2] * r[0] - axis[0] * r[2], axis[0] * r[1] - axis[1] * r[0], *axis]
+
+
+def factor_sites(spec: RobotSpec, link: Link) -> tuple[ScrewSite, ...]:
+    """The :class:`ScrewSite` of every moving factor of ``link``, in product order."""
+    factors = joint_factors(spec, link)
+    result = []
+    for k, factor in enumerate(factors):
+        if not moves(factor, spec.coordinates):
+            continue
+        where, j, local_point = _locate(factors, k)
+        rates = tuple(sympy.diff(factor.value, q) for q in spec.coordinates)
+        if where is not None:
+            frame = link.index if where == "after" else link.parent
+            site = ScrewSite(link.index, factor.name, factor.kind, frame, abs(j) - 1, 1 if j > 0 else -1, (), (), rates)
+        else:
+            site = ScrewSite(link.index, factor.name, factor.kind, link.parent, None, 1, tuple(j), tuple(local_point),
+                             rates)
+        result.append(site)
+    return tuple(result)
+
+
+@dataclass(frozen=True)
 class Screw:
     """A moving factor of ``link`` located in a frame: unit ``axis`` w through ``point`` o.
 
@@ -182,10 +244,8 @@ class Screw:
     rates: tuple[sympy.Expr, ...]
 
     def column(self, p) -> sympy.Matrix:
-        """[w x (p - o); w] (rotation) or [w; 0] (translation): the twist of point p per unit rate."""
-        if self.kind == ROTATION:
-            return sympy.Matrix.vstack(self.axis.cross(p - self.point), self.axis)
-        return sympy.Matrix.vstack(self.axis, sympy.zeros(3, 1))
+        """The twist of point p per unit rate (:func:`twist_column`)."""
+        return sympy.Matrix(twist_column(self.kind, self.axis, self.point, p))
 
 
 def _is_constant_axis(vector) -> int | None:
@@ -232,25 +292,12 @@ def screws(spec: RobotSpec, frames: Mapping[int, sympy.Matrix], body: int) -> tu
     ``frames[j]`` is H_F^j for frame 0 (or the chain's first parent) and every link of
     the chain, in one common frame F (the world for fk's frames).
     """
-    coordinates = spec.coordinates
     result = []
     for link in spec.chain(body):
-        factors = joint_factors(spec, link)
-        for k, factor in enumerate(factors):
-            if not moves(factor, coordinates):
-                continue
-            where, j, local_point = _locate(factors, k)
-            rates = tuple(sympy.diff(factor.value, q) for q in coordinates)
-            if where is not None:
-                h = frames[link.index] if where == "after" else frames[link.parent]
-                sign, column = (1 if j > 0 else -1), abs(j) - 1
-                axis, point = sign * h[:3, column], h[:3, 3]
-            else:
-                h = frames[link.parent]
-                axis = h[:3, :3] * j
-                point = h[:3, 3] + h[:3, :3] * local_point
-            result.append(Screw(link.index, factor.name, factor.kind, sympy.Matrix(axis), sympy.Matrix(point),
-                                rates))
+        for site in factor_sites(spec, link):
+            h = frames[site.frame]
+            axis, point = site.line(lambda r, c, h=h: h[r, c])
+            result.append(Screw(link.index, site.name, site.kind, sympy.Matrix(axis), sympy.Matrix(point), site.rates))
     return tuple(result)
 
 
@@ -343,94 +390,3 @@ def pose_and_twists(factors: Sequence[Factor], cos_sin: Callable, convert: Calla
                 twists[k] = ([zero] * 3, axis)
         rest = compose(matrices[k], rest)
     return rest, twists
-
-
-# ----------------------------------------------------------------------------
-# numbers
-
-
-class NumericModel:
-    """The same factors with numbers: frames and Jacobians at a configuration (numpy).
-
-    ``values`` gives every parameter a number ({symbol: value}); coordinates are
-    given at each call. Meant for checks and single evaluations, not for sweeps
-    (robotspec.codegen compiles the exact model for those).
-    """
-
-    def __init__(self, spec: RobotSpec, values: Mapping):
-        self.spec = spec
-        self.values = {k: sympy.sympify(v) for k, v in values.items()}
-        self.factors = {link.index: joint_factors(spec, link) for link in spec.links}
-        self.base = self._number(spec.base)
-        self.tool = self._number(spec.tool)
-
-    def _number(self, matrix, extra=None) -> np.ndarray:
-        values = {**self.values, **(extra or {})}
-        return np.array(sympy.Matrix(matrix).xreplace(values).evalf(), dtype=float)
-
-    def _scalar(self, expr, q) -> float:
-        return float(sympy.sympify(expr).xreplace({**self.values, **q}).evalf())
-
-    def _q(self, configuration) -> dict:
-        return {c: sympy.Float(float(x), 17) for c, x in zip(self.spec.coordinates, configuration)}
-
-    @staticmethod
-    def _factor_matrix(factor: Factor, value: float, fixed: np.ndarray | None) -> np.ndarray:
-        if factor.kind == FIXED:
-            return fixed
-        u = np.array([float(x) for x in factor.axis])
-        H = np.eye(4)
-        if factor.kind == TRANSLATION:
-            H[:3, 3] = value * u
-            return H
-        c, s = np.cos(value), np.sin(value)
-        skew = np.array([[0, -u[2], u[1]], [u[2], 0, -u[0]], [-u[1], u[0], 0]])
-        H[:3, :3] = c * np.eye(3) + s * skew + (1 - c) * np.outer(u, u)
-        return H
-
-    def frames(self, configuration) -> dict:
-        """{i: H_0^i} (world frame, base included; 0 is the base), and per moving factor its world screw."""
-        q = self._q(configuration)
-        frames = {0: self.base}
-        screws = {}
-        for link in self.spec.links:  # parents precede children in a spec? not required: resolve lazily
-            self._frame(link.index, frames, screws, q)
-        return frames, screws
-
-    def _frame(self, index, frames, screws, q):
-        if index in frames:
-            return frames[index]
-        link = self.spec.links[index - 1]
-        H = self._frame(link.parent, frames, screws, q).copy()
-        located = []
-        for factor in self.factors[index]:
-            fixed = self._number(factor.matrix) if factor.kind == FIXED else None
-            value = 0.0 if factor.kind == FIXED else self._scalar(factor.value, q)
-            if moves(factor, self.spec.coordinates):
-                rates = np.array([self._scalar(sympy.diff(factor.value, c), q) for c in self.spec.coordinates])
-                located.append((factor.kind, H[:3, :3] @ np.array([float(x) for x in factor.axis]), H[:3, 3].copy(),
-                                rates))
-            H = H @ self._factor_matrix(factor, value, fixed)
-        frames[index], screws[index] = H, located
-        return H
-
-    def end_effector(self, configuration) -> np.ndarray:
-        """H_0^n times the tool, world frame."""
-        frames, _ = self.frames(configuration)
-        return frames[self.spec.end_effector] @ self.tool
-
-    def jacobian(self, configuration, body: int | None = None, point=None) -> np.ndarray:
-        """J (6 x n, world frame) of ``point`` (world coordinates; default the end effector, tool
-        included) moving with link ``body`` (default the end effector's)."""
-        spec = self.spec
-        body = spec.end_effector if body is None else body
-        frames, located = self.frames(configuration)
-        if point is None:
-            point = (frames[spec.end_effector] @ self.tool)[:3, 3] if body == spec.end_effector else frames[body][:3, 3]
-        J = np.zeros((6, spec.n))
-        for link in spec.chain(body):
-            for kind, w, o, rates in located[link.index]:
-                column = np.concatenate([np.cross(w, point - o), w]) if kind == ROTATION else \
-                    np.concatenate([w, np.zeros(3)])
-                J += np.outer(column, rates)
-        return J
