@@ -51,7 +51,7 @@ def test_urdf_spec_matches_pinocchio(name):
     robot = read_urdf((URDFS / name).read_bytes(), name)
     tip = robot.default_tip()
     tool = np.array(sympy.Matrix(welded(robot).weld[tip]).evalf().tolist(), dtype=float)
-    generated = numpy_module(code_model(spec, ("fk", "jacobian")))
+    generated = numpy_module(code_model(spec, ("fk", "jacobian", "M", "g", "tau")))   # Newton-Euler, CRBA
     rng = np.random.default_rng(11)
     for _ in range(3):
         q, qd, qdd = (rng.uniform(-1.2, 1.2, spec.n) for _ in range(3))
@@ -71,6 +71,10 @@ def test_urdf_spec_matches_pinocchio(name):
         assert np.allclose(D, B.T @ M @ B, atol=TOL)
         assert np.allclose(gravity, B.T @ g, atol=TOL)
         assert np.allclose(total - extra, B.T @ tau, atol=TOL)   # extra: the damping terms
+        assert np.allclose(generated.M(q), B.T @ M @ B, atol=TOL)
+        assert np.allclose(generated.g(q), B.T @ g, atol=TOL)
+        still = oracle.compute(by_joint(oracle, B @ q), by_joint(oracle, B @ (0 * q)), by_joint(oracle, B @ qdd))[3]
+        assert np.allclose(generated.tau(q, 0 * q, qdd), B.T @ still, atol=TOL)   # at rest: no damping force
 
 
 def test_the_urdf_damping_and_names_reach_the_spec():
@@ -113,12 +117,13 @@ def test_singular_ur5_urdf_gives_the_known_conditions(cli):
 
 @pytest.mark.parametrize("route", ["general joints", "convert --dh standard"])
 def test_codegen_operation_counts_of_the_ur5_urdf_within_5_percent_of_the_dh_spec(route):
-    """fk and Jacobian of the UR5 read from its URDF (as it is, and as DH rows) against specs/ur5.yaml."""
+    """fk, J, M, C, g and tau of the UR5 read from its URDF (as it is, and as DH rows) against specs/ur5.yaml."""
     from robotspec.convert.dh import dh_document
     from robotspec.spec.loader import loads_spec
     robot = read_urdf((URDFS / "ur5.urdf").read_bytes(), "ur5.urdf")
     spec = load_spec(URDFS / "ur5.urdf") if route == "general joints" else loads_spec(dh_document(robot, "standard").text)
-    urdf = code_model(spec, ("fk", "jacobian")).stats()
-    dh = code_model(load_spec(URDFS.parent.parent.parent / "specs" / "ur5.yaml"), ("fk", "jacobian")).stats()
-    for name in ("fk", "jacobian"):
+    typed = load_spec(URDFS.parent.parent.parent / "specs" / "ur5.yaml")
+    urdf = {**code_model(spec, ("fk", "jacobian")).stats(), **code_model(spec, ("M", "C", "g", "tau")).stats()}
+    dh = {**code_model(typed, ("fk", "jacobian")).stats(), **code_model(typed, ("M", "C", "g", "tau")).stats()}
+    for name in ("fk", "jacobian", "M", "C", "g", "tau"):   # the URDF's inertias are simpler: M, g, tau smaller
         assert urdf[name]["total"] <= 1.05 * dh[name]["total"], (name, urdf[name], dh[name])

@@ -11,7 +11,12 @@ its parent's (a, alpha), and the link's centre of mass and inertia are carried
 from its own frame into the joint frame through the constant factors left after
 the last motion (``Tx(a_j) Rx(alpha_j)``). A link with several moving factors (a
 coordinate in a or alpha) gets a massless joint frame for each but the last; a
-general joint's axis u is turned onto z by a constant rotation.
+general joint's axis u is turned onto z by a constant rotation, and its joint frame
+is turned about and shifted along that axis so that its x axis lies on the common
+normal to its first child's axis (:func:`normal_step`, Craig sec. 3.4); the child's
+fixed transform is then a modified DH step (:func:`_craig_form`), so a URDF's
+recursion costs what its DH table's does (the UR5: M 154, tau 290 operations
+either way).
 
 Each body is described by Khalil's ten standard inertial parameters about the
 frame origin, linear in the dynamics: the inertia tensor J (XX XY XZ YY YZ ZZ),
@@ -68,6 +73,7 @@ import random
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
 
+import numpy as np
 import sympy
 
 from robotspec.spec.expr import as_sympy
@@ -173,6 +179,91 @@ def _rotation_factor(matrix: sympy.Matrix) -> Factor:
     return Factor(FIXED, "axis", matrix=sympy.ImmutableMatrix(transform))
 
 
+CRAIG_TOLERANCE = 1e-12
+"""How close a numeric fixed transform must come to Rx(alpha) Tx(a) Rz(theta) Tz(d) to be taken as one."""
+
+
+def _quarter(angle: sympy.Expr) -> sympy.Expr:
+    """A numeric angle within CRAIG_TOLERANCE of a multiple of pi/2 as that exact multiple."""
+    k = round(float(angle) / (math.pi / 2))
+    return k * sympy.pi / 2 if abs(float(angle) - k * math.pi / 2) < CRAIG_TOLERANCE else angle
+
+
+def _craig_form(F: sympy.Matrix) -> tuple[sympy.Expr, sympy.Expr, sympy.Expr, sympy.Expr] | None:
+    """(alpha, a, theta, d) with F = Rx(alpha) Tx(a) Rz(theta) Tz(d) (Craig eq. 3.6), for a numeric F, or None.
+
+    That form has R = Rx(alpha) Rz(theta), so R[0, 2] = 0, alpha = atan2(-R[1, 2], R[2, 2]),
+    theta = atan2(-R[0, 1], R[0, 0]), and P = (a, -sin(alpha) d, cos(alpha) d). A URDF origin
+    between consecutive joints is often one (the UR5's shoulder: rpy (0, pi/2, 0), xyz on one
+    axis); then the recursion uses the two-parameter step instead of a full fixed transform.
+    Example: Tz(0.089) gives (0, 0, 0, 0.089).
+    """
+    if not all(entry.is_number for entry in F):
+        return None
+    R, P = F[:3, :3], F[:3, 3]
+    if abs(float(R[0, 2])) > CRAIG_TOLERANCE:
+        return None
+    alpha = _quarter(sympy.atan2(-R[1, 2], R[2, 2]))
+    theta = _quarter(sympy.atan2(-R[0, 1], R[0, 0]))
+    a = P[0]
+    d = sympy.nsimplify(P[2] * sympy.cos(alpha) - P[1] * sympy.sin(alpha)) if not P.has(sympy.Float) else \
+        P[2] * sympy.cos(alpha) - P[1] * sympy.sin(alpha)
+    step = _product([Factor(ROTATION, "alpha", (1, 0, 0), alpha), Factor(TRANSLATION, "a", (1, 0, 0), a),
+                     Factor(ROTATION, "theta", (0, 0, 1), theta), Factor(TRANSLATION, "d", (0, 0, 1), d)])
+    if max(abs(float(x)) for x in (step - F)) > CRAIG_TOLERANCE:
+        return None
+    return alpha, a, theta, d
+
+
+def _general_turn(link) -> sympy.Matrix:
+    """The constant rotation that lays a general joint's joint frame z on its axis u."""
+    return sympy.eye(3) if tuple(link.axis) == (0, 0, 1) else _z_to(link.axis)
+
+
+def _number(value: float) -> sympy.Expr:
+    """A float as 0 when within CRAIG_TOLERANCE of it, else a Float."""
+    return sympy.Integer(0) if abs(value) < CRAIG_TOLERANCE else sympy.Float(value, 17)
+
+
+def normal_step(spec: RobotSpec, link, values: Mapping, d: sympy.Expr) -> tuple[sympy.Expr, sympy.Expr]:
+    """(phi, delta): the turn and shift along a general joint's own axis that put its joint frame's
+    x axis on the common normal to its first child's axis (Craig sec. 3.4's frame placement), so
+    the child's fixed transform becomes a modified DH step Rx(alpha) Tx(a) Rz(theta) Tz(d)
+    (:func:`_craig_form`). (0, 0) where there is no general-joint child or a value is symbolic.
+
+    The child's axis, at q = 0 in this joint frame: the line through p along v, the z axis of
+    turn^T Origin_child turn_child. Parallel axes: x toward p, and delta = -d (the frame's own
+    offset ``d`` along the axis moves on to the child, as DH's "d_i = 0 between parallel axes"
+    does); otherwise x along the common normal, from its foot delta on z, or along z x v where
+    the axes meet.
+    """
+    zero = sympy.Integer(0)
+    child = next((c for c in spec.links if c.parent == link.index and c.origin is not None), None)
+    if link.origin is None or child is None:
+        return zero, zero
+    turn, child_turn = sympy.eye(4), sympy.eye(4)
+    turn[:3, :3], child_turn[:3, :3] = _general_turn(link).T, _general_turn(child)
+    M = (turn * child.origin * child_turn).xreplace(values)
+    if not all(x.is_number for x in M):
+        return zero, zero
+    p, v = (np.array([float(x) for x in M[:3, column]]) for column in (3, 2))
+    if math.hypot(v[0], v[1]) < CRAIG_TOLERANCE:          # parallel (or collinear) axes
+        normal, delta = np.array([p[0], p[1], 0.0]), -float(d) if d.is_number else 0.0
+    else:
+        vz = v[2]
+        delta = (p[2] - vz * v.dot(p)) / (1 - vz * vz)     # the foot on z of the common normal
+        s = (vz * p[2] - v.dot(p)) / (1 - vz * vz)
+        normal = p + s * v - np.array([0.0, 0.0, delta])
+        if np.linalg.norm(normal) < CRAIG_TOLERANCE:      # the axes meet
+            normal = np.cross([0.0, 0.0, 1.0], v)
+    if math.hypot(normal[0], normal[1]) < CRAIG_TOLERANCE:
+        return zero, _number(delta)
+    phi = math.atan2(normal[1], normal[0])
+    if abs(phi) > math.pi / 2 + CRAIG_TOLERANCE:   # the normal's other sense: the smaller turn
+        phi -= math.copysign(math.pi, phi)
+    return _quarter(sympy.Float(phi, 17)), _number(delta)
+
+
 def joint_frames(spec: RobotSpec, values: Mapping | None = None) -> tuple[JointFrame, ...]:
     """The spec's links as joint frames, with ``values`` substituted; see the module docstring.
 
@@ -230,8 +321,20 @@ def joint_frames(spec: RobotSpec, values: Mapping | None = None) -> tuple[JointF
             else:
                 alpha, a = zero, zero
                 F = _product(pending)
-                fixed = (tuple(tuple(F[r, c] for c in range(3)) for r in range(3)), tuple(F[r, 3] for r in range(3)))
+                craig = _craig_form(F.xreplace(values) if values else F)
+                if craig is not None:   # a general joint's origin that is already a modified DH step
+                    alpha, a, theta0, d0 = craig
+                    theta, d, fixed = theta + theta0, d + d0, None
+                else:
+                    fixed = (tuple(tuple(F[r, c] for c in range(3)) for r in range(3)),
+                             tuple(F[r, 3] for r in range(3)))
             last = k > moving[-1]
+            if last and link.origin is not None:
+                phi, delta = normal_step(spec, link, values, d.xreplace(values))
+                if phi != 0 or delta != 0:    # the joint frame turned and shifted along its own axis
+                    theta, d = theta + phi, d + delta
+                    post = [Factor(TRANSLATION, "normal", (0, 0, 1), -delta),
+                            Factor(ROTATION, "normal", (0, 0, 1), -phi)] + post
             if last:
                 index = link.index
                 C = _product(post + [f for f in factors[k:] if f.kind == FIXED or f.value != 0])
