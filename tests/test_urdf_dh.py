@@ -18,6 +18,7 @@ from robotspec.dynamics.newton_euler import acceleration_symbols, dynamics_progr
 from robotspec.kinematics.forward import forward_kinematics
 from robotspec.spec.loader import loads_spec
 from robotspec.spec.urdf import read_urdf
+from test_urdf_general import by_joint, coupling
 from urdf_support import URDFS, PinocchioRobot, evaluate_program
 
 TOL = 1e-9
@@ -39,37 +40,36 @@ def convert(name, convention, tip):
 @pytest.mark.parametrize("convention", ["standard", "modified"])
 @pytest.mark.parametrize("name, tip, frame", CASES)
 def test_dh_spec_matches_pinocchio(name, tip, frame, convention):
+    """The chain to the tip as DH rows and the branches off it (the Panda's fingers) as general
+    joints: the tip pose, the branches' link frames, J, M, g and tau as Pinocchio has them."""
     robot, document, spec = convert(name, convention, tip)
     oracle = PinocchioRobot(URDFS / name)
-    joints = [j for j in robot.chain(document.tip) if j.moving]
-    assert [c.name for c in spec.coordinates] == [j.name for j in joints]
-    index = [oracle.velocity_index(j.name) for j in joints]
-    for jid in range(1, oracle.model.njoints):   # bodies --dh leaves out (the Panda's fingers): massless here too
-        if oracle.model.names[jid] not in {j.name for j in joints}:
-            oracle.model.inertias[jid] = oracle.pin.Inertia.Zero()
-    oracle.data = oracle.model.createData()
+    assert [c.name for c in spec.coordinates] == list(document.coordinates)
+    B = coupling(spec, oracle)
     values = spec.parameter_values()
     program = dynamics_program(spec, values, base_parameters=False)
     qd_symbols, qdd_symbols = velocity_symbols(spec), acceleration_symbols(spec)
+    rates = np.array([[float(sympy.diff(link.joint_value, c)) for c in spec.coordinates] for link in spec.links])
     damping = np.array([float(link.damping or 0) for link in spec.links])
     rng = np.random.default_rng(7)
     for _ in range(3):
         q, qd, qdd = (rng.uniform(-1.5, 1.5, spec.n) for _ in range(3))
-        by_name = dict(zip((j.name for j in joints), q))
-        # joints off the chain (the Panda's fingers) at 0
-        displacement = {n: by_name.get(n, 0.0) for n in oracle.model.names[1:]}
-        frames, M, g, tau = oracle.compute(displacement, dict(zip(by_name, qd)), dict(zip(by_name, qdd)))
+        frames, M, g, tau = oracle.compute(by_joint(oracle, B @ q), by_joint(oracle, B @ qd), by_joint(oracle, B @ qdd))
         at = {**values, **{c: sympy.Float(v) for c, v in zip(spec.coordinates, q)}}
         fk = forward_kinematics(spec, at)
         assert np.allclose(np.array(fk.end_effector.evalf(), dtype=float), frames[frame], atol=TOL)
+        for link, link_frame in zip(spec.links, fk.frames):
+            if link.origin is not None:           # a branch: its frame is the URDF link's own
+                assert np.allclose(np.array(link_frame.evalf(), dtype=float), frames[link.name], atol=TOL), link.name
         J = np.array(geometric_jacobian(fk, simplify=False).evalf(), dtype=float)
-        assert np.allclose(J, oracle.jacobian(displacement, frame)[:, index], atol=TOL)
+        assert np.allclose(J, oracle.jacobian(by_joint(oracle, B @ q), frame) @ B, atol=TOL)
         point = {**{c: v for c, v in zip(spec.coordinates, q)}, **dict(zip(qd_symbols, qd)),
                  **dict(zip(qdd_symbols, qdd))}
         ours = evaluate_program(program, point)
-        assert np.allclose(ours["M"], M[np.ix_(index, index)], atol=TOL)
-        assert np.allclose(ours["g"].ravel(), g[index], atol=TOL)
-        assert np.allclose(ours["tau"].ravel() - damping * qd, tau[index], atol=TOL)
+        assert np.allclose(ours["M"], B.T @ M @ B, atol=TOL)
+        assert np.allclose(ours["g"].ravel(), B.T @ g, atol=TOL)
+        damping_force = rates.T @ (damping * (rates @ qd))     # b v on each joint's rate v, to the coordinates
+        assert np.allclose(ours["tau"].ravel() - damping_force, B.T @ tau, atol=TOL)
 
 
 def test_ur5_rows_are_the_textbook_geometry():
@@ -85,7 +85,8 @@ def test_ur5_rows_are_the_textbook_geometry():
     assert [link.theta for link in spec.links] == list(q)          # no offsets: exact angles
 
 
-def test_converting_a_seven_axis_urdf_writes_the_chain_and_says_what_was_left_out():
+def test_converting_a_seven_axis_urdf_writes_the_chain_as_dh_rows_and_the_branches_as_general_joints():
     _, document, spec = convert("panda.urdf", "standard", "panda_hand_tcp")
-    assert spec.n == 7
-    assert any("left out: panda_leftfinger, panda_rightfinger" in note for note in document.notes)
+    assert spec.n == 8 and [link.is_dh for link in spec.links] == [True] * 7 + [False, False]
+    assert any("as DH rows, the links off it as general joints: panda_leftfinger, panda_rightfinger" in note
+               for note in document.notes)

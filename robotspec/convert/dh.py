@@ -36,8 +36,9 @@ from robotspec.kinematics.forward import link_transform
 from robotspec.spec.errors import RobotspecError
 from robotspec.spec.expr import parse_expression
 from robotspec.spec.loader import RobotSpec, loads_spec
-from robotspec.spec.urdf import (SpecDocument, UrdfRobot, YamlLines, expression_text, gravity_line, identifier,
-                                 inertial_lines, joint_lines as extra_lines, lump, mimic_value, point_spring_lines,
+from robotspec.spec.urdf import (SpecDocument, UrdfRobot, YamlLines, expression_text, general_link_lines, gravity_line,
+                                 identifier, inertial_lines, joint_lines as extra_lines, lump, mimic_value,
+                                 point_spring_lines,
                                  quote,
                                  printable, rpy_from_rotation, snap, spec_document, welded)
 
@@ -189,7 +190,7 @@ def dh_document(robot: UrdfRobot, convention: str, tip: str | None = None) -> Sp
     bodies = welded(robot)
     chain = [joint for joint in robot.chain(tip) if joint.moving]
     on_chain = {joint.child for joint in chain}
-    dropped = [joint.child for joint in bodies.order if joint.child not in on_chain]
+    branches = [joint for joint in bodies.order if joint.child not in on_chain]   # written as general joints
     lines = joint_lines(robot, chain)
     tip_frame = lines[-1].body_frame @ numeric(bodies.weld[tip])
     frames = _small_offsets(dh_frames(lines, tip_frame, convention), convention)
@@ -200,11 +201,8 @@ def dh_document(robot: UrdfRobot, convention: str, tip: str | None = None) -> Sp
         if joint.mimic is None:
             names[joint.name] = identifier(joint.name, taken)
             taken.add(names[joint.name])
-    if any(_leader(robot, joint).child not in on_chain for joint in chain):
-        outside = next(joint for joint in chain if _leader(robot, joint).child not in on_chain)
-        raise RobotspecError(f"{robot.path}:{outside.where.line}: {outside.where.element}: mimics a joint off the "
-                             f"chain to '{tip}'; --dh writes one chain (choose another with --tip)")
-    coupled = any(joint.mimic is not None for joint in chain)
+    written = chain + branches
+    coupled = any(joint.mimic is not None for joint in written) or bool(branches)   # coordinates declared
     snapped = 0
 
     def exact(value, step):
@@ -215,8 +213,9 @@ def dh_document(robot: UrdfRobot, convention: str, tip: str | None = None) -> Sp
 
     out = YamlLines()
     notes = list(general.notes)
-    if dropped:
-        notes.append(f"--dh writes the chain to '{printable(tip)}'; left out: {', '.join(map(printable, dropped))}")
+    if branches:
+        notes.append(f"--dh writes the chain to '{printable(tip)}' as DH rows, the links off it as general joints: "
+                     + ", ".join(printable(joint.child) for joint in branches))
     out.add(f"# {printable(robot.name)}: converted from {printable(os.path.basename(robot.path))} by robotspec "
             f"convert --dh {convention}.")
     body_notes_at = len(out.lines)
@@ -224,8 +223,9 @@ def dh_document(robot: UrdfRobot, convention: str, tip: str | None = None) -> Sp
     out.add(f"name: {quote(robot.name)}")
     out.add(f"source: {quote('URDF ' + os.path.basename(robot.path))}")
     out.add(f"convention: {convention}")
+    coordinates = [names[j.name] for j in chain + branches if j.mimic is None]
     if coupled:
-        out.add("coordinates: [" + ", ".join(names[j.name] for j in chain if j.mimic is None) + "]")
+        out.add("coordinates: [" + ", ".join(coordinates) + "]")
     base = frames[0]
     out.add(f"base: {{xyz: [{', '.join(expression_text(exact(v, 0.0)) for v in base[:3, 3])}], "
             f"rpy: {_rpy_text(base[:3, :3])}}}")
@@ -261,16 +261,19 @@ def dh_document(robot: UrdfRobot, convention: str, tip: str | None = None) -> Sp
                 out.add(text, robot.links[joint.child].where.line)
         for text in extra_lines(joint):
             out.add(text, line)
+    to_dh_of = {joint.child: np.linalg.solve(frames[i], lines[i - 1].body_frame) for i, joint in enumerate(chain, 1)}
+    to_dh_of[""] = np.linalg.inv(frames[0])          # the URDF's root frame is the world; frame 0 is DH's
+    for joint in branches:    # a branch's origin from its parent's frame as written (DH or the URDF's own)
+        parent = bodies.body[joint.parent]
+        before = sympy.Matrix(to_dh_of[parent]) if parent in to_dh_of else None
+        general_link_lines(out, robot, bodies, joint, True, True, names, before)
     tool = np.linalg.solve(frames[n], tip_frame)
     out.add(f"tool: {{xyz: [{', '.join(expression_text(exact(v, 0.0)) for v in tool[:3, 3])}], "
             f"rpy: {_rpy_text(tool[:3, :3])}}}", robot.links[tip].where.line)
-    to_dh_of = {joint.child: np.linalg.solve(frames[i], lines[i - 1].body_frame) for i, joint in enumerate(chain, 1)}
-    off_chain = [spring.name for spring in robot.point_springs if bodies.body[spring.link] not in on_chain]
-    if off_chain:
-        raise RobotspecError(f"{robot.path}: the point springs {', '.join(off_chain)} hang on links off the chain "
-                             f"to '{tip}'; --dh writes one chain")
-    for text in point_spring_lines(robot, bodies.body,
-                                   lambda link: to_dh_of[bodies.body[link]] @ numeric(bodies.weld[link])):
+    if branches:
+        out.add(f"end_effector: {quote(chain[-1].child)}", robot.links[tip].where.line)
+    for text in point_spring_lines(robot, bodies.body, lambda link: to_dh_of.get(bodies.body[link], np.eye(4))
+                                   @ numeric(bodies.weld[link])):
         out.add(text)
     if snapped:
         notes.append(f"--dh: {snapped} DH entr{'ies' if snapped != 1 else 'y'} within 1e-09 of 0 or a multiple of "
@@ -279,10 +282,9 @@ def dh_document(robot: UrdfRobot, convention: str, tip: str | None = None) -> Sp
         out.lines.insert(body_notes_at + k, f"# {note}")
         out.sources.insert(body_notes_at + k, 1)
     text = "\n".join(out.lines) + "\n"
-    document = SpecDocument(text, tuple(out.sources), tuple(notes), tip,
-                            tuple(names[j.name] for j in chain if j.mimic is None))
+    document = SpecDocument(text, tuple(out.sources), tuple(notes), tip, tuple(coordinates))
     spec = loads_spec(text, robot.path)
-    check_frames(robot, chain, spec, [np.linalg.solve(frames[i], lines[i - 1].body_frame) for i in range(1, n + 1)],
+    check_frames(robot, written, spec, [to_dh_of[joint.child] for joint in chain] + [np.eye(4)] * len(branches),
                  tip_frame, names)
     return document
 
@@ -322,11 +324,15 @@ def urdf_frames(robot: UrdfRobot, chain, displacements, origins=None) -> list[np
 
 
 def check_frames(robot: UrdfRobot, chain, spec: RobotSpec, to_body, tip_frame, names, seed: int = 0) -> None:
-    """The DH spec's frames times their constant offsets equal the URDF's frames at random configurations."""
+    """The DH spec's frames times their constant offsets equal the URDF's frames at random configurations.
+
+    ``chain`` is the spec's moving joints in its link order: the chain to the tip (DH rows), then
+    any branches off it (general joints, ``to_body`` the identity)."""
     rng = np.random.default_rng(seed)
     symbols = {c.name: c for c in spec.coordinates}
     origins = chain_origins(robot, chain)
-    tool_offset = np.linalg.solve(urdf_frames(robot, chain, [0.0] * len(chain), origins)[-1], tip_frame)
+    last = spec.end_effector - 1
+    tool_offset = np.linalg.solve(urdf_frames(robot, chain, [0.0] * len(chain), origins)[last], tip_frame)
     locals_ = {k: sympy.Symbol(k) for k in names.values()}
     values_of = [parse_expression(mimic_value(robot, j, names), locals_) for j in chain]
     for _ in range(CHECKS):
@@ -334,15 +340,15 @@ def check_frames(robot: UrdfRobot, chain, spec: RobotSpec, to_body, tip_frame, n
         values = {symbols[name]: sympy.Float(v) for name, v in q.items()}
         displacements = [float(v.subs({locals_[k]: x for k, x in q.items() if k in locals_})) for v in values_of]
         expected = urdf_frames(robot, chain, displacements, origins)
-        frame = numeric(spec.base)
+        frame = {0: numeric(spec.base)}
         for i, link in enumerate(spec.links):
-            frame = frame @ numeric(link_transform(spec, link, values))
-            got = frame @ to_body[i]
+            frame[link.index] = frame[link.parent] @ numeric(link_transform(spec, link, values))
+            got = frame[link.index] @ to_body[i]
             if not np.allclose(got, expected[i], atol=TOLERANCE):
                 previous = chain[i - 1].name if i else "the base"
                 raise RobotspecError(f"{robot.path}:{chain[i].where.line}: {chain[i].where.element}: the DH frames "
                                      f"of {previous} and {chain[i].name} do not reproduce the URDF (off by "
                                      f"{np.max(np.abs(got - expected[i])):.3g}); please report this robot")
-        end = frame @ numeric(spec.tool)
-        if not np.allclose(end, expected[-1] @ tool_offset, atol=TOLERANCE):
+        end = frame[spec.end_effector] @ numeric(spec.tool)
+        if not np.allclose(end, expected[last] @ tool_offset, atol=TOLERANCE):
             raise RobotspecError(f"{robot.path}: the DH tool transform does not reproduce the URDF's tip")

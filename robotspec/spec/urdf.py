@@ -881,29 +881,7 @@ def spec_document(robot: UrdfRobot, tip: str | None = None) -> SpecDocument:
     out.add("links:")
     previous = ""
     for joint in order:
-        line = joint.where
-        parent = body[joint.parent]
-        origin = _clean(weld[joint.parent] * joint.origin)
-        out.add(f"  - name: {quote(joint.child)}", line)
-        out.add(f"    joint: {'prismatic' if joint.kind == 'prismatic' else 'revolute'}", line)
-        if parent != previous:
-            out.add(f"    parent: {quote(parent) if parent else 'base'}", line)
-        if mimics:
-            out.add(f"    value: {quote(mimic_value(robot, joint, names))}", line)
-        elif joint.mimic is None:
-            out.add(f"    variable: {names[joint.name]}", line)
-        if weld[joint.parent] == sympy.eye(4):
-            xyz, rpy = joint.xyz, joint.rpy
-        else:
-            xyz, rpy = origin[:3, 3], rpy_from_rotation(origin[:3, :3])
-        out.add(f"    origin: {{xyz: {vector_text(xyz)}, rpy: {vector_text(rpy)}}}", line)
-        out.add(f"    axis: {vector_text(joint.axis)}", line)
-        inertial = lump(parts.get(joint.child, []))
-        if inertial is not None:
-            for text in inertial_lines(inertial):
-                out.add(text, robot.links[joint.child].where)
-        for text in joint_lines(joint):
-            out.add(text, line)
+        general_link_lines(out, robot, bodies, joint, body[joint.parent] != previous, mimics, names)
         previous = joint.child
     tip_body = body[tip]
     if tip_body != order[-1].child:
@@ -917,6 +895,37 @@ def spec_document(robot: UrdfRobot, tip: str | None = None) -> SpecDocument:
         out.add(text)
     return SpecDocument("\n".join(out.lines) + "\n", tuple(out.sources), tuple(notes), tip,
                         tuple(names[j.name] for j in order if j.mimic is None))
+
+
+def general_link_lines(out: YamlLines, robot: UrdfRobot, bodies: Bodies, joint: UrdfJoint, with_parent: bool,
+                       mimics: bool, names, before=None) -> None:
+    """The spec link of a moving joint as a general joint: name, kind, ``parent`` (``with_parent``),
+    the coordinate (``value:`` when the file has mimics), origin and axis, the child body's lumped
+    inertial and :func:`joint_lines`. The origin is the joint's in its parent body's frame, or
+    ``before`` (a 4x4 sympy matrix: the parent's frame as written, to the parent body's URDF frame)
+    times it."""
+    line, parent, weld = joint.where, bodies.body[joint.parent], bodies.weld
+    out.add(f"  - name: {quote(joint.child)}", line)
+    out.add(f"    joint: {'prismatic' if joint.kind == 'prismatic' else 'revolute'}", line)
+    if with_parent:
+        out.add(f"    parent: {quote(parent) if parent else 'base'}", line)
+    if mimics:
+        out.add(f"    value: {quote(mimic_value(robot, joint, names))}", line)
+    elif joint.mimic is None:
+        out.add(f"    variable: {names[joint.name]}", line)
+    if weld[joint.parent] == sympy.eye(4) and before is None:
+        xyz, rpy = joint.xyz, joint.rpy
+    else:
+        origin = _clean((before if before is not None else sympy.eye(4)) * weld[joint.parent] * joint.origin)
+        xyz, rpy = origin[:3, 3], rpy_from_rotation(origin[:3, :3])
+    out.add(f"    origin: {{xyz: {vector_text(xyz)}, rpy: {vector_text(rpy)}}}", line)
+    out.add(f"    axis: {vector_text(joint.axis)}", line)
+    inertial = lump(bodies.parts.get(joint.child, []))
+    if inertial is not None:
+        for text in inertial_lines(inertial):
+            out.add(text, robot.links[joint.child].where)
+    for text in joint_lines(joint):
+        out.add(text, line)
 
 
 def mimic_value(robot: UrdfRobot, joint: UrdfJoint, names) -> str:
