@@ -11,8 +11,8 @@ At seeded random configurations:
 - D, C qd, g and tau from Euler-Lagrange (robotspec.dynamics.lagrange) and from the
   generated Newton-Euler / CRBA code (NumPy and C);
 - for the specs typed below (general joints, a base rotated in roll, pitch and yaw, a
-  tool, prismatic joints, a tree, coordinates in alpha and in a mimic joint, the
-  coupled spec), the same against an independent oracle written here: frames by plain
+  tool, prismatic joints, a tree, coordinates in alpha, in a mimic joint and in a general
+  joint's origin, the coupled spec), the same against an independent oracle written here: frames by plain
   numpy products of the typed transforms, Jacobians by complex-step differentiation
   (exact to rounding), M = sum m Jv^T Jv + Jw^T R I R^T Jw (Spong eq. 7.50),
   g = -sum m Jv^T g0, C qd = Mdot qd - 1/2 d(qd^T M qd)/dq by fourth-order differences.
@@ -214,7 +214,19 @@ def coupled():
     ])
 
 
-ORACLES = {"general-arm": general_arm, "general-tree": general_tree, "coupled": coupled}
+def moving_origin():
+    """tests/data/moving-origin.yaml, typed: origins Trans(xyz) Rz(yaw) Ry(pitch) Rx(roll) of the coordinates."""
+    return Robot(3, [
+        Body(0, lambda q: tr(z=0.3) @ about((0, 0, 1), q[0]), 2.0, (0.01, 0.02, 0.1), inertia(0.03, 0.03, 0.02, ixy=0.001)),
+        Body(1, lambda q: rpy((0.2 + 0.1 * q[2], 0, 0.1), q[0] / 2, 0, 0.3) @ about((0, 1, 0), q[1]), 1.2,
+             (0.15, 0, 0.01), inertia(0.005, 0.02, 0.02, ixz=0.001)),
+        Body(2, lambda q: rpy((0.4, 0, 0), 0, np.pi / 2, q[1]) @ along((1, 0, 0), q[2] - q[0]), 0.5, (0.02, 0.01, 0),
+             inertia(0.001, 0.002, 0.002)),
+    ], base=rpy((0, 0, 0.1), 0.2, 0, 0), tool=rpy((0.05, 0, 0.02), 0, 0, np.pi / 2))
+
+
+ORACLES = {"general-arm": general_arm, "general-tree": general_tree, "coupled": coupled,
+           "moving-origin": moving_origin}
 
 
 def test_the_oracle_is_consistent_with_itself():

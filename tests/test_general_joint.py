@@ -58,3 +58,27 @@ def test_value_needs_coordinates():
     assert any("'value' needs 'coordinates'" in message for _, _, message in found)
     spec = loads_spec("robotspec: 1\ncoordinates: [u]\nlinks:\n  - {joint: revolute, axis: [0, 0, 1], value: 2*u}\n")
     assert spec.links[0].joint_value == 2 * spec.coordinates[0]
+
+
+def test_an_origin_may_move_with_the_coordinates():
+    """xyz and rpy entries of the coordinates: the origin's factors are screw motions, the link
+    transform is Trans(xyz) Rz Ry Rx with them (typed here), and J counts their rates."""
+    import numpy as np
+    from robotspec.kinematics.forward import geometric_jacobian
+    spec = loads_spec(HEAD.replace("links:", "coordinates: [u, v]\nlinks:") +
+                      "  - {joint: revolute, origin: {xyz: [u/2, 0, 0], rpy: [0, 0, v]}, axis: [0, 0, 1], value: u}\n")
+    u, v = spec.coordinates
+    assert spec.links[0].moving_origin == ((u / 2, 0, 0), (0, 0, v))
+    fk = forward_kinematics(spec)
+    c, s = sympy.cos(u + v), sympy.sin(u + v)
+    assert sympy.simplify(fk.end_effector - sympy.Matrix([[c, -s, 0, u / 2], [s, c, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]])) \
+        == sympy.zeros(4)
+    J = np.array(geometric_jacobian(fk).subs({u: 0.3, v: -0.2}).evalf(), dtype=float)
+    assert np.allclose(J, [[0.5, 0], [0, 0], [0, 0], [0, 0], [0, 0], [1, 1]])   # x = u/2; the angle u + v
+
+
+def test_a_moving_origin_beside_a_rotation_matrix_is_an_error():
+    text = HEAD.replace("links:", "coordinates: [u]\nlinks:") + \
+        "  - {joint: revolute, origin: {xyz: [u, 0, 0], rotation: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]}, " \
+        "axis: [0, 0, 1], value: u}\n"
+    assert any("xyz moves with the coordinates beside a rotation matrix" in m for _, _, m in errors(text))

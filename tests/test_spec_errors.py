@@ -162,7 +162,7 @@ CASES = [
      "link 1 alpha: log(q1) is not defined", 6, 34),
     # unused coordinates
     ("unused-coordinate", GOOD_HEAD + "coordinates: [q1, q2, q3]\nlinks:\n  - joint: R\n    theta: q1\n",
-     "coordinate 'q2' is declared but no link's a, alpha, d, theta or value uses it", 4, 19),
+     "coordinate 'q2' is declared but no link's a, alpha, d, theta, value or origin uses it", 4, 19),
     # names: ASCII identifiers only (Python folds \u2113 to l and \ufb01 to fi), quoted as written
     ("nfkc-parameter", "robotspec: 1\nconvention: standard\nparameters: {\ufb01: 1, fi: 2}\nlinks: [{joint: R}]\n",
      "parameter name '\ufb01' has the non-ASCII character '\ufb01' (U+FB01)", 3, 17),

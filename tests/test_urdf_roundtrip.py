@@ -116,7 +116,8 @@ def test_symbolic_parameters_are_named_or_set():
 # -- through general joints: every shipped spec (trees too), and every URDF in tests/data/urdf ------------------
 
 DATA = Path(__file__).parent / "data"
-NOT_URDF = {"coupled": "its alpha moves with u", "general-tree": "its alpha moves with q2"}   # a coordinate in alpha
+NOT_URDF = {"coupled": "its alpha moves with u", "general-tree": "its alpha moves with q2",
+            "moving-origin": "its origin moves with q1, q3"}   # a coordinate in alpha or in an origin
 GENERAL = ALL_SPECS + sorted(p for p in DATA.glob("*.yaml") if p.stem not in NOT_URDF)   # general joints
 
 

@@ -105,6 +105,10 @@ def _split(spec: RobotSpec, link, values):
                                      "multiplier * q + offset only")
             terms.append((q, float(c)))
     offset = value.subs({q: 0 for q in spec.coordinates})
+    if link.moving_origin is not None:
+        moving = sorted(q.name for q in link.origin.free_symbols & set(spec.coordinates))
+        raise RobotspecError(f"{spec.path}:{link.position.line}: link '{link.name}': its origin moves with "
+                             f"{', '.join(moving)}; a URDF joint's origin is fixed")
     if not link.is_dh:        # URDF's own form: Origin * Motion(offset) * Motion(c . q)
         axis = [as_sympy(a).subs(values) for a in link.axis]
         motion = axis_rotation(axis, offset) if link.joint == "revolute" else \

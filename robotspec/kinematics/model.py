@@ -8,7 +8,8 @@ a translation along, a fixed unit axis u of the local frame by an expression
 - standard DH (Spong eq. 3.10): A_i = Rz(theta) Tz(d) Tx(a) Rx(alpha);
 - modified DH (Craig eq. 3.6): A_i = Rx(alpha) Tx(a) Rz(theta) Tz(d);
 - general joint (URDF's joint): A_i = Origin(xyz, rpy | rotation) Rot(u, value)
-  (revolute) or Origin Trans(value u) (prismatic).
+  (revolute) or Origin Trans(value u) (prismatic); an origin a coordinate enters is
+  itself the screw motions Tx(x) Ty(y) Tz(z) Rz(yaw) Ry(pitch) Rx(roll).
 
 Frames compose along the link tree, H_0^i = H_0^parent(i) A_i, with frame 0
 placed in the *world frame* by the spec's ``base``: fk, J and gravity are in the
@@ -87,7 +88,14 @@ def joint_factors(spec: RobotSpec, link: Link) -> tuple[Factor, ...]:
     """The factors of A_i for ``link`` (module docstring), in product order."""
     if link.origin is not None:
         motion = _rotation if link.joint == "revolute" else _translation
-        factors = [] if link.origin == sympy.eye(4) else [Factor(FIXED, "origin", matrix=link.origin)]
+        if link.moving_origin is not None:      # Tx Ty Tz Rz(yaw) Ry(pitch) Rx(roll), a coordinate in some
+            (x, y, z), (roll, pitch, yaw) = link.moving_origin
+            steps = [_translation("origin x", E[0], x), _translation("origin y", E[1], y),
+                     _translation("origin z", E[2], z), _rotation("origin yaw", E[2], yaw),
+                     _rotation("origin pitch", E[1], pitch), _rotation("origin roll", E[0], roll)]
+            factors = [f for f in steps if f.value != 0]
+        else:
+            factors = [] if link.origin == sympy.eye(4) else [Factor(FIXED, "origin", matrix=link.origin)]
         return (*factors, motion("motion", link.axis, link.value))
     x, z = E[0], E[2]
     theta, d = _rotation("theta", z, link.theta), _translation("d", z, link.d)

@@ -150,8 +150,11 @@ class Link:
 
     A DH row: ``a`` and ``alpha`` are a_i, alpha_i (standard) or a_{i-1}, alpha_{i-1}
     (modified, Craig); ``origin`` is None. A general joint (URDF's): ``origin`` is the
-    fixed 4x4 transform from the parent's frame, ``axis`` the unit axis in the frame
-    after it, ``value`` the joint's displacement; a, alpha, d, theta are 0.
+    4x4 transform from the parent's frame, ``axis`` the unit axis in the frame
+    after it, ``value`` the joint's displacement; a, alpha, d, theta are 0. When a
+    coordinate enters the origin's xyz or rpy, ``moving_origin`` keeps them ((x, y, z),
+    (roll, pitch, yaw)): the origin is then Tx Ty Tz Rz(yaw) Ry(pitch) Rx(roll), each
+    factor a screw motion of its own.
     ``joint_value`` is the joint's own displacement: theta for a revolute DH joint,
     d for a prismatic one, ``value`` for a general joint. ``com`` and ``inertia``
     (about the COM) are in link i's frame.
@@ -179,6 +182,7 @@ class Link:
     value: sympy.Expr | None = None
     velocity_limit: sympy.Expr | None = None
     effort_limit: sympy.Expr | None = None
+    moving_origin: tuple[tuple, tuple] | None = None
 
     @property
     def joint_value(self) -> sympy.Expr:
@@ -543,13 +547,14 @@ class _Loader:
             self.located.append(LocatedExpression(what, str(value), result, Position(line, col)))
         return result
 
-    def vector(self, node, what, size=3) -> tuple | None:
-        """``size`` constant expressions from a list node, or None (error recorded)."""
+    def vector(self, node, what, size=3, constant=True) -> tuple | None:
+        """``size`` expressions from a list node (constant ones unless ``constant`` is False), or
+        None (error recorded)."""
         items = self.sequence(node, what)
         if isinstance(node, yaml.SequenceNode) and len(items) != size:
             self.error(node, f"'{what}' has {len(items)} entries; expected {size}")
             return None
-        values = [self.expression(item, f"{what}[{i}]") for i, item in enumerate(items)]
+        values = [self.expression(item, f"{what}[{i}]", constant=constant) for i, item in enumerate(items)]
         if not items or any(v is None for v in values):
             return None
         return tuple(values)
@@ -701,19 +706,20 @@ class _Loader:
         motor = self.motor(fields.get("motor"), what)
         friction = self.friction(fields.get("friction"), what, values)
         line, col = _mark(node)
-        origin, axis, value = general if general is not None else (None, None, None)
+        origin, axis, value, moving_origin = general if general is not None else (None, None, None, None)
         return Link(index=i, name=name, joint=joint or "revolute",
                     parent=parent, a=row["a"], alpha=row["alpha"], d=row["d"], theta=row["theta"], mass=mass,
                     com=com, inertia=inertia, limits=limits, spring=spring, damping=damping, motor=motor,
                     position=Position(line, col), friction=friction, origin=origin, axis=axis, value=value,
-                    velocity_limit=velocity_limit, effort_limit=effort_limit)
+                    velocity_limit=velocity_limit, effort_limit=effort_limit, moving_origin=moving_origin)
 
     def general_joint(self, node, fields, what, joint, variable, explicit, coordinates):
-        """(origin 4x4, unit axis, value) of a general joint (docs/spec-format.md, "General joints")."""
+        """(origin 4x4, unit axis, value, moving origin's (xyz, rpy) or None) of a general joint
+        (docs/spec-format.md, "General joints")."""
         for key in DH_KEYS:
             if key in fields:
                 self.error(fields[key], f"{what}: '{key}' is a DH entry; a general joint (origin, axis) has none")
-        origin = self.origin(fields.get("origin"), what)
+        origin, moving_origin = self.origin(fields.get("origin"), what)
         axis = None
         if "axis" not in fields:
             self.error(node, f"{what}: missing 'axis'; expected the joint axis [x, y, z] of a general joint")
@@ -740,30 +746,36 @@ class _Loader:
                        "is its variable")
         if origin is None or axis is None or value is None:
             return sympy.ImmutableMatrix.eye(4), (sympy.Integer(0), sympy.Integer(0), sympy.Integer(1)), \
-                value if value is not None else sympy.Integer(0)
-        return origin, axis, value
+                value if value is not None else sympy.Integer(0), None
+        return origin, axis, value, moving_origin
 
-    def origin(self, node, what) -> sympy.ImmutableMatrix | None:
-        """{xyz, rpy | rotation} -> Trans(xyz) Rz(yaw) Ry(pitch) Rx(roll), or Trans(xyz) with R."""
+    def origin(self, node, what) -> tuple[sympy.ImmutableMatrix | None, tuple | None]:
+        """{xyz, rpy | rotation} -> (Trans(xyz) Rz(yaw) Ry(pitch) Rx(roll), or Trans(xyz) with R; and
+        (xyz, rpy) when a coordinate enters them, else None). A rotation matrix is constant."""
         if node is None:
-            return sympy.ImmutableMatrix.eye(4)
+            return sympy.ImmutableMatrix.eye(4), None
         fields = self.mapping(node, ORIGIN_KEYS, f"{what} origin")
         zero = (sympy.Integer(0),) * 3
-        xyz = self.vector(fields["xyz"], f"{what} origin xyz") if "xyz" in fields else zero
+        xyz = self.vector(fields["xyz"], f"{what} origin xyz", constant=False) if "xyz" in fields else zero
         if "rpy" in fields and "rotation" in fields:
             self.error(fields["rotation"], f"{what} origin: both 'rpy' and 'rotation'; expected one of them")
-            return None
+            return None, None
         if "rotation" in fields:
             rotation = self.rotation(fields["rotation"], f"{what} origin rotation")
             if xyz is None or rotation is None:
-                return None
-            return rotation_transform(xyz, rotation)
-        rpy = self.vector(fields["rpy"], f"{what} origin rpy") if "rpy" in fields else zero
+                return None, None
+            if any(x.free_symbols & self.coordinate_set for x in xyz):
+                self.error(fields["xyz"], f"{what} origin: xyz moves with the coordinates beside a rotation matrix; "
+                           "expected rpy with a moving origin")
+                return None, None
+            return rotation_transform(xyz, rotation), None
+        rpy = self.vector(fields["rpy"], f"{what} origin rpy", constant=False) if "rpy" in fields else zero
         if xyz is None or rpy is None:
-            return None
+            return None, None
         rpy = tuple(self.snap_angle(fields["rpy"].value[k], angle, f"{what} origin rpy[{k}]")
                     for k, angle in enumerate(rpy)) if "rpy" in fields else rpy
-        return rpy_transform(xyz, rpy)
+        moving = any(x.free_symbols & self.coordinate_set for x in (*xyz, *rpy))
+        return rpy_transform(xyz, rpy), ((tuple(xyz), tuple(rpy)) if moving else None)
 
     def snap_angle(self, node, value, what) -> sympy.Expr:
         """A decimal within RPY_SNAP_TOLERANCE of a multiple of pi/2 becomes that multiple, with a warning."""
@@ -955,13 +967,14 @@ class _Loader:
         """Every declared coordinate moves some link: an unused one would be a zero Jacobian column."""
         used = set()
         for link in links:
-            for entry in (link.a, link.alpha, link.d, link.theta, link.value):
+            moving_origin = (*link.moving_origin[0], *link.moving_origin[1]) if link.moving_origin else ()
+            for entry in (link.a, link.alpha, link.d, link.theta, link.value, *moving_origin):
                 if entry is not None:
                     used |= entry.free_symbols
         for coordinate in coordinates:
             if coordinate not in used:
                 self.error(self.coordinate_nodes[coordinate], f"coordinate '{coordinate}' is declared but no link's "
-                           "a, alpha, d, theta or value uses it; expected every coordinate to move a joint")
+                           "a, alpha, d, theta, value or origin uses it; expected every coordinate to move a joint")
 
     def check_tree(self, links, link_nodes, link_maps) -> None:
         """Every parent chain reaches the base; linear in the links (a link known to reach it ends a walk)."""
