@@ -216,6 +216,16 @@ def seed_q6_arm(l1, l2, l3, l4, l5, l6, g=9.81):
     ]), gravity=(0, 0, -g))
 
 
+def seed_q1_arm(d1=0.5, a2=0.45, d2=0.15, a3=0.4, d6=0.1, g=9.81):
+    """Seed Q1: Spong's elbow manipulator with spherical wrist (sec. 4.10) and a shoulder offset d2:
+    (0, 90, d1), (a2, 0, d2), (a3, 90, 0), (0, -90, 0), (0, 90, 0), (0, 0, d6), every theta = q; no masses."""
+    rows = [(0, pi / 2, d1), (a2, 0, d2), (a3, pi / 2, 0), (0, -pi / 2, 0), (0, pi / 2, 0), (0, 0, d6)]
+    names = ["waist", "shoulder", "elbow", "wrist_roll", "wrist_pitch", "flange"]
+    return Robot("seed-q1-arm", [f"q{i}" for i in range(1, 7)], chain([
+        link("R", unit(6, i), a=a, alpha=al, d=d, name=names[i]) for i, (a, al, d) in enumerate(rows)
+    ]), gravity=(0, 0, -g))
+
+
 def spherical_wrist(d6, g=9.81):
     """Spong Ch. 3 spherical wrist: (0, -90, 0, q4), (0, 90, 0, q5), (0, 0, d6, q6)."""
     return Robot("spherical-wrist", ["q4", "q5", "q6"], chain([
@@ -287,7 +297,7 @@ BUILDERS = {
     "belt-2r": belt_2r, "cartesian-ppp": cartesian_ppp, "cylindrical": cylindrical, "five-bar": five_bar,
     "panda": panda, "planar-2r": planar_2r, "planar-3r": planar_3r, "puma560": puma560,
     "puma560-symbolic": puma560_symbolic, "scara-alpha": scara_alpha, "scara-negative-d": scara_negative_d,
-    "seed-q6-arm": seed_q6_arm, "spherical-wrist": spherical_wrist, "stanford": stanford, "ur5": ur5,
+    "seed-q1-arm": seed_q1_arm, "seed-q6-arm": seed_q6_arm, "spherical-wrist": spherical_wrist, "stanford": stanford, "ur5": ur5,
     "elbow-arm": elbow_arm, "skew-3r": skew_3r,
 }
 SHIPPED = sorted(name for name in BUILDERS if name not in ("elbow-arm", "skew-3r"))
@@ -313,7 +323,7 @@ SAMPLES = {
     "five-bar": {"l1": 0.8, "l2": 0.55, "l3": 0.8, "l4": 0.55, "lc1": 0.35, "lc2": 0.3, "lc3": 0.42, "lc4": 0.2,
                  "m1": 1.4, "m2": 1.1, "m3": 0.7, "m4": 0.9, "I1": 0.075, "I2": 0.028, "I3": 0.037, "I4": 0.023,
                  "g": 9.81},
-    "panda": {}, "planar-3r": {}, "puma560": {}, "stanford": {}, "ur5": {}, "skew-3r": {},
+    "panda": {}, "planar-3r": {}, "puma560": {}, "seed-q1-arm": {}, "stanford": {}, "ur5": {}, "skew-3r": {},
     "planar-2r": {"l1": 0.9, "l2": 0.7, "lc1": 0.45, "lc2": 0.3, "m1": 1.2, "m2": 0.8, "I1": 0.081, "I2": 0.033,
                   "g": 9.81},
     "puma560-symbolic": _PUMA_SAMPLE,

@@ -2,13 +2,16 @@
 
 The oracle is tests/reference.py's numeric DH (it does not import robotspec), fed DH
 rows typed below from each spec's source (Corke's PUMA 560, Spong/Corke Stanford arm,
-UR's UR5 table, Spong's SCARA, the planar arms, the seed's six-axis arm), not read
-by robotspec's loader.
+UR's UR5 table, Spong's SCARA, the planar arms, Spong's elbow arm with spherical wrist
+and shoulder offset for the seed's Q1 arm, the seed's Q6 arm), not read by robotspec's
+loader.
 
-- Generated NumPy ik(T) at seeded random configurations (10,000 for the PUMA, 1,000
-  for the others; the pose check on the first 2,000 solutions): ik(fk(q)) contains q (angles mod 2 pi, 1e-9; within 1e-15/sigma_min(J)
-  next to a singularity, sigma_min < 1e-6, where two branches meet), every valid solution
-  reproduces the pose to 1e-9, and generic poses have the known number of solutions.
+- Generated NumPy ik(T) at 10,000 seeded random configurations each (the pose check on
+  the first 2,000 solutions): ik(fk(q)) contains q (angles mod 2 pi, 1e-9; within
+  1e-15/sigma_min(J) next to a singularity, sigma_min < 1e-6, where two branches meet),
+  every valid solution reproduces the pose to 1e-9, and the number of valid solutions
+  is the one the structure gives (COUNTS; for the UR5 at each pose :func:`ur_count`).
+  tests/test_ik_counts.py checks against a numeric multi-start solver that none is missed.
 - The command's solver (robotspec ik --target ...): solutions reproduce the pose, the
   joint-limit flag against the typed limits, the wrist family at q5 = 0, the distance
   of a target out of reach, the numeric solver for the seed's arm (no closed form).
@@ -55,14 +58,59 @@ ROBOTS = {
               [(R, 0.4, 0, 0, 0), (R, 0.3, PI, 0, 0), (P, 0, 0, 0, 0), (R, 0, 0, 0.1, 0)]),
     "planar3r": ("planar-3r.yaml", {}, [(R, 1.0, 0, 0, 0), (R, 0.8, 0, 0, 0), (R, 0.5, 0, 0, 0)]),
     "planar2r": ("planar-2r.yaml", {"l1": "1", "l2": "0.7"}, [(R, 1.0, 0, 0, 0), (R, 0.7, 0, 0, 0)]),
+    # Spong's elbow manipulator with spherical wrist and shoulder offset d2 (the seed's Q1 arm)
+    "seedq1": ("seed-q1-arm.yaml", {}, [(R, 0, PI / 2, 0.5, 0), (R, 0.45, 0, 0.15, 0), (R, 0.4, PI / 2, 0, 0),
+                                        (R, 0, -PI / 2, 0, 0), (R, 0, PI / 2, 0, 0), (R, 0, 0, 0.1, 0)]),
 }
 SEED_ARM = {"l1": "0.5", "l2": "0.4", "l3": "0.35", "l4": "0.1", "l5": "0.08", "l6": "0.06"}
 SEED_ROWS = [(R, 0, PI / 2, 0.5, 0), (R, 0.4, 0, 0, 0), (R, 0.35, 0, 0, PI / 2), (R, 0.1, -PI / 2, 0, -PI / 2),
              (R, 0.08, PI / 2, -0.1, PI / 2), (R, 0.06, 0, 0, 0)]
-# generic poses: exactly this many valid solutions (UR5: up to 8, reach decides per shoulder branch)
 POSITION_ONLY = {"planar2r"}
 CHECKED = 2_000
-COUNTS = {"puma560": 8, "stanford": 8, "scara": 2, "planar3r": 2, "planar2r": 2}
+COUNTS = {"puma560": 8, "stanford": 8, "seedq1": 8, "scara": 2, "planar3r": 2, "planar2r": 2}
+"""Valid solutions at every generic pose (the UR5's depend on the pose: :func:`ur_count`).
+
+A spherical-wrist arm: 2 shoulder roots (real wherever the wrist centre is farther from
+z0 than the shoulder offset, true at any reachable pose), 2 elbow roots (the distance from
+the shoulder to the wrist centre is the same for both shoulder roots, so both reach or
+neither does), 2 wrist roots; the Stanford arm's second elbow root is the negative
+stroke d3 < 0, out of its limits but a real solution. SCARA and the planar arms: the
+elbow's 2."""
+
+
+UR5 = (0.089159, -0.425, -0.39225, 0.10915, 0.09465, 0.0823)
+"""UR's DH table: d1, a2, a3, d4, d5, d6."""
+
+
+def ur_count(pose: np.ndarray) -> int:
+    """The real solutions of a UR arm at ``pose``, by the structure of UR arms (Hawkins 2013,
+    "Analytic inverse kinematics for the Universal Robots UR-5/UR-10 arms"), for the UR5's
+    typed rows: q1 from (px - d6 ax) s1 - (py - d6 ay) c1 = d4 (two roots where the
+    wrist-1 point is farther than d4 from z0); for each, c5 = R_1^6[3,3] (q5 = +/- acos,
+    two roots) and q6 from the third row (s5 c6, -s5 s6, c5) of R_1^6; then the planar 2R
+    of joints 2 and 3: that elbow pair is real only where the distance |P_1^3| from o1 to
+    o3 lies between ||a2| - |a3|| and |a2| + |a3|. So 8 where every shoulder/wrist branch
+    reaches, 6, 4 or 2 where some branch's planar distance is out of the elbow's reach."""
+    _, a2, a3, d4, _, d6 = UR5
+    model = robot(ROBOTS["ur5"][2])
+    p, z = pose[:3, 3], pose[:3, 2]
+    a, b = -(p[1] - d6 * z[1]), p[0] - d6 * z[0]
+    if a * a + b * b < d4 * d4:
+        return 0
+    count = 0
+    for shoulder in (1, -1):
+        q1 = math.atan2(b, a) + shoulder * math.atan2(math.sqrt(a * a + b * b - d4 * d4), d4)
+        t16 = np.linalg.inv(ref.link_transform(model, 0, q1)) @ pose
+        for wrist in (1, -1):
+            q5 = wrist * math.acos(min(1.0, max(-1.0, t16[2, 2])))
+            s5 = math.sin(q5)
+            q6 = math.atan2(-t16[2, 1] / s5, t16[2, 0] / s5)
+            t14 = t16 @ np.linalg.inv(ref.link_transform(model, 5, q6)) @ np.linalg.inv(ref.link_transform(model, 4, q5))
+            p13 = t14 @ np.array([0.0, -d4, 0.0, 1.0])  # o3: (0, -d4, 0) in frame 4 (A_4^-1's origin)
+            assert abs(p13[2]) < 1e-9  # joints 2 and 3 move o3 in the plane z1 = 0 of frame 1
+            cos3 = (p13[0] ** 2 + p13[1] ** 2 - a2 ** 2 - a3 ** 2) / (2 * a2 * a3)
+            count += 2 if abs(cos3) < 1 else 0
+    return count
 
 
 def robot(rows) -> ref.SerialRobot:
@@ -118,7 +166,7 @@ def generated_ik(name: str):
 @pytest.mark.parametrize("name", sorted(ROBOTS))
 def test_generated_numpy_inverts_reference_fk(name):
     rows = ROBOTS[name][2]
-    count = 10_000 if name == "puma560" else 1_000
+    count = 10_000
     q = configurations(rows, count, seed=len(name))
     poses = fk_reference(rows, q)
     module = generated_ik(name)
@@ -144,8 +192,10 @@ def test_generated_numpy_inverts_reference_fk(name):
     found = valid.sum(axis=1)
     if name in COUNTS:
         assert np.all(found == COUNTS[name]), np.bincount(found)
-    else:  # UR5: 2, 4, 6 or 8, all 8 at most poses
-        assert set(np.unique(found)) <= {2, 4, 6, 8} and np.mean(found == 8) > 0.5
+    else:  # UR5: the count the structure gives at each pose, and every case occurs
+        expected = np.array([ur_count(pose) for pose in poses])
+        assert np.array_equal(found, expected), np.flatnonzero(found != expected)[:10]
+        assert set(expected) == {2, 4, 6, 8}
 
 
 def test_single_pose_shapes():
@@ -156,7 +206,7 @@ def test_single_pose_shapes():
     assert module["BRANCHES"] == ("elbow up", "elbow down")
 
 
-@pytest.mark.parametrize("name", ["puma560", "stanford", "ur5", "scara", "planar3r"])
+@pytest.mark.parametrize("name", ["puma560", "stanford", "seedq1", "ur5", "scara", "planar3r"])
 def test_solver_targets(name):
     rows = ROBOTS[name][2]
     s = solver(name)

@@ -1,5 +1,12 @@
 """``robotspec ik``: the closed form (or why there is none) and the solutions for a target,
-as text, LaTeX, Markdown or JSON (docs/output.md, "ik")."""
+as text, LaTeX, Markdown or JSON (docs/output.md, "ik").
+
+Numbers in text, Markdown and LaTeX are the project's: 12 significant digits
+(robotspec.render.numeric.number_text), rounding noise below 1e-13 of the largest
+entry (at least 1) of the target matrix, or of a solution's joint values, shown as 0
+(robotspec.codegen.pointwise.cleaned). JSON keeps the floats (12 significant digits,
+docs/output.md).
+"""
 
 from __future__ import annotations
 
@@ -8,11 +15,13 @@ from rich.text import Text
 
 from robotspec import __version__
 from robotspec.algebra.canonical import expression_text, json_value, round_float
+from robotspec.codegen.pointwise import cleaned
 from robotspec.ik.branches import WORDS, branch_name
 from robotspec.ik.closed_form import ClosedForm, Definition, Step
 from robotspec.ik.solve import SEEDS
 from robotspec.render.common import (CONVENTION_TEXT, Abbreviations, header_lines, latex_sections, markdown_sections,
                                      to_json)
+from robotspec.render.numeric import number_text
 
 REASONS = {
     "redundant": "the arm has more joints ({n}) than task directions ({dof}): the solutions form families, "
@@ -211,7 +220,7 @@ def _solution_lines(result, form: ClosedForm | None) -> list[str]:
     names = list(result.coordinates)
     lines.append(f"{len(result.solutions)} solution(s); angles in rad, (-pi, pi]")
     for k, s in enumerate(result.solutions):
-        values = ", ".join(f"{n} = {v:.9g}" for n, v in zip(names, s.q))
+        values = ", ".join(f"{n} = {number_text(v)}" for n, v in zip(names, cleaned(s.q)))
         flag = "within limits" if s.within_limits else "OUT OF LIMITS"
         residual = f"residual {s.position:.1e} m" + ("" if s.orientation is None else f", {s.orientation:.1e} rad")
         lines.append(f"{k + 1}. [{s.branch}] {values}")
@@ -226,7 +235,7 @@ def render_ik(form: ClosedForm | None, fmt: str, result=None, abbreviate: bool =
         return to_json(solutions_document(result, form) if result is not None else derivation_document(form))
     spec = form.spec
     if result is not None:
-        sections = [("target", [" ".join(f"{x + 0.0:.9g}" for x in row) for row in result.target]),
+        sections = [("target", [" ".join(number_text(x) for x in row) for row in cleaned(result.target)]),
                     ("solutions", _solution_lines(result, form))]
         show = None
     else:
