@@ -400,3 +400,22 @@ def test_line_through_the_hole_leaves_the_workspace():
     step = line.events[-1][1]
     tip = fk_reference(ROBOTS["planar2r"][2], line.q[-1])[0][:3, 3]
     assert len(line.q) == step and np.hypot(tip[0], tip[1]) >= 0.3 - 1e-9
+
+
+def test_text_numbers_without_rounding_noise():
+    spec = ROOT / "specs/planar-3r.yaml"
+    pose = [[1, 1e-17, 0, 1.2], [-1e-17, 1, 0, 0.9], [0, 0, 1, 0], [0, 0, 0, 1]]
+    code, out = run("ik", spec, "--target", json.dumps(pose), "--format", "json")
+    assert code == 0
+    document = json.loads(out)
+    assert document["target"][0][1] == 1e-17  # JSON keeps the float
+    for fmt in ("text", "markdown", "latex"):
+        code, out = run("ik", spec, "--target", json.dumps(pose), "--format", fmt)
+        assert code == 0 and "1 0 0 1.2" in out and "e-17" not in out
+        lines = [line for line in out.splitlines() if "q1 = " in line]
+        assert len(lines) == len(document["solutions"]) == 2
+        for line, solution in zip(lines, document["solutions"]):
+            values = list(solution["q"].values())
+            scale = max(1.0, max(abs(v) for v in values))
+            printed = [float(part.split("=")[1].strip(" ,\\")) for part in line.split("]")[1].split(",")]
+            assert printed == [0.0 if abs(v) <= 1e-13 * scale else v for v in values]
