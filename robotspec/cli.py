@@ -453,7 +453,12 @@ def sweep(
     samples: Annotated[Optional[int], typer.Option("--samples", help="N random configurations within the limits.")] = None,
     line: Annotated[Optional[str], typer.Option(
         "--line", help="A straight task-space line between the poses of two named configurations A,B, solved by ik "
-        "on one branch.")] = None,
+        "on one branch (with --line-from-pose or --line-to-pose: the configuration of the other end).")] = None,
+    line_from: Annotated[Optional[str], typer.Option(
+        "--line-from-pose", help="Start the line at this pose: a 4 x 4 matrix as JSON (as ik --target), or "
+        "X,Y,Z or X,Y,Z,R,P,Y (as ik --xyz, --rpy).")] = None,
+    line_to: Annotated[Optional[str], typer.Option(
+        "--line-to-pose", help="End the line at this pose (written as --line-from-pose).")] = None,
     seed: Annotated[int, typer.Option("--seed", help="Seed of --samples.")] = 0,
     steps: Annotated[Optional[int], typer.Option(
         "--steps", help="Steps of --joint or --path, both ends included (default: 101).")] = None,
@@ -470,8 +475,8 @@ def sweep(
     """Sweep the robot through configurations and write a rerun recording (open it with: rerun FILE.rrd).
 
     Sweeps one joint (--joint; the others at --at or home), a path through named configurations (--path), \
-a straight task-space line between two configurations' poses solved by ik (--line), or random samples \
-within the limits (--samples).
+a straight task-space line between two poses solved by ik (--line A,B between configurations' poses; \
+--line-from-pose, --line-to-pose for an end given as a pose), or random samples within the limits (--samples).
 
     The recording shows the links, their frames and the end-effector path in 3D, beside plots of the joint \
 values and the Jacobian's manipulability, determinant and smallest singular value.
@@ -479,8 +484,9 @@ values and the Jacobian's manipulability, determinant and smallest singular valu
     from robotspec.spec.configuration import check_range, parse_overrides, parse_value, parse_vector, substitution
     from robotspec.sweep import (DEFAULT_STEPS, compile_gravity, compile_kinematics, evaluate, joint_sweep, limit_warnings,
                         path_sweep, sample_sweep)
-    chosen = [option for option, value in (("--joint", joint), ("--path", path), ("--samples", samples),
-                                           ("--line", line)) if value is not None]
+    lined = line is not None or line_from is not None or line_to is not None
+    chosen = [option for option, given in (("--joint", joint is not None), ("--path", path is not None),
+                                           ("--samples", samples is not None), ("--line", lined)) if given]
     if len(chosen) != 1:
         got = f" (got {' and '.join(chosen)})" if chosen else ""
         raise RobotspecError(f"{'choose one of' if chosen else 'choose what to sweep:'} "
@@ -490,7 +496,7 @@ values and the Jacobian's manipulability, determinant and smallest singular valu
     if connect is not None:
         _check_viewer_address(connect)
     misplaced = [name for name, value, allowed in (("--from", start, joint), ("--to", stop, joint),
-                                                   ("--at", at, joint), ("--steps", steps, joint or path or line))
+                                                   ("--at", at, joint), ("--steps", steps, joint or path or lined))
                  if value is not None and not allowed]
     if misplaced:
         raise RobotspecError(f"{', '.join(misplaced)} {'does' if len(misplaced) == 1 else 'do'} "
@@ -506,14 +512,16 @@ values and the Jacobian's manipulability, determinant and smallest singular valu
                                      at=None if at is None else parse_vector(robot, at, overrides=overrides))
     elif path is not None:
         configurations = path_sweep(robot, values, [name.strip() for name in path.split(",") if name.strip()], steps)
-    elif line is not None:
+    elif lined:
+        from robotspec.ik.target import pose_option
+        from robotspec.render.ik import line_event_text
         from robotspec.sweep import line_sweep
-        configurations, events = line_sweep(robot, parse_overrides(robot, set_ or []),
-                                            [name.strip() for name in line.split(",") if name.strip()], steps)
-        for kind, step, t in events:
-            what = ("crosses a singularity (the branch's solution jumps)" if kind == "singularity"
-                    else "leaves the workspace on its branch; the sweep stops there")
-            print(f"robotspec: warning: the line {what} at step {step} (t = {t:.4g})", file=sys.stderr)
+        poses = [None if text is None else pose_option(robot, values, text, option)
+                 for option, text in (("--line-from-pose", line_from), ("--line-to-pose", line_to))]
+        configurations, events = line_sweep(robot, overrides, [name.strip() for name in (line or "").split(",")
+                                                               if name.strip()], steps, *poses)
+        for event in events:
+            print(f"robotspec: warning: {line_event_text(*event)}", file=sys.stderr)
     else:
         configurations = sample_sweep(robot, values, samples, seed)
     check_range(robot, values, configurations.q)
@@ -746,7 +754,7 @@ def ik(spec: SpecArgument,
        output: OutputOption = None, abbreviate: AbbreviateOption = True) -> None:
     """Inverse kinematics: the closed form (each joint's formula, branches, order, degenerate poses),
     or with a target every solution with its branch, fk residual and joint-limit flag."""
-    from robotspec.spec.configuration import parse_overrides, parse_value, parse_vector, substitution
+    from robotspec.spec.configuration import parse_overrides, parse_vector, substitution
     from robotspec.render.ik import render_ik
     _check_format(fmt)
     robot = _load(spec)
@@ -759,25 +767,19 @@ def ik(spec: SpecArgument,
         raise RobotspecError("--rpy needs --xyz (the position of the target)")
     if given:
         import numpy as np
-        from robotspec.ik.solve import Solver, target_pose, xyz_rpy_pose
+        from robotspec.ik.solve import Solver
+        from robotspec.ik.target import matrix_pose, numbers, xyz_rpy_pose
         solver = Solver(robot, overrides)
+        values = substitution(robot, overrides, numeric=True)
         if target is not None:
-            pose = target_pose(target)
+            pose = matrix_pose(target)
         elif target_of is not None:
             at = parse_vector(robot, target_of, "--target-of")
-            values = substitution(robot, overrides, numeric=True)
             q = np.array([float(at[c].xreplace(values)) for c in robot.coordinates])
             pose = solver.poses(q)[0]
         else:
-            def triple(text, option):
-                parts = [p.strip() for p in text.split(",")]
-                if len(parts) != 3:
-                    raise RobotspecError(f"{option} '{text}': expected three values X,Y,Z")
-                values = [parse_value(robot, p, option) for p in parts]
-                if not all(v.xreplace(substitution(robot, overrides, numeric=True)).is_number for v in values):
-                    raise RobotspecError(f"{option} '{text}': expected numbers")
-                return tuple(float(v.xreplace(substitution(robot, overrides, numeric=True))) for v in values)
-            pose = xyz_rpy_pose(triple(xyz, "--xyz"), triple(rpy or "0,0,0", "--rpy"))
+            pose = xyz_rpy_pose(tuple(numbers(robot, values, xyz, "--xyz")),
+                                tuple(numbers(robot, values, rpy or "0,0,0", "--rpy")))
         result = solver.solve(pose)
         emit(render_ik(solver.form, fmt, result, abbreviate, "the spec's values"), output)
         return

@@ -14,7 +14,9 @@ Entity paths (stable; i is the 1-based link index, q a coordinate's name):
 ============================== ==========================================================
 ``/robot/name``                static text: the spec's name, description and source
 ``/robot/dh``                  static markdown: the DH table (as ``robotspec info -f markdown``)
-``/robot/sweep``               static text: what was swept (kind, range, steps, seed, parameters)
+``/robot/sweep``               static text: what was swept (kind, range, steps, seed, parameters;
+                               a ``--line``'s ends and its events: where it crosses a
+                               singularity or leaves the workspace)
 ``/world``                     static view coordinates: right-handed, up against gravity
                                when gravity lies along an axis, else z up
 ``/world/frames/0``            static Transform3D: the base transform, drawn as axes
@@ -133,6 +135,9 @@ def _view_coordinates(result: SweepResult):
 
 def _sweep_text(result: SweepResult) -> str:
     lines = [f"{key}: {value}" for key, value in result.configurations.description]
+    if result.configurations.events:
+        from robotspec.render.ik import line_event_text
+        lines += [f"event: {line_event_text(*event)}" for event in result.configurations.events]
     lines += [f"parameter {name} = {value}" for name, value in result.kinematics.parameters]
     rows = ", ".join(JACOBIAN_ROWS[r] for r in result.kinematics.task_rows)
     lines.append(f"task Jacobian rows: {rows}")

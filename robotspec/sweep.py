@@ -70,6 +70,9 @@ class Configurations:
     description: tuple[tuple[str, str], ...]
     series: tuple[tuple[str, np.ndarray], ...] = ()
     """Further values per step to plot (a --line sweep: the ik branch followed)."""
+    events: tuple = ()
+    """A --line sweep's events (robotspec.ik.line.LinePath.events): where it crosses a
+    singularity or leaves the workspace."""
 
     @property
     def steps(self) -> int:
@@ -160,6 +163,19 @@ def joint_sweep(spec: RobotSpec, values: Mapping, joint: str, start=None, stop=N
     return Configurations("joint", q, joint, q[:, index].copy(), description)
 
 
+def _waypoints(spec: RobotSpec, values: Mapping, names: Sequence[str], option: str) -> list[tuple[str, np.ndarray]]:
+    """(name, joint values) of each named configuration; an unknown name is an error naming ``option``."""
+    known = list(spec.configurations)
+    for name in names:
+        if name not in spec.configurations:
+            close = difflib.get_close_matches(name, known, n=2)
+            hint = f" (did you mean {' or '.join(close)}?)" if close else ""
+            listed = ", ".join(known) if known else "none: add a 'configurations:' mapping to the spec"
+            raise RobotspecError(f"{option}: '{name}' is not a configuration of {spec.name}{hint}; it has {listed}")
+    return [(name, np.array([_number(v, values, f"configuration '{name}'") for v in spec.configurations[name]]))
+            for name in names]
+
+
 def path_sweep(spec: RobotSpec, values: Mapping, names: Sequence[str],
                steps: int = DEFAULT_STEPS) -> Configurations:
     """The straight joint-space path through the named configurations, in ``steps`` steps.
@@ -167,18 +183,11 @@ def path_sweep(spec: RobotSpec, values: Mapping, names: Sequence[str],
     q(s) = W_k + (s - k)(W_{k+1} - W_k) for k <= s <= k + 1, with s evenly
     spaced over [0, K - 1] for K configurations W_0..W_{K-1}.
     """
-    known = list(spec.configurations)
-    for name in names:
-        if name not in spec.configurations:
-            close = difflib.get_close_matches(name, known, n=2)
-            hint = f" (did you mean {' or '.join(close)}?)" if close else ""
-            listed = ", ".join(known) if known else "none: add a 'configurations:' mapping to the spec"
-            raise RobotspecError(f"--path: '{name}' is not a configuration of {spec.name}{hint}; it has {listed}")
+    named = _waypoints(spec, values, names, "--path")
     if len(names) < 2:
         raise RobotspecError(f"--path {','.join(names)}: a path needs at least 2 configurations, e.g. home,ready")
     _check_steps(steps)
-    waypoints = np.array([[_number(v, values, f"configuration '{name}'") for v in spec.configurations[name]]
-                          for name in names])
+    waypoints = np.array([q for _, q in named])
     s = np.linspace(0.0, len(names) - 1, steps)
     segment = np.minimum(np.floor(s).astype(int), len(names) - 2)
     q = waypoints[segment] + (s - segment)[:, None] * (waypoints[segment + 1] - waypoints[segment])
@@ -203,23 +212,47 @@ def sample_sweep(spec: RobotSpec, values: Mapping, samples: int, seed: int = 0) 
     return Configurations("samples", q, None, None, description)
 
 
-def line_sweep(spec: RobotSpec, overrides: Mapping, names: Sequence[str],
-               steps: int = DEFAULT_STEPS) -> tuple[Configurations, tuple]:
-    """A straight task-space line between the poses of two named configurations, solved by
-    the closed-form ik on one branch (robotspec.ik.line); (configurations, events)."""
+def line_sweep(spec: RobotSpec, overrides: Mapping, names: Sequence[str], steps: int = DEFAULT_STEPS,
+               start: np.ndarray | None = None, end: np.ndarray | None = None) -> tuple[Configurations, tuple]:
+    """A straight task-space line between two poses, solved by the closed-form ik on one
+    branch (robotspec.ik.line); (configurations, events).
+
+    Each end is a pose (``start``, ``end``: 4 x 4, world frame, tool included) or, where
+    that is None, the pose of a named configuration: ``names`` fill the ends not given as
+    poses, in order. A configuration at the start picks the branch (the solution nearest
+    it); a pose there takes the first branch with a real solution.
+    """
     from robotspec.ik.line import line_path
     from robotspec.ik.solve import Solver
-    if len(names) != 2:
-        raise RobotspecError(f"--line {','.join(names)}: expected two configurations A,B")
+    poses = (start, end)
+    needed = sum(pose is None for pose in poses)
+    if len(names) != needed:
+        given = " and ".join(option for option, pose in zip(("--line-from-pose", "--line-to-pose"), poses)
+                             if pose is not None)
+        expected = ("two configurations A,B" if needed == 2 else
+                    f"one configuration (the {'end' if start is not None else 'start'}), with {given}"
+                    if needed == 1 else f"no configuration: {given} give both ends")
+        raise RobotspecError(f"--line {','.join(names)}: expected {expected}")
     values = spec.parameter_values(overrides)
-    ends = path_sweep(spec, values, names, 2).q
+    configurations = iter(_waypoints(spec, values, names, "--line"))
     _check_steps(steps)
     solver = Solver(spec, overrides)
-    line = line_path(solver, ends[0], ends[1], steps)
-    description = (("kind", "line"), ("line", ", ".join(names)), ("steps", str(steps)),
+    ends, labels, described = [], [], []
+    for pose, side in zip(poses, ("from", "to")):
+        if pose is None:
+            name, q = next(configurations)
+            ends.append((solver.poses(q)[0], q))
+            labels.append(name)
+        else:
+            ends.append((np.asarray(pose, dtype=float), None))
+            labels.append("pose")
+            described.append((f"{side} pose", "[" + ", ".join("[" + ", ".join(_text(x) for x in row) + "]"
+                                                              for row in ends[-1][0][:3]) + "]"))
+    line = line_path(solver, ends[0][0], ends[1][0], steps, reference=ends[0][1])
+    description = (("kind", "line"), ("line", ", ".join(labels)), *described, ("steps", str(steps)),
                    ("branch", line.names[int(line.branch[0])]))
     configurations = Configurations("line", line.q, "t", line.t, description,
-                                    (("branch", line.branch.astype(float)),))
+                                    (("branch", line.branch.astype(float)),), line.events)
     return configurations, line.events
 
 

@@ -377,7 +377,7 @@ def test_line_follows_one_branch_on_a_straight_line(tmp_path):
     rows = ROBOTS["planar3r"][2]
     s = solver("planar3r")
     a, b = np.array([PI / 4, -PI / 2, PI / 4]), np.array([0.3, 0.9, -0.4])
-    line = line_path(s, a, b, 41)
+    line = line_path(s, fk_reference(rows, a)[0], fk_reference(rows, b)[0], 41, reference=a)
     assert not line.events and len(set(line.branch)) == 1
     poses = fk_reference(rows, line.q)
     start, end = fk_reference(rows, a)[0], fk_reference(rows, b)[0]
@@ -394,12 +394,17 @@ def test_line_follows_one_branch_on_a_straight_line(tmp_path):
 def test_line_through_the_hole_leaves_the_workspace():
     from robotspec.ik.line import line_path
     s = solver("planar2r")  # l1 = 1, l2 = 0.7: nothing within 0.3 of the base is reachable
-    line = line_path(s, np.array([0.0, 2.6]), np.array([PI, 2.6]), 41)
-    kinds = [kind for kind, _, _ in line.events]
+    rows = ROBOTS["planar2r"][2]
+    line = line_path(s, fk_reference(rows, np.array([0.0, 2.6]))[0], fk_reference(rows, np.array([PI, 2.6]))[0], 41,
+                     reference=np.array([0.0, 2.6]))
+    kinds = [kind for kind, *_ in line.events]
     assert kinds and kinds[-1] == "leaves"
-    step = line.events[-1][1]
-    tip = fk_reference(ROBOTS["planar2r"][2], line.q[-1])[0][:3, 3]
+    _, step, t, where = line.events[-1]
+    tip = fk_reference(rows, line.q[-1])[0][:3, 3]
     assert len(line.q) == step and np.hypot(tip[0], tip[1]) >= 0.3 - 1e-9
+    # where it leaves: the line's point at that step, inside the hole the arm cannot reach
+    start, end = fk_reference(rows, np.array([0.0, 2.6]))[0][:3, 3], fk_reference(rows, np.array([PI, 2.6]))[0][:3, 3]
+    assert np.allclose(where, start + t * (end - start), atol=1e-12) and np.hypot(where[0], where[1]) < 0.3
 
 
 def test_text_numbers_without_rounding_noise():

@@ -434,3 +434,91 @@ def test_default_output_stays_in_the_working_directory(cli, tmp_path, monkeypatc
     assert result.status == 0, result
     assert sorted(os.listdir(work)) == ["_.._escaped_x-sweep.rrd", "spec.yaml"]
     assert sorted(os.listdir(tmp_path)) == ["work"]
+
+
+# ----------------------------------------------------------------------------
+# --line: a straight task-space line, each end a configuration or a pose
+
+
+def rotz(yaw):
+    c, s = np.cos(yaw), np.sin(yaw)
+    return np.array([[c, -s, 0, 0], [s, c, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1.0]])
+
+
+def logged_q(spec, data, step):
+    return [data[f"/plots/joints/{c.name}"]["Scalars:scalars"][step][0] for c in spec.coordinates]
+
+
+def test_line_from_a_configuration_to_a_pose(cli, tmp_path):
+    spec = load("planar-3r")  # links 1, 0.8, 0.5 (specs/planar-3r.yaml)
+    robot = oracle(spec, numbers(spec))
+    out = tmp_path / "line.rrd"
+    result = cli("sweep", SPECS / "planar-3r.yaml", "--line", "ready", "--line-to-pose", "1.2,0.5,0,0,0,0.3",
+                 "--steps", "11", "-o", out)
+    assert result.status == 0 and result.stderr == "", result
+    assert result.stdout == f"wrote {out}: 11 steps of planar-3r; open it with: rerun {out}\n"
+    data = read_recording(out)
+    check_poses_against_fk(spec, numbers(spec), data, [0, 5, 10])
+    ready = np.array([np.pi / 4, -np.pi / 2, np.pi / 4])
+    np.testing.assert_allclose(logged_q(spec, data, 0), ready, atol=1e-12)  # the branch of ready
+    start, target = robot.fk(ready), np.eye(4)
+    target[:3, 3] = [1.2, 0.5, 0]
+    target = target @ rotz(0.3)
+    for step in range(11):  # on the straight line, turning at a constant rate
+        t = step / 10
+        pose = robot.fk(logged_q(spec, data, step))
+        np.testing.assert_allclose(pose[:3, 3], start[:3, 3] + t * (target[:3, 3] - start[:3, 3]), atol=1e-9)
+        np.testing.assert_allclose(pose[:3, :3], (start @ rotz(t * (0.3 - 0.0)))[:3, :3], atol=1e-9)
+    branch = {step: row[0] for step, row in data["/plots/line/branch"]["Scalars:scalars"].items()}
+    assert sorted(branch) == list(range(11)) and len(set(branch.values())) == 1
+    text = data["/robot/sweep"]["TextDocument:text"][None][0]
+    assert "line: ready, pose" in text and "to pose: [[0.955336489126, -0.295520206661, 0.0, 1.2]" in text
+
+
+def test_line_between_two_poses_takes_the_first_branch(cli, tmp_path):
+    spec = load("planar-3r")
+    robot = oracle(spec, numbers(spec))
+    a = rotz(0.2)
+    a[:3, 3] = [1.5, 0.3, 0]
+    out = tmp_path / "poses.rrd"
+    result = cli("sweep", SPECS / "planar-3r.yaml", "--line-from-pose", str(a.tolist()),
+                 "--line-to-pose", "1.0,1.0,0", "--steps", "5", "-o", out, "--quiet")
+    assert result.status == 0, result
+    data = read_recording(out)
+    np.testing.assert_allclose(robot.fk(logged_q(spec, data, 0)), a, atol=1e-9)
+    np.testing.assert_allclose(robot.fk(logged_q(spec, data, 4))[:3, 3], [1.0, 1.0, 0], atol=1e-9)
+    assert data["/plots/line/branch"]["Scalars:scalars"][0][0] == 0  # elbow up, the first branch
+    assert "line: pose, pose" in data["/robot/sweep"]["TextDocument:text"][None][0]
+
+
+def test_a_line_that_leaves_the_workspace_says_where(cli, tmp_path):
+    out = tmp_path / "out.rrd"
+    result = cli("sweep", SPECS / "planar-2r.yaml", *PLANAR_SET, "--line-from-pose", "1.2,0.3,0",
+                 "--line-to-pose", "2.2,0.3,0", "--steps", "11", "-o", out)
+    assert result.status == 0, result
+    # l1 + l2 = 1.7: the line x = 1.2 .. 2.2 at y = 0.3 leaves where x^2 + 0.09 > 2.89, x > 1.6733: step 5 (x = 1.7)
+    message = ("robotspec: warning: the line leaves the workspace on its branch; the sweep stops there at step 5 "
+               "(t = 0.5, target position [1.7, 0.3, 0])")
+    assert message in result.stderr
+    assert "5 steps of planar-2r" in result.stdout
+    assert "event: the line leaves the workspace" in read_recording(out)["/robot/sweep"]["TextDocument:text"][None][0]
+
+
+@pytest.mark.parametrize("arguments, message", [
+    (["--line", "ready"], "--line ready: expected two configurations A,B"),
+    (["--line", "home,ready", "--line-to-pose", "1,0,0"],
+     "--line home,ready: expected one configuration (the start), with --line-to-pose"),
+    (["--line", "home", "--line-from-pose", "1,0,0", "--line-to-pose", "1,1,0"],
+     "--line home: expected no configuration: --line-from-pose and --line-to-pose give both ends"),
+    (["--line", "nope", "--line-to-pose", "1,0,0"], "--line: 'nope' is not a configuration of planar-3r"),
+    (["--line-from-pose", "1,0", "--line-to-pose", "1,1,0"],
+     "--line-from-pose '1,0': expected three values X,Y,Z or six values X,Y,Z,R,P,Y"),
+    (["--line-from-pose", "[[1, 0]]", "--line-to-pose", "1,1,0"], "--line-from-pose: expected a 4 x 4 matrix"),
+    (["--line-from-pose", "5,0,0", "--line-to-pose", "1,1,0"],
+     "the first pose of the line (position [5, 0, 0]) has no closed-form solution: it is out of reach"),
+    (["--line-to-pose", "1,1,0", "--path", "home,ready"], "choose one of --joint NAME, --path A,B, --line A,B"),
+])
+def test_line_errors(cli, tmp_path, arguments, message):
+    result = cli("sweep", SPECS / "planar-3r.yaml", *arguments, "-o", tmp_path / "x.rrd")
+    assert result.status == 2 and message in result.stderr, result
+    assert "Traceback" not in result.stderr and os.listdir(tmp_path) == []

@@ -3,14 +3,17 @@
 The poses T(t), t in [0, 1]: the position p_A + t (p_B - p_A) and the rotation
 R_A exp(t log(R_A^T R_B)) (the shortest rotation, Rodrigues' formula), every step solved
 at once by the generated ik (robotspec.codegen.ik through robotspec.ik.solve.Solver).
-The branch is the solution nearest (Euclidean, angles mod 2 pi) the first
-configuration at t = 0 (that configuration itself, or at a wrist singularity the
-family's representative with the same arm joints); each next step takes the same branch. Where that branch has no
+The branch is the solution at t = 0 nearest (Euclidean, angles mod 2 pi) a reference
+configuration when there is one (the line's first configuration: that configuration
+itself, or at a wrist singularity the family's representative with the same arm
+joints), else the first branch with a real solution there (the closed form's order);
+each next step takes the same branch. Where that branch has no
 real solution the line leaves the workspace (on that branch) and the path stops at
 the last step reached; where the branch's solution jumps (a joint moves more than
 JUMP (Euclidean, rad) in one step, or the nearest valid solution belongs to another branch) the
 line crosses a singularity and the path goes on along the nearest solution, under
-the branch it now follows. Events are data: (kind, step, t).
+the branch it now follows. Events are data: (kind, step, t, position of the line's
+pose at that step).
 """
 
 from __future__ import annotations
@@ -28,13 +31,13 @@ JUMP = 0.5
 class LinePath:
     """Joint values along the line, one row per step reached; ``branch`` (steps,) the
     index of the closed form's branch followed, ``names`` the branch names;
-    ``events``: ("singularity" | "leaves", step, t)."""
+    ``events``: ("singularity" | "leaves", step, t, (x, y, z) of the line's pose there)."""
 
     q: np.ndarray
     t: np.ndarray
     branch: np.ndarray
     names: tuple[str, ...]
-    events: tuple[tuple[str, int, float], ...]
+    events: tuple[tuple[str, int, float, tuple[float, float, float]], ...]
 
 
 def _log(r: np.ndarray) -> np.ndarray:
@@ -74,39 +77,48 @@ def line_poses(a: np.ndarray, b: np.ndarray, steps: int) -> tuple[np.ndarray, np
     return t, poses
 
 
-def line_path(solver, start: np.ndarray, end: np.ndarray, steps: int) -> LinePath:
-    """Solve the line from the pose of configuration ``start`` to that of ``end`` (module docstring)."""
+def line_path(solver, a: np.ndarray, b: np.ndarray, steps: int, reference: np.ndarray | None = None) -> LinePath:
+    """Solve the line from pose ``a`` to pose ``b`` (4 x 4, world frame, tool included) on the
+    branch nearest the configuration ``reference`` at ``a`` (module docstring)."""
     if solver.method != "closed form":
         raise RobotspecError(f"--line follows a branch of the closed form; {solver.spec.name} has none "
                              "(robotspec ik SPEC says why)")
-    a, b = solver.poses(start)[0], solver.poses(end)[0]
     t, poses = line_poses(a, b, steps)
     solutions, valid = solver.closed_form(poses)
     angles = solver.angles
 
-    def distance(q, reference):
-        d = q - reference
+    def distance(q, to):
+        d = q - to
         d[..., angles] = np.pi - np.mod(np.pi - d[..., angles], 2 * np.pi)
         return np.sqrt(np.sum(d * d, axis=-1))
 
-    first = np.where(valid[0], distance(np.nan_to_num(solutions[0]), start), np.inf)
+    if reference is not None:
+        first = np.where(valid[0], distance(np.nan_to_num(solutions[0]), reference), np.inf)
+    else:
+        first = np.where(valid[0], np.arange(len(valid[0]), dtype=float), np.inf)
     branch = int(np.argmin(first))
     if not np.isfinite(first[branch]):
-        raise RobotspecError("the first pose of the line has no closed-form solution")
+        x, y, z = (float(v) for v in a[:3, 3])
+        raise RobotspecError(f"the first pose of the line (position [{x:.6g}, {y:.6g}, {z:.6g}]) has no "
+                             "closed-form solution: it is out of reach")
+
+    def where(i):
+        return tuple(float(v) for v in poses[i, :3, 3])
+
     path, branches, events = [solutions[0, branch]], [branch], []
     for i in range(1, steps):
         if not valid[i, branch]:
             candidates = np.where(valid[i], distance(np.nan_to_num(solutions[i]), path[-1]), np.inf)
             nearest = int(np.argmin(candidates))
             if not np.isfinite(candidates[nearest]) or candidates[nearest] > JUMP:
-                events.append(("leaves", i, float(t[i])))
+                events.append(("leaves", i, float(t[i]), where(i)))
                 break
-            events.append(("singularity", i, float(t[i])))
+            events.append(("singularity", i, float(t[i]), where(i)))
             branch = nearest
         elif distance(solutions[i, branch], path[-1]) > JUMP:
             candidates = np.where(valid[i], distance(np.nan_to_num(solutions[i]), path[-1]), np.inf)
             branch = int(np.argmin(candidates))
-            events.append(("singularity", i, float(t[i])))
+            events.append(("singularity", i, float(t[i]), where(i)))
         path.append(solutions[i, branch])
         branches.append(branch)
     q = np.array(path)

@@ -293,31 +293,3 @@ def task_of(spec: RobotSpec, values: Mapping) -> tuple[str, ...]:
     for p in spec.parameters:
         values.setdefault(p.symbol, sympy.Float(rng.uniform(0.3, 1.3)))
     return tuple(ROWS[i] for i in compile_kinematics(spec, values).task_rows)
-
-
-def target_pose(text: str) -> np.ndarray:
-    """A 4 x 4 homogeneous matrix from JSON text; its rotation must be orthonormal (1e-6)."""
-    import json
-    try:
-        value = json.loads(text)
-    except (ValueError, RecursionError) as exc:
-        raise RobotspecError(f"--target: not JSON ({exc}); expected [[r11, r12, r13, x], ..., [0, 0, 0, 1]]") from None
-    if (not isinstance(value, list) or len(value) != 4
-            or not all(isinstance(row, list) and len(row) == 4 for row in value)
-            or not all(isinstance(x, (int, float)) and not isinstance(x, bool) for row in value for x in row)):
-        raise RobotspecError("--target: expected a 4 x 4 matrix of numbers [[r11, r12, r13, x], ..., [0, 0, 0, 1]]")
-    pose = np.array(value, dtype=float)
-    if not np.all(np.isfinite(pose)):
-        raise RobotspecError("--target: every entry must be finite")
-    if not np.allclose(pose[3], [0, 0, 0, 1], atol=1e-9):
-        raise RobotspecError("--target: the last row must be [0, 0, 0, 1]")
-    r = pose[:3, :3]
-    if not np.allclose(r.T @ r, np.eye(3), atol=1e-6) or np.linalg.det(r) < 0:
-        raise RobotspecError("--target: the rotation part is not a rotation (R^T R = I, det R = 1, to 1e-6)")
-    return pose
-
-
-def xyz_rpy_pose(xyz: tuple[float, float, float], rpy: tuple[float, float, float]) -> np.ndarray:
-    """Trans(xyz) Rz(yaw) Ry(pitch) Rx(roll), the spec format's base/tool convention."""
-    from robotspec.spec.transforms import rpy_transform
-    return np.array(rpy_transform(xyz, rpy).evalf(), dtype=float)

@@ -10,6 +10,7 @@ docs/output.md).
 
 from __future__ import annotations
 
+import numpy as np
 import sympy
 from rich.text import Text
 
@@ -261,3 +262,11 @@ def render_ik(form: ClosedForm | None, fmt: str, result=None, abbreviate: bool =
     if legend:
         text.append("\nwhere " + ", ".join(legend) + "\n")
     return text
+
+
+def line_event_text(kind: str, step: int, t: float, where) -> str:
+    """A ``sweep --line`` event (robotspec.ik.line.LinePath.events) as a sentence: what, at which step, where."""
+    what = ("crosses a singularity (the branch's solution jumps)" if kind == "singularity"
+            else "leaves the workspace on its branch; the sweep stops there")
+    return (f"the line {what} at step {step} (t = {t:.4g}, target position "
+            f"[{', '.join(number_text(x) for x in cleaned(np.array(where)))}])")
