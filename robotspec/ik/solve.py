@@ -15,15 +15,24 @@ fk, or a numeric solver where there is no closed form.
   configurations and SEEDS seeded random configurations within the limits.
 - Free families: at a solution where the task Jacobian loses rank, the null direction v
   is followed 0.5 rad both ways; if the pose stays put the solution is one of a
-  family, the joints along v are free and their combination orthogonal to v (q4 + q6
-  at q5 = 0 for a PUMA's wrist) is what the pose fixes. The family is represented
-  once, moved along v so that its first free joint is 0.
+  straight family, the joints along v are free and their combination orthogonal to v
+  (q4 + q6 at q5 = 0 for a PUMA's wrist) is what the pose fixes; it is represented
+  once, moved along v so that its first free joint is 0. Otherwise (a square task
+  Jacobian) the family may be curved: from q +/- PROBE v damped least squares goes
+  back to the pose at about PROBE from q (an isolated solution pulls it back to q).
+  A UR arm at q5 = 0 is one: its joints 2, 3, 4 and 6 are parallel, a planar 4R
+  with a one-parameter self-motion, along which q2 + q3 + q4 + q6 (the sum with the
+  signs orthogonal to v) is fixed. Its representative is the point of the family
+  nearest the zero configuration (the closed curve traced in PROBE steps, the best
+  point refined by golden-section search), the same from every solution on it, so
+  the family is listed once.
 - Angles are returned in (-pi, pi]; ``within_limits`` is True when some q + 2 pi k of
   each angle (each prismatic value itself) lies within the spec's limits.
 """
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -43,6 +52,10 @@ MAX_STEP = 0.3
 RANK_TOLERANCE = 1e-8
 SAME = 1e-7
 """Two solutions closer than this (rad or m, in every coordinate) are one."""
+PROBE = 0.05
+"""The step (rad or m) along a curved family's null direction when testing and tracing it."""
+TRACE_STEPS = 4000
+GOLDEN_STEPS = 48
 
 
 @dataclass(frozen=True)
@@ -201,27 +214,108 @@ class Solver:
         return True
 
     def family(self, target: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, tuple[str, ...], str | None]:
-        """(q moved to the family's representative, free coordinates, fixed combination) or (q, (), None)."""
+        """(q moved to the family's representative, free coordinates, fixed combination) or (q, (), None)
+        (module docstring, "Free families")."""
         j = self.kinematics.kernel(q[None])["jacobian"][0][self.rows]
         _, sigma, vt = np.linalg.svd(j)
         if len(sigma) == 0 or len(sigma) == self.spec.n and sigma[-1] > RANK_TOLERANCE * sigma[0]:
             return q, (), None
         v = vt[-1]
-        moved = np.array([q + 0.5 * v, q - 0.5 * v])
-        position, orientation = self.residuals(target, moved)
-        if max(position.max(), 0.0 if orientation is None else orientation.max()) > ACCEPT:
-            return q, (), None
         names = self.spec.coordinate_names
         involved = [i for i in range(len(v)) if abs(v[i]) > 1e-6]
-        first = involved[0]
-        representative = self.dls(target, (q - (q[first] / v[first]) * v)[None], 20)[0]
-        fixed = None
+        if self._stays(target, np.array([q + 0.5 * v, q - 0.5 * v])):  # a straight family (q4 + q6 at q5 = 0)
+            first = involved[0]
+            representative = self.dls(target, (q - (q[first] / v[first]) * v)[None], 20)[0]
+        elif len(sigma) == self.spec.n and self._curved(target, q, v):
+            representative = self._representative(target, q, v)
+        else:
+            return q, (), None
+        return representative, tuple(names[i] for i in involved), self._fixed(v, involved)
+
+    def _stays(self, target: np.ndarray, q: np.ndarray) -> bool:
+        position, orientation = self.residuals(target, q)
+        return max(position.max(), 0.0 if orientation is None else orientation.max()) <= ACCEPT
+
+    def _curved(self, target: np.ndarray, q: np.ndarray, v: np.ndarray) -> bool:
+        """Both probes q +/- PROBE v, taken back to the pose by damped least squares, land near
+        themselves and PROBE from q: the solutions continue through q along v."""
+        probes = np.array([q + PROBE * v, q - PROBE * v])
+        landed = self.dls(target, probes, 20)
+        away = self._distance(landed, q[None])
+        return self._stays(target, landed) and bool(np.all(away > 0.5 * PROBE)) and \
+            bool(np.all(self._distance(landed, probes) < 0.5 * PROBE))
+
+    def _null(self, q: np.ndarray, previous: np.ndarray) -> np.ndarray:
+        v = np.linalg.svd(self.kinematics.kernel(q[None])["jacobian"][0][self.rows])[2][-1]
+        return v if v @ previous >= 0 else -v
+
+    def _representative(self, target: np.ndarray, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """The point of a curved family nearest the zero configuration (angles in (-pi, pi]):
+        the family traced as a closed curve, steps of PROBE along its null direction each taken
+        back to the pose, then the best point refined by golden-section search along the curve.
+        The same point from any solution on the family, so that the family is listed once."""
+        points, x, direction = [q], q, v
+        for _ in range(TRACE_STEPS):
+            direction = self._null(x, direction)
+            x = self.dls(target, (x + PROBE * direction)[None], 10)[0]
+            if not self._stays(target, x[None]):
+                return q  # not followed round: the solution itself
+            points.append(x)
+            if len(points) > 3 and self._distance(x[None], q[None])[0] < 0.75 * PROBE:
+                break
+        else:
+            return q
+        size = self._distance(self.wrap(np.array(points)), np.zeros((1, len(q))))
+        best = points[int(np.argmin(size))]
+        tangent = self._null(best, direction)
+
+        def point(s):
+            return self.dls(target, (best + s * tangent)[None], 10)[0]
+
+        def cost(s):
+            return float(np.sum(self.wrap(point(s)) ** 2))
+
+        lo, hi = -PROBE, PROBE
+        golden = (math.sqrt(5) - 1) / 2
+        a, b = hi - golden * (hi - lo), lo + golden * (hi - lo)
+        fa, fb = cost(a), cost(b)
+        for _ in range(GOLDEN_STEPS):
+            if fa < fb:
+                hi, b, fb = b, a, fa
+                a = hi - golden * (hi - lo)
+                fa = cost(a)
+            else:
+                lo, a, fa = a, b, fb
+                b = lo + golden * (hi - lo)
+                fb = cost(b)
+        return point((lo + hi) / 2)
+
+    def _fixed(self, v: np.ndarray, involved: list[int]) -> str | None:
+        """The combination of the free coordinates the pose fixes, when one is linear: two
+        coordinates, the one orthogonal to v (q4 + q6); more, a sum with signs +/-1 orthogonal
+        to v (q2 + q3 + q4 + q6 for a UR arm's parallel axes at q5 = 0), else None."""
+        names = self.spec.coordinate_names
         if len(involved) == 2:
             a, b = involved
             ratio = -v[a] / v[b]
             coefficient = "" if abs(abs(ratio) - 1) < 1e-9 else f"{abs(ratio):.6g}*"
-            fixed = f"{names[a]} {'+' if ratio > 0 else '-'} {coefficient}{names[b]}"
-        return representative, tuple(names[i] for i in involved), fixed
+            return f"{names[a]} {'+' if ratio > 0 else '-'} {coefficient}{names[b]}"
+        for signs in itertools.product((1, -1), repeat=len(involved) - 1):
+            signs = (1, *signs)
+            if abs(sum(c * v[i] for c, i in zip(signs, involved))) < 1e-6:
+                return names[involved[0]] + "".join(f" {'+' if c > 0 else '-'} {names[i]}"
+                                                    for c, i in zip(signs[1:], involved[1:]))
+        return None
+
+    def _difference(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """a - b, angles mod 2 pi in (-pi, pi]."""
+        d = a - b
+        d[..., self.angles] = np.pi - np.mod(np.pi - d[..., self.angles], 2 * np.pi)
+        return d
+
+    def _distance(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """Euclidean distance, angles mod 2 pi."""
+        return np.sqrt(np.sum(self._difference(a, b) ** 2, axis=-1))
 
     # -- solving ----------------------------------------------------------------------
     def solve(self, target) -> IKResult:
@@ -264,9 +358,7 @@ class Solver:
                         self.method, tuple(solutions), distance)
 
     def _same(self, a: np.ndarray, b: np.ndarray) -> bool:
-        d = a - b
-        d[self.angles] = np.pi - np.mod(np.pi - d[self.angles], 2 * np.pi)
-        return bool(np.all(np.abs(d) < SAME))
+        return bool(np.all(np.abs(self._difference(a, b)) < SAME))
 
     def seeds(self) -> np.ndarray:
         """The spec's configurations and SEEDS seeded random configurations within the limits."""

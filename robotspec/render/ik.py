@@ -225,9 +225,16 @@ def _solution_lines(result, form: ClosedForm | None) -> list[str]:
         flag = "within limits" if s.within_limits else "OUT OF LIMITS"
         residual = f"residual {s.position:.1e} m" + ("" if s.orientation is None else f", {s.orientation:.1e} rad")
         lines.append(f"{k + 1}. [{s.branch}] {values}")
-        lines.append(f"     {residual}; {flag}" + (f"; singular: only {s.fixed} is fixed "
-                                                   f"({', '.join(s.free)} free)" if s.free else ""))
+        lines.append(f"     {residual}; {flag}" + (f"; singular: {family_text(s.free, s.fixed)}" if s.free else ""))
     return lines
+
+
+def family_text(free, fixed) -> str:
+    """A solution that is one of a family (robotspec.ik.solve.Solver.family), in words."""
+    if len(free) == 2:
+        return f"only {fixed} is fixed ({', '.join(free)} free)" if fixed else f"{', '.join(free)} free together"
+    return (f"one of a family along which {', '.join(free)} move together"
+            + (f", {fixed} fixed" if fixed else "") + " (this one: the nearest the zero configuration)")
 
 
 def render_ik(form: ClosedForm | None, fmt: str, result=None, abbreviate: bool = True, settings: str = ""):
