@@ -16,7 +16,8 @@
 #     6 R    0    0       d6   q6       flange      (z5)
 #   z3, z4 and z5 meet at o3 = o4 = o5. The lengths are illustrative numbers (the
 #   seed has none; they are tests/robot_data.py's elbow-arm samples and d2 = 0.15).
-#   No masses: question 1 is about singularities and inverse kinematics.
+#   No masses and no joint limits (the seed and Spong give none): question 1 is about
+#   singularities and inverse kinematics.
 # Expected results:
 #   home (all q = 0): H_0^6 = [[1, 0, 0, a2 + a3], [0, -1, 0, -d2], [0, 0, -1, d1 - d6],
 #     [0, 0, 0, 1]] = [[1, 0, 0, 0.85], [0, -1, 0, -0.15], [0, 0, -1, 0.4], [0, 0, 0, 1]]
@@ -45,37 +46,31 @@ links:
     a: 0
     alpha: pi/2
     d: d1
-    limits: [-pi, pi]
   - name: shoulder
     joint: revolute
     a: a2
     alpha: 0
     d: d2
-    limits: [-pi, pi]
   - name: elbow
     joint: revolute
     a: a3
     alpha: pi/2
     d: 0
-    limits: [-pi, pi]
   - name: wrist_roll
     joint: revolute
     a: 0
     alpha: -pi/2
     d: 0
-    limits: [-pi, pi]
   - name: wrist_pitch
     joint: revolute
     a: 0
     alpha: pi/2
     d: 0
-    limits: [-pi, pi]
   - name: flange
     joint: revolute
     a: 0
     alpha: 0
     d: d6
-    limits: [-pi, pi]
 configurations:
   home: [0, 0, 0, 0, 0, 0]                  # stretched (elbow singular), wrist axes z3, z5 lined up
   ready: [0, pi/4, pi/2, pi/6, pi/4, 0]     # a generic pose: 8 ik solutions
