@@ -23,7 +23,7 @@ fk, or a numeric solver where there is no closed form.
   A UR arm at q5 = 0 is one: its joints 2, 3, 4 and 6 are parallel, a planar 4R
   with a one-parameter self-motion, along which q2 + q3 + q4 + q6 (the sum with the
   signs orthogonal to v) is fixed. Its representative is the point of the family
-  nearest the zero configuration (the closed curve traced in PROBE steps, the best
+  nearest the zero configuration (the closed curve traced in TRACE steps, the best
   point refined by golden-section search), the same from every solution on it, so
   the family is listed once.
 - Angles are returned in (-pi, pi]; ``within_limits`` is True when some q + 2 pi k of
@@ -53,7 +53,9 @@ RANK_TOLERANCE = 1e-8
 SAME = 1e-7
 """Two solutions closer than this (rad or m, in every coordinate) are one."""
 PROBE = 0.05
-"""The step (rad or m) along a curved family's null direction when testing and tracing it."""
+"""The step (rad or m) along a null direction when testing for a curved family."""
+TRACE = 0.1
+"""The step (rad or m) along a curved family when tracing it."""
 TRACE_STEPS = 4000
 GOLDEN_STEPS = 48
 
@@ -213,9 +215,11 @@ class Solver:
                 return False
         return True
 
-    def family(self, target: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, tuple[str, ...], str | None]:
+    def family(self, target: np.ndarray, q: np.ndarray, traced: list | None = None
+               ) -> tuple[np.ndarray, tuple[str, ...], str | None]:
         """(q moved to the family's representative, free coordinates, fixed combination) or (q, (), None)
-        (module docstring, "Free families")."""
+        (module docstring, "Free families"). ``traced`` collects the curved families traced so far
+        for one target, (points, representative): a solution on one of them is not traced again."""
         j = self.kinematics.kernel(q[None])["jacobian"][0][self.rows]
         _, sigma, vt = np.linalg.svd(j)
         if len(sigma) == 0 or len(sigma) == self.spec.n and sigma[-1] > RANK_TOLERANCE * sigma[0]:
@@ -227,7 +231,13 @@ class Solver:
             first = involved[0]
             representative = self.dls(target, (q - (q[first] / v[first]) * v)[None], 20)[0]
         elif len(sigma) == self.spec.n and self._curved(target, q, v):
-            representative = self._representative(target, q, v)
+            traced = [] if traced is None else traced
+            known = [r for points, r in traced if self._distance(points, q[None]).min() < TRACE]
+            if known:
+                representative = known[0]
+            else:
+                points, representative = self._representative(target, q, v)
+                traced.append((points, representative))
         else:
             return q, (), None
         return representative, tuple(names[i] for i in involved), self._fixed(v, involved)
@@ -249,22 +259,23 @@ class Solver:
         v = np.linalg.svd(self.kinematics.kernel(q[None])["jacobian"][0][self.rows])[2][-1]
         return v if v @ previous >= 0 else -v
 
-    def _representative(self, target: np.ndarray, q: np.ndarray, v: np.ndarray) -> np.ndarray:
-        """The point of a curved family nearest the zero configuration (angles in (-pi, pi]):
-        the family traced as a closed curve, steps of PROBE along its null direction each taken
-        back to the pose, then the best point refined by golden-section search along the curve.
-        The same point from any solution on the family, so that the family is listed once."""
+    def _representative(self, target: np.ndarray, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(the traced points, the point of a curved family nearest the zero configuration,
+        angles in (-pi, pi]): the family traced as a closed curve, steps of TRACE along its null
+        direction each taken back to the pose, then the best point refined by golden-section
+        search along the curve. The same point from any solution on the family, so that the
+        family is listed once."""
         points, x, direction = [q], q, v
         for _ in range(TRACE_STEPS):
             direction = self._null(x, direction)
-            x = self.dls(target, (x + PROBE * direction)[None], 10)[0]
+            x = self.dls(target, (x + TRACE * direction)[None], 10)[0]
             if not self._stays(target, x[None]):
-                return q  # not followed round: the solution itself
+                return np.array(points), q  # not followed round: the solution itself
             points.append(x)
-            if len(points) > 3 and self._distance(x[None], q[None])[0] < 0.75 * PROBE:
+            if len(points) > 3 and self._distance(x[None], q[None])[0] < 0.75 * TRACE:
                 break
         else:
-            return q
+            return np.array(points), q
         size = self._distance(self.wrap(np.array(points)), np.zeros((1, len(q))))
         best = points[int(np.argmin(size))]
         tangent = self._null(best, direction)
@@ -275,7 +286,7 @@ class Solver:
         def cost(s):
             return float(np.sum(self.wrap(point(s)) ** 2))
 
-        lo, hi = -PROBE, PROBE
+        lo, hi = -TRACE, TRACE
         golden = (math.sqrt(5) - 1) / 2
         a, b = hi - golden * (hi - lo), lo + golden * (hi - lo)
         fa, fb = cost(a), cost(b)
@@ -288,7 +299,7 @@ class Solver:
                 lo, a, fa = a, b, fb
                 b = lo + golden * (hi - lo)
                 fb = cost(b)
-        return point((lo + hi) / 2)
+        return np.array(points), point((lo + hi) / 2)
 
     def _fixed(self, v: np.ndarray, involved: list[int]) -> str | None:
         """The combination of the free coordinates the pose fixes, when one is linear: two
@@ -334,11 +345,12 @@ class Solver:
             position, orientation = self.residuals(target, starts)
         solutions: list[Solution] = []
         kept: list[np.ndarray] = []
+        traced: list = []
         for k, (start, branch, _) in enumerate(candidates):
             bad = position[k] > ACCEPT or (orientation is not None and orientation[k] > ACCEPT)
             if bad or not np.all(np.isfinite(starts[k])):
                 continue
-            q, free, fixed = self.family(target, starts[k])
+            q, free, fixed = self.family(target, starts[k], traced)
             q = self.wrap(q)
             if any(self._same(q, other) for other in kept):
                 continue
