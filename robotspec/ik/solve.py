@@ -232,7 +232,7 @@ class Solver:
             representative = self.dls(target, (q - (q[first] / v[first]) * v)[None], 20)[0]
         elif len(sigma) == self.spec.n and self._curved(target, q, v):
             traced = [] if traced is None else traced
-            known = [r for points, r in traced if self._distance(points, q[None]).min() < TRACE]
+            known = [r for points, r in traced if self._distance(points, q[None]).min() < 0.75 * TRACE]
             if known:
                 representative = known[0]
             else:
