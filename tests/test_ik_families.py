@@ -1,13 +1,13 @@
 """At a singular pose ``robotspec ik --target`` lists one solution per free family and names
 the combination the pose fixes (issue 14), checked with tests/reference.py's fk of the
-typed DH rows of tests/test_ik.py and scipy, not with robotspec:
+typed DH rows of tests/test_ik.py and a Gauss-Newton written here, not with robotspec:
 
 - PUMA 560 at q5 = 0: the arm configuration whose wrist axes line up is one family,
   q4 + t, q6 - t reaching the pose for every t (so only q4 + q6 is fixed); the other
   arm configurations are isolated solutions (full-rank Jacobian);
 - UR5 at q5 = 0: joints 2, 3, 4 and 6 are parallel, so on that shoulder branch the arm is
   a planar 4R with a one-parameter self-motion; moving q6 and solving q2, q3, q4 again
-  (scipy least squares on the reference fk) reaches the pose with q2 + q3 + q4 + q6
+  (Gauss-Newton on the reference fk, below) reaches the pose with q2 + q3 + q4 + q6
   unchanged. How many families: in frame 1 the joint-6 axis meets the plane at a point P
   the pose fixes, o3 lies on the circle of radius d5 about P, and the elbow's 2R reaches
   it where |o3| is within [||a2| - |a3||, |a2| + |a3|]. Each arc of the circle the 2R
@@ -21,10 +21,21 @@ import math
 
 import numpy as np
 import pytest
-from scipy.optimize import least_squares
 
 import reference as ref
 from test_ik import ROBOTS, UR5, angle_mask, fk_reference, robot, solver, wrapped_difference
+
+
+def least_squares(error, x0, steps: int = 50) -> np.ndarray:
+    """Gauss-Newton on error(x) with a central-difference Jacobian (numpy only): x with |error| small."""
+    x = np.array(x0, dtype=float)
+    for _ in range(steps):
+        e = error(x)
+        if np.abs(e).max() < 1e-14:
+            break
+        J = np.stack([(error(x + h) - error(x - h)) / 2e-7 for h in np.eye(len(x)) * 1e-7], axis=1)
+        x = x - np.linalg.lstsq(J, e, rcond=None)[0]
+    return x
 
 
 def isolated(rows, q) -> bool:
@@ -82,9 +93,9 @@ def test_ur5_planar_family(q):
         for dq6 in (0.05, -0.05):  # another member: q6 moved, q2, q3, q4 solved again
             def error(y):
                 return (fk_reference(rows, np.array([x[0], *y, 0.0, x[5] + dq6]))[0] - pose)[:3].ravel()
-            fit = least_squares(error, x[1:4], xtol=1e-15, ftol=1e-15, gtol=1e-15)
-            assert np.abs(error(fit.x)).max() < 1e-12
-            assert abs(math.remainder(fit.x.sum() + dq6 - x[1:4].sum(), 2 * math.pi)) < 1e-9
+            fit = least_squares(error, x[1:4])
+            assert np.abs(error(fit)).max() < 1e-12
+            assert abs(math.remainder(fit.sum() + dq6 - x[1:4].sum(), 2 * math.pi)) < 1e-9
     others = [np.array(s.q) for s in result.solutions if not s.free]
     assert all(isolated(rows, y) and np.abs(fk_reference(rows, y) - pose).max() < 1e-9 for y in others)
     for a in range(len(result.solutions)):  # no solution listed twice
