@@ -128,7 +128,7 @@ def test_added_and_removed_files(cli, tmp_path):
 @pytest.mark.parametrize("old, new, method", [
     ("cos(q1 + q2)", "cos(q1)*cos(q2) - sin(q1)*sin(q2)", "exact"),
     ("l1*(1 + q1)", "l1 + l1*q1", "exact"),
-    ("sin(q1)**2 + cos(q1)**2", "1", "exact"),  # trigpoly.is_zero proves it
+    ("sin(q1)**2 + cos(q1)**2", "1", "exact"),  # trig.is_zero proves it
     (0.5, 0.5000000000001, "numeric"),
     ("q1", "q1", "identical"),
     ("q1", "q2", None),

@@ -1,4 +1,4 @@
-"""Singularities (robotspec.singular.analysis, robotspec.algebra.trigpoly, robotspec.singular.naming) against
+"""Singularities (robotspec.singular.analysis, robotspec.algebra.factoring, robotspec.singular.naming) against
 textbook results and independent numerics.
 
 Textbook closed forms: Spong, Hutchinson & Vidyasagar (2006) sec. 4.10 for the
@@ -24,7 +24,8 @@ import robot_data
 from jacobian_support import oracle, ref, spec_path, values_for
 from robotspec import load_spec, loads_spec, singularities
 from robotspec.singular.analysis import exact_spec, spherical_wrist
-from robotspec.algebra.trigpoly import TrigRing, factor_trig, is_zero, solve_for
+from robotspec.algebra.factoring import TrigRing, factor_trig, solve_for
+from robotspec.algebra.trig import is_zero
 
 q1, q2, q3, q5, a2, a3, d4, x = sympy.symbols("q1 q2 q3 q5 a2 a3 d4 x", real=True)
 

@@ -1,20 +1,23 @@
-"""Trigonometric polynomials in a unique form, computed with symengine.
+"""Trigonometric polynomials in a unique form, computed with symengine: the one normal form.
 
 Every angle variable v (a coordinate or parameter inside a sine or cosine, or
 any other angle expression, kept whole) gets two symbols c_v, s_v standing for
 cos v and sin v. A cosine or sine of an integer combination of angle variables
 plus a multiple of pi/d (d in PI_DENOMINATORS, so its cosine is an exact radical)
 is expanded by the angle-sum formulas into a polynomial in them, which symengine
-multiplies and expands in C++.
+multiplies and expands in C++. Floats are read as the decimals they denote
+(:func:`rational`), square roots of rationals as products of square roots of
+primes (sqrt(6) = sqrt(2) sqrt(3), so that the radicals are independent).
 
 :meth:`TrigAlgebra.reduce` rewrites s_v^2 as 1 - c_v^2 after expanding. The
 result, of degree at most one in every s_v, is unique: {s_v^2 + c_v^2 - 1} is a
-Groebner basis of the relations among the c's and s's, and reduction by it is
-the normal form (Cox, Little & O'Shea, Ideals, Varieties, and Algorithms,
-ch. 2 sec. 6). So an expression is identically zero exactly when its reduced
-form is 0: the zero tests, the decoupling conditions and the skew-symmetry
-proof are plain comparisons. Derivatives follow from dc_v/dq = -s_v dv/dq and
-ds_v/dq = c_v dv/dq.
+Groebner basis of the relations among the c's and s's (their leading terms s_v^2
+are coprime), and reduction by it is the normal form (Cox, Little & O'Shea,
+Ideals, Varieties, and Algorithms, ch. 2 sec. 6). So an expression is
+identically zero exactly when its reduced form is 0 (:func:`is_zero`): the zero
+tests, the decoupling conditions and the skew-symmetry proof are plain
+comparisons. Derivatives follow from dc_v/dq = -s_v dv/dq and ds_v/dq = c_v dv/dq.
+The factoring and solving of robotspec.algebra.factoring work on this form.
 """
 
 from __future__ import annotations
@@ -56,6 +59,7 @@ class TrigAlgebra:
         self._angle_index: dict[sympy.Expr, int] = {}
         self._cache: dict[sympy.Expr, se.Basic] = {}
         self._reductions: dict = {}
+        self._symbols: dict[se.Basic, sympy.Symbol] = {}
         self.inexact = False
         for coordinate in self.coordinates:  # coordinates first, in order: the printed angle order
             self._angle(coordinate)
@@ -73,9 +77,15 @@ class TrigAlgebra:
     def _convert(self, expr) -> se.Basic:
         if expr.is_Float:
             self.inexact = True
-            return se.sympify(sympy.Rational(repr(float(expr))))
+            return se.sympify(rational(expr))
+        if isinstance(expr, sympy.Symbol):
+            symbol = se.Symbol(f"_dummy{expr.dummy_index}_{expr.name}" if isinstance(expr, sympy.Dummy) else expr.name)
+            self._symbols[symbol] = expr
+            return symbol
         if expr.is_Atom:
             return se.sympify(expr)
+        if expr.is_Pow and expr.base.is_Rational and expr.exp == sympy.S.Half:
+            return _square_root(expr.base)
         if isinstance(expr, (sympy.cos, sympy.sin)):
             cos, sin = self.cos_sin(expr.args[0])
             return cos if isinstance(expr, sympy.cos) else sin
@@ -160,6 +170,27 @@ class TrigAlgebra:
             return self.reduce(result)  # a rate that depends on q can bring in any power
         return se.expand(result.subs(moving)) if moving else result
 
+    def polynomial(self, expr) -> se.Basic:
+        """The reduced form of ``expr``, which must be a polynomial in sines and cosines of
+        symbols and in other symbols (ValueError otherwise: then its reduced form would not
+        be unique, as with cos(q/2) beside cos q, or not a polynomial, as with sqrt(a), 1/a).
+        """
+        result = self.reduce(self.convert(expr))
+        for angle in self.angles:
+            if not angle.value.is_Symbol and {angle.c, angle.s} & result.free_symbols:
+                raise ValueError(f"not a polynomial in sin and cos of symbols: cos({angle.value})")
+        if result.atoms(se.Function):
+            raise ValueError(f"not a polynomial in sin and cos: {next(iter(result.atoms(se.Function)))}")
+        for power in result.atoms(se.Pow):
+            base, exponent = power.args
+            if base.free_symbols and not (exponent.is_Integer and exponent > 0):
+                raise ValueError(f"not a polynomial: {power}")
+        return result
+
+    def symbol(self, converted: se.Basic) -> sympy.Symbol:
+        """The sympy symbol a converted symbol stands for (its assumptions kept)."""
+        return self._symbols.get(converted) or sympy.Symbol(converted.name)
+
     def to_sympy_functions(self) -> dict:
         """{c symbol: cos(value), s symbol: sin(value)} in sympy, for turning results back."""
         mapping = {}
@@ -167,6 +198,62 @@ class TrigAlgebra:
             mapping[sympy.Symbol(angle.c.name)] = sympy.cos(angle.value)
             mapping[sympy.Symbol(angle.s.name)] = sympy.sin(angle.value)
         return mapping
+
+    def to_sympy(self, expr: se.Basic) -> sympy.Expr:
+        """A polynomial back in sympy: c, s as cos, sin of their angles, symbols as the
+        spec's (with their assumptions)."""
+        mapping = self.to_sympy_functions()
+        mapping.update({sympy.Symbol(k.name): v for k, v in self._symbols.items()})
+        return sympy.sympify(expr).xreplace(mapping)
+
+
+def rational(number) -> sympy.Rational:
+    """The rational a float denotes: the shortest decimal that reads back as it (0.316 -> 79/250)."""
+    return sympy.Rational(repr(float(number)))
+
+
+def exact(expr: sympy.Expr) -> tuple[sympy.Expr, bool]:
+    """``expr`` with every Float replaced by the rational it denotes, and whether there was one."""
+    floats = expr.atoms(sympy.Float)
+    if not floats:
+        return expr, False
+    return expr.xreplace({f: rational(f) for f in floats}), True
+
+
+def inexact(expr: sympy.Expr) -> sympy.Expr:
+    """Non-integer rationals as floats, except in exponents and inside sines and cosines
+    (sqrt stays sqrt, sin(q + pi/6) stays): results of an input that had floats."""
+    if expr.is_Rational:
+        return expr if expr.is_Integer else sympy.Float(expr, 15)
+    if isinstance(expr, (sympy.sin, sympy.cos)) or not expr.args:
+        return expr
+    if expr.is_Pow:
+        return sympy.Pow(inexact(expr.base), expr.exp)
+    return expr.func(*[inexact(arg) for arg in expr.args])
+
+
+def is_zero(expr) -> bool:
+    """True when ``expr`` (a rational function of sines, cosines and symbols) is identically zero.
+
+    Exact: the reduced form of the numerator must be 0 (module docstring);
+    ValueError when the numerator is not such a polynomial (:meth:`TrigAlgebra.polynomial`).
+    """
+    expr = as_sympy(expr)
+    if expr == 0:
+        return True
+    numerator, _ = sympy.together(expr).as_numer_denom()
+    return TrigAlgebra(()).polynomial(numerator) == 0
+
+
+def _square_root(number: sympy.Rational) -> se.Basic:
+    """sqrt(p/q) as a rational times square roots of distinct primes (one form for each radical)."""
+    root = se.Integer(1)
+    for part, sign in ((number.p, 1), (number.q, -1)):
+        for prime, power in sympy.factorint(part).items():
+            root *= se.Integer(prime) ** (power // 2 * sign)
+            if power % 2:
+                root = root * se.sqrt(prime) if sign == 1 else root * se.sqrt(prime) / prime
+    return root
 
 
 def _add(first, second):
@@ -186,6 +273,20 @@ def _multiple(pair, n: int):
     return result
 
 
+def terms(expr: se.Basic):
+    """(number, {symbol: power}) for each term of a polynomial, expanded; numeric
+    factors such as sqrt(2) are folded into the number."""
+    for monomial, number in se.expand(expr).as_coefficients_dict().items():
+        powers = {}
+        for base, power in monomial.as_powers_dict().items():
+            if base.free_symbols:
+                powers[base] = int(power)
+            else:
+                number = number * base ** power
+        if number != 0:
+            yield number, powers
+
+
 class PolynomialFunction:
     """Numeric evaluation of polynomials: f(x) -> [p_0(x), p_1(x), ...] for a vector x of variables.
 
@@ -201,17 +302,12 @@ class PolynomialFunction:
         position = {variable: i for i, variable in enumerate(variables)}
         rows, coefficients, exponents = [], [], []
         for row, expr in enumerate(expressions):
-            for monomial, number in se.expand(expr).as_coefficients_dict().items():
+            for number, monomial in terms(expr):
                 powers = [0] * len(variables)
-                value = float(number)
-                if monomial != 1:
-                    for base, power in monomial.as_powers_dict().items():
-                        if not base.free_symbols:
-                            value *= float(base ** power)
-                        else:
-                            powers[position[base]] = int(power)
+                for base, power in monomial.items():
+                    powers[position[base]] = power
                 rows.append(row)
-                coefficients.append(value)
+                coefficients.append(float(number))
                 exponents.append(powers)
         self._np = np
         self.size = len(expressions)

@@ -4,7 +4,7 @@ A derived JSON document is flattened into named entries (``H_0^3[0,3]``,
 ``D[1,2]``, ``c_221``, ``g[1]``); two documents are compared entry by entry.
 Entries written differently but algebraically equal count as unchanged: proved
 exactly when the difference is a rational function of sines, cosines and
-symbols of at most EXACT_OPS_LIMIT operations (robotspec.algebra.trigpoly.is_zero:
+symbols of at most EXACT_OPS_LIMIT operations (robotspec.algebra.trig.is_zero:
 the canonical form modulo cos^2 + sin^2 = 1, so sin(q)**2 + cos(q)**2 - 1 and
 cos(q1 + q2) - (c1 c2 - s1 s2) are proved zero), otherwise by evaluation at
 seeded random points; the result says which. Metadata (versions, the spec's
@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import sympy
 
-from robotspec.algebra.trigpoly import is_zero
+from robotspec.algebra.trig import is_zero
 from robotspec.spec.errors import RobotspecError
 from robotspec.spec.expr import RESERVED, ExpressionError, parse_expression
 

@@ -9,7 +9,7 @@ of the chain gives twelve scalar equations (Paul's method; Spong sec. 3.3, Craig
 (the rotation entries when orientation is a task direction, the translation entries
 and the squared length of the translation column when position is), each written as a
 polynomial in c_k = cos q_k, s_k = sin q_k and the prismatic joint variables, reduced
-modulo c_k^2 + s_k^2 = 1 (robotspec.algebra.trigpoly), so that an unknown that cancels
+modulo c_k^2 + s_k^2 = 1 (robotspec.algebra.trig), so that an unknown that cancels
 (a rotation about z_i leaves a length unchanged) is seen to be absent.
 
 The search. Repeatedly, among the equations in which exactly one joint variable is
@@ -54,7 +54,7 @@ import sympy
 from sympy.polys.rings import PolyRing
 from sympy.simplify.fu import TR10i
 
-from robotspec.algebra.trigpoly import TrigRing, factor_trig, normalized_angle
+from robotspec.algebra.factoring import TrigRing, factor_trig, normalized_angle
 from robotspec.kinematics.model import angle_coordinates, link_transform
 from robotspec.spec.loader import Link, RobotSpec
 
@@ -283,7 +283,7 @@ class _Search:
 
     def reduce(self, element):
         """Normal form modulo c^2 + s^2 - 1: s^k (k >= 2) -> s^(k mod 2) (1 - c^2)^(k // 2)
-        (the rule of robotspec.algebra.trigpoly.TrigRing.reduce, in the sparse ring)."""
+        (the rule of robotspec.algebra.trig.TrigAlgebra.reduce, in the sparse ring)."""
         k = len(self.ring.angles)
         if not any(monom[2 * i + 1] >= 2 for monom in element.itermonoms() for i in range(k)):
             return element
@@ -302,7 +302,7 @@ class _Search:
 
     def matrix(self, matrix) -> list[list]:
         """A sympy matrix's entries as reduced ring elements."""
-        return [[self.element(self.ring.polynomial(matrix[r, col])) for col in range(matrix.shape[1])]
+        return [[self.element(self.ring.poly(self.ring.polynomial(matrix[r, col]))) for col in range(matrix.shape[1])]
                 for r in range(matrix.shape[0])]
 
     def multiply(self, a: list[list], b: list[list]) -> list[list]:
@@ -460,7 +460,7 @@ class _Search:
 
 
 def _factors(expr: sympy.Expr) -> frozenset:
-    """The non-constant trigonometric factors of ``expr`` (robotspec.algebra.trigpoly.factor_trig)."""
+    """The non-constant trigonometric factors of ``expr`` (robotspec.algebra.factoring.factor_trig)."""
     try:
         return frozenset(f.expr for f in factor_trig(expr).factors)
     except (ValueError, ArithmeticError):
@@ -566,9 +566,7 @@ def _roles(spec: RobotSpec, wrist: tuple[sympy.Symbol, ...]) -> dict:
 def _ring(spec: RobotSpec, exprs) -> TrigRing:
     angles = angle_coordinates(spec)
     revolute = tuple(q for q in spec.coordinates if q in angles)
-    found = TrigRing.of(*exprs)
-    others = tuple(sorted((set(found.others) | set(found.angles)) - set(revolute), key=sympy.default_sort_key))
-    return TrigRing(revolute, others, found.radicals)
+    return TrigRing.of(*exprs, angles=revolute)
 
 
 def _samples(spec: RobotSpec, transforms, count: int = 2) -> list[dict]:

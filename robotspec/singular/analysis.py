@@ -12,13 +12,13 @@ analysis:
    the wrist where the three axes depend on the first two wrist angles only:
    the first two axes are not parallel and are coplanar, the point c where
    they meet is a constant, and the third axis passes through c; each identity
-   is checked exactly by :func:`robotspec.algebra.trigpoly.is_zero`.
+   is checked exactly by :func:`robotspec.algebra.trig.is_zero`.
 2. Decoupling. With the wrist centre c as the reference point, the wrist
    joints do not move c, so J12 = 0 and det J = det J11 det J22 (J11: arm
    columns, linear rows; J22: wrist columns, angular rows). Moving the reference
    point to the end effector multiplies J by [[I, -S(p - c)], [0, I]], which
    has determinant 1, so det J is the same (checked numerically).
-3. Factoring, solving (robotspec.algebra.trigpoly): irreducible full-angle factors;
+3. Factoring, solving (robotspec.algebra.factoring): irreducible full-angle factors;
    factors in parameters only are set aside ("nonzero unless a2 = 0"); each
    other factor is solved in closed form where it is of degree one in a
    variable.
@@ -61,7 +61,8 @@ from robotspec.spec.errors import RobotspecError
 from robotspec.kinematics.model import angle_coordinates, axis_label, jacobian, joint_factors, joint_screw, link_transform, screws
 from robotspec.singular.naming import ROW_WORDS, classify
 from robotspec.spec.loader import Link, Parameter, RobotSpec
-from robotspec.algebra.trigpoly import Factorization, TrigRing, exact, inexact, is_zero, normalized_angle, solve_for
+from robotspec.algebra.factoring import Factorization, TrigRing, normalized_angle, solve_for
+from robotspec.algebra.trig import exact, inexact, is_zero
 
 ROWS = ("vx", "vy", "vz", "wx", "wy", "wz")
 RANK_TOLERANCE = 1e-9      # singular values below this times the largest count as zero
@@ -557,8 +558,8 @@ class _Builder:
         self.generic_rank, self.generics, self.floats, self.wrist = generic_rank, generics, floats, wrist
         self.row_index = [ROWS.index(r) for r in rows]
         self.scale = max(float(np.linalg.norm(self.task(g), 2)) for g in generics)
-        self.ring = TrigRing.of(*model.matrix)
         try:
+            self.ring = TrigRing.of(*model.matrix)
             self.polys = [[self.ring.polynomial(model.matrix[r, c]) for c in range(spec.n)] for r in range(6)]
         except ValueError as exc:
             raise RobotspecError(f"{spec.name}: the Jacobian is not a polynomial in the sines and cosines of the "
@@ -583,7 +584,7 @@ class _Builder:
         wrist_columns = [spec.coordinates.index(q) for q in wrist.coordinates]
         arm_columns = [k for k in range(spec.n) if k not in wrist_columns]
         j12 = [self.polys[r][c] for r in range(3) for c in wrist_columns]
-        if not all(p.is_zero for p in j12):
+        if not all(p == 0 for p in j12):
             raise ArithmeticError("J12 is not zero at the wrist centre")
         self.checks.append(Check("J12 = 0", True, "the wrist centre lies on all three wrist axes, so the wrist "
                                  "joints do not move it: the linear rows of the wrist columns are identically 0"))
@@ -752,12 +753,12 @@ class _Builder:
         at each exact root of the other factors, the factors of the smallest minor left that
         divide every minor left give conditions of two equations."""
         ring, coordinates = self.ring, set(self.spec.coordinates)
-        minors = [p for p in polys if not p.is_zero]
+        minors = [p for p in polys if p != 0]
         if not minors:
             return
         halves = [ring.half_angle(p) for p in minors]
         pairs: dict = {}
-        for factor in ring.factor(min(minors, key=lambda p: len(p.terms())), self.floats).factors:
+        for factor in ring.factor(min(minors, key=ring.size), self.floats).factors:
             if not factor.expr.free_symbols & coordinates:
                 continue
             if all(ring.divides(factor.poly, h) for h in halves):
@@ -766,12 +767,12 @@ class _Builder:
             variable, solutions = _solve(factor.expr, self.spec.coordinates)
             found: dict = {}
             for value in [v for v in solutions or [] if ring.substitutable(variable, v)]:
-                left = [q for q in (ring.substitute(p, variable, value) for p in minors) if not q.is_zero]
+                left = [q for q in (ring.substitute(p, variable, value) for p in minors) if q != 0]
                 if not left:
                     found.setdefault(None, []).append({variable: value})
                     continue
                 left_halves = [ring.half_angle(p) for p in left]
-                for second in ring.factor(min(left, key=lambda p: len(p.terms())), self.floats).factors:
+                for second in ring.factor(min(left, key=ring.size), self.floats).factors:
                     if second.expr.free_symbols & coordinates and all(ring.divides(second.poly, h)
                                                                       for h in left_halves):
                         found.setdefault(second.expr, []).append({variable: value})

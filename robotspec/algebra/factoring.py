@@ -1,14 +1,14 @@
-"""Trigonometric polynomials in angles: canonical form, zero test, factoring, solving.
+"""Factoring and solving trigonometric polynomials, on the normal form of robotspec.algebra.trig.
 
 A trigonometric polynomial here is a polynomial in cos(x), sin(x) of some angle
-symbols x and in other symbols (lengths, prismatic joint variables).
+symbols x and in other symbols (lengths, prismatic joint variables). It is
+first brought to its unique reduced form modulo the Groebner basis
+{s_x^2 + c_x^2 - 1} by :class:`robotspec.algebra.trig.TrigAlgebra` (symengine);
+determinants, substitutions and the full-angle products below are computed on
+that form and reduced the same way. sympy is used only where symengine has
+nothing: the multivariate factorization and division of the half-angle
+polynomials (their reduced forms become sympy Polys there, :meth:`TrigRing.poly`).
 
-- Canonical form. Write c_x = cos x, s_x = sin x and reduce modulo
-  c_x^2 + s_x^2 - 1 by s_x^2 -> 1 - c_x^2. These relations are a Groebner basis
-  (their leading terms s_x^2 are coprime), so the normal form is unique: two
-  trigonometric polynomials are the same function exactly when their normal
-  forms agree (Cox, Little & O'Shea, Ideals, Varieties, and Algorithms, 2.6).
-  :func:`is_zero` is that test.
 - Factoring. The half-angle (Weierstrass) substitution t = tan(x/2),
   c_x = (1 - t^2)/(1 + t^2), s_x = 2t/(1 + t^2) maps a trigonometric polynomial
   of degree k in x to (1 + t^2)^-k times a polynomial of degree <= 2k in t, in a
@@ -32,17 +32,17 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
 
+import symengine as se
 import sympy
-from sympy.polys.matrices import DomainMatrix
-from sympy.polys.rings import PolyRing
 from sympy.simplify.fu import TR10i
 
+from robotspec.algebra.trig import TrigAlgebra, exact, inexact, terms
 from robotspec.spec.expr import as_sympy
 
 
 @lru_cache(maxsize=None)
 def _placeholders(angle: sympy.Symbol) -> tuple[sympy.Symbol, sympy.Symbol, sympy.Symbol]:
-    """(c, s, t) stand-ins for cos(angle), sin(angle), tan(angle/2); not valid user names."""
+    """(c, s, t) stand-ins for cos(angle), sin(angle), tan(angle/2) in sympy Polys; not valid user names."""
     name = angle.name
     return (sympy.Symbol(f"_c[{name}]", real=True), sympy.Symbol(f"_s[{name}]", real=True),
             sympy.Symbol(f"_t[{name}]", real=True))
@@ -51,24 +51,13 @@ def _placeholders(angle: sympy.Symbol) -> tuple[sympy.Symbol, sympy.Symbol, symp
 _CONSTANT = sympy.Symbol("_constant")
 
 
-def exact(expr: sympy.Expr) -> tuple[sympy.Expr, bool]:
-    """``expr`` with every Float replaced by the rational it denotes, and whether there was one."""
-    floats = expr.atoms(sympy.Float)
-    if not floats:
-        return expr, False
-    return expr.xreplace({f: sympy.nsimplify(f, rational=True) for f in floats}), True
-
-
-
-
 @dataclass(frozen=True)
 class TrigFactor:
-    """One full-angle factor (primitive, sign fixed), its multiplicity, and its exact
-    reduced polynomial in the ring that factored it."""
+    """One full-angle factor (primitive, sign fixed), its multiplicity, and its reduced form."""
 
     expr: sympy.Expr
     multiplicity: int
-    poly: sympy.Poly
+    poly: se.Basic
 
 
 @dataclass(frozen=True)
@@ -99,103 +88,133 @@ class _Piece:
     degrees: dict
 
 
-@dataclass(frozen=True)
 class TrigRing:
-    """Polynomials in c_x, s_x of ``angles`` and in the ``others`` symbols (those that occur
-    outside sines and cosines; an angle may be one too, as x and cos x are independent)."""
+    """The reduced forms (robotspec.algebra.trig) of some expressions, with the generators
+    sympy's factorization sees: c_x, s_x of each of ``angles``, then ``others`` (symbols that
+    occur outside sines and cosines; an angle may be one too, as x and cos x are
+    independent), over QQ or the field of the square roots the coefficients need
+    (cos(pi/4) = sqrt(2)/2)."""
 
-    angles: tuple[sympy.Symbol, ...]
-    others: tuple[sympy.Symbol, ...]
-    radicals: tuple[sympy.Expr, ...] = ()
+    def __init__(self, algebra: TrigAlgebra, angles: Sequence[sympy.Symbol], others: Sequence[sympy.Symbol],
+                 radicals: Sequence[sympy.Expr]):
+        self.algebra = algebra
+        self.angles = tuple(angles)
+        self.others = tuple(others)
+        self.radicals = tuple(radicals)
+        self.domain = sympy.QQ.algebraic_field(*self.radicals) if self.radicals else sympy.QQ
+        angle_of = {a.value: a for a in algebra.angles}
+        self._cs = [(angle_of[x].c, angle_of[x].s) if x in angle_of else (se.Dummy(), se.Dummy())
+                    for x in self.angles]
+        self._others = [algebra.convert(x) for x in self.others]
+        self._t = [se.Symbol(f"_t[{x.name}]") for x in self.angles]
+        self.gens = tuple(g for x in self.angles for g in _placeholders(x)[:2]) + self.others or (_CONSTANT,)
+        self.half_gens = tuple(_placeholders(x)[2] for x in self.angles) + self.others or (_CONSTANT,)
+        self._full_slots = {g: k for k, g in enumerate([g for pair in self._cs for g in pair] + self._others)}
+        self._half_slots = {g: k for k, g in enumerate(self._t + self._others)}
+        self._back = {g: f(x) for x in self.angles for g, f in zip(_placeholders(x), (sympy.cos, sympy.sin))}
+        self._reduced: dict = {}
 
     @classmethod
-    def of(cls, *exprs: sympy.Expr) -> TrigRing:
-        """The ring of ``exprs``: their angles, other symbols, and the square roots (or other
-        radicals of rationals, as cos(pi/4) = sqrt(2)/2 brings) the coefficients need."""
-        found, free, radicals = set(), set(), set()
+    def of(cls, *exprs: sympy.Expr, angles: Sequence[sympy.Symbol] | None = None) -> TrigRing:
+        """The ring of ``exprs``: their angles (sorted, or the given ``angles``: then any
+        other angle is a ValueError), other symbols and radicals. ValueError when one is
+        not a polynomial in sines and cosines of symbols (TrigAlgebra.polynomial)."""
+        algebra = TrigAlgebra(())
+        reduced = {}
         for expr in exprs:
-            expanded = sympy.expand(expr, trig=True)
-            trig = expanded.atoms(sympy.sin, sympy.cos)
-            for atom in trig:
-                found |= atom.args[0].free_symbols
-            stand_ins = {atom: sympy.Dummy() for atom in trig}
-            free |= expanded.xreplace(stand_ins).free_symbols - set(stand_ins.values())
-            radicals |= {a for a in expanded.atoms(sympy.Pow) if a.base.is_Rational and not a.exp.is_Integer}
+            expr = as_sympy(expr)
+            if expr not in reduced:
+                reduced[expr] = algebra.polynomial(expr)
+        symbols, radicals = set(), set()
+        for p in reduced.values():
+            symbols |= p.free_symbols
+            radicals |= {sympy.sympify(a) for a in p.atoms(se.Pow) if not a.free_symbols}
+        cs = {g: a.value for a in algebra.angles for g in (a.c, a.s)}
+        found = {cs[g] for g in symbols if g in cs}
         key = sympy.default_sort_key
-        return cls(tuple(sorted(found, key=key)), tuple(sorted(free, key=key)), tuple(sorted(radicals, key=key)))
+        if angles is None:
+            angles = sorted(found, key=key)
+        elif found - set(angles):
+            raise ValueError(f"not a polynomial in sin and cos of the angles: cos({sorted(found - set(angles), key=key)[0]})")
+        others = sorted((algebra.symbol(g) for g in symbols if g not in cs), key=key)
+        ring = cls(algebra, angles, others, sorted(radicals, key=key))
+        ring._reduced = reduced
+        return ring
 
-    @property
-    def domain(self):
-        """QQ, or the algebraic number field of the radicals (exact: sqrt(2)**2 is 2)."""
-        return sympy.QQ.algebraic_field(*self.radicals) if self.radicals else sympy.QQ
+    # -- the reduced form ------------------------------------------------------------
+    def polynomial(self, expr: sympy.Expr) -> se.Basic:
+        """The reduced form of ``expr``, one of the ring's expressions."""
+        expr = as_sympy(expr)
+        if expr not in self._reduced:
+            p = self.algebra.polynomial(expr)
+            if not p.free_symbols <= set(self._full_slots):
+                raise ValueError(f"{expr} is not in the ring of {', '.join(map(str, self.gens))}")
+            self._reduced[expr] = p
+        return self._reduced[expr]
 
-    @property
-    def gens(self) -> tuple[sympy.Symbol, ...]:
-        """c_x, s_x of each angle, then the others (a stand-in when there are none: constants)."""
-        cs = [g for x in self.angles for g in _placeholders(x)[:2]]
-        return (tuple(cs) + self.others) or (_CONSTANT,)
+    def reduce(self, p: se.Basic) -> se.Basic:
+        return self.algebra.reduce(p)
 
-    @property
-    def half_gens(self) -> tuple[sympy.Symbol, ...]:
-        """t_x = tan(x/2) of each angle, then the others."""
-        return tuple(_placeholders(x)[2] for x in self.angles) + self.others or (_CONSTANT,)
+    def poly(self, p: se.Basic) -> sympy.Poly:
+        """A reduced form as a sympy Poly in :attr:`gens` (for factoring and division)."""
+        return self._to_poly(p, self._full_slots, self.gens)
 
-    # -- canonical form ---------------------------------------------------------
-    def polynomial(self, expr: sympy.Expr) -> sympy.Poly:
-        """The canonical (reduced) polynomial of a trigonometric polynomial ``expr``."""
-        expanded = sympy.expand(expr, trig=True)
-        replacements = {}
-        for x in self.angles:
-            c, s, _ = _placeholders(x)
-            replacements[sympy.cos(x)] = c
-            replacements[sympy.sin(x)] = s
-        body = expanded.xreplace(replacements)
-        leftover = [a for a in body.atoms(sympy.sin, sympy.cos) if a.args[0].free_symbols & set(self.angles)]
-        if leftover:
-            raise ValueError(f"not a polynomial in sin and cos of the angles: {leftover[0]}")
-        return self.reduce(sympy.Poly(body, *self.gens, domain=self.domain))
+    def _to_poly(self, p: se.Basic, slots: Mapping, gens) -> sympy.Poly:
+        rep: dict = {}
+        for number, powers in terms(p):
+            monom = [0] * len(gens)
+            for base, power in powers.items():
+                monom[slots[base]] = power
+            key = tuple(monom)
+            rep[key] = rep.get(key, 0) + sympy.sympify(number)
+        rep = {m: v for m, v in rep.items() if v != 0}
+        return sympy.Poly.from_dict(rep or {(0,) * len(gens): 0}, *gens, domain=self.domain)
 
-    def reduce(self, poly: sympy.Poly) -> sympy.Poly:
-        """Normal form modulo c^2 + s^2 - 1: every s^k with k >= 2 becomes s^(k mod 2) (1 - c^2)^(k // 2)."""
-        k = len(self.angles)
-        if not any(monom[2 * i + 1] >= 2 for monom in poly.monoms() for i in range(k)):
-            return poly
-        ring, gens = _ring(poly.gens, poly.domain)
-        total = ring.zero
-        for monom, coeff in poly.as_dict(native=True).items():
-            term = ring({monom: coeff}) if all(monom[2 * i + 1] < 2 for i in range(k)) else None
-            if term is None:
-                base = list(monom)
-                term = ring.one * coeff
-                for i in range(k):
-                    power = base[2 * i + 1]
-                    if power >= 2:
-                        base[2 * i + 1] = power % 2
-                        term *= (1 - gens[2 * i] ** 2) ** (power // 2)
-                term *= ring({tuple(base): ring.domain.one})
+    def from_poly(self, poly: sympy.Poly, half: bool = False) -> se.Basic:
+        """A sympy Poly in :attr:`gens` (or :attr:`half_gens`) back as a symengine polynomial."""
+        symbols = self._t + self._others if half else [g for pair in self._cs for g in pair] + self._others
+        total = se.Integer(0)
+        for monom, coeff in poly.terms():
+            term = self.algebra.convert(as_sympy(coeff))
+            for g, e in zip(symbols, monom):
+                if e:
+                    term *= g ** e
             total += term
-        return sympy.Poly.from_dict(dict(total) or {(0,) * len(poly.gens): 0}, *poly.gens, domain=poly.domain)
+        return se.expand(total)
 
-    def expression(self, poly: sympy.Poly) -> sympy.Expr:
-        """A polynomial back in cos and sin, sums of angle products recombined (TR10i)."""
-        back = {}
-        for x in self.angles:
-            c, s, _ = _placeholders(x)
-            back[c] = sympy.cos(x)
-            back[s] = sympy.sin(x)
-        return TR10i(sympy.expand(poly.as_expr().xreplace(back)))
+    def size(self, p: se.Basic) -> int:
+        """The number of terms of ``p`` as a polynomial over the ring's field."""
+        return len(self.poly(p).terms())
 
-    def degree(self, poly: sympy.Poly, angle: sympy.Symbol) -> int:
-        """The degree in (cos angle, sin angle) of a reduced polynomial."""
-        i = self.angles.index(angle)
-        return max((m[2 * i] + m[2 * i + 1] for m in poly.monoms()), default=0)
+    def expression(self, p: se.Basic) -> sympy.Expr:
+        """A reduced form back in cos and sin, sums of angle products recombined (TR10i)."""
+        return self._expression(self.poly(p))
 
-    def det(self, rows: Sequence[Sequence[sympy.Poly]]) -> sympy.Poly:
-        """The reduced determinant of a square matrix of polynomials (fraction-free, in the ring)."""
-        n = len(rows)
-        ring = self.domain[self.gens]
-        matrix = DomainMatrix([[ring.from_sympy(p.as_expr()) for p in row] for row in rows], (n, n), ring)
-        return self.reduce(sympy.Poly(ring.to_sympy(matrix.det()), *self.gens, domain=self.domain))
+    def _expression(self, poly: sympy.Poly) -> sympy.Expr:
+        return TR10i(sympy.expand(poly.as_expr().xreplace(self._back)))
+
+    def degree(self, p: se.Basic, angle: sympy.Symbol) -> int:
+        """The degree in (cos angle, sin angle) of a reduced form."""
+        c, s = self._cs[self.angles.index(angle)]
+        return max((powers.get(c, 0) + powers.get(s, 0) for _, powers in terms(p)), default=0)
+
+    def det(self, rows: Sequence[Sequence[se.Basic]]) -> se.Basic:
+        """The reduced determinant of a square matrix of reduced forms: Laplace expansion
+        along the last row of each leading block, every minor reduced and computed once."""
+        minors: dict = {(): se.Integer(1)}
+
+        def minor(columns: tuple[int, ...]) -> se.Basic:
+            if columns not in minors:
+                row, total = rows[len(columns) - 1], se.Integer(0)
+                for i, column in enumerate(columns):
+                    if row[column] != 0:
+                        rest = minor(columns[:i] + columns[i + 1:])
+                        if rest != 0:
+                            total += (-1) ** (len(columns) - 1 - i) * row[column] * rest
+                minors[columns] = self.reduce(total)
+            return minors[columns]
+
+        return minor(tuple(range(len(rows))))
 
     def substitutable(self, variable: sympy.Symbol, value: sympy.Expr) -> bool:
         """Can :meth:`substitute` put ``value`` in exactly (rational cosine and sine, or a rational)?"""
@@ -204,77 +223,61 @@ class TrigRing:
             return sympy.cos(value).is_Rational and sympy.sin(value).is_Rational
         return variable in self.others and value.is_Rational
 
-    def substitute(self, poly: sympy.Poly, variable: sympy.Symbol, value: sympy.Expr) -> sympy.Poly:
-        """``poly`` at variable = value, exactly (see :meth:`substitutable`)."""
+    def substitute(self, p: se.Basic, variable: sympy.Symbol, value: sympy.Expr) -> se.Basic:
+        """``p`` at variable = value, exactly (see :meth:`substitutable`); still reduced."""
         if not self.substitutable(variable, value):
             raise ValueError(f"{variable} = {value} cannot be substituted exactly")
-        domain = poly.domain
+        value = as_sympy(value)
         if variable in self.angles:
-            i = 2 * self.angles.index(variable)
-            cosine, sine = sympy.cos(value), sympy.sin(value)
-            slots = (i, i + 1)
-            weigh = lambda monom: cosine ** monom[i] * sine ** monom[i + 1]  # noqa: E731
+            c, s = self._cs[self.angles.index(variable)]
+            values = {c: se.sympify(sympy.cos(value)), s: se.sympify(sympy.sin(value))}
         else:
-            i = 2 * len(self.angles) + self.others.index(variable)
-            slots = (i,)
-            weigh = lambda monom: as_sympy(value) ** monom[i]  # noqa: E731
-        result: dict = {}
-        for monom, coeff in poly.as_dict(native=True).items():
-            weight = domain.convert(weigh(monom))
-            if weight:
-                key = tuple(0 if k in slots else e for k, e in enumerate(monom))
-                result[key] = result.get(key, domain.zero) + coeff * weight
-        result = {m: v for m, v in result.items() if v}
-        return sympy.Poly.from_dict(result or {(0,) * len(poly.gens): 0}, *poly.gens, domain=domain)
+            values = {self._others[self.others.index(variable)]: se.sympify(value)}
+        return se.expand(p.xreplace(values))
 
     # -- half angles --------------------------------------------------------------
-    def half_angle(self, poly: sympy.Poly) -> HalfAngle:
-        """N(t) with poly = N(t) / prod (1 + t^2)^k (t = tan(x/2), k the degree in x)."""
-        degrees = {x: self.degree(poly, x) for x in self.angles}
-        n = len(self.angles)
-        ring, gens = _ring(self.half_gens, _field(poly.domain))
+    def half_angle(self, p: se.Basic) -> HalfAngle:
+        """N(t) with p = N(t) / prod (1 + t^2)^k (t = tan(x/2), k the degree in x)."""
+        degrees = {x: self.degree(p, x) for x in self.angles}
         cache: dict = {}
-        total = ring.zero
-        for monom, coeff in poly.as_dict(native=True).items():
-            term = ring.one * ring.domain.convert(coeff, poly.domain)
+        total = se.Integer(0)
+        for number, powers in terms(p):
+            term = number
             for i, x in enumerate(self.angles):
-                key = (i, monom[2 * i], monom[2 * i + 1])
+                c, s = self._cs[i]
+                key = (i, powers.get(c, 0), powers.get(s, 0))
                 if key not in cache:
-                    t, (a, b) = gens[i], key[1:]
+                    t, (a, b) = self._t[i], key[1:]
                     cache[key] = (1 - t**2) ** a * (2 * t) ** b * (1 + t**2) ** (degrees[x] - a - b)
                 term *= cache[key]
-            for g, e in zip(gens[n:], monom[2 * n:]):
-                term *= g**e
+            for g in self._others:
+                term *= g ** powers.get(g, 0)
             total += term
-        half = sympy.Poly.from_dict(dict(total) or {(0,) * len(gens): 0}, *self.half_gens, domain=ring.domain)
-        return HalfAngle(half, degrees)
+        return HalfAngle(self._to_poly(total, self._half_slots, self.half_gens), degrees)
 
-    def full_angle(self, half: sympy.Poly, halves: Mapping[sympy.Symbol, int]) -> sympy.Poly:
-        """The reduced full-angle polynomial of half / prod (1 + t^2)^m (m = halves[x]), through
+    def full_angle(self, half: sympy.Poly, halves: Mapping[sympy.Symbol, int]) -> se.Basic:
+        """The reduced full-angle form of half / prod (1 + t^2)^m (m = halves[x]), through
         t^j / (1 + t^2)^m = sin^j(x/2) cos^(2m-j)(x/2) and sin^2 = (1 - c)/2, cos^2 = (1 + c)/2,
         sin cos = s/2 of the half angle."""
         n = len(self.angles)
-        ring, gens = _ring(self.gens, _field(half.domain))
-        half_one = ring.domain.one / 2
         cache: dict = {}
-        total = ring.zero
-        for monom, coeff in half.as_dict(native=True).items():
-            term = ring.one * ring.domain.convert(coeff, half.domain)
+        total = se.Integer(0)
+        for monom, coeff in half.terms():
+            term = self.algebra.convert(as_sympy(coeff))
             for i, x in enumerate(self.angles):
                 j, m = monom[i], halves.get(x, 0)
                 if (i, j, m) not in cache:
-                    c, s = gens[2 * i], gens[2 * i + 1]
-                    sin2, cos2 = (1 - c) * half_one, (1 + c) * half_one
-                    cache[(i, j, m)] = (s * half_one * sin2 ** ((j - 1) // 2) * cos2 ** (m - (j + 1) // 2) if j % 2
+                    c, s = self._cs[i]
+                    sin2, cos2 = (1 - c) / 2, (1 + c) / 2
+                    cache[(i, j, m)] = (s / 2 * sin2 ** ((j - 1) // 2) * cos2 ** (m - (j + 1) // 2) if j % 2
                                         else sin2 ** (j // 2) * cos2 ** (m - j // 2))
                 term *= cache[(i, j, m)]
-            for g, e in zip(gens[2 * n:], monom[n:]):
+            for g, e in zip(self._others, monom[n:]):
                 term *= g**e
             total += term
-        full = sympy.Poly.from_dict(dict(total) or {(0,) * len(gens): 0}, *self.gens, domain=ring.domain)
-        return self.reduce(full)
+        return self.reduce(total)
 
-    def divides(self, divisor: sympy.Poly, dividend: HalfAngle) -> bool:
+    def divides(self, divisor: se.Basic, dividend: HalfAngle) -> bool:
         """True when ``divisor`` divides the polynomial whose half-angle form is ``dividend``,
         so that it vanishes wherever ``divisor`` does.
 
@@ -287,16 +290,14 @@ class TrigRing:
         small = self.half_angle(divisor)
         if any(dividend.at_pi(x) < small.at_pi(x) for x in self.angles):
             return False
-        big_poly, small_poly = dividend.poly, small.poly
-        domain = big_poly.domain.unify(small_poly.domain)
-        return big_poly.set_domain(domain).rem(small_poly.set_domain(domain)).is_zero
+        return dividend.poly.rem(small.poly).is_zero
 
     # -- factoring ----------------------------------------------------------------
-    def factor(self, poly: sympy.Poly, had_floats: bool = False) -> Factorization:
-        """Full-angle irreducible factors of a reduced polynomial, checked against it."""
-        if poly.is_zero:
+    def factor(self, p: se.Basic, had_floats: bool = False) -> Factorization:
+        """Full-angle irreducible factors of a reduced form, checked against it."""
+        if p == 0:
             return Factorization(sympy.Integer(0), ())
-        half = self.half_angle(poly)
+        half = self.half_angle(p)
         _, parts = half.poly.factor_list()
         pieces = []
         for part, multiplicity in parts:
@@ -306,44 +307,22 @@ class TrigRing:
             pieces.extend(_Piece(None, {x: 1}) for _ in range(half.at_pi(x)))
         counted: dict = {}
         for group in _pair(self, pieces):
-            full = _primitive(self.full_angle(*_group_form(self, group)), had_floats)
+            full = _primitive(self.poly(self.full_angle(*_group_form(self, group))), had_floats)
             if not full.is_ground:
                 key = full.as_expr()
                 counted[key] = (full, counted.get(key, (full, 0))[1] + 1)
-        product = sympy.Poly(1, *self.gens, domain=self.domain)
+        product = se.Integer(1)
         factors = []
         for full, multiplicity in counted.values():
-            text = self.expression(full)
+            text = self._expression(full)
             if text.could_extract_minus_sign():
                 full, text = -full, -text
-            product = self.reduce(product * full**multiplicity)
-            factors.append(TrigFactor(_inexact(text, had_floats), multiplicity, full))
-        constant = _ratio(poly, product)
+            reduced = self.from_poly(full)
+            product = self.reduce(product * reduced**multiplicity)
+            factors.append(TrigFactor(_inexact(text, had_floats), multiplicity, reduced))
+        constant = _ratio(self, p, product)
         factors.sort(key=lambda f: (bool(f.expr.free_symbols & set(self.angles)), sympy.default_sort_key(f.expr)))
         return Factorization(_inexact(constant, had_floats), tuple(factors))
-
-
-def _ring(gens, domain):
-    """A sparse polynomial ring over ``domain`` and its generators."""
-    ring = PolyRing(gens, domain)
-    return ring, ring.gens
-
-
-def _field(domain):
-    return domain.get_field() if domain.is_ZZ else domain
-
-
-def is_zero(expr: sympy.Expr) -> bool:
-    """True when ``expr`` (a rational function of sines, cosines and symbols) is identically zero.
-
-    Exact: the numerator's canonical form must vanish (module docstring).
-    """
-    expr = as_sympy(expr)
-    if expr == 0:
-        return True
-    numerator, _ = sympy.together(expr).as_numer_denom()
-    numerator, _ = exact(numerator)
-    return TrigRing.of(numerator).polynomial(numerator).is_zero
 
 
 def factor_trig(expr: sympy.Expr) -> Factorization:
@@ -389,8 +368,8 @@ def _pair(ring: TrigRing, pieces: list[_Piece]) -> list[list[_Piece]]:
         for i, j in itertools.combinations(range(len(odd)), 2):
             if _parity(odd[i], ring.angles) != _parity(odd[j], ring.angles):
                 continue
-            full = ring.full_angle(*_group_form(ring, [odd[i], odd[j]]))
-            size = (len(full.terms()), sympy.count_ops(ring.expression(full.primitive()[1])))
+            full = ring.poly(ring.full_angle(*_group_form(ring, [odd[i], odd[j]])))
+            size = (len(full.terms()), sympy.count_ops(ring._expression(full.primitive()[1])))
             if best is None or size < best[0]:
                 best = (size, i, j)
         if best is None:
@@ -416,31 +395,22 @@ def _primitive(poly: sympy.Poly, had_floats: bool) -> sympy.Poly:
     return primitive
 
 
-def _ratio(poly: sympy.Poly, product: sympy.Poly) -> sympy.Expr:
-    """The constant K with poly = K * product, checked term by term."""
-    monom = product.monoms()[0]
-    ratio = as_sympy(poly.as_dict().get(monom, 0)) / as_sympy(product.as_dict()[monom])
-    domain = poly.domain.unify(product.domain)
-    if not (poly.set_domain(domain) - product.set_domain(domain).mul_ground(ratio)).is_zero:
+def _ratio(ring: TrigRing, p: se.Basic, product: se.Basic) -> sympy.Expr:
+    """The constant K with p = K * product, checked exactly."""
+    _, powers = next(iter(terms(product)))
+
+    def coefficient(q):
+        return sympy.sympify(sum((n for n, other in terms(q) if other == powers), se.Integer(0)))
+
+    ratio = sympy.radsimp(coefficient(p) / coefficient(product))
+    if se.expand(p - ring.algebra.convert(ratio) * product) != 0:
         raise ArithmeticError("factorization check failed")
     return ratio
 
 
 def _inexact(expr: sympy.Expr, had_floats: bool) -> sympy.Expr:
-    """Rationals back to floats when the input had floats (see :func:`inexact`)."""
+    """Rationals back to floats when the input had floats (robotspec.algebra.trig.inexact)."""
     return inexact(expr) if had_floats else expr
-
-
-def inexact(expr: sympy.Expr) -> sympy.Expr:
-    """Non-integer rationals as floats, except in exponents and inside sines and cosines
-    (sqrt stays sqrt, sin(q + pi/6) stays)."""
-    if expr.is_Rational:
-        return expr if expr.is_Integer else sympy.Float(expr, 15)
-    if isinstance(expr, (sympy.sin, sympy.cos)) or not expr.args:
-        return expr
-    if expr.is_Pow:
-        return sympy.Pow(inexact(expr.base), expr.exp)
-    return expr.func(*[inexact(arg) for arg in expr.args])
 
 
 # ----------------------------------------------------------------------------
@@ -513,9 +483,12 @@ def _exact_roots(expr: sympy.Expr, variable: sympy.Symbol) -> list[sympy.Expr] |
         return [r for r in sympy.solve(expr, variable) if not (r.is_number and not r.is_real)]
     if variable not in ring.angles:
         return None
-    c, s, _ = _placeholders(variable)
-    parts = sympy.Poly(ring.polynomial(expr).as_expr(), c, s)
-    coefficients = {m: ring.expression(sympy.Poly(v, *ring.gens)) for m, v in parts.terms()}
+    c, s = ring._cs[ring.angles.index(variable)]
+    parts: dict = {}
+    for number, powers in terms(ring.polynomial(expr)):
+        key = (powers.pop(c, 0), powers.pop(s, 0))
+        parts[key] = parts.get(key, se.Integer(0)) + se.Mul(number, *[g ** e for g, e in powers.items()])
+    coefficients = {m: ring.expression(v) for m, v in parts.items()}
     degree = max(a + b for a, b in coefficients)
     if degree == 1:
         return _angle_roots(coefficients.get((1, 0), 0), coefficients.get((0, 1), 0), coefficients.get((0, 0), 0))
