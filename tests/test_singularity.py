@@ -216,6 +216,23 @@ def test_determinant_equals_reference(name):
                                                        rel=1e-9, abs=1e-12)
 
 
+def test_numeric_checks_state_their_bound_and_keep_the_number():
+    """The detail does not change with rounding: it names the bound met; the number found
+    is in the JSON (robotspec.render.singular) and is the determinant's real agreement."""
+    from robotspec.render.singular import render_singular
+
+    result = analysis("puma560-symbolic")
+    numeric = [c for c in result.checks if c.difference is not None]
+    assert {c.name for c in numeric} == {"det J = det J11 det J22", "end effector point"}
+    for check in numeric:
+        assert check.passed and 0 <= check.difference < 1e-9
+        assert "they agree to 1e-09" in check.detail and "e-1" not in check.detail
+    document = json.loads(render_singular(result, "json"))
+    by_name = {c["name"]: c for c in document["checks"]}
+    assert by_name["det J = det J11 det J22"]["largest_difference"] < 1e-9
+    assert "largest_difference" not in by_name["J12 = 0"]  # an exact proof, no number
+
+
 def test_planar_2r():
     result = analysis("planar-2r")
     l1, l2 = result.spec.symbol("l1"), result.spec.symbol("l2")

@@ -135,7 +135,8 @@ class TrigRing:
         if angles is None:
             angles = sorted(found, key=key)
         elif found - set(angles):
-            raise ValueError(f"not a polynomial in sin and cos of the angles: cos({sorted(found - set(angles), key=key)[0]})")
+            extra = sorted(found - set(angles), key=key)[0]
+            raise ValueError(f"not a polynomial in sin and cos of the angles: cos({extra})")
         others = sorted((algebra.symbol(g) for g in symbols if g not in cs), key=key)
         ring = cls(algebra, angles, others, sorted(radicals, key=key))
         ring._reduced = reduced

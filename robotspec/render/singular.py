@@ -183,12 +183,20 @@ def singular_document(analysis: SingularityAnalysis) -> dict:
         "parameter_factors": [{"factor": json_value(p.factor), "condition": p.condition}
                               for p in analysis.parameter_factors],
         "singularities": [_singularity_document(s) for s in analysis.singularities],
-        "checks": [{"name": c.name, "passed": c.passed, "detail": c.detail} for c in analysis.checks],
+        "checks": [_check_document(c) for c in analysis.checks],
         "check_parameters": _values(analysis.check_values),
         "notes": list(analysis.notes),
     })
     if analysis.overrides:
         document["set"] = {name: json_value(value) for name, value in sorted(analysis.overrides.items())}
+    return document
+
+
+def _check_document(check) -> dict:
+    """A check; a numeric one with the largest difference it found (the detail gives the bound)."""
+    document = {"name": check.name, "passed": check.passed, "detail": check.detail}
+    if check.difference is not None:
+        document["largest_difference"] = _number(check.difference)
     return document
 
 

@@ -56,6 +56,7 @@ from types import MappingProxyType
 import numpy as np
 import sympy
 
+from robotspec.codegen.numeric import compile_kernel
 from robotspec.spec.expr import as_sympy
 from robotspec.spec.errors import RobotspecError
 from robotspec.kinematics.model import angle_coordinates, axis_label, jacobian, joint_factors, joint_screw, link_transform, screws
@@ -66,6 +67,7 @@ from robotspec.algebra.trig import exact, inexact, is_zero
 
 ROWS = ("vx", "vy", "vz", "wx", "wy", "wz")
 RANK_TOLERANCE = 1e-9      # singular values below this times the largest count as zero
+CHECK_TOLERANCE = 1e-9     # numeric cross-checks pass when the largest (relative) difference is below this
 SEED = 20240601            # generic configurations and parameter values: deterministic
 
 
@@ -397,11 +399,14 @@ class ParameterFactor:
 
 @dataclass(frozen=True)
 class Check:
-    """A consistency check the analysis ran: what, passed or not, details."""
+    """A consistency check the analysis ran: what, passed or not, details, and for a
+    numeric comparison the largest difference found (the detail states only the bound
+    it met, CHECK_TOLERANCE, so that it does not change with rounding)."""
 
     name: str
     passed: bool
     detail: str
+    difference: float | None = None
 
 
 @dataclass(frozen=True)
@@ -436,7 +441,9 @@ class SingularityAnalysis:
 
 
 class JacobianModel:
-    """The symbolic Jacobian in the analysis frame, with its numeric twin."""
+    """The symbolic Jacobian in the analysis frame, with its numeric twin: one compiled
+    kernel (robotspec.codegen.numeric) of J and the geometry (joint axes, the point),
+    the parameters at their check values."""
 
     def __init__(self, spec: RobotSpec, point: ReferencePoint, frame: int | None, check_values: Mapping):
         self.spec = spec
@@ -446,22 +453,19 @@ class JacobianModel:
         self.matrix = sympy.ImmutableMatrix(jacobian(spec, screws(spec, frames, point.body), self.axes.point)
                                             .applyfunc(sympy.expand))
         self.check_values = dict(check_values)
-        self.parameters = tuple(sorted(check_values, key=sympy.default_sort_key))
-        self.parameter_values = np.array([float(check_values[p]) for p in self.parameters])
-        symbols = list(spec.coordinates) + list(self.parameters)
-        self._jacobian = sympy.lambdify(symbols, self.matrix, "numpy")
-        geometry = [*self.axes.z, *self.axes.o, self.axes.point]
-        self._geometry = sympy.lambdify(symbols, sympy.Matrix.hstack(*geometry), "numpy")
+        geometry = sympy.Matrix.hstack(*self.axes.z, *self.axes.o, self.axes.point)
+        self._kernel = compile_kernel({"J": self.matrix, "geometry": geometry}, spec.coordinates, self.check_values)
 
-    def _arguments(self, configuration: Mapping) -> list[float]:
-        return [float(sympy.N(configuration[q], 30)) for q in self.spec.coordinates] + list(self.parameter_values)
+    def coordinates(self, configuration: Mapping) -> np.ndarray:
+        """The kernels' input row: ``configuration``'s coordinates as floats."""
+        return np.array([float(sympy.N(configuration[q], 30)) for q in self.spec.coordinates])
 
     def jacobian(self, configuration: Mapping) -> np.ndarray:
-        return np.array(self._jacobian(*self._arguments(configuration)), dtype=float)
+        return self._kernel(self.coordinates(configuration))["J"][0]
 
     def geometry(self, configuration: Mapping):
         """(z list, o list, p) as numpy vectors at ``configuration``."""
-        values = np.array(self._geometry(*self._arguments(configuration)), dtype=float)
+        values = self._kernel(self.coordinates(configuration))["geometry"][0]
         k = len(self.axes.links)
         columns = [values[:, i] for i in range(values.shape[1])]
         return columns[:k], columns[k:2 * k], columns[2 * k]
@@ -616,16 +620,17 @@ class _Builder:
 
     def _check_determinant(self, numeric_det, what: str) -> None:
         rng = np.random.default_rng(SEED + 1)
-        symbolic = sympy.lambdify(list(self.spec.coordinates) + list(self.model.parameters), self.determinant, "numpy")
+        symbolic = compile_kernel({"det": sympy.Matrix([[self.determinant]])}, self.spec.coordinates,
+                                  self.model.check_values)
         worst = 0.0
         for _ in range(3):
             configuration = generic_configuration(self.spec, rng)
             m = self.model.jacobian(configuration)
             expected = numeric_det(m)
-            got = float(symbolic(*self.model._arguments(configuration)))
+            got = float(symbolic(self.model.coordinates(configuration))["det"][0, 0, 0])
             worst = max(worst, abs(got - expected) / max(1.0, abs(expected)))
-        self.checks.append(Check(what, bool(worst < 1e-9), f"factored form vs numeric determinant at 3 random "
-                                 f"configurations: largest difference {worst:.1e}"))
+        self.checks.append(Check(what, bool(worst < CHECK_TOLERANCE), "factored form vs numeric determinant at 3 "
+                                 f"random configurations: {_agreement(worst)} (relative)", worst))
 
     def _end_effector_check(self) -> None:
         """det J is the same with the end effector as the reference point (unimodular change of point)."""
@@ -644,11 +649,11 @@ class _Builder:
                         abs(np.linalg.det(at_end) - np.linalg.det(at_center)) / max(1.0, abs(np.linalg.det(at_center))))
             j12 = max(j12, float(np.max(np.abs(at_end[:3][:, wrist_columns]))))
         self.checks.append(Check(
-            "end effector point", bool(worst < 1e-9),
+            "end effector point", bool(worst < CHECK_TOLERANCE),
             "J at the end effector = [[I, -S(p - c)], [0, I]] J at the wrist centre, a matrix of determinant 1, "
-            f"so det J is the same (checked at 3 random configurations, largest difference {worst:.1e}); "
+            f"so det J is the same (checked at 3 random configurations: {_agreement(worst)}); "
             + (f"there J12 is not zero (largest entry {j12:.3g})" if j12 > 1e-12 else
-               "there J12 is zero too: the end effector is at the wrist centre")))
+               "there J12 is zero too: the end effector is at the wrist centre"), worst))
 
     # -- conditions -----------------------------------------------------------------
     def _conditions(self, factorization: Factorization, block: str) -> None:
@@ -711,9 +716,13 @@ class _Builder:
         parameters = self.model.check_values
         for q in [c for c in self.spec.coordinates if c in expr.free_symbols]:
             others = {c: sympy.Float(v, 17) for c, v in base.items() if c != q}
-            f = sympy.lambdify(q, expr.xreplace({**others, **parameters}), "math")
+            kernel = compile_kernel({"f": sympy.Matrix([[expr]])}, [q], {**others, **parameters})
+
+            def f(x):
+                return kernel(np.asarray(x, dtype=float).reshape(-1, 1))["f"][:, 0, 0]
+
             grid = np.linspace(-math.pi, math.pi, 181)
-            samples = [float(f(x)) for x in grid]
+            samples = f(grid)
             for (x0, f0), (x1, f1) in zip(zip(grid, samples), zip(grid[1:], samples[1:])):
                 if f0 == 0:
                     return q, sympy.Float(x0, 17)
@@ -721,7 +730,8 @@ class _Builder:
                     lo, hi = x0, x1
                     for _ in range(200):
                         mid = (lo + hi) / 2
-                        if float(f(lo)) * float(f(mid)) <= 0:
+                        low, middle = f([lo, mid])
+                        if low * middle <= 0:
                             hi = mid
                         else:
                             lo = mid
@@ -822,6 +832,14 @@ class _Builder:
 
 # ----------------------------------------------------------------------------
 # helpers
+
+
+def _agreement(worst: float) -> str:
+    """A numeric check's outcome in words that rounding does not change: the bound it met,
+    or the difference that broke it."""
+    if worst < CHECK_TOLERANCE:
+        return f"they agree to {CHECK_TOLERANCE:.0e}"
+    return f"largest difference {worst:.1e}, above {CHECK_TOLERANCE:.0e}"
 
 
 def _frozen_all(mappings) -> tuple | None:
