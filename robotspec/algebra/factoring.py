@@ -109,7 +109,8 @@ class TrigRing:
         self._t = [se.Symbol(f"_t[{x.name}]") for x in self.angles]
         self.gens = tuple(g for x in self.angles for g in _placeholders(x)[:2]) + self.others or (_CONSTANT,)
         self.half_gens = tuple(_placeholders(x)[2] for x in self.angles) + self.others or (_CONSTANT,)
-        self._full_slots = {g: k for k, g in enumerate([g for pair in self._cs for g in pair] + self._others)}
+        self._full_symbols = [g for pair in self._cs for g in pair] + self._others
+        self._full_slots = {g: k for k, g in enumerate(self._full_symbols)}
         self._half_slots = {g: k for k, g in enumerate(self._t + self._others)}
         self._back = {g: f(x) for x in self.angles for g, f in zip(_placeholders(x), (sympy.cos, sympy.sin))}
         self._reduced: dict = {}
@@ -171,13 +172,12 @@ class TrigRing:
         rep = {m: v for m, v in rep.items() if v != 0}
         return sympy.Poly.from_dict(rep or {(0,) * len(gens): 0}, *gens, domain=self.domain)
 
-    def from_poly(self, poly: sympy.Poly, half: bool = False) -> se.Basic:
-        """A sympy Poly in :attr:`gens` (or :attr:`half_gens`) back as a symengine polynomial."""
-        symbols = self._t + self._others if half else [g for pair in self._cs for g in pair] + self._others
+    def from_poly(self, poly: sympy.Poly) -> se.Basic:
+        """A sympy Poly in :attr:`gens` back as a symengine polynomial."""
         total = se.Integer(0)
         for monom, coeff in poly.terms():
             term = self.algebra.convert(as_sympy(coeff))
-            for g, e in zip(symbols, monom):
+            for g, e in zip(self._full_symbols, monom):
                 if e:
                     term *= g ** e
             total += term

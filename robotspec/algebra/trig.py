@@ -199,13 +199,6 @@ class TrigAlgebra:
             mapping[sympy.Symbol(angle.s.name)] = sympy.sin(angle.value)
         return mapping
 
-    def to_sympy(self, expr: se.Basic) -> sympy.Expr:
-        """A polynomial back in sympy: c, s as cos, sin of their angles, symbols as the
-        spec's (with their assumptions)."""
-        mapping = self.to_sympy_functions()
-        mapping.update({sympy.Symbol(k.name): v for k, v in self._symbols.items()})
-        return sympy.sympify(expr).xreplace(mapping)
-
 
 def rational(number) -> sympy.Rational:
     """The rational a float denotes: the shortest decimal that reads back as it (0.316 -> 79/250)."""
