@@ -169,3 +169,22 @@ def test_roots_solve_their_equation():
                 at[variable] = evaluate(root, point)
                 assert abs(evaluate(expr, at)) < 1e-12
     assert solve_for(2 + c1, q1) == []
+
+
+def test_factoring_over_the_square_roots():
+    """Coefficients in QQ(sqrt 2, sqrt 3): three factors, their product the polynomial."""
+    product = sympy.cos(q1 + sympy.pi / 4) * sympy.sin(q2) * (a + sympy.sqrt(3))
+    result = factor_trig(sympy.expand(sympy.expand_trig(product)))
+    assert len(result.factors) == 3
+    assert {frozenset(f.expr.free_symbols) for f in result.factors} == {frozenset({a}), frozenset({q1}), frozenset({q2})}
+    for point in values(3):
+        assert evaluate(product_of(result), point) == pytest.approx(evaluate(product, point), rel=1e-12)
+
+
+def test_a_ring_of_given_angles_refuses_another():
+    """inverse kinematics' ring: the joint angles only; a symbolic twist is not one of them."""
+    with pytest.raises(ValueError):
+        TrigRing.of(c1 * sympy.cos(a), angles=(q1,))
+    ring = TrigRing.of(c1 * b, angles=(q1, q2))
+    assert ring.gens[:4] == tuple(sympy.Symbol(f"_{f}[{q}]", real=True) for q in ("q1", "q2") for f in "cs")
+    assert ring.poly(ring.polynomial(c1 * b)).as_expr() == sympy.Symbol("_c[q1]", real=True) * b
