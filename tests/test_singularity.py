@@ -1,4 +1,4 @@
-"""Singularities (robotspec.singular.analysis, robotspec.algebra.trigpoly, robotspec.singular.naming) against
+"""Singularities (robotspec.singular.analysis, robotspec.algebra.factoring, robotspec.singular.naming) against
 textbook results and independent numerics.
 
 Textbook closed forms: Spong, Hutchinson & Vidyasagar (2006) sec. 4.10 for the
@@ -24,7 +24,8 @@ import robot_data
 from jacobian_support import oracle, ref, spec_path, values_for
 from robotspec import load_spec, loads_spec, singularities
 from robotspec.singular.analysis import exact_spec, spherical_wrist
-from robotspec.algebra.trigpoly import TrigRing, factor_trig, is_zero, solve_for
+from robotspec.algebra.factoring import TrigRing, factor_trig, solve_for
+from robotspec.algebra.trig import is_zero
 
 q1, q2, q3, q5, a2, a3, d4, x = sympy.symbols("q1 q2 q3 q5 a2 a3 d4 x", real=True)
 
@@ -213,6 +214,23 @@ def test_determinant_equals_reference(name):
         # det J does not depend on the reference point: compare with the end effector's
         assert float(determinant(*q)) == pytest.approx(np.linalg.det(robot.jacobian(q)),
                                                        rel=1e-9, abs=1e-12)
+
+
+def test_numeric_checks_state_their_bound_and_keep_the_number():
+    """The detail does not change with rounding: it names the bound met; the number found
+    is in the JSON (robotspec.render.singular) and is the determinant's real agreement."""
+    from robotspec.render.singular import render_singular
+
+    result = analysis("puma560-symbolic")
+    numeric = [c for c in result.checks if c.difference is not None]
+    assert {c.name for c in numeric} == {"det J = det J11 det J22", "end effector point"}
+    for check in numeric:
+        assert check.passed and 0 <= check.difference < 1e-9
+        assert "they agree to 1e-09" in check.detail and "e-1" not in check.detail
+    document = json.loads(render_singular(result, "json"))
+    by_name = {c["name"]: c for c in document["checks"]}
+    assert by_name["det J = det J11 det J22"]["largest_difference"] < 1e-9
+    assert "largest_difference" not in by_name["J12 = 0"]  # an exact proof, no number
 
 
 def test_planar_2r():

@@ -12,13 +12,13 @@ analysis:
    the wrist where the three axes depend on the first two wrist angles only:
    the first two axes are not parallel and are coplanar, the point c where
    they meet is a constant, and the third axis passes through c; each identity
-   is checked exactly by :func:`robotspec.algebra.trigpoly.is_zero`.
+   is checked exactly by :func:`robotspec.algebra.trig.is_zero`.
 2. Decoupling. With the wrist centre c as the reference point, the wrist
    joints do not move c, so J12 = 0 and det J = det J11 det J22 (J11: arm
    columns, linear rows; J22: wrist columns, angular rows). Moving the reference
    point to the end effector multiplies J by [[I, -S(p - c)], [0, I]], which
    has determinant 1, so det J is the same (checked numerically).
-3. Factoring, solving (robotspec.algebra.trigpoly): irreducible full-angle factors;
+3. Factoring, solving (robotspec.algebra.factoring): irreducible full-angle factors;
    factors in parameters only are set aside ("nonzero unless a2 = 0"); each
    other factor is solved in closed form where it is of degree one in a
    variable.
@@ -56,15 +56,18 @@ from types import MappingProxyType
 import numpy as np
 import sympy
 
+from robotspec.codegen.numeric import compile_kernel
 from robotspec.spec.expr import as_sympy
 from robotspec.spec.errors import RobotspecError
 from robotspec.kinematics.model import angle_coordinates, axis_label, jacobian, joint_factors, joint_screw, link_transform, screws
 from robotspec.singular.naming import ROW_WORDS, classify
 from robotspec.spec.loader import Link, Parameter, RobotSpec
-from robotspec.algebra.trigpoly import Factorization, TrigRing, exact, inexact, is_zero, normalized_angle, solve_for
+from robotspec.algebra.factoring import Factorization, TrigRing, normalized_angle, solve_for
+from robotspec.algebra.trig import exact, inexact, is_zero
 
 ROWS = ("vx", "vy", "vz", "wx", "wy", "wz")
 RANK_TOLERANCE = 1e-9      # singular values below this times the largest count as zero
+CHECK_TOLERANCE = 1e-9     # numeric cross-checks pass when the largest (relative) difference is below this
 SEED = 20240601            # generic configurations and parameter values: deterministic
 
 
@@ -396,11 +399,14 @@ class ParameterFactor:
 
 @dataclass(frozen=True)
 class Check:
-    """A consistency check the analysis ran: what, passed or not, details."""
+    """A consistency check the analysis ran: what, passed or not, details, and for a
+    numeric comparison the largest difference found (the detail states only the bound
+    it met, CHECK_TOLERANCE, so that it does not change with rounding)."""
 
     name: str
     passed: bool
     detail: str
+    difference: float | None = None
 
 
 @dataclass(frozen=True)
@@ -435,7 +441,9 @@ class SingularityAnalysis:
 
 
 class JacobianModel:
-    """The symbolic Jacobian in the analysis frame, with its numeric twin."""
+    """The symbolic Jacobian in the analysis frame, with its numeric twin: one compiled
+    kernel (robotspec.codegen.numeric) of J and the geometry (joint axes, the point),
+    the parameters at their check values."""
 
     def __init__(self, spec: RobotSpec, point: ReferencePoint, frame: int | None, check_values: Mapping):
         self.spec = spec
@@ -445,22 +453,19 @@ class JacobianModel:
         self.matrix = sympy.ImmutableMatrix(jacobian(spec, screws(spec, frames, point.body), self.axes.point)
                                             .applyfunc(sympy.expand))
         self.check_values = dict(check_values)
-        self.parameters = tuple(sorted(check_values, key=sympy.default_sort_key))
-        self.parameter_values = np.array([float(check_values[p]) for p in self.parameters])
-        symbols = list(spec.coordinates) + list(self.parameters)
-        self._jacobian = sympy.lambdify(symbols, self.matrix, "numpy")
-        geometry = [*self.axes.z, *self.axes.o, self.axes.point]
-        self._geometry = sympy.lambdify(symbols, sympy.Matrix.hstack(*geometry), "numpy")
+        geometry = sympy.Matrix.hstack(*self.axes.z, *self.axes.o, self.axes.point)
+        self._kernel = compile_kernel({"J": self.matrix, "geometry": geometry}, spec.coordinates, self.check_values)
 
-    def _arguments(self, configuration: Mapping) -> list[float]:
-        return [float(sympy.N(configuration[q], 30)) for q in self.spec.coordinates] + list(self.parameter_values)
+    def coordinates(self, configuration: Mapping) -> np.ndarray:
+        """The kernels' input row: ``configuration``'s coordinates as floats."""
+        return np.array([float(sympy.N(configuration[q], 30)) for q in self.spec.coordinates])
 
     def jacobian(self, configuration: Mapping) -> np.ndarray:
-        return np.array(self._jacobian(*self._arguments(configuration)), dtype=float)
+        return self._kernel(self.coordinates(configuration))["J"][0]
 
     def geometry(self, configuration: Mapping):
         """(z list, o list, p) as numpy vectors at ``configuration``."""
-        values = np.array(self._geometry(*self._arguments(configuration)), dtype=float)
+        values = self._kernel(self.coordinates(configuration))["geometry"][0]
         k = len(self.axes.links)
         columns = [values[:, i] for i in range(values.shape[1])]
         return columns[:k], columns[k:2 * k], columns[2 * k]
@@ -557,8 +562,8 @@ class _Builder:
         self.generic_rank, self.generics, self.floats, self.wrist = generic_rank, generics, floats, wrist
         self.row_index = [ROWS.index(r) for r in rows]
         self.scale = max(float(np.linalg.norm(self.task(g), 2)) for g in generics)
-        self.ring = TrigRing.of(*model.matrix)
         try:
+            self.ring = TrigRing.of(*model.matrix)
             self.polys = [[self.ring.polynomial(model.matrix[r, c]) for c in range(spec.n)] for r in range(6)]
         except ValueError as exc:
             raise RobotspecError(f"{spec.name}: the Jacobian is not a polynomial in the sines and cosines of the "
@@ -583,7 +588,7 @@ class _Builder:
         wrist_columns = [spec.coordinates.index(q) for q in wrist.coordinates]
         arm_columns = [k for k in range(spec.n) if k not in wrist_columns]
         j12 = [self.polys[r][c] for r in range(3) for c in wrist_columns]
-        if not all(p.is_zero for p in j12):
+        if not all(p == 0 for p in j12):
             raise ArithmeticError("J12 is not zero at the wrist centre")
         self.checks.append(Check("J12 = 0", True, "the wrist centre lies on all three wrist axes, so the wrist "
                                  "joints do not move it: the linear rows of the wrist columns are identically 0"))
@@ -615,16 +620,17 @@ class _Builder:
 
     def _check_determinant(self, numeric_det, what: str) -> None:
         rng = np.random.default_rng(SEED + 1)
-        symbolic = sympy.lambdify(list(self.spec.coordinates) + list(self.model.parameters), self.determinant, "numpy")
+        symbolic = compile_kernel({"det": sympy.Matrix([[self.determinant]])}, self.spec.coordinates,
+                                  self.model.check_values)
         worst = 0.0
         for _ in range(3):
             configuration = generic_configuration(self.spec, rng)
             m = self.model.jacobian(configuration)
             expected = numeric_det(m)
-            got = float(symbolic(*self.model._arguments(configuration)))
+            got = float(symbolic(self.model.coordinates(configuration))["det"][0, 0, 0])
             worst = max(worst, abs(got - expected) / max(1.0, abs(expected)))
-        self.checks.append(Check(what, bool(worst < 1e-9), f"factored form vs numeric determinant at 3 random "
-                                 f"configurations: largest difference {worst:.1e}"))
+        self.checks.append(Check(what, bool(worst < CHECK_TOLERANCE), "factored form vs numeric determinant at 3 "
+                                 f"random configurations: {_agreement(worst)} (relative)", worst))
 
     def _end_effector_check(self) -> None:
         """det J is the same with the end effector as the reference point (unimodular change of point)."""
@@ -643,11 +649,11 @@ class _Builder:
                         abs(np.linalg.det(at_end) - np.linalg.det(at_center)) / max(1.0, abs(np.linalg.det(at_center))))
             j12 = max(j12, float(np.max(np.abs(at_end[:3][:, wrist_columns]))))
         self.checks.append(Check(
-            "end effector point", bool(worst < 1e-9),
+            "end effector point", bool(worst < CHECK_TOLERANCE),
             "J at the end effector = [[I, -S(p - c)], [0, I]] J at the wrist centre, a matrix of determinant 1, "
-            f"so det J is the same (checked at 3 random configurations, largest difference {worst:.1e}); "
+            f"so det J is the same (checked at 3 random configurations: {_agreement(worst)}); "
             + (f"there J12 is not zero (largest entry {j12:.3g})" if j12 > 1e-12 else
-               "there J12 is zero too: the end effector is at the wrist centre")))
+               "there J12 is zero too: the end effector is at the wrist centre"), worst))
 
     # -- conditions -----------------------------------------------------------------
     def _conditions(self, factorization: Factorization, block: str) -> None:
@@ -710,9 +716,13 @@ class _Builder:
         parameters = self.model.check_values
         for q in [c for c in self.spec.coordinates if c in expr.free_symbols]:
             others = {c: sympy.Float(v, 17) for c, v in base.items() if c != q}
-            f = sympy.lambdify(q, expr.xreplace({**others, **parameters}), "math")
+            kernel = compile_kernel({"f": sympy.Matrix([[expr]])}, [q], {**others, **parameters})
+
+            def f(x):
+                return kernel(np.asarray(x, dtype=float).reshape(-1, 1))["f"][:, 0, 0]
+
             grid = np.linspace(-math.pi, math.pi, 181)
-            samples = [float(f(x)) for x in grid]
+            samples = f(grid)
             for (x0, f0), (x1, f1) in zip(zip(grid, samples), zip(grid[1:], samples[1:])):
                 if f0 == 0:
                     return q, sympy.Float(x0, 17)
@@ -720,7 +730,8 @@ class _Builder:
                     lo, hi = x0, x1
                     for _ in range(200):
                         mid = (lo + hi) / 2
-                        if float(f(lo)) * float(f(mid)) <= 0:
+                        low, middle = f([lo, mid])
+                        if low * middle <= 0:
                             hi = mid
                         else:
                             lo = mid
@@ -752,12 +763,12 @@ class _Builder:
         at each exact root of the other factors, the factors of the smallest minor left that
         divide every minor left give conditions of two equations."""
         ring, coordinates = self.ring, set(self.spec.coordinates)
-        minors = [p for p in polys if not p.is_zero]
+        minors = [p for p in polys if p != 0]
         if not minors:
             return
         halves = [ring.half_angle(p) for p in minors]
         pairs: dict = {}
-        for factor in ring.factor(min(minors, key=lambda p: len(p.terms())), self.floats).factors:
+        for factor in ring.factor(min(minors, key=ring.size), self.floats).factors:
             if not factor.expr.free_symbols & coordinates:
                 continue
             if all(ring.divides(factor.poly, h) for h in halves):
@@ -766,12 +777,12 @@ class _Builder:
             variable, solutions = _solve(factor.expr, self.spec.coordinates)
             found: dict = {}
             for value in [v for v in solutions or [] if ring.substitutable(variable, v)]:
-                left = [q for q in (ring.substitute(p, variable, value) for p in minors) if not q.is_zero]
+                left = [q for q in (ring.substitute(p, variable, value) for p in minors) if q != 0]
                 if not left:
                     found.setdefault(None, []).append({variable: value})
                     continue
                 left_halves = [ring.half_angle(p) for p in left]
-                for second in ring.factor(min(left, key=lambda p: len(p.terms())), self.floats).factors:
+                for second in ring.factor(min(left, key=ring.size), self.floats).factors:
                     if second.expr.free_symbols & coordinates and all(ring.divides(second.poly, h)
                                                                       for h in left_halves):
                         found.setdefault(second.expr, []).append({variable: value})
@@ -821,6 +832,14 @@ class _Builder:
 
 # ----------------------------------------------------------------------------
 # helpers
+
+
+def _agreement(worst: float) -> str:
+    """A numeric check's outcome in words that rounding does not change: the bound it met,
+    or the difference that broke it."""
+    if worst < CHECK_TOLERANCE:
+        return f"they agree to {CHECK_TOLERANCE:.0e}"
+    return f"largest difference {worst:.1e}, above {CHECK_TOLERANCE:.0e}"
 
 
 def _frozen_all(mappings) -> tuple | None:
