@@ -180,8 +180,9 @@ def exact_spec(spec: RobotSpec, values: Mapping | None = None) -> tuple[RobotSpe
         if link.origin is None:
             return {}
         value = angle(link.value, f"_value[{link.index}]") if link.joint == "revolute" else fix(link.value)
+        moving = None if link.moving_origin is None else tuple(tuple(fix(x) for x in part) for part in link.moving_origin)
         return {"origin": sympy.ImmutableMatrix(link.origin.applyfunc(fix)), "axis": tuple(fix(x) for x in link.axis),
-                "value": value}
+                "value": value, "moving_origin": moving}
 
     links = tuple(replace(link, a=fix(link.a), alpha=angle(link.alpha, f"_alpha[{link.index}]"), d=fix(link.d),
                           theta=angle(link.theta, f"_theta[{link.index}]"), **general(link)) for link in spec.links)
