@@ -1,9 +1,25 @@
 """Generated inverse kinematics: a closed form (robotspec.ik.closed_form) as NumPy or C99.
 
-The program follows the closed form's order of evaluation along a tree of branches:
-a two-branch step (a sign sigma = +1, -1) splits the remaining program in two, so
-that what comes before it is computed once. Each step is printed as
-robotspec.ik.closed_form documents it:
+Branches as axes. The closed form's two-branch steps (a sign sigma_i = +1, -1 each)
+are the axes of the program: every value is computed once for each sign combination
+it depends on, and for no other. A value that depends on no sign (the wrist centre,
+an elbow angle that does not depend on the shoulder's branch) is computed once, one
+that depends on sigma_1 and sigma_3 four times. NumPy holds such a value as one array
+of shape (2 or 1 per sign, ..., N), the sign axes first and the batch last, so each
+operation runs once over every branch at once by broadcasting; C unrolls it into one
+variable per sign combination (``x_01``: sigma_i = +1 for the 0, -1 for the 1, in the
+order of the signs the value depends on).
+
+Flips. A step a cos q + b sin q = 0 (e = 0) has the roots (cos q, sin q) and (-cos q,
+-sin q), q and q + pi; a step a d^2 + e = 0 has d and -d. When every later formula maps
+to plus or minus itself under that flip (checked on the formulas, term by term: each
+monomial's sign under cos q, sin q -> -cos q, -sin q), the later joints of the minus
+branch are those of the plus branch transformed, without trigonometry: cos and sin of
+a later angle each keep or change sign, giving q, q + pi, -q or pi - q (the PUMA's
+wrist flip q4 + pi, -q5, q6 + pi), a prismatic value d or -d. Such a sign is never an
+axis of the computation, only of the output.
+
+Each step is printed as robotspec.ik.closed_form documents it:
 
 - pair: for each kept pair (S, C, D); the one with the largest |D| gives
   (cos q, sin q) = sign(D) (C, S)/sqrt(S^2 + C^2) (Cramer's C/D, S/D normalized),
@@ -12,23 +28,27 @@ robotspec.ik.closed_form documents it:
   without trigonometry as cos q = (a e - sigma b r)/(a^2 + b^2), sin q =
   (b e + sigma a r)/(a^2 + b^2) (the angle-sum formulas), q = atan2(sin q, cos q); the
   branch is valid where a^2 + b^2 - e^2 >= -TOLERANCE (a^2 + b^2 + e^2); where
-  a = b = 0 the joint is free and q = 0;
+  a = b = 0 the joint is free and q = 0 (its flip, if a flip: pi);
 - linear: d = -e/a with the largest |a| of the kept equations;
 - quadratic: d = (-b + sigma sqrt(max(b^2 - 4 a e, 0)))/(2a), valid likewise.
 
-cos q and sin q of a solved angle are those of its step, not recomputed. Angles are
-returned in (-pi, pi] (atan2's -pi moved to pi). The input T is the
-world pose of the end effector, tool included; base^-1 T tool^-1 is formed first.
-Every expression of the closed form goes through
+Where the normalizing length of a pair is 0 (every kept pair degenerate) cos q = 1,
+sin q = 0. cos q and sin q of a solved angle are those of its step, not recomputed.
+Angles are returned in (-pi, pi] (atan2's -pi moved to pi). The input T is the world
+pose of the end effector, tool included; base^-1 T tool^-1 is formed first. A solution
+is valid where its square roots' arguments are >= 0 (within TOLERANCE) and its values
+are finite. Every expression of the closed form goes through
 robotspec.codegen.straightline.ExpressionPrinter, the printer of every generated
-function; written here are only the glue lines: the selections (np.where / if), the
-clamped square roots, a step's cos, sin and atan2, and the validity flags.
+function, with one sympy CSE pass per step; written here are only the glue lines: the
+selections (np.where / if), the clamped square roots, atan2, the guards and the
+validity flags.
 """
 
 from __future__ import annotations
 
 import itertools
-from dataclasses import dataclass
+import re
+from dataclasses import dataclass, field
 
 import sympy
 
@@ -51,245 +71,531 @@ class IKProgram:
     angles: tuple[bool, ...]
 
 
-class _Writer:
-    """Lines of one language for the branch tree of a closed form."""
+# ----------------------------------------------------------------------------
+# flips: which two-branch steps are a sign change of what follows
 
-    def __init__(self, form: ClosedForm, lang: str, base: sympy.Matrix, tool: sympy.Matrix):
+
+def _parity(expr, parity: dict) -> int | None:
+    """+1 or -1 when every term of ``expr`` changes sign alike under ``parity`` ({atom: -1}),
+    0 for zero, None when the terms disagree (or a flipped atom sits inside another function)."""
+    expr = sympy.expand(sympy.sympify(expr))
+    if expr == 0:
+        return 0
+    found = None
+    for term in sympy.Add.make_args(expr):
+        sign = 1
+        for factor in sympy.Mul.make_args(term):
+            base, exponent = factor.as_base_exp()
+            if base in parity:
+                if not exponent.is_Integer:
+                    return None
+                sign *= parity[base] ** int(exponent)
+            elif any(a in parity for a in base.atoms(sympy.Symbol, sympy.cos, sympy.sin)) or \
+                    any(a in parity for a in exponent.atoms(sympy.Symbol, sympy.cos, sympy.sin)):
+                return None
+        if found is None:
+            found = sign
+        elif found != sign:
+            return None
+    return found
+
+
+def _agree(*constraints) -> int | None:
+    """The one sign the nonzero constraints name (1 with none); None when they disagree."""
+    values = {c for c in constraints if c != 0}
+    if None in values or len(values) > 1:
+        return None
+    return values.pop() if values else 1
+
+
+def _item_parity(item, parity: dict, angles: set) -> dict | None:
+    """The parities of what ``item`` defines, given those of its inputs; None when not a flip."""
+    if isinstance(item, Definition):
+        out = {}
+        for symbol, expr in zip(item.symbols, item.exprs):
+            p = _parity(expr, parity)
+            if p is None:
+                return None
+            out[symbol] = p or 1
+        return out
+    x = item.coordinate
+    if item.kind == "pair":
+        cos, sin = [], []
+        for s, c, d in item.options:
+            ps, pc, pd = (_parity(e, parity) for e in (s, c, d))
+            if None in (ps, pc, pd):
+                return None
+            cos.append(pd * pc)
+            sin.append(pd * ps)
+        cos, sin = _agree(*cos), _agree(*sin)
+    elif item.kind == "single":
+        pa, pb, pe = (_parity(e, parity) for e in item.coefficients)
+        if None in (pa, pb, pe):
+            return None
+        cos = _agree(pa * pe, pb)   # cos q = (a e - sigma b r)/(a^2 + b^2)
+        sin = _agree(pb * pe, pa)   # sin q = (b e + sigma a r)/(a^2 + b^2)
+    elif item.kind == "linear":
+        value = _agree(*(None if None in (pa, pe) else pa * pe
+                         for pa, pe in ((_parity(a, parity), _parity(e, parity)) for a, e in item.options)))
+        return None if value is None else {x: value}
+    else:
+        pa, pb, pe = (_parity(e, parity) for e in item.coefficients)
+        if None in (pa, pb, pe) or _agree(pa * pe, 1) is None or _agree(pb, 1) is None:
+            return None  # the discriminant b^2 - 4 a e must stay, the branches must not swap
+        return {x: pa or 1}
+    if cos is None or sin is None:
+        return None
+    out = {sympy.cos(x): cos, sympy.sin(x): sin}
+    if x in angles and (cos, sin) != (1, 1):
+        out[x] = None  # the angle itself (outside cos and sin) is no sign change
+    return out
+
+
+def _flips(form: ClosedForm, angles: set) -> dict:
+    """{sign index: {coordinate: its parity (cos, sin) or (sign,)}} for the two-branch steps
+    whose minus branch is a flip of the plus branch through every later item (module docstring)."""
+    flips = {}
+    index = -1
+    for position, item in enumerate(form.order):
+        if not isinstance(item, Step) or item.sign is None:
+            continue
+        index += 1
+        x = item.coordinate
+        if item.kind == "single" and sympy.expand(item.coefficients[2]) == 0:
+            parity = {sympy.cos(x): -1, sympy.sin(x): -1, x: None}
+        elif item.kind == "quadratic" and sympy.expand(item.coefficients[1]) == 0:
+            parity = {x: -1}
+        else:
+            continue
+        ok = True
+        for later in form.order[position + 1:]:
+            found = _item_parity(later, {k: v for k, v in parity.items() if v is not None}, angles)
+            if found is None or any(v is None and k in _atoms(form, position) for k, v in parity.items()):
+                ok = False
+                break
+            parity.update(found)
+        if not ok or any(v is None and k in _atoms(form, position) for k, v in parity.items()):
+            continue
+        coordinates = {}
+        for item_after in [item, *form.order[position + 1:]]:
+            if isinstance(item_after, Step):
+                q = item_after.coordinate
+                coordinates[q] = (parity[sympy.cos(q)], parity[sympy.sin(q)]) if q in angles else (parity[q],)
+        flips[index] = coordinates
+    return flips
+
+
+def _atoms(form: ClosedForm, position: int) -> set:
+    """The symbols and trigonometric atoms of the items after ``position``."""
+    out: set = set()
+    for item in form.order[position + 1:]:
+        exprs = item.exprs if isinstance(item, Definition) else \
+            [e for option in item.options for e in option] + list(item.coefficients)
+        for e in exprs:
+            e = sympy.sympify(e)
+            out |= e.free_symbols - set().union(*(a.free_symbols for a in e.atoms(sympy.cos, sympy.sin)))
+            out |= e.atoms(sympy.cos, sympy.sin)
+    return out
+
+
+# ----------------------------------------------------------------------------
+# the program: lines over sign axes
+
+
+@dataclass
+class _Line:
+    """``target`` = ``expr`` (stand-in symbols) over the sign axes ``axes``; ``glue`` a kind
+    printed per language (root, angle, guard, select, valid) with its ``extra`` data."""
+
+    target: str
+    axes: frozenset
+    expr: sympy.Expr | None = None
+    glue: str | None = None
+    extra: tuple = ()
+    kind: str = "double"
+
+
+@dataclass
+class _Program:
+    lines: list[_Line] = field(default_factory=list)
+    axes: dict = field(default_factory=dict)        # name -> frozenset of sign indices
+    varying: set = field(default_factory=set)       # names that depend on T (arrays in NumPy)
+
+
+class _Builder:
+    """The lines of the closed form's program, in evaluation order (module docstring)."""
+
+    def __init__(self, form: ClosedForm, base: sympy.Matrix, tool: sympy.Matrix):
         self.form = form
-        self.lang = lang
-        self.numpy = lang == "numpy"
-        self.lines: list[str] = []
-        self.counter = itertools.count()
-        self.coordinates = list(form.spec.coordinates)
-        self.angles = [q in _angles(form) for q in self.coordinates]
-        self.branches = form.branch_signs()
         self.base = base
         self.tool = tool
-        self.mutable: set = set()
+        self.counter = itertools.count()
+        self.angles = _angles(form)
+        self.coordinates = list(form.spec.coordinates)
+        self.flips = _flips(form, self.angles)
+        self.program = _Program()
+        self.signs = [sympy.Symbol(f"_sigma{i}") for i in range(len(form.signs))]
+        for i, sigma in enumerate(self.signs):
+            self.program.axes[sigma.name] = frozenset() if i in self.flips else frozenset({i})
 
     def name(self, stem: str) -> str:
         return f"{stem}{next(self.counter)}"
 
-    def assign(self, indent: str, expr: sympy.Expr, env: dict, stem: str = "t") -> str:
-        """Print ``expr`` (symbols renamed by ``env``) into a new variable; its name."""
-        return self.assign_many(indent, [expr], env, stem)[0]
+    def axes_of(self, expr) -> tuple[frozenset, bool]:
+        axes, varying = frozenset(), False
+        for symbol in sympy.sympify(expr).free_symbols:
+            axes |= self.program.axes.get(symbol.name, frozenset())
+            varying |= symbol.name in self.program.varying
+        return axes, varying
 
-    def assign_many(self, indent: str, exprs, env: dict, stem: str = "t") -> list[str]:
-        """Print ``exprs`` into new variables, common subexpressions shared (one sympy CSE pass)."""
-        exprs = [sympy.sympify(e).xreplace(env["subs"]) for e in exprs]
+    def add(self, line: _Line, operands=()) -> sympy.Symbol:
+        """Append ``line``; its axes and whether it varies from its expression and ``operands``."""
+        axes, varying = self.axes_of(line.expr if line.expr is not None else 0)
+        for operand in operands:
+            more, moving = self.axes_of(operand)
+            axes, varying = axes | more, varying or moving
+        line.axes = axes
+        self.program.lines.append(line)
+        self.program.axes[line.target] = axes
+        if varying:
+            self.program.varying.add(line.target)
+        return sympy.Symbol(line.target)
+
+    def values(self, exprs, env: dict) -> list:
+        """``exprs`` (symbols renamed by ``env``) as atoms: numbers and names kept, the rest
+        assigned to new names, common subexpressions shared (one sympy CSE pass)."""
+        exprs = [sympy.sympify(e).xreplace(env) for e in exprs]
         replacements, reduced = sympy.cse(exprs, symbols=sympy.numbered_symbols("_cse"), optimizations=None)
-        names = dict(env["names"])
+        renamed: dict = {}
         for symbol, sub in replacements:
-            local = self.name("t")
-            names[symbol] = local
-            self.line(indent, local, ExpressionPrinter(self.lang, names)(sub))
-        targets = []
+            renamed[symbol] = self.add(_Line(self.name("t"), frozenset(), sub.xreplace(renamed)))
+        out = []
         for expr in reduced:
-            targets.append(self.name(stem))
-            self.line(indent, targets[-1], ExpressionPrinter(self.lang, names)(expr))
-        return targets
+            expr = expr.xreplace(renamed)
+            out.append(expr if expr.is_Atom else self.add(_Line(self.name("t"), frozenset(), expr)))
+        return out
 
-    def line(self, indent: str, target: str, text: str) -> None:
-        if self.numpy:
-            self.lines.append(f"{indent}{target} = {text}")
-        elif target in self.mutable:
-            self.lines.append(f"{indent}{target} = {text};")
-        else:
-            self.lines.append(f"{indent}const double {target} = {text};")
-
-    def known(self, env: dict, symbol: sympy.Symbol, name: str, angle: bool, indent: str, index: int = -1,
-              trig: tuple[str, str] | None = None) -> dict:
-        """``env`` with ``symbol`` named; an angle's cos and sin: ``trig`` (their names, computed
-        by the step) or computed here, where the items after ``index`` use them."""
-        env = {"subs": dict(env["subs"]), "names": dict(env["names"])}
-        stand_in = sympy.Symbol(name)
-        env["names"][stand_in] = name
-        env["subs"][symbol] = stand_in
-        if trig is not None:
-            for function, local in zip((sympy.cos, sympy.sin), trig):
-                local_symbol = sympy.Symbol(local)
-                env["names"][local_symbol] = local
-                env["subs"][function(symbol)] = local_symbol
-        elif angle:
-            module = "np." if self.numpy else ""
-            later = self.trig_after(index)
-            for function in (sympy.cos, sympy.sin):
-                if function(symbol) not in later:
-                    continue
-                local = self.name("c" if function is sympy.cos else "s")
-                self.line(indent, local, f"{module}{function.__name__}({name})")
-                local_symbol = sympy.Symbol(local)
-                env["names"][local_symbol] = local
-                env["subs"][function(symbol)] = local_symbol
-        return env
-
-    def _exprs_after(self, index: int):
+    def used_after(self, index: int) -> set:
+        out: set = set()
         for item in self.form.order[index + 1:]:
             exprs = item.exprs if isinstance(item, Definition) else \
                 [e for option in item.options for e in option] + list(item.coefficients)
-            yield from (sympy.sympify(e) for e in exprs)
-
-    def trig_after(self, index: int) -> set:
-        """The cos and sin atoms of the items after ``index`` of the order."""
-        return set().union(*(e.atoms(sympy.cos, sympy.sin) for e in self._exprs_after(index)))
-
-    def used_after(self, index: int) -> set:
-        """The symbols the items after ``index`` of the order use."""
-        return set().union(*(e.free_symbols for e in self._exprs_after(index)))
-
-    def select(self, indent: str, chosen: list[str], options: list[list[str]]) -> None:
-        """chosen = the option with the largest |first entry| (a determinant or a coefficient)."""
-        first = options[0]
-        if self.numpy:
-            for target, value in zip(chosen, first):
-                self.line(indent, target, value)
-            for option in options[1:]:
-                mask = self.name("m")
-                self.line(indent, mask, f"np.abs({option[0]}) > np.abs({chosen[0]})")
-                for target, value in zip(chosen[::-1], option[::-1]):
-                    self.line(indent, target, f"np.where({mask}, {value}, {target})")
-        else:
-            for target, value in zip(chosen, first):
-                self.lines.append(f"{indent}double {target} = {value};")
-            for option in options[1:]:
-                assignments = " ".join(f"{t} = {v};" for t, v in zip(chosen, option))
-                self.lines.append(f"{indent}if (fabs({option[0]}) > fabs({chosen[0]})) {{ {assignments} }}")
-
-    def guarded(self, indent: str, target: str, value: str, condition: str, otherwise: str) -> None:
-        """target = value where condition holds, else otherwise (np.where / ?:)."""
-        if self.numpy:
-            self.line(indent, target, f"np.where({condition}, {value}, {otherwise})")
-        else:
-            self.line(indent, target, f"({condition}) ? {value} : {otherwise}")
-
-    def clamp_sqrt(self, indent: str, disc: str) -> str:
-        root = self.name("r")
-        self.line(indent, root, f"np.sqrt(np.maximum({disc}, 0.0))" if self.numpy else f"sqrt(fmax({disc}, 0.0))")
-        return root
-
-    def validity(self, indent: str, disc: str, terms: list[str], valid: str) -> str:
-        scale = " + ".join(f"{t}*{t}" for t in terms)
-        out = self.name("v")
-        if self.numpy:
-            self.line(indent, out, f"{valid} & ({disc} >= -{TOLERANCE!r}*({scale}))")
-        else:
-            self.lines.append(f"{indent}const int {out} = {valid} && ({disc} >= -{TOLERANCE!r}*({scale}));")
+            for e in exprs:
+                e = sympy.sympify(e)
+                out |= e.free_symbols | e.atoms(sympy.cos, sympy.sin)
         return out
 
-    def emit(self, index: int, path: tuple[int, ...], env: dict, valid: str, values: dict, indent: str) -> None:
-        order = self.form.order
-        if index == len(order):
-            self.leaf(path, values, valid, indent)
-            return
-        item = order[index]
-        if isinstance(item, Definition):
-            used = self.used_after(index)
-            kept = [(s, e) for s, e in zip(item.symbols, item.exprs) if s in used]
-            names = self.assign_many(indent, [e for _, e in kept], env, "w")
-            for (symbol, _), name in zip(kept, names):
-                env = self.known(env, symbol, name, False, indent)
-            self.emit(index + 1, path, env, valid, values, indent)
-            return
-        step: Step = item
-        angle = step.coordinate in _angles(self.form)
-        if step.kind == "pair":
-            flat = self.assign_many(indent, [x for s, c, d in step.options for x in (d, s, c)], env)
-            options = [flat[i:i + 3] for i in range(0, len(flat), 3)]
-            chosen = [self.name("d"), self.name("sn"), self.name("cs")]
-            self.mutable.update(chosen)
-            self.select(indent, chosen, options)
-            d, s, c = chosen
-            norm, cosine, sine = self.name("n"), self.name("c"), self.name("s")
-            root = "np.sqrt" if self.numpy else "sqrt"
-            self.line(indent, norm, f"{root}({s}*{s} + {c}*{c})")
-            scale = self.name("k")
-            self.guarded(indent, scale, f"1.0/{norm}", f"{d} >= 0.0", f"-1.0/{norm}")
-            self.guarded(indent, cosine, f"{c}*{scale}", f"{norm} > 0.0", "1.0")
-            self.guarded(indent, sine, f"{s}*{scale}", f"{norm} > 0.0", "0.0")
-            value = self.name("q")
-            self.line(indent, value, f"{'np.' if self.numpy else ''}atan2({sine}, {cosine})")
-            self.emit(index + 1, path, self.known(env, step.coordinate, value, angle, indent, index, (cosine, sine)),
-                      valid, {**values, step.coordinate: value}, indent)
-            return
-        if step.kind == "linear":
-            flat = self.assign_many(indent, [x for a, e in step.options for x in (a, e)], env)
-            options = [flat[i:i + 2] for i in range(0, len(flat), 2)]
-            chosen = [self.name("a"), self.name("e")]
-            self.mutable.update(chosen)
-            self.select(indent, chosen, options)
-            value = self.name("q")
-            self.line(indent, value, f"-{chosen[1]}/{chosen[0]}")
-            self.emit(index + 1, path, self.known(env, step.coordinate, value, angle, indent, index), valid,
-                      {**values, step.coordinate: value}, indent)
-            return
-        a, b, e = self.assign_many(indent, list(step.coefficients), env)
-        if step.kind == "single":
-            disc = self.name("disc")
-            self.line(indent, disc, f"{a}*{a} + {b}*{b} - {e}*{e}")
-            ok = self.validity(indent, disc, [a, b, e], valid)
-            root = self.clamp_sqrt(indent, disc)
-            module = "np." if self.numpy else ""
-            size = self.name("den")
-            self.line(indent, size, f"{a}*{a} + {b}*{b}")
-            for sign in (1, -1):
-                plus, minus = ("+", "-") if sign > 0 else ("-", "+")
-                cosine, sine = self.name("c"), self.name("s")
-                self.guarded(indent, cosine, f"({a}*{e} {minus} {b}*{root})/{size}", f"{size} > 0.0", "1.0")
-                self.guarded(indent, sine, f"({b}*{e} {plus} {a}*{root})/{size}", f"{size} > 0.0", "0.0")
-                value = self.name("q")
-                self.line(indent, value, f"{module}atan2({sine}, {cosine})")
-                self.emit(index + 1, path + (sign,),
-                          self.known(env, step.coordinate, value, angle, indent, index, (cosine, sine)), ok,
-                          {**values, step.coordinate: value}, indent)
-            return
-        disc = self.name("disc")
-        self.line(indent, disc, f"{b}*{b} - 4.0*{a}*{e}")
-        ok = self.validity(indent, disc, [b, f"2.0*{a}", f"2.0*{e}"], valid)
-        root = self.clamp_sqrt(indent, disc)
-        for sign in (1, -1):
-            value = self.name("q")
-            self.line(indent, value, f"(-{b} {'+' if sign > 0 else '-'} {root})/(2.0*{a})")
-            self.emit(index + 1, path + (sign,), self.known(env, step.coordinate, value, angle, indent, index), ok,
-                      {**values, step.coordinate: value}, indent)
-
-    def leaf(self, path, values, valid, indent) -> None:
-        k = self.branches.index(path)
-        n = len(self.coordinates)
-        for j, q in enumerate(self.coordinates):
-            value = values[q]
-            if self.angles[j]:
-                value = f"_wrap({value})"  # atan2's -pi to pi
-            if self.numpy:
-                self.lines.append(f"{indent}q[:, {k}, {j}] = {value}")
-            else:
-                self.lines.append(f"{indent}q[{k * n + j}] = {value};")
-        if self.numpy:
-            self.lines.append(f"{indent}valid[:, {k}] = {valid} & np.all(np.isfinite(q[:, {k}]), axis=-1)")
-        else:
-            check = " && ".join(f"isfinite(q[{k * n + j}])" for j in range(n))
-            self.lines.append(f"{indent}valid[{k}] = {valid} && {check};")
-            self.lines.append(f"{indent}found += valid[{k}];")
-
-    def inputs(self, indent: str) -> dict:
+    def inputs(self, env: dict) -> None:
         """T' = base^-1 T tool^-1 entries named for the target's symbols."""
         form = self.form
-        t = sympy.Matrix(4, 4, lambda r, c: sympy.Symbol(f"T{r}{c}") if r < 3 else (1 if r == c else 0))
-        names = {t[r, c]: (f"Tc[{r}, {c}]" if self.numpy else f"T[{4 * r + c}]") for r in range(3) for c in range(4)}
+        t = sympy.Matrix(4, 4, lambda r, c: sympy.Symbol(f"_T{r}{c}") if r < 3 else (1 if r == c else 0))
+        for r in range(3):
+            for c in range(4):
+                self.program.varying.add(f"_T{r}{c}")
         pose = (_inverse(self.base) * t * _inverse(self.tool)).applyfunc(sympy.expand)
-        env = {"subs": {}, "names": names}
         used = self.used_after(-1)
         if form.point is not None:
             point = pose * sympy.Matrix([*form.point, 1])
-            for symbol, expr in zip(form.target, point[:3]):
-                if symbol in used:
-                    env = self.known(env, symbol, self.assign(indent, expr, env, "p"), False, indent)
+            pairs = [(s, e) for s, e in zip(form.target, point[:3]) if s in used]
         else:
-            for r in range(3):
-                for c in range(4):
-                    if form.target[r, c] in used:
-                        env = self.known(env, form.target[r, c], self.assign(indent, pose[r, c], env, "p"), False,
-                                         indent)
-        return env
+            pairs = [(form.target[r, c], pose[r, c]) for r in range(3) for c in range(4) if form.target[r, c] in used]
+        for (symbol, _), value in zip(pairs, self.values([e for _, e in pairs], {})):
+            env[symbol] = value
+
+    def build(self) -> tuple[dict, list]:
+        """Run the order; ({coordinate: (value, cos, sin)}, validity atoms)."""
+        env: dict = {}
+        self.inputs(env)
+        solved: dict = {}
+        valid = sympy.true
+        sign = -1
+        for index, item in enumerate(self.form.order):
+            if isinstance(item, Definition):
+                used = self.used_after(index)
+                kept = [(s, e) for s, e in zip(item.symbols, item.exprs) if s in used]
+                for (symbol, _), value in zip(kept, self.values([e for _, e in kept], env)):
+                    env[symbol] = value
+                continue
+            if item.sign is not None:
+                sign += 1
+            sigma = (sympy.Integer(1) if sign in self.flips else self.signs[sign]) if item.sign is not None else None
+            value, cos, sin, valid = getattr(self, item.kind)(item, env, sigma, valid)
+            solved[item.coordinate] = (value, cos, sin)
+            env[item.coordinate] = value
+            if cos is not None:
+                env[sympy.cos(item.coordinate)] = cos
+                env[sympy.sin(item.coordinate)] = sin
+            elif item.coordinate in self.angles:
+                for function in (sympy.cos, sympy.sin):
+                    if function(item.coordinate) in self.used_after(index):
+                        env[function(item.coordinate)] = self.add(_Line(self.name("t"), frozenset(), function(value)))
+        return solved, valid
+
+    def select(self, options: list[list]) -> list:
+        """The option with the largest |first entry| (a determinant or a coefficient)."""
+        if len(options) == 1:
+            return options[0]
+        chosen = [self.name(stem) for stem in ("d", "sn", "cs")[:len(options[0])]]
+        flat = [e for option in options for e in option]
+        line = _Line(chosen[0], frozenset(), None, "select", (tuple(chosen), tuple(tuple(o) for o in options)))
+        self.add(line, flat)
+        for other in chosen[1:]:
+            self.program.axes[other] = line.axes
+            if chosen[0] in self.program.varying:
+                self.program.varying.add(other)
+        return [sympy.Symbol(c) for c in chosen]
+
+    def angle(self, sin, cos) -> sympy.Symbol:
+        return self.add(_Line(self.name("q"), frozenset(), None, "angle", (sin, cos)), (sin, cos))
+
+    def guard(self, value, condition, otherwise) -> sympy.Symbol:
+        """value, or ``otherwise`` (a number or a sign) where ``condition`` <= 0."""
+        return self.add(_Line(self.name("c"), frozenset(), value, "guard", (condition, sympy.sympify(otherwise))),
+                        (condition, otherwise))
+
+    def root(self, disc) -> sympy.Symbol:
+        return self.add(_Line(self.name("r"), frozenset(), disc, "root"))
+
+    def validity(self, valid, disc, terms) -> sympy.Symbol:
+        """valid and disc >= -TOLERANCE (sum of the squared terms)."""
+        scale = sum((t * t for t in terms), sympy.Integer(0))
+        operands = [disc, scale] + ([valid] if valid is not sympy.true else [])
+        return self.add(_Line(self.name("v"), frozenset(), None, "valid", (valid, disc, scale), "int"), operands)
+
+    def pair(self, step: Step, env, sigma, valid):
+        flat = self.values([x for s, c, d in step.options for x in (d, s, c)], env)
+        d, s, c = self.select([flat[i:i + 3] for i in range(0, len(flat), 3)])
+        norm = self.add(_Line(self.name("n"), frozenset(), sympy.sqrt(s * s + c * c)))
+        scale = self.add(_Line(self.name("k"), frozenset(), norm, "sign", (d,)), (d,))
+        cos = self.guard(c * scale, norm, 1.0)
+        sin = self.guard(s * scale, norm, 0.0)
+        return self.angle(sin, cos), cos, sin, valid
+
+    def single(self, step: Step, env, sigma, valid):
+        a, b, e = self.values(step.coefficients, env)
+        disc = self.add(_Line(self.name("disc"), frozenset(), a * a + b * b - e * e))
+        valid = self.validity(valid, disc, [a, b, e])
+        root = self.root(disc)
+        size = self.add(_Line(self.name("den"), frozenset(), a * a + b * b))
+        # where a = b = 0 the joint is free: q = 0; a flip's minus branch (e = 0): (-1, 0), q = pi
+        free = sigma if sympy.expand(step.coefficients[2]) == 0 else 1
+        cos = self.guard((a * e - sigma * b * root) / size, size, free)
+        sin = self.guard((b * e + sigma * a * root) / size, size, 0)
+        return self.angle(sin, cos), cos, sin, valid
+
+    def linear(self, step: Step, env, sigma, valid):
+        flat = self.values([x for a, e in step.options for x in (a, e)], env)
+        a, e = self.select([flat[i:i + 2] for i in range(0, len(flat), 2)])
+        return self.add(_Line(self.name("q"), frozenset(), -e / a)), None, None, valid
+
+    def quadratic(self, step: Step, env, sigma, valid):
+        a, b, e = self.values(step.coefficients, env)
+        disc = self.add(_Line(self.name("disc"), frozenset(), b * b - 4 * a * e))
+        valid = self.validity(valid, disc, [b, 2 * a, 2 * e])
+        root = self.root(disc)
+        return self.add(_Line(self.name("q"), frozenset(), (-b + sigma * root) / (2 * a))), None, None, valid
+
+
+def _transform(parity: tuple[int, ...], value: str, lang: str) -> str:
+    """A flipped joint value without trigonometry (module docstring): ``parity`` is (cos, sin)'s
+    signs for an angle, q -> q, q + pi, -q or pi - q in (-pi, pi]; (sign,) for a prismatic value."""
+    pi = "np.pi" if lang == "numpy" else "3.141592653589793"
+    where = (lambda c, a, b: f"np.where({c}, {a}, {b})") if lang == "numpy" else (lambda c, a, b: f"({c} ? {a} : {b})")
+    if all(p > 0 for p in parity):
+        return value
+    if len(parity) == 1:
+        return f"-{value}"
+    if parity == (-1, -1):
+        return where(f"{value} > 0.0", f"{value} - {pi}", f"{value} + {pi}")
+    if parity == (1, -1):
+        return where(f"{value} >= {pi}", pi, f"-{value}")
+    return where(f"{value} >= 0.0", f"{pi} - {value}", f"-{pi} - {value}")
+
+
+def _compose(parities) -> tuple[int, ...]:
+    parities = list(parities)
+    if not parities:
+        return ()
+    return tuple(int(sympy.prod(p[k] for p in parities)) for k in range(len(parities[0])))
+
+
+class _Names(dict):
+    """Printer names: the overrides given, every other symbol by its own name."""
+
+    def __missing__(self, key):
+        return key.name
+
+
+class _Printer:
+    """The lines of a :class:`_Builder` in one language (module docstring)."""
+
+    def __init__(self, builder: _Builder, lang: str):
+        self.builder = builder
+        self.program = builder.program
+        self.lang = lang
+        self.numpy = lang == "numpy"
+        self.signs = len(builder.signs)
+        self.counter = itertools.count()
+
+    # -- NumPy: one array per value, the sign axes first, the batch last
+    def numpy_names(self) -> _Names:
+        names = _Names({sympy.Symbol(f"_T{r}{c}"): f"Tc[{r}, {c}]" for r in range(3) for c in range(4)})
+        for i, sigma in enumerate(self.builder.signs):
+            names[sigma] = f"_SIGN{i}"
+        return names
+
+    def numpy_lines(self, solved, valid) -> list[str]:
+        names = self.numpy_names()
+        text = ExpressionPrinter("numpy", names)
+        out = []
+        for line in self.program.lines:
+            target, varying = line.target, line.target in self.program.varying
+            if line.glue is None:
+                out.append(f"{target} = {text(line.expr)}")
+            elif line.glue == "root":
+                out.append(f"{target} = np.sqrt(np.maximum({text(line.expr)}, 0.0))")
+            elif line.glue == "angle":
+                sin, cos = line.extra
+                out.append(f"{target} = np.arctan2({text(sin)}, {text(cos)})")
+                if varying:
+                    out.append(f"np.copyto({target}, np.pi, where={target} <= -np.pi)")
+                else:
+                    out.append(f"{target} = np.where({target} <= -np.pi, np.pi, {target})")
+            elif line.glue == "guard":
+                condition, otherwise = line.extra
+                if varying and not line.expr.is_Atom:
+                    out.append(f"{target} = {text(line.expr)}")
+                    out.append(f"np.copyto({target}, {text(otherwise)}, where={text(condition)} <= 0.0)")
+                else:
+                    out.append(f"{target} = np.where({text(condition)} <= 0.0, {text(otherwise)}, {text(line.expr)})")
+            elif line.glue == "sign":
+                out.append(f"{target} = np.copysign(1.0/{text(line.expr)}, {text(line.extra[0])})")
+            elif line.glue == "valid":
+                previous, disc, scale = line.extra
+                check = f"({text(disc)} >= -{TOLERANCE!r}*({text(scale)}))"
+                out.append(f"{target} = {check}" if previous is sympy.true else f"{target} = {text(previous)} & {check}")
+            elif line.glue == "select":
+                chosen, options = line.extra
+                for t, v in zip(chosen, options[0]):
+                    out.append(f"{t} = {text(v)}")
+                for option in options[1:]:
+                    mask = f"m{next(self.counter)}"
+                    out.append(f"{mask} = np.abs({text(option[0])}) > np.abs({chosen[0]})")
+                    for t, v in zip(chosen[::-1], option[::-1]):
+                        out.append(f"{t} = np.where({mask}, {text(v)}, {t})")
+        out += self.numpy_leaves(solved, valid, text)
+        return _released(out, set(self.program.axes) | {f"m{i}" for i in range(next(self.counter))})
+
+    def numpy_leaves(self, solved, valid, text) -> list[str]:
+        builder = self.builder
+        flips = builder.flips
+        out = []
+        for combination in itertools.product((0, 1), repeat=len(flips)):
+            minus = dict(zip(sorted(flips), combination))
+            index = [f"{minus[i]}:{minus[i] + 1}" if i in flips else ":" for i in range(self.signs)]
+            for j, x in enumerate(builder.coordinates):
+                value = text(solved[x][0])
+                parity = _compose(flips[i][x] for i, bit in minus.items() if bit and x in flips[i])
+                out.append(f"Q[{', '.join(index + [str(j)])}] = {_transform(parity, value, 'numpy')}")
+            out.append(f"V[{', '.join(index) or '...'}] = {'True' if valid is sympy.true else text(valid)}")
+        return out
+
+    # -- C: one variable per sign combination
+    def copies(self, axes: frozenset):
+        order = sorted(axes)
+        for bits in itertools.product((0, 1), repeat=len(order)):
+            yield dict(zip(order, bits))
+
+    def c_names(self, assignment: dict) -> tuple[_Names, dict]:
+        names = _Names({sympy.Symbol(f"_T{r}{c}"): f"T[{4 * r + c}]" for r in range(3) for c in range(4)})
+        signs = {sigma: (-1 if assignment.get(i) else 1) for i, sigma in enumerate(self.builder.signs)}
+        return names, signs
+
+    def c_name(self, name: str, assignment: dict) -> str:
+        axes = self.program.axes.get(name)
+        if not axes:
+            return name
+        return name + "_" + "".join(str(assignment[i]) for i in sorted(axes))
+
+    def c_text(self, expr, assignment: dict) -> str:
+        expr = sympy.sympify(expr)
+        names, signs = self.c_names(assignment)
+        expr = expr.xreplace(signs)
+        for symbol in expr.free_symbols:
+            if symbol.name in self.program.axes:
+                names[symbol] = self.c_name(symbol.name, assignment)
+        return ExpressionPrinter("c", names)(expr)
+
+    def c_lines(self, solved, valid) -> list[str]:
+        out = []
+        for line in self.program.lines:
+            for assignment in self.copies(line.axes):
+                target = self.c_name(line.target, assignment)
+
+                def text(e, a=assignment):
+                    return self.c_text(e, a)
+                if line.glue is None:
+                    out.append(f"const double {target} = {text(line.expr)};")
+                elif line.glue == "root":
+                    out.append(f"const double {target} = sqrt(fmax({text(line.expr)}, 0.0));")
+                elif line.glue == "angle":
+                    sin, cos = line.extra
+                    out.append(f"const double {target} = wrap_angle(atan2({text(sin)}, {text(cos)}));")
+                elif line.glue == "guard":
+                    condition, otherwise = line.extra
+                    out.append(f"const double {target} = ({text(condition)} <= 0.0) ? {text(otherwise)} : "
+                               f"{text(line.expr)};")
+                elif line.glue == "sign":
+                    out.append(f"const double {target} = copysign(1.0/{text(line.expr)}, {text(line.extra[0])});")
+                elif line.glue == "valid":
+                    previous, disc, scale = line.extra
+                    check = f"({text(disc)} >= -{TOLERANCE!r}*({text(scale)}))"
+                    out.append(f"const int {target} = {check};" if previous is sympy.true else
+                               f"const int {target} = {text(previous)} && {check};")
+                elif line.glue == "select":
+                    chosen, options = line.extra
+                    copies = [self.c_name(t, assignment) for t in chosen]
+                    for t, v in zip(copies, options[0]):
+                        out.append(f"double {t} = {text(v)};")
+                    for option in options[1:]:
+                        assignments = " ".join(f"{t} = {text(v)};" for t, v in zip(copies, option))
+                        out.append(f"if (fabs({text(option[0])}) > fabs({copies[0]})) {{ {assignments} }}")
+        out += self.c_leaves(solved, valid)
+        return out
+
+    def c_leaves(self, solved, valid) -> list[str]:
+        builder = self.builder
+        flips = builder.flips
+        n = len(builder.coordinates)
+        out = []
+        for k, signs in enumerate(builder.form.branch_signs()):
+            assignment = {i: int(s < 0) for i, s in enumerate(signs)}
+            for j, x in enumerate(builder.coordinates):
+                value = self.c_text(solved[x][0], assignment)
+                parity = _compose(flips[i][x] for i in flips if assignment[i] and x in flips[i])
+                out.append(f"q[{k * n + j}] = {_transform(parity, value, 'c')};")
+            check = " && ".join(f"isfinite(q[{k * n + j}])" for j in range(n))
+            flag = "1" if valid is sympy.true else self.c_text(valid, assignment)
+            out.append(f"valid[{k}] = {flag} && {check};")
+            out.append(f"found += valid[{k}];")
+        return out
+
+
+def _released(lines: list[str], names: set) -> list[str]:
+    """``lines`` with ``del`` after the last use of each of ``names``: an array's memory is
+    reused by the next one instead of every temporary of the batch staying alive to the end."""
+    last = {}
+    for i, line in enumerate(lines):
+        for token in re.findall(r"[A-Za-z_]\w*", line):
+            if token in names:
+                last[token] = i
+    out = []
+    for i, line in enumerate(lines):
+        out.append(line)
+        dead = sorted((name for name, at in last.items() if at == i), key=lambda x: (len(x), x))
+        if dead:
+            out.append(f"del {', '.join(dead)}")
+    return out
 
 
 def _inverse(h: sympy.Matrix) -> sympy.Matrix:
@@ -306,22 +612,23 @@ def _shape(form: ClosedForm) -> IKProgram:
     return IKProgram(form.solutions, tuple(q.name for q in coordinates), tuple(q in _angles(form) for q in coordinates))
 
 
+def _sign_constants(m: int) -> list[str]:
+    """_SIGN<i>: sigma_i = (+1, -1) along axis i of the arrays (the batch axis last)."""
+    return [f"_SIGN{i} = np.array([1.0, -1.0]).reshape({(1,) * i + (2,) + (1,) * (m - i)!r})" for i in range(m)]
+
+
 def numpy_source(form: ClosedForm, base, tool, header: bool = True) -> str:
     """The NumPy module text of ``ik(T)`` (module docstring); ``header``: the docstring."""
-    writer = _Writer(form, "numpy", sympy.Matrix(base), sympy.Matrix(tool))
+    builder = _Builder(form, sympy.Matrix(base), sympy.Matrix(tool))
+    solved, valid = builder.build()
     shape = _shape(form)
-    k, n = shape.solutions, len(shape.coordinates)
-    body = "    "
-    writer.lines = []
-    env = writer.inputs(body)
-    writer.emit(0, (), env, "ok", {}, body)
+    k, n, m = shape.solutions, len(shape.coordinates), len(form.signs)
+    body = _Printer(builder, "numpy").numpy_lines(solved, valid)
     out = []
     if header:
         out += ['"""' + _doc(form, "numpy") + '"""', ""]
     out += ["import numpy as np", "", f"COORDINATES = {shape.coordinates!r}", f"SOLUTIONS = {k}",
-            f"BRANCHES = {tuple(_branch_names(form))!r}", "", "",
-            "def _wrap(q):", '    """atan2\'s [-pi, pi] into (-pi, pi]."""', "    return np.where(q <= -np.pi, q + 2.0*np.pi, q)", "",
-            "",
+            f"BRANCHES = {tuple(_branch_names(form))!r}", *_sign_constants(m), "", "",
             "def ik(T):",
             '    """Every closed-form solution reaching the pose T ((4, 4) or (N, 4, 4), world frame, tool included).',
             "",
@@ -333,13 +640,16 @@ def numpy_source(form: ClosedForm, base, tool, header: bool = True) -> str:
             "    if T.shape[-2:] != (4, 4) or T.ndim not in (2, 3):",
             "        raise ValueError(f'expected T of shape (4, 4) or (N, 4, 4); got {T.shape}')",
             "    T = T.reshape(-1, 4, 4)",
+            "    N = T.shape[0]",
             "    Tc = np.ascontiguousarray(np.moveaxis(T, 0, -1))",
-            f"    q = np.full((T.shape[0], {k}, {n}), np.nan)",
-            f"    valid = np.zeros((T.shape[0], {k}), dtype=bool)",
-            "    ok = np.ones(T.shape[0], dtype=bool)",
-            "    with np.errstate(invalid='ignore', divide='ignore'):"]
-    out += ["    " + line for line in writer.lines]
-    out += ["    if single:", "        return q[0], valid[0]", "    return q, valid", ""]
+            f"    Q = np.empty({(2,) * m!r} + ({n}, N))",
+            f"    V = np.empty({(2,) * m!r} + (N,), dtype=bool)",
+            "    with np.errstate(invalid='ignore', divide='ignore', over='ignore'):"]
+    out += ["        " + line for line in body]
+    out += ["    V &= np.isfinite(Q).all(axis=-2)",
+            f"    q = np.ascontiguousarray(np.moveaxis(Q.reshape({k}, {n}, N), -1, 0))",
+            f"    valid = np.ascontiguousarray(np.moveaxis(V.reshape({k}, N), -1, 0))",
+            "    if single:", "        return q[0], valid[0]", "    return q, valid", ""]
     return "\n".join(out)
 
 
@@ -347,13 +657,12 @@ def c_source(form: ClosedForm, base, tool, prefix: str | None = None, header_nam
     """{"header": ..., "source": ...} of ``int <prefix>_ik(const double T[16], double q[k*n], int valid[k])``
     (``prefix`` default: the robot's name made a C identifier); without ``header_name`` one
     self-contained source."""
-    writer = _Writer(form, "c", sympy.Matrix(base), sympy.Matrix(tool))
+    builder = _Builder(form, sympy.Matrix(base), sympy.Matrix(tool))
+    solved, valid = builder.build()
     shape = _shape(form)
     k, n = shape.solutions, len(shape.coordinates)
     prefix = c_identifier(form.spec.name) if prefix is None else prefix
-    writer.lines = []
-    env = writer.inputs("    ")
-    writer.emit(0, (), env, "1", {}, "    ")
+    body = _Printer(builder, "c").c_lines(solved, valid)
     signature = f"int {prefix}_ik(const double T[16], double q[{k * n}], int valid[{k}])"
     doc = ["/*", *(f" * {line}".rstrip() for line in _doc(form, "c").splitlines()), " */"]
     header = [*doc, f"#ifndef {prefix.upper()}_IK_H", f"#define {prefix.upper()}_IK_H", "",
@@ -363,7 +672,7 @@ def c_source(form: ClosedForm, base, tool, prefix: str | None = None, header_nam
               "static double wrap_angle(double q)  /* atan2's [-pi, pi] into (-pi, pi] */", "{",
               "    const double pi = 3.141592653589793;", "    return q <= -pi ? q + 2.0*pi : q;", "}",
               "", signature, "{", "    int found = 0;"]
-    source += [line.replace("_wrap(", "wrap_angle(").replace("atan2(", "atan2(") for line in writer.lines]
+    source += ["    " + line for line in body]
     source += ["    return found;", "}", ""]
     if header_name is None:
         return {"source": "\n".join(header) + "\n" + "\n".join(source)}
