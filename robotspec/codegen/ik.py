@@ -19,29 +19,34 @@ a later angle each keep or change sign, giving q, q + pi, -q or pi - q (the PUMA
 wrist flip q4 + pi, -q5, q6 + pi), a prismatic value d or -d. Such a sign is never an
 axis of the computation, only of the output.
 
-Each step is printed as robotspec.ik.closed_form documents it:
+Each step is printed from robotspec.ik.closed_form's data:
 
-- pair: for each kept pair (S, C, D); the one with the largest |D| gives
-  (cos q, sin q) = sign(D) (C, S)/sqrt(S^2 + C^2) (Cramer's C/D, S/D normalized),
-  q = atan2(sin q, cos q);
+- pair: the kept pairs (S_i, C_i, D_i) combined, (cos q, sin q) = (sum C_i D_i,
+  sum S_i D_i)/n, n the length of that vector, q = atan2(sin q, cos q). At a consistent
+  pose C_i = D_i cos q and S_i = D_i sin q (Cramer), so the sums are (sum D_i^2)(cos q,
+  sin q): each pair's atan2(S D, C D) weighted by D^2, exact, with no selection, and a
+  pair that degenerates there (D_i = 0) weighs nothing. Where n = 0 (every pair
+  degenerate) cos q = 1, sin q = 0;
 - single: q = atan2(b, a) + sigma atan2(r, e), r = sqrt(max(a^2 + b^2 - e^2, 0)), written
   without trigonometry as cos q = (a e - sigma b r)/(a^2 + b^2), sin q =
   (b e + sigma a r)/(a^2 + b^2) (the angle-sum formulas), q = atan2(sin q, cos q); the
   branch is valid where a^2 + b^2 - e^2 >= -TOLERANCE (a^2 + b^2 + e^2); where
-  a = b = 0 the joint is free and q = 0 (its flip, if a flip: pi);
-- linear: d = -e/a with the largest |a| of the kept equations;
+  a = b = 0 the joint is free and q = 0 (pi on a flip's minus branch);
+- linear: d = -(sum e_i a_i)/(sum a_i^2) over the kept equations a_i d + e_i = 0 (each
+  one's -e_i/a_i weighted by a_i^2, likewise);
 - quadratic: d = (-b + sigma sqrt(max(b^2 - 4 a e, 0)))/(2a), valid likewise.
 
-Where the normalizing length of a pair is 0 (every kept pair degenerate) cos q = 1,
-sin q = 0. cos q and sin q of a solved angle are those of its step, not recomputed.
-Angles are returned in (-pi, pi] (atan2's -pi moved to pi). The input T is the world
-pose of the end effector, tool included; base^-1 T tool^-1 is formed first. A solution
-is valid where its square roots' arguments are >= 0 (within TOLERANCE) and its values
-are finite. Every expression of the closed form goes through
+cos q and sin q of a solved angle are those of its step, not recomputed. Angles are
+returned in (-pi, pi] (atan2's -pi moved to pi). The input T is the world pose of the
+end effector, tool included; base^-1 T tool^-1 is formed first. A solution is valid
+where its square roots' arguments are >= 0 (within TOLERANCE) and its values are
+finite. Every expression of the closed form goes through
 robotspec.codegen.straightline.ExpressionPrinter, the printer of every generated
-function, with one sympy CSE pass per step; written here are only the glue lines: the
-selections (np.where / if), the clamped square roots, atan2, the guards and the
-validity flags.
+function, collected on the values that depend on no sign (so that products over
+several branches come last), with one sympy CSE pass per step; written here are only
+the glue lines: the clamped square roots, atan2, the guards and the validity flags.
+NumPy works through the batch in blocks of CHUNK poses and releases each array after
+its last use (``del``), so that the memory of one is that of the next.
 """
 
 from __future__ import annotations
@@ -60,6 +65,8 @@ from robotspec.ik.closed_form import ClosedForm, Definition, Step
 
 TOLERANCE = 1e-10
 """A discriminant counts as >= 0 down to -TOLERANCE times the squared size of its terms."""
+CHUNK = 4096
+"""NumPy: poses per block, so that a block's arrays stay in the cache (bench/bench_ik.py)."""
 
 
 @dataclass(frozen=True)
@@ -155,11 +162,8 @@ def _flips(form: ClosedForm, angles: set) -> dict:
     """{sign index: {coordinate: its parity (cos, sin) or (sign,)}} for the two-branch steps
     whose minus branch is a flip of the plus branch through every later item (module docstring)."""
     flips = {}
-    index = -1
-    for position, item in enumerate(form.order):
-        if not isinstance(item, Step) or item.sign is None:
-            continue
-        index += 1
+    steps = [(position, item) for position, item in enumerate(form.order) if isinstance(item, Step)]
+    for index, (position, item) in enumerate((p, i) for p, i in steps if i.sign is not None):
         x = item.coordinate
         if item.kind == "single" and sympy.expand(item.coefficients[2]) == 0:
             parity = {sympy.cos(x): -1, sympy.sin(x): -1, x: None}
@@ -167,34 +171,33 @@ def _flips(form: ClosedForm, angles: set) -> dict:
             parity = {x: -1}
         else:
             continue
-        ok = True
         for later in form.order[position + 1:]:
             found = _item_parity(later, {k: v for k, v in parity.items() if v is not None}, angles)
-            if found is None or any(v is None and k in _atoms(form, position) for k, v in parity.items()):
-                ok = False
+            if found is None:
                 break
             parity.update(found)
-        if not ok or any(v is None and k in _atoms(form, position) for k, v in parity.items()):
-            continue
-        coordinates = {}
-        for item_after in [item, *form.order[position + 1:]]:
-            if isinstance(item_after, Step):
-                q = item_after.coordinate
-                coordinates[q] = (parity[sympy.cos(q)], parity[sympy.sin(q)]) if q in angles else (parity[q],)
-        flips[index] = coordinates
+        else:
+            if not any(v is None for k, v in parity.items() if k in _atoms(form, position)):
+                flips[index] = {step.coordinate: (parity[sympy.cos(step.coordinate)], parity[sympy.sin(step.coordinate)])
+                                if step.coordinate in angles else (parity[step.coordinate],)
+                                for p, step in steps if p >= position}
     return flips
 
 
-def _atoms(form: ClosedForm, position: int) -> set:
-    """The symbols and trigonometric atoms of the items after ``position``."""
-    out: set = set()
-    for item in form.order[position + 1:]:
+def _exprs(items):
+    """The expressions of closed-form items (definitions' values, steps' options and coefficients)."""
+    for item in items:
         exprs = item.exprs if isinstance(item, Definition) else \
             [e for option in item.options for e in option] + list(item.coefficients)
-        for e in exprs:
-            e = sympy.sympify(e)
-            out |= e.free_symbols - set().union(*(a.free_symbols for a in e.atoms(sympy.cos, sympy.sin)))
-            out |= e.atoms(sympy.cos, sympy.sin)
+        yield from (sympy.sympify(e) for e in exprs)
+
+
+def _atoms(form: ClosedForm, position: int) -> set:
+    """The symbols outside cos and sin and the cos and sin atoms of the items after ``position``."""
+    out: set = set()
+    for e in _exprs(form.order[position + 1:]):
+        trig = e.atoms(sympy.cos, sympy.sin)
+        out |= trig | e.xreplace({a: sympy.Dummy() for a in trig}).free_symbols
     return out
 
 
@@ -205,7 +208,7 @@ def _atoms(form: ClosedForm, position: int) -> set:
 @dataclass
 class _Line:
     """``target`` = ``expr`` (stand-in symbols) over the sign axes ``axes``; ``glue`` a kind
-    printed per language (root, angle, guard, select, valid) with its ``extra`` data."""
+    printed per language (root, angle, guard, valid) with its ``extra`` data."""
 
     target: str
     axes: frozenset
@@ -264,7 +267,7 @@ class _Builder:
     def values(self, exprs, env: dict) -> list:
         """``exprs`` (symbols renamed by ``env``) as atoms: numbers and names kept, the rest
         assigned to new names, common subexpressions shared (one sympy CSE pass)."""
-        exprs = [sympy.sympify(e).xreplace(env) for e in exprs]
+        exprs = [self.grouped(sympy.sympify(e).xreplace(env)) for e in exprs]
         replacements, reduced = sympy.cse(exprs, symbols=sympy.numbered_symbols("_cse"), optimizations=None)
         renamed: dict = {}
         for symbol, sub in replacements:
@@ -275,14 +278,21 @@ class _Builder:
             out.append(expr if expr.is_Atom else self.add(_Line(self.name("t"), frozenset(), expr)))
         return out
 
+    def grouped(self, expr):
+        """``expr`` collected on the symbols that depend on no sign, each coefficient's common
+        factors taken out (sympy.factor_terms): the products over several branches come last."""
+        expr = sympy.expand(expr)
+        data = sorted((s for s in expr.free_symbols if not self.program.axes.get(s.name)), key=sympy.default_sort_key)
+        if not data or not expr.is_Add:
+            return expr
+        collected = sympy.collect(expr, data, evaluate=False)
+        return sympy.Add(*(sympy.factor_terms(coefficient) * key for key, coefficient in collected.items()))
+
     def used_after(self, index: int) -> set:
+        """The symbols and the cos and sin atoms of the items after ``index`` of the order."""
         out: set = set()
-        for item in self.form.order[index + 1:]:
-            exprs = item.exprs if isinstance(item, Definition) else \
-                [e for option in item.options for e in option] + list(item.coefficients)
-            for e in exprs:
-                e = sympy.sympify(e)
-                out |= e.free_symbols | e.atoms(sympy.cos, sympy.sin)
+        for e in _exprs(self.form.order[index + 1:]):
+            out |= e.free_symbols | e.atoms(sympy.cos, sympy.sin)
         return out
 
     def inputs(self, env: dict) -> None:
@@ -331,20 +341,6 @@ class _Builder:
                         env[function(item.coordinate)] = self.add(_Line(self.name("t"), frozenset(), function(value)))
         return solved, valid
 
-    def select(self, options: list[list]) -> list:
-        """The option with the largest |first entry| (a determinant or a coefficient)."""
-        if len(options) == 1:
-            return options[0]
-        chosen = [self.name(stem) for stem in ("d", "sn", "cs")[:len(options[0])]]
-        flat = [e for option in options for e in option]
-        line = _Line(chosen[0], frozenset(), None, "select", (tuple(chosen), tuple(tuple(o) for o in options)))
-        self.add(line, flat)
-        for other in chosen[1:]:
-            self.program.axes[other] = line.axes
-            if chosen[0] in self.program.varying:
-                self.program.varying.add(other)
-        return [sympy.Symbol(c) for c in chosen]
-
     def angle(self, sin, cos) -> sympy.Symbol:
         return self.add(_Line(self.name("q"), frozenset(), None, "angle", (sin, cos)), (sin, cos))
 
@@ -363,12 +359,14 @@ class _Builder:
         return self.add(_Line(self.name("v"), frozenset(), None, "valid", (valid, disc, scale), "int"), operands)
 
     def pair(self, step: Step, env, sigma, valid):
+        """(cos q, sin q) = (sum C D, sum S D)/n over the options, n the length (module docstring)."""
         flat = self.values([x for s, c, d in step.options for x in (d, s, c)], env)
-        d, s, c = self.select([flat[i:i + 3] for i in range(0, len(flat), 3)])
+        options = [flat[i:i + 3] for i in range(0, len(flat), 3)]
+        s = self.add(_Line(self.name("sn"), frozenset(), sympy.Add(*(s * d for d, s, _ in options))))
+        c = self.add(_Line(self.name("cs"), frozenset(), sympy.Add(*(c * d for d, _, c in options))))
         norm = self.add(_Line(self.name("n"), frozenset(), sympy.sqrt(s * s + c * c)))
-        scale = self.add(_Line(self.name("k"), frozenset(), norm, "sign", (d,)), (d,))
-        cos = self.guard(c * scale, norm, 1.0)
-        sin = self.guard(s * scale, norm, 0.0)
+        cos = self.guard(c / norm, norm, 1)
+        sin = self.guard(s / norm, norm, 0)
         return self.angle(sin, cos), cos, sin, valid
 
     def single(self, step: Step, env, sigma, valid):
@@ -384,9 +382,11 @@ class _Builder:
         return self.angle(sin, cos), cos, sin, valid
 
     def linear(self, step: Step, env, sigma, valid):
+        """d = -(sum e a)/(sum a^2) over the options (module docstring)."""
         flat = self.values([x for a, e in step.options for x in (a, e)], env)
-        a, e = self.select([flat[i:i + 2] for i in range(0, len(flat), 2)])
-        return self.add(_Line(self.name("q"), frozenset(), -e / a)), None, None, valid
+        options = [flat[i:i + 2] for i in range(0, len(flat), 2)]
+        value = -sympy.Add(*(e * a for a, e in options)) / sympy.Add(*(a * a for a, _ in options))
+        return self.add(_Line(self.name("q"), frozenset(), value)), None, None, valid
 
     def quadratic(self, step: Step, env, sigma, valid):
         a, b, e = self.values(step.coefficients, env)
@@ -435,7 +435,6 @@ class _Printer:
         self.lang = lang
         self.numpy = lang == "numpy"
         self.signs = len(builder.signs)
-        self.counter = itertools.count()
 
     # -- NumPy: one array per value, the sign axes first, the batch last
     def numpy_names(self) -> _Names:
@@ -468,23 +467,12 @@ class _Printer:
                     out.append(f"np.copyto({target}, {text(otherwise)}, where={text(condition)} <= 0.0)")
                 else:
                     out.append(f"{target} = np.where({text(condition)} <= 0.0, {text(otherwise)}, {text(line.expr)})")
-            elif line.glue == "sign":
-                out.append(f"{target} = np.copysign(1.0/{text(line.expr)}, {text(line.extra[0])})")
             elif line.glue == "valid":
                 previous, disc, scale = line.extra
                 check = f"({text(disc)} >= -{TOLERANCE!r}*({text(scale)}))"
                 out.append(f"{target} = {check}" if previous is sympy.true else f"{target} = {text(previous)} & {check}")
-            elif line.glue == "select":
-                chosen, options = line.extra
-                for t, v in zip(chosen, options[0]):
-                    out.append(f"{t} = {text(v)}")
-                for option in options[1:]:
-                    mask = f"m{next(self.counter)}"
-                    out.append(f"{mask} = np.abs({text(option[0])}) > np.abs({chosen[0]})")
-                    for t, v in zip(chosen[::-1], option[::-1]):
-                        out.append(f"{t} = np.where({mask}, {text(v)}, {t})")
         out += self.numpy_leaves(solved, valid, text)
-        return _released(out, set(self.program.axes) | {f"m{i}" for i in range(next(self.counter))})
+        return _released(out, set(self.program.axes))
 
     def numpy_leaves(self, solved, valid, text) -> list[str]:
         builder = self.builder
@@ -545,21 +533,11 @@ class _Printer:
                     condition, otherwise = line.extra
                     out.append(f"const double {target} = ({text(condition)} <= 0.0) ? {text(otherwise)} : "
                                f"{text(line.expr)};")
-                elif line.glue == "sign":
-                    out.append(f"const double {target} = copysign(1.0/{text(line.expr)}, {text(line.extra[0])});")
                 elif line.glue == "valid":
                     previous, disc, scale = line.extra
                     check = f"({text(disc)} >= -{TOLERANCE!r}*({text(scale)}))"
                     out.append(f"const int {target} = {check};" if previous is sympy.true else
                                f"const int {target} = {text(previous)} && {check};")
-                elif line.glue == "select":
-                    chosen, options = line.extra
-                    copies = [self.c_name(t, assignment) for t in chosen]
-                    for t, v in zip(copies, options[0]):
-                        out.append(f"double {t} = {text(v)};")
-                    for option in options[1:]:
-                        assignments = " ".join(f"{t} = {text(v)};" for t, v in zip(copies, option))
-                        out.append(f"if (fabs({text(option[0])}) > fabs({copies[0]})) {{ {assignments} }}")
         out += self.c_leaves(solved, valid)
         return out
 
@@ -629,6 +607,7 @@ def numpy_source(form: ClosedForm, base, tool, header: bool = True) -> str:
         out += ['"""' + _doc(form, "numpy") + '"""', ""]
     out += ["import numpy as np", "", f"COORDINATES = {shape.coordinates!r}", f"SOLUTIONS = {k}",
             f"BRANCHES = {tuple(_branch_names(form))!r}", *_sign_constants(m), "", "",
+            f"CHUNK = {CHUNK}", "", "",
             "def ik(T):",
             '    """Every closed-form solution reaching the pose T ((4, 4) or (N, 4, 4), world frame, tool included).',
             "",
@@ -644,12 +623,17 @@ def numpy_source(form: ClosedForm, base, tool, header: bool = True) -> str:
             "    Tc = np.ascontiguousarray(np.moveaxis(T, 0, -1))",
             f"    Q = np.empty({(2,) * m!r} + ({n}, N))",
             f"    V = np.empty({(2,) * m!r} + (N,), dtype=bool)",
-            "    with np.errstate(invalid='ignore', divide='ignore', over='ignore'):"]
-    out += ["        " + line for line in body]
-    out += ["    V &= np.isfinite(Q).all(axis=-2)",
+            "    with np.errstate(invalid='ignore', divide='ignore', over='ignore'):",
+            "        for start in range(0, N, CHUNK):",
+            "            _block(Tc[..., start:start + CHUNK], Q[..., start:start + CHUNK], V[..., start:start + CHUNK])",
+            "    V &= np.isfinite(Q).all(axis=-2)",
             f"    q = np.ascontiguousarray(np.moveaxis(Q.reshape({k}, {n}, N), -1, 0))",
             f"    valid = np.ascontiguousarray(np.moveaxis(V.reshape({k}, N), -1, 0))",
-            "    if single:", "        return q[0], valid[0]", "    return q, valid", ""]
+            "    if single:", "        return q[0], valid[0]", "    return q, valid", "", "",
+            "def _block(Tc, Q, V):",
+            '    """Q[..., j, :] = coordinate j of every branch, V its validity, for the poses Tc[r, c, :]."""']
+    out += ["    " + line for line in body]
+    out.append("")
     return "\n".join(out)
 
 
