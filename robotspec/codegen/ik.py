@@ -284,9 +284,28 @@ class _Builder:
         expr = sympy.expand(expr)
         data = sorted((s for s in expr.free_symbols if not self.program.axes.get(s.name)), key=sympy.default_sort_key)
         if not data or not expr.is_Add:
-            return expr
+            return self.factored(expr)
         collected = sympy.collect(expr, data, evaluate=False)
-        return sympy.Add(*(sympy.factor_terms(coefficient) * key for key, coefficient in collected.items()))
+        return sympy.Add(*(self.factored(sympy.factor_terms(coefficient)) * key for key, coefficient in collected.items()))
+
+    def factored(self, expr):
+        """A sum with its most frequent factor taken out, recursively (a greedy Horner scheme;
+        ties to the factor over more branches): x (sum of the terms with x, divided by x) + the rest."""
+        if not expr.is_Add:
+            return expr
+        terms = sympy.Add.make_args(expr)
+        counts: dict = {}
+        for term in terms:
+            for factor in sympy.Mul.make_args(term):
+                base, exponent = factor.as_base_exp()
+                if base.is_Symbol and exponent.is_Integer and exponent > 0:
+                    counts[base] = counts.get(base, 0) + 1
+        if not counts or max(counts.values()) < 2:
+            return expr
+        x = max(counts, key=lambda b: (counts[b], len(self.program.axes.get(b.name, ())), b.name))
+        inside = [t for t in terms if any(f.as_base_exp()[0] == x for f in sympy.Mul.make_args(t))]
+        rest = [t for t in terms if t not in inside]
+        return x * self.factored(sympy.Add(*(t / x for t in inside))) + self.factored(sympy.Add(*rest))
 
     def used_after(self, index: int) -> set:
         """The symbols and the cos and sin atoms of the items after ``index`` of the order."""
@@ -396,20 +415,16 @@ class _Builder:
         return self.add(_Line(self.name("q"), frozenset(), (-b + sigma * root) / (2 * a))), None, None, valid
 
 
-def _transform(parity: tuple[int, ...], value: str, lang: str) -> str:
-    """A flipped joint value without trigonometry (module docstring): ``parity`` is (cos, sin)'s
-    signs for an angle, q -> q, q + pi, -q or pi - q in (-pi, pi]; (sign,) for a prismatic value."""
-    pi = "np.pi" if lang == "numpy" else "3.141592653589793"
-    where = (lambda c, a, b: f"np.where({c}, {a}, {b})") if lang == "numpy" else (lambda c, a, b: f"({c} ? {a} : {b})")
+def _flipped(parity: tuple[int, ...], value: str, lang: str) -> str | None:
+    """A flipped joint value without trigonometry (module docstring), None when unchanged:
+    ``parity`` (cos, sin)'s signs of an angle, q + pi = q - copysign(pi, q), -q or pi - q =
+    copysign(pi, q) - q, each in [-pi, pi] and then wrapped; (sign,) of a prismatic value: -d."""
     if all(p > 0 for p in parity):
-        return value
-    if len(parity) == 1:
+        return None
+    if len(parity) == 1 or parity == (1, -1):
         return f"-{value}"
-    if parity == (-1, -1):
-        return where(f"{value} > 0.0", f"{value} - {pi}", f"{value} + {pi}")
-    if parity == (1, -1):
-        return where(f"{value} >= {pi}", pi, f"-{value}")
-    return where(f"{value} >= 0.0", f"{pi} - {value}", f"-{pi} - {value}")
+    copysign = "np.copysign(np.pi, " if lang == "numpy" else "copysign(3.141592653589793, "
+    return f"{value} - {copysign}{value})" if parity == (-1, -1) else f"{copysign}{value}) - {value}"
 
 
 def _compose(parities) -> tuple[int, ...]:
@@ -484,7 +499,11 @@ class _Printer:
             for j, x in enumerate(builder.coordinates):
                 value = text(solved[x][0])
                 parity = _compose(flips[i][x] for i, bit in minus.items() if bit and x in flips[i])
-                out.append(f"Q[{', '.join(index + [str(j)])}] = {_transform(parity, value, 'numpy')}")
+                target = f"Q[{', '.join(index + [str(j)])}]"
+                flipped = _flipped(parity, value, "numpy")
+                out.append(f"{target} = {value if flipped is None else flipped}")
+                if flipped is not None and len(parity) == 2:
+                    out.append(f"np.copyto({target}, np.pi, where={target} <= -np.pi)")
             out.append(f"V[{', '.join(index) or '...'}] = {'True' if valid is sympy.true else text(valid)}")
         return out
 
@@ -551,7 +570,10 @@ class _Printer:
             for j, x in enumerate(builder.coordinates):
                 value = self.c_text(solved[x][0], assignment)
                 parity = _compose(flips[i][x] for i in flips if assignment[i] and x in flips[i])
-                out.append(f"q[{k * n + j}] = {_transform(parity, value, 'c')};")
+                flipped = _flipped(parity, value, "c")
+                if flipped is not None:
+                    value = f"wrap_angle({flipped})" if len(parity) == 2 else flipped
+                out.append(f"q[{k * n + j}] = {value};")
             check = " && ".join(f"isfinite(q[{k * n + j}])" for j in range(n))
             flag = "1" if valid is sympy.true else self.c_text(valid, assignment)
             out.append(f"valid[{k}] = {flag} && {check};")
