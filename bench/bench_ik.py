@@ -10,12 +10,14 @@ so that other jobs on the machine inflate them less than wall time.
    best of --repeat, and the whole `robotspec ik specs/puma560.yaml` command
    (symbolic parameters, start-up included).
 2. Throughput per pose over a batch of seeded random poses (fk of random
-   configurations): the generated NumPy ik(T) (one call on the batch), the generated
-   C (a compiled loop timed in C with clock_gettime(CLOCK_PROCESS_CPUTIME_ID), when cc exists), and the in-repo
-   baseline, the damped-least-squares solver of robotspec.ik.solve run on the batch
-   from one seed per pose (which finds one solution, not all). Quoted: IKFast's own
-   figure for the PUMA-class arms, about 4 microseconds per pose (OpenRAVE's
-   documentation); IKFast needs Python 2 and is not run here.
+   configurations): the generated NumPy ik(T) (one call on the batch) and the generated
+   C (a compiled loop timed in C with clock_gettime(CLOCK_PROCESS_CPUTIME_ID), when cc
+   exists; cc -std=gnu99 -O2), each beside the previous generator's output for the same
+   robot (bench/ik_previous/: robotspec codegen --what ik before branches became axes,
+   kept as files), and the in-repo baseline, the damped-least-squares solver of
+   robotspec.ik.solve run on the batch from one seed per pose (which finds one solution,
+   not all). Quoted: IKFast's own figure for the PUMA-class arms, about 4 microseconds
+   per pose (OpenRAVE's documentation); IKFast needs Python 2 and is not run here.
 """
 
 from __future__ import annotations
@@ -41,11 +43,13 @@ from robotspec.singular.analysis import exact_spec  # noqa: E402
 from robotspec.spec.loader import load_spec  # noqa: E402
 
 ROBOTS = ("puma560", "stanford", "ur5")
+PREVIOUS = ROOT / "bench" / "ik_previous"
+CFLAGS = ["-std=gnu99", "-O2"]
 HARNESS = r"""
 #include <stdio.h>
 #include <stdlib.h>
 #include <time.h>
-#include "ik.h"
+int bench_ik(const double T[16], double q[], int valid[]);
 int main(int argc, char **argv)
 {
     FILE *f = fopen(argv[1], "rb");
@@ -109,10 +113,12 @@ def derivation(repeat: int) -> None:
 
 
 def throughput(batch: int, repeat: int) -> None:
-    print(f"## Throughput, microseconds per pose (batch of {batch}; best of {repeat})\n")
-    print("| robot | NumPy ik(T) | C PREFIX_ik | baseline: DLS, one solution | solutions per pose |")
-    print("|---|---|---|---|---|")
+    print(f"## Throughput, microseconds per pose (batch of {batch}; best of {repeat}; cc {' '.join(CFLAGS)})\n")
+    print("| robot | NumPy ik(T) | previous NumPy | C PREFIX_ik | previous C | baseline: DLS, one solution "
+          "| solutions per pose |")
+    print("|---|---|---|---|---|---|---|")
     cc = shutil.which("cc")
+    agreement = []
     for name in ROBOTS:
         spec = load_spec(ROOT / "specs" / f"{name}.yaml")
         solver = Solver(spec)
@@ -122,33 +128,55 @@ def throughput(batch: int, repeat: int) -> None:
             if link.joint == "prismatic":
                 q[:, j] = rng.uniform(0.3, 1.2, batch)
         poses = solver.poses(q)
-        namespace: dict = {}
-        exec(numpy_source(solver.form, solver.exact.base, solver.exact.tool), namespace)
-        ik = namespace["ik"]
-        numpy_time = best_of(lambda: ik(poses), repeat) / batch
-        _, valid = ik(poses)
-        c_time = "no cc"
+        ik = numpy_ik(numpy_source(solver.form, solver.exact.base, solver.exact.tool))
+        previous = numpy_ik((PREVIOUS / f"{name}.py").read_text())
+        numpy_time, previous_time = (best_of(lambda f=f: f(poses), repeat) / batch for f in (ik, previous))
+        q_new, valid = ik(poses)
+        agreement.append(f"{name}: {agree(q_new, valid, *previous(poses), solver.angles)}")
+        c_time = old_c_time = "no cc"
         if cc is not None:
-            c_time = f"{c_throughput(cc, solver, poses, repeat) * 1e6:.3f}"
+            source = c_source(solver.form, solver.exact.base, solver.exact.tool, "bench")["source"]
+            c_time = f"{c_throughput(cc, source, solver, poses, repeat) * 1e6:.3f}"
+            old = (PREVIOUS / f"{name}.c").read_text()
+            old_c_time = f"{c_throughput(cc, old, solver, poses, repeat) * 1e6:.3f}"
         subset = poses[: min(batch, 500)]
         start = q[: len(subset)] + rng.normal(0, 0.3, (len(subset), spec.n))
         dls_time = best_of(lambda: [solver.dls(t, s[None], 60) for t, s in zip(subset, start)], 1) / len(subset)
-        print(f"| {name} | {numpy_time * 1e6:.3f} | {c_time} | {dls_time * 1e6:.0f} | {valid.sum(1).mean():.2f} |")
+        print(f"| {name} | {numpy_time * 1e6:.3f} | {previous_time * 1e6:.3f} | {c_time} | {old_c_time} "
+              f"| {dls_time * 1e6:.0f} | {valid.sum(1).mean():.2f} |")
     print("\nQuoted: IKFast, about 4 microseconds per pose for a 6-axis arm (its own documentation).")
+    print("\nThe NumPy ik(T) against the previous generator's on the batch: " + "; ".join(agreement))
 
 
-def c_throughput(cc: str, solver: Solver, poses: np.ndarray, repeat: int) -> float:
-    files = c_source(solver.form, solver.exact.base, solver.exact.tool, "bench", "ik.h")
+def agree(q, valid, q_previous, valid_previous, angles) -> str:
+    """Whether two generated ik agree: the same valid mask, the largest difference of the valid
+    solutions (angles mod 2 pi)."""
+    if q.shape != q_previous.shape:
+        return f"not comparable (solutions {q.shape[1]} and {q_previous.shape[1]})"
+    if not np.array_equal(valid, valid_previous):
+        return f"valid masks differ at {int((valid != valid_previous).sum())} solutions"
+    d = q - q_previous
+    d[..., angles] = np.remainder(d[..., angles] + np.pi, 2 * np.pi) - np.pi
+    return f"same valid solutions, largest difference {np.abs(d[valid]).max():.1e}"
+
+
+def numpy_ik(source: str):
+    namespace: dict = {}
+    exec(source, namespace)
+    return namespace["ik"]
+
+
+def c_throughput(cc: str, source: str, solver: Solver, poses: np.ndarray, repeat: int) -> float:
+    """CPU seconds per pose of ``source``'s bench_ik over ``poses`` (best of ``repeat`` loops, timed in C)."""
     k, n = solver.form.solutions, solver.spec.n
     with tempfile.TemporaryDirectory() as directory:
         path = Path(directory)
-        (path / "ik.h").write_text(files["header"])
-        (path / "ik.c").write_text(files["source"])
+        (path / "ik.c").write_text(source)
         (path / "main.c").write_text(HARNESS.replace("PREFIX_ik", "bench_ik")
                                      .replace("SOLUTIONS", str(k)).replace("COORDINATES", str(n)))
         (path / "poses.bin").write_bytes(np.ascontiguousarray(poses, dtype=np.float64).tobytes())
-        subprocess.run([cc, "-std=gnu99", "-O2", "-o", str(path / "bench"), str(path / "ik.c"), str(path / "main.c"),
-                        "-lm"], check=True)
+        subprocess.run([cc, *CFLAGS, "-I", str(PREVIOUS), "-o", str(path / "bench"), str(path / "ik.c"),
+                        str(path / "main.c"), "-lm"], check=True)
         out = subprocess.run([str(path / "bench"), str(path / "poses.bin"), str(len(poses)), str(repeat)],
                              capture_output=True, text=True, check=True).stdout.split()
         return float(out[0])
