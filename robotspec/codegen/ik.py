@@ -65,7 +65,7 @@ from robotspec.ik.closed_form import ClosedForm, Definition, Step
 
 TOLERANCE = 1e-10
 """A discriminant counts as >= 0 down to -TOLERANCE times the squared size of its terms."""
-CHUNK = 4096
+CHUNK = 8192
 """NumPy: poses per block, so that a block's arrays stay in the cache (bench/bench_ik.py)."""
 
 
