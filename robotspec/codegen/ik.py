@@ -207,15 +207,15 @@ def _atoms(form: ClosedForm, position: int) -> set:
 
 @dataclass
 class _Line:
-    """``target`` = ``expr`` (stand-in symbols) over the sign axes ``axes``; ``glue`` a kind
-    printed per language (root, angle, guard, valid) with its ``extra`` data."""
+    """``target`` = ``expr`` (stand-in symbols) over the sign axes ``axes`` (set by
+    _Builder.add); ``glue`` a kind printed per language (root, angle, guard, valid) with
+    its ``extra`` data."""
 
     target: str
-    axes: frozenset
     expr: sympy.Expr | None = None
     glue: str | None = None
     extra: tuple = ()
-    kind: str = "double"
+    axes: frozenset = frozenset()
 
 
 @dataclass
@@ -271,11 +271,11 @@ class _Builder:
         replacements, reduced = sympy.cse(exprs, symbols=sympy.numbered_symbols("_cse"), optimizations=None)
         renamed: dict = {}
         for symbol, sub in replacements:
-            renamed[symbol] = self.add(_Line(self.name("t"), frozenset(), sub.xreplace(renamed)))
+            renamed[symbol] = self.add(_Line(self.name("t"), sub.xreplace(renamed)))
         out = []
         for expr in reduced:
             expr = expr.xreplace(renamed)
-            out.append(expr if expr.is_Atom else self.add(_Line(self.name("t"), frozenset(), expr)))
+            out.append(expr if expr.is_Atom else self.add(_Line(self.name("t"), expr)))
         return out
 
     def grouped(self, expr):
@@ -332,7 +332,7 @@ class _Builder:
             env[symbol] = value
 
     def build(self) -> tuple[dict, list]:
-        """Run the order; ({coordinate: (value, cos, sin)}, validity atoms)."""
+        """Run the order; ({coordinate: (value, cos q, sin q or None)}, the validity flag: a symbol or True)."""
         env: dict = {}
         self.inputs(env)
         solved: dict = {}
@@ -357,43 +357,43 @@ class _Builder:
             elif item.coordinate in self.angles:
                 for function in (sympy.cos, sympy.sin):
                     if function(item.coordinate) in self.used_after(index):
-                        env[function(item.coordinate)] = self.add(_Line(self.name("t"), frozenset(), function(value)))
+                        env[function(item.coordinate)] = self.add(_Line(self.name("t"), function(value)))
         return solved, valid
 
     def angle(self, sin, cos) -> sympy.Symbol:
-        return self.add(_Line(self.name("q"), frozenset(), None, "angle", (sin, cos)), (sin, cos))
+        return self.add(_Line(self.name("q"), None, "angle", (sin, cos)), (sin, cos))
 
     def guard(self, value, condition, otherwise) -> sympy.Symbol:
         """value, or ``otherwise`` (a number or a sign) where ``condition`` <= 0."""
-        return self.add(_Line(self.name("c"), frozenset(), value, "guard", (condition, sympy.sympify(otherwise))),
+        return self.add(_Line(self.name("c"), value, "guard", (condition, sympy.sympify(otherwise))),
                         (condition, otherwise))
 
     def root(self, disc) -> sympy.Symbol:
-        return self.add(_Line(self.name("r"), frozenset(), disc, "root"))
+        return self.add(_Line(self.name("r"), disc, "root"))
 
     def validity(self, valid, disc, terms) -> sympy.Symbol:
         """valid and disc >= -TOLERANCE (sum of the squared terms)."""
         scale = sum((t * t for t in terms), sympy.Integer(0))
         operands = [disc, scale] + ([valid] if valid is not sympy.true else [])
-        return self.add(_Line(self.name("v"), frozenset(), None, "valid", (valid, disc, scale), "int"), operands)
+        return self.add(_Line(self.name("v"), None, "valid", (valid, disc, scale)), operands)
 
     def pair(self, step: Step, env, sigma, valid):
         """(cos q, sin q) = (sum C D, sum S D)/n over the options, n the length (module docstring)."""
         flat = self.values([x for s, c, d in step.options for x in (d, s, c)], env)
         options = [flat[i:i + 3] for i in range(0, len(flat), 3)]
-        s = self.add(_Line(self.name("sn"), frozenset(), sympy.Add(*(s * d for d, s, _ in options))))
-        c = self.add(_Line(self.name("cs"), frozenset(), sympy.Add(*(c * d for d, _, c in options))))
-        norm = self.add(_Line(self.name("n"), frozenset(), sympy.sqrt(s * s + c * c)))
+        s = self.add(_Line(self.name("sn"), sympy.Add(*(s * d for d, s, _ in options))))
+        c = self.add(_Line(self.name("cs"), sympy.Add(*(c * d for d, _, c in options))))
+        norm = self.add(_Line(self.name("n"), sympy.sqrt(s * s + c * c)))
         cos = self.guard(c / norm, norm, 1)
         sin = self.guard(s / norm, norm, 0)
         return self.angle(sin, cos), cos, sin, valid
 
     def single(self, step: Step, env, sigma, valid):
         a, b, e = self.values(step.coefficients, env)
-        disc = self.add(_Line(self.name("disc"), frozenset(), a * a + b * b - e * e))
+        disc = self.add(_Line(self.name("disc"), a * a + b * b - e * e))
         valid = self.validity(valid, disc, [a, b, e])
         root = self.root(disc)
-        size = self.add(_Line(self.name("den"), frozenset(), a * a + b * b))
+        size = self.add(_Line(self.name("den"), a * a + b * b))
         # where a = b = 0 the joint is free: q = 0; a flip's minus branch (e = 0): (-1, 0), q = pi
         free = sigma if sympy.expand(step.coefficients[2]) == 0 else 1
         cos = self.guard((a * e - sigma * b * root) / size, size, free)
@@ -405,14 +405,14 @@ class _Builder:
         flat = self.values([x for a, e in step.options for x in (a, e)], env)
         options = [flat[i:i + 2] for i in range(0, len(flat), 2)]
         value = -sympy.Add(*(e * a for a, e in options)) / sympy.Add(*(a * a for a, _ in options))
-        return self.add(_Line(self.name("q"), frozenset(), value)), None, None, valid
+        return self.add(_Line(self.name("q"), value)), None, None, valid
 
     def quadratic(self, step: Step, env, sigma, valid):
         a, b, e = self.values(step.coefficients, env)
-        disc = self.add(_Line(self.name("disc"), frozenset(), b * b - 4 * a * e))
+        disc = self.add(_Line(self.name("disc"), b * b - 4 * a * e))
         valid = self.validity(valid, disc, [b, 2 * a, 2 * e])
         root = self.root(disc)
-        return self.add(_Line(self.name("q"), frozenset(), (-b + sigma * root) / (2 * a))), None, None, valid
+        return self.add(_Line(self.name("q"), (-b + sigma * root) / (2 * a))), None, None, valid
 
 
 def _flipped(parity: tuple[int, ...], value: str, lang: str) -> str | None:
@@ -442,13 +442,11 @@ class _Names(dict):
 
 
 class _Printer:
-    """The lines of a :class:`_Builder` in one language (module docstring)."""
+    """The lines of a :class:`_Builder` as NumPy (numpy_lines) or C (c_lines) (module docstring)."""
 
-    def __init__(self, builder: _Builder, lang: str):
+    def __init__(self, builder: _Builder):
         self.builder = builder
         self.program = builder.program
-        self.lang = lang
-        self.numpy = lang == "numpy"
         self.signs = len(builder.signs)
 
     # -- NumPy: one array per value, the sign axes first, the batch last
@@ -623,7 +621,7 @@ def numpy_source(form: ClosedForm, base, tool, header: bool = True) -> str:
     solved, valid = builder.build()
     shape = _shape(form)
     k, n, m = shape.solutions, len(shape.coordinates), len(form.signs)
-    body = _Printer(builder, "numpy").numpy_lines(solved, valid)
+    body = _Printer(builder).numpy_lines(solved, valid)
     out = []
     if header:
         out += ['"""' + _doc(form, "numpy") + '"""', ""]
@@ -668,7 +666,7 @@ def c_source(form: ClosedForm, base, tool, prefix: str | None = None, header_nam
     shape = _shape(form)
     k, n = shape.solutions, len(shape.coordinates)
     prefix = c_identifier(form.spec.name) if prefix is None else prefix
-    body = _Printer(builder, "c").c_lines(solved, valid)
+    body = _Printer(builder).c_lines(solved, valid)
     signature = f"int {prefix}_ik(const double T[16], double q[{k * n}], int valid[{k}])"
     doc = ["/*", *(f" * {line}".rstrip() for line in _doc(form, "c").splitlines()), " */"]
     header = [*doc, f"#ifndef {prefix.upper()}_IK_H", f"#define {prefix.upper()}_IK_H", "",
