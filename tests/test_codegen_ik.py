@@ -16,7 +16,8 @@ compiled with cc -std=c99 -O2 -Wall -Wextra -Werror (skipped without cc):
   rotation's entries exactly 0 and 1) every solution is valid and reproduces the pose, and
   q4 + q6 is that of the configuration. At q5 = 0 of a generic arm configuration the
   closed form's q6 is not determined (every pair it keeps degenerates there): an xfail,
-  strict, until robotspec.ik.closed_form keeps a pair that does not.
+  strict, until robotspec.ik.closed_form keeps a pair that does not;
+- out of reach (10 m away) and with a NaN in the pose no branch is valid, in C as in NumPy.
 """
 
 from __future__ import annotations
@@ -181,3 +182,25 @@ def test_puma_at_the_wrist_singularity(lang, compiled):
     solutions, valid = ik(poses)[:2]
     assert valid.all()
     assert np.abs(fk_reference(rows, solutions[0]) - poses[0]).max() < 1e-9
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_out_of_reach_agrees_with_numpy(name, compiled):
+    """Poses moved away from the base (positions times 3; 10 m away, beyond every arm's reach but
+    the Stanford arm's stroke) or with a NaN: C and NumPy flag the same branches invalid, and a
+    valid one still reproduces its pose."""
+    rows = ROBOTS[name][2]
+    poses = fk_reference(rows, configurations(rows, 200, seed=31))
+    far = np.concatenate([poses, poses, poses[:5]])
+    far[:200, :3, 3] *= 3.0
+    far[200:400, :3, 3] *= 10.0 / np.linalg.norm(far[200:400, :3, 3], axis=-1, keepdims=True)
+    far[400:, 0, 3] = np.nan
+    solutions, valid, found = compiled(name)(far)
+    expected, expected_valid = generated_ik(name)["ik"](far)
+    assert np.array_equal(valid, expected_valid) and np.all(found == valid.sum(axis=1))
+    assert not valid[400:].any()  # no pose at all: nothing
+    if name != "stanford":  # its stroke d3 reaches any distance
+        assert not valid[200:400].any()  # 10 m away: nothing
+    if valid.any():
+        again = fk_reference(rows, solutions[valid])
+        assert np.abs(again - np.repeat(far[:, None], valid.shape[1], axis=1)[valid]).max() < 1e-9
