@@ -214,7 +214,7 @@ class _Line:
     target: str
     expr: sympy.Expr | None = None
     glue: str | None = None
-    extra: tuple = ()
+    extra: dict = field(default_factory=dict)
     axes: frozenset = frozenset()
 
 
@@ -361,11 +361,12 @@ class _Builder:
         return solved, valid
 
     def angle(self, sin, cos) -> sympy.Symbol:
-        return self.add(_Line(self.name("q"), None, "angle", (sin, cos)), (sin, cos))
+        return self.add(_Line(self.name("q"), None, "angle", {"sin": sin, "cos": cos}), (sin, cos))
 
     def guard(self, value, condition, otherwise) -> sympy.Symbol:
         """value, or ``otherwise`` (a number or a sign) where ``condition`` <= 0."""
-        return self.add(_Line(self.name("c"), value, "guard", (condition, sympy.sympify(otherwise))),
+        return self.add(_Line(self.name("c"), value, "guard", {"condition": condition,
+                                                              "otherwise": sympy.sympify(otherwise)}),
                         (condition, otherwise))
 
     def root(self, disc) -> sympy.Symbol:
@@ -375,7 +376,8 @@ class _Builder:
         """valid and disc >= -TOLERANCE (sum of the squared terms)."""
         scale = sum((t * t for t in terms), sympy.Integer(0))
         operands = [disc, scale] + ([valid] if valid is not sympy.true else [])
-        return self.add(_Line(self.name("v"), None, "valid", (valid, disc, scale)), operands)
+        return self.add(_Line(self.name("v"), None, "valid", {"previous": valid, "disc": disc, "scale": scale}),
+                        operands)
 
     def pair(self, step: Step, env, sigma, valid):
         """(cos q, sin q) = (sum C D, sum S D)/n over the options, n the length (module docstring)."""
@@ -413,6 +415,23 @@ class _Builder:
         valid = self.validity(valid, disc, [b, 2 * a, 2 * e])
         root = self.root(disc)
         return self.add(_Line(self.name("q"), (-b + sigma * root) / (2 * a))), None, None, valid
+
+
+GLUE = {"root": ("np.sqrt(np.maximum({e}, 0.0))", "sqrt(fmax({e}, 0.0))"),
+        "angle": ("np.arctan2({sin}, {cos})", "wrap_angle(atan2({sin}, {cos}))"),
+        "guard": ("np.where({condition} <= 0.0, {otherwise}, {e})", "({condition} <= 0.0) ? {otherwise} : {e}"),
+        "valid": ("{previous} & ({disc} >= -%r*({scale}))" % TOLERANCE,
+                  "{previous} && ({disc} >= -%r*({scale}))" % TOLERANCE)}
+"""The glue lines, (NumPy, C): a clamped square root, atan2 into (-pi, pi], a guarded value, a validity flag."""
+
+
+def _right(line: _Line, text, lang: str) -> str:
+    """The right-hand side of ``line`` in ``lang``, ``text`` printing its expressions."""
+    values = {key: ("True" if lang == "numpy" else "1") if value is sympy.true else text(value)
+              for key, value in line.extra.items()}
+    if line.expr is not None:
+        values["e"] = text(line.expr)
+    return values["e"] if line.glue is None else GLUE[line.glue][lang == "c"].format(**values)
 
 
 def _flipped(parity: tuple[int, ...], value: str, lang: str) -> str | None:
@@ -461,31 +480,21 @@ class _Printer:
         text = ExpressionPrinter("numpy", names)
         out = []
         for line in self.program.lines:
-            target, varying = line.target, line.target in self.program.varying
-            if line.glue is None:
-                out.append(f"{target} = {text(line.expr)}")
-            elif line.glue == "root":
-                out.append(f"{target} = np.sqrt(np.maximum({text(line.expr)}, 0.0))")
-            elif line.glue == "angle":
-                sin, cos = line.extra
-                out.append(f"{target} = np.arctan2({text(sin)}, {text(cos)})")
-                if varying:
-                    out.append(f"np.copyto({target}, np.pi, where={target} <= -np.pi)")
-                else:
-                    out.append(f"{target} = np.where({target} <= -np.pi, np.pi, {target})")
-            elif line.glue == "guard":
-                condition, otherwise = line.extra
-                if varying and not line.expr.is_Atom:
-                    out.append(f"{target} = {text(line.expr)}")
-                    out.append(f"np.copyto({target}, {text(otherwise)}, where={text(condition)} <= 0.0)")
-                else:
-                    out.append(f"{target} = np.where({text(condition)} <= 0.0, {text(otherwise)}, {text(line.expr)})")
-            elif line.glue == "valid":
-                previous, disc, scale = line.extra
-                check = f"({text(disc)} >= -{TOLERANCE!r}*({text(scale)}))"
-                out.append(f"{target} = {check}" if previous is sympy.true else f"{target} = {text(previous)} & {check}")
+            out += self.numpy_statements(line, text)
         out += self.numpy_leaves(solved, valid, text)
         return _released(out, set(self.program.axes))
+
+    def numpy_statements(self, line: _Line, text) -> list[str]:
+        """One line as NumPy; a guard or an angle of an array fixed in place (np.copyto)."""
+        target, varying = line.target, line.target in self.program.varying
+        if line.glue == "guard" and varying and not line.expr.is_Atom:
+            return [f"{target} = {text(line.expr)}", f"np.copyto({target}, {text(line.extra['otherwise'])}, "
+                                                     f"where={text(line.extra['condition'])} <= 0.0)"]
+        out = [f"{target} = {_right(line, text, 'numpy')}"]
+        if line.glue == "angle":  # atan2's -pi to pi
+            out.append(f"np.copyto({target}, np.pi, where={target} <= -np.pi)" if varying else
+                       f"{target} = np.where({target} <= -np.pi, np.pi, {target})")
+        return out
 
     def numpy_leaves(self, solved, valid, text) -> list[str]:
         builder = self.builder
@@ -536,25 +545,8 @@ class _Printer:
         for line in self.program.lines:
             for assignment in self.copies(line.axes):
                 target = self.c_name(line.target, assignment)
-
-                def text(e, a=assignment):
-                    return self.c_text(e, a)
-                if line.glue is None:
-                    out.append(f"const double {target} = {text(line.expr)};")
-                elif line.glue == "root":
-                    out.append(f"const double {target} = sqrt(fmax({text(line.expr)}, 0.0));")
-                elif line.glue == "angle":
-                    sin, cos = line.extra
-                    out.append(f"const double {target} = wrap_angle(atan2({text(sin)}, {text(cos)}));")
-                elif line.glue == "guard":
-                    condition, otherwise = line.extra
-                    out.append(f"const double {target} = ({text(condition)} <= 0.0) ? {text(otherwise)} : "
-                               f"{text(line.expr)};")
-                elif line.glue == "valid":
-                    previous, disc, scale = line.extra
-                    check = f"({text(disc)} >= -{TOLERANCE!r}*({text(scale)}))"
-                    out.append(f"const int {target} = {check};" if previous is sympy.true else
-                               f"const int {target} = {text(previous)} && {check};")
+                kind = "int" if line.glue == "valid" else "double"
+                out.append(f"const {kind} {target} = {_right(line, lambda e, a=assignment: self.c_text(e, a), 'c')};")
         out += self.c_leaves(solved, valid)
         return out
 
