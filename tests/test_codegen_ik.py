@@ -2,7 +2,8 @@
 
 The oracle is tests/reference.py's numeric DH (it does not import robotspec) fed the DH rows
 typed in tests/test_ik.py from each spec's source. For the PUMA 560, the Stanford arm, the
-UR5, the SCARA and the planar 3R, at 1,000 seeded random configurations, the C function
+UR5, the SCARA and the planar 3R and 2R (its task the position only), at 1,000 seeded
+random configurations, the C function
 compiled with cc -std=c99 -O2 -Wall -Wextra -Werror (skipped without cc):
 
 - ik(fk(q)) contains q (angles mod 2 pi, 1e-9; within 1e-15/sigma_min(J) next to a
@@ -36,13 +37,12 @@ from robotspec.codegen.ik import c_source
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import reference as ref  # noqa: E402
-from test_ik import (ROBOTS, angle_mask, configurations, fk_reference, generated_ik, robot, solver,  # noqa: E402
-                     wrapped_difference)
+from test_ik import (COUNTS, POSITION_ONLY, ROBOTS, angle_mask, configurations, fk_reference,  # noqa: E402
+                     generated_ik, robot, solver, wrapped_difference)
 
 CC = shutil.which("cc") or shutil.which("gcc")
 PI = math.pi
-NAMES = ["puma560", "stanford", "ur5", "scara", "planar3r"]
-COUNTS = {"puma560": 8, "stanford": 8, "scara": 2, "planar3r": 2}
+NAMES = ["puma560", "stanford", "ur5", "scara", "planar3r", "planar2r"]
 BATCH = r"""
 int PREFIX_ik(const double T[16], double q[], int valid[]);
 void batch(int count, const double *T, double *q, int *valid, int *found)
@@ -110,6 +110,8 @@ def check_solutions(name, q, poses, solutions, valid):
     k = solutions.shape[1]
     again = fk_reference(rows, solutions[valid])
     expected = np.repeat(poses[:, None], k, axis=1)[valid]
+    if name in POSITION_ONLY:
+        again, expected = again[:, :3, 3], expected[:, :3, 3]
     assert np.abs(again - expected).max() < 1e-9
 
 
@@ -203,4 +205,7 @@ def test_out_of_reach_agrees_with_numpy(name, compiled):
         assert not valid[200:400].any()  # 10 m away: nothing
     if valid.any():
         again = fk_reference(rows, solutions[valid])
-        assert np.abs(again - np.repeat(far[:, None], valid.shape[1], axis=1)[valid]).max() < 1e-9
+        expected = np.repeat(far[:, None], valid.shape[1], axis=1)[valid]
+        if name in POSITION_ONLY:
+            again, expected = again[:, :3, 3], expected[:, :3, 3]
+        assert np.abs(again - expected).max() < 1e-9
