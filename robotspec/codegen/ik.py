@@ -45,8 +45,10 @@ robotspec.codegen.straightline.ExpressionPrinter, the printer of every generated
 function, collected on the values that depend on no sign (so that products over
 several branches come last), with one sympy CSE pass per step; written here are only
 the glue lines: the clamped square roots, atan2, the guards and the validity flags.
-NumPy works through the batch in blocks of CHUNK poses and releases each array after
-its last use (``del``), so that the memory of one is that of the next.
+NumPy works through the batch in blocks of CHUNK poses, each block's branches in one
+buffer (reused from block to block) then copied into the (N, k, n) result, and releases
+each array after its last use (``del``), so that the memory of one is that of the next:
+fresh memory, not arithmetic, was most of the time (bench/README.md).
 """
 
 from __future__ import annotations
@@ -65,8 +67,8 @@ from robotspec.ik.closed_form import ClosedForm, Definition, Step
 
 TOLERANCE = 1e-10
 """A discriminant counts as >= 0 down to -TOLERANCE times the squared size of its terms."""
-CHUNK = 8192
-"""NumPy: poses per block, so that a block's arrays stay in the cache (bench/bench_ik.py)."""
+CHUNK = 4096
+"""NumPy: poses per block, so that a block's arrays stay small and in the cache (bench/bench_ik.py)."""
 
 
 @dataclass(frozen=True)
@@ -633,14 +635,17 @@ def numpy_source(form: ClosedForm, base, tool, header: bool = True) -> str:
             "    T = T.reshape(-1, 4, 4)",
             "    N = T.shape[0]",
             "    Tc = np.ascontiguousarray(np.moveaxis(T, 0, -1))",
-            f"    Q = np.empty({(2,) * m!r} + ({n}, N))",
-            f"    V = np.empty({(2,) * m!r} + (N,), dtype=bool)",
-            "    with np.errstate(invalid='ignore', divide='ignore', over='ignore'):",
-            "        for start in range(0, N, CHUNK):",
-            "            _block(Tc[..., start:start + CHUNK], Q[..., start:start + CHUNK], V[..., start:start + CHUNK])",
-            "    V &= np.isfinite(Q).all(axis=-2)",
-            f"    q = np.ascontiguousarray(np.moveaxis(Q.reshape({k}, {n}, N), -1, 0))",
-            f"    valid = np.ascontiguousarray(np.moveaxis(V.reshape({k}, N), -1, 0))",
+            f"    q = np.empty((N, {k}, {n}))",
+            f"    valid = np.empty((N, {k}), dtype=bool)",
+            f"    Q = np.empty({(2,) * m!r} + ({n}, min(N, CHUNK)))",
+            f"    V = np.empty({(2,) * m!r} + (min(N, CHUNK),), dtype=bool)",
+            "    for start in range(0, N, CHUNK):",
+            "        size = min(CHUNK, N - start)",
+            "        with np.errstate(invalid='ignore', divide='ignore', over='ignore'):",
+            "            _block(Tc[..., start:start + size], Q[..., :size], V[..., :size])",
+            "        V[..., :size] &= np.isfinite(Q[..., :size]).all(axis=-2)",
+            f"        q[start:start + size] = np.moveaxis(Q[..., :size].reshape({k}, {n}, size), -1, 0)",
+            f"        valid[start:start + size] = V[..., :size].reshape({k}, size).T",
             "    if single:", "        return q[0], valid[0]", "    return q, valid", "", "",
             "def _block(Tc, Q, V):",
             '    """Q[..., j, :] = coordinate j of every branch, V its validity, for the poses Tc[r, c, :]."""']
