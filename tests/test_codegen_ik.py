@@ -15,9 +15,8 @@ compiled with cc -std=c99 -O2 -Wall -Wextra -Werror (skipped without cc):
   Euler-angle identity, independent of the generator);
 - next to the wrist singularity (q5 = 1e-6, 1e-3) and at the pose of q = 0 rounded (the
   rotation's entries exactly 0 and 1) every solution is valid and reproduces the pose, and
-  q4 + q6 is that of the configuration. At q5 = 0 of a generic arm configuration the
-  closed form's q6 is not determined (every pair it keeps degenerates there): an xfail,
-  strict, until robotspec.ik.closed_form keeps a pair that does not;
+  q4 + q6 is that of the configuration; at q5 = 0 of a generic arm configuration too (q4
+  free, q6 from a pair with a constant determinant);
 - out of reach (10 m away) and with a NaN in the pose no branch is valid, in C as in NumPy.
 """
 
@@ -174,10 +173,10 @@ def test_puma_next_to_and_at_an_exact_wrist_singularity(lang, compiled):
             assert abs(math.remainder(s[3] + s[5] - q[i, 3] - q[i, 5], 2 * PI)) < 1e-6
 
 
-@pytest.mark.xfail(strict=True, reason="the closed form keeps three pairs for q6 whose determinants "
-                   "(-s5 m31, -s5 m32, m11 m32 - m12 m31) all vanish at q5 = 0: q6 is not determined there")
 @pytest.mark.parametrize("lang", ["c", "numpy"])
 def test_puma_at_the_wrist_singularity(lang, compiled):
+    """At q5 = 0 exactly q4 is free (set to 0) and q6 comes from (R_3^5)^T R_3^6 = R_5^6, whose
+    pair has the constant determinant -1: every solution still reproduces the pose."""
     rows = ROBOTS["puma560"][2]
     ik = compiled("puma560") if lang == "c" else generated_ik("puma560")["ik"]
     poses = wrist_poses([[0.4, 0.9, -1.2, 0.7, 0.0, -0.2]])

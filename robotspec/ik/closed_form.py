@@ -20,7 +20,8 @@ still unknown, take (in this order of preference):
   S = a1 e2 - a2 e1, C = e1 b2 - e2 b1 (Cramer: sin q = S/D, cos q = C/D; D multiplies
   both arguments, D^2 > 0, so no division), S, C, D reduced modulo c^2 + s^2 = 1;
   degenerate where D = 0. Up to three such pairs whose determinants are not proportional
-  are kept; an evaluation uses the one with the largest |D|;
+  are kept (a constant D, which never degenerates, alone); an evaluation combines them
+  weighted by D^2 (robotspec.codegen.ik);
 - a prismatic variable in a linear equation a d + e = 0: d = -e/a;
 - one equation a c + b s = e: q = atan2(b, a) +/- atan2(sqrt(a^2 + b^2 - e^2), e), two
   branches, real where a^2 + b^2 >= e^2, the variable free where a = b = 0;
@@ -98,10 +99,10 @@ class Step:
 
     ``kind`` is "pair" (``options``: each (S, C, D) of two equations a1 c + b1 s = e1,
     a2 c + b2 s = e2 by Cramer's rule, S = a1 e2 - a2 e1, C = e1 b2 - e2 b1,
-    D = a1 b2 - a2 b1, so sin q = S/D, cos q = C/D; an evaluation takes the one with
-    the largest |D|), "single"
+    D = a1 b2 - a2 b1, so sin q = S/D, cos q = C/D; an evaluation combines them weighted
+    by D^2), "single"
     (``coefficients`` (a, b, e) of a c + b s = e, two branches), "linear" (``options``:
-    each (a, e) of a d + e = 0, the largest |a| taken) or "quadratic" ((a, b, e) of
+    each (a, e) of a d + e = 0, combined weighted by a^2) or "quadratic" ((a, b, e) of
     a d^2 + b d + e = 0, two branches). ``sign`` is the branch symbol (+1 or -1) of a two-branch step, ``role``
     names the branches ("shoulder", "elbow", "wrist", "reach"). ``equations`` are labels
     of the equations used (``"H_1^3[2,3]"``, ``"|H_0^3 p|^2"``).
@@ -151,6 +152,8 @@ class Step:
         """Expressions whose simultaneous vanishing makes the formula lose the variable
         (a pair: every kept determinant; single: a and b; linear and quadratic: a)."""
         if self.kind == "pair":
+            if any(d.is_number and d != 0 for _, _, d in self.options):
+                return ()       # a constant determinant: the formula never loses the variable
             return tuple(d for _, _, d in self.options)
         if self.kind == "single":
             return self.coefficients[:2]
@@ -429,7 +432,8 @@ class _Search:
     def _pairs(self, found) -> list:
         """Pairs of single equations in one angle with a determinant that is not zero at the
         consistent points, kept by :meth:`_diverse`."""
-        found = sorted(found, key=lambda item: (item[0], item[1]))[:20]
+        found = sorted(found, key=lambda item: (not (item[2][0].is_ground and item[2][1].is_ground), item[0],
+                                                item[1]))[:20]   # constant a, b first: their pairs' D is constant
         pairs = []
         for (s1, l1, f1), (s2, l2, f2) in itertools.combinations(found, 2):
             (a1, b1, e1), (a2, b2, e2) = f1, f2
@@ -440,11 +444,12 @@ class _Search:
         return self._diverse(pairs)
 
     def _diverse(self, options) -> list:
-        """Up to PAIR_CANDIDATES of (size, formula, labels, determinant), simplest first: the
-        simplest, then each next one whose determinant does not share every trigonometric
-        factor of those kept (so that where one degenerates another may not), never two
-        with proportional determinants."""
-        options = sorted(options, key=lambda item: (item[0], item[2]))
+        """Up to PAIR_CANDIDATES of (size, formula, labels, determinant), simplest first: a
+        constant determinant (it never degenerates: the PUMA's q6 from (R_3^5)^T R_3^6 = R_5^6,
+        valid at q5 = 0 too) alone, else the simplest, then each next one whose determinant
+        does not share every trigonometric factor of those kept (so that where one degenerates
+        another may not), never two with proportional determinants."""
+        options = sorted(options, key=lambda item: (not item[3].is_ground, item[0], item[2]))   # D = const first
         kept, common = [], None
         for size, formula, labels, det in options:
             if any(det * other.LC == other * det.LC for *_, other in kept):

@@ -94,9 +94,9 @@ def _step_lines(step: Step, index: int, show: _Show) -> list[str]:
         lines.append(f"{index}. {q} from two equations a cos {q} + b sin {q} = e ({source})")
         lines.append(f"     {q} = atan2(S D, C D)   S = {show(s)},  C = {show(c)},  D = {show(d)}")
         if len(step.options) > 1:
-            lines.append(f"     {len(step.options) - 1} more such pair(s), used where |D| is larger: "
+            lines.append(f"     {len(step.options) - 1} more such pair(s), all combined weighted by D^2: "
                          + "; ".join(f"D = {show(o[2])}" for o in step.options[1:]))
-        lines.append("     degenerates where every D = 0")
+        lines.append("     degenerates where every D = 0" if step.degenerate else "     never degenerates (D is constant)")
     elif step.kind == "single":
         a, b, e = step.coefficients
         plus, minus = WORDS.get(step.role, ("+", "-"))
@@ -111,7 +111,7 @@ def _step_lines(step: Step, index: int, show: _Show) -> list[str]:
         lines.append(f"{index}. {q} from a {q} + e = 0 ({source})")
         lines.append(f"     {q} = -e/a   a = {show(a)},  e = {show(e)}")
         if len(step.options) > 1:
-            lines.append(f"     {len(step.options) - 1} more such equation(s), used where |a| is larger")
+            lines.append(f"     {len(step.options) - 1} more such equation(s), all combined weighted by a^2")
     else:
         a, b, e = step.coefficients
         plus, minus = WORDS.get(step.role, ("+", "-"))
