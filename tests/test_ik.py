@@ -425,3 +425,26 @@ def test_text_numbers_without_rounding_noise():
             scale = max(1.0, max(abs(v) for v in values))
             printed = [float(part.split("=")[1].strip(" ,\\")) for part in line.split("]")[1].split(",")]
             assert printed == [0.0 if abs(v) <= 1e-13 * scale else v for v in values]
+
+
+def test_ur5_derivation_names_its_wrist_singular_families():
+    """ik without a target: at q5 = 0 and pi the UR5's q6 step degenerates and the orientation
+    fixes only q2 + q3 + q4 +- q6; checked here with the typed DH rows: moving q6 against each of
+    q2, q3, q4 at q5 = 0 (pi) leaves R_0^6 as it is, moving q6 alone does not."""
+    code, out = run("ik", ROOT / "specs/ur5.yaml", "--format", "json")
+    assert code == 0
+    families = json.loads(out)["families"]
+    assert [(f["at"]["q5"], f["fixed"]) for f in families] == [(0, "q2 + q3 + q4 + q6"),
+                                                               (pytest.approx(PI), "q2 + q3 + q4 - q6")]
+    rows = ROBOTS["ur5"][2]
+    q = np.array([0.4, -1.1, 0.8, 0.3, 0.0, -0.6])
+    for q5, sign in ((0.0, 1), (PI, -1)):
+        q[4] = q5
+        still = fk_reference(rows, q)[0][:3, :3]
+        for k in (1, 2, 3):
+            step = np.zeros(6)
+            step[5], step[k] = 0.3, -0.3 * sign
+            assert np.abs(fk_reference(rows, q + step)[0][:3, :3] - still).max() < 1e-12
+        alone = np.zeros(6)
+        alone[5] = 0.3
+        assert np.abs(fk_reference(rows, q + alone)[0][:3, :3] - still).max() > 1e-3

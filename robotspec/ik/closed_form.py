@@ -50,12 +50,13 @@ import random
 from collections.abc import Mapping
 from dataclasses import dataclass
 
+import numpy as np
 import sympy
 
 from sympy.polys.rings import PolyRing
 from sympy.simplify.fu import TR10i
 
-from robotspec.algebra.factoring import TrigRing, factor_trig, normalized_angle
+from robotspec.algebra.factoring import TrigRing, factor_trig, normalized_angle, solve_for
 from robotspec.kinematics.model import angle_coordinates, link_transform
 from robotspec.spec.loader import Link, RobotSpec
 
@@ -658,7 +659,8 @@ def _derive(spec: RobotSpec, task: tuple[str, ...], values: Mapping | None = Non
     method = "wrist" if wrist.spherical and spec.n == 3 else "chain"
     equations = _split_equations(search, transforms, sympy.Matrix(target), "H", 0, angular, linear)
     steps, left = search.run(equations, coordinates, "orientation" if not linear else "pose", roles)
-    return result(method, steps, not left, "stuck" if left else None, left, target)
+    families = chain_families(transforms, steps, target, samples) if not left and angular else ()
+    return result(method, steps, not left, "stuck" if left else None, left, target, families=families)
 
 
 def _decoupled(spec, values, wrist, roles, transforms_of, result, samples) -> ClosedForm:
@@ -700,6 +702,74 @@ def _decoupled(spec, values, wrist, roles, transforms_of, result, samples) -> Cl
     order += steps
     return result("decoupled", order, not left, "stuck" if left else None, left, target,
                   families=wrist_families(hand_t, hand_q))
+
+
+def chain_families(transforms, steps, target, samples) -> list[tuple[sympy.Symbol, sympy.Expr, sympy.Expr]]:
+    """Where a pair step of a whole-chain solution loses its variable x for good: a
+    determinant's factor in one earlier joint q, solved (robotspec.algebra.factoring.solve_for),
+    at whose root every determinant of the step vanishes at a consistent pose (checked at a
+    sample configuration), and the one combination of x with other joints that R_0^n then
+    depends on (the UR5 at q5 = 0: joints 2, 3, 4, 6 parallel, only q2 + q3 + q4 + q6 fixed)."""
+    solved, out = [], []
+    for step in steps:
+        x = step.coordinate
+        if step.kind == "pair" and step.degenerate:
+            for d in step.degenerate:
+                if sympy.sympify(d).free_symbols & set(target):
+                    continue        # a factor in one joint alone comes from a determinant of the joints
+                try:
+                    factors = factor_trig(d).factors
+                except (ValueError, ArithmeticError):
+                    continue
+                for factor in factors:
+                    moving = factor.expr.free_symbols & set(solved)
+                    if len(moving) != 1 or factor.expr.free_symbols - moving:
+                        continue
+                    q = moving.pop()
+                    for root in solve_for(factor.expr, q) or []:
+                        root = normalized_angle(root)
+                        if not root.is_real or any(q == k and root == r for k, r, _ in out):
+                            continue
+                        combo = _degenerate_combination(transforms, steps, target, samples, step, q, root)
+                        if combo is not None:
+                            out.append((q, root, combo))
+        solved.append(x)
+    return out
+
+
+def _rotation_at(transforms, point) -> np.ndarray:
+    """R_0^n at ``point`` (numbers), the link transforms evaluated one by one and multiplied."""
+    product = np.eye(4)
+    for transform in transforms:
+        product = product @ np.array(_numeric(transform, point).tolist(), dtype=float)
+    return product[:3, :3]
+
+
+def _degenerate_combination(transforms, steps, target, samples, step, q, root):
+    """x + sum of +-y over the joints y that can move against step's variable x without turning
+    R_0^n, at q = root (numerically, at two sample configurations), when every determinant of
+    ``step`` vanishes at the pose of such a configuration; None otherwise."""
+    x = step.coordinate
+    point = {**samples[0], q: float(root)}
+    pose = _rotation_at(transforms, point)
+    at = {**point, **{target[r, c]: pose[r, c] for r in range(3) for c in range(3)}}
+    if any(abs(complex(sympy.sympify(d).xreplace(at).evalf())) > 1e-9 for d in step.degenerate):
+        return None
+    found = None
+    for sample in samples[:2]:
+        point = {**sample, q: float(root)}
+        still = _rotation_at(transforms, point)
+        signs = {}
+        for y in (s.coordinate for s in steps if s.coordinate not in (x, q)):
+            for sign in (1, -1):
+                turned = _rotation_at(transforms, {**point, x: point[x] + 0.3, y: point[y] - sign * 0.3})
+                if np.abs(turned - still).max() < 1e-9:
+                    signs[y] = sign
+        if not signs or (found is not None and signs != found):
+            return None
+        found = signs
+    combo = x + sum(sign * y for y, sign in found.items())
+    return -combo if sum(sign for sign in found.values()) < 0 else combo
 
 
 def wrist_families(transforms, coordinates) -> list[tuple[sympy.Symbol, sympy.Expr, sympy.Expr]]:

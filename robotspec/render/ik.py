@@ -149,7 +149,12 @@ def derivation_sections(form: ClosedForm, show: _Show) -> list[tuple[str, list[s
         index += 1
     sections.append(("evaluation", lines))
     sections.append(("branches", [f"{k}: {branch_name(form, signs)}" for k, signs in enumerate(form.branch_signs())]))
-    if form.families:
+    if form.families and form.method == "chain":
+        sections.append(("degenerate poses (robotspec singular)",
+                         [f"at {q.name} = {show(value)} the pose no longer fixes the joints one by one: only "
+                          f"{show(combo)} is fixed by the orientation (ik --target gives one solution per "
+                          "family, the family traced and named)" for q, value, combo in form.families]))
+    elif form.families:
         sections.append(("degenerate poses (wrist singularity, robotspec singular)",
                          [f"at {q.name} = {show(value)} the first and last wrist axes line up: only "
                           f"{show(combo)} is fixed by the pose (one solution per family is given, its first "
