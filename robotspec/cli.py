@@ -677,7 +677,8 @@ def excite(spec: SpecArgument,
            period: Annotated[float, typer.Option("--period", help="Period T of the trajectory, s.")] = 10.0,
            harmonics: Annotated[int, typer.Option("--harmonics", help="Harmonics L of the Fourier series.")] = 5,
            samples: Annotated[int, typer.Option("--samples", help="Samples over one period.")] = 100,
-           qd_max: Annotated[float, typer.Option("--qd-max", help="Velocity limit of every joint (rad/s or m/s).")] = 1.0,
+           qd_max: Annotated[float, typer.Option(
+               "--qd-max", help="Velocity limit of every joint (rad/s or m/s); a link's velocity_limit where lower.")] = 1.0,
            qdd_max: Annotated[float, typer.Option(
                "--qdd-max", help="Acceleration limit of every joint (rad/s^2 or m/s^2).")] = 2.0,
            iterations: Annotated[int, typer.Option("--iterations", help="Steps of the descent.")] = 80,

@@ -45,6 +45,10 @@ from robotspec.spec.loader import RobotSpec
 DEFAULT_STEPS = 101
 BLOCK_ROWS = 16384
 """Configurations evaluated per pass of :func:`evaluate` (and per progress report)."""
+MAX_CONFIGURATIONS = 1_000_000
+"""The most configurations one sweep evaluates and records (--steps, --samples): a bound on the
+work and memory a command line can ask for (a million steps of a 6-axis arm is about a minute
+and a recording of some hundred megabytes)."""
 LIMIT_TOLERANCE = 1e-9
 GENERIC_POINTS = 3
 """Random configurations at which the task Jacobian's rows are chosen by rank."""
@@ -136,6 +140,9 @@ def home(spec: RobotSpec, values: Mapping) -> np.ndarray:
 def _check_steps(steps: int, what: str = "--steps") -> None:
     if steps < 2:
         raise RobotspecError(f"{what} {steps}: a sweep needs at least 2 steps (they count both ends)")
+    if steps > MAX_CONFIGURATIONS:
+        raise RobotspecError(f"{what} {steps}: at most {MAX_CONFIGURATIONS:,} steps in one sweep; split it into "
+                             "several recordings")
 
 
 def joint_sweep(spec: RobotSpec, values: Mapping, joint: str, start=None, stop=None,
@@ -199,6 +206,9 @@ def sample_sweep(spec: RobotSpec, values: Mapping, samples: int, seed: int = 0) 
     """``samples`` configurations drawn uniformly within each coordinate's range (numpy PCG64, ``seed``)."""
     if samples < 1:
         raise RobotspecError(f"--samples {samples}: expected at least 1 sample")
+    if samples > MAX_CONFIGURATIONS:
+        raise RobotspecError(f"--samples {samples}: at most {MAX_CONFIGURATIONS:,} samples in one sweep; split it "
+                             "into several recordings (--seed)")
     if seed < 0:
         raise RobotspecError(f"--seed {seed}: expected a seed >= 0")
     ranges = coordinate_ranges(spec, values)

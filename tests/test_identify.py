@@ -179,3 +179,25 @@ def test_identify_text_view(cli, tmp_path):
     text = cli("identify", spec, data).stdout
     assert "condition number of the stacked regressor" in text and "relative std %" in text
     assert "residual RMS per joint: q1" in text
+
+
+def test_excite_keeps_each_link_velocity_limit_and_bounds_its_work(cli, tmp_path):
+    """A link's velocity_limit below --qd-max bounds that joint's speed; absurd sizes are errors, not hangs."""
+    spec = tmp_path / "rpr.yaml"
+    text = SPEC.replace("limits: [-2.5, 2.5]", "limits: [-2.5, 2.5]\n    velocity_limit: 0.3", 1)
+    assert text != SPEC
+    spec.write_text(text)
+    trajectory = tmp_path / "traj.csv"
+    result = cli("excite", spec, "-o", trajectory, "--samples", "80", "--iterations", "10", "--qd-max", "1.2")
+    assert result.status == 0, result.stderr
+    header, *rows = trajectory.read_text().splitlines()
+    names = header.split(",")
+    data = np.array([[float(x) for x in row.split(",")[:10]] for row in rows])
+    limited = [k for k, link in enumerate(loads_spec(text).links) if link.velocity_limit is not None]
+    assert limited
+    for k in range(3):
+        bound = 0.3 if k in limited else 1.2
+        assert np.abs(data[:, names.index(f"q{k + 1}_dot")]).max() <= bound + 1e-12
+    for option, value in (("--harmonics", "100000000"), ("--samples", "1000000000"), ("--iterations", "1000000000")):
+        refused = cli("excite", spec, "-o", trajectory, option, value)
+        assert refused.status == 2 and "at most" in refused.stderr and "Traceback" not in refused.stderr

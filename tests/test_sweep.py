@@ -522,3 +522,12 @@ def test_line_errors(cli, tmp_path, arguments, message):
     result = cli("sweep", SPECS / "planar-3r.yaml", *arguments, "-o", tmp_path / "x.rrd")
     assert result.status == 2 and message in result.stderr, result
     assert "Traceback" not in result.stderr and os.listdir(tmp_path) == []
+
+
+def test_sweep_sizes_are_bounded(cli, tmp_path):
+    """--steps and --samples beyond MAX_CONFIGURATIONS are located errors, before any work."""
+    out = tmp_path / "x.rrd"
+    for args in (("--samples", "99999999999"), ("--joint", "q1", "--steps", "1000001")):
+        result = cli("sweep", "specs/planar-3r.yaml", *args, "-o", out)
+        assert result.status == 2 and "at most 1,000,000" in result.stderr and "Traceback" not in result.stderr
+        assert not out.exists()

@@ -129,7 +129,7 @@ class TrigRing:
         symbols, radicals = set(), set()
         for p in reduced.values():
             symbols |= p.free_symbols
-            radicals |= {sympy.sympify(a) for a in p.atoms(se.Pow) if not a.free_symbols}
+            radicals |= {as_sympy(a) for a in p.atoms(se.Pow) if not a.free_symbols}
         cs = {g: a.value for a in algebra.angles for g in (a.c, a.s)}
         found = {cs[g] for g in symbols if g in cs}
         key = sympy.default_sort_key
@@ -168,7 +168,7 @@ class TrigRing:
             for base, power in powers.items():
                 monom[slots[base]] = power
             key = tuple(monom)
-            rep[key] = rep.get(key, 0) + sympy.sympify(number)
+            rep[key] = rep.get(key, 0) + as_sympy(number)
         rep = {m: v for m, v in rep.items() if v != 0}
         return sympy.Poly.from_dict(rep or {(0,) * len(gens): 0}, *gens, domain=self.domain)
 
@@ -401,7 +401,7 @@ def _ratio(ring: TrigRing, p: se.Basic, product: se.Basic) -> sympy.Expr:
     _, powers = next(iter(terms(product)))
 
     def coefficient(q):
-        return sympy.sympify(sum((n for n, other in terms(q) if other == powers), se.Integer(0)))
+        return as_sympy(sum((n for n, other in terms(q) if other == powers), se.Integer(0)))
 
     ratio = sympy.radsimp(coefficient(p) / coefficient(product))
     if se.expand(p - ring.algebra.convert(ratio) * product) != 0:

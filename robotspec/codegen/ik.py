@@ -64,6 +64,7 @@ from robotspec.codegen.escape import c_comment, c_identifier, python_text
 from robotspec.codegen.straightline import ExpressionPrinter
 from robotspec.kinematics.model import angle_coordinates
 from robotspec.ik.closed_form import ClosedForm, Definition, Step
+from robotspec.spec.expr import as_sympy
 
 TOLERANCE = 1e-10
 """A discriminant counts as >= 0 down to -TOLERANCE times the squared size of its terms."""
@@ -87,7 +88,7 @@ class IKProgram:
 def _parity(expr, parity: dict) -> int | None:
     """+1 or -1 when every term of ``expr`` changes sign alike under ``parity`` ({atom: -1}),
     0 for zero, None when the terms disagree (or a flipped atom sits inside another function)."""
-    expr = sympy.expand(sympy.sympify(expr))
+    expr = sympy.expand(as_sympy(expr))
     if expr == 0:
         return 0
     found = None
@@ -191,7 +192,7 @@ def _exprs(items):
     for item in items:
         exprs = item.exprs if isinstance(item, Definition) else \
             [e for option in item.options for e in option] + list(item.coefficients)
-        yield from (sympy.sympify(e) for e in exprs)
+        yield from (as_sympy(e) for e in exprs)
 
 
 def _atoms(form: ClosedForm, position: int) -> set:
@@ -248,7 +249,7 @@ class _Builder:
 
     def axes_of(self, expr) -> tuple[frozenset, bool]:
         axes, varying = frozenset(), False
-        for symbol in sympy.sympify(expr).free_symbols:
+        for symbol in as_sympy(expr).free_symbols:
             axes |= self.program.axes.get(symbol.name, frozenset())
             varying |= symbol.name in self.program.varying
         return axes, varying
@@ -269,7 +270,7 @@ class _Builder:
     def values(self, exprs, env: dict) -> list:
         """``exprs`` (symbols renamed by ``env``) as atoms: numbers and names kept, the rest
         assigned to new names, common subexpressions shared (one sympy CSE pass)."""
-        exprs = [self.grouped(sympy.sympify(e).xreplace(env)) for e in exprs]
+        exprs = [self.grouped(as_sympy(e).xreplace(env)) for e in exprs]
         replacements, reduced = sympy.cse(exprs, symbols=sympy.numbered_symbols("_cse"), optimizations=None)
         renamed: dict = {}
         for symbol, sub in replacements:
@@ -368,7 +369,7 @@ class _Builder:
     def guard(self, value, condition, otherwise) -> sympy.Symbol:
         """value, or ``otherwise`` (a number or a sign) where ``condition`` <= 0."""
         return self.add(_Line(self.name("c"), value, "guard", {"condition": condition,
-                                                              "otherwise": sympy.sympify(otherwise)}),
+                                                              "otherwise": as_sympy(otherwise)}),
                         (condition, otherwise))
 
     def root(self, disc) -> sympy.Symbol:
@@ -534,7 +535,7 @@ class _Printer:
         return name + "_" + "".join(str(assignment[i]) for i in sorted(axes))
 
     def c_text(self, expr, assignment: dict) -> str:
-        expr = sympy.sympify(expr)
+        expr = as_sympy(expr)
         names, signs = self.c_names(assignment)
         expr = expr.xreplace(signs)
         for symbol in expr.free_symbols:

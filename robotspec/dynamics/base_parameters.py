@@ -342,7 +342,7 @@ def check(spec: RobotSpec, base: BaseParameters, kernel, values: Mapping, seed: 
     point = {**{s: float(as_sympy(v)) for s, v in values.items() if as_sympy(v).is_number},
              **dict(zip(extra, drawn))}
     beta = {p.symbol: rng.uniform(-1, 1) for p in base.standard}
-    beta_b = np.array([float(sympy.sympify(p.definition).xreplace({**beta, **point})) for p in base.parameters])
+    beta_b = np.array([float(as_sympy(p.definition).xreplace({**beta, **point})) for p in base.parameters])
     full = Y @ np.array([beta[p.symbol] for p in base.standard])
     error = float(np.max(np.abs(Yb @ beta_b - full)) / max(1.0, float(np.max(np.abs(full)))))
     return BaseCheck(samples, numeric_rank(Y), len(base.parameters), error, tuple(s.name for s in extra))

@@ -71,9 +71,16 @@ class Excitation:
     evaluations: int
 
 
+MAX_HARMONICS = 100
+MAX_SAMPLES = 100_000
+MAX_ITERATIONS = 10_000
+"""Bounds on the work the command line can ask of :func:`excite` (each iteration evaluates Yb at every sample)."""
+
+
 def joint_limits(spec: RobotSpec, values, velocity: float, acceleration: float) -> Limits:
-    """The spec's position limits (default +-pi rad, +-0.5 m) for each coordinate that is a link's joint value."""
-    low, high = [], []
+    """The spec's position limits (default +-pi rad, +-0.5 m) for each coordinate that is a link's joint value,
+    and its speed bound: the link's ``velocity_limit`` when it has one and it is lower, else ``velocity``."""
+    low, high, speeds = [], [], []
     for index, q in enumerate(spec.coordinates):
         link = next((link for link in spec.links if link.joint_value.has(q)), None)
         kind = link.joint if link is not None else "revolute"
@@ -85,10 +92,16 @@ def joint_limits(spec: RobotSpec, values, velocity: float, acceleration: float) 
             lo, hi = float(bounds[0]), float(bounds[1])
         low.append(lo)
         high.append(hi)
+        speed = velocity
+        if link is not None and link.velocity_limit is not None and link.joint_value == q:
+            bound = link.velocity_limit.subs(values)
+            if not bound.is_number:
+                raise RobotspecError(f"the velocity limit of {q.name} needs numbers; give its parameters with --set")
+            speed = min(speed, float(bound)) if float(bound) > 0 else speed
+        speeds.append(speed)
     if velocity <= 0 or acceleration <= 0:
         raise RobotspecError("--qd-max and --qdd-max must be > 0")
-    n = spec.n
-    return Limits(np.array(low), np.array(high), np.full(n, velocity), np.full(n, acceleration))
+    return Limits(np.array(low), np.array(high), np.array(speeds), np.full(spec.n, acceleration))
 
 
 def fourier(a: np.ndarray, b: np.ndarray, q0: np.ndarray, period: float, time: np.ndarray):
@@ -125,6 +138,9 @@ def excite(result, values, limits: Limits, period: float = 10.0, harmonics: int 
     """A Fourier trajectory with a small condition number of the stacked Yb (module docstring)."""
     if period <= 0 or harmonics < 1 or samples < 2:
         raise RobotspecError("--period must be > 0, --harmonics >= 1 and --samples >= 2")
+    if harmonics > MAX_HARMONICS or samples > MAX_SAMPLES or not 0 <= iterations <= MAX_ITERATIONS:
+        raise RobotspecError(f"--harmonics at most {MAX_HARMONICS}, --samples at most {MAX_SAMPLES:,} and "
+                             f"--iterations at most {MAX_ITERATIONS:,} (got {harmonics}, {samples}, {iterations})")
     n = result.spec.n
     if samples * n <= len(result.base):
         raise RobotspecError(f"--samples {samples} gives {samples * n} equations for {len(result.base)} base "

@@ -59,6 +59,7 @@ from sympy.simplify.fu import TR10i
 from robotspec.algebra.factoring import TrigRing, factor_trig, normalized_angle, solve_for
 from robotspec.kinematics.model import angle_coordinates, link_transform
 from robotspec.spec.loader import Link, RobotSpec
+from robotspec.spec.expr import as_sympy
 
 PAIR_CANDIDATES = 3
 """Pairs of equations kept per angle solved from a pair (determinants not proportional)."""
@@ -669,7 +670,7 @@ def _decoupled(spec, values, wrist, roles, transforms_of, result, samples) -> Cl
     arm, hand = chain[:3], chain[3:]
     target = _target_symbols("r", 4)
     arm_t, hand_t = transforms_of(arm), transforms_of(hand)
-    c3 = sympy.Matrix([*[sympy.sympify(v).subs(values) for v in wrist.center], 1])
+    c3 = sympy.Matrix([*[as_sympy(v).subs(values) for v in wrist.center], 1])
     # the centre in frame 6: constant (it lies on all three wrist axes), so read it at q = 0
     zero = {q: 0 for q in wrist.coordinates}
     c6 = (_inverse(_product(hand_t, 0, 3).subs(zero)) * c3).applyfunc(sympy.nsimplify)
@@ -715,7 +716,7 @@ def chain_families(transforms, steps, target, samples) -> list[tuple[sympy.Symbo
         x = step.coordinate
         if step.kind == "pair" and step.degenerate:
             for d in step.degenerate:
-                if sympy.sympify(d).free_symbols & set(target):
+                if as_sympy(d).free_symbols & set(target):
                     continue        # a factor in one joint alone comes from a determinant of the joints
                 try:
                     factors = factor_trig(d).factors
@@ -753,7 +754,7 @@ def _degenerate_combination(transforms, steps, target, samples, step, q, root):
     point = {**samples[0], q: float(root)}
     pose = _rotation_at(transforms, point)
     at = {**point, **{target[r, c]: pose[r, c] for r in range(3) for c in range(3)}}
-    if any(abs(complex(sympy.sympify(d).xreplace(at).evalf())) > 1e-9 for d in step.degenerate):
+    if any(abs(complex(as_sympy(d).xreplace(at).evalf())) > 1e-9 for d in step.degenerate):
         return None
     found = None
     for sample in samples[:2]:

@@ -42,6 +42,7 @@ import sympy
 
 from robotspec.spec.errors import RobotspecError
 from robotspec.spec.loader import RobotSpec
+from robotspec.spec.expr import as_sympy
 
 ACCEPT = 1e-9
 """A solution reproduces the target to this (m and rad)."""
@@ -117,7 +118,7 @@ class Solver:
         from robotspec.sweep import compile_kinematics
 
         values = spec.parameter_values(overrides)
-        kinematic = set().union(*(sympy.sympify(e).free_symbols for link in spec.links
+        kinematic = set().union(*(as_sympy(e).free_symbols for link in spec.links
                                   for e in (link.a, link.alpha, link.d, link.theta)),
                                 spec.base.free_symbols, spec.tool.free_symbols)
         missing = [p.name for p in spec.parameters if p.symbol not in values and p.symbol in kinematic]
@@ -164,7 +165,7 @@ class Solver:
             if link.limits is None or link.joint_value != q and not (link.joint_value - q).is_number:
                 out.append(None)
                 continue
-            lo, hi = (float(sympy.sympify(v).xreplace(self.values)) for v in link.limits)
+            lo, hi = (float(as_sympy(v).xreplace(self.values)) for v in link.limits)
             out.append((lo, hi))
         return out
 
@@ -377,7 +378,7 @@ class Solver:
         rng = np.random.default_rng(0)
         rows = []
         for values in self.spec.configurations.values():
-            rows.append([float(sympy.sympify(v).xreplace(self.values)) for v in values])
+            rows.append([float(as_sympy(v).xreplace(self.values)) for v in values])
         for _ in range(SEEDS):
             row = []
             for limits, angle in zip(self.limits, self.angles):

@@ -24,6 +24,7 @@ from sympy.simplify.fu import TR10i
 from robotspec.kinematics.model import (axis_in_own_frame, axis_in_parent, joint_screw, jacobian, link_transform,
                                         screws)
 from robotspec.spec.loader import Link, RobotSpec
+from robotspec.spec.expr import as_sympy
 
 
 @dataclass(frozen=True)
@@ -80,7 +81,7 @@ def parallel_to_previous(spec: RobotSpec, link: Link) -> bool:
     parent = spec.links[link.parent - 1]
     own = sympy.Matrix(axis_in_parent(spec, link))
     previous = sympy.Matrix(axis_in_own_frame(spec, parent))
-    return all(sympy.sympify(x).equals(0) is not False for x in own.cross(previous))
+    return all(as_sympy(x).equals(0) is not False for x in own.cross(previous))
 
 
 def _rotates_about_z(transform: sympy.ImmutableMatrix) -> bool:

@@ -23,6 +23,7 @@ from robotspec.ik.solve import SEEDS
 from robotspec.render.common import (CONVENTION_TEXT, Abbreviations, header_lines, latex_sections, markdown_sections,
                                      to_json)
 from robotspec.render.numeric import number_text
+from robotspec.spec.expr import as_sympy
 
 REASONS = {
     "redundant": "the arm has more joints ({n}) than task directions ({dof}): the solutions form families, "
@@ -73,7 +74,7 @@ class _Show:
             else None
 
     def __call__(self, expr) -> str:
-        expr = sympy.sympify(expr).xreplace(self.plain)
+        expr = as_sympy(expr).xreplace(self.plain)
         if self.abbreviations is not None:
             expr = self.abbreviations(expr)
         if self.fmt == "latex":
@@ -166,7 +167,7 @@ def derivation_document(form: ClosedForm) -> dict:
     plain = _plain(form)
 
     def value(expr):
-        return json_value(sympy.sympify(expr).xreplace(plain))
+        return json_value(as_sympy(expr).xreplace(plain))
 
     steps = []
     order = []

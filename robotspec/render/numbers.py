@@ -14,6 +14,7 @@ from dataclasses import replace
 import sympy
 
 from robotspec.algebra.canonical import round_float
+from robotspec.spec.expr import as_sympy
 
 DIGITS = 17
 
@@ -21,7 +22,7 @@ DIGITS = 17
 def decimal(expr) -> sympy.Expr:
     """``expr`` with its numbers (radicals, pi, fractions, trig of numbers) as Floats rounded to the
     printed 12 significant digits; integers, and numbers that round to integers, are integers."""
-    expr = sympy.sympify(expr)
+    expr = as_sympy(expr)
     if expr.is_Integer:
         return expr
     value = expr.evalf(DIGITS)
@@ -50,7 +51,6 @@ def decimal_jacobian(result):
 def decimal_printer(json: bool, latex: bool):
     """show(expr) for results evaluated at a configuration: a number (JSON) or the decimal text/LaTeX."""
     from robotspec.algebra.canonical import expression_text, json_value
-    from robotspec.spec.expr import as_sympy
 
     def show(expr):
         value = decimal(as_sympy(expr))

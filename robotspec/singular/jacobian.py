@@ -26,6 +26,7 @@ from robotspec.kinematics.forward import compact, forward_kinematics, geometric_
 from robotspec.singular.analysis import (ROWS, SEED, ReferencePoint, generic_configuration, end_effector_point, exact_spec,
                           link_point, spherical_wrist, task_rows)
 from robotspec.spec.loader import RobotSpec
+from robotspec.spec.expr import as_sympy
 
 
 @dataclass(frozen=True)
@@ -94,8 +95,8 @@ def numeric_point_jacobian(spec: RobotSpec, point: str, values: Mapping, at: Map
 
 
 def _coordinates(spec: RobotSpec, values: Mapping, at: Mapping) -> list[float]:
-    numbers = {symbol: sympy.sympify(value) for symbol, value in values.items()}
-    return [float(sympy.N(sympy.sympify(at[q]).xreplace(numbers), 17)) for q in spec.coordinates]
+    numbers = {symbol: as_sympy(value) for symbol, value in values.items()}
+    return [float(sympy.N(as_sympy(at[q]).xreplace(numbers), 17)) for q in spec.coordinates]
 
 
 def _evaluate(chain, where: ReferencePoint, values: Mapping, configurations) -> tuple[np.ndarray, np.ndarray]:
@@ -115,7 +116,7 @@ def jacobian_measures(spec: RobotSpec, point: str, values: Mapping, at: Mapping)
     from robotspec.codegen.pointwise import chain_kernel, known_values
 
     if known_values(spec, values, at) is None:
-        free = set().union(*(sympy.sympify(e).free_symbols for link in spec.links
+        free = set().union(*(as_sympy(e).free_symbols for link in spec.links
                              for e in (link.a, link.alpha, link.d, link.theta)), spec.base.free_symbols,
                            spec.tool.free_symbols) - set(spec.coordinates) - set(values)
         names = ", ".join(sorted(str(s) for s in free)) or "the configuration"
