@@ -183,6 +183,17 @@ class TrigRing:
             total += term
         return se.expand(total)
 
+    def generators(self, x: sympy.Symbol) -> tuple[se.Symbol, ...]:
+        """The reduced forms' symbols standing for ``x``: (c_x, s_x) for an angle, (x,) for another."""
+        if x in self.angles:
+            return self._cs[self.angles.index(x)]
+        return (self._others[self.others.index(x)],)
+
+    def trig_expression(self, p: se.Basic) -> sympy.Expr:
+        """A reduced form back in cos and sin of the angles and the original symbols, expanded
+        (no recombination: :meth:`expression` recombines sums of angles)."""
+        return sympy.expand(self.poly(p).as_expr().xreplace(self._back))
+
     def size(self, p: se.Basic) -> int:
         """The number of terms of ``p`` as a polynomial over the ring's field."""
         return len(self.poly(p).terms())

@@ -51,12 +51,13 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
+import symengine as se
 import sympy
 
-from sympy.polys.rings import PolyRing
 from sympy.simplify.fu import TR10i
 
 from robotspec.algebra.factoring import TrigRing, factor_trig, normalized_angle, solve_for
+from robotspec.algebra.trig import terms
 from robotspec.kinematics.model import angle_coordinates, link_transform
 from robotspec.spec.loader import Link, RobotSpec
 from robotspec.spec.expr import as_sympy
@@ -231,44 +232,42 @@ def _product(transforms, i: int, j: int) -> sympy.Matrix:
 @dataclass
 class _Equation:
     label: str
-    poly: object  # a PolyElement of the search's ring, reduced
+    poly: object  # a reduced form (robotspec.algebra.trig, symengine)
 
 
 class _Search:
     """The one-unknown search over reduced polynomial equations (module docstring).
 
-    Coefficients stay sparse ring elements (sympy.polys.rings) until a step is chosen.
+    Elements are reduced forms of robotspec.algebra.trig (symengine expressions in the
+    c_k, s_k of the angles and the other symbols, s_k^2 rewritten as 1 - c_k^2): the one
+    normal form of the package, through the search's :class:`TrigRing`.
     """
 
     def __init__(self, spec: RobotSpec, ring: TrigRing, points: list[Mapping]):
         self.spec = spec
         self.ring = ring
-        self.pring = PolyRing(ring.gens, ring.domain)
+        self.zero, self.one = se.Integer(0), se.Integer(1)
+        self.angle_slots = {x: ring.generators(x) for x in ring.angles}
+        self.other_slots = {x: ring.generators(x) for x in ring.others}
         self.points = [self._point(p) for p in points]
         self.factor_cache: dict = {}
-        self.angle_slots = {x: 2 * i for i, x in enumerate(ring.angles)}
-        self.other_slots = {x: 2 * len(ring.angles) + i for i, x in enumerate(ring.others)}
-        self.back = {}
-        for x, slot in self.angle_slots.items():
-            self.back[ring.gens[slot]] = sympy.cos(x)
-            self.back[ring.gens[slot + 1]] = sympy.sin(x)
 
-    def _point(self, values: Mapping) -> list[float]:
-        """The ring's generators at one consistent numeric point (coordinates, target, parameters)."""
-        out = []
-        for x in self.ring.angles:
-            out += [math.cos(values[x]), math.sin(values[x])]
-        return out + [float(values[g]) for g in self.ring.others]
+    def _point(self, values: Mapping) -> dict:
+        """The ring's symbols at one consistent numeric point (coordinates, target, parameters)."""
+        out = {}
+        for x, (c, s) in self.angle_slots.items():
+            out[c], out[s] = math.cos(values[x]), math.sin(values[x])
+        for x, (g,) in self.other_slots.items():
+            out[g] = float(values[x])
+        return out
 
     def value(self, element, point) -> tuple[float, float]:
         """(value, magnitude: the sum of the terms' absolute values) of ``element`` at ``point``."""
         total = scale = 0.0
-        to_sympy = self.ring.domain.to_sympy
-        for monom, coeff in element.items():
-            term = float(to_sympy(coeff))
-            for k, e in enumerate(monom):
-                if e:
-                    term *= point[k] ** e
+        for number, powers in terms(element):
+            term = float(number)
+            for base, power in powers.items():
+                term *= point[base] ** power
             total += term
             scale += abs(term)
         return total, scale
@@ -283,45 +282,23 @@ class _Search:
                 return False
         return True
 
-    def element(self, poly: sympy.Poly):
-        return self.pring.from_dict(dict(poly.as_dict(native=True)))
-
     def reduce(self, element):
-        """Normal form modulo c^2 + s^2 - 1: s^k (k >= 2) -> s^(k mod 2) (1 - c^2)^(k // 2)
-        (the rule of robotspec.algebra.trig.TrigAlgebra.reduce, in the sparse ring)."""
-        k = len(self.ring.angles)
-        if not any(monom[2 * i + 1] >= 2 for monom in element.itermonoms() for i in range(k)):
-            return element
-        gens = self.pring.gens
-        total = self.pring.zero
-        for monom, coeff in element.items():
-            base = list(monom)
-            factor = self.pring.one
-            for i in range(k):
-                power = base[2 * i + 1]
-                if power >= 2:
-                    base[2 * i + 1] = power % 2
-                    factor = factor * (1 - gens[2 * i] ** 2) ** (power // 2)
-            total += self.pring({tuple(base): coeff}) * factor
-        return total
+        """The normal form (robotspec.algebra.trig.TrigAlgebra.reduce)."""
+        return self.ring.reduce(element)
 
     def matrix(self, matrix) -> list[list]:
-        """A sympy matrix's entries as reduced ring elements."""
-        return [[self.element(self.ring.poly(self.ring.polynomial(matrix[r, col]))) for col in range(matrix.shape[1])]
+        """A sympy matrix's entries as reduced forms."""
+        return [[self.ring.polynomial(matrix[r, col]) for col in range(matrix.shape[1])]
                 for r in range(matrix.shape[0])]
 
     def multiply(self, a: list[list], b: list[list]) -> list[list]:
-        """The reduced product of two matrices of ring elements."""
-        zero = self.pring.zero
+        """The reduced product of two matrices of reduced forms."""
         out = []
         for row in a:
             out.append([])
             for col in range(len(b[0])):
-                total = zero
-                for k, x in enumerate(row):
-                    if x and b[k][col]:
-                        total += x * b[k][col]
-                out[-1].append(self.reduce(total))
+                products = [x * b[k][col] for k, x in enumerate(row) if x != 0 and b[k][col] != 0]
+                out[-1].append(self.reduce(se.Add(*products)) if products else self.zero)
         return out
 
     def invert(self, h: list[list]) -> list[list]:
@@ -335,42 +312,67 @@ class _Search:
         """The trigonometric factors of a determinant (cached; large ones count as one factor)."""
         expr = self.expr(det)
         if expr not in self.factor_cache:
-            self.factor_cache[expr] = _factors(expr) if len(det) <= FACTOR_TERMS else frozenset({expr})
+            self.factor_cache[expr] = _factors(expr) if self.size(det) <= FACTOR_TERMS else frozenset({expr})
         return self.factor_cache[expr]
 
-    def make(self, label: str, element) -> _Equation | None:
-        return _Equation(label, element) if element else None
+    @staticmethod
+    def size(element) -> int:
+        """The number of terms of a reduced form."""
+        if element == 0:
+            return 0
+        return len(element.args) if isinstance(element, se.Add) else 1
 
-    def slots(self, x: sympy.Symbol) -> tuple[int, ...]:
-        return (self.angle_slots[x], self.angle_slots[x] + 1) if x in self.angle_slots else (self.other_slots[x],)
+    @staticmethod
+    def ground(element) -> bool:
+        """A constant (no symbol)."""
+        return not element.free_symbols
+
+    @staticmethod
+    def proportional(a, b) -> bool:
+        """a = k b for a number k (the same monomials, in the same ratio)."""
+        ta = {tuple(sorted(p.items(), key=str)): n for n, p in terms(a)}
+        tb = {tuple(sorted(p.items(), key=str)): n for n, p in terms(b)}
+        if not ta or ta.keys() != tb.keys():
+            return False
+        key = next(iter(ta))
+        return all(se.expand(ta[m] * tb[key] - tb[m] * ta[key]) == 0 for m in ta)
+
+    def make(self, label: str, element) -> _Equation | None:
+        return _Equation(label, element) if element != 0 else None
+
+    def slots(self, x: sympy.Symbol) -> tuple:
+        return self.angle_slots[x] if x in self.angle_slots else self.other_slots[x]
 
     def unknowns_of(self, element, unknowns) -> list[sympy.Symbol]:
-        degrees = [max((m[k] for m in element.itermonoms()), default=0) for k in range(len(self.ring.gens))]
-        return [x for x in unknowns if any(degrees[k] for k in self.slots(x))]
+        free = element.free_symbols
+        return [x for x in unknowns if free & set(self.slots(x))]
 
     def expr(self, element) -> sympy.Expr:
-        """A ring element back as an expression in cos and sin of the angles."""
-        if not element:
+        """A reduced form back as an expression in cos and sin of the angles."""
+        if element == 0:
             return sympy.Integer(0)
-        return sympy.expand(element.as_expr().xreplace(self.back))
+        return self.ring.trig_expression(element)
 
     def split(self, element, x: sympy.Symbol) -> dict | None:
-        """{degree pattern: coefficient element} of ``element`` in x, or None when of the wrong shape.
+        """{degree pattern: coefficient (reduced form)} of ``element`` in x, or None when of the
+        wrong shape.
 
         An angle: patterns (1, 0) c, (0, 1) s, (0, 0) 1, total degree <= 1.
         A prismatic variable: patterns 0, 1, 2 (degree <= 2).
         """
-        parts: dict = {}
         slots = self.slots(x)
-        for monom, coeff in element.items():
-            key = tuple(monom[k] for k in slots)
+        parts: dict = {}
+        for number, powers in terms(element):
+            key = tuple(powers.get(g, 0) for g in slots)
             if sum(key) > (1 if len(slots) == 2 else 2):
                 return None
-            rest = list(monom)
-            for k in slots:
-                rest[k] = 0
-            parts.setdefault(key if len(slots) == 2 else key[0], {})[tuple(rest)] = coeff
-        return {key: self.pring.from_dict(value) for key, value in parts.items()}
+            rest = number
+            for base, power in powers.items():
+                if base not in slots:
+                    rest = rest * base ** power
+            k = key if len(slots) == 2 else key[0]
+            parts[k] = parts.get(k, self.zero) + rest
+        return parts
 
     def run(self, equations: list[_Equation], unknowns: list[sympy.Symbol], subproblem: str,
             roles: Mapping[sympy.Symbol, str]) -> tuple[list[Step], list[sympy.Symbol]]:
@@ -391,7 +393,7 @@ class _Search:
         return steps, unknowns
 
     def _best(self, equations, unknowns):
-        zero = self.pring.zero
+        zero = self.zero
         singles: dict = {}
         linears: dict = {}
         candidates = []
@@ -403,7 +405,7 @@ class _Search:
             parts = self.split(eq.poly, x)
             if parts is None:
                 continue
-            size = len(eq.poly)
+            size = self.size(eq.poly)
             if x in self.angle_slots:
                 a, b, e = parts.get((1, 0), zero), parts.get((0, 1), zero), -parts.get((0, 0), zero)
                 if not self.generic(a, b):
@@ -434,15 +436,15 @@ class _Search:
     def _pairs(self, found) -> list:
         """Pairs of single equations in one angle with a determinant that is not zero at the
         consistent points, kept by :meth:`_diverse`."""
-        found = sorted(found, key=lambda item: (not (item[2][0].is_ground and item[2][1].is_ground), item[0],
+        found = sorted(found, key=lambda item: (not (self.ground(item[2][0]) and self.ground(item[2][1])), item[0],
                                                 item[1]))[:20]   # constant a, b first: their pairs' D is constant
         pairs = []
         for (s1, l1, f1), (s2, l2, f2) in itertools.combinations(found, 2):
             (a1, b1, e1), (a2, b2, e2) = f1, f2
             det = self.reduce(a1 * b2 - a2 * b1)
-            if det and self.generic(det):
+            if det != 0 and self.generic(det):
                 sine, cosine = self.reduce(a1 * e2 - a2 * e1), self.reduce(e1 * b2 - e2 * b1)
-                pairs.append((len(sine) + len(cosine) + len(det), (sine, cosine, det), (l1, l2), det))
+                pairs.append((self.size(sine) + self.size(cosine) + self.size(det), (sine, cosine, det), (l1, l2), det))
         return self._diverse(pairs)
 
     def _diverse(self, options) -> list:
@@ -451,10 +453,10 @@ class _Search:
         valid at q5 = 0 too) alone, else the simplest, then each next one whose determinant
         does not share every trigonometric factor of those kept (so that where one degenerates
         another may not), never two with proportional determinants."""
-        options = sorted(options, key=lambda item: (not item[3].is_ground, item[0], item[2]))   # D = const first
+        options = sorted(options, key=lambda item: (not self.ground(item[3]), item[0], item[2]))   # D = const first
         kept, common = [], None
         for size, formula, labels, det in options:
-            if any(det * other.LC == other * det.LC for *_, other in kept):
+            if any(self.proportional(det, other) for *_, other in kept):
                 continue
             factors = self.factors(det)
             if common is not None and common & factors == common:
@@ -483,11 +485,11 @@ def _chain_products(search: _Search, transforms):
 def _split_equations(search: _Search, transforms, target: sympy.Matrix, name: str, offset: int,
                      rotation: bool, position: bool) -> list[_Equation]:
     """The equations (A_1..A_i)^-1 T (A_j+1..A_m)^-1 = A_i+1..A_j (module docstring), i < SPLITS
-    and j > m - SPLITS, computed in the sparse ring."""
+    and j > m - SPLITS, computed on reduced forms."""
     m = len(transforms)
     forward, inverses = _chain_products(search, transforms)
     t = search.matrix(target)
-    one = [[search.pring.one if r == c else search.pring.zero for c in range(4)] for r in range(4)]
+    one = [[search.one if r == c else search.zero for c in range(4)] for r in range(4)]
     entries = ([(r, c) for r in range(3) for c in range(3)] if rotation else []) + \
               ([(r, 3) for r in range(3)] if position else [])
     equations = []
@@ -513,7 +515,7 @@ def _split_equations(search: _Search, transforms, target: sympy.Matrix, name: st
                 if eq is not None:
                     equations.append(eq)
             if position:
-                norm = sum((lhs[r][3] ** 2 - rhs[r][3] ** 2 for r in range(3)), search.pring.zero)
+                norm = sum((lhs[r][3] ** 2 - rhs[r][3] ** 2 for r in range(3)), search.zero)
                 eq = search.make(f"|{label} p|^2", search.reduce(norm))
                 if eq is not None:
                     equations.append(eq)
@@ -538,7 +540,7 @@ def _point_equations(search: _Search, transforms, point, target_point, offset: i
             eq = search.make(f"{label} c[{r + 1}]", lhs[r][0] - rhs[r][0])
             if eq is not None:
                 equations.append(eq)
-        norm = sum((lhs[r][0] ** 2 - rhs[r][0] ** 2 for r in range(3)), search.pring.zero)
+        norm = sum((lhs[r][0] ** 2 - rhs[r][0] ** 2 for r in range(3)), search.zero)
         eq = search.make(f"|{label} c|^2", search.reduce(norm))
         if eq is not None:
             equations.append(eq)
