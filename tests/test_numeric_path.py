@@ -202,3 +202,20 @@ def test_numeric_route_documents_match_their_schemas(cli, tmp_path):
     document = json.loads(cli("dynamics", SPECS / "puma560.yaml", "--at", "0.1,0.2,0.3,0.4,0.5,0.6", "-f", "json").stdout)
     assert document["potential"] is None and document["form"].startswith("numbers:")
     assert isinstance(document["tau"][0], str) and "q1_ddot" in document["tau"][0]
+
+
+def test_numeric_dynamics_of_general_joints_with_a_parameter_in_an_origin(cli, tmp_path):
+    """A general joint's origin holding a parameter given by --set: the joint frames keep a fixed
+    transform, which the numeric route evaluates too (it used to fail with a traceback)."""
+    spec = tmp_path / "sym.yaml"
+    spec.write_text("robotspec: 1\nname: sym-general\nparameters: {l1: null, m1: null, m2: 2.0}\nlinks:\n"
+                    "  - {name: a, joint: revolute, origin: {xyz: [0, 0, l1]}, axis: [0, 1, 0], mass: m1, "
+                    "com: [l1/2, 0, 0]}\n"
+                    "  - {name: b, joint: revolute, origin: {xyz: [l1, 0.1, 0], rpy: [pi/2, 0, 0]}, axis: [0, 0, 1], "
+                    "mass: m2, com: [0.2, 0, 0]}\n")
+    args = ("dynamics", spec, "--at", "0.3,0.2", "--qd", "0.1,0.2", "--qdd", "0.3,0.4", "--set", "l1=0.5",
+            "--set", "m1=1", "--format", "json")
+    numeric, exact = cli(*args), cli(*args, "--exact")
+    assert numeric.status == 0 and exact.status == 0, numeric.stderr
+    tau = [json.loads(r.stdout)["tau"] for r in (numeric, exact)]
+    assert np.allclose(np.array(tau[0], dtype=float), np.array(tau[1], dtype=float), atol=1e-10)

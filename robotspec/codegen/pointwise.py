@@ -329,14 +329,15 @@ def numeric_dynamics(spec: RobotSpec, values: Mapping, at: Mapping, qd: Mapping 
 
 
 def _numeric_frame(frame, point: Mapping):
-    """A joint frame with every entry a float at the coordinates ``point``."""
+    """A joint frame with every entry a float at the coordinates ``point``
+    (robotspec.dynamics.newton_euler.numeric_geometry, then the inertial entries)."""
+    from robotspec.dynamics.newton_euler import numeric_geometry
+
     def number(e):
         return float(sympy.N(as_sympy(e).xreplace(point), 17))
 
-    return replace(frame, alpha=number(frame.alpha), a=number(frame.a), theta=number(frame.theta),
-                   d=number(frame.d), rates=tuple(number(r) for r in frame.rates),
-                   body=tuple(number(e) for e in frame.body), motor=number(frame.motor),
-                   damping=number(frame.damping))
+    return replace(numeric_geometry(frame, point), body=tuple(number(e) for e in frame.body),
+                   motor=number(frame.motor), damping=number(frame.damping))
 
 
 def _stepped(frame, rates: np.ndarray):

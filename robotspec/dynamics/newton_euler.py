@@ -753,7 +753,7 @@ def drop_ineffective(frames: Sequence[JointFrame], gravity, coordinates, evaluat
         draws.append((point, qd, qdd))
     effective = {f.index: [False] * 10 for f in frames}
     for point, qd, qdd in draws:
-        numeric = [_numeric_frame(f, point) for f in frames]
+        numeric = [replace(numeric_geometry(f, point), motor=0.0, damping=0.0) for f in frames]
         g = [float(as_sympy(x).subs(point)) for x in gravity]
         for f in frames:
             for k in range(10):
@@ -772,14 +772,15 @@ def _fixed_entries(frame: JointFrame) -> tuple:
     return () if frame.fixed is None else (*(x for row in frame.fixed[0] for x in row), *frame.fixed[1])
 
 
-def _numeric_frame(frame: JointFrame, point: Mapping) -> JointFrame:
+def numeric_geometry(frame: JointFrame, point: Mapping) -> JointFrame:
+    """The joint frame with its geometry (alpha, a, theta, d, rates, the fixed transform) as floats
+    at ``point`` (symbols to numbers); its inertial entries, motor and damping as they are."""
     def number(e):
-        return float(as_sympy(e).subs(point))
+        return float(sympy.N(as_sympy(e).xreplace(point), 17))
     fixed = None if frame.fixed is None else (tuple(tuple(number(x) for x in row) for row in frame.fixed[0]),
                                               tuple(number(x) for x in frame.fixed[1]))
     return replace(frame, alpha=number(frame.alpha), a=number(frame.a), theta=number(frame.theta),
-                   d=number(frame.d), rates=tuple(number(r) for r in frame.rates), motor=0.0, damping=0.0,
-                   fixed=fixed)
+                   d=number(frame.d), rates=tuple(number(r) for r in frame.rates), fixed=fixed)
 
 
 # ----------------------------------------------------------------------------
