@@ -8,8 +8,9 @@ At seeded random configurations:
   languages), the sweep kernel, the numeric route of `jacobian --at`
   (robotspec.codegen.pointwise) and central differences of the generated fk (fourth
   order, so the difference error is ~1e-12);
-- D, C qd, g and tau from Euler-Lagrange (robotspec.dynamics.lagrange) and from the
-  generated Newton-Euler / CRBA code (NumPy and C);
+- D, C qd, g and tau from Euler-Lagrange (robotspec.dynamics.lagrange), from the
+  generated Newton-Euler / CRBA code (NumPy and C) and from the numeric route of
+  `dynamics --at` (robotspec.codegen.pointwise);
 - for the specs typed below (general joints, a base rotated in roll, pitch and yaw, a
   tool, prismatic joints, a tree, coordinates in alpha, in a mimic joint and in a general
   joint's origin, the coupled spec), the same against an independent oracle written here: frames by plain
@@ -34,7 +35,7 @@ from test_codegen import CLibrary, numpy_module, python_module
 from robotspec.codegen.generate import code_model
 from robotspec.dynamics.lagrange import equations_of_motion, numeric as lagrange_numeric
 from robotspec.kinematics.forward import forward_kinematics
-from robotspec.codegen.pointwise import chain_kernel, chain_state
+from robotspec.codegen.pointwise import chain_kernel, chain_state, numeric_dynamics, numeric_dynamics_supported
 from robotspec.singular.analysis import JacobianModel, end_effector_point
 from robotspec.singular.jacobian import numeric_point_jacobian, point_jacobian
 from robotspec.spec.loader import load_spec
@@ -290,6 +291,7 @@ def test_every_route_agrees(path, tmp_path):
     command = point_jacobian(spec, "end_effector", values).matrix
     if dynamics:
         lagrange = lagrange_numeric(equations_of_motion(spec, values))
+        numeric_supported = numeric_dynamics_supported(spec) is None
     rng = np.random.default_rng(7)
     for q in configurations(spec):
         at = dict(zip(spec.coordinates, (sympy.Float(x, 17) for x in q)))
@@ -323,6 +325,14 @@ def test_every_route_agrees(path, tmp_path):
         close(generated["numpy"].C(q, qd) @ qd, Cqd, "C qd: numpy")
         close(generated["numpy"].g(q), g, "g: numpy Newton-Euler")
         close(generated["numpy"].tau(q, qd, qdd), tau, "tau: numpy Newton-Euler")
+        if numeric_supported:
+            point = {c: sympy.Float(x, 17) for c, x in zip(spec.coordinates, q)}
+            route = numeric_dynamics(spec, values, point, dict(zip(spec.coordinates, qd)),
+                                     dict(zip(spec.coordinates, qdd)))
+            close(route.D, D, "D: dynamics --at numeric route")
+            close(route.C @ qd, Cqd, "C qd: dynamics --at numeric route")
+            close(route.gravity, g, "g: dynamics --at numeric route")
+            close(route.tau, tau, "tau: dynamics --at numeric route")
         if library is not None:
             close(library("M", q), D, "D: C")
             close(library("tau", q, qd, qdd), tau, "tau: C")

@@ -320,8 +320,8 @@ def numeric_dynamics(spec: RobotSpec, values: Mapping, at: Mapping, qd: Mapping 
             terms["damping"] = B.T @ (dampings * (B @ rates))
         if qdd is not None:
             accelerations = _coordinates_vector(spec, {**values, **qdd})
-            joint_qd, joint_qdd = list(B @ rates), list(B @ accelerations)
-            tau = B.T @ np.array(rnea(Floats, frames, gravity, joint_qd, joint_qdd), dtype=float)
+            # rnea takes the coordinates' rates (each frame's joint rate is its rates . qd)
+            tau = B.T @ np.array(rnea(Floats, frames, gravity, list(rates), list(accelerations)), dtype=float)
     return NumericDynamics(spec, cleaned(D), None if motor is None else cleaned(motor), c,
                            None if C is None else cleaned(C), cleaned(g),
                            {name: cleaned(vector) for name, vector in terms.items()},
