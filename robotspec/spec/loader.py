@@ -774,6 +774,12 @@ class _Loader:
             return None, None
         rpy = tuple(self.snap_angle(fields["rpy"].value[k], angle, f"{what} origin rpy[{k}]")
                     for k, angle in enumerate(rpy)) if "rpy" in fields else rpy
+        for key, entries in (("xyz", xyz), ("rpy", rpy)):
+            for k, entry in enumerate(entries):
+                if any(entry.diff(q).free_symbols & self.coordinate_set for q in entry.free_symbols & self.coordinate_set):
+                    self.error(fields[key].value[k], f"{what} origin {key}[{k}] = {sympy.sstr(entry)} is not affine in "
+                               "the coordinates; expected a constant plus a linear combination of them")
+                    return None, None
         moving = any(x.free_symbols & self.coordinate_set for x in (*xyz, *rpy))
         return rpy_transform(xyz, rpy), ((tuple(xyz), tuple(rpy)) if moving else None)
 
