@@ -393,3 +393,19 @@ def test_configuration_written_with_parameters_gives_numbers():
     tau = json.loads(result.stdout)["tau"]
     assert tau[2] == pytest.approx((4.25 + 1.08 + 0.630 + 0.51) * 9.81, abs=1e-9)
     assert tau[0] == 0
+
+
+def test_joint_frames_of_exact_general_joints_stay_exact():
+    """An exact URDF-style origin becomes a modified DH step with the same exact numbers (no
+    snapping of 1 + 1e-16 to 1), and an origin that needs a non-quarter turn keeps its fixed transform."""
+    from robotspec.dynamics.newton_euler import joint_frames
+    from robotspec.spec.loader import loads_spec
+    spec = loads_spec("robotspec: 1\nname: exact\nlinks:\n"
+                      "  - {joint: revolute, origin: {xyz: [0, 0, 1/3]}, axis: [0, 0, 1]}\n"
+                      "  - {joint: revolute, origin: {xyz: [1/2, -(1 + 1/10**16), 0], rpy: [pi/2, 0, 0]}, axis: [0, 0, 1]}\n"
+                      "  - {joint: revolute, origin: {xyz: [1, 1, 0]}, axis: [0, 0, 1]}\n")
+    frames = joint_frames(spec)
+    assert all(not sympy.sympify(x).has(sympy.Float) for f in frames for x in (f.alpha, f.a, f.theta, f.d))
+    assert frames[0].d == sympy.Rational(1, 3)
+    assert frames[1].alpha == sympy.pi / 2 and frames[1].d == 1 + sympy.Rational(1, 10**16)
+    assert frames[2].fixed is not None          # x toward (1, 1) would be a turn of pi/4 (not exact here): kept

@@ -290,3 +290,14 @@ def test_spec_rate_limits_must_be_finite_and_not_negative(key):
         loads_spec(text)
     assert f"{key} is -3; expected a finite bound >= 0" in str(caught.value) and ":6:" in str(caught.value)
     assert loads_spec(text.replace("-3", "2*pi")).links[0].__getattribute__(key) == 2 * sympy.pi
+
+
+def test_a_velocity_limit_set_negative_is_refused_when_writing(cli, tmp_path):
+    spec = tmp_path / "vl.yaml"
+    spec.write_text("robotspec: 1\nname: vl\nparameters: {pp: null}\nlinks:\n"
+                    "  - {name: a, joint: revolute, origin: {xyz: [0, 0, 0.1]}, axis: [0, 0, 1], velocity_limit: pp,"
+                    " limits: [-1, 1]}\n")
+    refused = cli("convert", spec, "--set", "pp=-5", "-o", tmp_path / "vl.urdf")
+    assert refused.status == 2 and "velocity_limit is -5" in refused.stderr and not (tmp_path / "vl.urdf").exists()
+    assert cli("convert", spec, "--set", "pp=2", "-o", tmp_path / "vl.urdf").status == 0
+    assert 'velocity="2"' in (tmp_path / "vl.urdf").read_text()

@@ -30,6 +30,8 @@ ignore: ``<robotspec_gravity xyz/>`` (a gravity other than 9.81 down z),
 
 from __future__ import annotations
 
+import math
+
 from xml.sax.saxutils import quoteattr
 
 import numpy as np
@@ -206,6 +208,15 @@ def write_urdf(spec: RobotSpec, overrides=None) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _bound(link, key: str, bound, values) -> str:
+    """A velocity or effort limit as URDF text: finite and >= 0 once --set has given its parameters."""
+    number = float(bound.subs(values))
+    if not 0 <= number < math.inf:
+        raise RobotspecError(f"link '{link.name}': its {key}_limit is {number:g} with the values given; expected "
+                             "a finite bound >= 0")
+    return number_text(number)
+
+
 def _joint(name, kind, parent, child, origin, link, values, mimic, q, c, last, axis) -> list[str]:
     limits = link.limits if not mimic else None
     if kind == "revolute":
@@ -217,7 +228,7 @@ def _joint(name, kind, parent, child, origin, link, values, mimic, q, c, last, a
            f"    <child link={quoteattr(child)}/>",
            f"    {_origin(origin)}",
            f'    <axis xyz="{" ".join(number_text(_tidy(v)) for v in (-axis if (c == -1 and not mimic) else axis))}"/>']
-    rates = " ".join(f'{key}="{number_text(float(bound.subs(values))) if bound is not None and not mimic else 0}"'
+    rates = " ".join(f'{key}="{_bound(link, key, bound, values) if bound is not None and not mimic else 0}"'
                      for key, bound in (("effort", link.effort_limit), ("velocity", link.velocity_limit)))
     if limits is not None:
         lo, hi = (float(v.subs(values)) for v in limits)

@@ -72,9 +72,12 @@ class Excitation:
 
 
 MAX_HARMONICS = 100
-MAX_SAMPLES = 100_000
-MAX_ITERATIONS = 10_000
-"""Bounds on the work the command line can ask of :func:`excite` (each iteration evaluates Yb at every sample)."""
+MAX_EVALUATIONS = 1_000_000
+"""Bounds on the work the command line can ask of :func:`excite`: each of its candidates and
+iterations evaluates Yb at every sample (a million evaluations of a 6-axis arm's Yb take
+some seconds)."""
+PERIODS = (1e-3, 1e6)
+"""The trajectory's period T, seconds: finite, and not so short that its rates overflow."""
 
 
 def joint_limits(spec: RobotSpec, values, velocity: float, acceleration: float) -> Limits:
@@ -99,8 +102,8 @@ def joint_limits(spec: RobotSpec, values, velocity: float, acceleration: float) 
                 raise RobotspecError(f"the velocity limit of {q.name} needs numbers; give its parameters with --set")
             speed = min(speed, float(bound)) if float(bound) > 0 else speed
         speeds.append(speed)
-    if velocity <= 0 or acceleration <= 0:
-        raise RobotspecError("--qd-max and --qdd-max must be > 0")
+    if not (0 < velocity < math.inf and 0 < acceleration < math.inf):
+        raise RobotspecError(f"--qd-max and --qdd-max must be finite and > 0 (got {velocity:g}, {acceleration:g})")
     return Limits(np.array(low), np.array(high), np.array(speeds), np.full(spec.n, acceleration))
 
 
@@ -136,11 +139,13 @@ def _feasible(a, b, limits: Limits, period, time):
 def excite(result, values, limits: Limits, period: float = 10.0, harmonics: int = 5, samples: int = 100,
            candidates: int = 20, iterations: int = 80, seed: int = 0) -> Excitation:
     """A Fourier trajectory with a small condition number of the stacked Yb (module docstring)."""
-    if period <= 0 or harmonics < 1 or samples < 2:
-        raise RobotspecError("--period must be > 0, --harmonics >= 1 and --samples >= 2")
-    if harmonics > MAX_HARMONICS or samples > MAX_SAMPLES or not 0 <= iterations <= MAX_ITERATIONS:
-        raise RobotspecError(f"--harmonics at most {MAX_HARMONICS}, --samples at most {MAX_SAMPLES:,} and "
-                             f"--iterations at most {MAX_ITERATIONS:,} (got {harmonics}, {samples}, {iterations})")
+    if not PERIODS[0] <= period <= PERIODS[1] or harmonics < 1 or samples < 2:
+        raise RobotspecError(f"--period must be within [{PERIODS[0]:g}, {PERIODS[1]:g}] s (got {period:g}), "
+                             "--harmonics >= 1 and --samples >= 2")
+    if harmonics > MAX_HARMONICS or not 0 <= iterations or samples * (iterations + candidates) > MAX_EVALUATIONS:
+        raise RobotspecError(f"--harmonics at most {MAX_HARMONICS}, and --samples times (--iterations + "
+                             f"{candidates}) at most {MAX_EVALUATIONS:,} evaluations of the regressor "
+                             f"(got {harmonics}; {samples} x {iterations + candidates})")
     n = result.spec.n
     if samples * n <= len(result.base):
         raise RobotspecError(f"--samples {samples} gives {samples * n} equations for {len(result.base)} base "

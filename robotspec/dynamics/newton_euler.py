@@ -201,16 +201,21 @@ def _craig_form(F: sympy.Matrix) -> tuple[sympy.Expr, sympy.Expr, sympy.Expr, sy
     if not all(entry.is_number for entry in F):
         return None
     R, P = F[:3, :3], F[:3, 3]
-    if abs(float(R[0, 2])) > CRAIG_TOLERANCE:
+    exact = not F.has(sympy.Float)     # exact entries stay exact: no snapping, an exact check
+    if (R[0, 2] != 0) if exact else abs(float(R[0, 2])) > CRAIG_TOLERANCE:
         return None
-    alpha = _quarter(sympy.atan2(-R[1, 2], R[2, 2]))
-    theta = _quarter(sympy.atan2(-R[0, 1], R[0, 0]))
+    alpha, theta = sympy.atan2(-R[1, 2], R[2, 2]), sympy.atan2(-R[0, 1], R[0, 0])
+    if not exact:
+        alpha, theta = _quarter(alpha), _quarter(theta)
     a = P[0]
-    d = sympy.nsimplify(P[2] * sympy.cos(alpha) - P[1] * sympy.sin(alpha)) if not P.has(sympy.Float) else \
-        P[2] * sympy.cos(alpha) - P[1] * sympy.sin(alpha)
+    d = P[2] * sympy.cos(alpha) - P[1] * sympy.sin(alpha)
     step = _product([Factor(ROTATION, "alpha", (1, 0, 0), alpha), Factor(TRANSLATION, "a", (1, 0, 0), a),
                      Factor(ROTATION, "theta", (0, 0, 1), theta), Factor(TRANSLATION, "d", (0, 0, 1), d)])
-    if max(abs(float(x)) for x in (step - F)) > CRAIG_TOLERANCE:
+    if exact:
+        d = sympy.simplify(d)
+        if any(sympy.simplify(x) != 0 for x in (step - F)):
+            return None
+    elif max(abs(float(x)) for x in (step - F)) > CRAIG_TOLERANCE:
         return None
     return alpha, a, theta, d
 
@@ -257,11 +262,17 @@ def normal_step(spec: RobotSpec, link, values: Mapping, d: sympy.Expr) -> tuple[
         if np.linalg.norm(normal) < CRAIG_TOLERANCE:      # the axes meet
             normal = np.cross([0.0, 0.0, 1.0], v)
     if math.hypot(normal[0], normal[1]) < CRAIG_TOLERANCE:
-        return zero, _number(delta)
-    phi = math.atan2(normal[1], normal[0])
-    if abs(phi) > math.pi / 2 + CRAIG_TOLERANCE:   # the normal's other sense: the smaller turn
-        phi -= math.copysign(math.pi, phi)
-    return _quarter(sympy.Float(phi, 17)), _number(delta)
+        phi = zero
+    else:
+        phi = math.atan2(normal[1], normal[0])
+        if abs(phi) > math.pi / 2 + CRAIG_TOLERANCE:   # the normal's other sense: the smaller turn
+            phi -= math.copysign(math.pi, phi)
+        phi = _quarter(sympy.Float(phi, 17))
+    parallel = math.hypot(v[0], v[1]) < CRAIG_TOLERANCE
+    shift = -d if parallel and d.is_number else _number(delta)
+    if not M.has(sympy.Float) and (phi.has(sympy.Float) or shift.has(sympy.Float)):
+        return zero, zero       # exact geometry stays exact: no float turn or shift brought in
+    return phi, shift
 
 
 def joint_frames(spec: RobotSpec, values: Mapping | None = None) -> tuple[JointFrame, ...]:
