@@ -725,9 +725,9 @@ def vector_text(values) -> str:
 
 
 def number_text(value: float) -> str:
-    """A number as YAML: an integral value as an integer, any other as its :func:`tidy` repr."""
+    """A number as YAML: an integral value below 1e15 as an integer, any other as its :func:`tidy` repr."""
     value = tidy(value)
-    return str(int(value)) if value.is_integer() else repr(value)
+    return str(int(value)) if value.is_integer() and abs(value) < 1e15 else repr(value)
 
 
 def joint_lines(joint: UrdfJoint) -> list[str]:
