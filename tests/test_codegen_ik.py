@@ -35,9 +35,8 @@ import pytest
 from robotspec.codegen.ik import c_source
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import reference as ref  # noqa: E402
-from test_ik import (COUNTS, POSITION_ONLY, ROBOTS, angle_mask, configurations, fk_reference,  # noqa: E402
-                     generated_ik, robot, solver, wrapped_difference)
+from test_ik import (COUNTS, POSITION_ONLY, ROBOTS, angle_mask, assert_contains, configurations, fk_reference,  # noqa: E402
+                     generated_ik, solver, wrapped_difference)
 
 CC = shutil.which("cc") or shutil.which("gcc")
 PI = math.pi
@@ -100,12 +99,7 @@ def compiled(tmp_path_factory):
 def check_solutions(name, q, poses, solutions, valid):
     """ik(fk(q)) contains q; every valid solution reproduces the pose (the independent fk)."""
     rows = ROBOTS[name][2]
-    angles = angle_mask(rows)
-    distance = np.abs(wrapped_difference(solutions, q[:, None, :], angles)).max(axis=-1)
-    distance = np.where(valid, distance, np.inf).min(axis=-1)
-    for i in np.flatnonzero(distance >= 1e-9):  # only next to a singularity: the error grows as 1/sigma_min
-        sigma = np.linalg.svd(ref.jacobian_geometric(robot(rows), q[i]), compute_uv=False)[-1]
-        assert distance[i] < 1e-9 * 1e-6 / sigma, (name, q[i], float(distance[i]), sigma)
+    assert_contains(name, rows, q, solutions, valid)
     k = solutions.shape[1]
     again = fk_reference(rows, solutions[valid])
     expected = np.repeat(poses[:, None], k, axis=1)[valid]

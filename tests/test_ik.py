@@ -113,6 +113,16 @@ def ur_count(pose: np.ndarray) -> int:
     return count
 
 
+def assert_contains(name, rows, q, solutions, valid) -> None:
+    """ik(fk(q)) contains q (angles mod 2 pi) to 1e-9; next to a singularity, where two branches
+    meet, to 1e-15 / sigma_min of the reference Jacobian (the error grows as 1/sigma_min)."""
+    distance = np.abs(wrapped_difference(solutions, q[:, None, :], angle_mask(rows))).max(axis=-1)
+    distance = np.where(valid, distance, np.inf).min(axis=-1)
+    for i in np.flatnonzero(distance >= 1e-9):
+        sigma = np.linalg.svd(ref.jacobian_geometric(robot(rows), q[i]), compute_uv=False)[-1]
+        assert distance[i] < 1e-9 * 1e-6 / sigma, (name, q[i], float(distance[i]), sigma)
+
+
 def robot(rows) -> ref.SerialRobot:
     links = []
     for joint, a, alpha, d, theta in rows:
@@ -174,13 +184,7 @@ def test_generated_numpy_inverts_reference_fk(name):
     solutions, valid = module["ik"](poses)
     k, n = module["SOLUTIONS"], len(rows)
     assert solutions.shape == (count, k, n) and valid.shape == (count, k)
-    angles = angle_mask(rows)
-    # ik(fk(q)) contains q
-    distance = np.abs(wrapped_difference(solutions, q[:, None, :], angles)).max(axis=-1)
-    distance = np.where(valid, distance, np.inf).min(axis=-1)
-    for i in np.flatnonzero(distance >= 1e-9):  # only next to a singularity: the error grows as 1/sigma_min
-        sigma = np.linalg.svd(ref.jacobian_geometric(robot(rows), q[i]), compute_uv=False)[-1]
-        assert distance[i] < 1e-9 * 1e-6 / sigma, (name, q[i], float(distance[i]), sigma)
+    assert_contains(name, rows, q, solutions, valid)
     # every valid solution reproduces the pose (the independent fk; the first 2,000 of them)
     flat = solutions[valid][:CHECKED]
     again = fk_reference(rows, flat)

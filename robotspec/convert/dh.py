@@ -232,6 +232,9 @@ def dh_document(robot: UrdfRobot, convention: str, tip: str | None = None) -> Sp
     for text in gravity_line(robot):
         out.add(text)
     out.add("links:")
+    # DH frame i is fixed to body i; the URDF's root frame is the world, frame 0 is DH's
+    to_dh_of = {joint.child: np.linalg.solve(frames[i], lines[i - 1].body_frame) for i, joint in enumerate(chain, 1)}
+    to_dh_of[""] = np.linalg.inv(frames[0])
     for i, joint in enumerate(chain, 1):
         line = joint.where.line
         before, after = frames[i - 1], frames[i]
@@ -254,15 +257,13 @@ def dh_document(robot: UrdfRobot, convention: str, tip: str | None = None) -> Sp
         for key in ("a", "alpha", "d", "theta"):
             if row[key] != 0 or key == own:
                 out.add(f"    {key}: {quote(expression_text(row[key]))}", line)
-        to_dh = np.linalg.solve(frames[i], lines[i - 1].body_frame)   # DH frame i is fixed to body i
-        inertial = lump([(part, sympy.Matrix(to_dh) * sympy.Matrix(weld)) for part, weld in bodies.parts.get(joint.child, [])])
+        inertial = lump([(part, sympy.Matrix(to_dh_of[joint.child]) * sympy.Matrix(weld))
+                         for part, weld in bodies.parts.get(joint.child, [])])
         if inertial is not None:
             for text in inertial_lines(inertial):
                 out.add(text, robot.links[joint.child].where.line)
         for text in extra_lines(joint):
             out.add(text, line)
-    to_dh_of = {joint.child: np.linalg.solve(frames[i], lines[i - 1].body_frame) for i, joint in enumerate(chain, 1)}
-    to_dh_of[""] = np.linalg.inv(frames[0])          # the URDF's root frame is the world; frame 0 is DH's
     for joint in branches:    # a branch's origin from its parent's frame as written (DH or the URDF's own)
         parent = bodies.body[joint.parent]
         before = sympy.Matrix(to_dh_of[parent]) if parent in to_dh_of else None

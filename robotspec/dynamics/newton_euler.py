@@ -253,7 +253,7 @@ def normal_step(spec: RobotSpec, link, values: Mapping, d: sympy.Expr) -> tuple[
         return zero, zero
     p, v = (np.array([float(x) for x in M[:3, column]]) for column in (3, 2))
     if math.hypot(v[0], v[1]) < CRAIG_TOLERANCE:          # parallel (or collinear) axes
-        normal, delta = np.array([p[0], p[1], 0.0]), -float(d) if d.is_number else 0.0
+        normal, shift = np.array([p[0], p[1], 0.0]), -d if d.is_number else zero
     else:
         vz = v[2]
         delta = (p[2] - vz * v.dot(p)) / (1 - vz * vz)     # the foot on z of the common normal
@@ -261,6 +261,7 @@ def normal_step(spec: RobotSpec, link, values: Mapping, d: sympy.Expr) -> tuple[
         normal = p + s * v - np.array([0.0, 0.0, delta])
         if np.linalg.norm(normal) < CRAIG_TOLERANCE:      # the axes meet
             normal = np.cross([0.0, 0.0, 1.0], v)
+        shift = _number(delta)
     if math.hypot(normal[0], normal[1]) < CRAIG_TOLERANCE:
         phi = zero
     else:
@@ -268,8 +269,6 @@ def normal_step(spec: RobotSpec, link, values: Mapping, d: sympy.Expr) -> tuple[
         if abs(phi) > math.pi / 2 + CRAIG_TOLERANCE:   # the normal's other sense: the smaller turn
             phi -= math.copysign(math.pi, phi)
         phi = _quarter(sympy.Float(phi, 17))
-    parallel = math.hypot(v[0], v[1]) < CRAIG_TOLERANCE
-    shift = -d if parallel and d.is_number else _number(delta)
     if not M.has(sympy.Float) and (phi.has(sympy.Float) or shift.has(sympy.Float)):
         return zero, zero       # exact geometry stays exact: no float turn or shift brought in
     return phi, shift
