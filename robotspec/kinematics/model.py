@@ -221,20 +221,18 @@ def twist_column(kind: str, axis: Sequence, point: Sequence, p: Sequence) -> lis
 def factor_sites(spec: RobotSpec, link: Link) -> tuple[ScrewSite, ...]:
     """The :class:`ScrewSite` of every moving factor of ``link``, in product order."""
     factors = joint_factors(spec, link)
-    result = []
-    for k, factor in enumerate(factors):
-        if not moves(factor, spec.coordinates):
-            continue
-        where, j, local_point = _locate(factors, k)
-        rates = tuple(sympy.diff(factor.value, q) for q in spec.coordinates)
-        if where is not None:
-            frame = link.index if where == "after" else link.parent
-            site = ScrewSite(link.index, factor.name, factor.kind, frame, abs(j) - 1, 1 if j > 0 else -1, (), (), rates)
-        else:
-            site = ScrewSite(link.index, factor.name, factor.kind, link.parent, None, 1, tuple(j), tuple(local_point),
-                             rates)
-        result.append(site)
-    return tuple(result)
+    return tuple(_site(spec, link, factors, k) for k, factor in enumerate(factors) if moves(factor, spec.coordinates))
+
+
+def _site(spec: RobotSpec, link: Link, factors: Sequence[Factor], k: int) -> ScrewSite:
+    """Where factor k of ``link`` sits (:func:`_locate`), with its rates d value/d q."""
+    factor = factors[k]
+    where, j, local_point = _locate(factors, k)
+    rates = tuple(sympy.diff(factor.value, q) for q in spec.coordinates)
+    if where is not None:
+        frame = link.index if where == "after" else link.parent
+        return ScrewSite(link.index, factor.name, factor.kind, frame, abs(j) - 1, 1 if j > 0 else -1, (), (), rates)
+    return ScrewSite(link.index, factor.name, factor.kind, link.parent, None, 1, tuple(j), tuple(local_point), rates)
 
 
 @dataclass(frozen=True)
@@ -314,14 +312,10 @@ def joint_screw(spec: RobotSpec, frames: Mapping[int, sympy.Matrix], link: Link)
 
     Standard DH: z_{i-1} through o_{i-1}; modified DH: z_i through o_i; general: u_i through o_i.
     """
-    factors = joint_factors(spec, link)
-    k = joint_factor(spec, link)
-    where, j, local_point = _locate(factors, k)
-    if where is not None:
-        h = frames[link.index] if where == "after" else frames[link.parent]
-        return (1 if j > 0 else -1) * h[:3, abs(j) - 1], h[:3, 3]
-    h = frames[link.parent]
-    return h[:3, :3] * j, h[:3, 3] + h[:3, :3] * local_point
+    site = _site(spec, link, joint_factors(spec, link), joint_factor(spec, link))
+    h = frames[site.frame]
+    axis, point = site.line(lambda r, c: h[r, c])
+    return sympy.Matrix(axis), sympy.Matrix(point)
 
 
 def jacobian(spec: RobotSpec, located: Sequence[Screw], point) -> sympy.Matrix:
