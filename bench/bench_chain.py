@@ -6,7 +6,7 @@ whole command as a user runs it (start-up included, output to a file), best of
 REPEAT runs:
 
 - ``fk --at Q``, ``jacobian --at Q --measures``, ``dynamics --at Q --qd Q --qdd Q``:
-  the numeric route (robotspec.codegen.pointwise: compiled link transforms and screw
+  the numeric route (robotspec.compile.pointwise: compiled link transforms and screw
   sites, J by the screw formula, Newton-Euler/CRBA in floats);
 - the same with ``--exact`` (the symbolic route: exact products, differentiation,
   Euler-Lagrange polynomials, then substitution), stopped after EXACT_LIMIT s; run for

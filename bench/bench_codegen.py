@@ -2,7 +2,7 @@
 
     python bench/bench_codegen.py [--batch 10000] [--repeat 5]
 
-1. Operation counts (robotspec.codegen.opcount rules: x**2 one mul, negation free,
+1. Operation counts (robotspec.compile.opcount rules: x**2 one mul, negation free,
    common subexpressions once; per configuration, the parameter block apart) of
    tau, M and g for the PUMA 560 with symbolic parameters and with Corke's
    numbers: robotspec's customized Newton-Euler with base parameters, the same

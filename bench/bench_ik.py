@@ -1,6 +1,6 @@
 """Inverse kinematics: derivation time and throughput, beside baselines in the same run.
 
-    python bench/bench_ik.py [--batch 10000] [--repeat 5]
+    python bench/bench_ik.py [--batch 10000] [--repeat 5] [--baseline REV]
 
 Times are CPU time (time.process_time; a child's user + system time), best of --repeat,
 so that other jobs on the machine inflate them less than wall time.
@@ -13,8 +13,9 @@ so that other jobs on the machine inflate them less than wall time.
    configurations): the generated NumPy ik(T) (one call on the batch) and the generated
    C (a compiled loop timed in C with clock_gettime(CLOCK_PROCESS_CPUTIME_ID), when cc
    exists; cc -std=gnu99 -O2), each beside the previous generator's output for the same
-   robot (bench/ik_previous/: robotspec codegen --what ik before branches became axes,
-   kept as files), and the in-repo baseline, the damped-least-squares solver of
+   robot (`robotspec codegen --what ik` of the baseline revision, --baseline, default
+   83c1e94: before branches became axes; generated at run time from `git archive` of that
+   revision into a temporary folder), and the in-repo baseline, the damped-least-squares solver of
    robotspec.ik.solve run on the batch from one seed per pose (which finds one solution,
    not all). Quoted: IKFast's own figure for the PUMA-class arms, about 4 microseconds
    per pose (OpenRAVE's documentation); IKFast needs Python 2 and is not run here.
@@ -36,14 +37,15 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from robotspec.codegen.ik import c_source, numpy_source  # noqa: E402
+from robotspec.ik.program import c_source, numpy_source  # noqa: E402
 from robotspec.ik.closed_form import derive  # noqa: E402
 from robotspec.ik.solve import Solver  # noqa: E402
-from robotspec.singular.analysis import exact_spec  # noqa: E402
+from robotspec.kinematics.structure import exact_spec  # noqa: E402
 from robotspec.spec.loader import load_spec  # noqa: E402
 
 ROBOTS = ("puma560", "stanford", "ur5")
-PREVIOUS = ROOT / "bench" / "ik_previous"
+BASELINE = "83c1e94"
+"""The revision whose generated ik is the throughput baseline: before branches became axes."""
 CFLAGS = ["-std=gnu99", "-O2"]
 HARNESS = r"""
 #include <stdio.h>
@@ -112,7 +114,27 @@ def derivation(repeat: int) -> None:
     print(f"\nwhole command `robotspec ik specs/puma560.yaml` (symbolic parameters, CPU time): {seconds:.2f} s\n")
 
 
-def throughput(batch: int, repeat: int) -> None:
+def previous_sources(revision: str, directory: Path) -> Path:
+    """The baseline revision's generated ik of every robot, written into ``directory``.
+
+    The revision's tree comes from `git archive` (no work tree of this checkout is
+    touched); its own `robotspec codegen --what ik` writes NAME.py (NumPy) and NAME.c /
+    NAME.h (C, prefix bench), run with this interpreter and the revision on PYTHONPATH.
+    """
+    tree = directory / "tree"
+    tree.mkdir()
+    archive = subprocess.run(["git", "-C", str(ROOT), "archive", revision], check=True, capture_output=True).stdout
+    subprocess.run(["tar", "-x", "-C", str(tree)], input=archive, check=True)
+    environment = {**os.environ, "PYTHONPATH": str(tree)}
+    for name in ROBOTS:
+        spec = str(tree / "specs" / f"{name}.yaml")
+        for extra, out in (([], f"{name}.py"), (["--lang", "c", "--prefix", "bench"], f"{name}.c")):
+            subprocess.run([sys.executable, "-m", "robotspec", "codegen", spec, "--what", "ik", *extra,
+                            "-o", str(directory / out)], check=True, cwd=tree, env=environment, capture_output=True)
+    return directory
+
+
+def throughput(batch: int, repeat: int, previous: Path) -> None:
     print(f"## Throughput, microseconds per pose (batch of {batch}; best of {repeat}; cc {' '.join(CFLAGS)})\n")
     print("| robot | NumPy ik(T) | previous NumPy | C PREFIX_ik | previous C | baseline: DLS, one solution "
           "| solutions per pose |")
@@ -129,16 +151,16 @@ def throughput(batch: int, repeat: int) -> None:
                 q[:, j] = rng.uniform(0.3, 1.2, batch)
         poses = solver.poses(q)
         ik = numpy_ik(numpy_source(solver.form, solver.exact.base, solver.exact.tool))
-        previous = numpy_ik((PREVIOUS / f"{name}.py").read_text())
-        numpy_time, previous_time = (best_of(lambda f=f: f(poses), repeat) / batch for f in (ik, previous))
+        previous_ik = numpy_ik((previous / f"{name}.py").read_text())
+        numpy_time, previous_time = (best_of(lambda f=f: f(poses), repeat) / batch for f in (ik, previous_ik))
         q_new, valid = ik(poses)
-        agreement.append(f"{name}: {agree(q_new, valid, *previous(poses), solver.angles)}")
+        agreement.append(f"{name}: {agree(q_new, valid, *previous_ik(poses), solver.angles)}")
         c_time = old_c_time = "no cc"
         if cc is not None:
             source = c_source(solver.form, solver.exact.base, solver.exact.tool, "bench")["source"]
-            c_time = f"{c_throughput(cc, source, solver, poses, repeat) * 1e6:.3f}"
-            old = (PREVIOUS / f"{name}.c").read_text()
-            old_c_time = f"{c_throughput(cc, old, solver, poses, repeat) * 1e6:.3f}"
+            c_time = f"{c_throughput(cc, source, solver, poses, repeat, previous) * 1e6:.3f}"
+            old = (previous / f"{name}.c").read_text()
+            old_c_time = f"{c_throughput(cc, old, solver, poses, repeat, previous) * 1e6:.3f}"
         subset = poses[: min(batch, 500)]
         start = q[: len(subset)] + rng.normal(0, 0.3, (len(subset), spec.n))
         dls_time = best_of(lambda: [solver.dls(t, s[None], 60) for t, s in zip(subset, start)], 1) / len(subset)
@@ -166,8 +188,9 @@ def numpy_ik(source: str):
     return namespace["ik"]
 
 
-def c_throughput(cc: str, source: str, solver: Solver, poses: np.ndarray, repeat: int) -> float:
-    """CPU seconds per pose of ``source``'s bench_ik over ``poses`` (best of ``repeat`` loops, timed in C)."""
+def c_throughput(cc: str, source: str, solver: Solver, poses: np.ndarray, repeat: int, headers: Path) -> float:
+    """CPU seconds per pose of ``source``'s bench_ik over ``poses`` (best of ``repeat`` loops, timed in C;
+    ``headers`` holds the previous generator's NAME.h that its source includes)."""
     k, n = solver.form.solutions, solver.spec.n
     with tempfile.TemporaryDirectory() as directory:
         path = Path(directory)
@@ -175,7 +198,7 @@ def c_throughput(cc: str, source: str, solver: Solver, poses: np.ndarray, repeat
         (path / "main.c").write_text(HARNESS.replace("PREFIX_ik", "bench_ik")
                                      .replace("SOLUTIONS", str(k)).replace("COORDINATES", str(n)))
         (path / "poses.bin").write_bytes(np.ascontiguousarray(poses, dtype=np.float64).tobytes())
-        subprocess.run([cc, *CFLAGS, "-I", str(PREVIOUS), "-o", str(path / "bench"), str(path / "ik.c"),
+        subprocess.run([cc, *CFLAGS, "-I", str(headers), "-o", str(path / "bench"), str(path / "ik.c"),
                         str(path / "main.c"), "-lm"], check=True)
         out = subprocess.run([str(path / "bench"), str(path / "poses.bin"), str(len(poses)), str(repeat)],
                              capture_output=True, text=True, check=True).stdout.split()
@@ -186,10 +209,12 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--batch", type=int, default=10_000)
     parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument("--baseline", default=BASELINE, help="the git revision whose generated ik is the baseline")
     args = parser.parse_args()
     print(f"robotspec bench_ik: {os.cpu_count()} CPUs, numpy {np.__version__}\n")
     derivation(args.repeat)
-    throughput(args.batch, args.repeat)
+    with tempfile.TemporaryDirectory() as directory:
+        throughput(args.batch, args.repeat, previous_sources(args.baseline, Path(directory)))
 
 
 if __name__ == "__main__":

@@ -3,8 +3,8 @@
     python bench/bench_regressor.py
 
 For each robot, best of three warm runs (sympy's cache cleared before each): the
-standard parameters and base parameters (robotspec.dynamics.base_parameters), the
-straight-line program of Y and Yb (robotspec.dynamics.regressor), the numeric checks,
+standard parameters and base parameters (robotspec.identify.base_parameters), the
+straight-line program of Y and Yb (robotspec.identify.regressor), the numeric checks,
 and as the in-run baseline the Euler-Lagrange derivation of D, the Christoffel symbols
 and g (robotspec.dynamics.lagrange.equations_of_motion). Then the evaluation of Yb over a
 batch of 10,000 samples (compiled NumPy) against Pinocchio's computeJointTorqueRegressor
@@ -20,10 +20,10 @@ import numpy as np
 from sympy.core.cache import clear_cache
 
 from robotspec import load_spec
-from robotspec.dynamics.base_parameters import base_parameters
-from robotspec.dynamics.identification import regression
+from robotspec.identify.base_parameters import base_parameters
+from robotspec.identify.identification import regression
 from robotspec.dynamics.lagrange import equations_of_motion
-from robotspec.dynamics.regressor import regressor_program, standard_parameters
+from robotspec.identify.regressor import regressor_program, standard_parameters
 
 ROOT = Path(__file__).resolve().parent.parent
 ROBOTS = ("puma560-symbolic.yaml", "puma560.yaml", "stanford.yaml", "panda.yaml")

@@ -27,7 +27,8 @@ import numpy as np
 
 from robotspec import forward_kinematics, load_spec
 from robotspec.record import RecordingFile
-from robotspec.sweep import compile_kinematics, evaluate, path_sweep
+from robotspec.compile.kinematics import compile_kinematics
+from robotspec.sweep import evaluate, path_sweep
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 SPEC = ROOT / "specs" / "puma560.yaml"
@@ -103,7 +104,7 @@ def main() -> None:
     assert np.allclose(out["jacobian"][0], jacobian) and np.allclose(out["frame6"][0], frames[-1])
 
     print("\nthroughput, configurations per second (frames H_0^1..H_0^6, end effector, 6 x 6 J)")
-    print(f"  compiled kernel (robotspec.codegen.numeric)  {STEPS / kernel_s:>12,.0f}   ({STEPS:,} in {kernel_s:.3f} s)")
+    print(f"  compiled kernel (robotspec.compile.numeric)  {STEPS / kernel_s:>12,.0f}   ({STEPS:,} in {kernel_s:.3f} s)")
     print(f"  plain numpy DH loop, per config      {loop_n / loop_s:>12,.0f}   ({loop_n:,} in {loop_s:.3f} s)")
     print(f"  sympy substitution, per config (fk)  {symbolic_n / symbolic_s:>12,.1f}   "
           f"({symbolic_n} in {symbolic_s:.3f} s, frames only)")

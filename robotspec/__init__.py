@@ -21,7 +21,7 @@ _LAZY = {
     "ForwardKinematics": "kinematics.forward", "forward_kinematics": "kinematics.forward",
     "geometric_jacobian": "kinematics.forward",
     "SingularityAnalysis": "singular.analysis", "singularities": "singular.analysis",
-    "spherical_wrist": "singular.analysis",
+    "spherical_wrist": "kinematics.structure",
     "jacobian_measures": "singular.jacobian", "point_jacobian": "singular.jacobian",
     "EquationsOfMotion": "dynamics.lagrange", "equations_of_motion": "dynamics.lagrange",
 }

@@ -92,7 +92,7 @@ def fk(spec: SpecArgument, at: AtOption = None, set_: SetOption = None, fmt: For
         at_values = parse_vector(robot, at, overrides=overrides)
         values = {**substitution(robot, overrides, numeric=True), **at_values}
     if at_values is not None and not exact and _numeric_question(robot, values, at_values):
-        from robotspec.codegen.pointwise import forward_kinematics_at
+        from robotspec.compile.pointwise import forward_kinematics_at
         result = forward_kinematics_at(robot, values, at_values)
     else:
         from robotspec.kinematics.forward import forward_kinematics
@@ -107,7 +107,7 @@ def fk(spec: SpecArgument, at: AtOption = None, set_: SetOption = None, fmt: For
 
 def _numeric_question(robot, values, at_values, dynamics: bool = False) -> bool:
     """True when the configuration and every parameter it needs have numbers: a numeric question."""
-    from robotspec.codegen.pointwise import known_values
+    from robotspec.compile.pointwise import known_values
     return known_values(robot, {k: v for k, v in values.items() if k not in set(robot.coordinates)},
                         at_values, dynamics) is not None
 
@@ -250,7 +250,7 @@ def dynamics(spec: SpecArgument, at: AtOption = None,
     qdd_values = parse_vector(robot, qdd, "--qdd", overrides) if qdd is not None else None
     values = substitution(robot, overrides, numeric=numeric or at_values is not None)
     if at_values is not None and not exact and not check and _numeric_question(robot, values, at_values, True):
-        from robotspec.codegen.pointwise import numeric_dynamics, numeric_dynamics_supported
+        from robotspec.dynamics.numeric import numeric_dynamics, numeric_dynamics_supported
         from robotspec.render.numeric import render_numeric_dynamics
         if numeric_dynamics_supported(robot) is None:
             try:
@@ -314,7 +314,7 @@ def codegen(
 
     Common subexpressions are shared; operation counts are in the file header and in --stats.
     """
-    from robotspec.codegen.escape import checked_c_identifier
+    from robotspec.compile.escape import checked_c_identifier
     from robotspec.codegen.generate import LANGUAGES, code_model, default_parameters, header_path, parse_what, render, stats_text
     from robotspec.spec.configuration import parse_overrides
     if lang not in LANGUAGES:
@@ -482,8 +482,9 @@ a straight task-space line between two poses solved by ik (--line A,B between co
 values and the Jacobian's manipulability, determinant and smallest singular value.
     """
     from robotspec.spec.configuration import check_range, parse_overrides, parse_value, parse_vector, substitution
-    from robotspec.sweep import (DEFAULT_STEPS, compile_gravity, compile_kinematics, evaluate, joint_sweep, limit_warnings,
-                        path_sweep, sample_sweep)
+    from robotspec.compile.kinematics import compile_kinematics
+    from robotspec.sweep import (DEFAULT_STEPS, compile_gravity, evaluate, joint_sweep, limit_warnings, path_sweep,
+                                 sample_sweep)
     lined = line is not None or line_from is not None or line_to is not None
     chosen = [option for option, given in (("--joint", joint is not None), ("--path", path is not None),
                                            ("--samples", samples is not None), ("--line", lined)) if given]
@@ -603,7 +604,7 @@ SeedOption = Annotated[int, typer.Option("--seed", help="Seed of the random samp
 
 def _regression(robot, set_, numeric: bool, rigid: bool, seed: int):
     from robotspec.spec.configuration import parse_overrides, substitution
-    from robotspec.dynamics.identification import regression
+    from robotspec.identify.identification import regression
     overrides = parse_overrides(robot, set_ or [])
     values = substitution(robot, overrides, numeric=numeric)
     return overrides, regression(robot, values, drives=not rigid, seed=seed)
@@ -655,7 +656,7 @@ def identify(spec: SpecArgument,
              ) -> None:
     """Fit the base parameters to measured torques by least squares: estimates, standard deviations,
     condition number, residual RMS per joint."""
-    from robotspec.dynamics.identification import identify as fit_samples, read_samples
+    from robotspec.identify.identification import identify as fit_samples, read_samples
     from robotspec.render.identification import render_identify
     _check_format(fmt)
     if output is not None and output.endswith(".rrd") and record is None:
@@ -692,7 +693,7 @@ def excite(spec: SpecArgument,
 
     Reports the stacked base regressor's condition number beside a random trajectory's.
     """
-    from robotspec.dynamics.excitation import excite as optimize, joint_limits, simulate as torques, write_csv
+    from robotspec.identify.excitation import excite as optimize, joint_limits, simulate as torques, write_csv
     from robotspec.render.identification import render_excite
     _check_format(fmt)
     if noise < 0:
@@ -717,8 +718,8 @@ def excite(spec: SpecArgument,
 
 
 def _codegen_ik(robot, overrides, lang: str, output, header, prefix, parameters, stats) -> None:
-    """``robotspec codegen --what ik``: the closed form as NumPy ik(T) or C PREFIX_ik (robotspec.codegen.ik)."""
-    from robotspec.codegen.ik import c_source, numpy_source
+    """``robotspec codegen --what ik``: the closed form as NumPy ik(T) or C PREFIX_ik (robotspec.ik.program)."""
+    from robotspec.ik.program import c_source, numpy_source
     from robotspec.ik.solve import Solver
     if lang not in ("numpy", "c"):
         raise RobotspecError(f"--what ik is generated for --lang numpy or c, not {lang}")
@@ -734,7 +735,7 @@ def _codegen_ik(robot, overrides, lang: str, output, header, prefix, parameters,
     if lang == "numpy":
         emit(numpy_source(solver.form, solver.exact.base, solver.exact.tool), output)
         return
-    from robotspec.codegen.escape import c_include_name
+    from robotspec.compile.escape import c_include_name
     name = c_include_name(os.path.basename(header)) if header else None
     files = c_source(solver.form, solver.exact.base, solver.exact.tool, prefix, name)
     if "header" in files:
@@ -786,7 +787,7 @@ def ik(spec: SpecArgument,
         return
     from robotspec.ik.closed_form import derive
     from robotspec.ik.solve import task_of
-    from robotspec.singular.analysis import exact_spec
+    from robotspec.kinematics.structure import exact_spec
     values = substitution(robot, overrides, numeric=numeric)
     exact, _, _ = exact_spec(robot, values)
     form = derive(exact, task_of(robot, substitution(robot, overrides, numeric=True)))

@@ -276,7 +276,7 @@ class RecordingFile:
             os.remove(self._partial)
 
     def write_fit(self, spec: RobotSpec, fit, time: np.ndarray | None = None) -> str:
-        """Send an identification fit (robotspec.dynamics.identification.Fit): measured and predicted torques."""
+        """Send an identification fit (robotspec.identify.identification.Fit): measured and predicted torques."""
         digest = hashlib.sha256(json.dumps([spec.content_hash, fit.method, fit.measured.tolist()]).encode())
         self.recording_id = str(uuid.UUID(digest.hexdigest()[:32]))
         stream = rr.RecordingStream(APPLICATION_ID, recording_id=self.recording_id, send_properties=False)

@@ -14,17 +14,17 @@ configurations q, an (N, n) array with one row per step:
 - :func:`sample_sweep`: N seeded uniform random samples within the limits
   (a workspace cloud).
 
-:func:`compile_kinematics` derives the frames H_0^i, the end effector and the
+robotspec.compile.kinematics.compile_kinematics derives the frames H_0^i, the end effector and the
 geometric Jacobian [J_v; J_omega] (Spong eq. 4.64) symbolically once, with the
 parameters' values substituted, and compiles them into one vectorized kernel
-(robotspec.codegen.numeric). :func:`evaluate` runs it over the configurations and
+(robotspec.compile.numeric). :func:`evaluate` runs it over the configurations and
 adds the measures of the task Jacobian J_t (n or fewer rows of J, chosen by
-:func:`task_rows`: x, y for a planar 2R, the angular rows for a spherical
+robotspec.compile.kinematics.task_rows: x, y for a planar 2R, the angular rows for a spherical
 wrist, all six for a 6-axis arm): Yoshikawa's manipulability
 w = sqrt(det(J_t J_t^T)) (= |det J_t| when J_t is square), det J_t when it is
 square, and its smallest singular value, all of which dip to zero at a
 singular configuration. A compiled gravity kernel g(q) (robotspec.dynamics.lagrange,
-through robotspec.codegen.numeric) adds the gravity torques.
+through robotspec.compile.numeric) adds the gravity torques.
 """
 
 from __future__ import annotations
@@ -36,10 +36,9 @@ from dataclasses import dataclass
 import numpy as np
 import sympy
 
-from robotspec.algebra.canonical import round_float
 from robotspec.spec.errors import RobotspecError
-from robotspec.kinematics.forward import forward_kinematics, geometric_jacobian
-from robotspec.codegen.numeric import Kernel, compile_kernel
+from robotspec.compile.kinematics import KinematicsKernel, number_text, number_value
+from robotspec.compile.numeric import Kernel, compile_kernel
 from robotspec.spec.loader import RobotSpec
 
 DEFAULT_STEPS = 101
@@ -50,8 +49,6 @@ MAX_CONFIGURATIONS = 1_000_000
 work and memory a command line can ask for (a million steps of a 6-axis arm is about a minute
 and a recording of some hundred megabytes)."""
 LIMIT_TOLERANCE = 1e-9
-GENERIC_POINTS = 3
-"""Random configurations at which the task Jacobian's rows are chosen by rank."""
 
 Progress = Callable[[int, int], None]
 """progress(done, total): called as a long evaluation goes."""
@@ -83,22 +80,6 @@ class Configurations:
         return len(self.q)
 
 
-def _text(value: float) -> str:
-    """A canonical number for descriptions: 12 significant digits, no -0."""
-    return repr(round_float(float(value)))
-
-
-def _number(expr, values: Mapping, what: str) -> float:
-    """float(expr) with ``values`` substituted; ``expr`` is a number or a sympy expression."""
-    if not isinstance(expr, sympy.Basic):
-        return float(expr)
-    value = expr.xreplace(dict(values))
-    if not value.is_number:
-        names = ", ".join(sorted(s.name for s in value.free_symbols))
-        raise RobotspecError(f"{what}: no numeric value for {names}; give it with --set NAME=VALUE")
-    return float(value)
-
-
 def _coordinate_index(spec: RobotSpec, name: str) -> int:
     names = spec.coordinate_names
     if name not in names:
@@ -115,7 +96,7 @@ def coordinate_limits(spec: RobotSpec, values: Mapping) -> list[tuple[float, flo
     if spec.n != len(spec.links):
         return [None] * spec.n
     return [None if link.limits is None else
-            tuple(_number(bound, values, f"link {link.index} limits") for bound in link.limits)
+            tuple(number_value(bound, values, f"link {link.index} limits") for bound in link.limits)
             for link in spec.links]
 
 
@@ -134,7 +115,7 @@ def home(spec: RobotSpec, values: Mapping) -> np.ndarray:
     """The spec's ``home`` configuration, or zeros without one."""
     if "home" not in spec.configurations:
         return np.zeros(spec.n)
-    return np.array([_number(v, values, "configuration 'home'") for v in spec.configurations["home"]])
+    return np.array([number_value(v, values, "configuration 'home'") for v in spec.configurations["home"]])
 
 
 def _check_steps(steps: int, what: str = "--steps") -> None:
@@ -157,16 +138,16 @@ def joint_sweep(spec: RobotSpec, values: Mapping, joint: str, start=None, stop=N
     default = coordinate_ranges(spec, values)[index]
     if (start is None or stop is None) and default is None:
         raise RobotspecError(f"--joint {joint}: prismatic with no limits in the spec; give --from and --to")
-    start = default[0] if start is None else _number(start, values, "--from")
-    stop = default[1] if stop is None else _number(stop, values, "--to")
+    start = default[0] if start is None else number_value(start, values, "--from")
+    stop = default[1] if stop is None else number_value(stop, values, "--to")
     if at is None:
         base = home(spec, values)
     else:
-        base = np.array([_number(at[c], values, f"--at {c.name}") for c in spec.coordinates])
+        base = np.array([number_value(at[c], values, f"--at {c.name}") for c in spec.coordinates])
     q = np.tile(base, (steps, 1))
     q[:, index] = np.linspace(start, stop, steps)
-    description = (("kind", "joint"), ("joint", joint), ("from", _text(start)), ("to", _text(stop)),
-                   ("steps", str(steps)), ("at", ", ".join(_text(v) for v in base)))
+    description = (("kind", "joint"), ("joint", joint), ("from", number_text(start)), ("to", number_text(stop)),
+                   ("steps", str(steps)), ("at", ", ".join(number_text(v) for v in base)))
     return Configurations("joint", q, joint, q[:, index].copy(), description)
 
 
@@ -179,7 +160,7 @@ def _waypoints(spec: RobotSpec, values: Mapping, names: Sequence[str], option: s
             hint = f" (did you mean {' or '.join(close)}?)" if close else ""
             listed = ", ".join(known) if known else "none: add a 'configurations:' mapping to the spec"
             raise RobotspecError(f"{option}: '{name}' is not a configuration of {spec.name}{hint}; it has {listed}")
-    return [(name, np.array([_number(v, values, f"configuration '{name}'") for v in spec.configurations[name]]))
+    return [(name, np.array([number_value(v, values, f"configuration '{name}'") for v in spec.configurations[name]]))
             for name in names]
 
 
@@ -256,7 +237,7 @@ def line_sweep(spec: RobotSpec, overrides: Mapping, names: Sequence[str], steps:
         else:
             ends.append((np.asarray(pose, dtype=float), None))
             labels.append("pose")
-            described.append((f"{side} pose", "[" + ", ".join("[" + ", ".join(_text(x) for x in row) + "]"
+            described.append((f"{side} pose", "[" + ", ".join("[" + ", ".join(number_text(x) for x in row) + "]"
                                                               for row in ends[-1][0][:3]) + "]"))
     line = line_path(solver, ends[0][0], ends[1][0], steps, reference=ends[0][1])
     description = (("kind", "line"), ("line", ", ".join(labels)), *described, ("steps", str(steps)),
@@ -283,63 +264,6 @@ def limit_warnings(spec: RobotSpec, values: Mapping, configurations: Configurati
 
 # ----------------------------------------------------------------------------
 # evaluation
-
-
-@dataclass(frozen=True)
-class KinematicsKernel:
-    """The compiled frames, end effector and Jacobian of a spec, parameters substituted.
-
-    ``kernel`` outputs ``frame1``..``frameL`` (H_0^i), ``end_effector`` (tool
-    included) and ``jacobian`` (6 x n); ``base`` is the fixed base transform;
-    ``task_rows`` the rows of J forming the task Jacobian; ``parameters`` the
-    values used, as canonical text; ``up_axis`` (axis, sign) points against
-    gravity when gravity lies along a base axis, else None.
-    """
-
-    kernel: Kernel
-    base: np.ndarray
-    parents: tuple[int, ...]
-    has_tool: bool
-    task_rows: tuple[int, ...]
-    parameters: tuple[tuple[str, str], ...]
-    up_axis: tuple[int, int] | None
-
-
-def task_rows(kernel: Kernel, n: int) -> tuple[int, ...]:
-    """The rows of J (0..5 = vx, vy, vz, wx, wy, wz) that make the task Jacobian J_t.
-
-    The rule of robotspec.singular.analysis.task_rows (linear rows if they reach the generic
-    rank, else angular, else all six, linear first), applied to J at seeded random
-    configurations: x, y for the planar 2R, x, y, z, wz for a SCARA, all six for a 6-axis arm.
-    """
-    from robotspec.singular.analysis import ROWS, task_rows as task_row_names
-    jacobians = kernel(np.random.default_rng(0).uniform(-np.pi, np.pi, (GENERIC_POINTS, n)))["jacobian"]
-    return tuple(ROWS.index(name) for name in task_row_names(list(jacobians)))
-
-
-def compile_kinematics(spec: RobotSpec, values: Mapping) -> KinematicsKernel:
-    """Derive H_0^i, the end effector and J with ``values`` (parameters) substituted; compile them."""
-    fk = forward_kinematics(spec, values)
-    matrices = {f"frame{i}": frame for i, frame in enumerate(fk.frames, 1)}
-    matrices["end_effector"] = fk.end_effector
-    matrices["jacobian"] = geometric_jacobian(fk, simplify=False)  # shares the frames' subexpressions
-    kernel = compile_kernel(matrices, spec.coordinates, values)
-    base = compile_kernel({"base": spec.base}, (), values)(np.zeros((1, 0)))["base"][0]
-    parameters = tuple((p.name, _text(_number(values[p.symbol], values, p.name)))
-                       for p in spec.parameters if p.symbol in values)
-    return KinematicsKernel(kernel, base, tuple(link.parent for link in spec.links),
-                            spec.tool != sympy.eye(4), task_rows(kernel, spec.n), parameters,
-                            _up_axis(spec, values))
-
-
-def _up_axis(spec: RobotSpec, values: Mapping) -> tuple[int, int] | None:
-    gravity = [g.xreplace(dict(values)) for g in spec.gravity]
-    if not all(g.is_number for g in gravity):
-        return None
-    nonzero = [k for k, g in enumerate(gravity) if g != 0]
-    if len(nonzero) != 1:
-        return None
-    return nonzero[0], -1 if gravity[nonzero[0]] > 0 else 1
 
 
 @dataclass(frozen=True)

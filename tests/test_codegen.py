@@ -34,7 +34,7 @@ from robotspec.cli import app, main
 from robotspec.codegen.generate import c_prefix, code_model, render
 from robotspec.dynamics.lagrange import equations_of_motion, numeric as dynamics_numeric
 from robotspec.spec.errors import RobotspecError
-from robotspec.codegen.opcount import OpCount, count_expr
+from robotspec.compile.opcount import OpCount, count_expr
 from robotspec.spec.loader import load_spec, loads_spec
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))

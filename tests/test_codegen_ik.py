@@ -1,4 +1,4 @@
-"""The generated C ik (robotspec.codegen.ik) against an independent forward kinematics and the generated NumPy.
+"""The generated C ik (robotspec.ik.program) against an independent forward kinematics and the generated NumPy.
 
 The oracle is tests/reference.py's numeric DH (it does not import robotspec) fed the DH rows
 typed in tests/test_ik.py from each spec's source. For the PUMA 560, the Stanford arm, the
@@ -32,7 +32,7 @@ import sys
 import numpy as np
 import pytest
 
-from robotspec.codegen.ik import c_source
+from robotspec.ik.program import c_source
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from test_ik import (COUNTS, POSITION_ONLY, ROBOTS, angle_mask, assert_contains, configurations, fk_reference,  # noqa: E402

@@ -27,7 +27,7 @@ from pathlib import Path
 
 import pytest
 import sympy
-from robotspec.codegen.escape import c_comment, c_identifier, python_text
+from robotspec.compile.escape import c_comment, c_identifier, python_text
 from robotspec.codegen.generate import code_model, render
 from robotspec.spec.errors import SpecError
 from robotspec.spec.loader import load_spec

@@ -6,11 +6,11 @@ At seeded random configurations:
   sweep kernel; J from the ``jacobian`` command's library function (point_jacobian),
   singular's Jacobian (JacobianModel, world frame), the generated code (three
   languages), the sweep kernel, the numeric route of `jacobian --at`
-  (robotspec.codegen.pointwise) and central differences of the generated fk (fourth
+  (robotspec.compile.pointwise) and central differences of the generated fk (fourth
   order, so the difference error is ~1e-12);
 - D, C qd, g and tau from Euler-Lagrange (robotspec.dynamics.lagrange), from the
   generated Newton-Euler / CRBA code (NumPy and C) and from the numeric route of
-  `dynamics --at` (robotspec.codegen.pointwise);
+  `dynamics --at` (robotspec.compile.pointwise);
 - for the specs typed below (general joints, a base rotated in roll, pitch and yaw, a
   tool, prismatic joints, a tree, coordinates in alpha, in a mimic joint and in a general
   joint's origin, the coupled spec), the same against an independent oracle written here: frames by plain
@@ -35,11 +35,13 @@ from test_codegen import CLibrary, numpy_module, python_module
 from robotspec.codegen.generate import code_model
 from robotspec.dynamics.lagrange import equations_of_motion, numeric as lagrange_numeric
 from robotspec.kinematics.forward import forward_kinematics
-from robotspec.codegen.pointwise import chain_kernel, chain_state, numeric_dynamics, numeric_dynamics_supported
-from robotspec.singular.analysis import JacobianModel, end_effector_point
+from robotspec.compile.pointwise import chain_kernel, chain_state
+from robotspec.dynamics.numeric import numeric_dynamics, numeric_dynamics_supported
+from robotspec.singular.analysis import JacobianModel
+from robotspec.kinematics.structure import end_effector_point
 from robotspec.singular.jacobian import numeric_point_jacobian, point_jacobian
 from robotspec.spec.loader import load_spec
-from robotspec.sweep import compile_kinematics
+from robotspec.compile.kinematics import compile_kinematics
 
 TOL = 1e-9
 SAMPLES = 2

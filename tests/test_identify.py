@@ -75,7 +75,7 @@ def _write_data(path, rows, tau):
 
 @pytest.fixture(scope="module")
 def truth():
-    from robotspec.dynamics.identification import regression
+    from robotspec.identify.identification import regression
     spec = loads_spec(SPEC, "rpr.yaml")
     result = regression(spec)
     values = {p.symbol: p.value for p in result.standard}

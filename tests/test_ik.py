@@ -1,4 +1,4 @@
-"""Inverse kinematics (robotspec.ik, robotspec.codegen.ik) against an independent forward kinematics.
+"""Inverse kinematics (robotspec.ik, robotspec.ik.program) against an independent forward kinematics.
 
 The oracle is tests/reference.py's numeric DH (it does not import robotspec), fed DH
 rows typed below from each spec's source (Corke's PUMA 560, Spong/Corke Stanford arm,
@@ -34,7 +34,7 @@ import pytest
 from typer.testing import CliRunner
 
 from robotspec.cli import app
-from robotspec.codegen.ik import c_source, numpy_source
+from robotspec.ik.program import c_source, numpy_source
 from robotspec.ik.solve import Solver
 from robotspec.spec.loader import load_spec
 

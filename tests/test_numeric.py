@@ -1,4 +1,4 @@
-"""robotspec.codegen.numeric: compiled batch kernels against sympy's own evaluation and the numpy DH reference."""
+"""robotspec.compile.numeric: compiled batch kernels against sympy's own evaluation and the numpy DH reference."""
 
 import numpy as np
 import pytest
@@ -7,8 +7,8 @@ import sympy
 from conftest import SPECS
 from reference import fkine, fkine_all, jacobian_geometric
 from robotspec import RobotspecError, forward_kinematics, geometric_jacobian, load_spec
-from robotspec.codegen import numeric
-from robotspec.codegen.numeric import compile_kernel
+from robotspec.compile import numeric
+from robotspec.compile.numeric import compile_kernel
 from jacobian_support import reference_robot
 
 RNG = np.random.default_rng(5)

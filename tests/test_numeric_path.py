@@ -1,4 +1,4 @@
-"""The numeric route (robotspec.codegen.pointwise) against the exact derivation substituted, and long chains.
+"""The numeric route (robotspec.compile.pointwise) against the exact derivation substituted, and long chains.
 
 Every shipped spec whose values are all known: fk frames, the geometric Jacobian at the
 end effector, at link origins and at a spherical wrist's centre, and D, the Christoffel
@@ -20,8 +20,8 @@ import sympy
 import reference as ref
 from chains import chain_row, chain_yaml, configuration
 from conftest import SPECS
-from robotspec.codegen.pointwise import (chain_kernel, chain_state, forward_kinematics_at, known_values,
-                                         numeric_dynamics, numeric_dynamics_supported, point_jacobian_at)
+from robotspec.compile.pointwise import chain_kernel, chain_state, forward_kinematics_at, known_values, point_jacobian_at
+from robotspec.dynamics.numeric import numeric_dynamics, numeric_dynamics_supported
 from robotspec.dynamics.lagrange import configuration_values, equations_of_motion, evaluate
 from robotspec.kinematics.forward import forward_kinematics
 from robotspec.singular.jacobian import numeric_point_jacobian, point_jacobian

@@ -26,7 +26,7 @@ PI = math.pi
 
 
 def _regression(spec, drives=True, values=None):
-    from robotspec.dynamics.identification import regression
+    from robotspec.identify.identification import regression
     return regression(spec, values, drives=drives)
 
 
@@ -247,7 +247,7 @@ def _pinocchio_rank(convention, rows, gravity=(0, 0, -9.81), samples=40, seed=1)
     for _ in range(samples):
         q, v, a = rng.uniform(-PI, PI, model.nq), rng.uniform(-1, 1, model.nv), rng.uniform(-1, 1, model.nv)
         stack.append(np.array(pin.computeJointTorqueRegressor(model, data, q, v, a)))
-    from robotspec.dynamics.base_parameters import numeric_rank
+    from robotspec.identify.base_parameters import numeric_rank
     return numeric_rank(np.vstack(stack))
 
 

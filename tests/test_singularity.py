@@ -23,7 +23,7 @@ import sympy
 import robot_data
 from jacobian_support import oracle, ref, spec_path, values_for
 from robotspec import load_spec, loads_spec, singularities
-from robotspec.singular.analysis import exact_spec, spherical_wrist
+from robotspec.kinematics.structure import exact_spec, spherical_wrist
 from robotspec.algebra.factoring import TrigRing, factor_trig, solve_for
 from robotspec.algebra.trig import is_zero
 

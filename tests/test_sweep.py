@@ -23,8 +23,9 @@ from reference import SerialLink, SerialRobot, fkine, fkine_all, gravity_vector,
 from robotspec import RobotspecError, load_spec
 from robotspec import record
 from robotspec.spec.configuration import parse_vector
-from robotspec.codegen.numeric import compile_kernel
-from robotspec.sweep import (compile_kinematics, evaluate, joint_sweep, limit_warnings, path_sweep,
+from robotspec.compile.numeric import compile_kernel
+from robotspec.compile.kinematics import compile_kinematics
+from robotspec.sweep import (evaluate, joint_sweep, limit_warnings, path_sweep,
                              sample_sweep)
 from jacobian_support import oracle, reference_robot
 

@@ -1,1 +1,1 @@
-"""Straight-line programs, NumPy/C/Python printers, operation counts, numeric kernels."""
+"""The code generator users call: the model as NumPy, C and Python functions with operation counts."""

@@ -1,10 +1,10 @@
 """Generated code: a robot's fk, jacobian, M, g and tau as straight-line NumPy, C99 or Python.
 
-:func:`code_model` gathers the outputs as one :class:`~robotspec.codegen.straightline.Program`
+:func:`code_model` gathers the outputs as one :class:`~robotspec.compile.straightline.Program`
 (fk and the geometric Jacobian from robotspec.kinematics.forward, the Jacobian left as
 products of the frames' entries so that it shares their subexpressions; tau, g
 and M from the customized recursions of robotspec.dynamics.newton_euler; any further
-``{name: sympy matrix}`` given), then :func:`~robotspec.codegen.straightline.optimize`
+``{name: sympy matrix}`` given), then :func:`~robotspec.compile.straightline.optimize`
 shares common subexpressions across all of them and moves every subexpression
 that depends only on the parameters into a *parameter block* (computed once per
 call, whatever the batch size). Each printed function keeps only the lines its
@@ -16,7 +16,7 @@ are an argument rather than baked in as numbers. Units are those of the spec's
 numbers (SI): angles rad, lengths m, masses kg, inertias kg m^2; tau and g in
 N m (revolute) or N (prismatic), M in kg m^2, kg m or kg.
 
-Operation counts (robotspec.codegen.opcount rules) are reported per configuration:
+Operation counts (robotspec.compile.opcount rules) are reported per configuration:
 the parameter block is counted apart, as the peers that the benchmarks compare
 with take their (base) inertial parameters as inputs.
 """
@@ -36,10 +36,10 @@ from robotspec import __version__
 from robotspec.spec.errors import RobotspecError
 from robotspec.kinematics.forward import forward_kinematics, geometric_jacobian, parallel_to_previous
 from robotspec.dynamics.newton_euler import acceleration_symbols, dynamics_program, plain_program, velocity_symbols
-from robotspec.codegen.escape import c_comment, c_identifier, c_include_name, checked_c_identifier, python_text
-from robotspec.codegen.opcount import OpCount, count_expr
+from robotspec.compile.escape import c_comment, c_identifier, c_include_name, checked_c_identifier, python_text
+from robotspec.compile.opcount import OpCount, count_expr
 from robotspec.spec.loader import RobotSpec
-from robotspec.codegen.straightline import ExpressionPrinter, Program, coriolis_from_mass_matrix, optimize, program_from_matrices
+from robotspec.compile.straightline import ExpressionPrinter, Program, coriolis_from_mass_matrix, optimize, program_from_matrices
 
 LANGUAGES = ("numpy", "c", "python")
 WHAT = ("fk", "jacobian", "M", "C", "g", "tau")
@@ -187,7 +187,6 @@ def code_model(spec: RobotSpec, what: Sequence[str] = WHAT, parameters: str = "b
         symbols = tuple(p.symbol for p in spec.parameters)
         defaults = tuple(None if p.value is None else float(p.value) for p in spec.parameters)
     programs = []
-    kinematic = {}
     if "fk" in what or "jacobian" in what:
         programs.append(_kinematic_program(spec, forward_kinematics(spec, values or None), values, what))
     dynamic = [name for name in ("tau", "g", "M") if name in what or (name == "M" and "C" in what)]
@@ -273,9 +272,9 @@ def _kinematic_program(spec: RobotSpec, fk, values, what) -> Program:
 
 
 def _regressor_program(spec: RobotSpec, values: Mapping, what) -> tuple[Program, dict]:
-    """Y and/or Yb of robotspec.dynamics.regressor (base parameters derived first), and their columns' names."""
-    from robotspec.dynamics.base_parameters import base_parameters
-    from robotspec.dynamics.regressor import regressor_program, standard_parameters
+    """Y and/or Yb of robotspec.identify.regressor (base parameters derived first), and their columns' names."""
+    from robotspec.identify.base_parameters import base_parameters
+    from robotspec.identify.regressor import regressor_program, standard_parameters
     standard = standard_parameters(spec)
     base = base_parameters(spec, standard, values or None) if "Yb" in what else None
     program = regressor_program(spec, standard, values or None, base)
@@ -316,7 +315,7 @@ def _unit(spec: RobotSpec, coordinate) -> str:
 # printing
 
 def _counts_table(model: CodeModel, prefix: str) -> list[str]:
-    lines = [f"{prefix}Operation counts per configuration (robotspec.codegen.opcount: x**2 one mul, negation free,",
+    lines = [f"{prefix}Operation counts per configuration (robotspec.compile.opcount: x**2 one mul, negation free,",
              f"{prefix}common subexpressions once); the parameter block runs once per call:",
              f"{prefix}  {'function':<10}{'mul':>6}{'add':>6}{'func':>6}{'total':>7}   parameter block (total)"]
     for f in model.functions:

@@ -645,7 +645,7 @@ def numeric(eom: EquationsOfMotion):
     Every result is a polynomial in the coordinates, the angles' cosines and
     sines, and the velocities (robotspec.algebra.trig.PolynomialFunction), so a loop
     over configurations evaluates arrays of monomials, not expression trees; the
-    angles themselves come from a compiled kernel (robotspec.codegen.numeric).
+    angles themselves come from a compiled kernel (robotspec.compile.numeric).
     Raises RobotspecError naming the parameters that have no value.
     """
     import numpy as np
@@ -666,7 +666,7 @@ def numeric(eom: EquationsOfMotion):
     variables = list(algebra.q) + list(eom.velocities)
     variables += [a.c for a in algebra.angles] + [a.s for a in algebra.angles]
     polynomial = PolynomialFunction(outputs, variables)
-    from robotspec.codegen.numeric import compile_kernel
+    from robotspec.compile.numeric import compile_kernel
     angle_values = sympy.Matrix([[as_sympy(algebra.convert(a.value)) for a in algebra.angles]])
     angles = compile_kernel({"angles": angle_values}, [sympy.Symbol(q.name) for q in algebra.q])
     pairs = [(i, j, k, 1.0 if i == j else 2.0) for i, j, k in keys]

@@ -80,7 +80,7 @@ from robotspec.spec.expr import as_sympy
 from robotspec.spec.errors import RobotspecError
 from robotspec.kinematics.forward import forward_kinematics
 from robotspec.kinematics.model import FIXED, ROTATION, TRANSLATION, Factor, joint_factor, joint_factors, moves
-from robotspec.codegen.straightline import Program
+from robotspec.compile.straightline import Program
 from robotspec.spec.loader import Friction, RobotSpec
 
 INERTIAL_NAMES = ("XX", "XY", "XZ", "YY", "YZ", "ZZ", "MX", "MY", "MZ", "M")

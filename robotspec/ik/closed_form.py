@@ -21,20 +21,20 @@ still unknown, take (in this order of preference):
   both arguments, D^2 > 0, so no division), S, C, D reduced modulo c^2 + s^2 = 1;
   degenerate where D = 0. Up to three such pairs whose determinants are not proportional
   are kept (a constant D, which never degenerates, alone); an evaluation combines them
-  weighted by D^2 (robotspec.codegen.ik);
+  weighted by D^2 (robotspec.ik.program);
 - a prismatic variable in a linear equation a d + e = 0: d = -e/a;
 - one equation a c + b s = e: q = atan2(b, a) +/- atan2(sqrt(a^2 + b^2 - e^2), e), two
   branches, real where a^2 + b^2 >= e^2, the variable free where a = b = 0;
 - a prismatic variable in a quadratic a d^2 + b d + e = 0: (-b +/- sqrt(b^2 - 4ae))/2a.
 
 Kinematic decoupling (Spong sec. 3.3). For a 6R arm whose last three axes are proved
-to meet in one point (robotspec.singular.analysis.spherical_wrist), the wrist centre w
+to meet in one point (robotspec.kinematics.structure.spherical_wrist), the wrist centre w
 (constant in frame 3 and in frame 6) is T' applied to its frame-6 coordinates; the
 search solves H_0^3(q1, q2, q3) c = w for the arm joints (up to four solutions), then
 R_3^6(q4, q5, q6) = (R_0^3)^T R' for the wrist (two: the Euler angles of the wrist axes).
 Other arms (the UR family's three parallel axes, planar, SCARA, cartesian, cylindrical,
 spherical) go through the search on the whole chain, with the equations of their task
-directions only (x, y for a planar 2R; robotspec.sweep.task_rows, the rule of
+directions only (x, y for a planar 2R; robotspec.compile.kinematics.task_rows, the rule of
 ``robotspec singular``). Where the search finds no equation to take, there is no closed
 form: :class:`ClosedForm` ``found`` is False with the reason as data.
 
@@ -604,9 +604,9 @@ def _numeric(matrix, point: Mapping) -> sympy.Matrix:
 
 def derive(spec: RobotSpec, task: tuple[str, ...], values: Mapping | None = None) -> ClosedForm:
     """The closed-form inverse kinematics of ``spec`` for the task directions ``task``
-    (names of robotspec.singular.analysis.ROWS), ``values`` substituted first.
+    (names of robotspec.kinematics.structure.ROWS), ``values`` substituted first.
 
-    ``spec`` must already be exact (robotspec.singular.analysis.exact_spec). Entries
+    ``spec`` must already be exact (robotspec.kinematics.structure.exact_spec). Entries
     that are not polynomials in sines and cosines of the coordinates (a constant angle
     whose cosine is not algebraic, a symbolic twist) give no closed form, reason "algebra".
     """
@@ -618,7 +618,7 @@ def derive(spec: RobotSpec, task: tuple[str, ...], values: Mapping | None = None
 
 
 def _derive(spec: RobotSpec, task: tuple[str, ...], values: Mapping | None = None) -> ClosedForm:
-    from robotspec.singular.analysis import spherical_wrist
+    from robotspec.kinematics.structure import spherical_wrist
 
     values = dict(values or {})
     chain = spec.chain(spec.end_effector)

@@ -2,7 +2,7 @@
 
 The poses T(t), t in [0, 1]: the position p_A + t (p_B - p_A) and the rotation
 R_A exp(t log(R_A^T R_B)) (the shortest rotation, Rodrigues' formula), every step solved
-at once by the generated ik (robotspec.codegen.ik through robotspec.ik.solve.Solver).
+at once by the generated ik (robotspec.ik.program through robotspec.ik.solve.Solver).
 The branch is the solution at t = 0 nearest (Euclidean, angles mod 2 pi) a reference
 configuration when there is one (the line's first configuration: that configuration
 itself, or at a wrist singularity the family's representative with the same arm

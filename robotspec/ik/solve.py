@@ -2,8 +2,8 @@
 fk, or a numeric solver where there is no closed form.
 
 - The closed form (robotspec.ik.closed_form) is evaluated by the same NumPy code that
-  ``robotspec codegen --what ik`` writes (robotspec.codegen.ik), every branch at once.
-- Each candidate is checked by forward kinematics (robotspec.sweep.compile_kinematics:
+  ``robotspec codegen --what ik`` writes (robotspec.ik.program), every branch at once.
+- Each candidate is checked by forward kinematics (robotspec.compile.kinematics.compile_kinematics:
   the world pose with the tool): position residual |p - p_target| (m) and orientation
   residual, the angle of R_target^T R (rad; only when the task has angular
   directions). A candidate off by more than 1e-12 is polished by damped least squares
@@ -112,10 +112,10 @@ class Solver:
     """Inverse kinematics of one spec with every parameter valued (``overrides`` applied)."""
 
     def __init__(self, spec: RobotSpec, overrides: Mapping | None = None):
-        from robotspec.codegen.ik import numpy_source
+        from robotspec.ik.program import numpy_source
         from robotspec.ik.closed_form import derive
-        from robotspec.singular.analysis import ROWS, exact_spec
-        from robotspec.sweep import compile_kinematics
+        from robotspec.kinematics.structure import ROWS, exact_spec
+        from robotspec.compile.kinematics import compile_kinematics
 
         values = spec.parameter_values(overrides)
         kinematic = set().union(*(as_sympy(e).free_symbols for link in spec.links
@@ -139,7 +139,7 @@ class Solver:
         if self.form.found:
             namespace: dict = {}
             source = numpy_source(self.form, exact.base, exact.tool, header=False)
-            exec(compile(source, "<robotspec.codegen.ik>", "exec"), namespace)  # generated: numbers and names only
+            exec(compile(source, "<robotspec.ik.program>", "exec"), namespace)  # generated: numbers and names only
             self._ik = namespace["ik"]
             self.branches = namespace["BRANCHES"]
         self.angular = any(r >= 3 for r in self.rows)
@@ -389,10 +389,10 @@ class Solver:
 
 
 def task_of(spec: RobotSpec, values: Mapping) -> tuple[str, ...]:
-    """The task directions (robotspec.sweep.task_rows at generic configurations); parameters
+    """The task directions (robotspec.compile.kinematics.task_rows at generic configurations); parameters
     without a value get generic ones (the directions do not depend on the lengths)."""
-    from robotspec.singular.analysis import ROWS
-    from robotspec.sweep import compile_kinematics
+    from robotspec.kinematics.structure import ROWS
+    from robotspec.compile.kinematics import compile_kinematics
     values = dict(values)
     rng = np.random.default_rng(0)
     for p in spec.parameters:

@@ -28,7 +28,7 @@ in its own frame (:func:`pose_and_twists`, for the dynamics).
 
 Everything here is exact (sympy). Where each screw sits (:class:`ScrewSite`) and the
 twist it gives (:func:`twist_column`) are written once, on any arithmetic:
-robotspec.codegen.pointwise evaluates the same sites and columns with numbers.
+robotspec.compile.pointwise evaluates the same sites and columns with numbers.
 """
 
 from __future__ import annotations
@@ -183,7 +183,7 @@ class ScrewSite:
     through its origin; otherwise (``column`` None) the axis is R u for the ``local_axis`` u and
     the point is o + R ``local_point`` (R, o: frame ``frame``'s rotation and origin).
     ``rates[k]`` is d value/d q_k. Exact expressions of the parameters (and, for rates, of
-    the coordinates); :func:`screws` and robotspec.codegen.pointwise evaluate them.
+    the coordinates); :func:`screws` and robotspec.compile.pointwise evaluate them.
     """
 
     link: int

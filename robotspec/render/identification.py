@@ -1,7 +1,7 @@
 """Views of identification: ``robotspec regressor``, ``identify`` and ``excite`` (text, LaTeX, Markdown, JSON).
 
 Symbolic entries of Y and Yb are the reduced trigonometric polynomials of
-robotspec.dynamics.identification.symbolic_outputs printed in product form by
+robotspec.identify.identification.symbolic_outputs printed in product form by
 robotspec.algebra.compact (text with the c1/s23 abbreviations and a legend; JSON
 strings that parse back with the spec's names plus q1_dot, q1_ddot and the
 parameter names of beta). With a configuration they are numbers.
@@ -19,8 +19,8 @@ from robotspec import __version__
 from robotspec.spec.expr import as_sympy
 from robotspec.algebra.canonical import expression_text, json_value, round_float
 from robotspec.algebra.compact import AngleNames, Trig, compact, to_latex, to_text
-from robotspec.dynamics.identification import Fit, Regression, symbolic_outputs
-from robotspec.dynamics.regressor import PARALLEL_AXIS
+from robotspec.identify.identification import Fit, Regression, symbolic_outputs
+from robotspec.identify.regressor import PARALLEL_AXIS
 from robotspec.render.common import Abbreviations, TextReport, header_lines, to_json
 
 EQUATION = "tau = Y(q, qd, qdd) beta = Yb(q, qd, qdd) beta_b"

@@ -4,7 +4,7 @@ as text, LaTeX, Markdown or JSON (docs/output.md, "ik").
 Numbers in text, Markdown and LaTeX are the project's: 12 significant digits
 (robotspec.render.numeric.number_text), rounding noise below 1e-13 of the largest
 entry (at least 1) of the target matrix, or of a solution's joint values, shown as 0
-(robotspec.codegen.pointwise.cleaned). JSON keeps the floats (12 significant digits,
+(robotspec.compile.pointwise.cleaned). JSON keeps the floats (12 significant digits,
 docs/output.md).
 """
 
@@ -16,7 +16,7 @@ from rich.text import Text
 
 from robotspec import __version__
 from robotspec.algebra.canonical import expression_text, json_value, round_float
-from robotspec.codegen.pointwise import cleaned
+from robotspec.compile.pointwise import cleaned
 from robotspec.ik.branches import WORDS, branch_name
 from robotspec.ik.closed_form import ClosedForm, Definition, Step
 from robotspec.ik.solve import SEEDS

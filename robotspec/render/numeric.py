@@ -1,6 +1,6 @@
 """Views of the equations of motion at a configuration computed numerically (text, LaTeX, Markdown, JSON).
 
-The result (robotspec.codegen.pointwise.NumericDynamics) holds floats; the document has
+The result (robotspec.compile.pointwise.NumericDynamics) holds floats; the document has
 the keys of ``robotspec dynamics --at`` on the exact route (docs/output.md), with
 numbers where that one has numbers and, without --qd or --qdd, C and tau as linear
 expressions in the velocities q1_dot, ... and accelerations q1_ddot, .... The

@@ -56,52 +56,23 @@ from types import MappingProxyType
 import numpy as np
 import sympy
 
-from robotspec.codegen.numeric import compile_kernel
+from robotspec.compile.numeric import compile_kernel
 from robotspec.spec.expr import as_sympy
 from robotspec.spec.errors import RobotspecError
 from robotspec.kinematics.model import angle_coordinates, axis_label, jacobian, joint_factors, joint_screw, link_transform, screws
+from robotspec.kinematics.structure import (ROWS, SEED, ReferencePoint, SphericalWrist, end_effector_point, exact_spec,
+                                            generic_configuration, generic_parameters, numeric_rank, spherical_wrist,
+                                            task_rows)
 from robotspec.singular.naming import ROW_WORDS, classify
-from robotspec.spec.loader import Link, Parameter, RobotSpec
+from robotspec.spec.loader import Link, RobotSpec
 from robotspec.algebra.factoring import Factorization, TrigRing, normalized_angle, solve_for
-from robotspec.algebra.trig import exact, inexact, is_zero
+from robotspec.algebra.trig import exact, inexact
 
-ROWS = ("vx", "vy", "vz", "wx", "wy", "wz")
-RANK_TOLERANCE = 1e-9      # singular values below this times the largest count as zero
 CHECK_TOLERANCE = 1e-9     # numeric cross-checks pass when the largest (relative) difference is below this
-SEED = 20240601            # generic configurations and parameter values: deterministic
 
 
 # ----------------------------------------------------------------------------
-# reference points and frames
-
-
-@dataclass(frozen=True)
-class ReferencePoint:
-    """The point whose velocity the linear rows give, and the body whose angular velocity counts.
-
-    The point is ``offset`` in frame ``anchor`` (0: frame 0 of the robot, i:
-    link i's frame); ``body`` is the link whose chain gives the columns.
-    """
-
-    kind: str
-    name: str
-    body: int
-    anchor: int
-    offset: tuple[sympy.Expr, sympy.Expr, sympy.Expr]
-
-
-def end_effector_point(spec: RobotSpec) -> ReferencePoint:
-    tool = spec.tool[:3, 3]
-    return ReferencePoint("end_effector", "end effector", spec.end_effector, spec.end_effector, tuple(tool))
-
-
-def link_point(spec: RobotSpec, name: str) -> ReferencePoint:
-    link = spec.link_named(name)
-    if link is None:
-        names = ", ".join(link.name for link in spec.links)
-        raise RobotspecError(f"--point '{name}' is not wrist, end_effector or a link; the links are {names}")
-    zero = sympy.Integer(0)
-    return ReferencePoint("link", f"origin of {link.name}", link.index, link.index, (zero, zero, zero))
+# frames and reference points
 
 
 def _inverse(transform: sympy.Matrix) -> sympy.Matrix:
@@ -149,121 +120,6 @@ def chain_axes(spec: RobotSpec, point: ReferencePoint, frame: int | None) -> tup
     return Axes(links, tuple(z for z, _ in lines), tuple(o for _, o in lines), p), frames
 
 
-def exact_spec(spec: RobotSpec, values: Mapping | None = None) -> tuple[RobotSpec, bool, dict]:
-    """``spec`` ready for exact algebra: ``values`` substituted into every DH row, base and
-    tool, floats made rational (so that sums cancel exactly), and each constant angle whose
-    cosine is not algebraic (a twist of 0.5 rad, an offset theta = q + 1.2) replaced by a
-    symbol, given as a parameter with that value. Returns the spec, whether there were
-    floats, and {symbol: original value} to put the constants back."""
-    floats = False
-    constants: dict = {}
-    parameters = list(spec.parameters)
-
-    def fix(expr):
-        nonlocal floats
-        expr = as_sympy(expr).subs(values) if values else as_sympy(expr)
-        exact_expr, had = exact(expr)
-        floats |= had
-        return exact_expr
-
-    def angle(expr, name):
-        original = as_sympy(expr).subs(values) if values else as_sympy(expr)
-        constant, _ = original.as_independent(*spec.coordinates, as_Add=True)
-        if constant.is_number and constant != 0 and not (constant / sympy.pi).is_Rational:
-            symbol = sympy.Symbol(name, real=True)
-            constants[symbol] = constant
-            parameters.append(Parameter(name, symbol, fix(constant)))
-            return fix(original - constant) + symbol
-        return fix(original)
-
-    def general(link):
-        if link.origin is None:
-            return {}
-        value = angle(link.value, f"_value[{link.index}]") if link.joint == "revolute" else fix(link.value)
-        moving = None if link.moving_origin is None else tuple(tuple(fix(x) for x in part) for part in link.moving_origin)
-        return {"origin": sympy.ImmutableMatrix(link.origin.applyfunc(fix)), "axis": tuple(fix(x) for x in link.axis),
-                "value": value, "moving_origin": moving}
-
-    links = tuple(replace(link, a=fix(link.a), alpha=angle(link.alpha, f"_alpha[{link.index}]"), d=fix(link.d),
-                          theta=angle(link.theta, f"_theta[{link.index}]"), **general(link)) for link in spec.links)
-    base = sympy.ImmutableMatrix(spec.base.applyfunc(fix))
-    tool = sympy.ImmutableMatrix(spec.tool.applyfunc(fix))
-    return replace(spec, links=links, base=base, tool=tool, parameters=tuple(parameters)), floats, constants
-
-
-# ----------------------------------------------------------------------------
-# spherical wrist
-
-
-@dataclass(frozen=True)
-class SphericalWrist:
-    """The last three joints of the end effector's chain and whether they form a spherical wrist.
-
-    ``center`` is the wrist centre in frame ``anchor`` (the frame of the link
-    before the wrist); ``reason`` says what was proved, or what fails.
-    """
-
-    spherical: bool
-    links: tuple[int, ...]
-    coordinates: tuple[sympy.Symbol, ...]
-    axes: tuple[str, ...]
-    anchor: int
-    center: tuple[sympy.Expr, ...] | None
-    reason: str
-
-    def point(self, spec: RobotSpec) -> ReferencePoint:
-        return ReferencePoint("wrist", "wrist centre", spec.end_effector, self.anchor, self.center)
-
-
-def _vanishes(vector) -> bool:
-    return all(is_zero(entry) for entry in vector)
-
-
-def spherical_wrist(spec: RobotSpec) -> SphericalWrist:
-    """Detect a spherical wrist, proved symbolically (module docstring, step 1)."""
-    chain = spec.chain(spec.end_effector)
-    wrist = chain[-3:]
-    names = tuple(axis_label(spec, link) for link in wrist)
-    indices = tuple(link.index for link in wrist)
-    coordinates = tuple(q for q in spec.coordinates
-                        if any(link.joint == "revolute" and link.joint_value.has(q) for link in wrist))
-    anchor = wrist[0].parent if len(wrist) == 3 else 0
-
-    def verdict(ok: bool, reason: str, center=None) -> SphericalWrist:
-        return SphericalWrist(ok, indices, coordinates, names, anchor, center, reason)
-
-    if len(chain) < 3:
-        return verdict(False, f"the end effector's chain has {len(chain)} joints; a spherical wrist needs three")
-    if any(link.joint != "revolute" for link in wrist):
-        kinds = ", ".join(f"joint {link.index} {link.joint}" for link in wrist)
-        return verdict(False, f"the last three joints are not all revolute ({kinds})")
-    frames = {anchor: sympy.eye(4)}
-    for link in wrist:
-        frames[link.index] = (frames[link.parent] * link_transform(spec, link)).applyfunc(sympy.expand)
-    lines = [tuple(v.applyfunc(sympy.expand) for v in joint_screw(spec, frames, link)) for link in wrist]
-    (z1, o1), (z2, o2), (z3, o3) = lines
-    for (za, _), (zb, _), a, b in ((lines[0], lines[1], 0, 1), (lines[1], lines[2], 1, 2)):
-        if _vanishes(za.cross(zb)):
-            return verdict(False, f"axes {names[a]} and {names[b]} are parallel, so the three axes cannot meet in one point")
-    normal = z1.cross(z2)
-    if not _vanishes([(o2 - o1).dot(normal)]):
-        return verdict(False, f"axes {names[0]} and {names[1]} do not intersect (their common normal is not zero)")
-    along = sympy.cancel(((o2 - o1).cross(z2)).dot(normal) / normal.dot(normal))
-    at_zero = {q: 0 for q in coordinates}
-    constant = sympy.cancel(along.subs(at_zero))
-    if not _vanishes([along - constant]):
-        return verdict(False, f"the point where {names[0]} and {names[1]} meet moves with the wrist joints")
-    center = (o1 + z1 * constant).applyfunc(sympy.expand)
-    if not _vanishes((center - o3).cross(z3)):
-        return verdict(False, f"axis {names[2]} misses the point where {names[0]} and {names[1]} meet")
-    if not _vanishes((center - o2).cross(z2)):
-        return verdict(False, f"axis {names[1]} misses the point where {names[0]} and {names[2]} meet")
-    where = ", ".join(sympy.sstr(c) for c in center)
-    return verdict(True, f"axes {', '.join(names)} meet at [{where}] in frame {anchor} for every configuration "
-                   f"(identities in {', '.join(q.name for q in coordinates)} proved exactly)",
-                   tuple(center))
-
-
 def meeting_point(spec: RobotSpec) -> ReferencePoint:
     """Without a spherical wrist: the frame origin of the end effector's chain that the
     most joint axes (at least two) pass through, the later one on a tie; else the end effector.
@@ -272,7 +128,7 @@ def meeting_point(spec: RobotSpec) -> ReferencePoint:
     this one keeps the entries short and makes the geometry easy to name.
     """
     rng = np.random.default_rng(SEED)
-    values = {**_generic_parameters(spec, rng), **generic_configuration(spec, rng)}
+    values = {**generic_parameters(spec, rng), **generic_configuration(spec, rng)}
     chain = spec.chain(spec.end_effector)
     exact_frames = chain_frames(spec, spec.end_effector, None)
     frames = {j: _numbers(h, values) for j, h in exact_frames.items()}
@@ -293,68 +149,6 @@ def meeting_point(spec: RobotSpec) -> ReferencePoint:
 
 def _numbers(matrix: sympy.Matrix, values: Mapping) -> np.ndarray:
     return np.array(matrix.xreplace(values).evalf(), dtype=float)
-
-
-# ----------------------------------------------------------------------------
-# numbers for checks
-
-
-def _generic_parameters(spec: RobotSpec, rng, fixed: Mapping | None = None) -> dict:
-    """A value for every parameter: ``fixed``, else the spec's, else a generic one in [0.3, 1.3]."""
-    values = {}
-    for p in spec.parameters:
-        if fixed and p.symbol in fixed:
-            values[p.symbol] = fixed[p.symbol]
-        elif p.value is not None:
-            values[p.symbol] = p.value
-        else:
-            values[p.symbol] = sympy.Rational(int(rng.integers(30, 130)), 100)
-    return values
-
-
-def generic_configuration(spec: RobotSpec, rng) -> dict:
-    """Generic coordinates, exact with two decimals: angles in (-3, 3), lengths in [0.3, 1.3]."""
-    angles = angle_coordinates(spec)
-    values = {}
-    for q in spec.coordinates:
-        if q in angles:
-            values[q] = sympy.Rational(int(rng.integers(-300, 300)), 100)
-        else:
-            values[q] = sympy.Rational(int(rng.integers(30, 130)), 100)
-    return values
-
-
-def numeric_rank(matrix: np.ndarray, scale: float | None = None) -> int:
-    """Rank by singular values: those above RANK_TOLERANCE times ``scale`` (default: the
-    largest singular value; give the matrix's generic size when all of them may shrink,
-    as a 1 x 1 Jacobian's does)."""
-    values = np.linalg.svd(np.asarray(matrix, dtype=float), compute_uv=False)
-    reference = scale if scale is not None else (values[0] if values.size else 0.0)
-    if values.size == 0 or reference == 0:
-        return 0
-    return int(np.sum(values > RANK_TOLERANCE * reference))
-
-
-def task_rows(matrices: Sequence[np.ndarray]) -> tuple[str, ...]:
-    """The rows of J the task Jacobian keeps, chosen by the generic rank r at ``matrices``
-    (J at generic configurations), the same rule as robotspec.sweep.task_rows: the
-    linear rows alone if they reach r (x, y for a planar 2R), else the angular rows
-    alone (a wrist), else rows of all six, linear first, each kept when it raises the
-    rank (x, y, yaw for a planar 3R; x, y, z, yaw for a SCARA)."""
-    rank = max(numeric_rank(m) for m in matrices)
-
-    def greedy(candidates) -> list[int]:
-        chosen: list[int] = []
-        for i in candidates:
-            if len(chosen) < rank and max(numeric_rank(m[chosen + [i], :]) for m in matrices) > len(chosen):
-                chosen.append(i)
-        return chosen
-
-    for candidates in ((0, 1, 2), (3, 4, 5)):
-        chosen = greedy(candidates)
-        if len(chosen) == rank:
-            return tuple(ROWS[i] for i in chosen)
-    return tuple(ROWS[i] for i in greedy(range(6)))
 
 
 # ----------------------------------------------------------------------------
@@ -443,7 +237,7 @@ class SingularityAnalysis:
 
 class JacobianModel:
     """The symbolic Jacobian in the analysis frame, with its numeric twin: one compiled
-    kernel (robotspec.codegen.numeric) of J and the geometry (joint axes, the point),
+    kernel (robotspec.compile.numeric) of J and the geometry (joint axes, the point),
     the parameters at their check values."""
 
     def __init__(self, spec: RobotSpec, point: ReferencePoint, frame: int | None, check_values: Mapping):
@@ -485,7 +279,7 @@ def singularities(spec: RobotSpec, overrides: Mapping[str, sympy.Expr] | None = 
     work, floats, constants = exact_spec(spec, exact_values)
     floats |= any(exact(as_sympy(v))[1] for v in values.values())
     rng = np.random.default_rng(SEED)
-    check_values = _generic_parameters(work, rng, exact_values)
+    check_values = generic_parameters(work, rng, exact_values)
     wrist = spherical_wrist(work)
     chain = work.chain(work.end_effector)
     if wrist.spherical:

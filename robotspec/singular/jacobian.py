@@ -5,7 +5,7 @@ coordinate order; Spong eq. 4.64) for the end effector, the wrist centre of a
 spherical wrist, or the origin of a link's frame (robotspec.kinematics.forward: omega
 through the coordinates, v the derivative of the point's position).
 
-:func:`jacobian_measures` gives, on the task rows (robotspec.singular.analysis.task_rows), the
+:func:`jacobian_measures` gives, on the task rows (robotspec.kinematics.structure.task_rows), the
 singular values sigma_1 >= ... >= sigma_m of J_t, Yoshikawa's manipulability
 w = sqrt(det(J_t J_t^T)) = sigma_1 ... sigma_m (Yoshikawa 1985), the condition
 number sigma_1 / sigma_m and the smallest singular value sigma_m, the distance
@@ -23,8 +23,7 @@ import sympy
 
 from robotspec.spec.errors import RobotspecError
 from robotspec.kinematics.forward import compact, forward_kinematics, geometric_jacobian
-from robotspec.singular.analysis import (ROWS, SEED, ReferencePoint, generic_configuration, end_effector_point, exact_spec,
-                          link_point, spherical_wrist, task_rows)
+from robotspec.kinematics.structure import ROWS, SEED, ReferencePoint, generic_configuration, end_effector_point, exact_spec, link_point, spherical_wrist, task_rows
 from robotspec.spec.loader import RobotSpec
 from robotspec.spec.expr import as_sympy
 
@@ -83,9 +82,9 @@ def point_jacobian(spec: RobotSpec, point: str = "end_effector", values: Mapping
 
 def numeric_point_jacobian(spec: RobotSpec, point: str, values: Mapping, at: Mapping,
                            overrides: Mapping | None = None) -> JacobianResult:
-    """J at ``point`` and ``at`` in floats (every value known; robotspec.codegen.pointwise):
+    """J at ``point`` and ``at`` in floats (every value known; robotspec.compile.pointwise):
     the same result as :func:`point_jacobian`, from the link transforms evaluated numerically."""
-    from robotspec.codegen.pointwise import chain_kernel, chain_state, float_matrix
+    from robotspec.compile.pointwise import chain_kernel, float_matrix
 
     where = reference_point(spec, point, values)
     chain = chain_kernel(spec, values)
@@ -100,7 +99,7 @@ def _coordinates(spec: RobotSpec, values: Mapping, at: Mapping) -> list[float]:
 
 
 def _evaluate(chain, where: ReferencePoint, values: Mapping, configurations) -> tuple[np.ndarray, np.ndarray]:
-    from robotspec.codegen.pointwise import chain_state, numeric_offset, point_jacobian_at
+    from robotspec.compile.pointwise import chain_state, numeric_offset, point_jacobian_at
 
     state = chain_state(chain, np.array(configurations, dtype=float))
     return point_jacobian_at(chain, state, where.anchor, where.body, numeric_offset(where.offset, values))
@@ -110,10 +109,10 @@ def jacobian_measures(spec: RobotSpec, point: str, values: Mapping, at: Mapping)
     """Yoshikawa manipulability, condition number and smallest singular value on the task rows.
 
     ``values`` must give every parameter a number. The task rows are those the
-    Jacobian spans at generic configurations (robotspec.singular.analysis.task_rows);
-    J is evaluated numerically (robotspec.codegen.pointwise).
+    Jacobian spans at generic configurations (robotspec.kinematics.structure.task_rows);
+    J is evaluated numerically (robotspec.compile.pointwise).
     """
-    from robotspec.codegen.pointwise import chain_kernel, known_values
+    from robotspec.compile.pointwise import chain_kernel, known_values
 
     if known_values(spec, values, at) is None:
         free = set().union(*(as_sympy(e).free_symbols for link in spec.links

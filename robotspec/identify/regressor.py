@@ -37,7 +37,7 @@ import sympy
 
 from robotspec.spec.expr import as_sympy
 from robotspec.spec.loader import RobotSpec
-from robotspec.codegen.straightline import Program
+from robotspec.compile.straightline import Program
 from robotspec.dynamics.newton_euler import (INERTIAL_NAMES, Symbolic, acceleration_symbols, base_gravity,
                                              carry_to_joint_frame, generalized_forces, joint_frames,
                                              origin_parameters, rnea, velocity_symbols)
@@ -235,7 +235,7 @@ def regressor_program(spec: RobotSpec, parameters: Sequence[StandardParameter], 
     symbols gives their columns; Y's column of a spec-frame parameter is the
     combination sum_k Y_joint[:, k] T[k, m] through the carry of
     :func:`spec_frame_bodies` (T the identity for modified DH). ``base``
-    (robotspec.dynamics.base_parameters.BaseParameters) picks Yb's columns: each
+    (robotspec.identify.base_parameters.BaseParameters) picks Yb's columns: each
     base parameter is the column of one joint-frame slot (link, kind) or drive
     parameter. ``values`` ({symbol: value}) is substituted first; the symbols left
     are the coordinates, newton_euler.velocity_symbols / acceleration_symbols and

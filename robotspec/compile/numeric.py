@@ -11,7 +11,7 @@ rows in one pass and returns ``{name: array (N, rows, cols)}``::
 
 How: parameter values are substituted once, before anything else; the
 matrices become one straight-line program optimized and printed by the same
-code generator as ``robotspec codegen --lang numpy`` (robotspec.codegen.straightline:
+code generator as ``robotspec codegen --lang numpy`` (robotspec.compile.straightline:
 one CSE pass over every entry of every matrix, so c1 = cos(q1) is computed
 once per batch for every frame and the Jacobian), as the body of one Python
 function whose every line is an array operation over the whole batch. Nothing
@@ -32,7 +32,7 @@ import numpy as np
 import sympy
 
 from robotspec.spec.errors import RobotspecError
-from robotspec.codegen.straightline import ExpressionPrinter, Program, optimize, program_from_matrices
+from robotspec.compile.straightline import ExpressionPrinter, Program, optimize, program_from_matrices
 
 BLOCK = 2048
 """Rows evaluated per pass: the subexpressions of one block stay in cache."""
@@ -62,7 +62,7 @@ class Kernel:
 
         A single row of shape (len(inputs),) is taken as N = 1. A complex array gives
         complex results (the kernel is analytic where its functions are: complex-step
-        derivatives, robotspec.codegen.pointwise).
+        derivatives, robotspec.compile.pointwise).
         """
         batch = np.asarray(values)
         batch = batch.astype(complex if np.iscomplexobj(batch) else float, copy=False)
@@ -105,7 +105,7 @@ def compile_kernel(matrices: Mapping[str, sympy.MatrixBase], inputs: Sequence[sy
                              f"{'it' if len(names) == 1 else 'each'} a value (--set NAME=VALUE)")
     source, operations = _source(entries, len(inputs))
     namespace = {"np": np}
-    exec(compile(source, "<robotspec.codegen.numeric kernel>", "exec"), namespace)  # generated, no user text
+    exec(compile(source, "<robotspec.compile.numeric kernel>", "exec"), namespace)  # generated, no user text
     return Kernel(inputs, MappingProxyType(shapes), source, operations, namespace["kernel"])
 
 
@@ -161,6 +161,6 @@ def compile_program(program: Program, names: Sequence[str], inputs: Sequence[sym
     source.append("    return out")
     text = "\n".join(source) + "\n"
     namespace = {"np": np}
-    exec(compile(text, "<robotspec.codegen.numeric program>", "exec"), namespace)  # generated, no user text
+    exec(compile(text, "<robotspec.compile.numeric program>", "exec"), namespace)  # generated, no user text
     operations = Program(tuple(lines), {"out": sympy.ImmutableMatrix(len(entries), 1, entries)}).count().total
     return Kernel(inputs, MappingProxyType(shapes), text, operations, namespace["kernel"])

@@ -43,13 +43,13 @@ from dataclasses import dataclass, replace
 import numpy as np
 import sympy
 
-from robotspec.codegen.numeric import compile_kernel
+from robotspec.compile.numeric import compile_kernel
 from robotspec.spec.expr import as_sympy
 from robotspec.spec.loader import RobotSpec
 from robotspec.dynamics.newton_euler import (INERTIAL_NAMES, Numeric, base_gravity,
                                              generalized_forces, group_base_parameters,
                                              joint_frames, rnea)
-from robotspec.dynamics.regressor import DRIVE_NAMES, StandardParameter, parameter_name, spec_frame_bodies
+from robotspec.identify.regressor import DRIVE_NAMES, StandardParameter, parameter_name, spec_frame_bodies
 
 
 

@@ -1,6 +1,6 @@
 """Operation counts of straight-line code.
 
-Every operation is counted once, where it is written (robotspec.codegen.straightline),
+Every operation is counted once, where it is written (robotspec.compile.straightline),
 so a common subexpression assigned once and used many times costs once.
 
 Counting rules (those used in the literature the benchmarks compare with,

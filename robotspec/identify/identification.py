@@ -2,8 +2,8 @@
 
 :func:`regression` derives everything ``robotspec regressor`` shows: the standard
 parameters, the symbolic regressor Y and base regressor Yb (one straight-line
-program, robotspec.dynamics.regressor), the base parameters
-(robotspec.dynamics.base_parameters) and their numeric checks.
+program, robotspec.identify.regressor), the base parameters
+(robotspec.identify.base_parameters) and their numeric checks.
 
 :func:`identify` stacks Yb over the samples of a DATA.csv (:func:`read_samples`)
 into W (N n x b) and solves, as in Gautier, "Dynamic identification of robots
@@ -36,11 +36,11 @@ import sympy
 from robotspec.spec.errors import RobotspecError
 from robotspec.spec.loader import RobotSpec
 from robotspec.algebra.trig import TrigAlgebra
-from robotspec.codegen.numeric import Kernel, compile_program
-from robotspec.codegen.straightline import Program
-from robotspec.dynamics.base_parameters import BaseCheck, BaseParameters, base_parameters, check
+from robotspec.compile.numeric import Kernel, compile_program
+from robotspec.compile.straightline import Program
+from robotspec.identify.base_parameters import BaseCheck, BaseParameters, base_parameters, check
 from robotspec.dynamics.newton_euler import acceleration_symbols, velocity_symbols
-from robotspec.dynamics.regressor import StandardParameter, regressor_program, standard_parameters
+from robotspec.identify.regressor import StandardParameter, regressor_program, standard_parameters
 
 METHODS = ("wls", "ols")
 

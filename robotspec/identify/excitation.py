@@ -28,7 +28,7 @@ import numpy as np
 from robotspec.spec.errors import RobotspecError
 from robotspec.spec.expr import as_sympy
 from robotspec.spec.loader import RobotSpec
-from robotspec.dynamics.identification import condition_number, sample_columns, stacked
+from robotspec.identify.identification import condition_number, sample_columns, stacked
 
 DEFAULT_RANGE = {"revolute": (-math.pi, math.pi), "prismatic": (-0.5, 0.5)}
 

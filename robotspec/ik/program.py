@@ -41,7 +41,7 @@ returned in (-pi, pi] (atan2's -pi moved to pi). The input T is the world pose o
 end effector, tool included; base^-1 T tool^-1 is formed first. A solution is valid
 where its square roots' arguments are >= 0 (within TOLERANCE) and its values are
 finite. Every expression of the closed form goes through
-robotspec.codegen.straightline.ExpressionPrinter, the printer of every generated
+robotspec.compile.straightline.ExpressionPrinter, the printer of every generated
 function, collected on the values that depend on no sign (so that products over
 several branches come last), with one sympy CSE pass per step; written here are only
 the glue lines: the clamped square roots, atan2, the guards and the validity flags.
@@ -60,8 +60,8 @@ from dataclasses import dataclass, field
 import sympy
 
 from robotspec import __version__
-from robotspec.codegen.escape import c_comment, c_identifier, python_text
-from robotspec.codegen.straightline import ExpressionPrinter
+from robotspec.compile.escape import c_comment, c_identifier, python_text
+from robotspec.compile.straightline import ExpressionPrinter
 from robotspec.kinematics.model import angle_coordinates
 from robotspec.ik.closed_form import ClosedForm, Definition, Step
 from robotspec.spec.expr import as_sympy

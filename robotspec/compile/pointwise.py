@@ -9,17 +9,13 @@ the same questions from the same definitions, evaluated numerically:
   (robotspec.kinematics.model.link_transform: DH rows and general joints) with the
   parameters' values substituted: every A_i, and every moving factor's screw site
   (robotspec.kinematics.model.ScrewSite: its rates d value/d q_k, local axis and point),
-  compiled into one kernel (robotspec.codegen.numeric, the straight-line programs of
-  codegen), evaluated at q, and composed along the link tree in floats,
+  compiled into one kernel (robotspec.compile.numeric, the straight-line programs of
+  robotspec.compile), evaluated at q, and composed along the link tree in floats,
   H_0^i = base H_0^parent(i) A_i;
 - the geometric Jacobian by the exact route's own formula (Spong eq. 4.64 over the
   factors): column k = sum over the chain's screws of [w x (p - o); w] d value/d q_k
   (robotspec.kinematics.model.twist_column), here on arrays over a batch;
-- the dynamics by the Newton-Euler and composite-rigid-body recursions of
-  robotspec.dynamics.newton_euler run on dual numbers (value and gradient in q): D and
-  dD/dq in one pass, then the Christoffel symbols c_ijk = 1/2 (dD_kj/dq_i +
-  dD_ki/dq_j - dD_ij/dq_k) (Spong eq. 7.61), C_kj = sum_i c_ijk qd_i, g from the
-  recursion with qd = qdd = 0, tau from the recursion itself.
+- the dynamics in floats are robotspec.dynamics.numeric's, on these values.
 
 Results are floats; the commands print them through the same renderers as the
 exact results.
@@ -27,22 +23,17 @@ exact results.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from types import MappingProxyType
 
 import numpy as np
 import sympy
 
-from robotspec.codegen.numeric import Kernel, compile_kernel
+from robotspec.compile.numeric import Kernel, compile_kernel
 from robotspec.kinematics.model import ScrewSite, factor_sites, link_transform, twist_column
-from robotspec.spec.errors import RobotspecError
 from robotspec.spec.expr import as_sympy
 from robotspec.spec.loader import RobotSpec
-
-STEP = 1e-30
-"""The complex step h (q + i h e_k): its error is O(h^2) relative, far below rounding."""
 
 ZERO_TOLERANCE = 1e-13
 """Entries below this, relative to the largest entry of their matrix (at least 1), are rounding noise."""
@@ -84,9 +75,9 @@ def known_values(spec: RobotSpec, values: Mapping, at: Mapping | None = None, dy
     return {symbol: float(sympy.N(value, 17)) for symbol, value in numbers.items()}
 
 
-def _coordinates_vector(spec: RobotSpec, at: Mapping) -> np.ndarray:
+def coordinates_vector(spec: RobotSpec, at: Mapping) -> np.ndarray:
     """The coordinates' values in order; values written with parameters (12*inch) take theirs."""
-    numbers = _sympy_values({s: v for s, v in at.items() if s not in set(spec.coordinates)})
+    numbers = sympy_values({s: v for s, v in at.items() if s not in set(spec.coordinates)})
     return np.array([float(sympy.N(as_sympy(at[q]).xreplace(numbers), 17)) for q in spec.coordinates], dtype=float)
 
 
@@ -123,7 +114,7 @@ class ChainKernel:
 def chain_kernel(spec: RobotSpec, values: Mapping) -> ChainKernel:
     """Compile every link transform (robotspec.kinematics.model.link_transform) and screw site."""
     coordinates = list(spec.coordinates)
-    values = _sympy_values({symbol: value for symbol, value in values.items() if symbol not in set(coordinates)})
+    values = sympy_values({symbol: value for symbol, value in values.items() if symbol not in set(coordinates)})
     matrices: dict[str, sympy.Matrix] = {"base": sympy.Matrix(spec.base).xreplace(values),
                                          "tool": sympy.Matrix(spec.tool).xreplace(values)}
     sites, constants = [], {}
@@ -202,148 +193,13 @@ def point_jacobian_at(chain: ChainKernel, state: ChainState, anchor: int, body: 
 
 def numeric_offset(offset: Sequence, values: Mapping) -> list[float]:
     """A reference point's offset (expressions of the parameters) as floats."""
-    values = _sympy_values(values)
+    values = sympy_values(values)
     return [float(sympy.N(as_sympy(x).xreplace(values), 17)) for x in offset]
 
 
-def _sympy_values(values: Mapping) -> dict:
+def sympy_values(values: Mapping) -> dict:
     """{symbol: sympy number}: floats as 17-digit Floats, expressions (pi/2) kept exact."""
     return {symbol: sympy.Float(v, 17) if isinstance(v, float) else as_sympy(v) for symbol, v in values.items()}
-
-
-# ----------------------------------------------------------------------------
-# dynamics
-
-
-class ComplexStep:
-    """The builder interface of robotspec.dynamics.newton_euler (let, cos, sin, is_number) on numpy arrays.
-
-    Each number is an array over the coordinates k: its value at q + i h e_k
-    (complex-step differentiation, Squire & Trapp 1998), so that Re is the value
-    and Im / h the derivative by q_k, exact to rounding for the analytic
-    operations of the recursions (no difference quotient, no cancellation).
-    """
-
-    let = staticmethod(lambda x: x)
-    cos = staticmethod(np.cos)
-    sin = staticmethod(np.sin)
-    is_number = staticmethod(lambda x: True)
-
-
-class Floats:
-    """The builder interface of robotspec.dynamics.newton_euler on plain floats."""
-
-    let = staticmethod(lambda x: x)
-    cos = staticmethod(math.cos)
-    sin = staticmethod(math.sin)
-    is_number = staticmethod(lambda x: True)
-
-
-@dataclass(frozen=True)
-class NumericDynamics:
-    """D qdd + C qd + g + sum(terms) = tau at one configuration, in floats.
-
-    ``christoffel[i, j, k]`` is c_ijk (0-based; rounding noise set to 0);
-    ``C`` is None without velocities, ``tau`` None without velocities and
-    accelerations; ``motor_inertia`` the motors' part of D (None without motors);
-    ``terms`` holds ``damping`` when a joint has damping (with velocities); ``qd`` the velocities.
-    """
-
-    spec: RobotSpec
-    D: np.ndarray
-    motor_inertia: np.ndarray | None
-    christoffel: np.ndarray
-
-    def nonzero_christoffel(self) -> list[tuple[int, int, int, float]]:
-        """(i, j, k, c_ijk) for i <= j and c_ijk != 0, 0-based, ordered by k, i, j."""
-        k, i, j = np.nonzero(np.transpose(self.christoffel, (2, 0, 1)))
-        keep = i <= j
-        k, i, j = k[keep], i[keep], j[keep]
-        return list(zip(i.tolist(), j.tolist(), k.tolist(), self.christoffel[i, j, k].tolist()))
-    C: np.ndarray | None
-    gravity: np.ndarray
-    terms: Mapping[str, np.ndarray]
-    tau: np.ndarray | None
-    qd: np.ndarray | None
-
-
-def numeric_dynamics_supported(spec: RobotSpec) -> str | None:
-    """Why the numeric route does not answer, or None: springs (their terms come from the
-    potential) and friction (a named term of its own) are left to the exact route."""
-    if spec.springs or any(link.spring is not None for link in spec.links):
-        return "springs"
-    if any(getattr(link, "friction", None) is not None for link in spec.links):
-        return "friction"
-    return None
-
-
-def numeric_dynamics(spec: RobotSpec, values: Mapping, at: Mapping, qd: Mapping | None = None,
-                     qdd: Mapping | None = None) -> NumericDynamics:
-    """The equations of motion at ``at`` (every value known) by the recursions on dual numbers.
-
-    Raises RobotspecError (from robotspec.dynamics.newton_euler.joint_frames) when a joint
-    value is not affine in the coordinates or a fixed DH entry moves.
-    """
-    from robotspec.dynamics.newton_euler import base_gravity, crba, joint_frames, rnea
-
-    n = spec.n
-    exact = {symbol: value for symbol, value in _sympy_values(values).items() if symbol not in set(spec.coordinates)}
-    frames = joint_frames(spec)
-    q = _coordinates_vector(spec, {**values, **at})
-    point = {**exact, **_sympy_values(dict(zip(spec.coordinates, q)))}
-    frames = [_numeric_frame(frame, point) for frame in frames]
-    gravity = [float(x) for x in base_gravity(spec, exact)]
-    B = np.array([frame.rates for frame in frames])  # joint rates = B qd
-    stepped = [_stepped(frame, B[index]) for index, frame in enumerate(frames)]
-    joint_M = crba(ComplexStep, stepped)
-    full = np.array([[np.broadcast_to(np.asarray(x, dtype=complex), (n,)) for x in row] for row in joint_M])
-    D = B.T @ full[:, :, 0].real @ B
-    dD = np.tensordot(np.tensordot(B, full.imag / STEP, axes=([0], [0])), B, axes=([1], [0]))
-    dD = np.transpose(dD, (0, 2, 1))  # dD[r, l, i] = dD_rl/dq_i
-    motors = np.array([frame.motor for frame in frames])
-    motor = B.T @ np.diag(motors) @ B if motors.any() else None
-    # c[i, j, k] = 1/2 (dD_kj/dq_i + dD_ki/dq_j - dD_ij/dq_k), dD[r, l, i] = dD_rl/dq_i
-    c = 0.5 * (np.transpose(dD, (2, 1, 0)) + np.transpose(dD, (1, 2, 0)) - dD)
-    tolerance = ZERO_TOLERANCE * max(1.0, float(np.max(np.abs(dD), initial=0.0)))
-    c[np.abs(c) <= tolerance] = 0.0
-    c = c + 0.0
-    zero = [0.0] * len(frames)
-    still = [replace(frame, motor=0.0, damping=0.0) for frame in frames]
-    g = B.T @ np.array(rnea(Floats, still, gravity, zero, zero), dtype=float)
-    C = tau = rates = None
-    terms: dict[str, np.ndarray] = {}
-    if qd is not None:
-        rates = _coordinates_vector(spec, {**values, **qd})
-        C = np.einsum("ijk,i->kj", c, rates)  # C_kj = sum_i c_ijk qd_i
-        dampings = np.array([frame.damping for frame in frames])
-        if dampings.any():
-            terms["damping"] = B.T @ (dampings * (B @ rates))
-        if qdd is not None:
-            accelerations = _coordinates_vector(spec, {**values, **qdd})
-            # rnea takes the coordinates' rates (each frame's joint rate is its rates . qd)
-            tau = B.T @ np.array(rnea(Floats, frames, gravity, list(rates), list(accelerations)), dtype=float)
-    return NumericDynamics(spec, cleaned(D), None if motor is None else cleaned(motor), c,
-                           None if C is None else cleaned(C), cleaned(g),
-                           {name: cleaned(vector) for name, vector in terms.items()},
-                           None if tau is None else cleaned(tau), rates)
-
-
-def _numeric_frame(frame, point: Mapping):
-    """A joint frame with every entry a float at the coordinates ``point``
-    (robotspec.dynamics.newton_euler.numeric_geometry, then the inertial entries)."""
-    from robotspec.dynamics.newton_euler import numeric_geometry
-
-    def number(e):
-        return float(sympy.N(as_sympy(e).xreplace(point), 17))
-
-    return replace(numeric_geometry(frame, point), body=tuple(number(e) for e in frame.body),
-                   motor=number(frame.motor), damping=number(frame.damping))
-
-
-def _stepped(frame, rates: np.ndarray):
-    """The frame with its joint value an array over k: value + i h d(value)/dq_k."""
-    value = frame.joint_value + 1j * STEP * rates
-    return replace(frame, theta=value) if not frame.prismatic else replace(frame, d=value)
 
 
 # ----------------------------------------------------------------------------
@@ -362,6 +218,6 @@ def forward_kinematics_at(spec: RobotSpec, values: Mapping, at: Mapping):
     from robotspec.kinematics.forward import ForwardKinematics
 
     chain = chain_kernel(spec, values)
-    state = chain_state(chain, _coordinates_vector(spec, {**values, **at}))
+    state = chain_state(chain, coordinates_vector(spec, {**values, **at}))
     return ForwardKinematics(spec, tuple(float_matrix(A[0]) for A in state.transforms),
                              tuple(float_matrix(H[0]) for H in state.frames), float_matrix(state.end_effector[0]))

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import sympy
 
 from robotspec.spec.errors import RobotspecError
-from robotspec.codegen.opcount import OpCount, count_expr
+from robotspec.compile.opcount import OpCount, count_expr
 
 
 @dataclass(frozen=True)
@@ -237,7 +237,7 @@ _MODULE = {"numpy": "np.", "python": "math.", "c": ""}
 
 
 class ExpressionPrinter:
-    """Expression text in one language; operations exactly as robotspec.codegen.opcount counts them."""
+    """Expression text in one language; operations exactly as robotspec.compile.opcount counts them."""
 
     def __init__(self, lang: str, names: Mapping[sympy.Symbol, str]):
         self.lang = lang

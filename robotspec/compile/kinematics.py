@@ -1,0 +1,98 @@
+"""The kinematics of a spec compiled once, parameters substituted: frames, end effector, Jacobian.
+
+:func:`compile_kinematics` derives the frames H_0^i, the end effector (tool included)
+and the geometric Jacobian [J_v; J_omega] (Spong eq. 4.64) symbolically once, with the
+parameters' values substituted, and compiles them into one vectorized kernel
+(robotspec.compile.numeric). Sweeps, the numeric inverse kinematics and simulation
+recordings evaluate it over batches of configurations.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+import sympy
+
+from robotspec.algebra.canonical import round_float
+from robotspec.compile.numeric import Kernel, compile_kernel
+from robotspec.kinematics.forward import forward_kinematics, geometric_jacobian
+from robotspec.kinematics.structure import ROWS, task_rows as task_row_names
+from robotspec.spec.errors import RobotspecError
+from robotspec.spec.loader import RobotSpec
+
+GENERIC_POINTS = 3
+"""Random configurations at which the task Jacobian's rows are chosen by rank."""
+
+
+def number_text(value: float) -> str:
+    """A canonical number for descriptions: 12 significant digits, no -0."""
+    return repr(round_float(float(value)))
+
+
+def number_value(expr, values: Mapping, what: str) -> float:
+    """float(expr) with ``values`` substituted; ``expr`` is a number or a sympy expression."""
+    if not isinstance(expr, sympy.Basic):
+        return float(expr)
+    value = expr.xreplace(dict(values))
+    if not value.is_number:
+        names = ", ".join(sorted(s.name for s in value.free_symbols))
+        raise RobotspecError(f"{what}: no numeric value for {names}; give it with --set NAME=VALUE")
+    return float(value)
+
+
+@dataclass(frozen=True)
+class KinematicsKernel:
+    """The compiled frames, end effector and Jacobian of a spec, parameters substituted.
+
+    ``kernel`` outputs ``frame1``..``frameL`` (H_0^i), ``end_effector`` (tool
+    included) and ``jacobian`` (6 x n); ``base`` is the fixed base transform;
+    ``task_rows`` the rows of J forming the task Jacobian; ``parameters`` the
+    values used, as canonical text; ``up_axis`` (axis, sign) points against
+    gravity when gravity lies along a base axis, else None.
+    """
+
+    kernel: Kernel
+    base: np.ndarray
+    parents: tuple[int, ...]
+    has_tool: bool
+    task_rows: tuple[int, ...]
+    parameters: tuple[tuple[str, str], ...]
+    up_axis: tuple[int, int] | None
+
+
+def task_rows(kernel: Kernel, n: int) -> tuple[int, ...]:
+    """The rows of J (0..5 = vx, vy, vz, wx, wy, wz) that make the task Jacobian J_t.
+
+    The rule of robotspec.kinematics.structure.task_rows (linear rows if they reach the generic
+    rank, else angular, else all six, linear first), applied to J at seeded random
+    configurations: x, y for the planar 2R, x, y, z, wz for a SCARA, all six for a 6-axis arm.
+    """
+    jacobians = kernel(np.random.default_rng(0).uniform(-np.pi, np.pi, (GENERIC_POINTS, n)))["jacobian"]
+    return tuple(ROWS.index(name) for name in task_row_names(list(jacobians)))
+
+
+def compile_kinematics(spec: RobotSpec, values: Mapping) -> KinematicsKernel:
+    """Derive H_0^i, the end effector and J with ``values`` (parameters) substituted; compile them."""
+    fk = forward_kinematics(spec, values)
+    matrices = {f"frame{i}": frame for i, frame in enumerate(fk.frames, 1)}
+    matrices["end_effector"] = fk.end_effector
+    matrices["jacobian"] = geometric_jacobian(fk, simplify=False)  # shares the frames' subexpressions
+    kernel = compile_kernel(matrices, spec.coordinates, values)
+    base = compile_kernel({"base": spec.base}, (), values)(np.zeros((1, 0)))["base"][0]
+    parameters = tuple((p.name, number_text(number_value(values[p.symbol], values, p.name)))
+                       for p in spec.parameters if p.symbol in values)
+    return KinematicsKernel(kernel, base, tuple(link.parent for link in spec.links),
+                            spec.tool != sympy.eye(4), task_rows(kernel, spec.n), parameters,
+                            _up_axis(spec, values))
+
+
+def _up_axis(spec: RobotSpec, values: Mapping) -> tuple[int, int] | None:
+    gravity = [g.xreplace(dict(values)) for g in spec.gravity]
+    if not all(g.is_number for g in gravity):
+        return None
+    nonzero = [k for k, g in enumerate(gravity) if g != 0]
+    if len(nonzero) != 1:
+        return None
+    return nonzero[0], -1 if gravity[nonzero[0]] > 0 else 1

@@ -1,0 +1,1 @@
+"""Identification: the regressor, base parameters, exciting trajectories and least-squares fits."""
