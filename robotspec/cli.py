@@ -787,12 +787,14 @@ def ik(spec: SpecArgument,
         return
     from robotspec.ik.closed_form import derive
     from robotspec.ik.solve import task_of
-    from robotspec.kinematics.structure import exact_spec
+    from robotspec.kinematics.structure import angle_parameters, exact_spec
     values = substitution(robot, overrides, numeric=numeric)
-    exact, _, _ = exact_spec(robot, values)
-    form = derive(exact, task_of(robot, substitution(robot, overrides, numeric=True)))
-    settings = "the spec's values" if numeric else ("symbolic" + (f", {', '.join(f'{k} = {v}' for k, v in overrides.items())}"
-                                                                  if overrides else ""))
+    valued = substitution(robot, overrides, numeric=True)
+    angles = {p: valued[p] for p in angle_parameters(robot) if p in valued and p not in values}
+    exact, _, _ = exact_spec(robot, {**values, **angles})
+    form = derive(exact, task_of(robot, valued))
+    given = [f"{k} = {v}" for k, v in overrides.items()] + [f"{k} = {v} (an angle)" for k, v in angles.items()]
+    settings = "the spec's values" if numeric else "symbolic" + "".join(f", {g}" for g in given)
     emit(render_ik(form, fmt, None, abbreviate, settings), output)
 
 

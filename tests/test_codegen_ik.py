@@ -53,10 +53,10 @@ pytestmark = pytest.mark.skipif(CC is None, reason="no C compiler")
 
 
 class CompiledIK:
-    """The generated C of one robot, compiled into a shared library, called on a batch of poses."""
+    """The generated C of one robot (its robotspec.ik.solve.Solver), compiled into a shared library,
+    called on a batch of poses."""
 
-    def __init__(self, name: str, directory):
-        s = solver(name)
+    def __init__(self, s, directory):
         self.k, self.n = s.form.solutions, s.spec.n
         files = c_source(s.form, s.exact.base, s.exact.tool, "gen", "gen_ik.h")
         (directory / "gen_ik.h").write_text(files["header"])
@@ -91,7 +91,7 @@ _COMPILED: dict = {}
 def compiled(tmp_path_factory):
     def get(name: str) -> CompiledIK:
         if name not in _COMPILED:
-            _COMPILED[name] = CompiledIK(name, tmp_path_factory.mktemp(f"ik_{name}"))
+            _COMPILED[name] = CompiledIK(solver(name), tmp_path_factory.mktemp(f"ik_{name}"))
         return _COMPILED[name]
     return get
 

@@ -525,7 +525,7 @@ class _Printer:
 
     def c_names(self, assignment: dict) -> tuple[_Names, dict]:
         names = _Names({sympy.Symbol(f"_T{r}{c}"): f"T[{4 * r + c}]" for r in range(3) for c in range(4)})
-        signs = {sigma: (-1 if assignment.get(i) else 1) for i, sigma in enumerate(self.builder.signs)}
+        signs = {sigma: sympy.Integer(-1 if assignment.get(i) else 1) for i, sigma in enumerate(self.builder.signs)}
         return names, signs
 
     def c_name(self, name: str, assignment: dict) -> str:

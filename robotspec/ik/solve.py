@@ -6,8 +6,11 @@ fk, or a numeric solver where there is no closed form.
 - Each candidate is checked by forward kinematics (robotspec.compile.kinematics.compile_kinematics:
   the world pose with the tool): position residual |p - p_target| (m) and orientation
   residual, the angle of R_target^T R (rad; only when the task has angular
-  directions). A candidate off by more than 1e-12 is polished by damped least squares
-  (below); one that stays off by more than ACCEPT is dropped.
+  directions), all candidates in one kernel call. A valid candidate off by more than
+  1e-12 (or an invalid one, a square root clamped at the branches' boundary, off by
+  less than RESCUE) is polished by POLISH_STEPS of damped least squares (below); one
+  that stays off by more than ACCEPT is dropped. The Jacobian's rank is tested on all
+  of them in one call; only a rank-deficient one is examined for a family.
 - Damped least squares (Wampler 1986; Buss 2004): dq = J^T (J J^T + lambda^2 I)^-1 e on
   the task rows of the geometric Jacobian, e = [p_target - p; theta axis of
   R_target R^T], lambda = min(|e|, 1)/2 (Gauss-Newton near the solution), steps no
@@ -47,6 +50,11 @@ from robotspec.spec.expr import as_sympy
 ACCEPT = 1e-9
 """A solution reproduces the target to this (m and rad)."""
 POLISH = 1e-12
+"""A closed-form candidate off by more than this (m, rad) is polished by POLISH_STEPS damped-least-squares steps."""
+POLISH_STEPS = 12
+RESCUE = 1e-4
+"""A branch the closed form marks invalid (a square root of a negative number, clamped to 0) is
+polished too when it is off by less than this: a pose on the branches' boundary, up to rounding."""
 SEEDS = 32
 MAX_STEP = 0.3
 """The largest damped-least-squares step (rad or m, Euclidean over the coordinates)."""
@@ -178,8 +186,9 @@ class Solver:
         position = np.linalg.norm(e[:, :3], axis=-1)
         return position, (np.linalg.norm(e[:, 3:], axis=-1) if self.angular else None)
 
-    def dls(self, target: np.ndarray, q: np.ndarray, iterations: int = 60) -> np.ndarray:
-        """Damped least squares from every row of ``q`` at once (module docstring); each row's best iterate."""
+    def dls(self, target: np.ndarray, q: np.ndarray, iterations: int = 60, tolerance: float = 1e-14) -> np.ndarray:
+        """Damped least squares from every row of ``q`` at once (module docstring); each row's best
+        iterate, stopping when every row's error is below ``tolerance``."""
         q = np.array(np.atleast_2d(q), dtype=float)
         rows = self.rows
         best, best_norm = q.copy(), np.full(len(q), np.inf)
@@ -189,7 +198,7 @@ class Solver:
             norm = np.linalg.norm(e, axis=-1)
             better = norm < best_norm
             best[better], best_norm[better] = q[better], norm[better]
-            if np.all(norm < 1e-14):
+            if np.all(norm < tolerance):
                 break
             j = out["jacobian"][:, rows, :]
             damping = (0.5 * np.minimum(1.0, norm))[:, None, None] ** 2 + 1e-12
@@ -242,6 +251,15 @@ class Solver:
         else:
             return q, (), None
         return representative, tuple(names[i] for i in involved), self._fixed(v, involved)
+
+    def _regular(self, q: np.ndarray) -> np.ndarray:
+        """Per row of ``q``: the task Jacobian has full column rank (no family through it; the
+        test of :meth:`family`, on every row in one kernel call)."""
+        if len(self.rows) < self.spec.n or not len(q):
+            return np.zeros(len(q), dtype=bool)
+        finite = np.nan_to_num(q)
+        sigma = np.linalg.svd(self.kinematics.kernel(finite)["jacobian"][:, self.rows], compute_uv=False)
+        return sigma[:, -1] > RANK_TOLERANCE * sigma[:, 0]
 
     def _stays(self, target: np.ndarray, q: np.ndarray) -> bool:
         position, orientation = self.residuals(target, q)
@@ -340,22 +358,32 @@ class Solver:
         starts = np.array([c[0] for c in candidates])
         position, orientation = self.residuals(target, starts)
         worst = position if orientation is None else np.maximum(position, orientation)
-        polish = worst > POLISH
+        if self._ik is not None:   # a valid branch off by rounding, an invalid one at its boundary: a few Newton steps
+            polish = (worst > POLISH) & (np.array([c[2] for c in candidates]) | (worst < RESCUE))
+            iterations = POLISH_STEPS
+        else:
+            polish, iterations = worst > POLISH, 200
         if np.any(polish):
-            starts[polish] = self.dls(target, starts[polish], 60 if self._ik is not None else 200)
-            position, orientation = self.residuals(target, starts)
+            starts[polish] = self.dls(target, starts[polish], iterations, POLISH * 1e-2)
+        starts = self.wrap(starts)
+        position, orientation = self.residuals(target, starts)
         solutions: list[Solution] = []
         kept: list[np.ndarray] = []
         traced: list = []
+        regular = self._regular(starts)
         for k, (start, branch, _) in enumerate(candidates):
             bad = position[k] > ACCEPT or (orientation is not None and orientation[k] > ACCEPT)
             if bad or not np.all(np.isfinite(starts[k])):
                 continue
-            q, free, fixed = self.family(target, starts[k], traced)
-            q = self.wrap(q)
+            if regular[k]:
+                q, free, fixed, p, o = starts[k], (), None, position[k:k + 1], \
+                    None if orientation is None else orientation[k:k + 1]
+            else:       # moved to its family's representative: checked again
+                q, free, fixed = self.family(target, starts[k], traced)
+                q = self.wrap(q)
+                p, o = self.residuals(target, q)
             if any(self._same(q, other) for other in kept):
                 continue
-            p, o = self.residuals(target, q)
             if p[0] > ACCEPT or (o is not None and o[0] > ACCEPT):
                 continue
             kept.append(q)

@@ -65,7 +65,8 @@ def link_point(spec: RobotSpec, name: str) -> ReferencePoint:
 
 def exact_spec(spec: RobotSpec, values: Mapping | None = None) -> tuple[RobotSpec, bool, dict]:
     """``spec`` ready for exact algebra: ``values`` substituted into every DH row, base and
-    tool, floats made rational (so that sums cancel exactly), and each constant angle whose
+    tool, floats made rational (so that sums cancel exactly; a sine or cosine of a constant in a
+    general joint's origin, base or tool is a number, made rational too), and each constant angle whose
     cosine is not algebraic (a twist of 0.5 rad, an offset theta = q + 1.2) replaced by a
     symbol, given as a parameter with that value. Returns the spec, whether there were
     floats, and {symbol: original value} to put the constants back."""
@@ -76,6 +77,7 @@ def exact_spec(spec: RobotSpec, values: Mapping | None = None) -> tuple[RobotSpe
     def fix(expr):
         nonlocal floats
         expr = as_sympy(expr).subs(values) if values else as_sympy(expr)
+        expr = _numeric_trig(expr)
         exact_expr, had = exact(expr)
         floats |= had
         return exact_expr
@@ -103,6 +105,27 @@ def exact_spec(spec: RobotSpec, values: Mapping | None = None) -> tuple[RobotSpe
     base = sympy.ImmutableMatrix(spec.base.applyfunc(fix))
     tool = sympy.ImmutableMatrix(spec.tool.applyfunc(fix))
     return replace(spec, links=links, base=base, tool=tool, parameters=tuple(parameters)), floats, constants
+
+
+def angle_parameters(spec: RobotSpec) -> tuple[sympy.Symbol, ...]:
+    """The parameters that appear in a DH row's twist or joint angle (Corke's Stanford arm's
+    theta3 = -pi/2 on its prismatic joint): a symbolic angle there makes the link's entries
+    sines and cosines of a symbol that is no coordinate, outside the polynomial algebra of
+    robotspec.algebra.trig, so a symbolic derivation (ik) gives them their values."""
+    found = set()
+    for link in spec.links:
+        for entry in (link.alpha, link.theta):
+            found |= as_sympy(entry).free_symbols - set(spec.coordinates)
+    return tuple(p.symbol for p in spec.parameters if p.symbol in found)
+
+
+def _numeric_trig(expr: sympy.Expr) -> sympy.Expr:
+    """``expr`` with each sine, cosine or tangent of a constant that is not a rational multiple of
+    pi (a URDF's rpy of 1 rad: cos(1)) replaced by its value as a 17-digit Float: a number, which
+    :func:`robotspec.algebra.trig.exact` then makes rational like any other decimal."""
+    numbers = {f: sympy.Float(f.evalf(17), 17) for f in expr.atoms(sympy.sin, sympy.cos, sympy.tan)
+               if f.args[0].is_number and not (f.args[0] / sympy.pi).is_Rational}
+    return expr.xreplace(numbers) if numbers else expr
 
 
 @dataclass(frozen=True)
