@@ -730,8 +730,10 @@ def _codegen_ik(robot, overrides, lang: str, output, header, prefix, parameters,
     solver = Solver(robot, overrides)
     if not solver.form.found:
         from robotspec.render.ik import reason_text
+        how = ("gives every solution by elimination (not generated as code yet)" if solver.method == "elimination"
+               else "solves numerically")
         raise RobotspecError(f"{robot.name}: no closed form found, because {reason_text(solver.form)}; "
-                             "`robotspec ik SPEC --target ...` solves numerically")
+                             f"`robotspec ik SPEC --target ...` {how}")
     if lang == "numpy":
         emit(numpy_source(solver.form, solver.exact.base, solver.exact.tool), output)
         return
@@ -783,7 +785,7 @@ def ik(spec: SpecArgument,
             pose = xyz_rpy_pose(tuple(numbers(robot, values, xyz, "--xyz")),
                                 tuple(numbers(robot, values, rpy or "0,0,0", "--rpy")))
         result = solver.solve(pose)
-        emit(render_ik(solver.form, fmt, result, abbreviate, "the spec's values"), output)
+        emit(render_ik(solver.form, fmt, result, abbreviate, "the spec's values", solver.general), output)
         return
     from robotspec.ik.closed_form import derive
     from robotspec.ik.solve import task_of
@@ -795,7 +797,11 @@ def ik(spec: SpecArgument,
     form = derive(exact, task_of(robot, valued))
     given = [f"{k} = {v}" for k, v in overrides.items()] + [f"{k} = {v} (an angle)" for k, v in angles.items()]
     settings = "the spec's values" if numeric else "symbolic" + "".join(f", {g}" for g in given)
-    emit(render_ik(form, fmt, None, abbreviate, settings), output)
+    general = None
+    if not form.found and len(form.task) == 6:
+        from robotspec.ik.solve import general_for
+        general = general_for(robot, overrides)
+    emit(render_ik(form, fmt, None, abbreviate, settings, general), output)
 
 
 def _version_callback(value: bool) -> None:

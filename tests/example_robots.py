@@ -81,14 +81,14 @@ def wrapped(d: np.ndarray) -> np.ndarray:
 
 
 def assert_inverts(fk: PinocchioFK, q: np.ndarray, poses: np.ndarray, solutions: np.ndarray, valid: np.ndarray,
-                   tolerance: float = 1e-9) -> None:
-    """ik(fk(q)) contains q (angles mod 2 pi; next to a singularity, sigma_min < 1e-6, within
-    1e-15 / sigma_min, where branches meet), and every valid solution reproduces the pose."""
+                   tolerance: float = 1e-9, noise: float = 1e-15) -> None:
+    """ik(fk(q)) contains q (angles mod 2 pi, ``tolerance``; next to a singularity within
+    ``noise`` / sigma_min, where branches meet), and every valid solution reproduces the pose."""
     distance = np.abs(wrapped(solutions - q[:, None, :])).max(axis=-1)
     distance = np.where(valid, distance, np.inf).min(axis=-1)
     for i in np.flatnonzero(distance >= tolerance):
         sigma = fk.sigma_min(q[i])
-        assert distance[i] < tolerance * 1e-6 / sigma, (q[i], float(distance[i]), sigma)
+        assert distance[i] < noise / sigma, (q[i], float(distance[i]), sigma)
     again = fk(solutions[valid])
     expected = np.repeat(poses[:, None], solutions.shape[1], axis=1)[valid]
     assert np.abs(again - expected).max() < tolerance

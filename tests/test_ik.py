@@ -113,14 +113,14 @@ def ur_count(pose: np.ndarray) -> int:
     return count
 
 
-def assert_contains(name, rows, q, solutions, valid) -> None:
+def assert_contains(name, rows, q, solutions, valid, noise: float = 1e-15) -> None:
     """ik(fk(q)) contains q (angles mod 2 pi) to 1e-9; next to a singularity, where two branches
-    meet, to 1e-15 / sigma_min of the reference Jacobian (the error grows as 1/sigma_min)."""
+    meet, to ``noise`` / sigma_min of the reference Jacobian (the error grows as 1/sigma_min)."""
     distance = np.abs(wrapped_difference(solutions, q[:, None, :], angle_mask(rows))).max(axis=-1)
     distance = np.where(valid, distance, np.inf).min(axis=-1)
     for i in np.flatnonzero(distance >= 1e-9):
         sigma = np.linalg.svd(ref.jacobian_geometric(robot(rows), q[i]), compute_uv=False)[-1]
-        assert distance[i] < 1e-9 * 1e-6 / sigma, (name, q[i], float(distance[i]), sigma)
+        assert distance[i] < noise / sigma, (name, q[i], float(distance[i]), sigma)
 
 
 def robot(rows) -> ref.SerialRobot:
@@ -264,13 +264,17 @@ def test_out_of_reach_distance():
     assert abs(result.distance[0] - (math.hypot(3.0, 0.5) - 1.7)) < 1e-6
 
 
-def test_seed_arm_numeric_solver():
+def test_seed_arm_without_closed_form_solved_by_elimination():
+    """No closed form (the wrist axes do not meet): every solution by elimination
+    (tests/test_ik_elimination.py checks it at 10,000 poses), among them the configuration."""
     s = solver("seed")
-    assert not s.form.found and s.method == "numeric"
+    assert not s.form.found and s.method == "elimination"
     for q in configurations(SEED_ROWS, 2, seed=3):
         pose = fk_reference(SEED_ROWS, q)[0]
         result = s.solve(pose)
-        assert result.method == "numeric" and result.solutions
+        assert result.method == "elimination" and result.solutions
+        found = np.array([sol.q for sol in result.solutions])
+        assert np.abs(wrapped_difference(found, q, angle_mask(SEED_ROWS))).max(axis=-1).min() < 1e-9
         for sol in result.solutions:
             assert np.abs(fk_reference(SEED_ROWS, np.array(sol.q)) - pose).max() < 1e-9
 

@@ -103,10 +103,11 @@ class IKResult:
 
 
 def _error(target: np.ndarray, poses: np.ndarray) -> np.ndarray:
-    """(N, 6): [p_t - p, theta axis of R_t R^T] (the rotation vector, world frame)."""
+    """(N, 6): [p_t - p, theta axis of R_t R^T] (the rotation vector, world frame); ``target`` one
+    pose (4, 4) or one per row (N, 4, 4)."""
     e = np.empty(poses.shape[:-2] + (6,))
-    e[..., :3] = target[:3, 3] - poses[..., :3, 3]
-    r = target[:3, :3] @ np.swapaxes(poses[..., :3, :3], -1, -2)
+    e[..., :3] = target[..., :3, 3] - poses[..., :3, 3]
+    r = target[..., :3, :3] @ np.swapaxes(poses[..., :3, :3], -1, -2)
     vee = 0.5 * np.stack([r[..., 2, 1] - r[..., 1, 2], r[..., 0, 2] - r[..., 2, 0], r[..., 1, 0] - r[..., 0, 1]], -1)
     sin = np.linalg.norm(vee, axis=-1)
     cos = 0.5 * (np.trace(r, axis1=-2, axis2=-1) - 1.0)
@@ -144,12 +145,15 @@ class Solver:
         self.angles = np.array([link.joint == "revolute" for link in self._joint_links()])
         self.limits = self._limits()
         self._ik = None
+        self.elimination, self.general_reason = None, None
         if self.form.found:
             namespace: dict = {}
             source = numpy_source(self.form, exact.base, exact.tool, header=False)
             exec(compile(source, "<robotspec.ik.program>", "exec"), namespace)  # generated: numbers and names only
             self._ik = namespace["ik"]
             self.branches = namespace["BRANCHES"]
+        elif len(self.rows) == 6:
+            self.elimination, self.general_reason = general_method(self.kinematics, spec.n)
         self.angular = any(r >= 3 for r in self.rows)
 
     def closed_form(self, poses: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -157,8 +161,37 @@ class Solver:
         return self._ik(poses)
 
     @property
+    def general(self) -> str | None:
+        """Without a closed form: "elimination" or why not (:func:`general_method`); None otherwise."""
+        if self._ik is not None:
+            return None
+        return "elimination" if self.elimination is not None else self.general_reason
+
+    @property
     def method(self) -> str:
-        return "closed form" if self._ik is not None else "numeric"
+        return "closed form" if self._ik is not None else "elimination" if self.elimination is not None else "numeric"
+
+    def eliminated(self, poses: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Every solution of each pose by the elimination (robotspec.ik.elimination), each root polished by
+        NEWTON_STEPS damped-least-squares steps on the spec's kinematics and kept when it reproduces the
+        pose to ACCEPT, repeated roots once: (q (N, 24, 6), valid (N, 24)), angles in (-pi, pi]."""
+        from robotspec.ik.elimination import NEWTON_STEPS
+        poses = np.asarray(poses, dtype=float).reshape(-1, 4, 4)
+        q, real = self.elimination.candidates(poses)
+        rows = np.flatnonzero(real.ravel())
+        flat = q.reshape(-1, 6)
+        targets = np.repeat(poses, q.shape[1], axis=0)[rows]
+        polished = self.wrap(self.newton(targets, self.dls(targets, flat[rows], NEWTON_STEPS, POLISH * 1e-2)))
+        e = np.abs(_error(targets, self.poses(polished))).max(axis=-1)
+        flat = np.full_like(flat, np.nan)
+        flat[rows] = polished
+        valid = np.zeros(flat.shape[0], dtype=bool)
+        valid[rows] = e <= ACCEPT * 1e-1
+        q, valid = flat.reshape(q.shape), valid.reshape(real.shape)
+        for k in range(1, q.shape[1]):        # a repeated root: kept once
+            d = np.abs(self._difference(q[:, :k], q[:, k:k + 1])).max(axis=-1)
+            valid[:, k] &= ~np.any(valid[:, :k] & (d < SAME), axis=1)
+        return q, valid
 
     def _joint_links(self):
         links = []
@@ -206,6 +239,22 @@ class Solver:
             step = (np.swapaxes(j, -1, -2) @ np.linalg.solve(jjt, e[..., None]))[..., 0]
             size = np.linalg.norm(step, axis=-1, keepdims=True)
             q = q + step * np.minimum(1.0, MAX_STEP / np.maximum(size, 1e-300))
+        return best
+
+    def newton(self, targets: np.ndarray, q: np.ndarray, steps: int = 2) -> np.ndarray:
+        """Gauss-Newton steps dq = J^+ e (undamped, so that a direction with a small singular value,
+        which damped least squares leaves where its damping dominates, is resolved too), each row
+        keeping its best iterate."""
+        best = np.array(q, dtype=float)
+        best_norm = np.linalg.norm(_error(targets, self.poses(best))[:, self.rows], axis=-1)
+        x = best.copy()
+        for _ in range(steps):
+            out = self.kinematics.kernel(x)
+            e = _error(targets, out["end_effector"])[:, self.rows]
+            x = x + (np.linalg.pinv(out["jacobian"][:, self.rows, :], rcond=1e-15) @ e[..., None])[..., 0]
+            norm = np.linalg.norm(_error(targets, self.poses(x))[:, self.rows], axis=-1)
+            better = norm < best_norm
+            best[better], best_norm[better] = x[better], norm[better]
         return best
 
     def wrap(self, q: np.ndarray) -> np.ndarray:
@@ -353,12 +402,17 @@ class Solver:
         if self._ik is not None:
             q, valid = self._ik(target)
             candidates = [(np.nan_to_num(q[k]), self.branches[k], bool(valid[k])) for k in range(len(valid))]
+        elif self.elimination is not None:
+            q, valid = self.eliminated(target)
+            candidates = [(q[0, k], "root", True) for k in np.flatnonzero(valid[0])]
         else:
             candidates = [(seed, "numeric", True) for seed in self.seeds()]
         starts = np.array([c[0] for c in candidates])
         position, orientation = self.residuals(target, starts)
         worst = position if orientation is None else np.maximum(position, orientation)
-        if self._ik is not None:   # a valid branch off by rounding, an invalid one at its boundary: a few Newton steps
+        if self.elimination is not None:
+            polish, iterations = worst > POLISH, POLISH_STEPS
+        elif self._ik is not None:   # a valid branch off by rounding, an invalid one at its boundary: a few Newton steps
             polish = (worst > POLISH) & (np.array([c[2] for c in candidates]) | (worst < RESCUE))
             iterations = POLISH_STEPS
         else:
@@ -414,6 +468,29 @@ class Solver:
                 row.append(rng.uniform(lo, hi))
             rows.append(row)
         return np.array(rows, dtype=float)
+
+
+def general_method(kinematics, n: int):
+    """(robotspec.ik.elimination.Elimination, None) for a 6R chain where the elimination applies, else
+    (None, reason code: "joints" (not six revolute joints each driven by its coordinate) or "rank"
+    (the elimination singular in every ordering of the loop: special geometry))."""
+    from robotspec.ik.elimination import Elimination, chain_of
+    chain = chain_of(kinematics, n) if n == 6 else None
+    if chain is None:
+        return None, "joints"
+    elimination = Elimination(chain)
+    return (elimination, None) if elimination.reason is None else (None, elimination.reason)
+
+
+def general_for(spec: RobotSpec, overrides: Mapping | None = None) -> str:
+    """"elimination" when :func:`general_method` applies to ``spec`` with its values, else its reason
+    code ("values" when a length has no value)."""
+    from robotspec.compile.kinematics import compile_kinematics
+    values = spec.parameter_values(overrides)
+    if any(p.symbol not in values for p in spec.parameters):
+        return "values"
+    elimination, reason = general_method(compile_kinematics(spec, values), spec.n)
+    return "elimination" if elimination is not None else reason
 
 
 def task_of(spec: RobotSpec, values: Mapping) -> tuple[str, ...]:

@@ -123,15 +123,37 @@ def _step_lines(step: Step, index: int, show: _Show) -> list[str]:
     return lines
 
 
-def derivation_sections(form: ClosedForm, show: _Show) -> list[tuple[str, list[str]]]:
+GENERAL_REASONS = {
+    "joints": "it needs six revolute joints, each driven by its own coordinate",
+    "rank": "its equations are singular for this geometry in every ordering of the loop (special axes)",
+    "values": "it needs every length valued (--set NAME=VALUE)",
+}
+
+
+def fallback_lines(general: str | None) -> list[str]:
+    """What ``ik --target`` does without a closed form: ``general`` "elimination", or why not (a code of
+    GENERAL_REASONS), or None (not a 6-DOF task)."""
+    if general == "elimination":
+        return ["all solutions by elimination instead (robotspec.ik.elimination): Raghavan and Roth's 14 "
+                "equations, two joints eliminated, the eliminant in a third a 24 x 24 eigenvalue problem (Manocha "
+                "and Canny: at most 16 real roots), two more from its eigenvectors, the other three back-substituted, "
+                "each root polished by Newton steps on the actual geometry and kept when fk reproduces the pose to "
+                "1e-10 (give a target: --target, --target-of or --xyz)"]
+    lines = []
+    if general is not None:
+        lines.append(f"no elimination either: {GENERAL_REASONS[general]}")
+    return lines + ["numeric instead: damped least squares from the spec's configurations and "
+                    f"{SEEDS} seeded random ones within the limits (give a target: --target, "
+                    "--target-of or --xyz)"]
+
+
+def derivation_sections(form: ClosedForm, show: _Show, general: str | None = None) -> list[tuple[str, list[str]]]:
     spec = form.spec
     sections = []
     task = ", ".join(form.task)
     if not form.found:
         sections.append(("method", [f"no closed form found, because {reason_text(form)}",
-                                    "numeric instead: damped least squares from the spec's configurations and "
-                                    f"{SEEDS} seeded random ones within the limits (give a target: --target, "
-                                    "--target-of or --xyz)"]))
+                                    *fallback_lines(general)]))
         return sections
     target = ("T' = base^-1 T tool^-1 = [r11 r12 r13 px; r21 r22 r23 py; r31 r32 r33 pz; 0 0 0 1]"
               if form.point is None else
@@ -163,7 +185,7 @@ def derivation_sections(form: ClosedForm, show: _Show) -> list[tuple[str, list[s
     return sections
 
 
-def derivation_document(form: ClosedForm) -> dict:
+def derivation_document(form: ClosedForm, general: str | None = None) -> dict:
     plain = _plain(form)
 
     def value(expr):
@@ -189,7 +211,7 @@ def derivation_document(form: ClosedForm) -> dict:
         steps.append(item.coordinate.name)
     return {"robotspec": 1, "version": __version__, "command": "ik",
             "robot": form.spec.name, "coordinates": list(form.spec.coordinate_names),
-            "method": "closed form" if form.found else "numeric",
+            "method": "closed form" if form.found else "elimination" if general == "elimination" else "numeric",
             "structure": form.method if form.found else None, "task": list(form.task),
             "reason": reason_text(form) if not form.found else None,
             "order": order, "solutions_count": form.solutions if form.found else None,
@@ -243,10 +265,12 @@ def family_text(free, fixed) -> str:
             + (f", {fixed} fixed" if fixed else "") + " (this one: the nearest the zero configuration)")
 
 
-def render_ik(form: ClosedForm | None, fmt: str, result=None, abbreviate: bool = True, settings: str = ""):
-    """``robotspec ik`` in ``fmt``: the derivation (no target) or the solutions (a target)."""
+def render_ik(form: ClosedForm | None, fmt: str, result=None, abbreviate: bool = True, settings: str = "",
+              general: str | None = None):
+    """``robotspec ik`` in ``fmt``: the derivation (no target) or the solutions (a target); ``general``: the
+    method without a closed form (:func:`fallback_lines`)."""
     if fmt == "json":
-        return to_json(solutions_document(result, form) if result is not None else derivation_document(form))
+        return to_json(solutions_document(result, form) if result is not None else derivation_document(form, general))
     spec = form.spec
     if result is not None:
         sections = [("target", [" ".join(number_text(x) for x in row) for row in cleaned(result.target)]),
@@ -254,7 +278,7 @@ def render_ik(form: ClosedForm | None, fmt: str, result=None, abbreviate: bool =
         show = None
     else:
         show = _Show(form, fmt, abbreviate)
-        sections = derivation_sections(form, show)
+        sections = derivation_sections(form, show, general)
     legend = []
     if show is not None and show.abbreviations is not None:
         legend = [f"{name} = {expression_text(expr)}" for name, expr in show.abbreviations.legend()]

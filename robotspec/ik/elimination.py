@@ -1,0 +1,310 @@
+"""Every solution of a general 6R arm by elimination: Raghavan and Roth (1993), solved as an
+eigenvalue problem (Manocha and Canny 1994), for arms whose equations do not decouple.
+
+The chain. Each revolute joint's link transform is A_i(q) = A_i(0) S_i(q), S_i a rotation
+about the joint's axis line (u_i through c_i, in link i's frame), so with P_i = [Rot(e_z -> u_i), c_i]
+the world pose is T = F_1 Rz(q_1) F_2 Rz(q_2) ... F_6 Rz(q_6) F_7 with F_1 = base A_1(0) P_1,
+F_i = P_(i-1)^-1 A_i(0) P_i, F_7 = P_6^-1 tool: any convention (standard or modified DH,
+general joints) in one form. The constants are read from the compiled kinematics
+(robotspec.compile.kinematics) at q = 0 and q_i = pi/2, and the form is checked against that
+kinematics at seeded configurations before it is used.
+
+The equations (written for the ordering q_1 .. q_6, see below). Rz(q_6) fixes e_z and the
+origin, so with M = T F_7^-1 the axis of joint 6,
+l = M e_z and the point p = M e_w, are free of q_6, and
+    F_3 Rz(q_3) F_4 Rz(q_4) F_5 Rz(q_5) F_6 [e_z e_w] = (F_1 Rz(q_1) F_2 Rz(q_2))^-1 [l p].
+Raghavan and Roth's fourteen quantities of each side's (l, p): l, p, p.p, p.l, p x l and
+(p.p) l - 2 (p.l) p, are linear in the nine products of (1, c_4, s_4) and (1, c_5, s_5)
+with coefficients linear in (1, c_3, s_3) on the left, A(q_3) m_45, and linear in the
+products of (1, c_1, s_1) and (1, c_2, s_2) on the right, B(T) m_12. The coefficients are
+found by interpolation, exactly up to rounding: each side sampled on the grid of angles
+{0, 2 pi/3, 4 pi/3} (orthogonal for these monomials), 27 and 9 points per pose, the
+coefficients a fixed linear map of the sampled values. This is where robotspec's symbolic
+algebra is not used: the eliminant's entries are evaluated, not derived as expressions
+(issue 21 asks for them derived once per robot; not done). Moving B's constant column
+left, the 6 x 14 left null space N of the other eight columns eliminates q_1, q_2:
+N A'(q_3) m_45 = 0, six equations. The tangent half-angle substitution x = tan(q/2) in
+q_4, q_5 and q_3 (q_3 shifted by a seeded angle, so that no solution sits at x_3 = infinity)
+gives six equations in the nine monomials x_4^i x_5^j (i, j <= 2), quadratic in x_3; with
+the six multiplied by x_4, twelve in twelve monomials: M(x_3) v = 0, det M(x_3) = 0 of
+degree 24 (Manocha and Canny: at most 16 real roots, the rest spurious x_3 = +/- i). A seeded
+Moebius substitution x_3 = (a y + b)/(c y + d) keeps the leading coefficient regular, and
+the quadratic eigenvalue problem is linearised to a 24 x 24 standard one (numpy's eig,
+batched over poses). Each real eigenvalue gives q_3; its eigenvector's first twelve
+entries are the monomials, q_4 = 2 atan2(v[i+1, j], v[i, j]) and q_5 likewise at the
+best-scaled entries; q_1, q_2 from B's eight columns by least squares; q_6 from
+Rz(q_6) = (F_1 Rz(q_1) .. F_6)^-1 M. Every candidate is polished by Newton steps on the
+actual kinematics (robotspec.ik.solve's error) and kept when it reproduces the pose.
+
+Which joints play q_1 .. q_6. The equations above hold for any way round the closed loop
+G_0 Rz(q_1) G_1 ... Rz(q_6) G_6 = I (G_0..G_5 = F_1..F_6, G_6 = F_7 T^-1): started at any
+joint, either direction (:class:`Ordering`; the pose then sits in whichever frame follows
+joint 6, so both sides are interpolated per pose). Special geometry (intersecting or
+parallel axes: a UR arm, a PUMA, a Panda with a joint locked) makes B's eight columns or
+M(x_3) singular in some orderings; at setup each of the twelve is tried on seeded
+configurations, and the first whose roots contain every one of those configurations is
+kept; ``reason`` "rank" when none does.
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+
+import numpy as np
+
+GRID = np.array([0.0, 2 * np.pi / 3, 4 * np.pi / 3])
+SEED = 20261218
+REAL = 1e-6
+"""An eigenvalue counts as real when |Im y| <= REAL (1 + |y|)."""
+NEWTON_STEPS = 4
+
+
+def _rz(q: np.ndarray) -> np.ndarray:
+    """Rz(q) as (..., 4, 4)."""
+    q = np.asarray(q, dtype=float)
+    out = np.zeros(q.shape + (4, 4))
+    c, s = np.cos(q), np.sin(q)
+    out[..., 0, 0], out[..., 0, 1], out[..., 1, 0], out[..., 1, 1] = c, -s, s, c
+    out[..., 2, 2] = out[..., 3, 3] = 1.0
+    return out
+
+
+def _inverse(h: np.ndarray) -> np.ndarray:
+    r = np.swapaxes(h[..., :3, :3], -1, -2)
+    out = np.zeros(h.shape)
+    out[..., :3, :3] = r
+    out[..., :3, 3] = -(r @ h[..., :3, 3, None])[..., 0]
+    out[..., 3, 3] = 1.0
+    return out
+
+
+def _axis_frame(u: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """[R c; 0 1] with R e_z = u (a right-handed frame on the axis line)."""
+    u = u / np.linalg.norm(u)
+    helper = np.eye(3)[int(np.argmin(np.abs(u)))]
+    x = np.cross(helper, u)
+    x /= np.linalg.norm(x)
+    out = np.eye(4)
+    out[:3, 0], out[:3, 1], out[:3, 2], out[:3, 3] = x, np.cross(u, x), u, c
+    return out
+
+
+def quantities(l: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """Raghavan and Roth's fourteen: l, p, p.p, p.l, p x l, (p.p) l - 2 (p.l) p; (..., 14)."""
+    pp = np.sum(p * p, axis=-1, keepdims=True)
+    pl = np.sum(p * l, axis=-1, keepdims=True)
+    return np.concatenate([l, p, pp, pl, np.cross(p, l), pp * l - 2 * pl * p], axis=-1)
+
+
+def _trig(q: np.ndarray) -> np.ndarray:
+    """(1, cos q, sin q), (..., 3)."""
+    return np.stack([np.ones_like(q), np.cos(q), np.sin(q)], -1)
+
+
+@dataclass(frozen=True)
+class Chain:
+    """T = F_1 Rz(q_1) F_2 ... F_6 Rz(q_6) F_7 (module docstring)."""
+
+    frames: tuple[np.ndarray, ...]
+
+    def pose(self, q: np.ndarray) -> np.ndarray:
+        out = np.broadcast_to(self.frames[0], q.shape[:-1] + (4, 4))
+        for i in range(6):
+            out = out @ _rz(q[..., i]) @ self.frames[i + 1]
+        return out
+
+
+def chain_of(kinematics, n: int) -> Chain | None:
+    """The chain's constant frames read from the compiled kinematics (module docstring), or None
+    when the product does not reproduce it (a joint not driven by its own coordinate alone)."""
+    kernel = kinematics.kernel
+    zero = np.zeros((1, n))
+    at_zero = kernel(zero)
+    worlds = [kinematics.base] + [at_zero[f"frame{i}"][0] for i in range(1, n + 1)]
+    if len(at_zero) - 2 != n:
+        return None
+    lefts, rights = [], []
+    for i in range(n):
+        a0 = _inverse(worlds[i]) @ worlds[i + 1]
+        moved = np.zeros((1, n))
+        moved[0, i] = np.pi / 2
+        out = kernel(moved)
+        before = kinematics.base if i == 0 else out[f"frame{i}"][0]
+        screw = _inverse(a0) @ _inverse(before) @ out[f"frame{i + 1}"][0]
+        r, t = screw[:3, :3], screw[:3, 3]
+        u = 0.5 * np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]])
+        if abs(np.linalg.norm(u) - 1) > 1e-9:
+            return None        # not a quarter turn about one axis: prismatic or coupled
+        c = np.linalg.lstsq(np.eye(3) - r, t, rcond=None)[0]
+        p = _axis_frame(u, c)
+        lefts.append(a0 @ p)
+        rights.append(_inverse(p))
+    tool = _inverse(worlds[n]) @ at_zero["end_effector"][0]
+    frames = [kinematics.base @ lefts[0]] + [rights[i - 1] @ lefts[i] for i in range(1, n)] + [rights[n - 1] @ tool]
+    chain = Chain(tuple(frames))
+    q = np.random.default_rng(SEED).uniform(-3, 3, (8, n))
+    if np.abs(chain.pose(q) - kernel(q)["end_effector"]).max() > 1e-9:
+        return None
+    return chain
+
+
+@dataclass(frozen=True)
+class Ordering:
+    """One way round the loop G_0 R_1 G_1 ... R_6 G_6 = I (G_0..G_5 = F_1..F_6, G_6 = F_7 T^-1):
+    ``reverse`` (the inverted loop, joints -q_6 .. -q_1) and ``shift`` k (start at the (k+1)-th joint:
+    R_(k+1) G_(k+1) ... R_6 (G_6 G_0) R_1 ... R_k G_k = I). ``joints`` the original joint of each
+    position, ``sign`` +1 or -1."""
+
+    reverse: bool
+    shift: int
+
+    @property
+    def joints(self) -> tuple[int, ...]:
+        order = list(range(6))[::-1] if self.reverse else list(range(6))
+        return tuple(order[self.shift:] + order[:self.shift])
+
+    @property
+    def sign(self) -> float:
+        return -1.0 if self.reverse else 1.0
+
+
+class Elimination:
+    """The elimination for one chain (module docstring); ``reason`` None when some ordering applies."""
+
+    def __init__(self, chain: Chain):
+        self.chain = chain
+        rng = np.random.default_rng(SEED)
+        self.shift = rng.uniform(0.3, 2.8)
+        self.moebius = rng.uniform(0.5, 1.5, 4) * np.array([1, -1, 1, 1])
+        grid3 = np.array(list(itertools.product(GRID + self.shift, GRID, GRID)))
+        self.grid3 = grid3
+        self.left_solve = np.linalg.inv(self._basis3(grid3))     # (27, 27)
+        grid2 = np.array(list(itertools.product(GRID, GRID)))
+        self.grid2 = grid2
+        self.right_solve = np.linalg.inv(_m12(grid2[:, 0], grid2[:, 1]))   # (9, 9)
+        q = rng.uniform(-3, 3, (4, 6))
+        poses = chain.pose(q)
+        self.reason = "rank"
+        for reverse in (False, True):
+            for shift in range(6):
+                self.ordering = Ordering(reverse, shift)
+                try:
+                    found, real = self.candidates(poses)
+                except np.linalg.LinAlgError:
+                    continue
+                distance = np.abs(np.remainder(found - q[:, None] + np.pi, 2 * np.pi) - np.pi).max(axis=-1)
+                if np.all(np.where(real, distance, np.inf).min(axis=1) < 1e-6):
+                    self.reason = None
+                    return
+
+    def _basis3(self, grid) -> np.ndarray:
+        t3 = _trig(grid[:, 0] - self.shift)
+        return (t3[:, :, None] * _m12(grid[:, 1], grid[:, 2])[:, None, :]).reshape(len(grid), 27)
+
+    def _frames(self, poses: np.ndarray) -> np.ndarray:
+        """F'_1 .. F'_7 of the ordering's chain (N, 7, 4, 4): F'_1 = I, F'_(i+2) the loop's frame after
+        its i-th joint (G_6 G_0 after joint 6)."""
+        f = self.chain.frames
+        count = len(poses)
+        g = np.empty((count, 7, 4, 4))
+        g[:, :6] = np.array(f[:6])
+        g[:, 6] = f[6] @ _inverse(poses)
+        if self.ordering.reverse:
+            g = _inverse(g[:, ::-1])
+        after = [g[:, i + 1] if i < 5 else g[:, 6] @ g[:, 0] for i in range(6)]
+        k = self.ordering.shift
+        out = np.empty((count, 7, 4, 4))
+        out[:, 0] = np.eye(4)
+        for position, i in enumerate(list(range(k, 6)) + list(range(k))):
+            out[:, position + 1] = after[i]
+        return out
+
+    def _candidates(self, frames: np.ndarray):
+        """(q (N, 24, 6) in the ordering's joints, real (N, 24)) from the eigenvalue problem of
+        F'_1 Rz F'_2 ... Rz F'_7 = I (module docstring)."""
+        count = len(frames)
+        m = _inverse(frames[:, 6])                               # M' = F'_7^-1
+        # the left side's coefficients: quantities(q3, q4, q5) on the 27-point grid, interpolated
+        g3 = self.grid3
+        h = frames[:, None, 2] @ _rz(g3[:, 0])[None] @ frames[:, None, 3] @ _rz(g3[:, 1])[None] @ \
+            frames[:, None, 4] @ _rz(g3[:, 2])[None] @ frames[:, None, 5]
+        left = quantities(h[..., :3, 2], h[..., :3, 3])            # (N, 27, 14)
+        a = np.einsum("kg,ngq->nkq", self.left_solve, left).reshape(count, 3, 9, 14)
+        # the right side's: (F'_1 Rz(q1) F'_2 Rz(q2))^-1 M' on the 9-point grid
+        g2 = self.grid2
+        h = _inverse(frames[:, None, 0] @ _rz(g2[:, 0])[None] @ frames[:, None, 1] @ _rz(g2[:, 1])[None]) @ m[:, None]
+        right = quantities(h[..., :3, 2], h[..., :3, 3])           # (N, 9, 14)
+        b = np.einsum("mg,ngq->nmq", self.right_solve, right)      # (N, 9 monomials of q1, q2, 14)
+        u, _, _ = np.linalg.svd(np.swapaxes(b[:, 1:, :], -1, -2))  # the eight non-constant columns
+        null = np.swapaxes(u[:, :, 8:], -1, -2)                    # (N, 6, 14)
+        a[:, 0, 0, :] -= b[:, 0, :]                                # B's constant column moved left
+        e = np.einsum("nrq,nkmq->nkrm", null, a).reshape(count, 3, 6, 3, 3)   # [k3, r, k4, k5]
+        half = np.array([[1.0, 0.0, 1.0], [1.0, 0.0, -1.0], [0.0, 2.0, 0.0]])  # 1, c, s times (1 + x^2)
+        poly = np.einsum("nkrab,ai,bj,kt->ntrij", e, half, half, half)
+        big = np.zeros((count, 3, 12, 4, 3))
+        big[:, :, :6, :3, :] = poly
+        big[:, :, 6:, 1:, :] = poly                                # the six times x4
+        big = big.reshape(count, 3, 12, 12)
+        a_, b_, c_, d_ = self.moebius                              # x3 = (a y + b) / (c y + d)
+        weights = np.zeros((3, 3))
+        for t in range(3):
+            poly_t = np.array([1.0])
+            for factor in [[b_, a_]] * t + [[d_, c_]] * (2 - t):
+                poly_t = np.convolve(poly_t, factor)
+            weights[t] = poly_t
+        n0, n1, n2 = (np.einsum("t,ntij->nij", weights[:, k], big) for k in range(3))
+        companion = np.zeros((count, 24, 24))
+        with np.errstate(all="ignore"):
+            regular = np.abs(np.linalg.det(n2)) > 1e-300
+            inv2 = np.linalg.inv(np.where(regular[:, None, None], n2, np.eye(12)))
+            companion[:, :12, 12:] = np.eye(12)
+            companion[:, 12:, :12] = -inv2 @ n0
+            companion[:, 12:, 12:] = -inv2 @ n1
+            ok = regular & np.all(np.isfinite(companion), axis=(1, 2))
+            companion[~ok] = 0.0
+            y, vectors = np.linalg.eig(companion)
+        real = (np.abs(y.imag) <= REAL * (1 + np.abs(y.real))) & ok[:, None]
+        y, v = y.real, vectors[:, :12, :].real
+        q3 = 2 * np.arctan2(a_ * y + b_, c_ * y + d_) + self.shift
+        v = np.swapaxes(v, -1, -2).reshape(count, 24, 4, 3)        # [root, x4 power, x5 power]
+        q4, q5 = _half_angle(v, 2), _half_angle(v, 3)
+        # q1, q2 from B's eight columns by least squares: B8 m12' = A'(q3) m45
+        t3 = _trig(q3 - self.shift)
+        m45 = _m12(q4.ravel(), q5.ravel()).reshape(count, 24, 9)
+        rhs = np.einsum("nrk,nkmq,nrm->nrq", t3, a, m45)
+        m12 = np.einsum("nmq,nrq->nrm", np.linalg.pinv(np.swapaxes(b[:, 1:, :], -1, -2)), rhs)
+        # m12' order: (1 c2), (1 s2), (c1 1), (c1 c2), (c1 s2), (s1 1), (s1 c2), (s1 s2)
+        q1, q2 = np.arctan2(m12[..., 5], m12[..., 2]), np.arctan2(m12[..., 1], m12[..., 0])
+        q = np.stack([q1, q2, q3, q4, q5, np.zeros_like(q1)], -1)
+        h = np.broadcast_to(frames[:, None, 0], q.shape[:-1] + (4, 4))
+        for i in range(5):
+            h = h @ _rz(q[..., i]) @ frames[:, None, i + 1]
+        r = _inverse(h) @ m[:, None]                               # Rz(q6) = (F'_1 Rz1 .. F'_6)^-1 M'
+        q[..., 5] = np.arctan2(r[..., 1, 0], r[..., 0, 0])
+        return q, real & np.all(np.isfinite(q), axis=-1)
+
+    def candidates(self, poses: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(q (N, 24, 6) in the chain's joint order, real (N, 24)), before polishing."""
+        poses = np.asarray(poses, dtype=float).reshape(-1, 4, 4)
+        q, real = self._candidates(self._frames(poses))
+        out = np.empty_like(q)
+        out[..., list(self.ordering.joints)] = self.ordering.sign * q
+        return out, real
+
+
+def _m12(a, b) -> np.ndarray:
+    """The nine products of (1, cos a, sin a) and (1, cos b, sin b), (N, 9)."""
+    return (_trig(a)[:, :, None] * _trig(b)[:, None, :]).reshape(-1, 9)
+
+
+def _half_angle(v: np.ndarray, axis: int) -> np.ndarray:
+    """2 atan2(v[k+1], v[k]) along ``axis`` (x4's or x5's powers) at the best-scaled pair of entries."""
+    size = v.shape[axis]
+    lower = np.take(v, range(size - 1), axis=axis)
+    upper = np.take(v, range(1, size), axis=axis)
+    flat = (lower ** 2 + upper ** 2).reshape(v.shape[:2] + (-1,))
+    best = np.argmax(flat, axis=-1)[..., None]
+    lo = np.take_along_axis(lower.reshape(flat.shape), best, -1)[..., 0]
+    hi = np.take_along_axis(upper.reshape(flat.shape), best, -1)[..., 0]
+    return 2 * np.arctan2(hi, lo)
