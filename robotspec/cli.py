@@ -755,7 +755,15 @@ def ik(spec: SpecArgument,
        rpy: Annotated[Optional[str], typer.Option(
            "--rpy", help="Orientation R,P,Y of the target (Rz(Y) Ry(P) Rx(R); default 0,0,0).")] = None,
        set_: SetOption = None, numeric: NumericOption = False, fmt: FormatOption = "text",
-       output: OutputOption = None, abbreviate: AbbreviateOption = True) -> None:
+       output: OutputOption = None, abbreviate: AbbreviateOption = True,
+       free: Annotated[Optional[str], typer.Option(
+           "--free", help="A redundant (7-joint) arm: hold this joint at these values, NAME=V1[,V2,...], or "
+           "NAME alone with --samples over its limits; the other six are solved by elimination.")] = None,
+       samples: Annotated[Optional[int], typer.Option(
+           "--samples", help="With --free NAME: this many values over the joint's limits (default 8).")] = None,
+       near: Annotated[Optional[str], typer.Option(
+           "--near", help="A redundant arm: list first the solution reached from this configuration "
+           "(written like --at).")] = None) -> None:
     """Inverse kinematics: the closed form (each joint's formula, branches, order, degenerate poses),
     or with a target every solution with its branch, fk residual and joint-limit flag."""
     from robotspec.spec.configuration import parse_overrides, parse_vector, substitution
@@ -784,9 +792,14 @@ def ik(spec: SpecArgument,
         else:
             pose = xyz_rpy_pose(tuple(numbers(robot, values, xyz, "--xyz")),
                                 tuple(numbers(robot, values, rpy or "0,0,0", "--rpy")))
-        result = solver.solve(pose)
+        if free is None and near is None and samples is None:
+            result = solver.solve(pose)
+        else:
+            result = _redundant(robot, solver, values, pose, free, samples, near)
         emit(render_ik(solver.form, fmt, result, abbreviate, "the spec's values", solver.general), output)
         return
+    if free is not None or near is not None or samples is not None:
+        raise RobotspecError("--free, --samples and --near go with a target (--target, --target-of or --xyz)")
     from robotspec.ik.closed_form import derive
     from robotspec.ik.solve import task_of
     from robotspec.kinematics.structure import angle_parameters, exact_spec
@@ -802,6 +815,41 @@ def ik(spec: SpecArgument,
         from robotspec.ik.solve import general_for
         general = general_for(robot, overrides)
     emit(render_ik(form, fmt, None, abbreviate, settings, general), output)
+
+
+MAX_FREE_SAMPLES = 1000
+
+
+def _redundant(robot, solver, values, pose, free, samples, near):
+    """``ik --free/--samples/--near``: a redundant arm's solutions, one joint held at each value."""
+    import numpy as np
+    from robotspec.spec.configuration import parse_vector
+    if solver.spec.n != 7 or len(solver.rows) != 6:
+        raise RobotspecError(f"--free, --samples and --near are for a 7-joint arm with a 6-direction task; "
+                             f"{robot.name} has {robot.n} joints")
+    if samples is not None and not 1 <= samples <= MAX_FREE_SAMPLES:
+        raise RobotspecError(f"--samples {samples}: give 1 to {MAX_FREE_SAMPLES}")
+    name, given = (free or "").partition("=")[::2]
+    name = name.strip() or solver.default_free()
+    if name is None:
+        raise RobotspecError("no joint to hold: with any one joint held the other six are singular for the elimination")
+    if given:
+        if samples is not None:
+            raise RobotspecError("--free NAME=VALUES lists the values; --samples goes with --free NAME alone")
+        parts = [p for p in given.split(",") if p.strip()]
+        if not parts or len(parts) > MAX_FREE_SAMPLES:
+            raise RobotspecError(f"--free {free}: give 1 to {MAX_FREE_SAMPLES} values")
+        from robotspec.ik.target import numbers
+        held = numbers(robot, values, given, "--free", (len(parts),))
+    else:
+        if name not in robot.coordinate_names:
+            raise RobotspecError(f"--free {name}: not a coordinate; the coordinates are {', '.join(robot.coordinate_names)}")
+        held = solver.free_values(name, samples or 8)
+    start = None
+    if near is not None:
+        at = parse_vector(robot, near, "--near")
+        start = np.array([float(at[c].xreplace(values)) for c in robot.coordinates])
+    return solver.solve_family(pose, name, held, start)
 
 
 def _version_callback(value: bool) -> None:

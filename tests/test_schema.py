@@ -112,6 +112,10 @@ def test_ik_derivations_and_solutions(cli):
     solutions = json_of(cli, "ik", puma, "--target-of", "qn")
     assert solutions["solutions"], solutions
     check("ik", solutions, "ik puma560 --target-of qn")
+    panda = ROOT / "specs" / "panda.yaml"
+    solutions = json_of(cli, "ik", panda, "--target-of", "ready", "--free", "q7=0.3", "--near", "ready")
+    assert solutions["method"] == "elimination, q7 held" and solutions["solutions"], solutions
+    check("ik", solutions, "ik panda --free q7=0.3")
 
 
 def test_regressor_excite_and_identify(cli, tmp_path):

@@ -58,6 +58,10 @@ SEED = 20261218
 REAL = 1e-6
 """An eigenvalue counts as real when |Im y| <= REAL (1 + |y|)."""
 NEWTON_STEPS = 4
+REPEATED = 1e-6
+"""Two real eigenvalues this close (relative) count as one repeated root."""
+ALTERNATIVES = 3
+"""Further orderings solved where a root repeats."""
 
 
 def _rz(q: np.ndarray) -> np.ndarray:
@@ -104,15 +108,25 @@ def _trig(q: np.ndarray) -> np.ndarray:
 
 @dataclass(frozen=True)
 class Chain:
-    """T = F_1 Rz(q_1) F_2 ... F_6 Rz(q_6) F_7 (module docstring)."""
+    """T = F_1 Rz(q_1) F_2 ... F_n Rz(q_n) F_(n+1) (module docstring; the elimination takes n = 6)."""
 
     frames: tuple[np.ndarray, ...]
 
     def pose(self, q: np.ndarray) -> np.ndarray:
         out = np.broadcast_to(self.frames[0], q.shape[:-1] + (4, 4))
-        for i in range(6):
+        for i in range(len(self.frames) - 1):
             out = out @ _rz(q[..., i]) @ self.frames[i + 1]
         return out
+
+    def locked(self, values: dict[int, float]) -> "Chain":
+        """The chain with joint i (0-based) held at ``values[i]``: F_i Rz(v) F_(i+1) folded into one frame."""
+        frames = [self.frames[0]]
+        for i in range(len(self.frames) - 1):
+            if i in values:
+                frames[-1] = frames[-1] @ _rz(np.array(values[i])) @ self.frames[i + 1]
+            else:
+                frames.append(self.frames[i + 1])
+        return Chain(tuple(frames))
 
 
 def chain_of(kinematics, n: int) -> Chain | None:
@@ -185,24 +199,24 @@ class Elimination:
         self.right_solve = np.linalg.inv(_m12(grid2[:, 0], grid2[:, 1]))   # (9, 9)
         q = rng.uniform(-3, 3, (4, 6))
         poses = chain.pose(q)
-        self.reason = "rank"
+        self.orderings: list[Ordering] = []
         for reverse in (False, True):
             for shift in range(6):
-                self.ordering = Ordering(reverse, shift)
+                ordering = Ordering(reverse, shift)
                 try:
-                    found, real = self.candidates(poses)
+                    found, real, _ = self._ordered(ordering, poses)
                 except np.linalg.LinAlgError:
                     continue
                 distance = np.abs(np.remainder(found - q[:, None] + np.pi, 2 * np.pi) - np.pi).max(axis=-1)
                 if np.all(np.where(real, distance, np.inf).min(axis=1) < 1e-6):
-                    self.reason = None
-                    return
+                    self.orderings.append(ordering)
+        self.reason = None if self.orderings else "rank"
 
     def _basis3(self, grid) -> np.ndarray:
         t3 = _trig(grid[:, 0] - self.shift)
         return (t3[:, :, None] * _m12(grid[:, 1], grid[:, 2])[:, None, :]).reshape(len(grid), 27)
 
-    def _frames(self, poses: np.ndarray) -> np.ndarray:
+    def _frames(self, ordering: Ordering, poses: np.ndarray) -> np.ndarray:
         """F'_1 .. F'_7 of the ordering's chain (N, 7, 4, 4): F'_1 = I, F'_(i+2) the loop's frame after
         its i-th joint (G_6 G_0 after joint 6)."""
         f = self.chain.frames
@@ -210,10 +224,10 @@ class Elimination:
         g = np.empty((count, 7, 4, 4))
         g[:, :6] = np.array(f[:6])
         g[:, 6] = f[6] @ _inverse(poses)
-        if self.ordering.reverse:
+        if ordering.reverse:
             g = _inverse(g[:, ::-1])
         after = [g[:, i + 1] if i < 5 else g[:, 6] @ g[:, 0] for i in range(6)]
-        k = self.ordering.shift
+        k = ordering.shift
         out = np.empty((count, 7, 4, 4))
         out[:, 0] = np.eye(4)
         for position, i in enumerate(list(range(k, 6)) + list(range(k))):
@@ -265,6 +279,8 @@ class Elimination:
             companion[~ok] = 0.0
             y, vectors = np.linalg.eig(companion)
         real = (np.abs(y.imag) <= REAL * (1 + np.abs(y.real))) & ok[:, None]
+        gap = np.abs(y[:, :, None] - y[:, None, :]) <= REPEATED * (1 + np.abs(y[:, :, None]))
+        repeated = np.any(gap & ~np.eye(24, dtype=bool) & real[:, :, None] & real[:, None, :], axis=(1, 2))
         y, v = y.real, vectors[:, :12, :].real
         q3 = 2 * np.arctan2(a_ * y + b_, c_ * y + d_) + self.shift
         v = np.swapaxes(v, -1, -2).reshape(count, 24, 4, 3)        # [root, x4 power, x5 power]
@@ -282,15 +298,35 @@ class Elimination:
             h = h @ _rz(q[..., i]) @ frames[:, None, i + 1]
         r = _inverse(h) @ m[:, None]                               # Rz(q6) = (F'_1 Rz1 .. F'_6)^-1 M'
         q[..., 5] = np.arctan2(r[..., 1, 0], r[..., 0, 0])
-        return q, real & np.all(np.isfinite(q), axis=-1)
+        return q, real & np.all(np.isfinite(q), axis=-1), repeated
+
+    def _ordered(self, ordering: Ordering, poses: np.ndarray):
+        """(q (N, 24, 6) in the chain's joint order, real, repeated (N,)) by one ordering."""
+        q, real, repeated = self._candidates(self._frames(ordering, poses))
+        out = np.empty_like(q)
+        out[..., list(ordering.joints)] = ordering.sign * q
+        return out, real, repeated
 
     def candidates(self, poses: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(q (N, 24, 6) in the chain's joint order, real (N, 24)), before polishing."""
+        """(q (N, 24 k, 6) in the chain's joint order, real (N, 24 k)), before polishing. Where the first
+        ordering has a repeated real root (two solutions sharing the eliminated joint's value: its
+        eigenvectors then mix, and back-substitution may miss them), each further working ordering
+        (up to ALTERNATIVES) is solved too for those poses and its roots added."""
         poses = np.asarray(poses, dtype=float).reshape(-1, 4, 4)
-        q, real = self._candidates(self._frames(poses))
-        out = np.empty_like(q)
-        out[..., list(self.ordering.joints)] = self.ordering.sign * q
-        return out, real
+        q, real, repeated = self._ordered(self.orderings[0], poses)
+        parts, masks = [q], [real]
+        for ordering in self.orderings[1:1 + ALTERNATIVES]:
+            rows = np.flatnonzero(repeated)
+            if not len(rows):
+                break
+            extra = np.full_like(q, np.nan)
+            extra_real = np.zeros_like(real)
+            extra[rows], extra_real[rows], again = self._ordered(ordering, poses[rows])
+            parts.append(extra)
+            masks.append(extra_real)
+            repeated = np.zeros_like(repeated)
+            repeated[rows] = again
+        return np.concatenate(parts, axis=1), np.concatenate(masks, axis=1)
 
 
 def _m12(a, b) -> np.ndarray:

@@ -38,7 +38,7 @@ from __future__ import annotations
 import itertools
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import sympy
@@ -146,6 +146,8 @@ class Solver:
         self.limits = self._limits()
         self._ik = None
         self.elimination, self.general_reason = None, None
+        self.held: dict[int, float] = {}
+        self.moving = list(range(spec.n))
         if self.form.found:
             namespace: dict = {}
             source = numpy_source(self.form, exact.base, exact.tool, header=False)
@@ -159,6 +161,66 @@ class Solver:
     def closed_form(self, poses: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The generated ik(T) on a batch of poses: (q (N, k, n), valid (N, k))."""
         return self._ik(poses)
+
+    def hold(self, free: Mapping[str, float]) -> None:
+        """Hold the coordinates named in ``free`` at their values (``ik --free``) and solve the other six
+        by elimination (robotspec.ik.elimination on the chain with those joints folded in)."""
+        from robotspec.ik.elimination import Elimination, chain_of
+        names = list(self.spec.coordinate_names)
+        unknown = [name for name in free if name not in names]
+        if unknown:
+            raise RobotspecError(f"--free {unknown[0]}: not a coordinate; the coordinates are {', '.join(names)}")
+        if self._ik is not None or self.spec.n - len(free) != 6 or len(self.rows) != 6:
+            raise RobotspecError(f"--free holds joints of a redundant arm until six are left for the six task "
+                                 f"directions; {self.spec.name} has {self.spec.n} joints and {len(self.rows)} "
+                                 f"task directions")
+        chain = chain_of(self.kinematics, self.spec.n)
+        if chain is None:
+            raise RobotspecError("--free: the elimination needs revolute joints, each driven by its own coordinate")
+        held = {names.index(name): float(value) for name, value in free.items()}
+        elimination = Elimination(chain.locked(held))
+        if elimination.reason is not None:
+            joints = ", ".join(free)
+            raise RobotspecError(f"--free {joints}: with {joints} held the other six joints' equations are singular "
+                                 f"in every ordering of the loop (special axes); hold another joint "
+                                 f"(robotspec ik SPEC names the default)")
+        self.held, self.elimination = held, elimination
+        self.moving = [i for i in range(self.spec.n) if i not in held]
+
+    def default_free(self) -> str | None:
+        """The joint ``ik`` holds by default (:func:`default_free`)."""
+        if len(self.rows) != 6:
+            return None
+        return default_free(self.kinematics, self.spec.coordinate_names)
+
+    def free_values(self, name: str, samples: int) -> list[float]:
+        """``samples`` values evenly over the coordinate's limits (or (-pi, pi]), ends included when limited."""
+        index = list(self.spec.coordinate_names).index(name)
+        limits = self.limits[index]
+        if limits is None:
+            return list(np.linspace(-math.pi, math.pi, samples, endpoint=False) + math.pi / samples)
+        return list(np.linspace(limits[0], limits[1], samples))
+
+    def solve_family(self, target, name: str, values, near: np.ndarray | None = None) -> IKResult:
+        """A redundant arm's solutions at ``target``: every solution with coordinate ``name`` held at each
+        of ``values`` (branch "name = value"), and with ``near`` first the solution damped least squares
+        reaches from that configuration with every joint moving (branch "nearest the given configuration":
+        the point of the family it lies closest to, locally)."""
+        target = np.asarray(target, dtype=float)
+        solutions: list[Solution] = []
+        if near is not None:
+            q = self.wrap(self.dls(target, near[None], 200, POLISH * 1e-2, list(range(self.spec.n)))[0])
+            p, o = self.residuals(target, q)
+            if p[0] <= ACCEPT and (o is None or o[0] <= ACCEPT):
+                solutions.append(Solution(tuple(float(x) for x in q), "nearest the given configuration", float(p[0]),
+                                          None if o is None else float(o[0]), self.within_limits(q), (), None))
+        for value in values:
+            self.hold({name: value})
+            result = self.solve(target)
+            solutions += [replace(s, branch=f"{name} = {value:.6g}") for s in result.solutions]
+        distance = None if solutions else result.distance
+        return IKResult(self.spec.coordinate_names, tuple(tuple(float(x) for x in row) for row in target),
+                        f"elimination, {name} held", tuple(solutions), distance)
 
     @property
     def general(self) -> str | None:
@@ -177,9 +239,13 @@ class Solver:
         pose to ACCEPT, repeated roots once: (q (N, 24, 6), valid (N, 24)), angles in (-pi, pi]."""
         from robotspec.ik.elimination import NEWTON_STEPS
         poses = np.asarray(poses, dtype=float).reshape(-1, 4, 4)
-        q, real = self.elimination.candidates(poses)
+        moving, real = self.elimination.candidates(poses)
+        q = np.empty(moving.shape[:2] + (self.spec.n,))
+        q[..., self.moving] = moving
+        for i, value in self.held.items():
+            q[..., i] = value
         rows = np.flatnonzero(real.ravel())
-        flat = q.reshape(-1, 6)
+        flat = q.reshape(-1, self.spec.n)
         targets = np.repeat(poses, q.shape[1], axis=0)[rows]
         polished = self.wrap(self.newton(targets, self.dls(targets, flat[rows], NEWTON_STEPS, POLISH * 1e-2)))
         e = np.abs(_error(targets, self.poses(polished))).max(axis=-1)
@@ -219,10 +285,13 @@ class Solver:
         position = np.linalg.norm(e[:, :3], axis=-1)
         return position, (np.linalg.norm(e[:, 3:], axis=-1) if self.angular else None)
 
-    def dls(self, target: np.ndarray, q: np.ndarray, iterations: int = 60, tolerance: float = 1e-14) -> np.ndarray:
+    def dls(self, target: np.ndarray, q: np.ndarray, iterations: int = 60, tolerance: float = 1e-14,
+            columns=None) -> np.ndarray:
         """Damped least squares from every row of ``q`` at once (module docstring); each row's best
-        iterate, stopping when every row's error is below ``tolerance``."""
+        iterate, stopping when every row's error is below ``tolerance``; only the coordinates
+        ``columns`` move (default: those not held by --free)."""
         q = np.array(np.atleast_2d(q), dtype=float)
+        columns = self.moving if columns is None else columns
         rows = self.rows
         best, best_norm = q.copy(), np.full(len(q), np.inf)
         for _ in range(iterations):
@@ -233,12 +302,12 @@ class Solver:
             best[better], best_norm[better] = q[better], norm[better]
             if np.all(norm < tolerance):
                 break
-            j = out["jacobian"][:, rows, :]
+            j = out["jacobian"][:, rows, :][:, :, columns]
             damping = (0.5 * np.minimum(1.0, norm))[:, None, None] ** 2 + 1e-12
             jjt = j @ np.swapaxes(j, -1, -2) + damping * np.eye(len(rows))
             step = (np.swapaxes(j, -1, -2) @ np.linalg.solve(jjt, e[..., None]))[..., 0]
             size = np.linalg.norm(step, axis=-1, keepdims=True)
-            q = q + step * np.minimum(1.0, MAX_STEP / np.maximum(size, 1e-300))
+            q[:, columns] += step * np.minimum(1.0, MAX_STEP / np.maximum(size, 1e-300))
         return best
 
     def newton(self, targets: np.ndarray, q: np.ndarray, steps: int = 2) -> np.ndarray:
@@ -251,7 +320,8 @@ class Solver:
         for _ in range(steps):
             out = self.kinematics.kernel(x)
             e = _error(targets, out["end_effector"])[:, self.rows]
-            x = x + (np.linalg.pinv(out["jacobian"][:, self.rows, :], rcond=1e-15) @ e[..., None])[..., 0]
+            j = out["jacobian"][:, self.rows, :][:, :, self.moving]
+            x[:, self.moving] += (np.linalg.pinv(j, rcond=1e-15) @ e[..., None])[..., 0]
             norm = np.linalg.norm(_error(targets, self.poses(x))[:, self.rows], axis=-1)
             better = norm < best_norm
             best[better], best_norm[better] = x[better], norm[better]
@@ -279,17 +349,18 @@ class Solver:
         """(q moved to the family's representative, free coordinates, fixed combination) or (q, (), None)
         (module docstring, "Free families"). ``traced`` collects the curved families traced so far
         for one target, (points, representative): a solution on one of them is not traced again."""
-        j = self.kinematics.kernel(q[None])["jacobian"][0][self.rows]
+        j = self.kinematics.kernel(q[None])["jacobian"][0][self.rows][:, self.moving]
         _, sigma, vt = np.linalg.svd(j)
-        if len(sigma) == 0 or len(sigma) == self.spec.n and sigma[-1] > RANK_TOLERANCE * sigma[0]:
+        if len(sigma) == 0 or len(sigma) == len(self.moving) and sigma[-1] > RANK_TOLERANCE * sigma[0]:
             return q, (), None
-        v = vt[-1]
+        v = np.zeros(self.spec.n)
+        v[self.moving] = vt[-1]
         names = self.spec.coordinate_names
         involved = [i for i in range(len(v)) if abs(v[i]) > 1e-6]
         if self._stays(target, np.array([q + 0.5 * v, q - 0.5 * v])):  # a straight family (q4 + q6 at q5 = 0)
             first = involved[0]
             representative = self.dls(target, (q - (q[first] / v[first]) * v)[None], 20)[0]
-        elif len(sigma) == self.spec.n and self._curved(target, q, v):
+        elif len(sigma) == len(self.moving) and self._curved(target, q, v):
             traced = [] if traced is None else traced
             known = [r for points, r in traced if self._distance(points, q[None]).min() < 0.75 * TRACE]
             if known:
@@ -304,10 +375,11 @@ class Solver:
     def _regular(self, q: np.ndarray) -> np.ndarray:
         """Per row of ``q``: the task Jacobian has full column rank (no family through it; the
         test of :meth:`family`, on every row in one kernel call)."""
-        if len(self.rows) < self.spec.n or not len(q):
+        if len(self.rows) < len(self.moving) or not len(q):
             return np.zeros(len(q), dtype=bool)
         finite = np.nan_to_num(q)
-        sigma = np.linalg.svd(self.kinematics.kernel(finite)["jacobian"][:, self.rows], compute_uv=False)
+        jacobian = self.kinematics.kernel(finite)["jacobian"][:, self.rows][:, :, self.moving]
+        sigma = np.linalg.svd(jacobian, compute_uv=False)
         return sigma[:, -1] > RANK_TOLERANCE * sigma[:, 0]
 
     def _stays(self, target: np.ndarray, q: np.ndarray) -> bool:
@@ -324,7 +396,8 @@ class Solver:
             bool(np.all(self._distance(landed, probes) < 0.5 * PROBE))
 
     def _null(self, q: np.ndarray, previous: np.ndarray) -> np.ndarray:
-        v = np.linalg.svd(self.kinematics.kernel(q[None])["jacobian"][0][self.rows])[2][-1]
+        v = np.zeros(self.spec.n)
+        v[self.moving] = np.linalg.svd(self.kinematics.kernel(q[None])["jacobian"][0][self.rows][:, self.moving])[2][-1]
         return v if v @ previous >= 0 else -v
 
     def _representative(self, target: np.ndarray, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -404,7 +477,7 @@ class Solver:
             candidates = [(np.nan_to_num(q[k]), self.branches[k], bool(valid[k])) for k in range(len(valid))]
         elif self.elimination is not None:
             q, valid = self.eliminated(target)
-            candidates = [(q[0, k], "root", True) for k in np.flatnonzero(valid[0])]
+            candidates = [(q[0, k], "root", True) for k in np.flatnonzero(valid[0])] or [(np.nan_to_num(q[0, 0]), "root", False)]
         else:
             candidates = [(seed, "numeric", True) for seed in self.seeds()]
         starts = np.array([c[0] for c in candidates])
@@ -482,14 +555,32 @@ def general_method(kinematics, n: int):
     return (elimination, None) if elimination.reason is None else (None, elimination.reason)
 
 
+def default_free(kinematics, names) -> str | None:
+    """The joint a 7-joint arm holds by default: the last one whose holding (at 0.3 rad) leaves six
+    joints the elimination solves; None when none does (or the arm has not 7 revolute joints)."""
+    from robotspec.ik.elimination import Elimination, chain_of
+    chain = chain_of(kinematics, len(names)) if len(names) == 7 else None
+    if chain is None:
+        return None
+    for i in reversed(range(len(names))):
+        if Elimination(chain.locked({i: 0.3})).reason is None:
+            return names[i]
+    return None
+
+
 def general_for(spec: RobotSpec, overrides: Mapping | None = None) -> str:
-    """"elimination" when :func:`general_method` applies to ``spec`` with its values, else its reason
-    code ("values" when a length has no value)."""
+    """"elimination" when :func:`general_method` applies to ``spec`` with its values, "free:NAME" for a
+    7-joint arm whose default held joint is NAME (:func:`default_free`), else a reason code
+    ("values" when a length has no value)."""
     from robotspec.compile.kinematics import compile_kinematics
     values = spec.parameter_values(overrides)
     if any(p.symbol not in values for p in spec.parameters):
         return "values"
-    elimination, reason = general_method(compile_kinematics(spec, values), spec.n)
+    kinematics = compile_kinematics(spec, values)
+    if spec.n == 7:
+        name = default_free(kinematics, spec.coordinate_names)
+        return f"free:{name}" if name is not None else "rank"
+    elimination, reason = general_method(kinematics, spec.n)
     return "elimination" if elimination is not None else reason
 
 

@@ -140,7 +140,13 @@ def fallback_lines(general: str | None) -> list[str]:
                 "each root polished by Newton steps on the actual geometry and kept when fk reproduces the pose to "
                 "1e-10 (give a target: --target, --target-of or --xyz)"]
     lines = []
-    if general is not None:
+    if general is not None and general.startswith("free:"):
+        name = general.split(":", 1)[1]
+        lines.append(f"with one joint held (--free JOINT=VALUE[,...], or --free JOINT --samples N), the other six by "
+                     f"elimination: every solution at each held value; by default {name}, the last joint whose "
+                     "holding leaves six joints the elimination solves (--near CONFIG lists first the solution "
+                     "reached from CONFIG)")
+    elif general is not None:
         lines.append(f"no elimination either: {GENERAL_REASONS[general]}")
     return lines + ["numeric instead: damped least squares from the spec's configurations and "
                     f"{SEEDS} seeded random ones within the limits (give a target: --target, "
@@ -247,6 +253,13 @@ def _solution_lines(result, form: ClosedForm | None) -> list[str]:
                      + " away")
         return lines
     names = list(result.coordinates)
+    if result.method.startswith("elimination, "):
+        lines.append("a redundant arm: the solutions form a one-parameter family; listed are every solution with "
+                     f"{result.method.split(', ')[1].split()[0]} held at each value")
+    elif form is not None and form.reason == "redundant":
+        lines.append("a redundant arm: the solutions form families, not a list; these are points damped least "
+                     "squares reached (--free JOINT lists every solution at held values, --near CONFIG the one "
+                     "reached from CONFIG)")
     lines.append(f"{len(result.solutions)} solution(s); angles in rad, (-pi, pi]")
     for k, s in enumerate(result.solutions):
         values = ", ".join(f"{n} = {number_text(v)}" for n, v in zip(names, cleaned(s.q)))

@@ -50,6 +50,7 @@ MOVING = ("revolute", "continuous", "prismatic")
 KINDS = (*MOVING, "fixed")
 REFUSED_KINDS = ("floating", "planar")
 XACRO_NAMESPACE = "http://www.ros.org/wiki/xacro"
+_COMMENT = re.compile(rb"<!--.*?-->", re.S)
 _XACRO_TAG = re.compile(rb"<\s*xacro:|\$\{|\$\(")
 
 
@@ -554,7 +555,7 @@ def read_urdf(data: bytes | str, path: str = "<urdf>") -> UrdfRobot:
     if len(data) > MAX_BYTES:
         raise SpecError([Diagnostic(path, 1, 1, f"file is {len(data)} bytes; a URDF this large "
                                     f"(over {MAX_BYTES} bytes) is refused")])
-    xacro = _XACRO_TAG.search(data)
+    xacro = _XACRO_TAG.search(_COMMENT.sub(lambda m: re.sub(rb"[^\n]", b" ", m.group()), data))  # not in comments
     if xacro is not None:
         line = data.count(b"\n", 0, xacro.start()) + 1
         col = xacro.start() - (data.rfind(b"\n", 0, xacro.start()) + 1) + 1
