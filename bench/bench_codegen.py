@@ -36,7 +36,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from robotspec.codegen.generate import code_model, render  # noqa: E402
-from robotspec.dynamics.newton_euler import joint_frames  # noqa: E402
+from robotspec.dynamics.joint_frames import joint_frames  # noqa: E402
 from robotspec.spec.loader import load_spec  # noqa: E402
 
 QUOTED = {  # issue 7: figures measured on the peers (total operations)

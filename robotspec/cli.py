@@ -238,7 +238,8 @@ def dynamics(spec: SpecArgument, at: AtOption = None,
     numerically when every value is known, printed as decimals (--exact: exact).
     """
     from robotspec.spec.configuration import parse_overrides, parse_vector, substitution
-    from robotspec.dynamics.lagrange import couplings, equations_of_motion, positive_definite, skew_symmetric, symmetric
+    from robotspec.dynamics.lagrange import equations_of_motion
+    from robotspec.dynamics.checks import couplings, positive_definite, skew_symmetric, symmetric
     from robotspec.render.dynamics import View, choose_fourier, render_dynamics
     _check_format(fmt)
     robot = _load(spec)

@@ -32,7 +32,8 @@ from typer.testing import CliRunner
 
 from robotspec.cli import app, main
 from robotspec.codegen.generate import c_prefix, code_model, render
-from robotspec.dynamics.lagrange import equations_of_motion, numeric as dynamics_numeric
+from robotspec.dynamics.lagrange import equations_of_motion
+from robotspec.dynamics.checks import numeric as dynamics_numeric
 from robotspec.spec.errors import RobotspecError
 from robotspec.compile.opcount import OpCount, count_expr
 from robotspec.spec.loader import load_spec, loads_spec

@@ -33,7 +33,8 @@ from conftest import ROOT
 from test_codegen import CLibrary, numpy_module, python_module
 
 from robotspec.codegen.generate import code_model
-from robotspec.dynamics.lagrange import equations_of_motion, numeric as lagrange_numeric
+from robotspec.dynamics.lagrange import equations_of_motion
+from robotspec.dynamics.checks import numeric as lagrange_numeric
 from robotspec.kinematics.forward import forward_kinematics
 from robotspec.compile.pointwise import chain_kernel, chain_state
 from robotspec.dynamics.numeric import numeric_dynamics, numeric_dynamics_supported

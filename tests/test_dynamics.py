@@ -24,7 +24,7 @@ import robot_data  # noqa: E402
 
 from robotspec import equations_of_motion, load_spec, loads_spec  # noqa: E402
 from robotspec.cli import app  # noqa: E402
-from robotspec.dynamics.lagrange import couplings, positive_definite, skew_symmetric, symmetric  # noqa: E402
+from robotspec.dynamics.checks import couplings, positive_definite, skew_symmetric, symmetric  # noqa: E402
 from robotspec.spec.expr import parse_expression  # noqa: E402
 from robotspec.kinematics.forward import forward_kinematics  # noqa: E402
 from robotspec.render.dynamics import Printer, choose_fourier  # noqa: E402
@@ -398,7 +398,7 @@ def test_configuration_written_with_parameters_gives_numbers():
 def test_joint_frames_of_exact_general_joints_stay_exact():
     """An exact URDF-style origin becomes a modified DH step with the same exact numbers (no
     snapping of 1 + 1e-16 to 1), and an origin that needs a non-quarter turn keeps its fixed transform."""
-    from robotspec.dynamics.newton_euler import joint_frames
+    from robotspec.dynamics.joint_frames import joint_frames
     from robotspec.spec.loader import loads_spec
     spec = loads_spec("robotspec: 1\nname: exact\nlinks:\n"
                       "  - {joint: revolute, origin: {xyz: [0, 0, 1/3]}, axis: [0, 0, 1]}\n"

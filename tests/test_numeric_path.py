@@ -22,7 +22,8 @@ from chains import chain_row, chain_yaml, configuration
 from conftest import SPECS
 from robotspec.compile.pointwise import chain_kernel, chain_state, forward_kinematics_at, known_values, point_jacobian_at
 from robotspec.dynamics.numeric import numeric_dynamics, numeric_dynamics_supported
-from robotspec.dynamics.lagrange import configuration_values, equations_of_motion, evaluate
+from robotspec.dynamics.lagrange import equations_of_motion
+from robotspec.dynamics.checks import configuration_values, evaluate
 from robotspec.kinematics.forward import forward_kinematics
 from robotspec.singular.jacobian import numeric_point_jacobian, point_jacobian
 from robotspec.spec.loader import load_spec, loads_spec

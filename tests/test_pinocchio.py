@@ -39,7 +39,8 @@ import pin_model  # noqa: E402
 import robot_data  # noqa: E402
 
 from robotspec import forward_kinematics, geometric_jacobian, load_spec  # noqa: E402
-from robotspec.dynamics.lagrange import equations_of_motion, numeric  # noqa: E402
+from robotspec.dynamics.lagrange import equations_of_motion  # noqa: E402
+from robotspec.dynamics.checks import numeric  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 TOL = 1e-9

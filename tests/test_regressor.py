@@ -149,7 +149,8 @@ def test_modified_dh_prismatic_friction_regressor_against_reference():
 
 def test_friction_in_equations_of_motion_and_generated_tau(tmp_path):
     from robotspec.codegen.generate import code_model, render
-    from robotspec.dynamics.lagrange import equations_of_motion, numeric
+    from robotspec.dynamics.lagrange import equations_of_motion
+    from robotspec.dynamics.checks import numeric
     spec = loads_spec(MODIFIED_RPR, "rpr.yaml")
     eom = equations_of_motion(spec, spec.parameter_values())
     assert list(eom.terms) == ["damping", "friction"]

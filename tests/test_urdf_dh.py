@@ -14,7 +14,8 @@ import sympy
 
 from robotspec.kinematics.forward import geometric_jacobian
 from robotspec.convert.dh import dh_document
-from robotspec.dynamics.newton_euler import acceleration_symbols, dynamics_program, velocity_symbols
+from robotspec.dynamics.joint_frames import acceleration_symbols, velocity_symbols
+from robotspec.dynamics.programs import dynamics_program
 from robotspec.kinematics.forward import forward_kinematics
 from robotspec.spec.loader import loads_spec
 from robotspec.spec.urdf import read_urdf

@@ -16,7 +16,8 @@ import sympy
 
 from robotspec.codegen.generate import code_model
 from robotspec.kinematics.forward import geometric_jacobian
-from robotspec.dynamics.lagrange import equations_of_motion, numeric
+from robotspec.dynamics.lagrange import equations_of_motion
+from robotspec.dynamics.checks import numeric
 from robotspec.kinematics.forward import forward_kinematics
 from robotspec.spec.loader import load_spec
 from robotspec.spec.urdf import read_urdf, welded

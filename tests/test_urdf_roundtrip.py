@@ -21,7 +21,8 @@ from conftest import ALL_SPECS
 from robotspec.kinematics.forward import geometric_jacobian
 from robotspec.convert.dh import dh_document
 from robotspec.convert.urdf_writer import unresolved, write_urdf
-from robotspec.dynamics.newton_euler import acceleration_symbols, dynamics_program, velocity_symbols
+from robotspec.dynamics.joint_frames import acceleration_symbols, velocity_symbols
+from robotspec.dynamics.programs import dynamics_program
 from robotspec.kinematics.forward import forward_kinematics
 from robotspec.spec.errors import RobotspecError
 from robotspec.spec.loader import load_spec, loads_spec

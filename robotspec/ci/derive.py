@@ -41,7 +41,8 @@ def _singular(spec: RobotSpec) -> tuple[dict, str]:
 
 
 def _dynamics(spec: RobotSpec) -> tuple[dict, str]:
-    from robotspec.dynamics.lagrange import couplings, equations_of_motion
+    from robotspec.dynamics.lagrange import equations_of_motion
+    from robotspec.dynamics.checks import couplings
     from robotspec.render.dynamics import View, choose_fourier, dynamics_document, render_dynamics
     eom = equations_of_motion(spec, spec.parameter_values())
     view = View(couplings=couplings(eom), fourier=choose_fourier(eom))

@@ -35,7 +35,8 @@ import sympy
 from robotspec import __version__
 from robotspec.spec.errors import RobotspecError
 from robotspec.kinematics.forward import forward_kinematics, geometric_jacobian, parallel_to_previous
-from robotspec.dynamics.newton_euler import acceleration_symbols, dynamics_program, plain_program, velocity_symbols
+from robotspec.dynamics.joint_frames import acceleration_symbols, velocity_symbols
+from robotspec.dynamics.programs import dynamics_program, plain_program
 from robotspec.compile.escape import c_comment, c_identifier, c_include_name, checked_c_identifier, python_text
 from robotspec.compile.opcount import OpCount, count_expr
 from robotspec.spec.loader import RobotSpec

@@ -17,7 +17,8 @@ import numpy as np
 import sympy
 
 from robotspec.compile.pointwise import ZERO_TOLERANCE, cleaned, coordinates_vector, sympy_values
-from robotspec.dynamics.newton_euler import base_gravity, crba, joint_frames, numeric_geometry, rnea
+from robotspec.dynamics.joint_frames import base_gravity, joint_frames, numeric_geometry
+from robotspec.dynamics.newton_euler import crba, rnea
 from robotspec.spec.expr import as_sympy
 from robotspec.spec.loader import RobotSpec
 
@@ -93,7 +94,7 @@ def numeric_dynamics(spec: RobotSpec, values: Mapping, at: Mapping, qd: Mapping 
                      qdd: Mapping | None = None) -> NumericDynamics:
     """The equations of motion at ``at`` (every value known) by the recursions on dual numbers.
 
-    Raises RobotspecError (from robotspec.dynamics.newton_euler.joint_frames) when a joint
+    Raises RobotspecError (from robotspec.dynamics.joint_frames.joint_frames) when a joint
     value is not affine in the coordinates or a fixed DH entry moves.
     """
     n = spec.n
@@ -140,7 +141,7 @@ def numeric_dynamics(spec: RobotSpec, values: Mapping, at: Mapping, qd: Mapping 
 
 def _numeric_frame(frame, point: Mapping):
     """A joint frame with every entry a float at the coordinates ``point``
-    (robotspec.dynamics.newton_euler.numeric_geometry, then the inertial entries)."""
+    (robotspec.dynamics.joint_frames.numeric_geometry, then the inertial entries)."""
     def number(e):
         return float(sympy.N(as_sympy(e).xreplace(point), 17))
 

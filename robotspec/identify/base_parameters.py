@@ -16,7 +16,7 @@ rule that keeps tau unchanged:
    each body entry a vector over the candidates, and stacked over random samples
    (random geometry too). A column that vanishes identically (the first links'
    parameters about axes that do not move, those gravity cannot see, parallel
-   axes' XX, XY, ...: newton_euler.drop_ineffective's test, here on all columns at
+   axes' XX, XY, ...: programs.drop_ineffective's test, here on all columns at
    once) is dropped; a column that is a combination of earlier ones (the particular
    cases of parallel and orthogonal consecutive axes and of gravity's direction that
    step 1 leaves, and the drive parameters: Ia_1 and ZZR_1 share one column when
@@ -46,9 +46,8 @@ import sympy
 from robotspec.compile.numeric import compile_kernel
 from robotspec.spec.expr import as_sympy
 from robotspec.spec.loader import RobotSpec
-from robotspec.dynamics.newton_euler import (INERTIAL_NAMES, Numeric, base_gravity,
-                                             generalized_forces, group_base_parameters,
-                                             joint_frames, rnea)
+from robotspec.dynamics.joint_frames import INERTIAL_NAMES, base_gravity, joint_frames
+from robotspec.dynamics.newton_euler import Numeric, generalized_forces, group_base_parameters, rnea
 from robotspec.identify.regressor import DRIVE_NAMES, StandardParameter, parameter_name, spec_frame_bodies
 
 

@@ -39,7 +39,7 @@ from robotspec.algebra.trig import TrigAlgebra
 from robotspec.compile.numeric import Kernel, compile_program
 from robotspec.compile.straightline import Program
 from robotspec.identify.base_parameters import BaseCheck, BaseParameters, base_parameters, check
-from robotspec.dynamics.newton_euler import acceleration_symbols, velocity_symbols
+from robotspec.dynamics.joint_frames import acceleration_symbols, velocity_symbols
 from robotspec.identify.regressor import StandardParameter, regressor_program, standard_parameters
 
 METHODS = ("wls", "ols")

@@ -38,9 +38,8 @@ import sympy
 from robotspec.spec.expr import as_sympy
 from robotspec.spec.loader import RobotSpec
 from robotspec.compile.straightline import Program
-from robotspec.dynamics.newton_euler import (INERTIAL_NAMES, Symbolic, acceleration_symbols, base_gravity,
-                                             carry_to_joint_frame, generalized_forces, joint_frames,
-                                             origin_parameters, rnea, velocity_symbols)
+from robotspec.dynamics.joint_frames import INERTIAL_NAMES, acceleration_symbols, base_gravity, joint_frames, origin_parameters, velocity_symbols
+from robotspec.dynamics.newton_euler import Symbolic, carry_to_joint_frame, generalized_forces, rnea
 
 DRIVE_NAMES = ("Ia", "fv", "fc", "f0")
 PARALLEL_AXIS = ("XX = Ixx + M (cy^2 + cz^2), YY = Iyy + M (cx^2 + cz^2), ZZ = Izz + M (cx^2 + cy^2), "
@@ -238,7 +237,7 @@ def regressor_program(spec: RobotSpec, parameters: Sequence[StandardParameter], 
     (robotspec.identify.base_parameters.BaseParameters) picks Yb's columns: each
     base parameter is the column of one joint-frame slot (link, kind) or drive
     parameter. ``values`` ({symbol: value}) is substituted first; the symbols left
-    are the coordinates, newton_euler.velocity_symbols / acceleration_symbols and
+    are the coordinates, joint_frames.velocity_symbols / acceleration_symbols and
     the spec's parameters.
     """
     frames = joint_frames(spec, values)

@@ -19,7 +19,8 @@ from robotspec.spec.expr import as_sympy
 from robotspec import __version__
 from robotspec.algebra.canonical import expression_text, json_value, round_float
 from robotspec.algebra.compact import AngleNames, Trig, compact, terms_count, to_latex, to_text
-from robotspec.dynamics.lagrange import Coupling, Definiteness, EquationsOfMotion, configuration_values, evaluate
+from robotspec.dynamics.lagrange import EquationsOfMotion
+from robotspec.dynamics.checks import Coupling, Definiteness, configuration_values, evaluate
 from robotspec.kinematics.forward import parallel_to_previous
 from robotspec.render.common import CONVENTION_TEXT, Abbreviations, TextReport, header_lines, matrix_lines, to_json
 
