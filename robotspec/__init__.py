@@ -20,7 +20,7 @@ _LAZY = {
     "RobotSpec": "spec.loader", "load_spec": "spec.loader", "loads_spec": "spec.loader",
     "ForwardKinematics": "kinematics.forward", "forward_kinematics": "kinematics.forward",
     "geometric_jacobian": "kinematics.forward",
-    "SingularityAnalysis": "singular.analysis", "singularities": "singular.analysis",
+    "SingularityAnalysis": "singular.results", "singularities": "singular.analysis",
     "spherical_wrist": "kinematics.structure",
     "jacobian_measures": "singular.jacobian", "point_jacobian": "singular.jacobian",
     "EquationsOfMotion": "dynamics.lagrange", "equations_of_motion": "dynamics.lagrange",

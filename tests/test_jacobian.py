@@ -18,7 +18,7 @@ from jacobian_support import (configuration, finite_difference_jacobian, ref, re
 from robotspec import forward_kinematics, load_spec
 from robotspec.singular.jacobian import jacobian_measures, point_jacobian
 from robotspec.kinematics.model import jacobian, screws
-from robotspec.singular.analysis import chain_axes
+from robotspec.singular.frames import chain_axes
 from robotspec.kinematics.structure import end_effector_point, spherical_wrist
 
 

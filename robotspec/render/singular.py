@@ -19,7 +19,7 @@ from robotspec.singular.jacobian import JacobianResult, Measures
 from robotspec.singular.naming import ROW_WORDS
 from robotspec.render.common import (CONVENTION_TEXT, Abbreviations, TextReport, at_line, header_lines, latex_matrix,
                                      latex_sections, markdown_sections, to_json)
-from robotspec.singular.analysis import Example, SingularityAnalysis, Singularity
+from robotspec.singular.results import Example, SingularityAnalysis, Singularity
 from robotspec.kinematics.structure import ROWS
 
 METHOD_TEXT = {

@@ -50,7 +50,7 @@ from __future__ import annotations
 import itertools
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from types import MappingProxyType
 
 import numpy as np
@@ -59,176 +59,18 @@ import sympy
 from robotspec.compile.numeric import compile_kernel
 from robotspec.spec.expr import as_sympy
 from robotspec.spec.errors import RobotspecError
-from robotspec.kinematics.model import angle_coordinates, axis_label, jacobian, joint_factors, joint_screw, link_transform, screws
+from robotspec.kinematics.model import angle_coordinates, jacobian, joint_factors, screws
 from robotspec.kinematics.structure import (ROWS, SEED, ReferencePoint, SphericalWrist, end_effector_point, exact_spec,
                                             generic_configuration, generic_parameters, numeric_rank, spherical_wrist,
                                             task_rows)
+from robotspec.singular.frames import chain_axes, meeting_point
 from robotspec.singular.naming import ROW_WORDS, classify
-from robotspec.spec.loader import Link, RobotSpec
+from robotspec.singular.results import Check, Example, ParameterFactor, Singularity, SingularityAnalysis
+from robotspec.spec.loader import RobotSpec
 from robotspec.algebra.factoring import Factorization, TrigRing, normalized_angle, solve_for
 from robotspec.algebra.trig import exact, inexact
 
 CHECK_TOLERANCE = 1e-9     # numeric cross-checks pass when the largest (relative) difference is below this
-
-
-# ----------------------------------------------------------------------------
-# frames and reference points
-
-
-def _inverse(transform: sympy.Matrix) -> sympy.Matrix:
-    rotation, position = transform[:3, :3], transform[:3, 3]
-    inverse = sympy.eye(4)
-    inverse[:3, :3] = rotation.T
-    inverse[:3, 3] = -rotation.T * position
-    return inverse
-
-
-def chain_frames(spec: RobotSpec, body: int, frame: int | None) -> dict[int, sympy.Matrix]:
-    """H_frame^j for j = 0 and every link of body's chain; ``frame`` None is the world
-    (the frame ``base`` is given in)."""
-    chain = spec.chain(body)
-    anchor = 0 if frame is None else frame
-    frames = {anchor: sympy.eye(4)}
-    transforms = {link.index: link_transform(spec, link) for link in chain}
-    position = 0 if anchor == 0 else [link.index for link in chain].index(anchor) + 1
-    for link in chain[position:]:
-        frames[link.index] = (frames[link.parent] * transforms[link.index]).applyfunc(sympy.expand)
-    for link in reversed(chain[:position]):
-        frames[link.parent] = (frames[link.index] * _inverse(transforms[link.index])).applyfunc(sympy.expand)
-    if frame is None:
-        frames = {j: (spec.base * h).applyfunc(sympy.expand) for j, h in frames.items()}
-    return frames
-
-
-@dataclass(frozen=True)
-class Axes:
-    """Joint axes and the reference point in one frame: per chain link (z, o), and p."""
-
-    links: tuple[Link, ...]
-    z: tuple[sympy.Matrix, ...]
-    o: tuple[sympy.Matrix, ...]
-    point: sympy.Matrix
-
-
-def chain_axes(spec: RobotSpec, point: ReferencePoint, frame: int | None) -> tuple[Axes, dict]:
-    """The joint axes and the point in ``frame`` (robotspec.kinematics.model.joint_screw), and the frames."""
-    frames = chain_frames(spec, point.body, frame)
-    links = spec.chain(point.body)
-    lines = [joint_screw(spec, frames, link) for link in links]
-    anchor = frames[point.anchor]
-    p = (anchor * sympy.Matrix([*point.offset, 1]))[:3, 0].applyfunc(sympy.expand)
-    return Axes(links, tuple(z for z, _ in lines), tuple(o for _, o in lines), p), frames
-
-
-def meeting_point(spec: RobotSpec) -> ReferencePoint:
-    """Without a spherical wrist: the frame origin of the end effector's chain that the
-    most joint axes (at least two) pass through, the later one on a tie; else the end effector.
-
-    Any reference point gives the same rank (the change of point is unimodular);
-    this one keeps the entries short and makes the geometry easy to name.
-    """
-    rng = np.random.default_rng(SEED)
-    values = {**generic_parameters(spec, rng), **generic_configuration(spec, rng)}
-    chain = spec.chain(spec.end_effector)
-    exact_frames = chain_frames(spec, spec.end_effector, None)
-    frames = {j: _numbers(h, values) for j, h in exact_frames.items()}
-    axes = [tuple(_numbers(v, values).ravel() for v in joint_screw(spec, exact_frames, link)) for link in chain]
-    best, best_count = end_effector_point(spec), 1
-    zero = sympy.Integer(0)
-    for link in chain:
-        p = frames[link.index][:3, 3]
-        scale = max(1.0, float(np.linalg.norm(p)))
-        crossing = [axis_label(spec, other) for (z, o), other in zip(axes, chain)
-                    if other.joint == "revolute" and np.linalg.norm(np.cross(z, p - o)) < 1e-9 * scale]
-        if len(crossing) >= max(2, best_count):
-            best = ReferencePoint("axes", f"point o{link.index} where axes {' and '.join(crossing)} meet",
-                                  spec.end_effector, link.index, (zero, zero, zero))
-            best_count = len(crossing)
-    return best
-
-
-def _numbers(matrix: sympy.Matrix, values: Mapping) -> np.ndarray:
-    return np.array(matrix.xreplace(values).evalf(), dtype=float)
-
-
-# ----------------------------------------------------------------------------
-# results
-
-
-@dataclass(frozen=True)
-class Example:
-    """A configuration on a condition, its rank, and a nearby one with the generic rank."""
-
-    configuration: Mapping[sympy.Symbol, sympy.Expr]
-    rank: int
-    nearby: Mapping[sympy.Symbol, sympy.Expr]
-    nearby_rank: int
-
-
-@dataclass(frozen=True)
-class Singularity:
-    """One condition: ``equations`` (all = 0) hold; solved as ``solutions`` when closed-form."""
-
-    kind: str
-    name: str
-    factor: sympy.Expr | None
-    equations: tuple[sympy.Expr, ...]
-    variable: sympy.Symbol | None
-    solutions: tuple[Mapping[sympy.Symbol, sympy.Expr], ...] | None
-    meaning: str
-    examples: tuple[Example, ...]
-    generic_rank: int
-
-    @property
-    def verified(self) -> bool:
-        return bool(self.examples) and all(e.rank < self.generic_rank == e.nearby_rank for e in self.examples)
-
-
-@dataclass(frozen=True)
-class ParameterFactor:
-    """A factor in parameters only: nonzero unless ``condition``."""
-
-    factor: sympy.Expr
-    condition: str
-
-
-@dataclass(frozen=True)
-class Check:
-    """A consistency check the analysis ran: what, passed or not, details, and for a
-    numeric comparison the largest difference found (the detail states only the bound
-    it met, CHECK_TOLERANCE, so that it does not change with rounding)."""
-
-    name: str
-    passed: bool
-    detail: str
-    difference: float | None = None
-
-
-@dataclass(frozen=True)
-class SingularityAnalysis:
-    """The frozen result of :func:`singularities`."""
-
-    spec: RobotSpec
-    overrides: Mapping[str, sympy.Expr]
-    numeric: bool
-    wrist: SphericalWrist
-    point: ReferencePoint
-    frame: int | None
-    generic_rank: int
-    task_rows: tuple[str, ...]
-    method: str
-    determinant: sympy.Expr | None
-    blocks: Mapping[str, sympy.Expr] | None
-    minors: tuple[tuple[tuple[sympy.Symbol, ...], sympy.Expr], ...]
-    parameter_factors: tuple[ParameterFactor, ...]
-    singularities: tuple[Singularity, ...]
-    checks: tuple[Check, ...]
-    check_values: Mapping[sympy.Symbol, sympy.Expr]
-    notes: tuple[str, ...]
-
-    @property
-    def decoupled(self) -> bool:
-        return self.blocks is not None
 
 
 # ----------------------------------------------------------------------------
