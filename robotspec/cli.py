@@ -7,6 +7,9 @@ and :func:`emit` is the one place that writes output (terminal, pipe or -o FILE)
 
 from __future__ import annotations
 
+import contextvars
+import functools
+import inspect
 import os
 import sys
 from typing import Annotated, Optional
@@ -45,9 +48,20 @@ def _check_format(fmt: str) -> str:
     return fmt
 
 
+TipOption = Annotated[Optional[str], typer.Option(
+    "--tip", help="A URDF's end-effector link (default: the leaf of the longest chain, a gripper's mimic-coupled "
+    "joints left out; info says which and why).")]
+IgnoreMimicOption = Annotated[bool, typer.Option(
+    "--ignore-mimic", help="A URDF's mimic of a joint that does not exist: read the joint as an independent one "
+    "(with a warning) instead of refusing the file.")]
+_URDF_OPTIONS: contextvars.ContextVar = contextvars.ContextVar("urdf_options", default=(None, False))
+"""(--tip, --ignore-mimic) of the running command, for :func:`_load` (set by :func:`_reading_urdf`)."""
+
+
 def _load(path: str):
     from robotspec.spec.loader import load_spec
-    spec = load_spec(path)
+    tip, ignore_mimic = _URDF_OPTIONS.get()
+    spec = load_spec(path, tip, ignore_mimic)
     for warning in spec.warnings:
         print(str(warning), file=sys.stderr)
     return spec
@@ -559,23 +573,30 @@ def convert(
     tip: Annotated[Optional[str], typer.Option(
         "--tip", help="From a URDF: the end-effector link (default: the leaf of the longest chain).")] = None,
     set_: SetOption = None,
+    ignore_mimic: IgnoreMimicOption = False,
 ) -> None:
     """Convert between URDF and robotspec: FILE.urdf -> spec YAML (general joints, or DH rows with --dh), \
 or a spec -> URDF (parameters without values named, or given with --set).
 
     What the conversion did (the tip chosen, names changed, decimals snapped) is said on stderr.
     """
-    if source.endswith(".urdf"):
+    from_urdf = source.endswith(".urdf")
+    if output is not None and output.lower().endswith((".urdf", ".yaml", ".yml")) \
+            and output.lower().endswith(".urdf") == from_urdf:
+        raise RobotspecError(f"-o {output}: convert writes {'a spec (YAML)' if from_urdf else 'a URDF'} from "
+                             f"{source}; expected -o NAME.{'yaml' if from_urdf else 'urdf'}")
+    if from_urdf:
         if set_:
             raise RobotspecError("--set applies to a spec written as URDF, not to reading a URDF")
         if dh is not None and dh not in ("standard", "modified"):
             raise RobotspecError(f"--dh '{dh}' is not known; expected standard or modified")
-        from robotspec.spec.loader import loads_spec
-        from robotspec.spec.urdf import load_urdf_file, spec_document
-        robot = load_urdf_file(source)
+        from robotspec.spec.urdf import load_document, load_urdf_file, spec_document
+        robot = load_urdf_file(source, ignore_mimic)
+        for warning in robot.warnings:
+            print(str(warning), file=sys.stderr)
         if dh is None:
             document = spec_document(robot, tip)
-            loads_spec(document.text, source)     # what is written loads
+            load_document(document, source)     # what is written loads
         else:
             from robotspec.convert.dh import dh_document
             document = dh_document(robot, dh, tip)
@@ -583,8 +604,9 @@ or a spec -> URDF (parameters without values named, or given with --set).
             print(f"robotspec: note: {note}", file=sys.stderr)
         emit(document.text, output)
     else:
-        if dh is not None or tip is not None:
-            raise RobotspecError("--dh and --tip apply to reading a URDF; a spec is written as URDF as it is")
+        if dh is not None or tip is not None or ignore_mimic:
+            raise RobotspecError("--dh, --tip and --ignore-mimic apply to reading a URDF; a spec is written as URDF "
+                                 "as it is")
         from robotspec.convert.urdf_writer import write_urdf
         from robotspec.spec.configuration import parse_overrides
         robot = _load(source)
@@ -807,8 +829,41 @@ def _root(version: Annotated[bool, typer.Option("--version", callback=_version_c
     """Kinematics and dynamics of a robot described in YAML."""
 
 
+def _reading_urdf(callback):
+    """The command ``callback`` (one that reads SPEC) with --tip and --ignore-mimic added: they apply to
+    a URDF SPEC and reach :func:`_load` through :data:`_URDF_OPTIONS`, so no command handles them."""
+    signature = inspect.signature(callback, eval_str=True)
+
+    @functools.wraps(callback)
+    def command(*args, tip=None, ignore_mimic=False, **kwargs):
+        token = _URDF_OPTIONS.set((tip, ignore_mimic))
+        try:
+            return callback(*args, **kwargs)
+        finally:
+            _URDF_OPTIONS.reset(token)
+
+    added = [inspect.Parameter("tip", inspect.Parameter.KEYWORD_ONLY, default=None, annotation=TipOption),
+             inspect.Parameter("ignore_mimic", inspect.Parameter.KEYWORD_ONLY, default=False,
+                               annotation=IgnoreMimicOption)]
+    command.__signature__ = signature.replace(parameters=[*signature.parameters.values(), *added])
+    command.__annotations__ = {**callback.__annotations__, "tip": TipOption, "ignore_mimic": IgnoreMimicOption}
+    return command
+
+
+for _command in app.registered_commands:   # every command that reads a SPEC, defined above
+    if "spec" in inspect.signature(_command.callback).parameters:
+        _command.callback = _reading_urdf(_command.callback)
+
+
 def main(argv: Optional[list[str]] = None) -> None:
-    """Entry point: typer handles usage errors (exit 2); RobotspecError becomes messages and exit 2."""
+    """Entry point: typer handles usage errors (exit 2); RobotspecError becomes messages and exit 2.
+
+    Text is Unicode end to end: where stdout's encoding cannot write a character of a name (ASCII
+    under PYTHONIOENCODING=ascii), it is written as a backslash escape, as Python writes stderr.
+    """
+    for stream in (sys.stdout, sys.stderr):
+        if hasattr(stream, "reconfigure"):
+            stream.reconfigure(errors="backslashreplace")
     try:
         app(args=argv, prog_name="robotspec")
     except SpecError as exc:

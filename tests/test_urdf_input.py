@@ -10,6 +10,7 @@ from robotspec.convert.dh import dh_document
 from robotspec.spec.errors import SpecError
 from robotspec.spec.loader import loads_spec
 from robotspec.spec.urdf import identifier, read_urdf, spec_document
+from test_hostile import run_all
 from urdf_support import HOSTILE, URDFS, PinocchioRobot
 
 HOSTILE_CASES = {   # file: (line, what the message says)
@@ -28,11 +29,28 @@ HOSTILE_CASES = {   # file: (line, what the message says)
     "mimic_unknown.urdf": (4, "mimics 'nobody', which is not a joint"),
     "negative_mass.urdf": (4, "mass -1 is negative"),
     "not_robot.urdf": (1, "the root element is not <robot>"),
+    "unknown_encoding.urdf": (1, "the XML declaration's encoding cannot be read (unknown encoding: x-nope-42)"),
+    "forbidden_char.urdf": (3, "not well-formed XML: reference to invalid character number"),
+    "second_axis.urdf": (6, '<axis>: appears twice in <joint name="j">; expected one <axis>'),
+    "second_limit.urdf": (6, '<limit>: appears twice in <joint name="j">; expected one <limit>'),
+    "second_mass.urdf": (5, "<mass>: appears twice in <inertial>; expected one <mass>"),
+    "xacro_in_joint.urdf": (5, 'xacro markup <origin xyz="${l} 0 0"> in <joint name="j">, in a part robotspec reads'),
+    "mimic_huge.urdf": (8, 'multiplier="1e60" is larger than 1e+50 in magnitude'),
+    "axis_overflow.urdf": (6, 'xyz="1e200 1e200 0" has a number larger than 1e+50 in magnitude'),
+    "deep_nesting.urdf": (4, "is nested more than 64 elements deep"),
+    "long_attribute.urdf": (4, "attribute filename is 70,000 characters long; expected at most 65,536"),
+}
+LOADING_CASES = {   # hostile files that load: (name of the spec, a warning every command prints)
+    "joint_names.urdf": ("names", "joint '-dash': coordinate named dash (a valid identifier)"),
+    "joint_names_2.urdf": ("names", "joint '关节1': coordinate named q_1 (a valid identifier)"),
+    "unicode_names.urdf": ("机器人🤖", "joint 'j🤖': coordinate named j_ (a valid identifier)"),
+    "xacro_outside.urdf": ("commented", "xacro markup <xacro:box> and 3 more in parts robotspec does not read"),
+    "huge_numbers.urdf": ("huge", "end effector: link 'b'"),
 }
 
 
 def test_every_hostile_file_has_a_case():
-    assert sorted(p.name for p in HOSTILE.glob("*.urdf")) == sorted(HOSTILE_CASES)
+    assert sorted(p.name for p in HOSTILE.glob("*.urdf")) == sorted({**HOSTILE_CASES, **LOADING_CASES})
 
 
 @pytest.mark.parametrize("name", sorted(HOSTILE_CASES))
@@ -222,23 +240,28 @@ def test_what_the_spec_loader_finds_is_reported_at_the_urdf_element():
 def corpus_reports(tmp_path_factory):
     """The hostile corpus's driver (tests/test_hostile.py: every command, in one subprocess with a timeout)
     on every hostile URDF and on a valid one."""
-    from test_hostile import run_all
     tmp = tmp_path_factory.mktemp("urdf-corpus")
     paths = [HOSTILE / name for name in sorted(HOSTILE_CASES)] + [URDFS / "double_pendulum.urdf"]
-    return run_all(paths, tmp)
+    return tmp, run_all(paths, tmp)
 
 
-@pytest.mark.parametrize("name", sorted(HOSTILE_CASES) + ["double_pendulum.urdf"])
-def test_every_command_refuses_or_answers_on_urdf(name, corpus_reports):
-    """Exit 0 or 2, no traceback; a hostile URDF refused by every command at its line."""
-    path = HOSTILE / name if name in HOSTILE_CASES else URDFS / name
-    report = corpus_reports[str(path)]
+@pytest.mark.parametrize("name", sorted({**HOSTILE_CASES, **LOADING_CASES}) + ["double_pendulum.urdf"])
+def test_every_command_refuses_or_answers_on_urdf(name, corpus_reports, tmp_path):
+    """Exit 0 or 2, no traceback; a hostile URDF refused by every command at its line, or read (each in a
+    driver of its own: every command runs) with the warning it deserves."""
+    path = HOSTILE / name if name in HOSTILE_CASES or name in LOADING_CASES else URDFS / name
+    report = run_all([path], tmp_path)[str(path)] if name in LOADING_CASES else corpus_reports[1][str(path)]
     assert report["loads"] == (name not in HOSTILE_CASES)
     for result in report["results"]:
         assert result["status"] in (0, 2) and "Traceback" not in result["stderr"], (result["command"], result["stderr"])
         if name in HOSTILE_CASES:
             line, fragment = HOSTILE_CASES[name]
             assert result["stderr"].startswith(f"{path}:{line}:") and fragment in result["stderr"], result
+        if name in LOADING_CASES:
+            assert LOADING_CASES[name][1] in result["stderr"], result
+    if name in LOADING_CASES:
+        validate = next(r for r in report["results"] if r["command"] == ["validate"])
+        assert validate["status"] == 0 and f"ok ({LOADING_CASES[name][0]}:" in validate["stdout"], validate
 
 
 def _two_joints(tmp_path, limit1, limit2):

@@ -33,14 +33,16 @@ import numpy as np
 import sympy
 
 from robotspec.kinematics.forward import link_transform
-from robotspec.spec.errors import RobotspecError
-from robotspec.spec.expr import parse_expression
-from robotspec.spec.loader import RobotSpec, loads_spec
-from robotspec.spec.urdf import (SpecDocument, UrdfRobot, YamlLines, expression_text, general_link_lines, gravity_line,
-                                 identifier, inertial_lines, joint_lines as extra_lines, lump, mimic_value,
-                                 point_spring_lines,
-                                 quote,
-                                 printable, rpy_from_rotation, snap, spec_document, welded)
+from robotspec.spec.errors import Diagnostic, RobotspecError, SpecError, printable
+from robotspec.spec.expr import ExpressionError, parse_expression
+from robotspec.spec.decimals import expression_text, snap
+from robotspec.spec.loader import RobotSpec
+from robotspec.spec.transforms import rpy_from_rotation
+from robotspec.spec.urdf import load_document
+from robotspec.spec.urdf_document import (SpecDocument, YamlLines, coordinate_names, general_link_lines, gravity_line,
+                                          inertial_lines, joint_lines as extra_lines, mimic_value, point_spring_lines,
+                                          quote, spec_document, welded)
+from robotspec.spec.urdf_model import UrdfRobot, lump
 
 TOLERANCE = 1e-9
 CHECKS = 3
@@ -196,11 +198,7 @@ def dh_document(robot: UrdfRobot, convention: str, tip: str | None = None) -> Sp
     frames = _small_offsets(dh_frames(lines, tip_frame, convention), convention)
     n = len(chain)
     # coordinates: as in the general document (names kept), restricted to the chain
-    names, taken = {}, set()
-    for joint in bodies.order:
-        if joint.mimic is None:
-            names[joint.name] = identifier(joint.name, taken)
-            taken.add(names[joint.name])
+    names = coordinate_names(bodies.order)
     written = chain + branches
     coupled = any(joint.mimic is not None for joint in written) or bool(branches)   # coordinates declared
     snapped = 0
@@ -246,8 +244,12 @@ def dh_document(robot: UrdfRobot, convention: str, tip: str | None = None) -> Sp
                                  f"{joint.name} admit no {convention} DH row") from None
         row = {"a": exact(a, 0.0), "alpha": exact(alpha, math.pi / 2), "d": exact(d, 0.0),
                "theta": exact(theta, math.pi / 2)}
-        value = sympy.Symbol(names[joint.name]) if joint.mimic is None else \
-            parse_expression(mimic_value(robot, joint, names), {n_: sympy.Symbol(n_) for n_ in names.values()})
+        try:
+            value = sympy.Symbol(names[joint.name]) if joint.mimic is None else \
+                parse_expression(mimic_value(robot, joint, names), {n_: sympy.Symbol(n_) for n_ in names.values()})
+        except ExpressionError as exc:   # a mimic chain's multipliers multiply past the bound
+            raise SpecError([Diagnostic(robot.path, line, joint.where.col,
+                                        f"{joint.where.element}: its mimic value: {exc}")]) from None
         own = "d" if joint.kind == "prismatic" else "theta"
         row[own] = value + row[own]
         out.add(f"  - name: {quote(joint.child)}", line)
@@ -284,7 +286,7 @@ def dh_document(robot: UrdfRobot, convention: str, tip: str | None = None) -> Sp
         out.sources.insert(body_notes_at + k, 1)
     text = "\n".join(out.lines) + "\n"
     document = SpecDocument(text, tuple(out.sources), tuple(notes), tip, tuple(coordinates))
-    spec = loads_spec(text, robot.path)
+    spec = load_document(document, robot.path)
     check_frames(robot, written, spec, [to_dh_of[joint.child] for joint in chain] + [np.eye(4)] * len(branches),
                  tip_frame, names)
     return document

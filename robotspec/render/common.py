@@ -359,6 +359,7 @@ def info_document(spec: RobotSpec) -> dict:
         "gravity": json_vector(spec.gravity),
         "end_effector": spec.links[spec.end_effector - 1].name,
         "content_hash": spec.content_hash,
+        **({"conversion": list(spec.conversion)} if spec.conversion else {}),
     }
 
 
@@ -391,6 +392,11 @@ def render_info(spec: RobotSpec, fmt: str):
         report.line(f"description: {spec.description}")
     if spec.source:
         report.line(f"source: {spec.source}")
+    if spec.conversion:
+        report.line()
+        report.heading("read from URDF")
+        for note in spec.conversion:
+            report.line(f"  {note}")
     report.line()
     report.heading("DH table")
     for line in _table_lines(head, rows):

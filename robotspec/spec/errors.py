@@ -25,6 +25,16 @@ def printable(text: str) -> str:
 
 
 @dataclass(frozen=True)
+class Location:
+    """Where something starts in a spec (a YAML node) or a URDF (an XML element): 1-based line and
+    column, and for an element how a message names it (``<joint name="elbow">``; empty for YAML)."""
+
+    line: int
+    col: int
+    element: str = ""
+
+
+@dataclass(frozen=True)
 class Diagnostic:
     """One located message about a spec: an error or a warning."""
 

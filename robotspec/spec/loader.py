@@ -22,7 +22,8 @@ import numpy as np
 import sympy
 import yaml
 
-from robotspec.spec.errors import Diagnostic, SpecError
+from robotspec.spec.decimals import quarter_turns
+from robotspec.spec.errors import Diagnostic, Location, SpecError
 from robotspec.spec.expr import SPEC_MAX_TERMS, ExpressionError, name_problem, numeric_value, parse_expression, unsmooth_part
 from robotspec.spec.transforms import rotation_transform, rpy_transform
 
@@ -58,21 +59,13 @@ COLLECTION_TAGS = frozenset(_YAML + t for t in ("seq", "map"))
 
 
 @dataclass(frozen=True)
-class Position:
-    """1-based line and column of a YAML node."""
-
-    line: int
-    col: int
-
-
-@dataclass(frozen=True)
 class LocatedExpression:
     """An expression of the spec that has names in it, with its place, for checks once values are known."""
 
     what: str
     text: str
     expr: sympy.Expr
-    position: Position
+    position: Location
 
 
 @dataclass(frozen=True)
@@ -175,7 +168,7 @@ class Link:
     spring: JointSpring | None
     damping: sympy.Expr | None
     motor: Motor | None
-    position: Position
+    position: Location
     friction: Friction | None = None
     origin: sympy.ImmutableMatrix | None = None
     axis: tuple[sympy.Expr, sympy.Expr, sympy.Expr] | None = None
@@ -221,6 +214,8 @@ class RobotSpec:
     content_hash: str
     warnings: tuple[Diagnostic, ...] = field(default=(), compare=False)
     expressions: tuple[LocatedExpression, ...] = field(default=(), compare=False, repr=False)
+    conversion: tuple[str, ...] = field(default=(), compare=False)
+    """What reading a URDF did: the tip chosen and why, names changed, decimals snapped (empty for YAML)."""
 
     @property
     def n(self) -> int:
@@ -264,12 +259,16 @@ class RobotSpec:
 # Loading
 
 
-def load_spec(path: str | os.PathLike) -> RobotSpec:
-    """Read and validate the spec file at ``path``; a ``.urdf`` file is read as URDF (robotspec.spec.urdf)."""
+def load_spec(path: str | os.PathLike, tip: str | None = None, ignore_mimic: bool = False) -> RobotSpec:
+    """Read and validate the spec file at ``path``; a ``.urdf`` file is read as URDF (robotspec.spec.urdf)
+    with ``tip`` as its end effector (default: the URDF's default tip) and ``ignore_mimic``."""
     path = os.fspath(path)
     if path.endswith(".urdf"):
         from robotspec.spec.urdf import load_urdf
-        return load_urdf(path)
+        return load_urdf(path, tip, ignore_mimic)
+    if tip is not None or ignore_mimic:
+        raise SpecError([Diagnostic(path, 1, 1, "--tip and --ignore-mimic apply to a URDF (.urdf); a spec names its "
+                                    "end effector with 'end_effector:'")])
     try:
         with open(path, "rb") as handle:
             data = handle.read(MAX_SPEC_BYTES + 1)  # bounded: /dev/zero is not a spec
@@ -278,16 +277,22 @@ def load_spec(path: str | os.PathLike) -> RobotSpec:
     return loads_spec(data, path)
 
 
-def loads_spec(data: bytes | str, path: str = "<spec>") -> RobotSpec:
-    """Validate YAML text ``data`` (reported as coming from ``path``)."""
-    return _Loader(path, data).load()
+def loads_spec(data: bytes | str, path: str = "<spec>", generated: bool = False) -> RobotSpec:
+    """Validate YAML text ``data`` (reported as coming from ``path``).
+
+    ``generated``: the text is robotspec's own, written from a URDF that was
+    read within the URDF reader's bounds (robotspec.spec.urdf_xml), so the
+    spec size bound does not apply and libyaml composes it (its few levels of
+    nesting are robotspec's).
+    """
+    return _Loader(path, data, generated).load()
 
 
 class _Loader:
     """One pass over the YAML node tree, collecting diagnostics as it goes."""
 
-    def __init__(self, path: str, data: bytes | str):
-        self.path = path
+    def __init__(self, path: str, data: bytes | str, generated: bool = False):
+        self.path, self.generated = path, generated
         self.data = data if isinstance(data, bytes) else data.encode()
         self.errors: list[Diagnostic] = []
         self.warnings: list[Diagnostic] = []
@@ -321,7 +326,7 @@ class _Loader:
 
     # -- entry ----------------------------------------------------------------
     def load(self) -> RobotSpec:
-        if len(self.data) > MAX_SPEC_BYTES:
+        if len(self.data) > MAX_SPEC_BYTES and not self.generated:
             raise SpecError([Diagnostic(self.path, 1, 1, f"the spec is larger than {MAX_SPEC_BYTES:,} bytes; "
                                         "expected a smaller file (the format's bound)")])
         try:
@@ -329,7 +334,7 @@ class _Loader:
         except UnicodeDecodeError as exc:
             raise SpecError([Diagnostic(self.path, 1, 1, f"not UTF-8 text (byte {exc.start}); expected a YAML file")]) from None
         try:
-            documents = list(yaml.compose_all(text, Loader=_YAMLReader))
+            documents = list(yaml.compose_all(text, Loader=_GeneratedYAMLReader if self.generated else _YAMLReader))
         except yaml.reader.ReaderError as exc:  # a character YAML does not allow; located by its offset
             before = text[:exc.position]
             line, col = before.count("\n") + 1, exc.position - (before.rfind("\n") + 1) + 1
@@ -384,6 +389,12 @@ class _Loader:
                 self.error(node, f"tag '{tag}' is not supported; expected plain YAML values (text, numbers, "
                            "true/false, null, lists, mappings)")
             elif isinstance(node, yaml.ScalarNode):
+                node.value = _joined_surrogates(node.value)
+                lone = _SURROGATE.search(node.value)
+                if lone is not None:
+                    self.error(node, f"the escape \\u{ord(lone.group()):04x} is half of a UTF-16 surrogate pair, "
+                               "not a character; expected the character itself or its \\U escape")
+                    continue
                 try:
                     _scalar_value(node)
                 except Exception:  # noqa: BLE001 - any failure of YAML's constructors is the spec's error
@@ -544,7 +555,7 @@ class _Loader:
                            f"values: {exc}")
                 return None
             line, col = _mark(node)
-            self.located.append(LocatedExpression(what, str(value), result, Position(line, col)))
+            self.located.append(LocatedExpression(what, str(value), result, Location(line, col)))
         return result
 
     def vector(self, node, what, size=3, constant=True) -> tuple | None:
@@ -710,7 +721,7 @@ class _Loader:
         return Link(index=i, name=name, joint=joint or "revolute",
                     parent=parent, a=row["a"], alpha=row["alpha"], d=row["d"], theta=row["theta"], mass=mass,
                     com=com, inertia=inertia, limits=limits, spring=spring, damping=damping, motor=motor,
-                    position=Position(line, col), friction=friction, origin=origin, axis=axis, value=value,
+                    position=Location(line, col), friction=friction, origin=origin, axis=axis, value=value,
                     velocity_limit=velocity_limit, effort_limit=effort_limit, moving_origin=moving_origin)
 
     def general_joint(self, node, fields, what, joint, variable, explicit, coordinates):
@@ -787,8 +798,8 @@ class _Loader:
         """A decimal within RPY_SNAP_TOLERANCE of a multiple of pi/2 becomes that multiple, with a warning."""
         replacements = {}
         for atom in value.atoms(sympy.Float):
-            nearest = round(float(atom) / (math.pi / 2))
-            if abs(float(atom) - nearest * math.pi / 2) <= RPY_SNAP_TOLERANCE:
+            nearest, distance = quarter_turns(float(atom))
+            if distance <= RPY_SNAP_TOLERANCE:
                 exact = sympy.Rational(nearest, 2) * sympy.pi
                 replacements[atom] = exact
                 if float(atom) != 0:
@@ -819,8 +830,8 @@ class _Loader:
     def check_angle(self, node, value, what) -> None:
         """Warn when a float in an angle is within 1e-6 of a multiple of pi/2."""
         for atom in value.atoms(sympy.Float):
-            nearest = round(float(atom) / (math.pi / 2))
-            if float(atom) != 0 and abs(float(atom) - nearest * math.pi / 2) <= ANGLE_SNAP_TOLERANCE:
+            nearest, distance = quarter_turns(float(atom))
+            if float(atom) != 0 and distance <= ANGLE_SNAP_TOLERANCE:
                 exact = sympy.Rational(nearest, 2) * sympy.pi
                 self.warn(node, f"{what}: {float(atom)!r} is within {ANGLE_SNAP_TOLERANCE:g} of {exact}; "
                           f"write {sympy.sstr(exact)} for the exact value")
@@ -1104,6 +1115,18 @@ def _non_finite(path, expressions, values, where) -> Diagnostic | None:
 # helpers
 
 
+_SURROGATE = re.compile("[\ud800-\udfff]")
+_SURROGATE_PAIR = re.compile("[\ud800-\udbff][\udc00-\udfff]")
+
+
+def _joined_surrogates(text: str) -> str:
+    """``text`` with each UTF-16 surrogate pair (YAML's ``"\\ud83e\\udd16"``, as JSON writes a character
+    beyond U+FFFF) joined into its character, as JSON reads it; a lone surrogate stays."""
+    if not _SURROGATE.search(text):
+        return text
+    return _SURROGATE_PAIR.sub(lambda m: m.group().encode("utf-16-le", "surrogatepass").decode("utf-16-le"), text)
+
+
 def _has_dh_link(node) -> bool:
     """Some link in the ``links`` node is written as a DH row (no origin, axis or value)."""
     if not isinstance(node, yaml.SequenceNode):
@@ -1135,7 +1158,7 @@ def _mark(node) -> tuple[int, int]:
 
 def _is_plain(node) -> bool:
     """A plain (unquoted, one-line) scalar: the expression's column maps to the file's."""
-    return isinstance(node, yaml.ScalarNode) and node.style is None and node.start_mark.line == node.end_mark.line
+    return isinstance(node, yaml.ScalarNode) and not node.style and node.start_mark.line == node.end_mark.line
 
 
 def _kind(node) -> str:
@@ -1208,6 +1231,13 @@ class _YAMLReader(yaml.SafeLoader):
             return super().compose_node(parent, index)
         finally:
             self._depth -= 1
+
+
+class _GeneratedYAMLReader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
+    """libyaml's composer (PyYAML's where libyaml is absent) with _YAMLReader's resolvers, for the
+    spec text robotspec writes from a URDF (its nesting is robotspec's: no bound needed)."""
+
+    yaml_implicit_resolvers = _YAMLReader.yaml_implicit_resolvers
 
 
 _SAFE_CONSTRUCTOR = yaml.constructor.SafeConstructor()

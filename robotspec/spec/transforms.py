@@ -6,8 +6,12 @@ sympy expressions so exact angles stay exact (cos(pi/2) is 0).
 
 from __future__ import annotations
 
+import math
+
+import numpy as np
 import sympy
 
+from robotspec.spec.decimals import snap
 from robotspec.spec.expr import as_sympy
 
 
@@ -36,8 +40,11 @@ def translation(x=0, y=0, z=0) -> sympy.ImmutableMatrix:
 
 def rpy_transform(xyz, rpy) -> sympy.ImmutableMatrix:
     """URDF-style fixed transform: Trans(xyz) Rz(yaw) Ry(pitch) Rx(roll), rpy = (roll, pitch, yaw)."""
-    roll, pitch, yaw = rpy
-    return translation(*xyz) * rot_z(yaw) * rot_y(pitch) * rot_x(roll)
+    result = translation(*xyz)
+    for rotation, angle in zip((rot_z, rot_y, rot_x), reversed(tuple(rpy))):
+        if angle != 0:   # a zero angle's factor is the identity: skipped, the product is the same
+            result = result * rotation(angle)
+    return result
 
 
 def dh_standard(a, alpha, d, theta) -> sympy.ImmutableMatrix:
@@ -82,3 +89,19 @@ def rotation_transform(xyz, rotation) -> sympy.ImmutableMatrix:
     R = sympy.Matrix(rotation)
     return sympy.ImmutableMatrix(sympy.Matrix.vstack(sympy.Matrix.hstack(R, sympy.Matrix(xyz)),
                                                      sympy.Matrix([[0, 0, 0, 1]])))
+
+
+def rpy_from_rotation(rotation) -> tuple[sympy.Expr, sympy.Expr, sympy.Expr]:
+    """(roll, pitch, yaw) with R = Rz(yaw) Ry(pitch) Rx(roll) (URDF's convention), snapped like URDF input.
+
+    pitch = atan2(-r31, sqrt(r11^2 + r21^2)), yaw = atan2(r21, r11), roll = atan2(r32, r33);
+    at pitch = +-pi/2 (gimbal lock) roll = 0 and yaw = atan2(-r12, r22).
+    """
+    r = np.array(sympy.Matrix(rotation).evalf(17).tolist(), dtype=float)
+    cos_pitch = math.hypot(r[0, 0], r[1, 0])
+    pitch = math.atan2(-r[2, 0], cos_pitch)
+    if cos_pitch > 1e-12:
+        yaw, roll = math.atan2(r[1, 0], r[0, 0]), math.atan2(r[2, 1], r[2, 2])
+    else:
+        yaw, roll = math.atan2(-r[0, 1], r[1, 1]), 0.0
+    return tuple(snap(angle, math.pi / 2)[0] for angle in (roll, pitch, yaw))
