@@ -29,3 +29,26 @@ def test_help_imports_neither_sympy_nor_rerun():
     code = "import sys, robotspec.cli; print(sorted(m for m in ('sympy', 'rerun', 'numpy', 'symengine') if m in sys.modules))"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "[]"
+
+
+def test_no_import_cycles_between_modules():
+    """Every module-level or function-level import counted (grimp's graph): the modules form a DAG."""
+    import grimp
+
+    graph = grimp.build_graph("robotspec")
+    edges = {module: graph.find_modules_directly_imported_by(module) for module in graph.modules}
+    cycles, state = [], {}
+
+    def visit(module, path):
+        state[module] = "open"
+        for other in sorted(edges[module]):
+            if state.get(other) == "open":
+                cycles.append(path[path.index(other):] + [other])
+            elif other not in state:
+                visit(other, path + [other])
+        state[module] = "done"
+
+    for module in sorted(edges):
+        if module not in state:
+            visit(module, [module])
+    assert cycles == []

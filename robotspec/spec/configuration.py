@@ -16,7 +16,8 @@ import sympy
 from robotspec.spec.errors import Diagnostic, RobotspecError, SpecError
 from robotspec.spec.expr import (CONSTANTS, MAX_MAGNITUDE, SPEC_MAX_TERMS, ExpressionError, magnitude_bound,
                                   numeric_value, parse_expression)
-from robotspec.spec.loader import RobotSpec, check_finite
+from robotspec.spec.loader_sections import check_finite
+from robotspec.spec.model import RobotSpec
 
 
 def _parameter_names(spec: RobotSpec) -> dict[str, sympy.Symbol]:

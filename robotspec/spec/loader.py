@@ -1,55 +1,25 @@
-"""YAML bytes -> a frozen :class:`~robotspec.spec.model.RobotSpec`: the entry of the spec loader.
+"""The spec loader's entry: a file -> a frozen :class:`~robotspec.spec.model.RobotSpec`.
 
-The format is robotspec version 1 (docs/spec-format.md). Every value keeps the
-line and column of its YAML node so that an error reads
-``arm.yaml:14:12: link 3: prismatic joint's d 'l3' does not contain its variable d3``.
-The loader collects every error it can find in one pass and raises them together
-as a :class:`~robotspec.spec.errors.SpecError`; warnings are kept on the spec.
-
-The loader's parts: :mod:`robotspec.spec.yaml_nodes` (the bounded YAML reader
-and the generic node readers), :mod:`robotspec.spec.loader_links` (the links),
-:mod:`robotspec.spec.loader_sections` (parameters, coordinates, springs,
-configurations) and :mod:`robotspec.spec.model` (the dataclasses, re-exported
-here); this module reads the top level and puts the spec together.
+A ``.urdf`` file is read as URDF (:mod:`robotspec.spec.urdf`), anything else as a
+robotspec YAML spec (:mod:`robotspec.spec.yaml_spec`, the format of
+docs/spec-format.md). The model's dataclasses and the YAML entry points are
+importable from here too, the names the rest of the package uses.
 """
 
 from __future__ import annotations
 
-import difflib
-import hashlib
 import os
-from types import MappingProxyType
-
-import sympy
-import yaml
 
 from robotspec.spec.errors import Diagnostic, SpecError
-from robotspec.spec.loader_links import LinkReader
-from robotspec.spec.loader_sections import SectionReader, check_finite
 from robotspec.spec.model import (Friction, JointSpring, LocatedExpression, Link, Motor, Parameter, PointSpring,
                                   RobotSpec)
-from robotspec.spec.yaml_nodes import (COLLECTION_TAGS, MAX_ERRORS, MAX_NESTING, SCALAR_TAGS, SURROGATE, TAG_EXPECTS,
-                                       YAML_TAG, BoundedYAMLReader, GeneratedYAMLReader, clip, joined_surrogates, kind,
-                                       scalar_value, stem, suggest)
+from robotspec.spec.urdf import load_urdf
+from robotspec.spec.yaml_nodes import MAX_ERRORS, MAX_NESTING
+from robotspec.spec.loader_sections import check_finite
+from robotspec.spec.yaml_spec import MAX_SPEC_BYTES, loads_spec
 
 __all__ = ["Friction", "JointSpring", "Link", "LocatedExpression", "MAX_ERRORS", "MAX_NESTING", "MAX_SPEC_BYTES", "Motor",
            "Parameter", "PointSpring", "RobotSpec", "check_finite", "load_spec", "loads_spec"]
-
-FORMAT_VERSION = 1
-CONVENTIONS = ("standard", "modified")
-
-TOP_KEYS = ("robotspec", "name", "description", "source", "convention", "coordinates", "parameters",
-            "gravity", "links", "base", "tool", "end_effector", "configurations", "springs")
-LINK_KEYS = ("name", "joint", "variable", "parent", "a", "alpha", "d", "theta", "mass", "com",
-             "inertia", "limits", "velocity_limit", "effort_limit", "spring", "damping", "motor", "friction",
-             "origin", "axis", "value")
-
-MAX_SPEC_BYTES = 1_000_000
-"""A spec larger than this is refused before it is parsed (the shipped ones are under 10 kB)."""
-
-
-# ----------------------------------------------------------------------------
-# Loading
 
 
 def load_spec(path: str | os.PathLike, tip: str | None = None, ignore_mimic: bool = False) -> RobotSpec:
@@ -57,7 +27,6 @@ def load_spec(path: str | os.PathLike, tip: str | None = None, ignore_mimic: boo
     with ``tip`` as its end effector (default: the URDF's default tip) and ``ignore_mimic``."""
     path = os.fspath(path)
     if path.endswith(".urdf"):
-        from robotspec.spec.urdf import load_urdf
         return load_urdf(path, tip, ignore_mimic)
     if tip is not None or ignore_mimic:
         raise SpecError([Diagnostic(path, 1, 1, "--tip and --ignore-mimic apply to a URDF (.urdf); a spec names its "
@@ -68,179 +37,3 @@ def load_spec(path: str | os.PathLike, tip: str | None = None, ignore_mimic: boo
     except OSError as exc:
         raise SpecError([Diagnostic(path, 1, 1, f"cannot read spec: {exc.strerror or exc}")]) from None
     return loads_spec(data, path)
-
-
-def loads_spec(data: bytes | str, path: str = "<spec>", generated: bool = False) -> RobotSpec:
-    """Validate YAML text ``data`` (reported as coming from ``path``).
-
-    ``generated``: the text is robotspec's own, written from a URDF that was
-    read within the URDF reader's bounds (robotspec.spec.urdf_xml), so the
-    spec size bound does not apply and libyaml composes it (its few levels of
-    nesting are robotspec's).
-    """
-    return _Loader(path, data, generated).load()
-
-
-class _Loader(LinkReader, SectionReader):
-    """One pass over the YAML node tree, collecting diagnostics as it goes."""
-
-    def __init__(self, path: str, data: bytes | str, generated: bool = False):
-        super().__init__(path)
-        self.generated = generated
-        self.data = data if isinstance(data, bytes) else data.encode()
-
-    # -- entry ----------------------------------------------------------------
-    def load(self) -> RobotSpec:
-        if len(self.data) > MAX_SPEC_BYTES and not self.generated:
-            raise SpecError([Diagnostic(self.path, 1, 1, f"the spec is larger than {MAX_SPEC_BYTES:,} bytes; "
-                                        "expected a smaller file (the format's bound)")])
-        try:
-            text = self.data.decode("utf-8")
-        except UnicodeDecodeError as exc:
-            raise SpecError([Diagnostic(self.path, 1, 1, f"not UTF-8 text (byte {exc.start}); expected a YAML file")]) from None
-        try:
-            documents = list(yaml.compose_all(text, Loader=GeneratedYAMLReader if self.generated else BoundedYAMLReader))
-        except yaml.reader.ReaderError as exc:  # a character YAML does not allow; located by its offset
-            before = text[:exc.position]
-            line, col = before.count("\n") + 1, exc.position - (before.rfind("\n") + 1) + 1
-            character = f"U+{exc.character:04X}" if isinstance(exc.character, int) else repr(exc.character)
-            raise SpecError([Diagnostic(self.path, line, col, f"not valid YAML: the character {character} is not "
-                                        "allowed in YAML text")]) from None
-        except yaml.YAMLError as exc:
-            mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
-            line, col = (mark.line + 1, mark.column + 1) if mark else (1, 1)
-            problem = getattr(exc, "problem", None) or str(exc)
-            raise SpecError([Diagnostic(self.path, line, col, f"not valid YAML: {problem}")]) from None
-        if len(documents) != 1 or documents[0] is None:
-            count = "no" if not documents or documents[0] is None else str(len(documents))
-            raise SpecError([Diagnostic(self.path, 1, 1, f"found {count} YAML documents; expected one mapping with "
-                                        "'robotspec', 'convention' and 'links'")])
-        root = documents[0]
-        self.check_tags(root)
-        self.fail()
-        if not isinstance(root, yaml.MappingNode):
-            self.error(root, f"the spec is {kind(root)}; expected a mapping with 'robotspec', 'convention' and 'links'")
-            self.fail()
-        top = self.mapping(root, TOP_KEYS, "the spec")
-        for required in ("robotspec", "links"):
-            if required not in top:
-                self.error(root, f"missing required key '{required}'")
-        if "convention" not in top and "links" in top and _has_dh_link(top["links"]):
-            self.error(root, "missing required key 'convention' (some link is a DH row); expected "
-                       "convention: standard or modified")
-        self.fail()
-        return self.build(root, top)
-
-    def check_tags(self, root) -> None:
-        """Plain YAML only: text, numbers, booleans, null, lists and mappings.
-
-        A node tagged otherwise (``!foo``, ``!!python/...``, ``!!timestamp``,
-        ``!!set``, a ``<<`` merge key) is an error, and so is a scalar whose
-        tag does not fit its text (``!!int abc``, ``!!bool maybe``): every
-        scalar is constructed here, once, inside the error handling, so that
-        no later reader meets one that fails.
-        """
-        seen, stack = set(), [root]
-        while stack:
-            node = stack.pop()
-            if id(node) in seen:
-                continue
-            seen.add(id(node))
-            allowed = SCALAR_TAGS if isinstance(node, yaml.ScalarNode) else COLLECTION_TAGS
-            if node.tag == YAML_TAG + "merge":
-                self.error(node, "merge keys (<<) are not supported; write the keys out")
-            elif node.tag not in allowed:
-                tag = "!!" + node.tag[len(YAML_TAG):] if node.tag.startswith(YAML_TAG) else node.tag
-                self.error(node, f"tag '{tag}' is not supported; expected plain YAML values (text, numbers, "
-                           "true/false, null, lists, mappings)")
-            elif isinstance(node, yaml.ScalarNode):
-                node.value = joined_surrogates(node.value)
-                lone = SURROGATE.search(node.value)
-                if lone is not None:
-                    self.error(node, f"the escape \\u{ord(lone.group()):04x} is half of a UTF-16 surrogate pair, "
-                               "not a character; expected the character itself or its \\U escape")
-                    continue
-                try:
-                    scalar_value(node)
-                except Exception:  # noqa: BLE001 - any failure of YAML's constructors is the spec's error
-                    self.error(node, f"'{clip(node.value)}' is not a valid !!{node.tag[len(YAML_TAG):]}; expected "
-                               + TAG_EXPECTS[node.tag])
-            if isinstance(node, yaml.MappingNode):
-                stack.extend(item for pair in node.value for item in pair)
-            elif isinstance(node, yaml.SequenceNode):
-                stack.extend(node.value)
-
-    def build(self, root, top) -> RobotSpec:
-        version = self.scalar(top["robotspec"])
-        if type(version) is not int:
-            self.error(top["robotspec"], f"'robotspec' is {kind(top['robotspec'])}; expected the format version "
-                       f"{FORMAT_VERSION}")
-        elif version != FORMAT_VERSION:
-            self.error(top["robotspec"], f"unsupported format version {version!r}; expected robotspec: {FORMAT_VERSION}")
-        convention = self.word(top["convention"], "'convention'", "'standard' or 'modified'") \
-            if "convention" in top else "general"
-        if "convention" in top and convention is not None and convention not in CONVENTIONS:
-            close = difflib.get_close_matches(str(convention), CONVENTIONS, n=1)
-            hint = f" (did you mean '{close[0]}'?)" if close else ""
-            self.error(top["convention"], f"unknown convention {convention!r}{hint}; expected 'standard' or 'modified'")
-        name = self.text(top.get("name"), "name") or stem(self.path)
-        description = self.text(top.get("description"), "description") or ""
-        source = self.text(top.get("source"), "source") or ""
-
-        parameters = self.parameters(top.get("parameters"))
-        self.values = {p.symbol: p.value for p in parameters if p.value is not None}
-        link_nodes = self.sequence(top["links"], "links")
-        if not link_nodes and isinstance(top["links"], yaml.SequenceNode):
-            self.error(top["links"], "'links' is empty; expected at least one link")
-            self.fail()
-        link_maps = [self.mapping(node, LINK_KEYS, f"link {i}") if isinstance(node, yaml.MappingNode)
-                     else self.not_mapping(node, f"link {i}") for i, node in enumerate(link_nodes, 1)]
-        coordinates, explicit = self.coordinates(top.get("coordinates"), link_maps)
-        self.coordinate_set = frozenset(coordinates)
-        self.check_output_names(coordinates, link_maps)
-        if "g" not in self.names:
-            g = sympy.Symbol("g", real=True)
-            parameters.append(Parameter("g", g, sympy.Float(9.81)))
-            self.names["g"] = g
-        self.fail()
-
-        values = self.values
-        links = self.links(link_nodes, link_maps, coordinates, explicit, values)
-        if explicit and not self.errors:  # an entry refused above would make a coordinate look unused
-            self.check_coordinates_used(coordinates, links)
-        gravity = self.vector(top["gravity"], "gravity") if "gravity" in top else (
-            sympy.Integer(0), sympy.Integer(0), -self.names["g"])
-        base = self.transform(top.get("base"), "base")
-        tool = self.transform(top.get("tool"), "tool")
-        end_effector = len(links)
-        if "end_effector" in top:
-            wanted = self.word(top["end_effector"], "'end_effector'", "a link's name")
-            names = [link.name for link in links]
-            if wanted in names:
-                end_effector = names.index(wanted) + 1
-            elif wanted is not None:
-                self.error(top["end_effector"], f"end_effector {wanted!r} is not a link{suggest(str(wanted), names)}; "
-                           "expected one of " + ", ".join(names))
-        springs = self.point_springs(top.get("springs"), links)
-        self.fail()
-        configurations = self.configurations(top.get("configurations"), coordinates, links, values)
-        self.fail()
-        return RobotSpec(
-            name=str(name), path=self.path, convention=convention, coordinates=tuple(coordinates),
-            parameters=tuple(parameters), links=tuple(links), gravity=gravity, base=base, tool=tool,
-            end_effector=end_effector, configurations=MappingProxyType(configurations),
-            springs=tuple(springs), description=description, source=source,
-            content_hash=hashlib.sha256(self.data).hexdigest(), warnings=tuple(self.warnings),
-            expressions=tuple(self.located))
-
-
-
-def _has_dh_link(node) -> bool:
-    """Some link in the ``links`` node is written as a DH row (no origin, axis or value)."""
-    if not isinstance(node, yaml.SequenceNode):
-        return True
-    for item in node.value:
-        keys = {scalar_value(k) for k, _ in item.value} if isinstance(item, yaml.MappingNode) else set()
-        if not keys & {"origin", "axis", "value"}:
-            return True
-    return False

@@ -25,6 +25,7 @@ from robotspec.spec.urdf_document import SpecDocument, identifier, spec_document
 from robotspec.spec.urdf_model import UrdfRobot, lump
 from robotspec.spec.urdf_reader import read_urdf, read_urdf_file
 from robotspec.spec.urdf_xml import printable
+from robotspec.spec.yaml_spec import loads_spec
 
 __all__ = ["SpecDocument", "UrdfRobot", "expression_text", "identifier", "load_document", "load_urdf",
            "load_urdf_file", "loads_urdf", "lump", "number_text", "printable", "read_urdf", "rpy_from_rotation",
@@ -35,8 +36,6 @@ def load_document(document: SpecDocument, path: str):
     """The RobotSpec of a URDF's spec ``document``, every problem the YAML loader finds reported at the
     URDF's element (not at the intermediate YAML's line); the document's notes are kept on the spec as
     ``conversion`` (info prints them) and as warnings (every command prints them on stderr)."""
-    from robotspec.spec.loader import loads_spec
-
     def relocate(diagnostic: Diagnostic) -> Diagnostic:
         source = document.source_lines[min(max(diagnostic.line, 1), len(document.source_lines)) - 1]
         if isinstance(source, Location):
