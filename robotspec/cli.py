@@ -27,6 +27,37 @@ app = typer.Typer(
     rich_markup_mode=None,  # help texts are plain: [v; omega] is text, not rich markup
 )
 
+def _integer(text: str) -> int:
+    """An integer option, decimal only (robotspec.spec.configuration.decimal_integer)."""
+    if not isinstance(text, str):  # the default value
+        return text
+    from robotspec.spec.configuration import decimal_integer
+    try:
+        return decimal_integer(text)
+    except ValueError as exc:
+        raise typer.BadParameter(str(exc)) from None
+
+
+def _number(text: str) -> float:
+    """A number option, finite and decimal (robotspec.spec.configuration.decimal_number)."""
+    if not isinstance(text, str):  # the default value
+        return text
+    from robotspec.spec.configuration import decimal_number
+    try:
+        return decimal_number(text)
+    except ValueError as exc:
+        raise typer.BadParameter(str(exc)) from None
+
+
+def _seed(text: str) -> int:
+    """--seed of sweep, regressor, identify and excite: a decimal integer that
+    robotspec.spec.configuration.check_seed accepts (the library's one check)."""
+    if not isinstance(text, str):  # the default value
+        return text
+    from robotspec.spec.configuration import check_seed
+    return check_seed(_integer(text))
+
+
 SpecArgument = Annotated[str, typer.Argument(help="The robot spec (YAML).", metavar="SPEC")]
 FormatOption = Annotated[str, typer.Option("--format", "-f", help="text | latex | markdown | json.")]
 OutputOption = Annotated[Optional[str], typer.Option("--output", "-o", help="Write to FILE instead of stdout.")]
@@ -53,20 +84,34 @@ def _load(path: str):
     return spec
 
 
+def _text(output) -> str:
+    return output.plain if isinstance(output, Text) else output
+
+
 def emit(output, path: Optional[str]) -> None:
-    """Write a rendered result: rich on a terminal, plain text in a pipe or a file."""
+    """Write a rendered result: rich on a terminal, plain text in a pipe, or -o FILE whole or not at all
+    (robotspec.spec.output)."""
     if path is not None:
-        text = output.plain if isinstance(output, Text) else output
-        try:
-            with open(path, "w", encoding="utf-8") as handle:
-                handle.write(text)
-        except OSError as exc:
-            raise RobotspecError(f"cannot write {path}: {exc.strerror or exc}") from None
+        from robotspec.spec.output import write_file
+        write_file(path, _text(output))
         return
     if isinstance(output, Text) and sys.stdout.isatty():
         Console(highlight=False, soft_wrap=True).print(output, end="")
         return
-    sys.stdout.write(output.plain if isinstance(output, Text) else output)
+    text = _text(output)
+    try:
+        text.encode(sys.stdout.encoding or "utf-8")
+    except UnicodeEncodeError as exc:  # nothing written: the result is refused whole, not cut or altered
+        raise RobotspecError(printable(
+            f"stdout's encoding {sys.stdout.encoding} cannot write the character {text[exc.start]!r} of the result; "
+            "write it to a file with -o FILE (UTF-8) or set PYTHONIOENCODING=utf-8")) from None
+    sys.stdout.write(text)
+
+
+def emit_files(files: dict) -> None:
+    """Write several results that belong together ({path: rendered}): all of them or none."""
+    from robotspec.spec.output import write_files
+    write_files({path: _text(output) for path, output in files.items()})
 
 
 ExactOption = Annotated[bool, typer.Option(
@@ -317,6 +362,7 @@ def codegen(
     from robotspec.codegen.escape import checked_c_identifier
     from robotspec.codegen.generate import LANGUAGES, code_model, default_parameters, header_path, parse_what, render, stats_text
     from robotspec.spec.configuration import parse_overrides
+    from robotspec.spec.output import check_target
     if lang not in LANGUAGES:
         raise RobotspecError(f"--lang '{lang}' is not known; expected one of {', '.join(LANGUAGES)}")
     if prefix is not None:
@@ -325,7 +371,11 @@ def codegen(
         checked_c_identifier(prefix)
     if fmt not in ("text", "json"):
         raise RobotspecError(f"--format '{fmt}' is not known for codegen; expected text or json")
+    if output is not None:
+        check_target(output)  # before the derivation: a path it cannot write fails at once
     header = header_path(output) if lang == "c" and output is not None and not stats else None
+    if header is not None:
+        check_target(header)
     robot = _load(spec)
     overrides = parse_overrides(robot, set_ or [])
     if [w.strip() for w in what.split(",")] == ["ik"]:
@@ -337,8 +387,9 @@ def codegen(
         return
     files = render(model, lang, os.path.basename(header) if header else None, prefix)
     if "header" in files:
-        emit(files["header"], header)
-    emit(files["source"], output)
+        emit_files({header: files["header"], output: files["source"]})
+    else:
+        emit(files["source"], output)
 
 
 def _report_diff(result, fmt: str, output: Optional[str]) -> None:
@@ -450,7 +501,7 @@ def sweep(
         "--to", help="Last value of --joint (default: its upper limit, or pi).")] = None,
     path: Annotated[Optional[str], typer.Option(
         "--path", help="A straight joint-space path through named configurations: home,ready.")] = None,
-    samples: Annotated[Optional[int], typer.Option("--samples", help="N random configurations within the limits.")] = None,
+    samples: Annotated[Optional[int], typer.Option("--samples", parser=_integer, help="N random configurations within the limits.")] = None,
     line: Annotated[Optional[str], typer.Option(
         "--line", help="A straight task-space line between the poses of two named configurations A,B, solved by ik "
         "on one branch (with --line-from-pose or --line-to-pose: the configuration of the other end).")] = None,
@@ -459,9 +510,9 @@ def sweep(
         "X,Y,Z or X,Y,Z,R,P,Y (as ik --xyz, --rpy).")] = None,
     line_to: Annotated[Optional[str], typer.Option(
         "--line-to-pose", help="End the line at this pose (written as --line-from-pose).")] = None,
-    seed: Annotated[int, typer.Option("--seed", help="Seed of --samples.")] = 0,
+    seed: Annotated[int, typer.Option("--seed", parser=_seed, help="Seed of --samples.")] = 0,
     steps: Annotated[Optional[int], typer.Option(
-        "--steps", help="Steps of --joint or --path, both ends included (default: 101).")] = None,
+        "--steps", parser=_integer, help="Steps of --joint or --path, both ends included (default: 101).")] = None,
     at: AtOption = None,
     output: Annotated[Optional[str], typer.Option(
         "--output", "-o", help="The recording to write (default: NAME-sweep.rrd, NAME the spec's name).")] = None,
@@ -598,7 +649,7 @@ or a spec -> URDF (parameters without values named, or given with --set).
 
 RigidOption = Annotated[bool, typer.Option(
     "--rigid", help="The links' inertial parameters only: leave out motor inertia and friction.")]
-SeedOption = Annotated[int, typer.Option("--seed", help="Seed of the random samples and searches.")]
+SeedOption = Annotated[int, typer.Option("--seed", parser=_seed, help="Seed of the random samples and searches.")]
 
 
 def _regression(robot, set_, numeric: bool, rigid: bool, seed: int):
@@ -674,17 +725,17 @@ def identify(spec: SpecArgument,
 @app.command()
 def excite(spec: SpecArgument,
            output: Annotated[str, typer.Option("--output", "-o", help="The trajectory CSV to write.")],
-           period: Annotated[float, typer.Option("--period", help="Period T of the trajectory, s.")] = 10.0,
-           harmonics: Annotated[int, typer.Option("--harmonics", help="Harmonics L of the Fourier series.")] = 5,
-           samples: Annotated[int, typer.Option("--samples", help="Samples over one period.")] = 100,
+           period: Annotated[float, typer.Option("--period", parser=_number, help="Period T of the trajectory, s.")] = 10.0,
+           harmonics: Annotated[int, typer.Option("--harmonics", parser=_integer, help="Harmonics L of the Fourier series.")] = 5,
+           samples: Annotated[int, typer.Option("--samples", parser=_integer, help="Samples over one period.")] = 100,
            qd_max: Annotated[float, typer.Option(
-               "--qd-max", help="Velocity limit of every joint (rad/s or m/s); a link's velocity_limit where lower.")] = 1.0,
+               "--qd-max", parser=_number, help="Velocity limit of every joint (rad/s or m/s); a link's velocity_limit where lower.")] = 1.0,
            qdd_max: Annotated[float, typer.Option(
-               "--qdd-max", help="Acceleration limit of every joint (rad/s^2 or m/s^2).")] = 2.0,
-           iterations: Annotated[int, typer.Option("--iterations", help="Steps of the descent.")] = 80,
+               "--qdd-max", parser=_number, help="Acceleration limit of every joint (rad/s^2 or m/s^2).")] = 2.0,
+           iterations: Annotated[int, typer.Option("--iterations", parser=_integer, help="Steps of the descent.")] = 80,
            simulate: Annotated[bool, typer.Option(
                "--simulate", help="Fill tau from the spec's own parameter values.")] = False,
-           noise: Annotated[float, typer.Option("--noise", help="With --simulate: Gaussian noise sigma on tau.")] = 0.0,
+           noise: Annotated[float, typer.Option("--noise", parser=_number, help="With --simulate: Gaussian noise sigma on tau.")] = 0.0,
            set_: SetOption = None, rigid: RigidOption = False, seed: SeedOption = 0,
            fmt: FormatOption = "text", summary: Annotated[Optional[str], typer.Option(
                "--summary", help="Write the summary to FILE instead of stdout.")] = None) -> None:
@@ -738,8 +789,9 @@ def _codegen_ik(robot, overrides, lang: str, output, header, prefix, parameters,
     name = c_include_name(os.path.basename(header)) if header else None
     files = c_source(solver.form, solver.exact.base, solver.exact.tool, prefix, name)
     if "header" in files:
-        emit(files["header"], header)
-    emit(files["source"], output)
+        emit_files({header: files["header"], output: files["source"]})
+    else:
+        emit(files["source"], output)
 
 
 @app.command()
@@ -775,8 +827,12 @@ def ik(spec: SpecArgument,
         if target is not None:
             pose = matrix_pose(target)
         elif target_of is not None:
-            at = parse_vector(robot, target_of, "--target-of")
-            q = np.array([float(at[c].xreplace(values)) for c in robot.coordinates])
+            at = {c: value.xreplace(values) for c, value in parse_vector(robot, target_of, "--target-of").items()}
+            unknown = sorted({s.name for value in at.values() for s in value.free_symbols})
+            if unknown:
+                raise RobotspecError(f"--target-of {target_of}: {', '.join(unknown)} ha{'ve' if len(unknown) > 1 else 's'} "
+                                     "no value; give it with --set NAME=VALUE")
+            q = np.array([float(at[c]) for c in robot.coordinates])
             pose = solver.poses(q)[0]
         else:
             pose = xyz_rpy_pose(tuple(numbers(robot, values, xyz, "--xyz")),
@@ -808,7 +864,13 @@ def _root(version: Annotated[bool, typer.Option("--version", callback=_version_c
 
 
 def main(argv: Optional[list[str]] = None) -> None:
-    """Entry point: typer handles usage errors (exit 2); RobotspecError becomes messages and exit 2."""
+    """Entry point: typer handles usage errors (exit 2); RobotspecError becomes messages and exit 2.
+
+    Messages and status lines escape what the stream's encoding cannot write (PYTHONIOENCODING=ascii:
+    \\u escapes); a result that stdout cannot hold is refused by :func:`emit`, not altered."""
+    for stream in (sys.stdout, sys.stderr):
+        if hasattr(stream, "reconfigure"):
+            stream.reconfigure(errors="backslashreplace")
     try:
         app(args=argv, prog_name="robotspec")
     except SpecError as exc:

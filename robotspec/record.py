@@ -49,7 +49,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
 import re
 import uuid
 
@@ -61,6 +60,7 @@ import rerun.blueprint as rrb
 from robotspec.spec.errors import RobotspecError
 from robotspec.render.common import render_info
 from robotspec.spec.loader import RobotSpec
+from robotspec.spec.output import Staged
 from robotspec.sweep import Progress, SweepResult
 
 APPLICATION_ID = "robotspec"
@@ -239,11 +239,12 @@ def default_path(spec: RobotSpec) -> str:
 
 
 class RecordingFile:
-    """The .rrd file at ``path``, written whole or not at all.
+    """The .rrd file at ``path``, written whole or not at all (robotspec.spec.output).
 
-    Entering claims a temporary file next to ``path`` (so an unwritable path
-    fails before any work); :meth:`write` streams a sweep into it; leaving
-    without an error renames it into place, leaving with one removes it::
+    Entering checks ``path`` and claims a temporary file next to it (so an
+    unwritable path, a link or a special file fails before any work);
+    :meth:`write` streams a sweep into it; leaving without an error fsyncs it
+    and renames it into place, leaving with one removes it::
 
         with RecordingFile("arm.rrd") as recording:
             recording.write(evaluate(...))
@@ -251,36 +252,26 @@ class RecordingFile:
 
     def __init__(self, path: str):
         self.path = path
-        directory, name = os.path.split(os.path.abspath(path))
-        self._partial = os.path.join(directory, f".{name}.{os.getpid()}.partial")
+        self._stage = Staged(path)
         self.recording_id: str | None = None
 
     def __enter__(self) -> RecordingFile:
-        if os.path.isdir(self.path):
-            raise RobotspecError(f"cannot write {self.path}: it is a directory; expected a FILE.rrd path")
-        try:
-            open(self._partial, "xb").close()
-        except OSError as exc:
-            raise RobotspecError(f"cannot write {self.path}: {exc.strerror or exc}") from None
+        self._stage.__enter__()
         return self
 
     def __exit__(self, kind, error, traceback) -> None:
-        if kind is None and self.recording_id is not None:
-            try:
-                os.replace(self._partial, self.path)
-                return
-            except OSError as exc:
-                os.remove(self._partial)
-                raise RobotspecError(f"cannot write {self.path}: {exc.strerror or exc}") from None
-        if os.path.exists(self._partial):
-            os.remove(self._partial)
+        try:
+            if kind is None and self.recording_id is not None:
+                self._stage.commit()
+        finally:
+            self._stage.__exit__(kind, error, traceback)
 
     def write_fit(self, spec: RobotSpec, fit, time: np.ndarray | None = None) -> str:
         """Send an identification fit (robotspec.dynamics.identification.Fit): measured and predicted torques."""
         digest = hashlib.sha256(json.dumps([spec.content_hash, fit.method, fit.measured.tolist()]).encode())
         self.recording_id = str(uuid.UUID(digest.hexdigest()[:32]))
         stream = rr.RecordingStream(APPLICATION_ID, recording_id=self.recording_id, send_properties=False)
-        stream.set_sinks(rr.FileSink(self._partial))
+        stream.set_sinks(rr.FileSink(self._stage.partial))
         stream.send_recording_name(f"{spec.name} identification ({fit.method})")
         stream.log("/fit/summary", rr.TextDocument(
             f"{spec.name}: {fit.method}, {fit.samples} samples, condition number {fit.condition_number:.4g}"),
@@ -306,7 +297,7 @@ class RecordingFile:
         """
         self.recording_id = recording_id(result)
         stream = rr.RecordingStream(APPLICATION_ID, recording_id=self.recording_id, send_properties=False)
-        sinks = [rr.FileSink(self._partial)]
+        sinks = [rr.FileSink(self._stage.partial)]
         if spawn:
             rr.spawn(connect=False)
             sinks.append(rr.GrpcSink(DEFAULT_VIEWER))

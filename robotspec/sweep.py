@@ -40,6 +40,7 @@ from robotspec.algebra.canonical import round_float
 from robotspec.spec.errors import RobotspecError
 from robotspec.kinematics.forward import forward_kinematics, geometric_jacobian
 from robotspec.codegen.numeric import Kernel, compile_kernel
+from robotspec.spec.configuration import check_seed
 from robotspec.spec.loader import RobotSpec
 
 DEFAULT_STEPS = 101
@@ -209,8 +210,7 @@ def sample_sweep(spec: RobotSpec, values: Mapping, samples: int, seed: int = 0) 
     if samples > MAX_CONFIGURATIONS:
         raise RobotspecError(f"--samples {samples}: at most {MAX_CONFIGURATIONS:,} samples in one sweep; split it "
                              "into several recordings (--seed)")
-    if seed < 0:
-        raise RobotspecError(f"--seed {seed}: expected a seed >= 0")
+    check_seed(seed)
     ranges = coordinate_ranges(spec, values)
     missing = [spec.coordinates[k].name for k, r in enumerate(ranges) if r is None]
     if missing:

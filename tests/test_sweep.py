@@ -395,7 +395,7 @@ def test_limits_are_a_warning_that_stops_without_force(cli, tmp_path):
     (["--joint", "q9"], "--joint 'q9' is not a joint coordinate of puma560"),
     (["--joint", "q1", "--steps", "0"], "--steps 0: a sweep needs at least 2 steps"),
     (["--joint", "q1", "--from", "q2"], "--from: undeclared name 'q2'"),
-    (["--samples", "3", "--seed", "-1"], "--seed -1: expected a seed >= 0"),
+    (["--samples", "3", "--seed", "-1"], "--seed -1: expected a seed in [0, 2^63 - 1]"),
 ])
 def test_cli_errors(cli, tmp_path, arguments, message):
     result = cli("sweep", SPECS / "puma560.yaml", *arguments, "-o", tmp_path / "x.rrd")

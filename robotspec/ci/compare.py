@@ -18,8 +18,10 @@ import json
 import math
 import os
 import re
+import sys
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from fractions import Fraction
 
 import numpy as np
 import sympy
@@ -66,8 +68,15 @@ class DiffResult:
 # reading and flattening
 
 
+MAX_DEPTH = 64             # nesting of a derived document (robotspec writes at most 6 levels)
+_SURROGATE = re.compile("[\ud800-\udfff]")
+_JSON_TYPES = {dict: "an object", list: "an array", str: "a string", bool: "a boolean", int: "an integer",
+               float: "a number", type(None): "null"}
+
+
 def read_document(path: str) -> dict:
-    """A robotspec-derived JSON document, or a RobotspecError naming what is wrong."""
+    """A robotspec-derived JSON document, or a RobotspecError naming what is wrong and where
+    (``FILE:LINE:COL`` for JSON syntax, ``FILE: at KEY[INDEX]...`` for a value of the wrong shape)."""
     try:
         with open(path, encoding="utf-8") as handle:
             text = handle.read()
@@ -79,39 +88,119 @@ def read_document(path: str) -> dict:
         document = json.loads(text)
     except json.JSONDecodeError as exc:
         raise RobotspecError(f"{path}:{exc.lineno}:{exc.colno}: not valid JSON: {exc.msg}") from None
+    except ValueError:  # an integer longer than Python's int-max-str-digits
+        raise RobotspecError(f"{path}: not a robotspec result: an integer of more than "
+                             f"{sys.get_int_max_str_digits()} digits") from None
     except RecursionError:
         raise RobotspecError(f"{path}: not a robotspec result: nested too deeply") from None
     if not isinstance(document, dict) or document.get("robotspec") != 1 or not isinstance(document.get("command"), str):
         raise RobotspecError(f"{path}: not a robotspec result; expected a JSON object with \"robotspec\": 1 "
                              "and \"command\" (from robotspec derive or --format json)")
+    problem = None if _plain(text, document) else shape_problem(document)
+    if problem is None:
+        problem = layout_problem(document)
+    if problem is not None:
+        raise RobotspecError(f"{path}: not a robotspec result: {problem}")
     return document
 
 
-def _index(position: tuple[int, ...], one_based: bool) -> str:
-    return "[" + ",".join(str(i + one_based) for i in position) + "]"
+def _where(steps: tuple) -> str:
+    if len(steps) > 8:
+        return _where(steps[:4]) + "..." + _where(steps[-2:])
+    text = "".join(f"[{step}]" if isinstance(step, int) else f".{step}" for step in steps).lstrip(".")
+    return text or "the top level"
+
+
+def _kind(value) -> str:
+    return _JSON_TYPES.get(type(value), type(value).__name__)
+
+
+_STRING = re.compile(r'"(?:[^"\\]|\\.)*"')
+
+
+def _plain(text: str, document) -> bool:
+    """True when ``document`` (parsed from ``text``) nests at most MAX_DEPTH deep and holds no lone
+    surrogate: both found at C speed (the nesting from the brackets outside strings, the surrogates
+    by encoding), so :func:`shape_problem`'s walk runs only to locate a problem."""
+    try:
+        json.dumps(document, ensure_ascii=False).encode("utf-8")
+    except UnicodeEncodeError:
+        return False
+    brackets = np.frombuffer(_STRING.sub("", text).encode("ascii", "ignore"), dtype=np.uint8)
+    steps = (brackets == ord("[")).astype(np.int32) + (brackets == ord("{")) - (brackets == ord("]")) - (brackets == ord("}"))
+    return steps.size == 0 or int(np.cumsum(steps).max()) <= MAX_DEPTH + 1
+
+
+def shape_problem(document: Mapping) -> str | None:
+    """The first string (keys too) that is not text (a lone surrogate, which no file encoding can
+    hold) or value nested deeper than MAX_DEPTH, located by its JSON path; None if there is none.
+    Iterative, linear in the document's size."""
+    stack: list[tuple[tuple, object]] = [((), document)]
+    while stack:
+        steps, value = stack.pop()
+        if len(steps) > MAX_DEPTH:
+            return f"at {_where(steps[:MAX_DEPTH])}: nested deeper than {MAX_DEPTH} levels"
+        if isinstance(value, str) and _SURROGATE.search(value):
+            return f"at {_where(steps)}: a string with a lone surrogate (\\u{ord(_SURROGATE.search(value)[0]):04x}), not text"
+        if isinstance(value, dict):
+            for key, item in value.items():
+                if _SURROGATE.search(key):
+                    return f"at {_where(steps)}: a key with a lone surrogate, not text"
+                stack.append(((*steps, key), item))
+        elif isinstance(value, list):
+            stack.extend(((*steps, i), item) for i, item in enumerate(value))
+    return None
+
+
+def layout_problem(document: Mapping) -> str | None:
+    """The part :func:`flatten` reads by its shape that has another one, located, or None:
+    fk's ``end_effector`` must be an object (``position``, ``rotation`` arrays) and dynamics'
+    ``christoffel`` a list of ``{"i", "j", "k", "value"}`` objects with integer indices."""
+    if document.get("command") == "fk" and "end_effector" in document:
+        end = document["end_effector"]
+        if not isinstance(end, dict):
+            return f"at end_effector: expected an object (name, position, rotation), got {_kind(end)}"
+        for key in ("position", "rotation"):
+            if key in end and not isinstance(end[key], list):
+                return f"at end_effector.{key}: expected an array, got {_kind(end[key])}"
+    if "christoffel" in document:
+        symbols = document["christoffel"]
+        if not isinstance(symbols, list):
+            return f"at christoffel: expected an array of {{i, j, k, value}} objects, got {_kind(symbols)}"
+        for n, item in enumerate(symbols):
+            if not isinstance(item, dict):
+                return f"at christoffel[{n}]: expected an object with i, j, k and value, got {_kind(item)}"
+            missing = [key for key in ("i", "j", "k", "value") if key not in item]
+            if missing:
+                return f"at christoffel[{n}]: expected an object with i, j, k and value; {', '.join(missing)} missing"
+            for key in ("i", "j", "k"):
+                if type(item[key]) is not int or not 0 <= item[key] < 10**6:
+                    return f"at christoffel[{n}].{key}: expected an index (an integer >= 0), got {_kind(item[key])}"
+    return None
 
 
 def _is_matrix(value) -> bool:
     return isinstance(value, list) and value and all(isinstance(row, list) for row in value)
 
 
-def _flatten_value(prefix: str, value, one_based: bool, out: dict) -> None:
+def _flatten_value(prefix: str, value, one_based: bool, out: _Entries) -> None:
     if isinstance(value, dict):
         for key in sorted(value):
             _flatten_value(f"{prefix}.{key}" if prefix else key, value[key], one_based, out)
     elif _is_matrix(value):
-        for r, row in enumerate(value):
-            for c, entry in enumerate(row):
+        out.indexed.add(prefix.partition("[")[0])
+        for r, row in enumerate(value, int(one_based)):
+            for c, entry in enumerate(row, int(one_based)):
                 if isinstance(entry, (list, dict)):
-                    _flatten_value(prefix + _index((r, c), one_based), entry, one_based, out)
+                    _flatten_value(f"{prefix}[{r},{c}]", entry, one_based, out)
                 else:
-                    out[prefix + _index((r, c), one_based)] = entry
+                    out[f"{prefix}[{r},{c}]"] = entry
     elif isinstance(value, list) and value and all(isinstance(v, dict) and "name" in v for v in value):
         for item in value:
             rest = {k: v for k, v in item.items() if k != "name"}
             body = rest.pop("matrix", None)
             name = str(item["name"])
-            if body is not None and name not in out and not any(k.startswith(name + "[") for k in out):
+            if body is not None and name not in out and name.partition("[")[0] not in out.indexed:
                 _flatten_value(name, body, one_based, out)
             for key in sorted(rest):
                 _flatten_value(f"{name}.{key}", rest[key], one_based, out)
@@ -119,17 +208,29 @@ def _flatten_value(prefix: str, value, one_based: bool, out: dict) -> None:
         if all(not isinstance(v, (list, dict)) for v in value) and prefix in ("coordinates", "columns", "rows"):
             out[prefix] = ", ".join(str(v) for v in value)
             return
-        for i, entry in enumerate(value):
-            _flatten_value(prefix + _index((i,), one_based), entry, one_based, out)
+        out.indexed.add(prefix.partition("[")[0])
+        for i, entry in enumerate(value, int(one_based)):
+            _flatten_value(f"{prefix}[{i}]", entry, one_based, out)
     else:
+        if "[" in prefix:
+            out.indexed.add(prefix.partition("[")[0])
         out[prefix] = value
+
+
+class _Entries(dict):
+    """Flattened entries, and ``indexed``: the entries' names up to their first '[' (the names
+    matrix bodies were flattened under), so a repeated body is found in O(1), not by a scan."""
+
+    def __init__(self):
+        super().__init__()
+        self.indexed: set[str] = set()
 
 
 def flatten(document: Mapping) -> dict[str, object]:
     """Named entries of a derived document: ``H_0^3[0,3]``, ``P_0[0]``, ``D[1,2]``, ``c_221``."""
     command = document.get("command")
     one_based = command in ONE_BASED_COMMANDS
-    out: dict[str, object] = {}
+    out = _Entries()
     body = {k: v for k, v in document.items() if k not in METADATA_KEYS}
     if command == "fk" and "end_effector" in body:
         end = dict(body.pop("end_effector"))
@@ -144,7 +245,7 @@ def flatten(document: Mapping) -> dict[str, object]:
         for item in body.pop("christoffel"):
             out[f"c_{item['i']}{item['j']}{item['k']}"] = item["value"]
     _flatten_value("", body, one_based, out)
-    return out
+    return dict(out)
 
 
 # ----------------------------------------------------------------------------
@@ -177,10 +278,10 @@ def _seed(name: str) -> int:
 
 def equal_by(name: str, old, new) -> str | None:
     """How ``old`` and ``new`` were found equal ('identical', 'exact', 'numeric'), or None."""
-    if old == new:
+    if old == new or _both_nan(old, new):
         return "identical"
-    if isinstance(old, (int, float)) and isinstance(new, (int, float)) and not isinstance(old, bool):
-        return "numeric" if math.isclose(old, new, rel_tol=RELATIVE_TOLERANCE, abs_tol=1e-12) else None
+    if _number(old) and _number(new):
+        return "numeric" if _close(old, new) else None
     names = _symbols_of(*(str(v) for v in (old, new)))
     a, b = _parse(old, names), _parse(new, names)
     if a is None or b is None:
@@ -189,6 +290,24 @@ def equal_by(name: str, old, new) -> str | None:
     if sympy.count_ops(difference) <= EXACT_OPS_LIMIT and _proved_zero(difference):
         return "exact"
     return "numeric" if _numerically_equal(name, a, b, names) else None
+
+
+def _number(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+def _both_nan(old, new) -> bool:
+    """NaN in both: the same entry (a NaN is not equal to itself, but a file is equal to itself)."""
+    return isinstance(old, float) and isinstance(new, float) and math.isnan(old) and math.isnan(new)
+
+
+def _close(old: int | float, new: int | float) -> bool:
+    """|old - new| <= RELATIVE_TOLERANCE max(|old|, |new|) or <= 1e-12, in exact rationals: integers
+    of any length (JSON's 4000-digit ones) are compared without converting them to float."""
+    if any(isinstance(v, float) and not math.isfinite(v) for v in (old, new)):
+        return old == new
+    a, b = Fraction(old), Fraction(new)
+    return abs(a - b) <= max(Fraction(RELATIVE_TOLERANCE) * max(abs(a), abs(b)), Fraction(1e-12))
 
 
 def _proved_zero(difference: sympy.Expr) -> bool:
@@ -205,7 +324,10 @@ def _numerically_equal(name: str, a: sympy.Expr, b: sympy.Expr, names: Mapping[s
     symbols = list(names.values())
     for _ in range(NUMERIC_POINTS):
         point = {s: sympy.Float(v, 20) for s, v in zip(symbols, rng.uniform(-1.7, 1.7, len(symbols)))}
-        x, y = complex(a.evalf(20, subs=point)), complex(b.evalf(20, subs=point))
+        try:
+            x, y = complex(a.evalf(20, subs=point)), complex(b.evalf(20, subs=point))
+        except (OverflowError, TypeError):  # beyond a double, or not a number at the point
+            return False
         if not (math.isfinite(abs(x)) and math.isfinite(abs(y))):
             return False
         if abs(x - y) > RELATIVE_TOLERANCE * max(1.0, abs(x), abs(y)):

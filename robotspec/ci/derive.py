@@ -17,6 +17,7 @@ from robotspec import __version__
 from robotspec.ci.compare import DiffResult, diff_documents, read_document
 from robotspec.spec.errors import RobotspecError
 from robotspec.spec.loader import RobotSpec
+from robotspec.spec.output import write_files
 
 
 def _fk(spec: RobotSpec) -> tuple[dict, str]:
@@ -81,25 +82,16 @@ def derive(spec: RobotSpec) -> dict[str, dict | str]:
 
 
 def write_derived(spec: RobotSpec, directory: str) -> list[str]:
-    """Write derive(spec) into ``directory``; returns the paths written."""
+    """Write derive(spec) into ``directory``, every file or none (robotspec.spec.output); returns the paths."""
     from robotspec.render.common import to_json
     try:
         os.makedirs(directory, exist_ok=True)
     except OSError as exc:
         raise RobotspecError(f"cannot create {directory}: {exc.strerror or exc}") from None
-    written = []
-    for name, content in derive(spec).items():
-        path = os.path.join(directory, name)
-        text = to_json(content) if isinstance(content, dict) else content
-        temporary = path + ".tmp"
-        try:
-            with open(temporary, "w", encoding="utf-8") as handle:
-                handle.write(text)
-            os.replace(temporary, path)
-        except OSError as exc:
-            raise RobotspecError(f"cannot write {path}: {exc.strerror or exc}") from None
-        written.append(path)
-    return written
+    files = {os.path.join(directory, name): to_json(content) if isinstance(content, dict) else content
+             for name, content in derive(spec).items()}
+    write_files(files)
+    return list(files)
 
 
 def check_against(spec: RobotSpec, directory: str) -> DiffResult:

@@ -31,13 +31,14 @@ ignore: ``<robotspec_gravity xyz/>`` (a gravity other than 9.81 down z),
 from __future__ import annotations
 
 import math
+import re
 
 from xml.sax.saxutils import quoteattr
 
 import numpy as np
 import sympy
 
-from robotspec.spec.errors import RobotspecError
+from robotspec.spec.errors import Diagnostic, RobotspecError, SpecError
 from robotspec.spec.expr import as_sympy
 from robotspec.spec.loader import RobotSpec
 from robotspec.spec.transforms import axis_rotation, dh_modified, dh_standard, translation
@@ -145,9 +146,7 @@ def write_urdf(spec: RobotSpec, overrides=None) -> str:
         raise RobotspecError(f"{spec.path}: no value for {', '.join(missing)}; a URDF holds numbers only "
                              f"(give {'it' if len(missing) == 1 else 'each'} one with --set NAME=VALUE)")
     values = spec.parameter_values(overrides)
-    names = {link.name for link in spec.links}
-    root = "base_link" if "base_link" not in names else "robotspec_base"
-    tool_name = "tool0" if "tool0" not in names else "robotspec_tool"
+    check_xml_names(spec)
     split = [_split(spec, link, values) for link in spec.links]
     owner = {}
     for link, (_, _, terms, _) in zip(spec.links, split):
@@ -158,6 +157,9 @@ def write_urdf(spec: RobotSpec, overrides=None) -> str:
         if q not in owner:
             raise RobotspecError(f"{spec.path}: coordinate {q} enters no joint with coefficient +-1; URDF needs one "
                                  "joint whose displacement is the coordinate itself")
+    link_names = _Names(link.name for link in spec.links)          # URDF's two name spaces: links, joints
+    joint_names = _Names(q.name for q in spec.coordinates)
+    root, tool_name = link_names.fresh("base_link"), link_names.fresh("tool0")
     post = {0: _numeric(spec.base.subs(values))}
     for link, (_, p, _, _) in zip(spec.links, split):
         post[link.index] = p
@@ -181,10 +183,10 @@ def write_urdf(spec: RobotSpec, overrides=None) -> str:
         kind = link.joint
         for k, (q, c) in enumerate(terms):
             last = k == len(terms) - 1
-            child = link.name if last else f"{link.name}__{q.name}"
+            child = link.name if last else link_names.fresh(f"{link.name}__{q.name}")
             joint_origin = post[link.parent] @ origin if k == 0 else np.eye(4)
             mimic = not (owner[q] == link.index and abs(c) == 1 and not owns_earlier(q, k, terms))
-            joint_name = f"{link.name}__{q.name}" if mimic else q.name
+            joint_name = joint_names.fresh(f"{link.name}__{q.name}") if mimic else q.name
             lines += _joint(joint_name, kind, parent, child, joint_origin, link, values, mimic, q, c, last, axis)
             if not last:
                 lines.append(f"  <link name={quoteattr(child)}/>")
@@ -198,7 +200,7 @@ def write_urdf(spec: RobotSpec, overrides=None) -> str:
                      f'point="{" ".join(number_text(_tidy(v)) for v in point[:3])}" '
                      f'anchor="{" ".join(number_text(v) for v in anchor)}" '
                      f'k="{number_text(float(as_sympy(spring.k).subs(values)))}"/>')
-    lines.append(f'  <joint name={quoteattr(tool_name + "_joint")} type="fixed">')
+    lines.append(f'  <joint name={quoteattr(joint_names.fresh(tool_name + "_joint"))} type="fixed">')
     lines.append(f"    <parent link={quoteattr(spec.links[spec.end_effector - 1].name)}/>")
     lines.append(f"    <child link={quoteattr(tool_name)}/>")
     lines.append(f"    {_origin(ee_tool)}")
@@ -206,6 +208,53 @@ def write_urdf(spec: RobotSpec, overrides=None) -> str:
     lines.append(f"  <link name={quoteattr(tool_name)}/>")
     lines.append("</robot>")
     return "\n".join(lines) + "\n"
+
+
+class _Names:
+    """One URDF name space (links, or joints): the spec's own names first, then each generated
+    name made unique by a suffix ``_2``, ``_3``, ... (``base_link`` beside a user's
+    ``base_link``, ``b__q1`` beside a link the user called ``b__q1``)."""
+
+    def __init__(self, taken):
+        self.taken = set(taken)
+
+    def fresh(self, wanted: str) -> str:
+        name, k = wanted, 1
+        while name in self.taken:
+            k += 1
+            name = f"{wanted}_{k}"
+        self.taken.add(name)
+        return name
+
+
+# XML 1.0's characters (production [2] Char): the others cannot be written in an XML document at all
+_NOT_XML = re.compile("[^\t\n\r\u0020-\ud7ff\ue000-\ufffd\U00010000-\U0010ffff]")
+
+
+def check_xml_names(spec: RobotSpec) -> None:
+    """Refuse a name the URDF would have to hold that has a character XML 1.0 forbids (NUL, other
+    C0 controls but tab and newline, U+FFFE, U+FFFF, a lone surrogate): located at its spec line."""
+    named = [("the robot's name", spec.name, (_line_of_key(spec, "name"), 1))]
+    named += [(f"link {link.index}'s name", link.name, (link.position.line, link.position.col)) for link in spec.links]
+    named += [("a spring's name", spring.name, (_line_of_key(spec, "springs"), 1)) for spring in spec.springs]
+    for what, name, (line, col) in named:
+        bad = _NOT_XML.search(name)
+        if bad:
+            raise SpecError([Diagnostic(spec.path, line, col, f"{what} '{printable(name)}' has the character "
+                                        f"U+{ord(bad[0]):04X}, which XML 1.0 cannot hold; a URDF cannot name it "
+                                        "(rename it in the spec)")])
+
+
+def _line_of_key(spec: RobotSpec, key: str) -> int:
+    """The line of the spec's top-level ``key:`` (1 when it is not written out)."""
+    try:
+        with open(spec.path, encoding="utf-8", errors="replace") as handle:
+            for number, line in enumerate(handle, 1):
+                if re.match(rf"{key}\s*:", line):
+                    return number
+    except OSError:
+        pass
+    return 1
 
 
 def _bound(link, key: str, bound, values) -> str:

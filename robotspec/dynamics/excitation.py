@@ -28,6 +28,7 @@ import numpy as np
 from robotspec.spec.errors import RobotspecError
 from robotspec.spec.expr import as_sympy
 from robotspec.spec.loader import RobotSpec
+from robotspec.spec.output import write_file
 from robotspec.dynamics.identification import condition_number, sample_columns, stacked
 
 DEFAULT_RANGE = {"revolute": (-math.pi, math.pi), "prismatic": (-0.5, 0.5)}
@@ -204,8 +205,4 @@ def write_csv(path: str, spec: RobotSpec, trajectory: Trajectory, tau: np.ndarra
         text = [repr(float(x)) for x in cells]
         text += [repr(float(x)) for x in tau[k]] if tau is not None else [""] * spec.n
         lines.append(",".join(text))
-    try:
-        with open(path, "w", encoding="utf-8") as handle:
-            handle.write("\n".join(lines) + "\n")
-    except OSError as exc:
-        raise RobotspecError(f"cannot write {path}: {exc.strerror or exc}") from None
+    write_file(path, "\n".join(lines) + "\n")

@@ -20,9 +20,12 @@ from robotspec.spec.loader import RobotSpec
 
 
 def matrix_pose(text: str, option: str = "--target") -> np.ndarray:
-    """A 4 x 4 homogeneous matrix from JSON text; its rotation must be orthonormal (1e-6)."""
+    """A 4 x 4 homogeneous matrix from JSON text; its rotation must be orthonormal (1e-6).
+
+    Every number is read as a double (an integer of 400 digits as inf, NaN and Infinity as
+    not finite), so each entry must be finite: nothing overflows later."""
     try:
-        value = json.loads(text)
+        value = json.loads(text, parse_int=float, parse_constant=lambda name: float("nan"))
     except (ValueError, RecursionError) as exc:
         raise RobotspecError(f"{option}: not JSON ({exc}); expected [[r11, r12, r13, x], ..., [0, 0, 0, 1]]") from None
     if (not isinstance(value, list) or len(value) != 4

@@ -9,6 +9,8 @@ spec's parameters, so ``90*deg`` and ``pi/2`` work.
 from __future__ import annotations
 
 import difflib
+import math
+import re
 from collections.abc import Iterable, Mapping
 
 import sympy
@@ -17,6 +19,32 @@ from robotspec.spec.errors import Diagnostic, RobotspecError, SpecError
 from robotspec.spec.expr import (CONSTANTS, MAX_MAGNITUDE, SPEC_MAX_TERMS, ExpressionError, magnitude_bound,
                                   numeric_value, parse_expression)
 from robotspec.spec.loader import RobotSpec, check_finite
+
+
+DECIMAL_INTEGER = re.compile(r"[-+]?[0-9]{1,18}")
+DECIMAL_NUMBER = re.compile(r"[-+]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]{1,3})?")
+MAX_SEED = 2**63 - 1
+
+
+def decimal_integer(text: str) -> int:
+    """An integer option's text: decimal digits only (not 0x10, 0b1, 1_000, which Python's int() reads)."""
+    if not DECIMAL_INTEGER.fullmatch(text.strip()):
+        raise ValueError(f"'{text}' is not a decimal integer; numbers are decimal (16, not 0x10, 0b1 or 1_000)")
+    return int(text)
+
+
+def decimal_number(text: str) -> float:
+    """A number option's text: a finite decimal (not 0x10, 1_000, inf or nan, which Python's float() reads)."""
+    if not DECIMAL_NUMBER.fullmatch(text.strip()) or not math.isfinite(float(text)):
+        raise ValueError(f"'{text}' is not a finite decimal number (such as 0.5 or 1e-3; not inf, nan, 0x10 or 1_000)")
+    return float(text)
+
+
+def check_seed(seed: int, option: str = "--seed") -> int:
+    """A seed of numpy's generators: an integer in [0, 2^63 - 1] (numpy refuses negative ones)."""
+    if not 0 <= seed <= MAX_SEED:
+        raise RobotspecError(f"{option} {seed}: expected a seed in [0, 2^63 - 1]")
+    return seed
 
 
 def _parameter_names(spec: RobotSpec) -> dict[str, sympy.Symbol]:

@@ -27,6 +27,7 @@ import ast
 import difflib
 import keyword
 import math
+import re
 from collections.abc import Mapping
 
 import sympy
@@ -53,6 +54,7 @@ MAX_DEPTH = 32           # nesting of the syntax tree (operators, calls, parenth
 MAX_TERMS = 100          # terms of the fully expanded expression (expanded_terms), any text read back
 SPEC_MAX_TERMS = 24      # the same for a spec's own expressions, which every derivation multiplies out
 MAX_MAGNITUDE = 1e50     # |value| of any number or computed part
+DECIMAL = re.compile(r"(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?")  # a number literal: decimal only
 
 
 def name_problem(name) -> str | None:
@@ -152,7 +154,7 @@ def _parse(text: str | int | float, names: Mapping[str, sympy.Symbol]) -> sympy.
     except (RecursionError, MemoryError, ValueError):
         raise ExpressionError(f"cannot parse '{text}': nested too deeply") from None
     try:
-        return _Walker(names).visit(tree.body)
+        return _Walker(names, text.strip()).visit(tree.body)
     except RecursionError:
         raise ExpressionError(f"cannot parse '{text}': nested too deeply") from None
 
@@ -160,8 +162,9 @@ def _parse(text: str | int | float, names: Mapping[str, sympy.Symbol]) -> sympy.
 class _Walker:
     """Turns a whitelisted AST into sympy; any other node is an ExpressionError."""
 
-    def __init__(self, names: Mapping[str, sympy.Symbol]):
+    def __init__(self, names: Mapping[str, sympy.Symbol], text: str):
         self.names = names
+        self.text = text
         self.depth = 0
 
     def visit(self, node: ast.AST) -> sympy.Expr:
@@ -182,6 +185,11 @@ class _Walker:
         value = node.value
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise ExpressionError(f"{_describe(node)} is not allowed in an expression; expected a number",
+                                  node.col_offset)
+        literal = ast.get_source_segment(self.text, node) or ""
+        if not DECIMAL.fullmatch(literal):
+            raise ExpressionError(f"'{literal}' is not a decimal number; numbers are written in decimal "
+                                  "(digits, a point, an exponent: 16, 0.5, 1e-3), not as 0x10, 0b1, 0o7 or 1_000",
                                   node.col_offset)
         if isinstance(value, int):
             if len(str(abs(value))) > MAX_INTEGER_DIGITS:

@@ -53,6 +53,8 @@ MAX_NESTING = 32
 MAX_ERRORS = 50
 """The loader stops after this many errors (each may search the names for a suggestion)."""
 _YAML = "tag:yaml.org,2002:"
+_YAML_DECIMAL = re.compile(r"[-+]?(?:0|[1-9][0-9]*|[0-9]+\.[0-9]*(?:[eE][-+]?[0-9]+)?|\.[0-9]+(?:[eE][-+]?[0-9]+)?"
+                           r"|\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN))")  # YAML's numbers, decimal ones only
 SCALAR_TAGS = frozenset(_YAML + t for t in ("null", "bool", "int", "float", "str"))
 COLLECTION_TAGS = frozenset(_YAML + t for t in ("seq", "map"))
 
@@ -389,6 +391,10 @@ class _Loader:
                 except Exception:  # noqa: BLE001 - any failure of YAML's constructors is the spec's error
                     self.error(node, f"'{_clip(node.value)}' is not a valid !!{node.tag[len(_YAML):]}; expected "
                                + _TAG_EXPECTS[node.tag])
+                else:
+                    if node.tag in (_YAML + "int", _YAML + "float") and not _YAML_DECIMAL.fullmatch(node.value.strip()):
+                        self.error(node, f"'{_clip(node.value)}' is not a decimal number; numbers are written in "
+                                   "decimal (16, 0.5, 1e-3), not as 0x10, 0b1, 010, 1_000 or 1:30")
             if isinstance(node, yaml.MappingNode):
                 stack.extend(item for pair in node.value for item in pair)
             elif isinstance(node, yaml.SequenceNode):
