@@ -48,7 +48,7 @@ def check_target(path: str) -> str:
                                 "files only (leave out -o to write to stdout)")
     folder = os.path.dirname(os.path.abspath(path))
     if not os.path.isdir(folder):
-        raise _refuse(path, f"no such directory {folder}")
+        raise _refuse(path, f"No such file or directory (the folder {folder} does not exist)")
     return path
 
 
