@@ -102,9 +102,13 @@ def emit(output, path: Optional[str]) -> None:
     try:
         text.encode(sys.stdout.encoding or "utf-8")
     except UnicodeEncodeError as exc:  # nothing written: the result is refused whole, not cut or altered
+        char = text[exc.start]
+        if 0xD800 <= ord(char) <= 0xDFFF:
+            raise RobotspecError(f"the result holds the lone surrogate U+{ord(char):04X}, which no encoding "
+                                 "can write") from None
         raise RobotspecError(printable(
-            f"stdout's encoding {sys.stdout.encoding} cannot write the character {text[exc.start]!r} of the result; "
-            "write it to a file with -o FILE (UTF-8) or set PYTHONIOENCODING=utf-8")) from None
+            f"stdout's encoding {sys.stdout.encoding} cannot write the character {char!r} (U+{ord(char):04X}) of the "
+            "result; write it to a file with -o FILE (UTF-8) or set PYTHONIOENCODING=utf-8")) from None
     sys.stdout.write(text)
 
 

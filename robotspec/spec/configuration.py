@@ -21,7 +21,7 @@ from robotspec.spec.expr import (CONSTANTS, MAX_MAGNITUDE, SPEC_MAX_TERMS, Expre
 from robotspec.spec.loader import RobotSpec, check_finite
 
 
-DECIMAL_INTEGER = re.compile(r"[-+]?[0-9]{1,18}")
+DECIMAL_INTEGER = re.compile(r"[-+]?[0-9]{1,30}")
 DECIMAL_NUMBER = re.compile(r"[-+]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]{1,3})?")
 MAX_SEED = 2**63 - 1
 

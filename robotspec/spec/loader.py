@@ -439,7 +439,7 @@ class _Loader:
         if explicit and not self.errors:  # an entry refused above would make a coordinate look unused
             self.check_coordinates_used(coordinates, links)
         gravity = self.vector(top["gravity"], "gravity") if "gravity" in top else (
-            sympy.Integer(0), sympy.Integer(0), -self.names["g"])
+            sympy.Integer(0), sympy.Integer(0), -self.gravity_magnitude())
         base = self.transform(top.get("base"), "base")
         tool = self.transform(top.get("tool"), "tool")
         end_effector = len(links)
@@ -954,6 +954,12 @@ class _Loader:
         if xyz is None or rpy is None:
             return sympy.ImmutableMatrix.eye(4)
         return rpy_transform(xyz, rpy)
+
+    def gravity_magnitude(self) -> sympy.Expr:
+        """The default gravity's g: the parameter g (declared, or 9.81 added), or the number 9.81 when g
+        names a coordinate (which is a joint's value, not gravity)."""
+        g = self.names["g"]
+        return sympy.Float(9.81) if g in self.coordinate_set else g
 
     def check_output_names(self, coordinates, link_maps) -> None:
         """No name may read like a symbol of the output: ``c1``/``s23`` (cos q1, sin(q2 + q3) abbreviated)

@@ -104,6 +104,17 @@ def _remove(paths) -> None:
             pass
 
 
+def _encoded(path: str, content: str | bytes) -> bytes:
+    """``content`` as UTF-8 bytes; a lone surrogate (which no encoding can write) refused before any file is touched."""
+    if isinstance(content, bytes):
+        return content
+    try:
+        return content.encode("utf-8")
+    except UnicodeEncodeError as exc:
+        raise _refuse(path, f"the result holds the lone surrogate U+{ord(content[exc.start]):04X}, which no file "
+                            "encoding can write") from None
+
+
 def write_files(files: Mapping[str, str | bytes]) -> None:
     """Write every ``{path: content}`` (text as UTF-8), all or none: each target checked, every
     temporary written and fsynced, then each renamed over its target."""
@@ -111,11 +122,11 @@ def write_files(files: Mapping[str, str | bytes]) -> None:
         check_target(path)
     if len({os.path.abspath(path) for path in files}) != len(files):
         raise _refuse(", ".join(files), "two outputs name the same file")
+    encoded = {path: _encoded(path, content) for path, content in files.items()}
     temporaries: dict[str, str] = {}
     try:
-        for path, content in files.items():
+        for path, data in encoded.items():
             temporaries[path] = _temporary(path)
-            data = content.encode("utf-8") if isinstance(content, str) else content
             try:
                 with open(temporaries[path], "wb") as handle:
                     handle.write(data)
