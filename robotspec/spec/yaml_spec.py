@@ -27,7 +27,7 @@ from robotspec.spec.errors import Diagnostic, SpecError
 from robotspec.spec.loader_links import LinkReader
 from robotspec.spec.loader_sections import SectionReader
 from robotspec.spec.model import Parameter, RobotSpec
-from robotspec.spec.yaml_nodes import (COLLECTION_TAGS, SCALAR_TAGS, SURROGATE, TAG_EXPECTS,
+from robotspec.spec.yaml_nodes import (COLLECTION_TAGS, SCALAR_TAGS, SURROGATE, TAG_EXPECTS, YAML_DECIMAL,
                                        YAML_TAG, BoundedYAMLReader, GeneratedYAMLReader, clip, joined_surrogates, kind,
                                        scalar_value, stem, suggest)
 
@@ -139,6 +139,10 @@ class _Loader(LinkReader, SectionReader):
                 except Exception:  # noqa: BLE001 - any failure of YAML's constructors is the spec's error
                     self.error(node, f"'{clip(node.value)}' is not a valid !!{node.tag[len(YAML_TAG):]}; expected "
                                + TAG_EXPECTS[node.tag])
+                else:
+                    if node.tag in (YAML_TAG + "int", YAML_TAG + "float") and not YAML_DECIMAL.fullmatch(node.value.strip()):
+                        self.error(node, f"'{clip(node.value)}' is not a decimal number; numbers are written in "
+                                   "decimal (16, 0.5, 1e-3), not as 0x10, 0b1, 010, 1_000 or 1:30")
             if isinstance(node, yaml.MappingNode):
                 stack.extend(item for pair in node.value for item in pair)
             elif isinstance(node, yaml.SequenceNode):
@@ -183,7 +187,7 @@ class _Loader(LinkReader, SectionReader):
         if explicit and not self.errors:  # an entry refused above would make a coordinate look unused
             self.check_coordinates_used(coordinates, links)
         gravity = self.vector(top["gravity"], "gravity") if "gravity" in top else (
-            sympy.Integer(0), sympy.Integer(0), -self.names["g"])
+            sympy.Integer(0), sympy.Integer(0), -self.gravity_magnitude())
         base = self.transform(top.get("base"), "base")
         tool = self.transform(top.get("tool"), "tool")
         end_effector = len(links)
