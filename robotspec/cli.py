@@ -223,6 +223,8 @@ def singular(spec: SpecArgument, set_: SetOption = None, numeric: NumericOption 
 def dynamics(spec: SpecArgument, at: AtOption = None,
              qd: Annotated[Optional[str], typer.Option("--qd", help="Velocities, written like --at.")] = None,
              qdd: Annotated[Optional[str], typer.Option("--qdd", help="Accelerations, written like --at.")] = None,
+             tau: Annotated[Optional[str], typer.Option(
+                 "--tau", help="Generalized forces, written like --at: answer qdd (forward dynamics).")] = None,
              set_: SetOption = None,
              numeric: Annotated[bool, typer.Option("--numeric", help="Use the parameters' values.")] = False,
              check: Annotated[bool, typer.Option(
@@ -236,6 +238,8 @@ def dynamics(spec: SpecArgument, at: AtOption = None,
     force conjugate to the coordinates. With --at (and --qd, --qdd) the
     parameters' values are used too, giving numbers (inverse dynamics): computed
     numerically when every value is known, printed as decimals (--exact: exact).
+    With --at, --tau (and --qd, default 0) it answers qdd instead (forward dynamics, D
+    factored along the tree, never inverted).
     """
     from robotspec.spec.configuration import parse_overrides, parse_vector, substitution
     from robotspec.dynamics.lagrange import couplings, equations_of_motion, positive_definite, skew_symmetric, symmetric
@@ -244,8 +248,14 @@ def dynamics(spec: SpecArgument, at: AtOption = None,
     robot = _load(spec)
     overrides = parse_overrides(robot, set_ or [])
     at_values = parse_vector(robot, at, overrides=overrides) if at is not None else None
-    if at_values is None and (qd is not None or qdd is not None):
-        raise RobotspecError("--qd and --qdd need --at (the configuration they belong to)")
+    if at_values is None and (qd is not None or qdd is not None or tau is not None):
+        raise RobotspecError("--qd, --qdd and --tau need --at (the configuration they belong to)")
+    if tau is not None:
+        if qdd is not None:
+            raise RobotspecError("--tau and --qdd are two questions: --qdd gives tau (inverse dynamics), --tau gives "
+                                 "qdd (forward dynamics); pass one")
+        _forward_dynamics(robot, overrides, at_values, qd, tau, fmt, output, exact, check)
+        return
     qd_values = parse_vector(robot, qd, "--qd", overrides) if qd is not None else None
     qdd_values = parse_vector(robot, qdd, "--qdd", overrides) if qdd is not None else None
     values = substitution(robot, overrides, numeric=numeric or at_values is not None)
@@ -272,6 +282,40 @@ def dynamics(spec: SpecArgument, at: AtOption = None,
                 fourier=choose_fourier(eom) if at_values is None else (),
                 decimals=at_values is not None and not exact and fmt != "json")
     emit(render_dynamics(eom, fmt, view, abbreviate), output)
+
+
+def _forward_dynamics(robot, overrides, at_values, qd: Optional[str], tau: str, fmt: str, output, exact: bool,
+                      check: bool) -> None:
+    """``dynamics --at --qd --tau``: qdd by LTDL of D on the compiled program (robotspec.dynamics.forward)."""
+    import numpy as np
+    from robotspec.compile.native import compile_scalar
+    from robotspec.compile.pointwise import coordinates_vector
+    from robotspec.dynamics.forward import check_pivots, ltdl_program, torque_symbols
+    from robotspec.dynamics.newton_euler import velocity_symbols
+    from robotspec.render.simulation import render_forward
+    from robotspec.spec.configuration import parse_vector, substitution
+    if exact or check:
+        raise RobotspecError("--tau answers qdd in numbers; --exact and --check do not apply to it")
+    values = substitution(robot, overrides, numeric=True)
+    missing = [p.name for p in robot.parameters if robot.symbol(p.name) not in values]
+    if missing:
+        raise RobotspecError(f"--tau needs every parameter's value; {', '.join(missing)} "
+                             f"{'has' if len(missing) == 1 else 'have'} none (--set NAME=VALUE)")
+    q = coordinates_vector(robot, {**values, **at_values})
+    qd_vector = coordinates_vector(robot, {**values, **parse_vector(robot, qd, "--qd", overrides)}) \
+        if qd is not None else np.zeros(robot.n)
+    tau_vector = coordinates_vector(robot, {**values, **parse_vector(robot, tau, "--tau", overrides)})
+    program = ltdl_program(robot, values)
+    kernel = compile_scalar(program, ["fd", "pivots", "M"], (*robot.coordinates, *velocity_symbols(robot),
+                                                             *torque_symbols(robot)), values, native=False)
+    slices = kernel.offsets()
+    try:
+        out = kernel(np.concatenate([q, qd_vector, tau_vector]))
+    except ZeroDivisionError:
+        out = np.zeros(sum(r * c for r, c in kernel.shapes.values()))
+    D = out[slices["M"]].reshape(robot.n, robot.n)
+    check_pivots(robot, out[slices["pivots"]], np.diag(D), "at --at")
+    emit(render_forward(robot, q, qd_vector, tau_vector, out[slices["fd"]], fmt, overrides), output)
 
 
 @app.command()
@@ -547,6 +591,106 @@ values and the Jacobian's manipulability, determinant and smallest singular valu
               f"open it with: rerun {recording.path}")
 
 
+@app.command()
+def simulate(
+    spec: SpecArgument,
+    start: Annotated[Optional[str], typer.Option(
+        "--from", help="Start configuration, written like --at (default: the spec's home, else zeros).")] = None,
+    qd: Annotated[Optional[str], typer.Option("--qd", help="Start velocities, written like --at (default 0).")] = None,
+    duration: Annotated[float, typer.Option("--duration", help="Simulated seconds.")] = 5.0,
+    dt: Annotated[float, typer.Option("--dt", help="Time step in seconds.")] = 0.001,
+    integrator: Annotated[str, typer.Option(
+        "--integrator", help="rk4 | semi-implicit | variational.")] = "rk4",
+    torque: Annotated[Optional[str], typer.Option(
+        "--torque", help="zero (passive), gravity (tau = g(q)), or one expression per coordinate "
+        "of t, the coordinates, their rates q1_dot.. and the parameters: 'sin(t),0'.")] = None,
+    pd: Annotated[Optional[str], typer.Option(
+        "--pd", help="KP,KD: joint-space PD with gravity compensation toward --to.")] = None,
+    to: Annotated[Optional[str], typer.Option("--to", help="The PD target configuration, written like --at.")] = None,
+    output: Annotated[Optional[str], typer.Option("--output", "-o", help="Write a rerun recording (.rrd).")] = None,
+    csv: Annotated[Optional[str], typer.Option(
+        "--csv", help="Write the samples: t, q1.., q1_dot.., q1_ddot.., tau_q1.., energy.")] = None,
+    fmt: Annotated[str, typer.Option("--format", "-f", help="text | markdown | json (the summary).")] = "text",
+    summary: Annotated[Optional[str], typer.Option("--summary", help="Write the summary to FILE.")] = None,
+    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar.")] = False,
+    set_: SetOption = None,
+) -> None:
+    """Simulate the robot: integrate its equations of motion from a state under a torque input.
+
+    Prints the steps, the energy E = T + V, the work in and dissipated, the drift of
+    E - W_in + W_diss, the final state and where a coordinate left its limits (there is no
+    contact model: limits are reported, not enforced).
+    """
+    import time
+    import numpy as np
+    from robotspec.compile.pointwise import coordinates_vector
+    from robotspec.render.simulation import RunSettings, render_simulation, simulation_csv
+    from robotspec.simulate.inputs import expression_input, gravity_input, parse_gains, pd_input, zero_input
+    from robotspec.simulate.model import SimulationModel
+    from robotspec.simulate.run import INTEGRATORS, simulate as run_simulation, steps_for
+    from robotspec.spec.configuration import parse_overrides, parse_vector, substitution
+    from robotspec.sweep import coordinate_limits, home
+    began = time.perf_counter()
+    if fmt not in ("text", "markdown", "json"):
+        raise RobotspecError(f"--format '{fmt}' is not known for simulate; expected text, markdown or json")
+    if integrator not in INTEGRATORS:
+        raise RobotspecError(f"--integrator '{integrator}' is not known; expected one of {', '.join(INTEGRATORS)}")
+    if (pd is None) != (to is None):
+        raise RobotspecError("--pd KP,KD and --to CONFIG go together (a PD toward a configuration)")
+    if pd is not None and torque is not None:
+        raise RobotspecError("--pd and --torque both give the torque; pass one")
+    steps_for(duration, dt)
+    gains = parse_gains(pd) if pd is not None else None
+    robot = _load(spec)
+    overrides = parse_overrides(robot, set_ or [])
+    values = substitution(robot, overrides, numeric=True)
+    missing = [p.name for p in robot.parameters if robot.symbol(p.name) not in values]
+    if missing:
+        raise RobotspecError(f"simulate needs every parameter's value; {', '.join(missing)} "
+                             f"{'has' if len(missing) == 1 else 'have'} none (--set NAME=VALUE)")
+
+    def vector(text, option):
+        return coordinates_vector(robot, {**values, **parse_vector(robot, text, option, overrides)})
+    q0 = vector(start, "--at") if start is not None else home(robot, values)
+    qd0 = vector(qd, "--qd") if qd is not None else np.zeros(robot.n)
+    target = vector(to, "--at") if to is not None else None
+    with _SweepProgress(not quiet and sys.stderr.isatty()) as progress:
+        progress.stage("deriving and compiling the dynamics")
+        model = SimulationModel(robot, values)
+        if pd is not None:
+            law = pd_input(model.gravity, *gains, target, to)
+        elif torque is None or torque.strip() == "zero":
+            law = zero_input(robot.n)
+        elif torque.strip() == "gravity":
+            law = gravity_input(model.gravity)
+        else:
+            law = expression_input(robot, values, torque)
+        steps = steps_for(duration, dt)
+        if integrator == "variational":
+            progress.stage("deriving the Lagrangian's gradient")
+            model.lagrangian
+        result = run_simulation(model, q0, qd0, duration, dt, integrator, law, coordinate_limits(robot, values),
+                                progress.stage("simulating", steps))
+        written = []
+        if csv is not None:
+            progress.stage(f"writing {csv}")
+            emit(simulation_csv(robot, result), csv)
+            written.append(csv)
+        if output is not None:
+            from robotspec.compile.kinematics import compile_kinematics
+            from robotspec.record import RecordingFile
+            from robotspec.sweep import simulation_configurations, evaluate
+            with RecordingFile(output) as recording:
+                progress.stage("evaluating the kinematics")
+                configurations = simulation_configurations(result, overrides)
+                evaluated = evaluate(robot, compile_kinematics(robot, values), configurations)
+                recording.write_simulation(evaluated, result, progress=progress.stage(f"writing {output}", steps))
+            written.append(output)
+    start_name = start if start is not None else ("home" if "home" in robot.configurations else "zero")
+    settings = RunSettings(start_name, q0, qd0, duration, tuple(written), time.perf_counter() - began)
+    emit(render_simulation(robot, result, settings, fmt), summary)
+
+
 # --- URDF: convert ---------------------------------------------------------------------
 
 
@@ -633,8 +777,14 @@ def regressor(spec: SpecArgument, at: AtOption = None,
     _check_format(fmt)
     robot = _load(spec)
     at_values = parse_vector(robot, at) if at is not None else None
-    if at_values is None and (qd is not None or qdd is not None):
-        raise RobotspecError("--qd and --qdd need --at (the configuration they belong to)")
+    if at_values is None and (qd is not None or qdd is not None or tau is not None):
+        raise RobotspecError("--qd, --qdd and --tau need --at (the configuration they belong to)")
+    if tau is not None:
+        if qdd is not None:
+            raise RobotspecError("--tau and --qdd are two questions: --qdd gives tau (inverse dynamics), --tau gives "
+                                 "qdd (forward dynamics); pass one")
+        _forward_dynamics(robot, overrides, at_values, qd, tau, fmt, output, exact, check)
+        return
     overrides, result = _regression(robot, set_, numeric, rigid, seed)
     view = View(overrides=overrides)
     if at_values is not None:

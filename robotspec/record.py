@@ -65,6 +65,8 @@ from robotspec.sweep import Progress, SweepResult
 
 APPLICATION_ID = "robotspec"
 TIMELINE = "step"
+TIME_TIMELINE = "time"
+"""A simulation's second timeline: simulated seconds."""
 SEND_ROWS = 25000
 """Steps sent per ``send_columns`` call (and per progress report)."""
 AXIS_FRACTION = 0.1
@@ -94,6 +96,8 @@ def recording_name(result: SweepResult) -> str:
         what = f"path {described['path']}"
     elif kind == "line":
         what = f"line {described['line']} ({described['branch']})"
+    elif kind == "simulation":
+        what = f"simulation ({described['integrator']}, {described['duration']} s)"
     else:
         what = f"{described['samples']} samples, seed {described['seed']}"
     return f"{result.spec.name}: {what}"
@@ -107,14 +111,20 @@ def blueprint(result: SweepResult) -> rrb.Blueprint:
     else:
         trail = rrb.VisibleTimeRanges(timeline=TIMELINE, start=rrb.TimeRangeBoundary.infinite(),
                                       end=rrb.TimeRangeBoundary.cursor_relative(seq=0))
-    plots = [rrb.TimeSeriesView(origin="/plots/joints", name="joint values"),
-             rrb.TimeSeriesView(origin="/plots/jacobian", name="Jacobian measures")]
+    plots = [rrb.TimeSeriesView(origin="/plots/joints", name="joint values")]
+    if result.configurations.kind == "simulation":
+        plots += [rrb.TimeSeriesView(origin="/plots/velocity", name="joint rates qd"),
+                  rrb.TimeSeriesView(origin="/plots/torque", name="torques tau"),
+                  rrb.TimeSeriesView(origin="/plots/energy", name="energy"),
+                  rrb.TimeSeriesView(origin="/plots/drift", name="energy drift")]
+    else:
+        plots.append(rrb.TimeSeriesView(origin="/plots/jacobian", name="Jacobian measures"))
     if result.gravity is not None:
         plots.append(rrb.TimeSeriesView(origin="/plots/gravity", name="gravity torques g(q)"))
     if result.configurations.series:
         plots.append(rrb.TimeSeriesView(origin="/plots/line", name="ik branch followed"))
     plots.append(rrb.Tabs(rrb.TextDocumentView(origin="/robot/dh", name="DH table"),
-                          rrb.TextDocumentView(origin="/robot/sweep", name="sweep"),
+                          rrb.TextDocumentView(origin="/robot/sweep", name=result.configurations.kind),
                           rrb.TextDocumentView(origin="/robot/name", name="robot")))
     return rrb.Blueprint(
         rrb.Horizontal(
@@ -190,26 +200,30 @@ def _send_static(stream: rr.RecordingStream, result: SweepResult) -> None:
 
 
 def _transform(stream, path, index, matrices) -> None:
-    stream.send_columns(path, indexes=[index], columns=rr.Transform3D.columns(
+    stream.send_columns(path, indexes=index, columns=rr.Transform3D.columns(
         translation=np.ascontiguousarray(matrices[:, :3, 3], dtype=np.float32), mat3x3=_mat3x3(matrices[:, :3, :3])))
 
 
 def _scalars(stream, path, index, values) -> None:
-    stream.send_columns(path, indexes=[index], columns=rr.Scalars.columns(scalars=values))
+    stream.send_columns(path, indexes=index, columns=rr.Scalars.columns(scalars=values))
 
 
-def _send_block(stream: rr.RecordingStream, result: SweepResult, segments: np.ndarray, block: slice) -> None:
+def _send_block(stream: rr.RecordingStream, result: SweepResult, segments: np.ndarray, block: slice,
+                time: np.ndarray | None = None) -> None:
+    """One block of steps; with ``time`` (seconds per step) on the timeline ``time`` as well as ``step``."""
     spec = result.spec
-    index = rr.TimeColumn(TIMELINE, sequence=np.arange(block.start, block.stop))
+    index = [rr.TimeColumn(TIMELINE, sequence=np.arange(block.start, block.stop))]
+    if time is not None:
+        index.append(rr.TimeColumn(TIME_TIMELINE, duration=np.asarray(time[block], dtype=float)))
     for i in range(len(spec.links)):
         _transform(stream, f"/world/frames/{i + 1}", index, result.frames[block, i])
     _transform(stream, "/world/frames/ee", index, result.end_effector[block])
     links = segments[block]
-    stream.send_columns("/world/links", indexes=[index], columns=rr.LineStrips3D.columns(
+    stream.send_columns("/world/links", indexes=index, columns=rr.LineStrips3D.columns(
         strips=_strips(links.reshape(-1, 2, 3))).partition(np.full(len(links), links.shape[1])))
     positions = np.ascontiguousarray(result.end_effector[block, :3, 3], dtype=np.float32)
     for path in ("/world/end_effector", "/world/trail"):
-        stream.send_columns(path, indexes=[index], columns=rr.Points3D.columns(positions=positions))
+        stream.send_columns(path, indexes=index, columns=rr.Points3D.columns(positions=positions))
     configurations = result.configurations
     for k, name in enumerate(spec.coordinate_names):
         _scalars(stream, f"/plots/joints/{name}", index, configurations.q[block, k])
@@ -293,6 +307,35 @@ class RecordingFile:
                                  ("residual", fit.measured[:, k] - fit.predicted[:, k])):
                 stream.send_columns(f"/fit/{name}/{kind}", indexes=indexes,
                                     columns=rr.Scalars.columns(scalars=np.asarray(values, dtype=float)))
+        stream.flush()
+        stream.disconnect()
+        return self.recording_id
+
+    def write_simulation(self, result: SweepResult, simulation, *, progress: Progress | None = None) -> str:
+        """Send a simulation (robotspec.simulate.run.SimulationResult) whose configurations ``result``
+        (kind ``simulation``) evaluated the robot along: the robot moving, and the plots of q, qd,
+        tau, the energy and its drift, on the timelines ``step`` and ``time`` (simulated seconds)."""
+        self.recording_id = recording_id(result)
+        stream = rr.RecordingStream(APPLICATION_ID, recording_id=self.recording_id, send_properties=False)
+        stream.set_sinks(rr.FileSink(self._partial), default_blueprint=blueprint(result))
+        stream.send_recording_name(recording_name(result))
+        _send_static(stream, result)
+        segments = result.link_segments()
+        names = result.spec.coordinate_names
+        for start in range(0, result.steps, SEND_ROWS):
+            block = slice(start, min(start + SEND_ROWS, result.steps))
+            _send_block(stream, result, segments, block, simulation.t)
+            index = [rr.TimeColumn(TIMELINE, sequence=np.arange(block.start, block.stop)),
+                     rr.TimeColumn(TIME_TIMELINE, duration=np.asarray(simulation.t[block], dtype=float))]
+            for k, name in enumerate(names):
+                _scalars(stream, f"/plots/velocity/{name}", index, simulation.qd[block, k])
+                _scalars(stream, f"/plots/torque/{name}", index, simulation.tau[block, k])
+            for name, series in (("kinetic", simulation.kinetic), ("potential", simulation.potential),
+                                 ("total", simulation.energy), ("conserved", simulation.conserved)):
+                _scalars(stream, f"/plots/energy/{name}", index, series[block])
+            _scalars(stream, "/plots/drift/relative", index, simulation.drift[block])
+            if progress is not None:
+                progress(block.stop, result.steps)
         stream.flush()
         stream.disconnect()
         return self.recording_id

@@ -247,6 +247,18 @@ def line_sweep(spec: RobotSpec, overrides: Mapping, names: Sequence[str], steps:
     return configurations, line.events
 
 
+def simulation_configurations(simulation, overrides: Mapping | None = None) -> Configurations:
+    """The configurations a simulation (robotspec.simulate.run.SimulationResult) moved through, one per step,
+    described by its integrator, step, duration and input (for the recording's name and id)."""
+    description = (("kind", "simulation"), ("integrator", simulation.integrator),
+                   ("dt", number_text(simulation.dt)), ("duration", number_text(float(simulation.t[-1]))),
+                   ("steps", str(simulation.steps)), ("torque", simulation.torque),
+                   ("start", ",".join(number_text(float(x)) for x in simulation.q[0])),
+                   ("start rates", ",".join(number_text(float(x)) for x in simulation.qd[0])),
+                   *((f"set {name}", str(value)) for name, value in sorted((overrides or {}).items())))
+    return Configurations("simulation", simulation.q, None, None, description)
+
+
 def limit_warnings(spec: RobotSpec, values: Mapping, configurations: Configurations) -> list[str]:
     """One message per coordinate whose swept values leave its limits."""
     messages = []

@@ -286,7 +286,7 @@ def joint_frames(spec: RobotSpec, values: Mapping | None = None) -> tuple[JointF
     carry: dict[int, list] = {0: []}   # constant factors from a link's last joint frame to its frame
     frame_of: dict[int, int] = {0: 0}  # the joint frame a link's frame hangs on
     virtual = len(spec.links)
-    for link in _order(spec.links):
+    for link in parents_first(spec.links):
         factors = joint_factors(spec, link)
         moving = [k for k, f in enumerate(factors) if moves(f, coordinates)]
         own = joint_factor(spec, link)
@@ -470,15 +470,15 @@ class Numeric:
 # small vector algebra on 3-lists through a builder
 
 
-def _cross(b, u, v):
+def cross(b, u, v):
     return [b.let(u[1] * v[2] - u[2] * v[1]), b.let(u[2] * v[0] - u[0] * v[2]), b.let(u[0] * v[1] - u[1] * v[0])]
 
 
-def _add(b, *vectors):
+def add(b, *vectors):
     return [b.let(sum(v[i] for v in vectors)) for i in range(3)]
 
 
-def _matvec(b, m, v):
+def matvec(b, m, v):
     return [b.let(sum(m[i][k] * v[k] for k in range(3))) for i in range(3)]
 
 
@@ -487,7 +487,7 @@ def _symmetric(body):
     return [[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]]
 
 
-class _Joint:
+class JointRotation:
     """Trig of one joint frame's rotation ^pR_j = R_F Rx(alpha) Rz(theta), through a builder."""
 
     def __init__(self, b, frame: JointFrame):
@@ -502,7 +502,7 @@ class _Joint:
         """^jR_p v = Rz(theta)^T Rx(alpha)^T R_F^T v."""
         b, ca, sa, ct, st = self.b, self.ca, self.sa, self.ct, self.st
         if self.fixed is not None:
-            v = _matvec(b, [list(row) for row in zip(*self.fixed[0])], v)
+            v = matvec(b, [list(row) for row in zip(*self.fixed[0])], v)
         w = [v[0], b.let(ca * v[1] + sa * v[2]), b.let(ca * v[2] - sa * v[1])]
         return [b.let(ct * w[0] + st * w[1]), b.let(ct * w[1] - st * w[0]), w[2]]
 
@@ -511,7 +511,7 @@ class _Joint:
         b, ca, sa, ct, st = self.b, self.ca, self.sa, self.ct, self.st
         w = [b.let(ct * v[0] - st * v[1]), b.let(st * v[0] + ct * v[1]), v[2]]
         w = [w[0], b.let(ca * w[1] - sa * w[2]), b.let(sa * w[1] + ca * w[2])]
-        return w if self.fixed is None else _matvec(b, self.fixed[0], w)
+        return w if self.fixed is None else matvec(b, self.fixed[0], w)
 
     def origin(self):
         """^pP_j = P_F + R_F Rx(alpha) [a, 0, d]."""
@@ -519,7 +519,7 @@ class _Joint:
         P = [b.let(self.a), b.let(-self.sa * self.d), b.let(self.ca * self.d)]
         if self.fixed is None:
             return P
-        return _add(b, self.fixed[1], _matvec(b, self.fixed[0], P))
+        return add(b, self.fixed[1], matvec(b, self.fixed[0], P))
 
     def rotate_tensor(self, J):
         """^pR_j J ^pR_j^T of a symmetric tensor: about z by theta, then about x by alpha, then R_F."""
@@ -527,7 +527,7 @@ class _Joint:
         if self.fixed is None:
             return J
         b, R = self.b, self.fixed[0]
-        RJ = [_matvec(b, [list(row) for row in zip(*J)], list(R[i])) for i in range(3)]  # rows of R J
+        RJ = [matvec(b, [list(row) for row in zip(*J)], list(R[i])) for i in range(3)]  # rows of R J
         out = [[0] * 3 for _ in range(3)]
         for i in range(3):
             for k in range(i, 3):
@@ -564,7 +564,7 @@ def _rotate_plane(b, J, c, s, axes):
     return out
 
 
-def _order(frames: Sequence) -> list:
+def parents_first(frames: Sequence) -> list:
     """Parents before children (joint frames or links: anything with ``index`` and ``parent``)."""
     done, order = {0}, []
     pending = list(frames)
@@ -586,8 +586,8 @@ def _rates(b, frames, qd):
 
 def rnea(b, frames: Sequence[JointFrame], gravity, qd, qdd) -> list:
     """Joint-space forces tau_j (in link order) by the customized Newton-Euler recursion above."""
-    order = _order(frames)
-    joints = {f.index: _Joint(b, f) for f in order}
+    order = parents_first(frames)
+    joints = {f.index: JointRotation(b, f) for f in order}
     rate, accel = _rates(b, frames, qd), _rates(b, frames, qdd)
     zero = [0, 0, 0]
     w, dw, dv = {0: zero}, {0: zero}, {0: [b.let(-g) for g in gravity]}
@@ -596,7 +596,7 @@ def rnea(b, frames: Sequence[JointFrame], gravity, qd, qdd) -> list:
         j, p, joint = f.index, f.parent, joints[f.index]
         w_in = joint.to_child(w[p])
         dw_in = joint.to_child(dw[p])
-        dv[j] = joint.to_child(_add(b, dv[p], _u_times(b, w[p], dw[p], joint.origin())))
+        dv[j] = joint.to_child(add(b, dv[p], _u_times(b, w[p], dw[p], joint.origin())))
         qd_j, qdd_j = rate[j], accel[j]
         if f.prismatic:
             w[j], dw[j] = w_in, dw_in
@@ -609,7 +609,7 @@ def rnea(b, frames: Sequence[JointFrame], gravity, qd, qdd) -> list:
         J, ms, mass = _symmetric(body), body[6:9], body[9]
         u_ms = _u_times(b, w[j], dw[j], ms)
         force[j] = [b.let(mass * dv[j][i] + u_ms[i]) for i in range(3)]
-        moment[j] = _add(b, _matvec(b, J, dw[j]), _cross(b, w[j], _matvec(b, J, w[j])), _cross(b, ms, dv[j]))
+        moment[j] = add(b, matvec(b, J, dw[j]), cross(b, w[j], matvec(b, J, w[j])), cross(b, ms, dv[j]))
     tau = {}
     for f in reversed(order):
         j, p = f.index, f.parent
@@ -618,9 +618,9 @@ def rnea(b, frames: Sequence[JointFrame], gravity, qd, qdd) -> list:
         if p:
             joint = joints[j]
             f_p = joint.to_parent(force[j])
-            n_p = _add(b, joint.to_parent(moment[j]), _cross(b, joint.origin(), f_p))
-            force[p] = _add(b, force[p], f_p)
-            moment[p] = _add(b, moment[p], n_p)
+            n_p = add(b, joint.to_parent(moment[j]), cross(b, joint.origin(), f_p))
+            force[p] = add(b, force[p], f_p)
+            moment[p] = add(b, moment[p], n_p)
     return [tau[f.index] for f in frames]
 
 
@@ -640,13 +640,13 @@ def _u_times(b, w, dw, r):
     u = [[b.let(-(sq[1] + sq[2])), b.let(p01 - dw[2]), b.let(p02 + dw[1])],
          [b.let(p01 + dw[2]), b.let(-(sq[0] + sq[2])), b.let(p12 - dw[0])],
          [b.let(p02 - dw[1]), b.let(p12 + dw[0]), b.let(-(sq[0] + sq[1]))]]
-    return _matvec(b, u, r)
+    return matvec(b, u, r)
 
 
 def crba(b, frames: Sequence[JointFrame]) -> list[list]:
     """Joint-space inertia matrix by the composite rigid body algorithm (module docstring)."""
-    order = _order(frames)
-    joints = {f.index: _Joint(b, f) for f in order}
+    order = parents_first(frames)
+    joints = {f.index: JointRotation(b, f) for f in order}
     composite = {f.index: list(f.body) for f in frames}
     for f in reversed(order):
         if f.parent:
@@ -667,7 +667,7 @@ def crba(b, frames: Sequence[JointFrame]) -> list[list]:
         while child.parent:
             joint = joints[child.index]
             force = joint.to_parent(force)
-            moment = _add(b, joint.to_parent(moment), _cross(b, joint.origin(), force))
+            moment = add(b, joint.to_parent(moment), cross(b, joint.origin(), force))
             child = next(x for x in frames if x.index == child.parent)
             entry = force[2] if child.prismatic else moment[2]
             M[index[child.index]][k] = M[k][index[child.index]] = entry
@@ -682,10 +682,10 @@ def carry_to_joint_frame(b, body, alpha, a) -> list:
     """
     zero = sympy.Integer(0)
     frame = JointFrame(0, 0, False, alpha, a, zero, zero, (), (), (), zero, zero, None)
-    return _transfer(b, body, _Joint(b, frame))
+    return _transfer(b, body, JointRotation(b, frame))
 
 
-def _transfer(b, body, joint: _Joint):
+def _transfer(b, body, joint: JointRotation):
     """A body's ten parameters carried from its frame into the parent frame (parallel axes)."""
     J = joint.rotate_tensor(_symmetric(body))
     s = joint.to_parent(list(body[6:9]))
@@ -722,7 +722,7 @@ def group_base_parameters(frames: Sequence[JointFrame]) -> tuple[JointFrame, ...
     """
     b = Symbolic(name_all=False)
     bodies = {f.index: list(f.body) for f in frames}
-    for f in reversed(_order(frames)):
+    for f in reversed(parents_first(frames)):
         body = bodies[f.index]
         XX, XY, XZ, YY, YZ, ZZ, MX, MY, MZ, mass = body
         if f.prismatic:
@@ -734,7 +734,7 @@ def group_base_parameters(frames: Sequence[JointFrame]) -> tuple[JointFrame, ...
             bodies[f.index] = [XX - YY, XY, XZ, 0, YZ, ZZ, MX, MY, 0, 0]
             frame = replace(f, theta=sympy.Integer(0))
         if f.parent:
-            carried = _transfer(b, moved, _Joint(b, frame))
+            carried = _transfer(b, moved, JointRotation(b, frame))
             bodies[f.parent] = [sympy.expand(x + y) for x, y in zip(bodies[f.parent], carried)]
     return tuple(replace(f, body=tuple(sympy.expand(e) for e in bodies[f.index])) for f in frames)
 
@@ -804,7 +804,7 @@ def craig_rnea(b, frames: Sequence[JointFrame], gravity, qd, qdd) -> list:
     dv_c = dw x P_c + w x (w x P_c) + dv; F = m dv_c; N = I_c dw + w x I_c w.
     Inward: f_j = F_j + sum_c R_c f_c; n_j = N_j + sum_c R_c n_c + P_c x F_j + sum_c P_c x R_c f_c.
     """
-    order = _order(frames)
+    order = parents_first(frames)
     rate, accel = _rates(b, frames, qd), _rates(b, frames, qdd)
     rotation, origin = {}, {}
     for f in order:
@@ -822,30 +822,30 @@ def craig_rnea(b, frames: Sequence[JointFrame], gravity, qd, qdd) -> list:
         j, p = f.index, f.parent
         Rt = [list(row) for row in zip(*rotation[j])]
         P = origin[j]
-        w_in, dw_in = _matvec(b, Rt, w[p]), _matvec(b, Rt, dw[p])
-        dv[j] = _matvec(b, Rt, _add(b, _cross(b, dw[p], P), _cross(b, w[p], _cross(b, w[p], P)), dv[p]))
+        w_in, dw_in = matvec(b, Rt, w[p]), matvec(b, Rt, dw[p])
+        dv[j] = matvec(b, Rt, add(b, cross(b, dw[p], P), cross(b, w[p], cross(b, w[p], P)), dv[p]))
         zq = [0, 0, rate[j]]
         if f.prismatic:
             w[j], dw[j] = w_in, dw_in
-            dv[j] = _add(b, dv[j], [0, 0, accel[j]], [2 * x for x in _cross(b, w_in, zq)])
+            dv[j] = add(b, dv[j], [0, 0, accel[j]], [2 * x for x in cross(b, w_in, zq)])
         else:
-            w[j] = _add(b, w_in, zq)
-            dw[j] = _add(b, dw_in, _cross(b, w_in, zq), [0, 0, accel[j]])
+            w[j] = add(b, w_in, zq)
+            dw[j] = add(b, dw_in, cross(b, w_in, zq), [0, 0, accel[j]])
         mass, com = f.centroid[0], f.centroid[1:4]
         inertia = _symmetric(f.centroid[4:])
-        dv_c = _add(b, _cross(b, dw[j], com), _cross(b, w[j], _cross(b, w[j], com)), dv[j])
+        dv_c = add(b, cross(b, dw[j], com), cross(b, w[j], cross(b, w[j], com)), dv[j])
         force[j] = [mass * x for x in dv_c]
-        moment[j] = _add(b, _matvec(b, inertia, dw[j]), _cross(b, w[j], _matvec(b, inertia, w[j])),
-                         _cross(b, com, force[j]))
+        moment[j] = add(b, matvec(b, inertia, dw[j]), cross(b, w[j], matvec(b, inertia, w[j])),
+                         cross(b, com, force[j]))
     tau = {}
     for f in reversed(order):
         j, p = f.index, f.parent
         tau[j] = (force[j] if f.prismatic else moment[j])[2] + f.motor * accel[j] + f.damping * rate[j] \
             + friction_force(b, f, rate[j])
         if p:
-            f_p = _matvec(b, rotation[j], force[j])
-            force[p] = _add(b, force[p], f_p)
-            moment[p] = _add(b, moment[p], _matvec(b, rotation[j], moment[j]), _cross(b, origin[j], f_p))
+            f_p = matvec(b, rotation[j], force[j])
+            force[p] = add(b, force[p], f_p)
+            moment[p] = add(b, moment[p], matvec(b, rotation[j], moment[j]), cross(b, origin[j], f_p))
     return [tau[f.index] for f in frames]
 
 
@@ -853,8 +853,8 @@ def craig_rnea(b, frames: Sequence[JointFrame], gravity, qd, qdd) -> list:
 # springs and the coordinate map
 
 
-def spring_forces(spec: RobotSpec, frames: Sequence[JointFrame], values: Mapping | None = None) -> list:
-    """dV/dq of the joint springs k/2 (deflection - rest)^2 and the point springs k/2 |p - p0|^2.
+def spring_potential(spec: RobotSpec, frames: Sequence[JointFrame], values: Mapping | None = None) -> sympy.Expr:
+    """V_springs(q): the joint springs' k/2 (deflection - rest)^2 and the point springs' k/2 |p - p0|^2.
 
     A joint's deflection is its joint value minus that value at q = 0 (the joint
     variable itself when theta = q + offset), as in robotspec.dynamics.lagrange.
@@ -876,9 +876,33 @@ def spring_forces(spec: RobotSpec, frames: Sequence[JointFrame], values: Mapping
             gap = point[:3, 0] - sympy.Matrix(spring.anchor)
             k = spring.k.subs(values) if values else spring.k
             potential += k / 2 * (gap.T * gap)[0]
-    if values:
-        potential = potential.subs(values)
+    return potential.subs(values) if values else potential
+
+
+def spring_forces(spec: RobotSpec, frames: Sequence[JointFrame], values: Mapping | None = None) -> list:
+    """dV_springs/dq (:func:`spring_potential`), one entry per coordinate."""
+    potential = spring_potential(spec, frames, values)
     return [sympy.expand(sympy.diff(potential, q)) for q in spec.coordinates]
+
+
+def gravity_potential(b, frames: Sequence[JointFrame], gravity):
+    """V_gravity(q) = -g0 . sum_j (M_j p_j + R_j MS_j), frame 0 axes, through builder ``b``.
+
+    p_j, R_j: joint frame j's origin and axes in frame 0 (R_j = R_p ^pR_j, p_j = p_p + R_p ^pP_j);
+    M_j p_j + R_j MS_j is body j's mass times its centre of mass. Its gradient is the g(q)
+    of :func:`rnea` with qd = qdd = 0 (the recursion's gravity forces).
+    """
+    origin, axes = {0: [0, 0, 0]}, {0: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]}
+    moment = [0, 0, 0]
+    for f in parents_first(frames):
+        joint, R = JointRotation(b, f), axes[f.parent]
+        origin[f.index] = add(b, origin[f.parent], matvec(b, R, joint.origin()))
+        columns = [joint.to_parent([int(i == k) for i in range(3)]) for k in range(3)]
+        axes[f.index] = [list(row) for row in zip(*(matvec(b, R, column) for column in columns))]
+        mass, ms = f.body[9], list(f.body[6:9])
+        weighted = add(b, [mass * x for x in origin[f.index]], matvec(b, axes[f.index], ms))
+        moment = add(b, moment, weighted)
+    return b.let(-sum(g * m for g, m in zip(gravity, moment)))
 
 
 def generalized_forces(b, frames, joint_forces):
@@ -887,7 +911,7 @@ def generalized_forces(b, frames, joint_forces):
     return [b.let(sum(f.rates[k] * t for f, t in zip(frames, joint_forces))) for k in range(n)]
 
 
-def _generalized_matrix(b, frames, M):
+def generalized_matrix(b, frames, M):
     """B^T M B, symmetric by construction."""
     n = len(frames[0].rates) if frames else 0
     B = [[f.rates[k] for k in range(n)] for f in frames]
@@ -911,7 +935,8 @@ def dynamics_program(spec: RobotSpec, values: Mapping | None = None, outputs: Se
 
     ``values`` ({symbol: value}) is substituted first (baked parameters); the
     symbols left are the coordinates, velocity_symbols, acceleration_symbols and
-    the spec's parameters. ``base_parameters`` regroups the inertial parameters
+    the spec's parameters. Besides OUTPUTS, ``"bias"`` is tau at qdd = 0 (C qd + g + damping,
+    friction and springs: what forward dynamics subtracts). ``base_parameters`` regroups the inertial parameters
     first and drops, per output, those without effect on it.
     """
     frames = joint_frames(spec, values)
@@ -923,14 +948,16 @@ def dynamics_program(spec: RobotSpec, values: Mapping | None = None, outputs: Se
         "tau": lambda b, fr, g: rnea(b, fr, g, qd, qdd),
         "g": lambda b, fr, g: rnea(b, fr, g, zeros, zeros),
         "M": lambda b, fr, g: crba(b, fr),
+        "bias": lambda b, fr, g: rnea(b, fr, g, qd, zeros),
     }
     numeric_routes = {
         "tau": lambda b, fr, g, v, a: rnea(b, fr, g, v, a),
         "g": lambda b, fr, g, v, a: rnea(b, fr, g, [0.0] * n, [0.0] * n),
         "M": lambda b, fr, g, v, a: crba(b, fr),
+        "bias": lambda b, fr, g, v, a: rnea(b, fr, g, v, [0.0] * n),
     }
     grouped = group_base_parameters(frames) if base_parameters else frames
-    springs = spring_forces(spec, frames, values) if "tau" in outputs else None
+    springs = spring_forces(spec, frames, values) if {"tau", "bias"} & set(outputs) else None
     b = Symbolic(prefix)
     result = {}
     for name in outputs:
@@ -940,11 +967,11 @@ def dynamics_program(spec: RobotSpec, values: Mapping | None = None, outputs: Se
             else grouped
         joint_space = routes[name](b, used, gravity)
         if name == "M":
-            M = _generalized_matrix(b, frames, joint_space)
+            M = generalized_matrix(b, frames, joint_space)
             result[name] = sympy.ImmutableMatrix(M)
         else:
             forces = generalized_forces(b, frames, joint_space)
-            if name == "tau":
+            if name in ("tau", "bias"):
                 forces = [b.let(x + s) for x, s in zip(forces, springs)]
             result[name] = sympy.ImmutableMatrix(forces)
     return Program(tuple(b.assignments), result)

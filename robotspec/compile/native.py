@@ -1,0 +1,174 @@
+"""A straight-line program -> one function of one input row, for loops that cannot batch.
+
+A time integrator evaluates the dynamics at one state, then the next: NumPy's batch
+kernels (robotspec.compile.numeric) spend a microsecond per line on a row of one.
+:func:`compile_scalar` prints the program's live lines as C99 (the same printer as
+``robotspec codegen --lang c``), compiles them with the system's C compiler
+(``cc -O2``, or ``$CC``) into a shared library loaded through ctypes, and falls back to
+the same lines as plain Python (``math``) when there is no compiler. Either way the
+source holds no user text: inputs are ``_x0, _x1, ...`` and intermediates ``x0, x1, ...``
+(the renaming of compile_program), so only numbers, those names and math functions are
+compiled.
+
+Compiled libraries are kept under ``$XDG_CACHE_HOME/robotspec/kernels`` (default
+``~/.cache/...``, created private to the user), named by the SHA-256 of their source, so
+a second run of the same spec does not compile again.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import hashlib
+import os
+import shutil
+import subprocess
+import tempfile
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+import sympy
+
+from robotspec.compile.straightline import ExpressionPrinter, Program
+from robotspec.spec.errors import RobotspecError
+
+COMPILE_TIMEOUT = 120
+"""Seconds the C compiler may take before the Python lines are used instead."""
+
+
+@dataclass(frozen=True)
+class ScalarKernel:
+    """``kernel(x)`` -> the outputs' entries (row-major, in ``names`` order) at one input row ``x``.
+
+    ``native`` says whether the lines run as compiled C (else as Python); ``shapes`` maps
+    each output to its (rows, cols); ``operations`` counts the printed lines' operations.
+    """
+
+    inputs: tuple[sympy.Symbol, ...]
+    shapes: Mapping[str, tuple[int, int]]
+    operations: int
+    native: bool
+    _function: Callable = field(repr=False, compare=False)
+
+    def __call__(self, x) -> np.ndarray:
+        return self._function(x)
+
+    def offsets(self) -> dict[str, slice]:
+        """{name: slice of the flat result}."""
+        out, at = {}, 0
+        for name, (rows, cols) in self.shapes.items():
+            out[name] = slice(at, at + rows * cols)
+            at += rows * cols
+        return out
+
+
+def _lines(program: Program, names: Sequence[str], inputs: Sequence[sympy.Symbol], values: Mapping | None):
+    placeholders = {symbol: sympy.Symbol(f"_x{i}") for i, symbol in enumerate(inputs)}
+    substitution = {**dict(values or {}), **placeholders}
+    live = program.live(names)
+    renamed = {symbol: sympy.Symbol(f"x{k}") for k, (symbol, _) in enumerate(live)}
+    substitution.update(renamed)
+    lines = [(renamed[symbol], expr.xreplace(substitution)) for symbol, expr in live]
+    shapes, entries = {}, []
+    for name in names:
+        matrix = program.outputs[name]
+        shapes[name] = matrix.shape
+        entries.extend(sympy.sympify(entry).xreplace(substitution) for entry in matrix)
+    known = set(placeholders.values()) | set(renamed.values())
+    unknown = set().union(*(e.free_symbols for _, e in lines), *(e.free_symbols for e in entries)) - known
+    if unknown:
+        left = sorted(symbol.name for symbol in unknown)
+        raise RobotspecError(f"no numeric value for {', '.join(left)}; give "
+                             f"{'it' if len(left) == 1 else 'each'} a value (--set NAME=VALUE)")
+    return lines, entries, shapes, known
+
+
+def compile_scalar(program: Program, names: Sequence[str], inputs: Sequence[sympy.Symbol],
+                   values: Mapping | None = None, native: bool = True) -> ScalarKernel:
+    """A :class:`ScalarKernel` of the outputs ``names`` of ``program`` (``values`` substituted first).
+
+    ``native=False`` (or no C compiler) gives the Python lines.
+    """
+    inputs = tuple(inputs)
+    lines, entries, shapes, known = _lines(program, names, inputs, values)
+    operations = Program(tuple(lines), {"out": sympy.ImmutableMatrix(len(entries), 1, entries)}).count().total
+    function = _native(lines, entries, known, len(inputs)) if native else None
+    compiled = function is not None
+    if not compiled:
+        function = _python(lines, entries, known, len(inputs))
+    return ScalarKernel(inputs, shapes, operations, compiled, function)
+
+
+def _python(lines, entries, known, inputs: int):
+    printer = ExpressionPrinter("python", {s: s.name for s in known})
+    source = ["def kernel(q):"]
+    source += [f"    _x{i} = q[{i}]" for i in range(inputs)]
+    source += [f"    {symbol.name} = {printer(expr)}" for symbol, expr in lines]
+    source.append("    return [" + ", ".join(printer(e) for e in entries) + "]")
+    namespace = {"math": __import__("math")}
+    exec(compile("\n".join(source) + "\n", "<robotspec.compile.native kernel>", "exec"), namespace)  # no user text
+    kernel = namespace["kernel"]
+
+    def call(x):
+        return np.array(kernel([float(v) for v in x]))
+    return call
+
+
+def _c_source(lines, entries, known, inputs: int) -> str:
+    printer = ExpressionPrinter("c", {s: s.name for s in known})
+    source = ["#include <math.h>", "void kernel(const double *q, double *out)", "{"]
+    source += [f"    const double _x{i} = q[{i}];" for i in range(inputs)]
+    source += [f"    const double {symbol.name} = {printer(expr)};" for symbol, expr in lines]
+    source += [f"    out[{k}] = {printer(e)};" for k, e in enumerate(entries)]
+    source.append("}")
+    return "\n".join(source) + "\n"
+
+
+def _cache_directory() -> str | None:
+    root = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    directory = os.path.join(root, "robotspec", "kernels")
+    try:
+        os.makedirs(directory, mode=0o700, exist_ok=True)
+        info = os.stat(directory)
+        if info.st_uid != os.getuid() or info.st_mode & 0o022:
+            return None
+        return directory
+    except OSError:
+        return None
+
+
+def _native(lines, entries, known, inputs: int):
+    compiler = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc") or shutil.which("clang")
+    if not compiler:
+        return None
+    source = _c_source(lines, entries, known, inputs)
+    digest = hashlib.sha256(source.encode()).hexdigest()[:32]
+    cache = _cache_directory()
+    with tempfile.TemporaryDirectory(prefix="robotspec-kernel-") as work:
+        library = os.path.join(cache, f"{digest}.so") if cache else os.path.join(work, "kernel.so")
+        if not os.path.exists(library):
+            path = os.path.join(work, "kernel.c")
+            with open(path, "w") as handle:
+                handle.write(source)
+            built = os.path.join(work, "kernel.so")
+            try:
+                subprocess.run([compiler, "-O2", "-shared", "-fPIC", "-o", built, path, "-lm"], check=True,
+                               capture_output=True, timeout=COMPILE_TIMEOUT)
+            except (OSError, subprocess.SubprocessError):
+                return None
+            if cache:
+                os.replace(built, library)
+            else:
+                library = built
+        handle = ctypes.CDLL(library)
+    function = handle.kernel
+    pointer = ctypes.POINTER(ctypes.c_double)
+    function.restype = None
+    row, out = np.zeros(max(inputs, 1)), np.zeros(max(len(entries), 1))
+    row_pointer, out_pointer = row.ctypes.data_as(pointer), out.ctypes.data_as(pointer)
+
+    def call(x):
+        row[:inputs] = x
+        function(row_pointer, out_pointer)
+        return out[:len(entries)].copy()
+    return call
