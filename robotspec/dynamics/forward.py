@@ -71,16 +71,30 @@ def elimination_parents(pattern: Sequence[Sequence[bool]]) -> tuple[int, ...]:
     return tuple(parents)
 
 
+class ZeroPivot(Exception):
+    """A pivot that is identically zero (``position``: the coordinate's or the frame's place)."""
+
+    def __init__(self, position: int):
+        super().__init__(position)
+        self.position = position
+
+
+def _inverse(b, pivot, position: int):
+    if pivot == 0:
+        raise ZeroPivot(position)
+    return b.let(1 / pivot)
+
+
 def ltdl(b, H: Sequence[Sequence], parents: Sequence[int]) -> list[list]:
     """Featherstone's LTDL (table 6.3): H = L^T diag(d) L in place, through builder ``b``.
 
     Returns a matrix whose strictly lower entries on each ancestor chain are L's and whose
-    diagonal is d (the pivots).
+    diagonal is d (the pivots). Raises ZeroPivot for a pivot that is identically 0.
     """
     n = len(H)
     F = [[H[i][j] for j in range(n)] for i in range(n)]
     for k in reversed(range(n)):
-        inverse = b.let(1 / F[k][k]) if parents[k] >= 0 else None
+        inverse = _inverse(b, F[k][k], k) if parents[k] >= 0 else None
         i = parents[k]
         while i >= 0:
             a = b.let(F[k][i] * inverse)
@@ -102,7 +116,7 @@ def ltdl_solve(b, F: Sequence[Sequence], parents: Sequence[int], rhs: Sequence) 
         while j >= 0:
             x[j] = b.let(x[j] - F[i][j] * x[i])
             j = parents[j]
-    x = [b.let(x[i] / F[i][i]) for i in range(n)]
+    x = [b.let(x[i] * _inverse(b, F[i][i], i)) for i in range(n)]
     for i in range(n):
         j = parents[i]
         while j >= 0:
@@ -119,9 +133,12 @@ def ltdl_program(spec: RobotSpec, values: Mapping | None = None) -> Program:
     n = spec.n
     parents = elimination_parents([[D[i, j] != 0 for j in range(n)] for i in range(n)])
     b = Symbolic("f")
-    factors = ltdl(b, [[D[i, j] for j in range(n)] for i in range(n)], parents)
     tau = torque_symbols(spec)
-    qdd = ltdl_solve(b, factors, parents, [b.let(t - h) for t, h in zip(tau, bias)])
+    try:
+        factors = ltdl(b, [[D[i, j] for j in range(n)] for i in range(n)], parents)
+        qdd = ltdl_solve(b, factors, parents, [b.let(t - h) for t, h in zip(tau, bias)])
+    except ZeroPivot as zero:
+        raise RobotspecError(_zero_pivot_text(spec, pivot_link(spec, zero.position))) from None
     return Program(program.assignments + tuple(b.assignments),
                    {"fd": sympy.ImmutableMatrix(qdd), "pivots": sympy.ImmutableMatrix([factors[k][k] for k in range(n)]),
                     "M": D, "bias": bias})
@@ -204,7 +221,7 @@ def aba(b, frames: Sequence[JointFrame], gravity, qd, joint_torques) -> tuple[li
         j, s, p = f.index, axis[f.index], f.parent
         U[j] = [IA[j][r][s] for r in range(6)]
         pivots[j] = b.let(U[j][s] + f.motor)
-        inverse[j] = b.let(1 / pivots[j])
+        inverse[j] = _inverse(b, pivots[j], j)
         u[j] = b.let(torque[j] - pA[j][s] - f.damping * rate[j] - friction_force(b, f, rate[j]))
         if not p:
             continue
@@ -231,15 +248,30 @@ def aba(b, frames: Sequence[JointFrame], gravity, qd, joint_torques) -> tuple[li
     return [accelerations[f.index] for f in frames], [pivots[f.index] for f in frames]
 
 
+def _frame_link(spec: RobotSpec, frames: Sequence[JointFrame], index: int):
+    """The link of joint frame ``index``: a massless frame of an earlier moving factor belongs to the
+    link whose frame follows it."""
+    while index > len(spec.links):
+        index = next(f.index for f in frames if f.parent == index)
+    return spec.links[index - 1]
+
+
 def aba_refusal(spec: RobotSpec, frames: Sequence[JointFrame]) -> str | None:
     """Why ABA does not apply to ``spec`` (a located sentence), or None."""
     B = sympy.Matrix([list(f.rates) for f in frames])
     if B.shape[0] != spec.n:
-        extra = next((f for f in frames if f.index > len(spec.links)), None)
-        mimic = [link for link in spec.links if sum(1 for f in frames if f.index == link.index) == 0]
-        where = (f"link {extra.parent}" if extra is not None else f"link {mimic[0].index}" if mimic else "the spec")
-        return (f"{where}: {B.shape[0]} joints for {spec.n} coordinates; the articulated-body algorithm needs one "
-                "joint per coordinate (fd by LTDL of D applies)")
+        driven: dict[int, int] = {}
+        for f in frames:
+            link = _frame_link(spec, frames, f.index)
+            for k, rate in enumerate(f.rates):
+                if rate != 0 and k in driven and driven[k] != link.index:
+                    return (f"link {link.index} ({link.name}): its joint moves with {spec.coordinates[k].name} as "
+                            f"link {driven[k]}'s does ({B.shape[0]} joints for {spec.n} coordinates); the "
+                            "articulated-body algorithm needs one joint per coordinate (fd by LTDL of D applies)")
+                if rate != 0:
+                    driven.setdefault(k, link.index)
+        return (f"{B.shape[0]} joints for {spec.n} coordinates; the articulated-body algorithm needs one joint "
+                "per coordinate (fd by LTDL of D applies)")
     if B.det() == 0:
         return ("the joints' map from the coordinates (theta = B q) is singular; the articulated-body algorithm needs "
                 "one independent joint per coordinate (fd by LTDL of D applies)")
@@ -265,7 +297,10 @@ def aba_program(spec: RobotSpec, values: Mapping | None = None) -> Program:
     joint_torques = tau if identity else [b.let(sum(B_inverse[k, j] * tau[k] for k in range(spec.n)))
                                           for j in range(spec.n)]   # B^-T
     grouped = group_base_parameters(frames)
-    theta_dd, pivots = aba(b, grouped, gravity, velocity_symbols(spec), joint_torques)
+    try:
+        theta_dd, pivots = aba(b, grouped, gravity, velocity_symbols(spec), joint_torques)
+    except ZeroPivot as zero:
+        raise RobotspecError(_zero_pivot_text(spec, _frame_link(spec, frames, zero.position))) from None
     qdd = theta_dd if identity else [b.let(sum(B_inverse[k, j] * theta_dd[j] for j in range(spec.n)))
                                      for k in range(spec.n)]
     return Program(tuple(b.assignments), {"fd": sympy.ImmutableMatrix(qdd), "pivots": sympy.ImmutableMatrix(pivots)})
@@ -283,6 +318,12 @@ def potential_program(spec: RobotSpec, values: Mapping | None = None) -> Program
     gravity = gravity_potential(b, frames, base_gravity(spec, values))
     springs = spring_potential(spec, frames, values)
     return Program(tuple(b.assignments), {"V": sympy.ImmutableMatrix([[gravity + springs]])})
+
+
+def _zero_pivot_text(spec: RobotSpec, link) -> str:
+    return (f"link {link.index} ({link.name}): the inertia matrix D is singular for every q (no mass or inertia "
+            "moves with its joint); forward dynamics needs D positive definite: give the link (or those it carries) "
+            "a mass and inertia, or a motor inertia")
 
 
 def pivot_link(spec: RobotSpec, k: int):

@@ -229,11 +229,12 @@ def _semi_implicit(model, torque, q, qd, h, steps, record, progress):
         record.put(k, t, q, qd, a, tau, D, V, work_in, dissipated)
         if k == steps:
             break
-        lost = dissipation.forces(qd) if dissipation.present else 0.0
-        qd = qd + h * a
+        qd_new = qd + h * a
+        if dissipation.present:
+            dissipated += h * float(dissipation.forces(qd) @ qd_new)
+        qd = qd_new
         q = q + h * qd
         work_in += h * float(tau @ qd)
-        dissipated += h * float(np.dot(lost, qd))
         t = (k + 1) * h
         _tick(progress, k + 1, steps)
 
