@@ -218,8 +218,8 @@ BAD_INERTIA = """
 
 
 @pytest.mark.parametrize("tip, message", [
-    ("        mass: 0\n", "link 2 (tip): the inertia matrix D is singular for every q"),
-    ("        mass: 1\n        com: [-0.5, 0, 0]\n        inertia: {izz: -0.3}\n",
+    ("    mass: 0\n", "link 2 (tip): the inertia matrix D is singular for every q"),
+    ("    mass: 1\n    com: [-0.5, 0, 0]\n    inertia: {izz: -0.3}\n",
      "link 2 (tip): the inertia matrix D is not positive definite at --at (pivot -0.3 for q2)"),
 ])
 def test_a_bad_inertia_is_a_located_error_not_nan(write_spec, cli, tip, message):
