@@ -81,8 +81,12 @@ def expression_input(spec: RobotSpec, values: Mapping, text: str, native: bool =
         try:
             expressions.append(parse_expression(part, names))
         except ExpressionError as exc:
-            raise RobotspecError(f"--torque: column {column + 1} (expression {k + 1}, '{part.strip()}'): "
-                                 f"{exc}") from None
+            column += len(part) - len(part.lstrip()) + 1
+            raise RobotspecError(f"--torque: column {column} (expression {k + 1}, '{part.strip()}'): "
+                                 f"{str(exc).split('; declare it')[0]}; the names are t, "
+                                 f"{', '.join(spec.coordinate_names)}, "
+                                 f"{', '.join(rate_name(c) for c in spec.coordinate_names)} and the spec's "
+                                 "parameters") from None
     program = Program((), {"tau": sympy.ImmutableMatrix(expressions)})
     kernel = compile_scalar(program, ["tau"], (TIME, *spec.coordinates, *rates), values, native)
     return TorqueInput("expressions", "tau = (" + ", ".join(part.strip() for _, part in parts) + ")",

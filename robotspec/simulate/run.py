@@ -4,9 +4,13 @@ Integrators (h = dt):
 
 - ``rk4``: the classical Runge-Kutta method of order 4 on (q, qd) and on the two work
   integrals; its energy error is O(h^4) per unit time and grows with time (not symplectic).
-- ``semi-implicit``: symplectic (semi-implicit) Euler in velocity form, qd+ = qd + h qdd(q, qd),
-  q+ = q + h qd+ (the step of MuJoCo's default Euler); order 1, its energy error oscillates
-  with an O(h) amplitude instead of growing.
+- ``semi-implicit``: symplectic Euler, the variational integrator of the rectangle-rule discrete
+  Lagrangian L_d(q0, q1) = h L(q0, (q1 - q0)/h) (Marsden & West sec. 2.5): the velocity
+  implicit, D(q0) v = p0 + h (dL/dq + F)(q0, v), then q1 = q0 + h v and p1 = D(q0) v; solved by
+  the same iteration as the variational step (D(q0) is the Jacobian's leading term). Order 1;
+  symplectic, so its energy error oscillates with an O(h) amplitude instead of growing (the
+  explicit velocity form qd+ = qd + h qdd(q, qd), q+ = q + h qd+ is not symplectic for a
+  configuration-dependent D, and its energy drifts).
 - ``variational``: the midpoint variational integrator (Marsden & West, "Discrete mechanics
   and variational integrators", Acta Numerica 2001, sec. 2 and 3.2.2): the discrete
   Lagrangian L_d(q0, q1) = h L((q0 + q1)/2, (q1 - q0)/h) of L = 1/2 v^T D(q) v - V(q), in
@@ -221,22 +225,41 @@ def _rk4(model, torque, q, qd, h, steps, record, progress):
 
 
 def _semi_implicit(model, torque, q, qd, h, steps, record, progress):
+    lagrangian = model.lagrangian
+    n = model.n
+    slices = lagrangian.offsets()
+    dissipation = model.dissipation
     work_in = dissipated = 0.0
     t = 0.0
-    dissipation = model.dissipation
-    for k in range(steps + 1):
-        a, tau, D, V, _, _ = _forces(model, torque, k, t, q, qd)
+    a, tau, D, V, _, _ = _forces(model, torque, 0, t, q, qd)
+    p = D @ qd
+    for k in range(steps):
         record.put(k, t, q, qd, a, tau, D, V, work_in, dissipated)
-        if k == steps:
-            break
-        qd_new = qd + h * a
-        if dissipation.present:
-            dissipated += h * float(dissipation.forces(qd) @ qd_new)
-        qd = qd_new
-        q = q + h * qd
-        work_in += h * float(tau @ qd)
+        v = qd + h * a
+        for iteration in range(NEWTON_ITERATIONS):
+            out = lagrangian(np.concatenate([q, v]))
+            gradient = out[slices["dLdq"]]
+            forcing = np.asarray(torque.law(t, q, v), dtype=float)
+            lost = dissipation.forces(v) if dissipation.present else np.zeros(n)
+            step = np.linalg.solve(D, p + h * (gradient + forcing - lost)) - v
+            if not np.all(np.isfinite(step)):
+                raise RobotspecError(f"the semi-implicit step {_where(k, t)()} diverged; reduce --dt")
+            v = v + step
+            if np.max(np.abs(step)) <= NEWTON_TOLERANCE * max(1.0, float(np.max(np.abs(v)))):
+                break
+        else:
+            raise RobotspecError(f"the semi-implicit step {_where(k, t)()}: its iteration did not converge in "
+                                 f"{NEWTON_ITERATIONS} iterations; reduce --dt")
+        p = D @ v
+        work_in += h * float(forcing @ v)
+        dissipated += h * float(lost @ v)
+        q = q + h * v
         t = (k + 1) * h
+        _, D, _ = model.evaluate(q, np.zeros(n), np.zeros(n), _where(k + 1, t))
+        qd = np.linalg.solve(D, p)
+        a, tau, D, V, _, _ = _forces(model, torque, k + 1, t, q, qd)
         _tick(progress, k + 1, steps)
+    record.put(steps, t, q, qd, a, tau, D, V, work_in, dissipated)
 
 
 def _variational(model, torque, q, qd, h, steps, record, progress):
