@@ -35,7 +35,9 @@ import sympy
 from robotspec import __version__
 from robotspec.spec.errors import RobotspecError
 from robotspec.kinematics.forward import forward_kinematics, geometric_jacobian, parallel_to_previous
-from robotspec.dynamics.newton_euler import acceleration_symbols, dynamics_program, plain_program, velocity_symbols
+from robotspec.dynamics.forward import aba_program, aba_refusal, ltdl_program, torque_symbols
+from robotspec.dynamics.newton_euler import (acceleration_symbols, dynamics_program, joint_frames, plain_program,
+                                             velocity_symbols)
 from robotspec.compile.escape import c_comment, c_identifier, c_include_name, checked_c_identifier, python_text
 from robotspec.compile.opcount import OpCount, count_expr
 from robotspec.spec.loader import RobotSpec
@@ -44,9 +46,10 @@ from robotspec.compile.straightline import ExpressionPrinter, Program, coriolis_
 LANGUAGES = ("numpy", "c", "python")
 WHAT = ("fk", "jacobian", "M", "C", "g", "tau")
 REGRESSORS = ("Y", "Yb")  # on request only, not in 'all'
+FORWARD = ("fd",)  # on request only, not in 'all'
 PARAMETER_MODES = ("baked", "argument")
 ARGUMENTS = {"fk": ("q",), "jacobian": ("q",), "M": ("q",), "C": ("q", "qd"), "g": ("q",),
-             "tau": ("q", "qd", "qdd"), "Y": ("q", "qd", "qdd"), "Yb": ("q", "qd", "qdd")}
+             "tau": ("q", "qd", "qdd"), "Y": ("q", "qd", "qdd"), "Yb": ("q", "qd", "qdd"), "fd": ("q", "qd", "tau")}
 DESCRIPTIONS = {
     "fk": "end-effector pose H_0^n (4 x 4 homogeneous transform, tool included; position in m)",
     "jacobian": "geometric Jacobian [J_v; J_omega] (6 x n, world frame; v in m/s, omega in rad/s per unit qd)",
@@ -56,6 +59,9 @@ DESCRIPTIONS = {
     "Y": "dynamic regressor Y(q, qd, qdd) (n x p), tau = Y beta without springs (robotspec regressor)",
     "Yb": "base regressor Yb(q, qd, qdd) (n x b), tau = Yb beta_b without springs (robotspec regressor)",
     "tau": "inverse dynamics tau = M(q) qdd + C(q, qd) qd + g(q) + damping, friction and spring forces (n)",
+    "fd": "forward dynamics qdd = M(q)^-1 (tau - C(q, qd) qd - g(q) - damping, friction and spring forces) (n), "
+          "by LTDL of M or the articulated-body algorithm, whichever has fewer operations (M's pivots are not "
+          "checked: a singular M gives inf or NaN)",
 }
 
 
@@ -88,6 +94,7 @@ class CodeModel:
     program: Program
     functions: tuple[Function, ...]
     columns: Mapping[str, tuple[str, ...]] = field(default_factory=dict)  # Y, Yb: the parameters of their columns
+    routes: Mapping[str, Mapping[str, int | None]] = field(default_factory=dict)  # fd: {route: operations}, kept first
 
     def function(self, name: str) -> Function:
         return next(f for f in self.functions if f.name == name)
@@ -110,11 +117,14 @@ class CodeModel:
         return per_configuration, block
 
     def stats(self) -> dict:
-        """{name: {mul, add, func, total, parameter_block: {...}}} for every function."""
+        """{name: {mul, add, func, total, parameter_block: {...}}} for every function; fd also has
+        ``routes``: {route: operations per configuration (None where it does not apply)}, the kept route first."""
         result = {}
         for f in self.functions:
             per_configuration, block = self.counts(f.name)
             result[f.name] = {**per_configuration.as_dict(), "parameter_block": block.as_dict()}
+            if f.name in self.routes:
+                result[f.name]["routes"] = dict(self.routes[f.name])
         return result
 
 
@@ -146,11 +156,11 @@ def _varying(assignments, inputs) -> set:
 
 
 def parse_what(text: str) -> tuple[str, ...]:
-    """``fk,jacobian,M,C,g,tau,Y,Yb`` or ``all`` (WHAT, without the regressors) into names in that order."""
+    """``fk,jacobian,M,C,g,tau,Y,Yb,fd`` or ``all`` (WHAT, without the regressors and fd) into names in that order."""
     wanted = [part.strip() for part in text.split(",") if part.strip()]
     if not wanted:
-        raise RobotspecError(f"--what is empty; expected a list of {', '.join(WHAT + REGRESSORS)} or 'all'")
-    known = WHAT + REGRESSORS
+        raise RobotspecError(f"--what is empty; expected a list of {', '.join(WHAT + REGRESSORS + FORWARD)} or 'all'")
+    known = WHAT + REGRESSORS + FORWARD
     unknown = [w for w in wanted if w not in known and w != "all"]
     if unknown:
         raise RobotspecError(f"--what: unknown output {', '.join(repr(u) for u in unknown)}; expected "
@@ -204,6 +214,12 @@ def code_model(spec: RobotSpec, what: Sequence[str] = WHAT, parameters: str = "b
     if "Y" in what or "Yb" in what:
         program, columns = _regressor_program(spec, values, what)
         programs.append(program)
+    routes = {}
+    inputs = {"q": spec.coordinates, "qd": velocity_symbols(spec), "qdd": acceleration_symbols(spec),
+              "tau": torque_symbols(spec)}
+    if "fd" in what:
+        program, routes["fd"] = _forward_program(spec, values, {s for group in inputs.values() for s in group})
+        programs.append(program)
     if matrices:
         for name in matrices:
             _check_function_name(name)
@@ -212,14 +228,32 @@ def code_model(spec: RobotSpec, what: Sequence[str] = WHAT, parameters: str = "b
         programs.append(program_from_matrices(extra, "e"))
     merged = Program(tuple(a for p in programs for a in p.assignments),
                      {name: m for p in programs for name, m in p.outputs.items()})
-    inputs = {"q": spec.coordinates, "qd": velocity_symbols(spec), "qdd": acceleration_symbols(spec)}
     program = optimize(merged, {s for group in inputs.values() for s in group})
-    order = [name for name in (*WHAT, *REGRESSORS, *(matrices or {})) if name in program.outputs]
+    order = [name for name in (*WHAT, *REGRESSORS, *FORWARD, *(matrices or {})) if name in program.outputs]
     functions = tuple(Function(name, _arguments(name, program, inputs), program.outputs[name],
                                name == "M") for name in order)
     units = tuple(_unit(spec, c) for c in spec.coordinates)
     return CodeModel(spec.name, spec.path, spec.convention, spec.coordinate_names, units, inputs, symbols,
-                     defaults, program, functions, MappingProxyType(columns))
+                     defaults, program, functions, MappingProxyType(columns), MappingProxyType(routes))
+
+
+def _forward_program(spec: RobotSpec, values: Mapping, inputs: set) -> tuple[Program, dict]:
+    """fd by LTDL of M and by ABA (robotspec.dynamics.forward), the one with fewer operations per
+    configuration once optimized; and {route: operations} (None where ABA does not apply), kept first."""
+    candidates = {"ltdl": ltdl_program(spec, values or None)}
+    if aba_refusal(spec, joint_frames(spec, values or None)) is None:
+        candidates["aba"] = aba_program(spec, values or None)
+    costs = {}
+    for route, program in candidates.items():
+        alone = optimize(Program(program.assignments, {"fd": program.outputs["fd"]}), inputs)
+        varying = _varying(alone.assignments, inputs)
+        costs[route] = sum((count_expr(e) for s, e in alone.assignments if s in varying), OpCount()).total + \
+            sum((count_expr(e) for e in alone.outputs["fd"]), OpCount()).total
+    kept = min(costs, key=costs.get)
+    order = {kept: costs[kept], **{r: c for r, c in costs.items() if r != kept}}
+    order.setdefault("aba", None)
+    program = candidates[kept]
+    return Program(program.assignments, {"fd": program.outputs["fd"]}), order
 
 
 def _held_end_effector(spec: RobotSpec, fk, values) -> tuple[tuple, sympy.Matrix]:
@@ -301,7 +335,7 @@ def _arguments(name: str, program: Program, inputs) -> tuple[str, ...]:
         return ARGUMENTS[name]
     used = set().union(*(e.free_symbols for _, e in program.live([name])),
                        *(e.free_symbols for e in program.outputs[name]))
-    return tuple(arg for arg in ("q", "qd", "qdd") if arg == "q" or used & set(inputs[arg]))
+    return tuple(arg for arg in ("q", "qd", "qdd", "tau") if arg == "q" or used & set(inputs[arg]))
 
 
 def _unit(spec: RobotSpec, coordinate) -> str:
@@ -328,11 +362,12 @@ def _signature_doc(model: CodeModel, function: Function, escape) -> list[str]:
     """The function's documentation lines; every user string passed through ``escape`` (codegen.escape)."""
     n = len(model.coordinates)
     dims = {"q": "", "qd": "/s", "qdd": "/s^2"}
+    forces = {"rad": "N m", "m": "N", "rad or m": "N m|N"}
     lines = [DESCRIPTIONS.get(function.name, f"{function.name} ({function.shape[0]} x {function.shape[1]})") + "."]
     if function.name in model.columns:
         lines.append(f"columns ({len(model.columns[function.name])}): {', '.join(model.columns[function.name])}")
     for arg in function.arguments:
-        units = ", ".join(f"{escape(c)} [{u.replace(' or ', '|')}{dims[arg]}]"
+        units = ", ".join(f"{escape(c)} [{forces[u] if arg == 'tau' else u.replace(' or ', '|') + dims[arg]}]"
                           for c, u in zip(model.coordinates, model.units))
         lines.append(f"{arg} ({n}): {units}")
     if model.parameters:
@@ -392,7 +427,7 @@ def _python_like(model: CodeModel, lang: str) -> str:
 
 def _names(model: CodeModel, function: Function, lang: str) -> dict:
     names = {}
-    for arg in ("q", "qd", "qdd"):
+    for arg in model.inputs:
         for i, s in enumerate(model.inputs[arg]):
             names[s] = f"{arg}[{i}]" if lang == "c" else f"{arg}_{i}"
     for i, s in enumerate(model.parameters):
@@ -554,4 +589,10 @@ def stats_text(model: CodeModel, fmt: str) -> str:
         return json.dumps(model.stats(), indent=2) + "\n"
     lines = [f"{model.robot} ({'parameters as an argument' if model.parameters else 'parameters baked'})",
              *_counts_table(model, "")]
+    for name, routes in model.routes.items():
+        kept = next(iter(routes))
+        words = {"ltdl": "LTDL of M", "aba": "articulated-body algorithm"}
+        counted = ", ".join(f"{words[r]} {c if c is not None else 'does not apply'}" for r, c in routes.items())
+        lines.append(f"{name} routes (operations per configuration before sharing with other functions): {counted}; "
+                     f"kept: {words[kept]}")
     return "\n".join(lines) + "\n"
