@@ -125,10 +125,11 @@ def ltdl_solve(b, F: Sequence[Sequence], parents: Sequence[int], rhs: Sequence) 
     return x
 
 
-def ltdl_program(spec: RobotSpec, values: Mapping | None = None) -> Program:
+def ltdl_program(spec: RobotSpec, values: Mapping | None = None, also: Sequence[str] = ()) -> Program:
     """Outputs ``fd`` (qdd), ``pivots`` (d), ``M`` (D) and ``bias`` of q, velocity_symbols,
-    torque_symbols: D and the bias from the customized recursions, then LTDL."""
-    program = dynamics_program(spec, values, ("M", "bias"))
+    torque_symbols: D and the bias from the customized recursions, then LTDL. ``also`` names
+    further outputs of the same recursions (``"g"``), derived in the same pass."""
+    program = dynamics_program(spec, values, ("M", "bias", *also))
     D, bias = program.outputs["M"], program.outputs["bias"]
     n = spec.n
     parents = elimination_parents([[D[i, j] != 0 for j in range(n)] for i in range(n)])
@@ -140,8 +141,8 @@ def ltdl_program(spec: RobotSpec, values: Mapping | None = None) -> Program:
     except ZeroPivot as zero:
         raise RobotspecError(_zero_pivot_text(spec, pivot_link(spec, zero.position))) from None
     return Program(program.assignments + tuple(b.assignments),
-                   {"fd": sympy.ImmutableMatrix(qdd), "pivots": sympy.ImmutableMatrix([factors[k][k] for k in range(n)]),
-                    "M": D, "bias": bias})
+                   {**program.outputs, "fd": sympy.ImmutableMatrix(qdd),
+                    "pivots": sympy.ImmutableMatrix([factors[k][k] for k in range(n)])})
 
 
 # ----------------------------------------------------------------------------

@@ -66,7 +66,7 @@ class SimulationModel:
         n = spec.n
         self.n = n
         qd, tau = velocity_symbols(spec), torque_symbols(spec)
-        program = ltdl_program(spec, values)
+        program = ltdl_program(spec, values, also=("g",))
         potential = potential_program(spec, values)
         merged = Program(program.assignments + potential.assignments, {**program.outputs, **potential.outputs})
         self.state = compile_scalar(merged, ["fd", "pivots", "M", "V"], (*spec.coordinates, *qd, *tau), values,
@@ -75,8 +75,7 @@ class SimulationModel:
         self._fd, self._pivots, self._M = slices["fd"], slices["pivots"], slices["M"]
         self._V, self._size = slices["V"].start, slices["V"].stop
         self._pivot_floor = 0.0  # set from D at the start (set_scale); a pivot at or below it is D singular
-        gravity = dynamics_program(spec, values, ("g",))
-        self.gravity_kernel = compile_scalar(gravity, ["g"], spec.coordinates, values, native)
+        self.gravity_kernel = compile_scalar(program, ["g"], spec.coordinates, values, native)
         frames = joint_frames(spec, values)
         self.dissipation = Dissipation(
             np.array([[_float(r) for r in f.rates] for f in frames], dtype=float).reshape(len(frames), n),
