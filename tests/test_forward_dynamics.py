@@ -29,7 +29,7 @@ from robotspec import load_spec  # noqa: E402
 from robotspec.compile.numeric import compile_program  # noqa: E402
 from robotspec.dynamics.forward import (aba_program, aba_refusal, elimination_parents, ltdl_program,  # noqa: E402
                                         torque_symbols)
-from robotspec.dynamics.newton_euler import joint_frames, velocity_symbols  # noqa: E402
+from robotspec.dynamics.joint_frames import joint_frames, velocity_symbols  # noqa: E402
 from robotspec.spec.errors import RobotspecError  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))

@@ -33,10 +33,10 @@ import numpy as np
 import sympy
 
 from robotspec.compile.straightline import Program
-from robotspec.dynamics.newton_euler import (JointFrame, JointRotation, Symbolic, add, base_gravity, cross,
-                                             dynamics_program, friction_force, gravity_potential,
-                                             group_base_parameters, joint_frames, parents_first,
-                                             spring_forces, spring_potential, velocity_symbols)
+from robotspec.dynamics.joint_frames import JointFrame, base_gravity, joint_frames, parents_first, velocity_symbols
+from robotspec.dynamics.newton_euler import (JointRotation, Symbolic, add, cross, friction_force, gravity_potential,
+                                             group_base_parameters, spring_forces, spring_potential)
+from robotspec.dynamics.programs import dynamics_program
 from robotspec.spec.errors import RobotspecError
 from robotspec.spec.loader import RobotSpec
 

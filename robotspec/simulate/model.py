@@ -23,7 +23,8 @@ import sympy
 from robotspec.compile.native import ScalarKernel, compile_scalar
 from robotspec.compile.straightline import Program, with_partials
 from robotspec.dynamics.forward import PIVOT_TOLERANCE, check_pivots, ltdl_program, potential_program, torque_symbols
-from robotspec.dynamics.newton_euler import dynamics_program, joint_frames, velocity_symbols
+from robotspec.dynamics.joint_frames import joint_frames, velocity_symbols
+from robotspec.dynamics.programs import dynamics_program
 from robotspec.spec.errors import RobotspecError
 from robotspec.spec.loader import Friction, RobotSpec
 
