@@ -800,14 +800,8 @@ def regressor(spec: SpecArgument, at: AtOption = None,
     _check_format(fmt)
     robot = _load(spec)
     at_values = parse_vector(robot, at) if at is not None else None
-    if at_values is None and (qd is not None or qdd is not None or tau is not None):
-        raise RobotspecError("--qd, --qdd and --tau need --at (the configuration they belong to)")
-    if tau is not None:
-        if qdd is not None:
-            raise RobotspecError("--tau and --qdd are two questions: --qdd gives tau (inverse dynamics), --tau gives "
-                                 "qdd (forward dynamics); pass one")
-        _forward_dynamics(robot, overrides, at_values, qd, tau, fmt, output, exact, check)
-        return
+    if at_values is None and (qd is not None or qdd is not None):
+        raise RobotspecError("--qd and --qdd need --at (the configuration they belong to)")
     overrides, result = _regression(robot, set_, numeric, rigid, seed)
     view = View(overrides=overrides)
     if at_values is not None:
