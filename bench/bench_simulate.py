@@ -36,6 +36,7 @@ sys.path.insert(0, str(ROOT / "bench"))
 
 from robotspec import load_spec  # noqa: E402
 from robotspec.codegen.generate import c_prefix, code_model, render  # noqa: E402
+from bench_codegen import best, pinocchio_model as build_pinocchio  # noqa: E402
 
 STARTS = {"puma560": [0, 0.5, -0.5, 0, 0.3, 0], "panda": [0.3, math.pi + 0.3, 0.3, 0.3, 0.3, 0.3, 0.3]}
 
@@ -65,20 +66,10 @@ int main(int argc, char **argv) {
 """
 
 
-def best(function, repeat: int = 5) -> float:
-    times = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        function()
-        times.append(time.perf_counter() - start)
-    return min(times)
-
-
 def pinocchio_model(spec):
     """Pinocchio's model of a spec's chain (the joint frames), as bench_codegen builds it."""
     import pinocchio as pin
-    from bench_codegen import pinocchio_model as build
-    return pin, build(pin, spec)
+    return pin, build_pinocchio(pin, spec)
 
 
 def compiled_loop(model, count: int, repeat: int) -> float | None:
@@ -127,7 +118,7 @@ def per_call(count: int) -> None:
 
         def aba():
             return [pin.aba(pmodel, data, a, b, c).copy() for a, b, c in zip(q, v, tau)]
-        pinocchio = best(aba) / count * 1e6
+        pinocchio = best(aba, 5) / count * 1e6
         with tempfile.TemporaryDirectory() as directory:
             function = ctypes_function(model, Path(directory))
             pointer = ctypes.POINTER(ctypes.c_double)
@@ -138,11 +129,11 @@ def per_call(count: int) -> None:
             def c_calls():
                 for a, b, c in rows:
                     function(a, b, c, target)
-            via_ctypes = best(c_calls) / count * 1e6
+            via_ctypes = best(c_calls, 5) / count * 1e6
         module = types.ModuleType("generated")
         exec(compile(render(model, "numpy")["source"], "generated", "exec"), module.__dict__)
         batch = rng.uniform(-1.5, 1.5, (10000, 3 * n))
-        numpy_time = best(lambda: module.fd(batch[:, :n], batch[:, n:2 * n], batch[:, 2 * n:])) / 10000 * 1e6
+        numpy_time = best(lambda: module.fd(batch[:, :n], batch[:, n:2 * n], batch[:, 2 * n:]), 5) / 10000 * 1e6
         diff = float(np.max(np.abs(module.fd(q, v, tau) - np.array(aba()))))
         loop_text = f"{loop * 1e6:.3f}" if loop is not None else "- (no cc)"
         print(f"| {name} | {ops} | {loop_text} | {via_ctypes:.3f} | {pinocchio:.3f} | {numpy_time:.3f} | {diff:.1e} |")

@@ -7,7 +7,7 @@ kernels (robotspec.compile.numeric) spend a microsecond per line on a row of one
 (``cc -O2``, or ``$CC``) into a shared library loaded through ctypes, and falls back to
 the same lines as plain Python (``math``) when there is no compiler. Either way the
 source holds no user text: inputs are ``_x0, _x1, ...`` and intermediates ``x0, x1, ...``
-(the renaming of compile_program), so only numbers, those names and math functions are
+(robotspec.compile.numeric.program_lines), so only numbers, those names and math functions are
 compiled.
 
 Compiled libraries are kept under ``$XDG_CACHE_HOME/robotspec/kernels`` (default
@@ -29,8 +29,8 @@ from dataclasses import dataclass, field
 import numpy as np
 import sympy
 
+from robotspec.compile.numeric import program_lines
 from robotspec.compile.straightline import ExpressionPrinter, Program
-from robotspec.spec.errors import RobotspecError
 
 COMPILE_TIMEOUT = 120
 """Seconds the C compiler may take before the Python lines are used instead."""
@@ -62,27 +62,6 @@ class ScalarKernel:
         return out
 
 
-def _lines(program: Program, names: Sequence[str], inputs: Sequence[sympy.Symbol], values: Mapping | None):
-    placeholders = {symbol: sympy.Symbol(f"_x{i}") for i, symbol in enumerate(inputs)}
-    substitution = {**dict(values or {}), **placeholders}
-    live = program.live(names)
-    renamed = {symbol: sympy.Symbol(f"x{k}") for k, (symbol, _) in enumerate(live)}
-    substitution.update(renamed)
-    lines = [(renamed[symbol], expr.xreplace(substitution)) for symbol, expr in live]
-    shapes, entries = {}, []
-    for name in names:
-        matrix = program.outputs[name]
-        shapes[name] = matrix.shape
-        entries.extend(sympy.sympify(entry).xreplace(substitution) for entry in matrix)
-    known = set(placeholders.values()) | set(renamed.values())
-    unknown = set().union(*(e.free_symbols for _, e in lines), *(e.free_symbols for e in entries)) - known
-    if unknown:
-        left = sorted(symbol.name for symbol in unknown)
-        raise RobotspecError(f"no numeric value for {', '.join(left)}; give "
-                             f"{'it' if len(left) == 1 else 'each'} a value (--set NAME=VALUE)")
-    return lines, entries, shapes, known
-
-
 def compile_scalar(program: Program, names: Sequence[str], inputs: Sequence[sympy.Symbol],
                    values: Mapping | None = None, native: bool = True) -> ScalarKernel:
     """A :class:`ScalarKernel` of the outputs ``names`` of ``program`` (``values`` substituted first).
@@ -90,7 +69,7 @@ def compile_scalar(program: Program, names: Sequence[str], inputs: Sequence[symp
     ``native=False`` (or no C compiler) gives the Python lines.
     """
     inputs = tuple(inputs)
-    lines, entries, shapes, known = _lines(program, names, inputs, values)
+    lines, entries, shapes, known = program_lines(program, names, inputs, values)
     operations = Program(tuple(lines), {"out": sympy.ImmutableMatrix(len(entries), 1, entries)}).count().total
     function = _native(lines, entries, known, len(inputs)) if native else None
     compiled = function is not None

@@ -126,14 +126,12 @@ def _source(entries: list[sympy.Expr], inputs: int) -> tuple[str, int]:
     return "\n".join(lines) + "\n", program.count().total
 
 
-def compile_program(program: Program, names: Sequence[str], inputs: Sequence[sympy.Symbol],
-                    values: Mapping[sympy.Symbol, sympy.Expr] | None = None) -> Kernel:
-    """A :class:`Kernel` of the outputs ``names`` of a straight-line ``program``, printed line by line.
-
-    The program is already shared (robotspec.dynamics' customized recursions), so
-    its live assignments are printed as they are, without another CSE pass.
-    ``values`` is substituted first; a symbol left that is not an input is an error.
-    """
+def program_lines(program: Program, names: Sequence[str], inputs: Sequence[sympy.Symbol],
+                  values: Mapping[sympy.Symbol, sympy.Expr] | None = None):
+    """(lines, entries, shapes, known) of the outputs ``names``: the live assignments and the output entries
+    with ``values`` substituted, inputs renamed ``_x0, _x1, ...`` and intermediates ``x0, x1, ...`` (no user
+    text reaches a printed kernel); ``known`` is the set of those names. A symbol left that is neither
+    is an error naming it."""
     inputs = tuple(inputs)
     placeholders = {symbol: sympy.Symbol(f"_x{i}") for i, symbol in enumerate(inputs)}
     substitution = {**dict(values or {}), **placeholders}
@@ -145,13 +143,26 @@ def compile_program(program: Program, names: Sequence[str], inputs: Sequence[sym
     for name in names:
         matrix = program.outputs[name]
         shapes[name] = matrix.shape
-        entries.extend(entry.xreplace(substitution) for entry in matrix)
+        entries.extend(sympy.sympify(entry).xreplace(substitution) for entry in matrix)
     known = set(placeholders.values()) | set(renamed.values())
     unknown = set().union(*(e.free_symbols for _, e in lines), *(e.free_symbols for e in entries)) - known
     if unknown:
         names_left = sorted(symbol.name for symbol in unknown)
         raise RobotspecError(f"no numeric value for {', '.join(names_left)}; give "
                              f"{'it' if len(names_left) == 1 else 'each'} a value (--set NAME=VALUE)")
+    return lines, entries, shapes, known
+
+
+def compile_program(program: Program, names: Sequence[str], inputs: Sequence[sympy.Symbol],
+                    values: Mapping[sympy.Symbol, sympy.Expr] | None = None) -> Kernel:
+    """A :class:`Kernel` of the outputs ``names`` of a straight-line ``program``, printed line by line.
+
+    The program is already shared (robotspec.dynamics' customized recursions), so
+    its live assignments are printed as they are, without another CSE pass.
+    ``values`` is substituted first; a symbol left that is not an input is an error.
+    """
+    inputs = tuple(inputs)
+    lines, entries, shapes, known = program_lines(program, names, inputs, values)
     printer = ExpressionPrinter("numpy", {s: s.name for s in known})
     source = ["def kernel(q):"]
     source += [f"    _x{i} = q[:, {i}]" for i in range(len(inputs))]

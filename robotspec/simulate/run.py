@@ -224,79 +224,74 @@ def _rk4(model, torque, q, qd, h, steps, record, progress):
     record.put(steps, t, q, qd, a1, tau, D, V, work_in, dissipated)
 
 
-def _semi_implicit(model, torque, q, qd, h, steps, record, progress):
-    lagrangian = model.lagrangian
+def _symplectic(model, torque, q, qd, h, steps, record, progress, advance):
+    """The position-momentum loop of both symplectic methods: ``advance(k, t, q, qd, a, D, p)`` gives
+    (q1, p1, work in, work dissipated) of one step; qd1 = D(q1)^-1 p1 (solved, not inverted)."""
     n = model.n
-    slices = lagrangian.offsets()
-    dissipation = model.dissipation
     work_in = dissipated = 0.0
     t = 0.0
     a, tau, D, V, _, _ = _forces(model, torque, 0, t, q, qd)
     p = D @ qd
     for k in range(steps):
         record.put(k, t, q, qd, a, tau, D, V, work_in, dissipated)
-        v = qd + h * a
-        for iteration in range(NEWTON_ITERATIONS):
-            out = lagrangian(np.concatenate([q, v]))
-            gradient = out[slices["dLdq"]]
-            forcing = np.asarray(torque.law(t, q, v), dtype=float)
-            lost = dissipation.forces(v) if dissipation.present else np.zeros(n)
-            step = np.linalg.solve(D, p + h * (gradient + forcing - lost)) - v
-            if not np.all(np.isfinite(step)):
-                raise RobotspecError(f"the semi-implicit step {_where(k, t)()} diverged; reduce --dt")
-            v = v + step
-            if np.max(np.abs(step)) <= NEWTON_TOLERANCE * max(1.0, float(np.max(np.abs(v)))):
-                break
-        else:
-            raise RobotspecError(f"the semi-implicit step {_where(k, t)()}: its iteration did not converge in "
-                                 f"{NEWTON_ITERATIONS} iterations; reduce --dt")
-        p = D @ v
-        work_in += h * float(forcing @ v)
-        dissipated += h * float(lost @ v)
-        q = q + h * v
+        q, p, supplied, lost = advance(k, t, q, qd, a, D, p)
+        work_in += supplied
+        dissipated += lost
         t = (k + 1) * h
         _, D, _ = model.evaluate(q, np.zeros(n), np.zeros(n), _where(k + 1, t))
         qd = np.linalg.solve(D, p)
         a, tau, D, V, _, _ = _forces(model, torque, k + 1, t, q, qd)
         _tick(progress, k + 1, steps)
     record.put(steps, t, q, qd, a, tau, D, V, work_in, dissipated)
+
+
+def _iterate(correction, x, name: str, where):
+    """x + dx until |dx| <= NEWTON_TOLERANCE max(1, |x|): ``correction(x)`` gives (dx, what it evaluated at x)."""
+    for _ in range(NEWTON_ITERATIONS):
+        dx, evaluated = correction(x)
+        if not np.all(np.isfinite(dx)):
+            raise RobotspecError(f"the {name} step {where()} diverged; reduce --dt")
+        if np.max(np.abs(dx)) <= NEWTON_TOLERANCE * max(1.0, float(np.max(np.abs(x)))):
+            return x, evaluated
+        x = x + dx
+    raise RobotspecError(f"the {name} step {where()}: its Newton iteration did not converge in {NEWTON_ITERATIONS} "
+                         "iterations; reduce --dt")
+
+
+def _nonconservative(model, torque, t, q, v):
+    """F = tau - damping - friction at (t, q, v): the inputs' and the dissipative parts."""
+    forcing = np.asarray(torque.law(t, q, v), dtype=float)
+    dissipation = model.dissipation
+    return forcing, dissipation.forces(v) if dissipation.present else np.zeros(model.n)
+
+
+def _semi_implicit(model, torque, q, qd, h, steps, record, progress):
+    lagrangian = model.lagrangian
+    slices = lagrangian.offsets()
+
+    def advance(k, t, q, qd, a, D, p):
+        def correction(v):
+            gradient = lagrangian(np.concatenate([q, v]))[slices["dLdq"]]
+            forcing, lost = _nonconservative(model, torque, t, q, v)
+            return np.linalg.solve(D, p + h * (gradient + forcing - lost)) - v, (forcing, lost)
+        v, (forcing, lost) = _iterate(correction, qd + h * a, "semi-implicit", _where(k, t))
+        return q + h * v, D @ v, h * float(forcing @ v), h * float(lost @ v)
+    _symplectic(model, torque, q, qd, h, steps, record, progress, advance)
 
 
 def _variational(model, torque, q, qd, h, steps, record, progress):
     lagrangian = model.lagrangian
     n = model.n
     slices = lagrangian.offsets()
-    dissipation = model.dissipation
-    work_in = dissipated = 0.0
-    t = 0.0
-    a, tau, D, V, _, _ = _forces(model, torque, 0, t, q, qd)
-    p = D @ qd
-    for k in range(steps):
-        record.put(k, t, q, qd, a, tau, D, V, work_in, dissipated)
-        q1 = q + h * qd + 0.5 * h * h * a
-        for iteration in range(NEWTON_ITERATIONS):
+
+    def advance(k, t, q, qd, a, D, p):
+        def correction(q1):
             mid, v = 0.5 * (q + q1), (q1 - q) / h
             out = lagrangian(np.concatenate([mid, v]))
-            gradient, Dm = out[slices["dLdq"]], out[slices["M"]].reshape(n, n)
-            forcing = np.asarray(torque.law(t + 0.5 * h, mid, v), dtype=float)
-            lost = dissipation.forces(v) if dissipation.present else np.zeros(n)
-            impulse = 0.5 * h * (gradient + forcing - lost)
-            step = h * np.linalg.solve(Dm, p + impulse - Dm @ v)
-            if not np.all(np.isfinite(step)):
-                raise RobotspecError(f"the variational step {_where(k, t)()} diverged; reduce --dt")
-            if np.max(np.abs(step)) <= NEWTON_TOLERANCE * max(1.0, float(np.max(np.abs(q1)))):
-                break
-            q1 = q1 + step
-        else:
-            raise RobotspecError(f"the variational step {_where(k, t)()}: Newton's iteration did not converge in "
-                                 f"{NEWTON_ITERATIONS} iterations; reduce --dt")
-        p = Dm @ v + impulse
-        work_in += float(forcing @ (q1 - q))
-        dissipated += float(lost @ (q1 - q))
-        q = q1
-        t = (k + 1) * h
-        _, D, _ = model.evaluate(q, np.zeros(n), np.zeros(n), _where(k + 1, t))
-        qd = np.linalg.solve(D, p)
-        a, tau, D, V, _, _ = _forces(model, torque, k + 1, t, q, qd)
-        _tick(progress, k + 1, steps)
-    record.put(steps, t, q, qd, a, tau, D, V, work_in, dissipated)
+            Dm = out[slices["M"]].reshape(n, n)
+            forcing, lost = _nonconservative(model, torque, t + 0.5 * h, mid, v)
+            impulse = 0.5 * h * (out[slices["dLdq"]] + forcing - lost)
+            return h * np.linalg.solve(Dm, p + impulse - Dm @ v), (Dm @ v + impulse, forcing, lost)
+        q1, (p1, forcing, lost) = _iterate(correction, q + h * qd + 0.5 * h * h * a, "variational", _where(k, t))
+        return q1, p1, float(forcing @ (q1 - q)), float(lost @ (q1 - q))
+    _symplectic(model, torque, q, qd, h, steps, record, progress, advance)
