@@ -263,3 +263,39 @@ def test_dynamics_tau_answers_qdd_as_pinocchio(cli):
     document = json.loads(result.stdout)
     got = [document["qdd"][name] for name in document["coordinates"]]
     close(got, pinocchio_qdd(robot, pinocchio, q, qd, tau), "dynamics --tau", 1e-9)
+
+
+# ----------------------------------------------------------------------------
+# every robot class: against the Euler-Lagrange route
+
+
+CLASSES = ["coupled", "general-arm", "general-tree", "moving-origin", "skew-3r", "elbow-arm"]
+
+
+@pytest.mark.parametrize("name", CLASSES)
+def test_forward_dynamics_of_every_robot_class_equals_euler_lagrange(name):
+    """Coupled coordinates, general joints, a tree, moving origins: qdd = D^-1 (tau - tau(q, qd, 0)) with D and
+    tau of robotspec.dynamics.lagrange (the symbolic Euler-Lagrange route, not the recursions)."""
+    import zlib
+
+    import sympy
+    from robotspec.dynamics.checks import numeric as lagrange_numeric
+    from robotspec.dynamics.lagrange import equations_of_motion
+    path = os.path.join(ROOT, "tests", "data", f"{name}.yaml")
+    spec = load_spec(path)
+    if not any(link.has_inertia for link in spec.links):   # kinematics only: refused, its first link named
+        with pytest.raises(RobotspecError, match=r"^link 1 \(.*\): the inertia matrix D is singular"):
+            fd_kernels(path)
+        return
+    rng = np.random.default_rng(zlib.crc32(spec.name.encode()))
+    overrides = tuple(sorted((p.name, float(rng.uniform(0.3, 1.2))) for p in spec.parameters if p.value is None))
+    spec, kernels = fd_kernels(path, overrides)
+    values = spec.parameter_values({k: sympy.Float(v) for k, v in overrides})
+    lagrange = lagrange_numeric(equations_of_motion(spec, values))
+    n = spec.n
+    for row in states(n, count=2, seed=9):
+        q, qd, tau = row[:n], row[n:2 * n], row[2 * n:]
+        D, _, _, _, bias = lagrange(q, qd, np.zeros(n))
+        expected = np.linalg.solve(D, tau - bias)
+        for route, kernel in kernels.items():
+            close(kernel(row)["fd"][0, :, 0], expected, f"{name} qdd by {route}", 1e-9)
