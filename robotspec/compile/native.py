@@ -11,14 +11,17 @@ source holds no user text: inputs are ``_x0, _x1, ...`` and intermediates ``x0, 
 compiled.
 
 Compiled libraries are kept under ``$XDG_CACHE_HOME/robotspec/kernels`` (default
-``~/.cache/...``, created private to the user), named by the SHA-256 of their source, so
-a second run of the same spec does not compile again.
+``~/.cache/...``, created private to the user and used only when it is), named by the
+SHA-256 of their source, so a second run of the same spec does not compile again;
+:func:`cached_scalar` also remembers which library a derivation gave (keyed by what the
+caller derives from and robotspec's own source), so a second run does not derive either.
 """
 
 from __future__ import annotations
 
 import ctypes
 import hashlib
+import json
 import os
 import shutil
 import subprocess
@@ -49,6 +52,8 @@ class ScalarKernel:
     operations: int
     native: bool
     _function: Callable = field(repr=False, compare=False)
+    library: str | None = None
+    """The compiled library's file name in the kernel cache (None: not cached)."""
 
     def __call__(self, x) -> np.ndarray:
         return self._function(x)
@@ -71,11 +76,11 @@ def compile_scalar(program: Program, names: Sequence[str], inputs: Sequence[symp
     inputs = tuple(inputs)
     lines, entries, shapes, known = program_lines(program, names, inputs, values)
     operations = Program(tuple(lines), {"out": sympy.ImmutableMatrix(len(entries), 1, entries)}).count().total
-    function = _native(lines, entries, known, len(inputs)) if native else None
-    compiled = function is not None
-    if not compiled:
-        function = _python(lines, entries, known, len(inputs))
-    return ScalarKernel(inputs, shapes, operations, compiled, function)
+    built = _native(lines, entries, known, len(inputs)) if native else None
+    if built is None:
+        return ScalarKernel(inputs, shapes, operations, False, _python(lines, entries, known, len(inputs)))
+    function, library = built
+    return ScalarKernel(inputs, shapes, operations, True, function, library)
 
 
 def _python(lines, entries, known, inputs: int):
@@ -117,6 +122,7 @@ def _cache_directory() -> str | None:
 
 
 def _native(lines, entries, known, inputs: int):
+    """(call, library file name in the cache or None) of the lines compiled as C, or None without a compiler."""
     compiler = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc") or shutil.which("clang")
     if not compiler:
         return None
@@ -139,15 +145,67 @@ def _native(lines, entries, known, inputs: int):
                 os.replace(built, library)
             else:
                 library = built
-        handle = ctypes.CDLL(library)
-    function = handle.kernel
+        call = _load(library, inputs, len(entries))
+    return call, (os.path.basename(library) if cache else None)
+
+
+def _load(library: str, inputs: int, size: int):
+    function = ctypes.CDLL(library).kernel
     pointer = ctypes.POINTER(ctypes.c_double)
     function.restype = None
-    row, out = np.zeros(max(inputs, 1)), np.zeros(max(len(entries), 1))
+    row, out = np.zeros(max(inputs, 1)), np.zeros(max(size, 1))
     row_pointer, out_pointer = row.ctypes.data_as(pointer), out.ctypes.data_as(pointer)
 
     def call(x):
         row[:inputs] = x
         function(row_pointer, out_pointer)
-        return out[:len(entries)].copy()
+        return out[:size].copy()
     return call
+
+
+def _source_digest() -> str:
+    """SHA-256 of robotspec's own source files: a cached kernel is valid only for the code that derived it."""
+    digest = hashlib.sha256()
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    for directory, folders, files in sorted(os.walk(root)):
+        folders.sort()
+        for name in sorted(files):
+            if name.endswith(".py"):
+                with open(os.path.join(directory, name), "rb") as handle:
+                    digest.update(name.encode() + handle.read())
+    return digest.hexdigest()
+
+
+def cached_scalar(key: str, build: Callable[[], tuple], native: bool = True) -> ScalarKernel:
+    """``compile_scalar(*build())``, remembered in the kernel cache under ``key`` (with robotspec's source
+    digest): a later call with the same key loads the compiled library without deriving anything.
+
+    ``key`` must name everything the program depends on (the spec's content hash, the values, the
+    outputs). Without a compiler or a usable cache this is compile_scalar.
+    """
+    cache = _cache_directory() if native else None
+    name = hashlib.sha256(f"{_source_digest()}\n{key}".encode()).hexdigest()[:32]
+    entry = os.path.join(cache, f"{name}.json") if cache else None
+    if entry and os.path.exists(entry):
+        try:
+            with open(entry) as handle:
+                meta = json.load(handle)
+            library = os.path.join(cache, os.path.basename(str(meta["library"])))
+            shapes = {str(k): (int(r), int(c)) for k, (r, c) in meta["shapes"].items()}
+            inputs = tuple(sympy.Symbol(str(s)) for s in meta["inputs"])
+            if os.path.exists(library):
+                size = sum(r * c for r, c in shapes.values())
+                return ScalarKernel(inputs, shapes, int(meta["operations"]), True, _load(library, len(inputs), size))
+        except (OSError, ValueError, KeyError, TypeError):
+            pass
+    kernel = compile_scalar(*build(), native=native)
+    if entry and kernel.native and kernel.library:
+        meta = {"library": kernel.library, "shapes": {k: list(v) for k, v in kernel.shapes.items()},
+                "inputs": [s.name for s in kernel.inputs], "operations": kernel.operations}
+        try:
+            with open(entry + ".partial", "w") as handle:
+                json.dump(meta, handle)
+            os.replace(entry + ".partial", entry)
+        except OSError:
+            pass
+    return kernel

@@ -12,6 +12,7 @@ Friction.force as the recursions) to book the work they dissipate.
 
 from __future__ import annotations
 
+import json
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, replace
@@ -20,7 +21,7 @@ from functools import cached_property
 import numpy as np
 import sympy
 
-from robotspec.compile.native import ScalarKernel, compile_scalar
+from robotspec.compile.native import ScalarKernel, cached_scalar
 from robotspec.compile.straightline import Program, with_partials
 from robotspec.dynamics.forward import PIVOT_TOLERANCE, check_pivots, ltdl_program, potential_program, torque_symbols
 from robotspec.dynamics.joint_frames import joint_frames, velocity_symbols
@@ -67,16 +68,24 @@ class SimulationModel:
         n = spec.n
         self.n = n
         qd, tau = velocity_symbols(spec), torque_symbols(spec)
-        program = ltdl_program(spec, values, also=("g",))
-        potential = potential_program(spec, values)
-        merged = Program(program.assignments + potential.assignments, {**program.outputs, **potential.outputs})
-        self.state = compile_scalar(merged, ["fd", "pivots", "M", "V"], (*spec.coordinates, *qd, *tau), values,
-                                    native)
+        self._key = json.dumps([spec.content_hash, sorted((str(k), sympy.srepr(v)) for k, v in self.values.items())])
+
+        def dynamics():
+            program = ltdl_program(spec, values, also=("g",))
+            potential = potential_program(spec, values)
+            self._program = Program(program.assignments + potential.assignments,
+                                    {**program.outputs, **potential.outputs})
+            return self._program, ["fd", "pivots", "M", "V"], (*spec.coordinates, *qd, *tau), values
+
+        def gravity():
+            program = self._program if hasattr(self, "_program") else ltdl_program(spec, values, also=("g",))
+            return program, ["g"], spec.coordinates, values
+        self.state = cached_scalar(self._key + " state", dynamics, native)
+        self.gravity_kernel = cached_scalar(self._key + " gravity", gravity, native)
         slices = self.state.offsets()
         self._fd, self._pivots, self._M = slices["fd"], slices["pivots"], slices["M"]
         self._V, self._size = slices["V"].start, slices["V"].stop
         self._pivot_floor = 0.0  # set from D at the start (set_scale); a pivot at or below it is D singular
-        self.gravity_kernel = compile_scalar(program, ["g"], spec.coordinates, values, native)
         frames = joint_frames(spec, values)
         self.dissipation = Dissipation(
             np.array([[_float(r) for r in f.rates] for f in frames], dtype=float).reshape(len(frames), n),
@@ -113,7 +122,10 @@ class SimulationModel:
 
     @cached_property
     def lagrangian(self) -> ScalarKernel:
-        """(dL/dq, D) of (q, v), L = 1/2 v^T D(q) v - V(q) (the variational integrator's)."""
+        """(dL/dq, D) of (q, v), L = 1/2 v^T D(q) v - V(q) (the symplectic integrators')."""
+        return cached_scalar(self._key + " lagrangian", self._lagrangian_program, self.native)
+
+    def _lagrangian_program(self):
         spec, values = self.spec, self.values
         v = velocity_symbols(spec)
         mass = dynamics_program(spec, values, ("M",))
@@ -124,4 +136,4 @@ class SimulationModel:
                           {"L": sympy.ImmutableMatrix([[kinetic - potential.outputs["V"][0, 0]]]), "M": D})
         extended, partials = with_partials(program, "L", spec.coordinates, "dl")
         program = replace(extended, outputs={"dLdq": sympy.ImmutableMatrix([p[0, 0] for p in partials]), "M": D})
-        return compile_scalar(program, ["dLdq", "M"], (*spec.coordinates, *v), values, self.native)
+        return program, ["dLdq", "M"], (*spec.coordinates, *v), values
