@@ -1,4 +1,4 @@
-"""A sweep -> a rerun recording (.rrd); the only module that imports rerun.
+"""A sweep or a simulation -> a rerun recording (.rrd); the only module that imports rerun.
 
 Everything is computed first (robotspec.sweep); this module only sends the
 arrays, as columns (``send_columns``), through an explicit
@@ -36,6 +36,14 @@ Entity paths (stable; i is the 1-based link index, q a coordinate's name):
 ``/plots/gravity/{q}``         Scalars: the gravity torque g_q(q), when dynamics were given
 ``/plots/line/branch``         Scalars: the index of the ik branch followed (``--line``)
 ============================== ==========================================================
+
+A simulation (``robotspec simulate -o run.rrd``, :meth:`RecordingFile.write_simulation`) has
+the entity paths above (its configurations are the simulated steps, ``/robot/sweep`` says
+the integrator, step, duration, input and start) on the timelines ``step`` and ``time``
+(simulated seconds), and per coordinate q ``/plots/velocity/{q}`` and ``/plots/torque/{q}``,
+``/plots/energy/kinetic``, ``/plots/energy/potential``, ``/plots/energy/total`` (E = T + V),
+``/plots/energy/conserved`` (E - W_in + W_diss) and ``/plots/drift/relative`` (Scalars); its
+blueprint shows those plots instead of the Jacobian measures.
 
 A fit (``robotspec identify -o fit.rrd``, :meth:`RecordingFile.write_fit`) has the timeline
 ``sample`` (0 .. N-1) and, when the data has a ``t`` column, ``time`` (seconds); per

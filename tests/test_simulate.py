@@ -290,3 +290,25 @@ def test_hostile_torque_text_is_refused_through_a_subprocess(torque, message):
     assert run.returncode == 2, run
     assert message in run.stderr and "Traceback" not in run.stderr
     assert not os.path.exists("/tmp/robotspec-pwned")
+
+
+@pytest.mark.skipif(__import__("shutil").which("cc") is None, reason="no C compiler (cc): kernels run as Python")
+def test_the_kernel_cache_derives_once_per_key(tmp_path, monkeypatch):
+    import sympy
+    from robotspec.compile.native import cached_scalar
+    from robotspec.compile.straightline import Program
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    x = sympy.Symbol("x")
+    builds = []
+
+    def build(factor):
+        def program():
+            builds.append(factor)
+            return Program((), {"y": sympy.ImmutableMatrix([[factor * sympy.sin(x)]])}), ["y"], (x,), {}
+        return program
+    first = cached_scalar("test 2", build(2))
+    again = cached_scalar("test 2", build(2))
+    other = cached_scalar("test 3", build(3))
+    assert builds == [2, 3] and first.native and again.native
+    assert again([0.5])[0] == pytest.approx(2 * math.sin(0.5), rel=1e-15)
+    assert other([0.5])[0] == pytest.approx(3 * math.sin(0.5), rel=1e-15)
