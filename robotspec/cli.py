@@ -644,6 +644,7 @@ def simulate(
     from robotspec.simulate.model import SimulationModel
     from robotspec.simulate.run import INTEGRATORS, simulate as run_simulation, steps_for
     from robotspec.spec.configuration import parse_overrides, parse_vector, substitution
+    from robotspec.spec.loader_sections import check_finite
     from robotspec.sweep import coordinate_limits, home
     began = time.perf_counter()
     if fmt not in ("text", "markdown", "json"):
@@ -664,11 +665,14 @@ def simulate(
         raise RobotspecError(f"simulate needs every parameter's value; {', '.join(missing)} "
                              f"{'has' if len(missing) == 1 else 'have'} none (--set NAME=VALUE)")
 
-    def vector(text, option):
-        return coordinates_vector(robot, {**values, **parse_vector(robot, text, option, overrides)})
-    q0 = vector(start, "--at") if start is not None else home(robot, values)
+    def vector(text, option, configuration=False):
+        parsed = parse_vector(robot, text, option, overrides)
+        if configuration:   # the spec's expressions must stay finite there, as for --at
+            check_finite(robot, {**values, **parsed}, f"at {option} {text.strip()}")
+        return coordinates_vector(robot, {**values, **parsed})
+    q0 = vector(start, "--from", True) if start is not None else home(robot, values)
     qd0 = vector(qd, "--qd") if qd is not None else np.zeros(robot.n)
-    target = vector(to, "--at") if to is not None else None
+    target = vector(to, "--to", True) if to is not None else None
     with _SweepProgress(not quiet and sys.stderr.isatty()) as progress:
         progress.stage("deriving and compiling the dynamics")
         model = SimulationModel(robot, values)
