@@ -48,6 +48,20 @@ def test_generated_fd_equals_pinocchio(name, tmp_path):
         close([library("fd", r[:n], r[n:2 * n], r[2 * n:]) for r in rows], expected, f"{name} C fd", 1e-9)
 
 
+def test_fd_beside_the_other_functions(tmp_path):
+    """fd generated with M and tau in one model (shared subexpressions, no clash of intermediates)."""
+    spec = load_spec(os.path.join(ROOT, "specs", "puma560.yaml"))
+    model = code_model(spec, ("M", "tau", "fd"))
+    robot = robot_data.robot("puma560")
+    pinocchio = pin_model.PinRobot(robot)
+    module = numpy_module(model)
+    for r in states(6, count=2, seed=12):
+        q, qd, tau = r[:6], r[6:12], r[12:]
+        close(module.fd(q, qd, tau), pinocchio_qdd(robot, pinocchio, q, qd, tau), "fd beside M, tau", 1e-9)
+        close(module.M(q), pinocchio.M(q), "M beside fd", 1e-9)
+        close(module.tau(q, qd, qd), pinocchio.rnea(q, qd, qd), "tau beside fd", 1e-9)
+
+
 def test_fd_stats_print_both_routes(cli):
     result = cli("codegen", os.path.join(ROOT, "specs", "puma560.yaml"), "--what", "fd", "--stats", "-f", "json")
     assert result.status == 0, result

@@ -128,12 +128,14 @@ def ltdl_solve(b, F: Sequence[Sequence], parents: Sequence[int], rhs: Sequence) 
 def ltdl_program(spec: RobotSpec, values: Mapping | None = None, also: Sequence[str] = ()) -> Program:
     """Outputs ``fd`` (qdd), ``pivots`` (d), ``M`` (D) and ``bias`` of q, velocity_symbols,
     torque_symbols: D and the bias from the customized recursions, then LTDL. ``also`` names
-    further outputs of the same recursions (``"g"``), derived in the same pass."""
-    program = dynamics_program(spec, values, ("M", "bias", *also))
+    further outputs of the same recursions (``"g"``), derived in the same pass. Intermediates are
+    named fdr<k> and fdl<k> (fda<k> in :func:`aba_program`, pv<k> in :func:`potential_program`), apart
+    from every other program's, so that programs can be merged."""
+    program = dynamics_program(spec, values, ("M", "bias", *also), prefix="fdr")
     D, bias = program.outputs["M"], program.outputs["bias"]
     n = spec.n
     parents = elimination_parents([[D[i, j] != 0 for j in range(n)] for i in range(n)])
-    b = Symbolic("f")
+    b = Symbolic("fdl")
     tau = torque_symbols(spec)
     try:
         factors = ltdl(b, [[D[i, j] for j in range(n)] for i in range(n)], parents)
@@ -291,7 +293,7 @@ def aba_program(spec: RobotSpec, values: Mapping | None = None) -> Program:
     gravity = base_gravity(spec, values)
     B = sympy.Matrix([list(f.rates) for f in frames])
     springs = spring_forces(spec, frames, values)
-    b = Symbolic("a")
+    b = Symbolic("fda")
     identity = B == sympy.eye(spec.n)
     B_inverse = sympy.eye(spec.n) if identity else B.inv()
     tau = [b.let(t - s) for t, s in zip(torque_symbols(spec), springs)]
@@ -315,7 +317,7 @@ def potential_program(spec: RobotSpec, values: Mapping | None = None) -> Program
     """Output ``V`` (1 x 1): gravity's potential plus the springs' (newton_euler.gravity_potential,
     newton_euler.spring_potential) of q; g + spring forces = dV/dq."""
     frames = joint_frames(spec, values)
-    b = Symbolic("v")
+    b = Symbolic("pv")
     gravity = gravity_potential(b, frames, base_gravity(spec, values))
     springs = spring_potential(spec, frames, values)
     return Program(tuple(b.assignments), {"V": sympy.ImmutableMatrix([[gravity + springs]])})
