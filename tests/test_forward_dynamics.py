@@ -261,6 +261,9 @@ def test_dynamics_tau_answers_qdd_as_pinocchio(cli):
                  "--qd", ",".join(map(str, qd)), "--tau", ",".join(map(str, tau)), "-f", "json")
     assert result.status == 0, result
     document = json.loads(result.stdout)
+    import jsonschema
+    with open(os.path.join(ROOT, "docs", "schema", "dynamics-forward.schema.json")) as handle:
+        jsonschema.validate(document, json.load(handle))
     got = [document["qdd"][name] for name in document["coordinates"]]
     close(got, pinocchio_qdd(robot, pinocchio, q, qd, tau), "dynamics --tau", 1e-9)
 
