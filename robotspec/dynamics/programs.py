@@ -77,7 +77,8 @@ def dynamics_program(spec: RobotSpec, values: Mapping | None = None, outputs: Se
 
     ``values`` ({symbol: value}) is substituted first (baked parameters); the
     symbols left are the coordinates, velocity_symbols, acceleration_symbols and
-    the spec's parameters. ``base_parameters`` regroups the inertial parameters
+    the spec's parameters. Besides OUTPUTS, ``"bias"`` is tau at qdd = 0 (C qd + g + damping,
+    friction and springs: what forward dynamics subtracts). ``base_parameters`` regroups the inertial parameters
     first and drops, per output, those without effect on it.
     """
     frames = joint_frames(spec, values)
@@ -89,14 +90,16 @@ def dynamics_program(spec: RobotSpec, values: Mapping | None = None, outputs: Se
         "tau": lambda b, fr, g: rnea(b, fr, g, qd, qdd),
         "g": lambda b, fr, g: rnea(b, fr, g, zeros, zeros),
         "M": lambda b, fr, g: crba(b, fr),
+        "bias": lambda b, fr, g: rnea(b, fr, g, qd, zeros),
     }
     numeric_routes = {
         "tau": lambda b, fr, g, v, a: rnea(b, fr, g, v, a),
         "g": lambda b, fr, g, v, a: rnea(b, fr, g, [0.0] * n, [0.0] * n),
         "M": lambda b, fr, g, v, a: crba(b, fr),
+        "bias": lambda b, fr, g, v, a: rnea(b, fr, g, v, [0.0] * n),
     }
     grouped = group_base_parameters(frames) if base_parameters else frames
-    springs = spring_forces(spec, frames, values) if "tau" in outputs else None
+    springs = spring_forces(spec, frames, values) if {"tau", "bias"} & set(outputs) else None
     b = Symbolic(prefix)
     result = {}
     for name in outputs:
@@ -110,7 +113,7 @@ def dynamics_program(spec: RobotSpec, values: Mapping | None = None, outputs: Se
             result[name] = sympy.ImmutableMatrix(M)
         else:
             forces = generalized_forces(b, frames, joint_space)
-            if name == "tau":
+            if name in ("tau", "bias"):
                 forces = [b.let(x + s) for x, s in zip(forces, springs)]
             result[name] = sympy.ImmutableMatrix(forces)
     return Program(tuple(b.assignments), result)
