@@ -39,6 +39,7 @@ import sympy
 from robotspec.spec.errors import RobotspecError
 from robotspec.compile.kinematics import KinematicsKernel, number_text, number_value
 from robotspec.compile.numeric import Kernel, compile_kernel
+from robotspec.spec.configuration import check_seed
 from robotspec.spec.loader import RobotSpec
 
 DEFAULT_STEPS = 101
@@ -190,8 +191,7 @@ def sample_sweep(spec: RobotSpec, values: Mapping, samples: int, seed: int = 0) 
     if samples > MAX_CONFIGURATIONS:
         raise RobotspecError(f"--samples {samples}: at most {MAX_CONFIGURATIONS:,} samples in one sweep; split it "
                              "into several recordings (--seed)")
-    if seed < 0:
-        raise RobotspecError(f"--seed {seed}: expected a seed >= 0")
+    check_seed(seed)
     ranges = coordinate_ranges(spec, values)
     missing = [spec.coordinates[k].name for k, r in enumerate(ranges) if r is None]
     if missing:
@@ -245,6 +245,18 @@ def line_sweep(spec: RobotSpec, overrides: Mapping, names: Sequence[str], steps:
     configurations = Configurations("line", line.q, "t", line.t, description,
                                     (("branch", line.branch.astype(float)),), line.events)
     return configurations, line.events
+
+
+def simulation_configurations(simulation, overrides: Mapping | None = None) -> Configurations:
+    """The configurations a simulation (robotspec.simulate.run.SimulationResult) moved through, one per step,
+    described by its integrator, step, duration and input (for the recording's name and id)."""
+    description = (("kind", "simulation"), ("integrator", simulation.integrator),
+                   ("dt", number_text(simulation.dt)), ("duration", number_text(float(simulation.t[-1]))),
+                   ("steps", str(simulation.steps)), ("torque", simulation.torque),
+                   ("start", ",".join(number_text(float(x)) for x in simulation.q[0])),
+                   ("start rates", ",".join(number_text(float(x)) for x in simulation.qd[0])),
+                   *((f"set {name}", str(value)) for name, value in sorted((overrides or {}).items())))
+    return Configurations("simulation", simulation.q, None, None, description)
 
 
 def limit_warnings(spec: RobotSpec, values: Mapping, configurations: Configurations) -> list[str]:

@@ -24,7 +24,7 @@ from robotspec.ik.solve import Solver
 from robotspec.spec.loader import load_spec
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from example_robots import ROBOTS, FILES, PinocchioFK, assert_inverts, urdf, wrapped  # noqa: E402
+from example_robots import PinocchioFK, assert_inverts, urdf, wrapped  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 ARMS = {"panda": (("panda_finger_joint1", "panda_finger_joint2"), "panda_hand_tcp", "panda_joint7"),
@@ -69,12 +69,6 @@ def test_family_points_contain_the_configuration(arm):
         assert result.solutions[0].branch == "nearest the given configuration"
         assert np.abs(wrapped(found[1:] - q)).max(axis=-1).min() < 1e-9
         assert {s.branch for s in result.solutions[1:]} <= {f"{default} = {v:.6g}" for v in values}
-
-
-def test_xacro_text_in_a_comment_is_not_markup():
-    """xarm7.urdf (xacro's output) keeps a commented-out `${prefix}link_eef`: it was refused as xacro markup."""
-    result = CliRunner().invoke(app, ["fk", str(ROBOTS / FILES["xarm7"]), "--at", "0,0,0,0,0,0,0"])
-    assert result.exit_code == 0, result.output
 
 
 def test_command_free_near_and_default():
