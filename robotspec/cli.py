@@ -1016,7 +1016,8 @@ def ik(spec: SpecArgument,
             result = solver.solve(pose)
         else:
             result = _redundant(robot, solver, values, pose, free, samples, near)
-        emit(render_ik(solver.form, fmt, result, abbreviate, "the spec's values", solver.general), output)
+        emit(render_ik(solver.form, fmt, result, abbreviate, "the spec's values", solver.general, solver.geometry),
+             output)
         return
     if free is not None or near is not None or samples is not None:
         raise RobotspecError("--free, --samples and --near go with a target (--target, --target-of or --xyz)")
@@ -1030,11 +1031,11 @@ def ik(spec: SpecArgument,
     form = derive(exact, task_of(robot, valued))
     given = [f"{k} = {v}" for k, v in overrides.items()] + [f"{k} = {v} (an angle)" for k, v in angles.items()]
     settings = "the spec's values" if numeric else "symbolic" + "".join(f", {g}" for g in given)
-    general = None
+    general, geometry = None, ()
     if not form.found and len(form.task) == 6:
         from robotspec.ik.solve import general_for
-        general = general_for(robot, overrides)
-    emit(render_ik(form, fmt, None, abbreviate, settings, general), output)
+        general, geometry = general_for(robot, overrides)
+    emit(render_ik(form, fmt, None, abbreviate, settings, general, geometry), output)
 
 
 MAX_FREE_SAMPLES = 1000

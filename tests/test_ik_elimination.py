@@ -133,6 +133,15 @@ def test_no_solution_missed_against_many_start_search(name, panda7, tmp_path_fac
     assert numeric_total >= 25
 
 
+def test_command_names_the_nearly_parallel_axes(tmp_path):
+    result = CliRunner().invoke(app, ["ik", calibrated_ur5_spec(tmp_path)])
+    assert result.exit_code == 0, result.output
+    assert "all solutions by elimination instead" in result.output
+    for pair in ("joints 2 and 3", "joints 3 and 4"):
+        assert f"the axes of {pair} are nearly parallel (0.005 rad from parallel" in result.output
+    assert "nearly intersecting" not in result.output
+
+
 def test_command_says_elimination_and_why_not():
     seed = ["ik", os.path.join(ROOT, "specs", "seed-q6-arm.yaml"), *[x for s in SEED_SETS for x in ("--set", s)]]
     result = CliRunner().invoke(app, seed)

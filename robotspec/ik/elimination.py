@@ -344,3 +344,35 @@ def _half_angle(v: np.ndarray, axis: int) -> np.ndarray:
     lo = np.take_along_axis(lower.reshape(flat.shape), best, -1)[..., 0]
     hi = np.take_along_axis(upper.reshape(flat.shape), best, -1)[..., 0]
     return 2 * np.arctan2(hi, lo)
+
+
+NEAR_ANGLE = 0.02
+"""Consecutive joint axes closer than this (rad) to parallel, but not within EXACT, are reported."""
+NEAR_DISTANCE = 0.005
+"""Non-parallel consecutive axes closer than this (m) to meeting, but not within EXACT, are reported."""
+EXACT = 1e-9
+
+
+def near_special(chain: Chain) -> tuple[tuple[int, int, str, float], ...]:
+    """Consecutive joint axes (1-based i, i + 1) that are nearly but not exactly parallel (the angle
+    between their lines, rad) or nearly but not exactly intersecting (the length of their common
+    normal, m), at q = 0: the geometry a closed form for the nominal arm would assume, which
+    the elimination does not (a calibrated UR5's joints 2, 3, 4)."""
+    h = np.broadcast_to(chain.frames[0], (4, 4))
+    lines = []
+    for i in range(len(chain.frames) - 1):
+        lines.append((h[:3, 2].copy(), h[:3, 3].copy()))
+        h = h @ chain.frames[i + 1]
+    out = []
+    for i in range(len(lines) - 1):
+        (u, a), (v, b) = lines[i], lines[i + 1]
+        cross = np.cross(u, v)
+        angle = float(np.arcsin(min(1.0, np.linalg.norm(cross))))
+        if angle < NEAR_ANGLE:
+            if angle > EXACT:
+                out.append((i + 1, i + 2, "parallel", angle))
+            continue
+        distance = float(abs((b - a) @ cross) / np.linalg.norm(cross))
+        if EXACT < distance < NEAR_DISTANCE:
+            out.append((i + 1, i + 2, "intersecting", distance))
+    return tuple(out)

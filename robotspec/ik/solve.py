@@ -223,6 +223,15 @@ class Solver:
                         f"elimination, {name} held", tuple(solutions), distance)
 
     @property
+    def geometry(self) -> tuple:
+        """Without a closed form: nearly special consecutive axes (robotspec.ik.elimination.near_special)."""
+        from robotspec.ik.elimination import chain_of, near_special
+        if self._ik is not None:
+            return ()
+        chain = chain_of(self.kinematics, self.spec.n)
+        return near_special(chain) if chain is not None else ()
+
+    @property
     def general(self) -> str | None:
         """Without a closed form: "elimination" or why not (:func:`general_method`); None otherwise."""
         if self._ik is not None:
@@ -568,20 +577,23 @@ def default_free(kinematics, names) -> str | None:
     return None
 
 
-def general_for(spec: RobotSpec, overrides: Mapping | None = None) -> str:
-    """"elimination" when :func:`general_method` applies to ``spec`` with its values, "free:NAME" for a
-    7-joint arm whose default held joint is NAME (:func:`default_free`), else a reason code
-    ("values" when a length has no value)."""
+def general_for(spec: RobotSpec, overrides: Mapping | None = None) -> tuple[str, tuple]:
+    """("elimination" when :func:`general_method` applies to ``spec`` with its values, "free:NAME" for a
+    7-joint arm whose default held joint is NAME (:func:`default_free`), else a reason code ("values"
+    when a length has no value); the nearly special axes, robotspec.ik.elimination.near_special)."""
     from robotspec.compile.kinematics import compile_kinematics
+    from robotspec.ik.elimination import chain_of, near_special
     values = spec.parameter_values(overrides)
     if any(p.symbol not in values for p in spec.parameters):
-        return "values"
+        return "values", ()
     kinematics = compile_kinematics(spec, values)
+    chain = chain_of(kinematics, spec.n)
+    geometry = near_special(chain) if chain is not None else ()
     if spec.n == 7:
         name = default_free(kinematics, spec.coordinate_names)
-        return f"free:{name}" if name is not None else "rank"
+        return (f"free:{name}" if name is not None else "rank"), geometry
     elimination, reason = general_method(kinematics, spec.n)
-    return "elimination" if elimination is not None else reason
+    return ("elimination" if elimination is not None else reason), geometry
 
 
 def task_of(spec: RobotSpec, values: Mapping) -> tuple[str, ...]:

@@ -278,20 +278,33 @@ def family_text(free, fixed) -> str:
             + (f", {fixed} fixed" if fixed else "") + " (this one: the nearest the zero configuration)")
 
 
+def geometry_lines(geometry) -> list[str]:
+    """Nearly special consecutive axes (robotspec.ik.elimination.near_special), in words."""
+    from robotspec.ik.elimination import EXACT
+    lines = []
+    for i, j, kind, value in geometry:
+        unit = "rad from parallel" if kind == "parallel" else "m from meeting"
+        lines.append(f"geometry: the axes of joints {i} and {j} are nearly {kind} ({value:.3g} {unit}; exactly "
+                     f"{kind} would be within {EXACT:g}): solved as they are, not as the nominal arm")
+    return lines
+
+
 def render_ik(form: ClosedForm | None, fmt: str, result=None, abbreviate: bool = True, settings: str = "",
-              general: str | None = None):
+              general: str | None = None, geometry=()):
     """``robotspec ik`` in ``fmt``: the derivation (no target) or the solutions (a target); ``general``: the
-    method without a closed form (:func:`fallback_lines`)."""
+    method without a closed form (:func:`fallback_lines`), ``geometry`` its nearly special axes."""
     if fmt == "json":
         return to_json(solutions_document(result, form) if result is not None else derivation_document(form, general))
     spec = form.spec
     if result is not None:
         sections = [("target", [" ".join(number_text(x) for x in row) for row in cleaned(result.target)]),
-                    ("solutions", _solution_lines(result, form))]
+                    ("solutions", geometry_lines(geometry) + _solution_lines(result, form))]
         show = None
     else:
         show = _Show(form, fmt, abbreviate)
         sections = derivation_sections(form, show, general)
+        if geometry:
+            sections[0][1].extend(geometry_lines(geometry))
     legend = []
     if show is not None and show.abbreviations is not None:
         legend = [f"{name} = {expression_text(expr)}" for name, expr in show.abbreviations.legend()]
