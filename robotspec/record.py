@@ -316,7 +316,7 @@ class RecordingFile:
         tau, the energy and its drift, on the timelines ``step`` and ``time`` (simulated seconds)."""
         self.recording_id = recording_id(result)
         stream = rr.RecordingStream(APPLICATION_ID, recording_id=self.recording_id, send_properties=False)
-        stream.set_sinks(rr.FileSink(self._partial), default_blueprint=blueprint(result))
+        stream.set_sinks(rr.FileSink(self._stage.partial), default_blueprint=blueprint(result))
         stream.send_recording_name(recording_name(result))
         _send_static(stream, result)
         segments = result.link_segments()
