@@ -375,3 +375,32 @@ def test_c_header_sits_next_to_the_source(cli, tmp_path):
     clash = cli("codegen", spec, "--lang", "c", "--what", "g", "-o", tmp_path / "arm.h")
     assert clash.status == 2 and "would overwrite its own header" in clash.stderr
     assert not (tmp_path / "arm.h").exists()
+
+
+def test_general_joint_origin_with_a_parameter_baked(tmp_path):
+    """Issue 18: a general joint whose origin holds a parameter (xyz [l, 0, 0]) crashed codegen
+    ('KeyError: l': the Jacobian's screw point kept l). fk and J against the typed product
+    Tz(0.1) Rz(q1) Tx(l) Rot(u, q2) Tx(0.3) (u = (0, 1, 1)/sqrt 2, Rodrigues) and the columns
+    [w x (p - o); w] of its two axes."""
+    spec = loads_spec("robotspec: 1\nname: gl\nparameters: {l: 0.25}\ntool: {xyz: [0.3, 0, 0]}\nlinks:\n"
+                      "  - {joint: revolute, origin: {xyz: [0, 0, 0.1]}, axis: [0, 0, 1]}\n"
+                      "  - {joint: revolute, origin: {xyz: [l, 0, 0]}, axis: [0, 1, 1]}\n", "gl.yaml")
+    module = numpy_module(code_model(spec, ("fk", "jacobian")))
+    u = np.array([0.0, 1.0, 1.0]) / np.sqrt(2.0)
+
+    def rot(axis, angle):
+        K = ref.skew(axis)
+        H = np.eye(4)
+        H[:3, :3] = np.eye(3) + np.sin(angle) * K + (1 - np.cos(angle)) * K @ K
+        return H
+
+    for q1, q2 in ((0.3, -0.7), (1.1, 0.4)):
+        H1 = ref.transl(0, 0, 0.1) @ rot([0, 0, 1], q1)
+        H2 = H1 @ ref.transl(0.25) @ rot(u, q2)
+        end = H2 @ ref.transl(0.3)
+        p = end[:3, 3]
+        columns = []
+        for w, o in ((np.array([0, 0, 1.0]), H1[:3, 3]), (H1[:3, :3] @ u, H2[:3, 3])):
+            columns.append(np.concatenate([np.cross(w, p - o), w]))
+        close(module.fk(np.array([q1, q2])), end, "fk")
+        close(module.jacobian(np.array([q1, q2])), np.array(columns).T, "jacobian")

@@ -505,3 +505,22 @@ def test_half_angles_are_refused_clearly(cli, write_spec):
     """)
     out = cli("singular", path)
     assert out.status == 2 and "not a polynomial in the sines and cosines" in out.stderr
+
+
+def test_moving_origin_constant_angle_is_a_number():
+    """Issue 18: a moving origin's constant yaw (0.3 beside q1) was taken for a non-polynomial
+    cos(3/10). Typed: planar, p = 0.5 (c1, s1) + 0.4 (cos A, sin A) with A = 2 q1 + q2 + 0.3, so
+    det [dp/dq1 dp/dq2] = 0.2 sin(A - q1) = 0.2 sin(q1 + q2 + 0.3); rank 1 exactly there."""
+    spec = loads_spec("robotspec: 1\nname: mo2\ncoordinates: [q1, q2]\ntool: {xyz: [0.4, 0, 0]}\nlinks:\n"
+                      "  - {joint: revolute, axis: [0, 0, 1], value: q1}\n"
+                      "  - {joint: revolute, axis: [0, 0, 1], origin: {xyz: [0.5, 0, 0], rpy: [0, 0, 0.3 + q1]}, "
+                      "value: q2}\n", "mo2.yaml")
+    result = singularities(spec)
+    u, v = spec.coordinates
+    for point in ((0.2, -0.4), (1.0, 2.5)):
+        at = dict(zip((u, v), point))
+        assert float(result.determinant.subs(at)) == pytest.approx(0.2 * np.sin(point[0] + point[1] + 0.3), abs=1e-12)
+    assert len(result.singularities) == 1 and result.singularities[0].verified
+    for example in result.singularities[0].examples:
+        angle = float(example.configuration[u] + example.configuration[v]) + 0.3
+        assert abs(np.sin(angle)) < 1e-9

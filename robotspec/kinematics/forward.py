@@ -39,6 +39,7 @@ class ForwardKinematics:
     transforms: tuple[sympy.ImmutableMatrix, ...]
     frames: tuple[sympy.ImmutableMatrix, ...]
     end_effector: sympy.ImmutableMatrix
+    values: Mapping | None = None  # the symbols substituted (forward_kinematics' values)
 
     @property
     def position(self) -> sympy.ImmutableMatrix:
@@ -57,7 +58,7 @@ class ForwardKinematics:
     def joint_axis(self, link: Link) -> tuple[sympy.ImmutableMatrix, sympy.ImmutableMatrix]:
         """(z, o): the unit axis and a point of link's joint, in the world frame
         (robotspec.kinematics.model.joint_screw: z_{i-1} standard DH, z_i modified, u_i general)."""
-        return joint_screw(self.spec, {j: self.frame(j) for j in (link.parent, link.index)}, link)
+        return joint_screw(self.spec, {j: self.frame(j) for j in (link.parent, link.index)}, link, self.values)
 
 
 def compact(expr: sympy.Expr) -> sympy.Expr:
@@ -119,7 +120,7 @@ def forward_kinematics(spec: RobotSpec, values: Mapping | None = None) -> Forwar
     end = ordered[spec.end_effector - 1] * tool
     if tool != sympy.eye(4) and not _signed_permutation(tool):
         end = end.applyfunc(compact if _rotates_about_z(tool) else _shorter_of_expanded)
-    return ForwardKinematics(spec, tuple(transforms), ordered, sympy.ImmutableMatrix(end))
+    return ForwardKinematics(spec, tuple(transforms), ordered, sympy.ImmutableMatrix(end), values or None)
 
 
 def _simplifier(spec: RobotSpec):
@@ -162,5 +163,5 @@ def geometric_jacobian(fk: ForwardKinematics, index: int | None = None,
         point = fk.position if index == spec.end_effector else fk.frame(index)[:3, 3]
     frames = {j: fk.frame(j) for j in {0, *(link.index for link in spec.chain(index)),
                                        *(link.parent for link in spec.chain(index))}}
-    matrix = jacobian(spec, screws(spec, frames, index), point)
+    matrix = jacobian(spec, screws(spec, frames, index, fk.values), point)
     return sympy.ImmutableMatrix(matrix.applyfunc(_simplifier(spec)) if simplify else matrix)

@@ -38,6 +38,7 @@ from dataclasses import dataclass
 
 import sympy
 
+from robotspec.spec.expr import as_sympy
 from robotspec.spec.loader import Link, RobotSpec
 from robotspec.spec.transforms import axis_rotation, dh_modified, dh_standard, translation
 
@@ -292,30 +293,44 @@ def _locate(factors: Sequence[Factor], k: int):
     return None, before[:3, :3] * u, before[:3, 3]
 
 
-def screws(spec: RobotSpec, frames: Mapping[int, sympy.Matrix], body: int) -> tuple[Screw, ...]:
+def screws(spec: RobotSpec, frames: Mapping[int, sympy.Matrix], body: int,
+           values: Mapping | None = None) -> tuple[Screw, ...]:
     """The screws of every moving factor on the chain of link ``body``, in the frame of ``frames``.
 
     ``frames[j]`` is H_F^j for frame 0 (or the chain's first parent) and every link of
-    the chain, in one common frame F (the world for fk's frames).
+    the chain, in one common frame F (the world for fk's frames); ``values`` (symbol:
+    value) are those substituted into ``frames``, substituted into the sites' local axes
+    and points as well (a general joint's origin may hold a parameter).
     """
     result = []
     for link in spec.chain(body):
         for site in factor_sites(spec, link):
             h = frames[site.frame]
-            axis, point = site.line(lambda r, c, h=h: h[r, c])
+            axis, point = site.line(lambda r, c, h=h: h[r, c], *_local(site, values))
             result.append(Screw(link.index, site.name, site.kind, sympy.Matrix(axis), sympy.Matrix(point), site.rates))
     return tuple(result)
 
 
-def joint_screw(spec: RobotSpec, frames: Mapping[int, sympy.Matrix], link: Link) -> tuple[sympy.Matrix, sympy.Matrix]:
-    """(w, o): the axis and a point of ``link``'s own joint (its joint factor), in the frame of ``frames``.
+def joint_screw(spec: RobotSpec, frames: Mapping[int, sympy.Matrix], link: Link,
+                values: Mapping | None = None) -> tuple[sympy.Matrix, sympy.Matrix]:
+    """(w, o): the axis and a point of ``link``'s own joint (its joint factor), in the frame of ``frames``
+    (``values`` as for :func:`screws`).
 
     Standard DH: z_{i-1} through o_{i-1}; modified DH: z_i through o_i; general: u_i through o_i.
     """
     site = _site(spec, link, joint_factors(spec, link), joint_factor(spec, link))
     h = frames[site.frame]
-    axis, point = site.line(lambda r, c: h[r, c])
+    axis, point = site.line(lambda r, c: h[r, c], *_local(site, values))
     return sympy.Matrix(axis), sympy.Matrix(point)
+
+
+def _local(site: ScrewSite, values: Mapping | None) -> tuple:
+    """(local axis, local point) of ``site`` with ``values`` substituted; (None, None), the exact
+    ones, without values or where the site is a frame's column."""
+    if not values or site.column is not None:
+        return None, None
+    return (tuple(as_sympy(x).subs(values) for x in site.local_axis),
+            tuple(as_sympy(x).subs(values) for x in site.local_point))
 
 
 def jacobian(spec: RobotSpec, located: Sequence[Screw], point) -> sympy.Matrix:

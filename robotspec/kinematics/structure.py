@@ -66,7 +66,8 @@ def link_point(spec: RobotSpec, name: str) -> ReferencePoint:
 def exact_spec(spec: RobotSpec, values: Mapping | None = None) -> tuple[RobotSpec, bool, dict]:
     """``spec`` ready for exact algebra: ``values`` substituted into every DH row, base and
     tool, floats made rational (so that sums cancel exactly), and each constant angle whose
-    cosine is not algebraic (a twist of 0.5 rad, an offset theta = q + 1.2) replaced by a
+    cosine is not algebraic (a twist of 0.5 rad, an offset theta = q + 1.2, the constant part of
+    a moving origin's roll, pitch or yaw) replaced by a
     symbol, given as a parameter with that value. Returns the spec, whether there were
     floats, and {symbol: original value} to put the constants back."""
     floats = False
@@ -94,7 +95,10 @@ def exact_spec(spec: RobotSpec, values: Mapping | None = None) -> tuple[RobotSpe
         if link.origin is None:
             return {}
         value = angle(link.value, f"_value[{link.index}]") if link.joint == "revolute" else fix(link.value)
-        moving = None if link.moving_origin is None else tuple(tuple(fix(x) for x in part) for part in link.moving_origin)
+        moving = None
+        if link.moving_origin is not None:
+            xyz, rpy = link.moving_origin
+            moving = (tuple(fix(x) for x in xyz), tuple(angle(x, f"_rpy[{link.index},{k}]") for k, x in enumerate(rpy)))
         return {"origin": sympy.ImmutableMatrix(link.origin.applyfunc(fix)), "axis": tuple(fix(x) for x in link.axis),
                 "value": value, "moving_origin": moving}
 
