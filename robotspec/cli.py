@@ -119,21 +119,34 @@ class _Stages:
     ROBOTSPEC_PROGRESS=1 (never with ROBOTSPEC_PROGRESS=0): a line when a stage starts, one
     every HEARTBEAT seconds while it runs, and the elapsed time when the derivation ends
     or is interrupted.
+
+    With a ``budget`` (seconds of the process's CPU time, > 0) the derivation is stopped
+    when it has used that much (a profiling timer, SIGPROF): a RobotspecError naming the
+    budget, the stage it was in and ``alternative`` (the numeric command that answers instead).
     """
 
     LONG = 8
     HEARTBEAT = 15.0
 
-    def __init__(self, robot, command: str):
+    def __init__(self, robot, command: str, budget: float = 0.0, alternative: str = ""):
         setting = os.environ.get("ROBOTSPEC_PROGRESS")
         self.enabled = setting == "1" or (setting != "0" and len(robot.links) > self.LONG and sys.stderr.isatty())
         self.prefix = f"robotspec: {command} of {robot.name} ({len(robot.links)} links, symbolic)"
+        self.budget, self.alternative, self.current = budget, alternative, "starting"
         self._timer = None
 
     def __enter__(self):
+        import signal
         import time
         self.start = time.monotonic()
+        if self.budget > 0:
+            self._previous = signal.signal(signal.SIGPROF, self._over_budget)
+            signal.setitimer(signal.ITIMER_PROF, self.budget, 1.0)  # again each second, should a handler swallow it
         return self
+
+    def _over_budget(self, *_) -> None:
+        raise RobotspecError(f"{self.prefix[len('robotspec: '):]} stopped at its budget of {self.budget:g} s of "
+                             f"CPU time while {self.current} (--budget SECONDS sets it, 0 for none); {self.alternative}")
 
     def _elapsed(self) -> float:
         import time
@@ -150,6 +163,7 @@ class _Stages:
         self._beat(text)
 
     def stage(self, text: str) -> None:
+        self.current = text
         if self.enabled:
             if self._timer is not None:
                 self._timer.cancel()
@@ -157,6 +171,10 @@ class _Stages:
             self._beat(text)
 
     def __exit__(self, kind, *exc) -> None:
+        if self.budget > 0:
+            import signal
+            signal.setitimer(signal.ITIMER_PROF, 0)
+            signal.signal(signal.SIGPROF, self._previous)
         if self._timer is not None:
             self._timer.cancel()
         if self.enabled:
@@ -205,18 +223,37 @@ def jacobian(spec: SpecArgument, at: AtOption = None, point: PointOption = "end_
     emit(render_jacobian(result, fmt, conditioning, abbreviate), output)
 
 
+BudgetOption = Annotated[float, typer.Option(
+    "--budget", help="Stop the symbolic derivation after this many seconds of CPU time, naming the numeric "
+    "alternative (0: no limit).")]
+DEFAULT_BUDGET = 60.0
+
+
+def _check_budget(budget: float) -> float:
+    import math
+    if not math.isfinite(budget) or budget < 0:
+        raise RobotspecError(f"--budget {budget:g} is not a number of seconds >= 0")
+    return budget
+
+
 @app.command()
 def singular(spec: SpecArgument, set_: SetOption = None, numeric: NumericOption = False, fmt: FormatOption = "text",
-             output: OutputOption = None, abbreviate: AbbreviateOption = True) -> None:
+             output: OutputOption = None, abbreviate: AbbreviateOption = True,
+             budget: BudgetOption = DEFAULT_BUDGET) -> None:
     """Where the Jacobian loses rank: spherical wrist, decoupling, factored determinant,
     each condition solved, named and verified numerically."""
     from robotspec.spec.configuration import parse_overrides
     from robotspec.render.singular import render_singular
     from robotspec.singular.analysis import singularities
     _check_format(fmt)
+    _check_budget(budget)
     robot = _load(spec)
     overrides = parse_overrides(robot, set_ or [])
-    emit(render_singular(singularities(robot, overrides, numeric), fmt, abbreviate), output)
+    alternative = (f"numerically, 'robotspec jacobian {spec} --at Q --measures' gives the smallest singular value "
+                   f"at a configuration Q and 'robotspec sweep {spec}' plots it along a motion")
+    with _Stages(robot, "singular", budget, alternative) as stages:
+        result = singularities(robot, overrides, numeric, stages.stage)
+    emit(render_singular(result, fmt, abbreviate), output)
 
 
 @app.command()
@@ -228,7 +265,7 @@ def dynamics(spec: SpecArgument, at: AtOption = None,
              check: Annotated[bool, typer.Option(
                  "--check", help="Prove D symmetric and Ddot - 2C skew-symmetric; test D positive definite.")] = False,
              fmt: FormatOption = "text", output: OutputOption = None, abbreviate: AbbreviateOption = True,
-             exact: ExactOption = False) -> None:
+             exact: ExactOption = False, budget: BudgetOption = DEFAULT_BUDGET) -> None:
     """Equations of motion D(q) qdd + C(q, qd) qd + g(q) = tau (Euler-Lagrange, Spong ch. 7).
 
     Prints D, the nonzero Christoffel symbols, C, the potential, g, the extra
@@ -241,6 +278,7 @@ def dynamics(spec: SpecArgument, at: AtOption = None,
     from robotspec.dynamics.lagrange import couplings, equations_of_motion, positive_definite, skew_symmetric, symmetric
     from robotspec.render.dynamics import View, choose_fourier, render_dynamics
     _check_format(fmt)
+    _check_budget(budget)
     robot = _load(spec)
     overrides = parse_overrides(robot, set_ or [])
     at_values = parse_vector(robot, at, overrides=overrides) if at is not None else None
@@ -261,17 +299,23 @@ def dynamics(spec: SpecArgument, at: AtOption = None,
                 view = View(at=at_values, qd=qd_values, qdd=qdd_values, overrides=overrides)
                 emit(render_numeric_dynamics(result, fmt, view), output)
                 return
-    with _Stages(robot, "dynamics") as stages:
+    alternative = (f"numerically, 'robotspec dynamics {spec} --at Q --qd QD --qdd QDD' gives M, g and tau at a "
+                   "state (every parameter with a value)")
+    with _Stages(robot, "dynamics", budget, alternative) as stages:
         stages.stage("Euler-Lagrange equations (composite inertias, Christoffel symbols, gravity)")
         eom = equations_of_motion(robot, values)
-    checks = None
-    if check:
-        checks = {"symmetric": symmetric(eom), "skew": skew_symmetric(eom), "definite": positive_definite(eom)}
-    view = View(at=at_values, qd=qd_values, qdd=qdd_values, overrides=overrides, checks=checks,
-                couplings=couplings(eom) if at_values is None else None,
-                fourier=choose_fourier(eom) if at_values is None else (),
-                decimals=at_values is not None and not exact and fmt != "json")
-    emit(render_dynamics(eom, fmt, view, abbreviate), output)
+        checks = None
+        if check:
+            stages.stage("checking D symmetric, Ddot - 2C skew-symmetric, D positive definite")
+            checks = {"symmetric": symmetric(eom), "skew": skew_symmetric(eom), "definite": positive_definite(eom)}
+        stages.stage("finding the couplings and the Fourier form")
+        view = View(at=at_values, qd=qd_values, qdd=qdd_values, overrides=overrides, checks=checks,
+                    couplings=couplings(eom) if at_values is None else None,
+                    fourier=choose_fourier(eom) if at_values is None else (),
+                    decimals=at_values is not None and not exact and fmt != "json")
+        stages.stage("writing the equations")
+        rendered = render_dynamics(eom, fmt, view, abbreviate)
+    emit(rendered, output)
 
 
 @app.command()

@@ -308,7 +308,7 @@ class RecordingFile:
         stream = rr.RecordingStream(APPLICATION_ID, recording_id=self.recording_id, send_properties=False)
         sinks = [rr.FileSink(self._partial)]
         if spawn:
-            rr.spawn(connect=False)
+            rr.spawn(connect=False, recording=stream)  # a viewer for this stream (there is no global one)
             sinks.append(rr.GrpcSink(DEFAULT_VIEWER))
         if connect is not None:
             sinks.append(rr.GrpcSink(_viewer_url(connect)))

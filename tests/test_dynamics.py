@@ -174,6 +174,29 @@ links:
 """
 
 
+def test_contradictory_coupling_conditions_are_not_possible():
+    """Issue 18: D_kj's conditions listed as possible though they contradict one another. Typed:
+    planar 3R, point masses at the link ends (l = 1, 0.8, 0.5; m1 = 2, m2 = 1.5, m3 symbolic), so
+    D12 = m2 (l2^2 + l1 l2 c2) + m3 (l2^2 + l3^2 + 2 l2 l3 c3 + l1 l2 c2 + l1 l3 c23): its constant
+    0.96 + 0.89 m3 and its c3 coefficient 0.8 m3 cannot both vanish; D13 = m3 (l3^2 + l2 l3 c3 +
+    l1 l3 c23) and D23 = m3 (l3^2 + l2 l3 c3) vanish at m3 = 0."""
+    row = "{joint: revolute, theta: q%d, a: %s, mass: %s, com: [0, 0, 0], inertia: {ixx: 0, iyy: 0, izz: 0}}"
+    text = ("robotspec: 1\nname: p3\nconvention: standard\nparameters: {m3: null}\nlinks:\n" +
+            "".join("  - " + row % (i, a, m) + "\n" for i, a, m in ((1, 1, 2), (2, 0.8, 1.5), (3, 0.5, "m3"))))
+    spec = loads_spec(text, "p3.yaml")
+    eom = equations_of_motion(spec)
+    found = {(c.k + 1, c.j + 1): c for c in couplings(eom)}
+    assert not found[1, 2].possible and found[1, 2].contradictory
+    assert found[1, 3].possible and found[2, 3].possible
+    m3, (_, q2, q3) = spec.symbol("m3"), spec.coordinates
+    expected = 1.5 * (0.64 + 0.8 * sympy.cos(q2)) + m3 * (0.89 + 0.8 * sympy.cos(q3) + 0.8 * sympy.cos(q2)
+                                                          + 0.5 * sympy.cos(q2 + q3))
+    point = {q2: 0.4, q3: -1.1, m3: 0.7}
+    assert float(eom.to_sympy(eom.D[0][1]).subs(point)) == pytest.approx(float(expected.subs(point)), abs=1e-12)
+    from robotspec.render.dynamics import coupling_text
+    assert "contradict one another" in coupling_text(found[1, 2], str)
+
+
 @pytest.mark.parametrize("convention", ["standard", "modified"])
 def test_every_moving_dh_entry_matches_the_textbook_formula(convention):
     """theta, d, a and alpha all depending on the coordinates: D against sum m Jv^T Jv + Jw^T R I R^T Jw.
@@ -409,3 +432,11 @@ def test_joint_frames_of_exact_general_joints_stay_exact():
     assert frames[0].d == sympy.Rational(1, 3)
     assert frames[1].alpha == sympy.pi / 2 and frames[1].d == 1 + sympy.Rational(1, 10**16)
     assert frames[2].fixed is not None          # x toward (1, 1) would be a turn of pi/4 (not exact here): kept
+
+
+def test_a_coefficient_of_constant_angles_is_a_number():
+    """Issue 18: moving-origin's D23 was said to vanish when '1 + 0.0025*cos(0.3) = 0 and ...
+    sin(0.3) = 0': cos(0.3) and sin(0.3) are numbers, so such a coefficient is a nonzero number."""
+    spec = load_spec(os.path.join(os.path.dirname(__file__), "data", "moving-origin.yaml"))
+    found = {(c.k + 1, c.j + 1): c for c in couplings(equations_of_motion(spec))}
+    assert not found[2, 3].possible and not found[2, 3].contradictory

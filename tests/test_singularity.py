@@ -524,3 +524,28 @@ def test_moving_origin_constant_angle_is_a_number():
     for example in result.singularities[0].examples:
         angle = float(example.configuration[u] + example.configuration[v]) + 0.3
         assert abs(np.sin(angle)) < 1e-9
+
+
+@pytest.mark.parametrize("name", ["general-arm", "general-tree"])
+def test_singular_stops_at_its_budget_naming_the_numeric_alternative(name):
+    """Issue 18: singular ran for more than 10 minutes on these 4- and 6-joint specs (factoring
+    the determinant); now the CLI stops at --budget (CPU seconds) with the stage it was in and the
+    numeric commands that answer instead, exit 2, no traceback (a real subprocess: the timer is
+    the process's)."""
+    import subprocess
+    import sys
+    from conftest import ROOT
+    path = ROOT / "tests" / "data" / f"{name}.yaml"
+    done = subprocess.run([sys.executable, "-m", "robotspec", "singular", str(path), "--budget", "3"],
+                          capture_output=True, text=True, timeout=300, cwd=ROOT)
+    assert done.returncode == 2, done.stderr[-2000:]
+    assert "Traceback" not in done.stderr
+    message = done.stderr.strip().splitlines()[-1]
+    assert message.startswith(f"robotspec: error: singular of {name}") and "budget of 3 s of CPU time while" in message
+    assert f"robotspec jacobian {path} --at Q --measures" in message and "robotspec sweep" in message
+
+
+def test_budget_must_be_a_number_of_seconds(cli):
+    from conftest import SPECS
+    out = cli("singular", SPECS / "planar-2r.yaml", "--budget", "-1")
+    assert out.status == 2 and "--budget -1 is not a number of seconds >= 0" in out.stderr

@@ -532,3 +532,45 @@ def test_sweep_sizes_are_bounded(cli, tmp_path):
         result = cli("sweep", "specs/planar-3r.yaml", *args, "-o", out)
         assert result.status == 2 and "at most 1,000,000" in result.stderr and "Traceback" not in result.stderr
         assert not out.exists()
+
+
+def test_spawn_starts_a_viewer_and_streams_to_it(tmp_path):
+    """Issue 18: --spawn called rr.spawn without a global recording, which rerun ignores ('Rerun is
+    disabled'), then failed to stream. A stand-in 'rerun' first on PATH records how it is started
+    and serves gRPC on the viewer's port (the real rerun --serve-grpc: no window needed); the sweep
+    must start it with --port=9876, stream to it and exit 0 with the file written."""
+    import shutil
+    import signal
+    import socket
+    real = shutil.which("rerun") or os.path.join(os.path.dirname(sys.executable), "rerun")
+    if not os.path.exists(real):
+        pytest.skip("the rerun executable of rerun-sdk is not installed")
+    with socket.socket() as probe:
+        if probe.connect_ex(("127.0.0.1", 9876)) == 0:
+            pytest.skip("port 9876 (rerun's viewer) is in use by another process")
+    log = tmp_path / "rerun.log"
+    fake = tmp_path / "bin" / "rerun"
+    fake.parent.mkdir()
+    fake.write_text('#!/bin/sh\necho "$$ $*" >> "$FAKE_RERUN_LOG"\n'
+                    'case "$*" in *--port=*) exec "$REAL_RERUN" --serve-grpc --port 9876 ;; esac\n'
+                    'exec "$REAL_RERUN" "$@"\n')
+    fake.chmod(0o755)
+    env = dict(os.environ, PATH=f"{fake.parent}{os.pathsep}{os.environ['PATH']}", FAKE_RERUN_LOG=str(log),
+               REAL_RERUN=real, PYTHONPATH=str(SPECS.parent) + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    output = tmp_path / "arm.rrd"
+    with open(tmp_path / "out", "w") as out, open(tmp_path / "err", "w") as err:  # the viewer keeps pipes open
+        done = subprocess.run([sys.executable, "-m", "robotspec", "sweep", str(SPECS / "puma560.yaml"), "--samples",
+                               "5", "-q", "--spawn", "-o", str(output)], stdout=out, stderr=err, env=env,
+                              timeout=180)
+    try:
+        started = [line.split() for line in log.read_text().splitlines()] if log.exists() else []
+        assert done.returncode == 0, (tmp_path / "err").read_text()[-2000:]
+        assert any("--port=9876" in line for line in started), started
+        assert output.stat().st_size > 0
+    finally:
+        for line in started if log.exists() else []:
+            if any(word.startswith("--port=") for word in line[1:]):
+                try:
+                    os.killpg(int(line[0]), signal.SIGTERM)
+                except (ProcessLookupError, PermissionError):
+                    pass

@@ -519,8 +519,9 @@ class Coupling:
 
     ``conditions`` are (lhs, rhs) pairs of symengine polynomials in the
     parameters, lhs = rhs for each independent function of q in D_kj, that must
-    all hold; ``possible`` is False when some coefficient is a nonzero number,
-    so that no parameter values make D_kj vanish.
+    all hold; ``possible`` is False when some coefficient is a nonzero number or
+    the conditions contradict one another (``contradictory``), so that no
+    parameter values make D_kj vanish.
     """
 
     k: int
@@ -528,6 +529,7 @@ class Coupling:
     vanishes: bool
     conditions: tuple
     possible: bool
+    contradictory: bool = False
 
 
 def _coefficients_in_q(eom: EquationsOfMotion, expr) -> list:
@@ -554,6 +556,7 @@ def couplings(eom: EquationsOfMotion) -> list[Coupling]:
     coefficient of every monomial in the coordinates' cosines, sines and values
     does; conditions equal up to a constant factor are listed once.
     """
+    constants = _constant_angles(eom)
     result = []
     for k in range(eom.n):
         for j in range(k + 1, eom.n):
@@ -563,17 +566,77 @@ def couplings(eom: EquationsOfMotion) -> list[Coupling]:
                 continue
             conditions, seen, possible = {}, set(), True
             for coefficient in _coefficients_in_q(eom, entry):
-                if not coefficient.free_symbols:
-                    possible = False
+                if not coefficient.free_symbols - set(constants):  # a number (cos 0.2 is one)
+                    possible = possible and _vanishes(coefficient, constants)
                     continue
                 number, _ = min((_split_number(term) for term in _terms(coefficient)), key=lambda pair: str(pair[1]))
                 normal = se.expand(coefficient / number)
                 if normal not in seen:
                     seen.add(normal)
                     conditions[str(normal)] = _equation(normal)
+            contradictory = possible and not _consistent(list(seen), constants)
             conditions = [conditions[key] for key in sorted(conditions)]
-            result.append(Coupling(k, j, False, tuple(conditions), possible))
+            result.append(Coupling(k, j, False, tuple(conditions), possible and not contradictory, contradictory))
     return result
+
+
+CONSTANT_ZERO = 1e-12  # a numeric coefficient vanishes when below this times the sum of its terms' sizes
+
+
+def _constant_angles(eom: EquationsOfMotion) -> dict:
+    """{c: cos value, s: sin value} (floats) of the algebra's angles that are numbers (theta = 0.2)."""
+    result = {}
+    for angle in eom.algebra.angles:
+        if as_sympy(angle.value).is_number:
+            result[angle.c] = float(sympy.cos(angle.value))
+            result[angle.s] = float(sympy.sin(angle.value))
+    return result
+
+
+def _term_numbers(expr, constants: Mapping) -> list[tuple[float, se.Basic]]:
+    """(number, monomial in the symbols left) of each term of ``expr``, the constant angles evaluated."""
+    result = []
+    for term in _terms(se.expand(expr)):
+        number, rest = 1.0, []
+        for factor in (term.args if term.is_Mul else (term,)):
+            value = factor.xreplace({c: se.Float(v) for c, v in constants.items()}) if factor.free_symbols else factor
+            if value.free_symbols:
+                rest.append(factor)
+            else:
+                number *= float(value)
+        result.append((number, se.Mul(*rest)))
+    return result
+
+
+def _vanishes(coefficient, constants: Mapping) -> bool:
+    """True when a coefficient free of parameters is zero (to CONSTANT_ZERO of its terms' sizes)."""
+    terms = [number for number, _ in _term_numbers(coefficient, constants)]
+    return abs(sum(terms)) <= CONSTANT_ZERO * max(1.0, sum(abs(t) for t in terms))
+
+
+def _consistent(conditions: list, constants: Mapping) -> bool:
+    """False when the conditions (each = 0) cannot hold together: linearized, each distinct monomial
+    of the parameters an unknown of its own, the system A x = b has rank A < rank [A b] (numeric
+    rank, tolerance CONSTANT_ZERO). A solution of the conditions solves the linearized system, so
+    False is a proof; True may still hide a contradiction of higher degree."""
+    import numpy as np
+    if not conditions:
+        return True
+    rows = [_term_numbers(c, constants) for c in conditions]
+    monomials = sorted({m for row in rows for _, m in row if m != 1}, key=str)
+    index = {m: i for i, m in enumerate(monomials)}
+    A, b = np.zeros((len(rows), len(monomials))), np.zeros(len(rows))
+    for r, row in enumerate(rows):
+        for number, monomial in row:
+            if monomial == 1:
+                b[r] -= number
+            else:
+                A[r, index[monomial]] += number
+    scale = max(1.0, float(np.abs(A).max(initial=0)), float(np.abs(b).max()))
+
+    def rank(matrix):
+        return int(np.sum(np.linalg.svd(matrix, compute_uv=False) > CONSTANT_ZERO * scale)) if matrix.size else 0
+    return rank(A) == rank(np.column_stack([A, b]))
 
 
 def _terms(expr) -> tuple:

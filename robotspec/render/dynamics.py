@@ -299,9 +299,11 @@ def coupling_text(coupling: Coupling, show) -> str:
     """What makes D_kj vanish, its conditions printed by ``show``."""
     if coupling.vanishes:
         return "vanishes identically"
+    conditions = " and ".join(f"{show(lhs)} = {show(rhs)}" for lhs, rhs in coupling.conditions)
+    if coupling.contradictory:
+        return f"vanishes for no parameter values (its conditions contradict one another: {conditions})"
     if not coupling.possible:
         return "vanishes for no parameter values (a coefficient is a nonzero number)"
-    conditions = " and ".join(f"{show(lhs)} = {show(rhs)}" for lhs, rhs in coupling.conditions)
     return f"vanishes exactly when {conditions}"
 
 

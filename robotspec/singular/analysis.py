@@ -49,7 +49,7 @@ from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, replace
 from types import MappingProxyType
 
@@ -68,6 +68,7 @@ from robotspec.spec.loader import Link, RobotSpec
 from robotspec.algebra.factoring import Factorization, TrigRing, normalized_angle, solve_for
 from robotspec.algebra.trig import exact, inexact
 
+FILL_ATTEMPTS = 8          # random configurations tried for a real example on a solved condition
 CHECK_TOLERANCE = 1e-9     # numeric cross-checks pass when the largest (relative) difference is below this
 
 
@@ -267,12 +268,15 @@ class JacobianModel:
 
 
 def singularities(spec: RobotSpec, overrides: Mapping[str, sympy.Expr] | None = None,
-                  numeric: bool = False) -> SingularityAnalysis:
+                  numeric: bool = False, progress: Callable[[str], None] | None = None) -> SingularityAnalysis:
     """Factor, solve, name and verify where ``spec``'s Jacobian loses rank (module docstring).
 
     ``overrides`` ({parameter name: value}) are substituted first; ``numeric``
-    substitutes every parameter that has a value too.
+    substitutes every parameter that has a value too. ``progress(stage)`` is told each
+    stage as it starts (the CLI's stage lines and budget).
     """
+    progress = progress or (lambda stage: None)
+    progress("building the symbolic Jacobian")
     overrides = dict(overrides or {})
     values = spec.parameter_values(overrides) if numeric else {spec.symbol(k): v for k, v in overrides.items()}
     exact_values = {k: exact(as_sympy(v))[0] for k, v in values.items()}
@@ -299,10 +303,14 @@ def singularities(spec: RobotSpec, overrides: Mapping[str, sympy.Expr] | None = 
         rows = ROWS
     builder = _Builder(work, model, rows, generic_rank, generics, floats, wrist, set(constants))
     if wrist.spherical and generic_rank == 6 and work.n == 6 and _decouples(work, wrist):
+        progress("factoring det J11 and det J22 (decoupled at the wrist centre), solving and verifying each factor")
         builder.decoupled()
     elif generic_rank == work.n:
+        progress(f"factoring the {len(rows)} x {len(rows)} determinant, solving and verifying each factor")
         builder.square()
     else:
+        progress(f"factoring the {math.comb(work.n, len(rows))} {len(rows)} x {len(rows)} minors of the "
+                 f"{len(rows)} x {work.n} Jacobian, solving and verifying the conditions")
         builder.redundant()
     if constants:
         notes.append("constant angles kept as symbols for the exact algebra, then put back: " + ", ".join(
@@ -491,7 +499,8 @@ class _Builder:
             if root is None:
                 return []
             branches = [{root[0]: root[1]}]
-        return [self._example(self._fill(branch), list(branch)) for branch in branches]
+        filled = [(self._fill(branch), list(branch)) for branch in branches]
+        return [self._example(configuration, moved) for configuration, moved in filled if configuration is not None]
 
     def _example(self, configuration, moved) -> Example:
         rank = numeric_rank(self.task(configuration), self.scale)
@@ -603,26 +612,34 @@ class _Builder:
                 solutions.extend({**branch, variable: r} for r in roots)
         examples = []
         for solution in solutions:
-            examples.append(self._example(self._fill(solution), list(solution)))
-        if second is not None and not solutions:
+            configuration = self._fill(solution)
+            if configuration is not None:
+                examples.append(self._example(configuration, list(solution)))
+        if second is not None and not examples:
             for branch in branches:
                 base = self._fill(branch)
-                root = self._numeric_root(second, base)
+                root = None if base is None else self._numeric_root(second, base)
                 if root is not None:
                     examples.append(self._example({**base, root[0]: root[1]}, [*branch, root[0]]))
         kind, name, meaning = classify(self, "arm", examples)
         return Singularity(kind, name, None, equations, None, _frozen_all(solutions or None), meaning,
                            tuple(examples), self.generic_rank)
 
-    def _fill(self, solution) -> dict:
-        """The generic configuration with ``solution``'s coordinates evaluated on it."""
-        configuration = generic_configuration(self.spec, np.random.default_rng(SEED + 3))
-        values = {**configuration, **self.model.check_values}
+    def _fill(self, solution) -> dict | None:
+        """A generic configuration with ``solution``'s coordinates evaluated on it: the first of
+        FILL_ATTEMPTS random ones where every solved coordinate is real (a root such as
+        acos(x) is complex where |x| > 1 there); None when there is none."""
         angles = angle_coordinates(self.spec)
-        for q, v in solution.items():
-            value = _tidy(as_sympy(v).xreplace(values))
-            configuration[q] = normalized_angle(value) if q in angles else value
-        return configuration
+        for attempt in range(FILL_ATTEMPTS):
+            configuration = generic_configuration(self.spec, np.random.default_rng(SEED + 3 + attempt))
+            values = {**configuration, **self.model.check_values}
+            solved = {q: as_sympy(v).xreplace(values) for q, v in solution.items()}
+            if all(sympy.N(value, 30).is_real for value in solved.values()):
+                for q, value in solved.items():
+                    value = _tidy(value)
+                    configuration[q] = normalized_angle(value) if q in angles else value
+                return configuration
+        return None
 
 
 # ----------------------------------------------------------------------------
