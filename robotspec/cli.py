@@ -342,7 +342,8 @@ def info(spec: SpecArgument, fmt: FormatOption = "text", output: OutputOption = 
 def codegen(
     spec: SpecArgument,
     lang: Annotated[str, typer.Option("--lang", help="numpy | c | python.")] = "numpy",
-    what: Annotated[str, typer.Option("--what", help="Comma-separated: fk, jacobian, M, C, g, tau, Y, Yb, or all (all but Y, Yb).")] = "all",
+    what: Annotated[str, typer.Option("--what", help="Comma-separated: fk, jacobian, M, C, g, tau, Y, Yb, or all (all but Y, Yb); "
+        "or ik alone (the closed-form inverse kinematics, numpy or c).")] = "all",
     output: Annotated[Optional[str], typer.Option(
         "--output", "-o", help="Write to FILE (for c also FILE's .h header) instead of stdout.")] = None,
     parameters: Annotated[Optional[str], typer.Option(
@@ -372,9 +373,14 @@ def codegen(
     header = header_path(output) if lang == "c" and output is not None and not stats else None
     robot = _load(spec)
     overrides = parse_overrides(robot, set_ or [])
-    if [w.strip() for w in what.split(",")] == ["ik"]:
+    wanted = [w.strip() for w in what.split(",")]
+    if wanted == ["ik"]:
         _codegen_ik(robot, overrides, lang, output, header, prefix, parameters, stats)
         return
+    if "ik" in wanted:
+        raise RobotspecError("--what ik is generated on its own (a module of its own, ik(T)): run "
+                             f"'codegen --what ik' and 'codegen --what {','.join(w for w in wanted if w != 'ik')}' "
+                             "separately")
     model = code_model(robot, parse_what(what), parameters or default_parameters(robot, overrides), overrides)
     if stats:
         emit(stats_text(model, fmt), output)

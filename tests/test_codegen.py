@@ -404,3 +404,11 @@ def test_general_joint_origin_with_a_parameter_baked(tmp_path):
             columns.append(np.concatenate([np.cross(w, p - o), w]))
         close(module.fk(np.array([q1, q2])), end, "fk")
         close(module.jacobian(np.array([q1, q2])), np.array(columns).T, "jacobian")
+
+
+def test_what_ik_is_in_the_help_and_refused_beside_other_outputs(cli):
+    """Issue 18: the --what help did not name ik, and fk,ik failed obscurely."""
+    result = CliRunner().invoke(app, ["codegen", "--help"], env={"COLUMNS": "200"})
+    assert "or ik alone" in result.output
+    out = cli("codegen", ROOT / "specs" / "puma560.yaml", "--what", "fk,ik")
+    assert out.status == 2 and "--what ik is generated on its own" in out.stderr and "'codegen --what fk'" in out.stderr
