@@ -62,6 +62,10 @@ def seconds(arguments: list[str], limit: float | None = None, repeat: int = REPE
 def main() -> None:
     quick = "--quick" in sys.argv
     sizes = (12, 60) if quick else (12, 30, 60)
+    import os
+    import platform
+    print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
+          f"load average {os.getloadavg()[0]:.1f} at the start")
     print(f"{'chain':<8} {'command':<22} {'numeric route s (wall / cpu)':>30} {'exact route (--exact) s':>26}")
     with tempfile.TemporaryDirectory() as directory:
         for n in sizes:

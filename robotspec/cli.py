@@ -240,7 +240,8 @@ def jacobian(spec: SpecArgument, at: AtOption = None, point: PointOption = "end_
 BudgetOption = Annotated[float, typer.Option(
     "--budget", help="Stop the symbolic derivation after this many seconds of CPU time, naming the numeric "
     "alternative (0: no limit).")]
-DEFAULT_BUDGET = 60.0
+DEFAULT_BUDGET = 60.0   # singular, dynamics: a user waiting at a terminal
+DERIVE_BUDGET = 600.0   # derive, check: every result of the spec, in CI
 
 
 def _check_budget(budget: float) -> float:
@@ -414,11 +415,20 @@ def _report_diff(result, fmt: str, output: Optional[str]) -> None:
 
 @app.command()
 def derive(spec: SpecArgument,
-           output: Annotated[str, typer.Option("--output", "-o", help="Directory to write into.")] = "derived") -> None:
+           output: Annotated[str, typer.Option("--output", "-o", help="Directory to write into.")] = "derived",
+           budget: BudgetOption = DERIVE_BUDGET) -> None:
     """Write every derived result (JSON + Markdown, with a header) to DIR, ready to commit."""
     from robotspec.ci.derive import write_derived
-    for path in write_derived(_load(spec), output):
+    robot = _load(spec)
+    with _Stages(robot, "derive", _check_budget(budget), _DERIVE_ALTERNATIVE) as stages:
+        stages.stage("deriving fk, the Jacobian, the singularities and the dynamics")
+        paths = write_derived(robot, output)
+    for path in paths:
         print(path)
+
+
+_DERIVE_ALTERNATIVE = ("the numeric commands answer at a configuration instead (fk, jacobian --measures, "
+                       "dynamics with --at)")
 
 
 @app.command()
@@ -434,11 +444,15 @@ def diff(old: Annotated[str, typer.Argument(help="Old derived file or directory.
 @app.command()
 def check(spec: SpecArgument,
           against: Annotated[str, typer.Option("--against", help="Directory of committed derivations.")],
-          fmt: FormatOption = "text", output: OutputOption = None) -> None:
+          fmt: FormatOption = "text", output: OutputOption = None, budget: BudgetOption = DERIVE_BUDGET) -> None:
     """Re-derive SPEC and diff it against committed files. Exit 0 same, 1 stale, 2 error."""
     from robotspec.ci.derive import check_against
     _check_format(fmt)
-    _report_diff(check_against(_load(spec), against), fmt, output)
+    robot = _load(spec)
+    with _Stages(robot, "check", _check_budget(budget), _DERIVE_ALTERNATIVE) as stages:
+        stages.stage("re-deriving fk, the Jacobian, the singularities and the dynamics")
+        result = check_against(robot, against)
+    _report_diff(result, fmt, output)
 
 
 class _SweepProgress:
