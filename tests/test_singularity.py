@@ -505,3 +505,47 @@ def test_half_angles_are_refused_clearly(cli, write_spec):
     """)
     out = cli("singular", path)
     assert out.status == 2 and "not a polynomial in the sines and cosines" in out.stderr
+
+
+def test_moving_origin_constant_angle_is_a_number():
+    """Issue 18: a moving origin's constant yaw (0.3 beside q1) was taken for a non-polynomial
+    cos(3/10). Typed: planar, p = 0.5 (c1, s1) + 0.4 (cos A, sin A) with A = 2 q1 + q2 + 0.3, so
+    det [dp/dq1 dp/dq2] = 0.2 sin(A - q1) = 0.2 sin(q1 + q2 + 0.3); rank 1 exactly there."""
+    spec = loads_spec("robotspec: 1\nname: mo2\ncoordinates: [q1, q2]\ntool: {xyz: [0.4, 0, 0]}\nlinks:\n"
+                      "  - {joint: revolute, axis: [0, 0, 1], value: q1}\n"
+                      "  - {joint: revolute, axis: [0, 0, 1], origin: {xyz: [0.5, 0, 0], rpy: [0, 0, 0.3 + q1]}, "
+                      "value: q2}\n", "mo2.yaml")
+    result = singularities(spec)
+    u, v = spec.coordinates
+    for point in ((0.2, -0.4), (1.0, 2.5)):
+        at = dict(zip((u, v), point))
+        assert float(result.determinant.subs(at)) == pytest.approx(0.2 * np.sin(point[0] + point[1] + 0.3), abs=1e-12)
+    assert len(result.singularities) == 1 and result.singularities[0].verified
+    for example in result.singularities[0].examples:
+        angle = float(example.configuration[u] + example.configuration[v]) + 0.3
+        assert abs(np.sin(angle)) < 1e-9
+
+
+@pytest.mark.parametrize("name", ["general-arm", "general-tree"])
+def test_singular_stops_at_its_budget_naming_the_numeric_alternative(name):
+    """Issue 18: singular ran for more than 10 minutes on these 4- and 6-joint specs (factoring
+    the determinant); now the CLI stops at --budget (CPU seconds) with the stage it was in and the
+    numeric commands that answer instead, exit 2, no traceback (a real subprocess: the timer is
+    the process's)."""
+    import subprocess
+    import sys
+    from conftest import ROOT
+    path = ROOT / "tests" / "data" / f"{name}.yaml"
+    done = subprocess.run([sys.executable, "-m", "robotspec", "singular", str(path), "--budget", "3"],
+                          capture_output=True, text=True, timeout=300, cwd=ROOT)
+    assert done.returncode == 2, done.stderr[-2000:]
+    assert "Traceback" not in done.stderr
+    message = done.stderr.strip().splitlines()[-1]
+    assert message.startswith(f"robotspec: error: singular of {name}") and "budget of 3 s of CPU time while" in message
+    assert f"robotspec jacobian {path} --at Q --measures" in message and "robotspec sweep" in message
+
+
+def test_budget_must_be_a_number_of_seconds(cli):
+    from conftest import SPECS
+    out = cli("singular", SPECS / "planar-2r.yaml", "--budget", "-1")
+    assert out.status == 2 and "--budget -1 is not a number of seconds >= 0" in out.stderr
