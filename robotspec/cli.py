@@ -603,11 +603,13 @@ SeedOption = Annotated[int, typer.Option("--seed", help="Seed of the random samp
 
 
 def _regression(robot, set_, numeric: bool, rigid: bool, seed: int):
+    """The regression of ``robot``: the numeric route for a numeric robot (no parameters, or --numeric)."""
     from robotspec.spec.configuration import parse_overrides, substitution
-    from robotspec.identify.identification import regression
+    from robotspec.identify.identification import numeric_robot, regression
     overrides = parse_overrides(robot, set_ or [])
+    numeric = numeric or numeric_robot(robot)
     values = substitution(robot, overrides, numeric=numeric)
-    return overrides, regression(robot, values, drives=not rigid, seed=seed)
+    return overrides, regression(robot, values, drives=not rigid, seed=seed, numeric=numeric)
 
 
 def _numeric_values(robot, overrides) -> dict:
@@ -649,8 +651,8 @@ def identify(spec: SpecArgument,
              data: Annotated[str, typer.Argument(help="Samples: columns q1, q1_dot, q1_ddot, tau_q1, ...",
                                                  metavar="DATA.csv")],
              method: Annotated[str, typer.Option("--method", help="wls (weighted, Gautier) | ols.")] = "wls",
-             set_: SetOption = None, rigid: RigidOption = False, seed: SeedOption = 0,
-             fmt: FormatOption = "text", output: OutputOption = None,
+             set_: SetOption = None, numeric: NumericOption = False, rigid: RigidOption = False,
+             seed: SeedOption = 0, fmt: FormatOption = "text", output: OutputOption = None,
              record: Annotated[Optional[str], typer.Option(
                  "--record", "-r", help="Also write FILE.rrd: measured against predicted torque per joint.")] = None,
              ) -> None:
@@ -663,7 +665,7 @@ def identify(spec: SpecArgument,
         record, output = output, None
     robot = _load(spec)
     samples = read_samples(data, robot)
-    overrides, result = _regression(robot, set_, False, rigid, seed)
+    overrides, result = _regression(robot, set_, numeric, rigid, seed)
     fit = fit_samples(result, samples, _numeric_values(robot, overrides), method)
     if record is not None:
         from robotspec.record import RecordingFile
@@ -686,8 +688,8 @@ def excite(spec: SpecArgument,
            simulate: Annotated[bool, typer.Option(
                "--simulate", help="Fill tau from the spec's own parameter values.")] = False,
            noise: Annotated[float, typer.Option("--noise", help="With --simulate: Gaussian noise sigma on tau.")] = 0.0,
-           set_: SetOption = None, rigid: RigidOption = False, seed: SeedOption = 0,
-           fmt: FormatOption = "text", summary: Annotated[Optional[str], typer.Option(
+           set_: SetOption = None, numeric: NumericOption = False, rigid: RigidOption = False,
+           seed: SeedOption = 0, fmt: FormatOption = "text", summary: Annotated[Optional[str], typer.Option(
                "--summary", help="Write the summary to FILE instead of stdout.")] = None) -> None:
     """Write an exciting trajectory (Swevers' Fourier series within the joint limits) as DATA.csv for identify.
 
@@ -701,7 +703,7 @@ def excite(spec: SpecArgument,
     if noise > 0 and not simulate:
         raise RobotspecError("--noise applies to --simulate")
     robot = _load(spec)
-    overrides, result = _regression(robot, set_, False, rigid, seed)
+    overrides, result = _regression(robot, set_, numeric, rigid, seed)
     values = _numeric_values(robot, overrides)
     excitation = optimize(result, values, joint_limits(robot, values, qd_max, qdd_max), period, harmonics,
                           samples, iterations=iterations, seed=seed)

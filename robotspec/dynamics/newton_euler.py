@@ -109,7 +109,10 @@ class JointFrame:
     ``rates[k]`` is d(joint value)/d(q_k), constant; ``body`` holds the ten
     inertial parameters (INERTIAL_NAMES) about the frame origin in frame axes;
     ``centroid`` the same body as (m, cx, cy, cz, Ixx, Ixy, Ixz, Iyy, Iyz, Izz)
-    with the inertia about the centre of mass (Craig's form).
+    with the inertia about the centre of mass (Craig's form). ``carry`` is the
+    constant transform C (R rows, P) from the link's own frame (where the spec gives
+    com and inertia) to this joint frame, x_joint = R x_link + P, or None for the
+    identity or a frame that carries no body.
     """
 
     index: int
@@ -127,6 +130,7 @@ class JointFrame:
     spring: tuple[sympy.Expr, sympy.Expr] | None
     fixed: tuple | None = None
     friction: Friction | None = None
+    carry: tuple | None = None
 
     @property
     def joint_value(self) -> sympy.Expr:
@@ -352,12 +356,15 @@ def joint_frames(spec: RobotSpec, values: Mapping | None = None) -> tuple[JointF
                 com = R * sympy.Matrix(link.com) + C[:3, 3]
                 inertia = R * sympy.Matrix(link.inertia) * R.T
                 mass = link.mass
+                to_joint = None if C == sympy.eye(4) else (tuple(tuple(R[r, c] for c in range(3)) for r in range(3)),
+                                                         tuple(C[r, 3] for r in range(3)))
             else:
                 virtual += 1
                 index, mass = virtual, zero
-                com, inertia = sympy.zeros(3, 1), sympy.zeros(3, 3)
-            frames.append(_frame(link, index, parent, factor, alpha, a, theta, d, rates, mass, com, inertia,
-                                 fixed, own_joint=position == own, values=values))
+                com, inertia, to_joint = sympy.zeros(3, 1), sympy.zeros(3, 3), None
+            frames.append(replace(_frame(link, index, parent, factor, alpha, a, theta, d, rates, mass, com, inertia,
+                                         fixed, own_joint=position == own, values=values),
+                                  carry=_substituted_transform(to_joint, values)))
             parent = index
             pending = post
         carry[link.index] = pending
@@ -380,12 +387,19 @@ def _frame(link, index, parent, factor, alpha, a, theta, d, rates, mass, com, in
     return _substitute(frame, values) if values else frame
 
 
+def _substituted_transform(transform, values: Mapping):
+    """A (R rows, P) transform with ``values`` substituted (None stays None)."""
+    if transform is None or not values:
+        return transform
+    return (tuple(tuple(as_sympy(x).subs(values) for x in row) for row in transform[0]),
+            tuple(as_sympy(x).subs(values) for x in transform[1]))
+
+
 def _substitute(frame: JointFrame, values: Mapping) -> JointFrame:
     def sub(e):
         return as_sympy(e).subs(values)
     spring = (sub(frame.spring[0]), sub(frame.spring[1])) if frame.spring else None
-    fixed = None if frame.fixed is None else (tuple(tuple(sub(x) for x in row) for row in frame.fixed[0]),
-                                              tuple(sub(x) for x in frame.fixed[1]))
+    fixed = _substituted_transform(frame.fixed, values)
     friction = frame.friction
     if friction is not None:
         friction = Friction(*(None if x is None else sub(x) for x in
@@ -685,6 +699,16 @@ def carry_to_joint_frame(b, body, alpha, a) -> list:
     return _transfer(b, body, _Joint(b, frame))
 
 
+def carry_body(b, body, carry) -> list:
+    """A body's ten parameters about a link's own frame, carried into its joint frame through
+    JointFrame.carry (R, P): the parallel-axis transfer of :func:`_transfer` (the identity for None)."""
+    if carry is None:
+        return list(body)
+    zero = sympy.Integer(0)
+    frame = JointFrame(0, 0, False, zero, zero, zero, zero, (), (), (), zero, zero, None, fixed=carry)
+    return _transfer(b, body, _Joint(b, frame))
+
+
 def _transfer(b, body, joint: _Joint):
     """A body's ten parameters carried from its frame into the parent frame (parallel axes)."""
     J = joint.rotate_tensor(_symmetric(body))
@@ -752,7 +776,7 @@ def drop_ineffective(frames: Sequence[JointFrame], gravity, coordinates, evaluat
     """
     rng = random.Random(seed)
     free = set().union(*(as_sympy(e).free_symbols for f in frames for e in
-                         (f.alpha, f.a, f.theta, f.d, *f.rates, f.motor, f.damping, *_fixed_entries(f))),
+                         (f.alpha, f.a, f.theta, f.d, *f.rates, f.motor, f.damping, *fixed_entries(f))),
                        *(as_sympy(g).free_symbols for g in gravity))
     draws = []
     for _ in range(samples):
@@ -778,7 +802,8 @@ def drop_ineffective(frames: Sequence[JointFrame], gravity, coordinates, evaluat
                                        for k, e in enumerate(f.body))) for f in frames)
 
 
-def _fixed_entries(frame: JointFrame) -> tuple:
+def fixed_entries(frame: JointFrame) -> tuple:
+    """The entries of a frame's fixed transform F: R row by row, then P (none for the identity)."""
     return () if frame.fixed is None else (*(x for row in frame.fixed[0] for x in row), *frame.fixed[1])
 
 

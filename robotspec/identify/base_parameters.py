@@ -46,7 +46,7 @@ import sympy
 from robotspec.compile.numeric import compile_kernel
 from robotspec.spec.expr import as_sympy
 from robotspec.spec.loader import RobotSpec
-from robotspec.dynamics.newton_euler import (INERTIAL_NAMES, Numeric, base_gravity,
+from robotspec.dynamics.newton_euler import (INERTIAL_NAMES, Numeric, base_gravity, fixed_entries,
                                              generalized_forces, group_base_parameters,
                                              joint_frames, rnea)
 from robotspec.identify.regressor import DRIVE_NAMES, StandardParameter, parameter_name, spec_frame_bodies
@@ -107,7 +107,7 @@ class _Sampler:
     def __init__(self, spec, frames, gravity, candidates, free):
         self.spec, self.frames, self.candidates = spec, frames, candidates
         self.inputs = [*free, *spec.coordinates]
-        entries = [e for f in frames for e in (f.alpha, f.a, f.theta, f.d, *f.rates)]
+        entries = [e for f in frames for e in (f.alpha, f.a, f.theta, f.d, *f.rates, *fixed_entries(f))]
         entries += list(gravity)
         entries += [f.friction.smooth if f.friction is not None and f.friction.smooth is not None else 1
                     for f in frames]
@@ -134,7 +134,11 @@ class _Sampler:
         for f in self.frames:
             alpha, a, theta, d, *rates = values[at:at + 4 + n]
             at += 4 + n
-            numeric.append(replace(f, alpha=alpha, a=a, theta=theta, d=d, rates=tuple(rates),
+            fixed = None
+            if f.fixed is not None:
+                fixed = (tuple(tuple(values[at + 3 * r:at + 3 * r + 3]) for r in range(3)), tuple(values[at + 9:at + 12]))
+                at += 12
+            numeric.append(replace(f, alpha=alpha, a=a, theta=theta, d=d, rates=tuple(rates), fixed=fixed,
                                    body=tuple(self.bodies[f.index]), motor=self.motors[f.index],
                                    damping=self.dampings[f.index], friction=None))
         gravity = values[at:at + 3]
@@ -201,7 +205,8 @@ def base_parameters(spec: RobotSpec, standard: Sequence[StandardParameter], valu
     frames = joint_frames(spec, values)
     gravity = base_gravity(spec, values)
     bodies = spec_frame_bodies(spec, standard, values)
-    symbolic = [replace(f, body=tuple(form.expression() for form in bodies[f.index])) for f in frames]
+    symbolic = [replace(f, body=tuple(form.expression() for form in bodies[f.index]) if f.index in bodies
+                        else (sympy.Integer(0),) * 10) for f in frames]
     grouped = group_base_parameters(symbolic)
     drives = {(p.link, p.kind): p for p in standard if p.kind in DRIVE_NAMES}
     candidates, formulas = [], []
@@ -216,7 +221,7 @@ def base_parameters(spec: RobotSpec, standard: Sequence[StandardParameter], valu
                 formulas.append(drives[f.index, kind].symbol)
     beta = {p.symbol for p in standard}
     free = sorted(set().union(*(as_sympy(e).free_symbols for f in frames for e in
-                                (f.alpha, f.a, f.theta, f.d, *f.rates)),
+                                (f.alpha, f.a, f.theta, f.d, *f.rates, *fixed_entries(f))),
                               *(as_sympy(g).free_symbols for g in gravity),
                               *(as_sympy(f.friction.smooth).free_symbols for f in frames
                                 if f.friction is not None and f.friction.smooth is not None))

@@ -27,7 +27,7 @@ from __future__ import annotations
 import csv
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import symengine as se
@@ -38,9 +38,12 @@ from robotspec.spec.loader import RobotSpec
 from robotspec.algebra.trig import TrigAlgebra
 from robotspec.compile.numeric import Kernel, compile_program
 from robotspec.compile.straightline import Program
-from robotspec.identify.base_parameters import BaseCheck, BaseParameters, base_parameters, check
-from robotspec.dynamics.newton_euler import acceleration_symbols, velocity_symbols
-from robotspec.identify.regressor import StandardParameter, regressor_program, standard_parameters
+from robotspec.identify.base_parameters import (BaseCheck, BaseParameter, BaseParameters, base_parameters, check,
+                                                numeric_rank)
+from robotspec.dynamics.newton_euler import acceleration_symbols, fixed_entries, joint_frames, velocity_symbols
+from robotspec.identify.regressor import StandardParameter, parameter_name, regressor_program, standard_parameters
+from robotspec.identify.sampled import SampledRegressor, numeric_base, random_rows
+from robotspec.spec.expr import as_sympy
 
 METHODS = ("wls", "ols")
 
@@ -56,29 +59,58 @@ class Regression:
     values: Mapping
     standard: tuple[StandardParameter, ...]
     base: BaseParameters
-    program: Program
+    program: Program | None  # None on the numeric route
     check: BaseCheck
+    sampled: SampledRegressor | None = None  # the numeric route's Y and Yb
 
     @property
     def inputs(self) -> tuple[sympy.Symbol, ...]:
         return (*self.spec.coordinates, *velocity_symbols(self.spec), *acceleration_symbols(self.spec))
 
-    def kernel(self, values: Mapping, names: Sequence[str] = ("Y", "Yb")) -> Kernel:
-        """Y and Yb as one vectorized function of the rows [q, qd, qdd] (``values`` for the parameters)."""
+    @property
+    def numeric(self) -> bool:
+        return self.sampled is not None
+
+    def kernel(self, values: Mapping, names: Sequence[str] = ("Y", "Yb")):
+        """Y and Yb as one vectorized function of the rows [q, qd, qdd] (``values`` for the parameters):
+        {name: (N, n, columns)}. On the numeric route the sampled regressor (its values are fixed)."""
+        if self.sampled is not None:
+            return self.sampled
         return compile_program(self.program, list(names), self.inputs, values)
 
 
-def regression(spec: RobotSpec, values: Mapping | None = None, drives: bool = True, seed: int = 0) -> Regression:
+def numeric_robot(spec: RobotSpec) -> bool:
+    """True for a robot given in numbers (a URDF's): every parameter has a value and none appears in the
+    geometry, the bodies or the drives (gravity's g may), so the symbolic regrouping has nothing to keep."""
+    if any(p.value is None for p in spec.parameters):
+        return False
+    used = set()
+    for f in joint_frames(spec):
+        for e in (f.alpha, f.a, f.theta, f.d, *f.rates, *fixed_entries(f), *f.body, f.motor, f.damping):
+            used |= as_sympy(e).free_symbols
+        if f.friction is not None:
+            used |= set().union(*(as_sympy(x).free_symbols for x in
+                                  (f.friction.viscous, f.friction.coulomb, f.friction.offset, f.friction.smooth)
+                                  if x is not None))
+    return not (used - set(spec.coordinates))
+
+
+def regression(spec: RobotSpec, values: Mapping | None = None, drives: bool = True, seed: int = 0,
+               numeric: bool = False) -> Regression:
     """Derive beta, the base parameters, Y and Yb and check them (module docstrings).
 
     ``drives`` False leaves out the motors' and friction parameters (the links'
-    inertial parameters only).
+    inertial parameters only). ``numeric`` (``values`` giving every parameter a
+    number) takes the numeric route of robotspec.identify.sampled: Y in floats,
+    the base parameters from its numeric rank, no symbolic regrouping.
     """
     values = dict(values or {})
     standard = standard_parameters(spec, drives)
     if values:
         standard = tuple(StandardParameter(p.name, p.symbol, p.link, p.kind, sympy.expand(p.value.xreplace(values)))
                          for p in standard)
+    if numeric:
+        return numeric_regression(spec, values, standard, seed)
     base = base_parameters(spec, standard, values, seed)
     program = regressor_program(spec, standard, values, base)
     known = {p.symbol: p.value for p in spec.parameters if p.value is not None}
@@ -89,6 +121,48 @@ def regression(spec: RobotSpec, values: Mapping | None = None, drives: bool = Tr
     free = sorted(used - {s for s, _ in program.assignments} - set(inputs) - set(known), key=str)
     kernel = compile_program(program, ["Y", "Yb"], [*inputs, *free], known)
     return Regression(spec, values, standard, base, program, check(spec, base, kernel, known, seed))
+
+
+def numeric_regression(spec: RobotSpec, values: Mapping, standard: Sequence[StandardParameter],
+                       seed: int = 0) -> Regression:
+    """The numeric route: robotspec.identify.sampled's regressor and base parameters, checked at fresh samples."""
+    sampled = SampledRegressor.of(spec, standard, values)
+    found = numeric_base(sampled, seed)
+    sampled = replace(sampled, base=found.independent)
+    parameters, names = [], {p.name for p in standard} | {p.name for p in spec.parameters}
+    beta_values = {p.symbol: p.value for p in standard}
+    for row, j in enumerate(found.independent):
+        own = standard[j]
+        definition = own.symbol + sympy.Add(*(_coefficient(k) * standard[m].symbol
+                                              for k, m in zip(found.K[row], found.dependent) if k != 0))
+        name = own.name
+        if definition != own.symbol:
+            name = parameter_name(f"{own.kind}R", own.link)
+            while name in names:
+                name += "o"
+        names.add(name)
+        parameters.append(BaseParameter(name, sympy.Symbol(name, real=True), own.link, own.kind, definition,
+                                        sympy.expand(definition.xreplace(beta_values))))
+    base = BaseParameters(tuple(standard), tuple(parameters), ())
+    rng = np.random.default_rng(seed + 1)
+    samples = found.samples
+    out = sampled(random_rows(spec, samples, rng))
+    Y = out["Y"].reshape(samples * spec.n, -1)
+    Yb = out["Yb"].reshape(samples * spec.n, -1)
+    beta = rng.uniform(-1, 1, len(standard))
+    beta_b = beta[list(found.independent)] + (found.K @ beta[list(found.dependent)] if found.dependent else 0)
+    full = Y @ beta
+    error = float(np.max(np.abs(Yb @ beta_b - full), initial=0.0) / max(1.0, float(np.max(np.abs(full), initial=0.0))))
+    check_result = BaseCheck(samples, numeric_rank(Y), len(parameters), error, ())
+    return Regression(spec, values, tuple(standard), base, None, check_result, sampled)
+
+
+def _coefficient(k: float) -> sympy.Expr:
+    """A regrouping coefficient as printed: an integer when within 1e-9 of one, else 12 significant digits."""
+    nearest = round(k)
+    if abs(k - nearest) <= 1e-9 * max(1.0, abs(k)):
+        return sympy.Integer(nearest)
+    return sympy.Float(float(f"{k:.12g}"), 15)
 
 
 def symbolic_outputs(result: Regression) -> tuple[TrigAlgebra, dict]:

@@ -39,7 +39,7 @@ from robotspec.spec.expr import as_sympy
 from robotspec.spec.loader import RobotSpec
 from robotspec.compile.straightline import Program
 from robotspec.dynamics.newton_euler import (INERTIAL_NAMES, Symbolic, acceleration_symbols, base_gravity,
-                                             carry_to_joint_frame, generalized_forces, joint_frames,
+                                             carry_body, carry_to_joint_frame, generalized_forces, joint_frames,
                                              origin_parameters, rnea, velocity_symbols)
 
 DRIVE_NAMES = ("Ia", "fv", "fc", "f0")
@@ -188,19 +188,28 @@ class LinearBuilder(Symbolic):
 def spec_frame_bodies(spec: RobotSpec, parameters: Sequence[StandardParameter], values: Mapping | None = None) -> dict:
     """{link index: its ten joint-frame body entries as linear forms in the spec-frame parameters}.
 
-    Modified DH: the frames coincide. Standard DH: carried through Tx(a_i) Rx(alpha_i)
-    (newton_euler.carry_to_joint_frame), coefficients in a_i and exact trig of alpha_i.
+    Modified DH rows: the frames coincide. Standard DH rows with constant a_i, alpha_i: carried through
+    Tx(a_i) Rx(alpha_i) (newton_euler.carry_to_joint_frame), coefficients in a_i and exact trig of alpha_i.
+    General joints, moving origins, coupled coordinates: carried through the joint
+    frame's JointFrame.carry, the constant transform from the link's frame to it
+    (newton_euler.carry_body).
     """
     values = dict(values or {})
+    carries = {f.index: f.carry for f in joint_frames(spec, values)}
+    coordinates = set(spec.coordinates)
     builder = LinearBuilder(name_all=False)
     symbols = {(p.link, p.kind): p.symbol for p in parameters}
     bodies = {}
     for link in spec.links:
         body = [LinearForm.of(symbols[link.index, kind]) for kind in INERTIAL_NAMES]
-        if spec.convention == "standard":
+        fixed_row = not (as_sympy(link.a).free_symbols | as_sympy(link.alpha).free_symbols) & coordinates
+        if spec.convention == "standard" and link.origin is None and fixed_row:
             alpha, a = (as_sympy(x).subs(values) if values else as_sympy(x) for x in (link.alpha, link.a))
             body = [LinearForm({k: sympy.expand(v) for k, v in x.terms.items()})
                     for x in carry_to_joint_frame(builder, body, alpha, a)]
+        elif carries.get(link.index) is not None:
+            body = [LinearForm({k: sympy.expand(v) for k, v in x.terms.items()})
+                    for x in carry_body(builder, body, carries[link.index])]
         bodies[link.index] = body
     return bodies
 
@@ -245,8 +254,8 @@ def regressor_program(spec: RobotSpec, parameters: Sequence[StandardParameter], 
     gravity = base_gravity(spec, values)
     qd, qdd = velocity_symbols(spec), acceleration_symbols(spec)
     b = LinearBuilder(prefix)
-    slots = {(link.index, kind): sympy.Dummy(f"{kind}{link.index}") for link in spec.links for kind in INERTIAL_NAMES}
-    bodies = {link.index: [LinearForm.of(slots[link.index, kind]) for kind in INERTIAL_NAMES] for link in spec.links}
+    slots = {(f.index, kind): sympy.Dummy(f"{kind}{f.index}") for f in frames for kind in INERTIAL_NAMES}
+    bodies = {f.index: [LinearForm.of(slots[f.index, kind]) for kind in INERTIAL_NAMES] for f in frames}
     drives = {(p.link, p.kind): LinearForm.of(p.symbol) for p in parameters if p.kind in DRIVE_NAMES}
     forces = linear_tau(b, spec, frames, gravity, bodies, drives, qd, qdd)
     carried = spec_frame_bodies(spec, parameters, values)

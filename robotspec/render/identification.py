@@ -29,6 +29,9 @@ BETA = ("beta per link i: XX_i XY_i XZ_i YY_i YZ_i ZZ_i MX_i MY_i MZ_i M_i about
         "plus friction viscous), fc_i (Coulomb), f0_i (offset) where the spec has them; springs are not in Y")
 BASE = ("base parameters: the columns of Khalil's joint-frame parameters left after regrouping "
         "(Gautier & Khalil 1990), each written as its formula in beta")
+NUMERIC_BASE = ("base parameters (numeric robot): the independent columns of Y stacked over random samples, "
+                "by QR in beta's order (Gautier 1991), each written as its combination of beta")
+NUMERIC_ONLY = "numeric robot: Y is evaluated in floats, not derived symbolically; give --at (--qd, --qdd) for numbers"
 
 
 @dataclass(frozen=True)
@@ -110,11 +113,14 @@ def regressor_document(result: Regression, view: View) -> dict:
         for key, given in (("at", view.at), ("qd", view.qd), ("qdd", view.qdd)):
             if given is not None:
                 document[key] = {s.name: json_value(v) for s, v in given.items()}
+    elif result.numeric:
+        document.update({"Y": None, "Yb": None})
     else:
         algebra, outputs = symbolic_outputs(result)
         printer = _Printer(spec, algebra)
         document.update({name: [[json_value(as_sympy(x)) if not x.free_symbols else printer(x) for x in row]
                                 for row in outputs[name]] for name in ("Y", "Yb")})
+    document["route"] = "numeric" if result.numeric else "symbolic"
     if view.overrides:
         document["set"] = {name: json_value(value) for name, value in sorted(view.overrides.items())}
     return document
@@ -170,6 +176,9 @@ def render_regressor(result: Regression, fmt: str, view: View, abbreviate: bool 
         y = _entries("Y", numbers["Y"], p_names, _number)
         yb = _entries("Yb", numbers["Yb"], b_names, _number)
         abbreviations = None
+    elif result.numeric:
+        y = yb = [NUMERIC_ONLY]
+        abbreviations = None
     else:
         algebra, outputs = symbolic_outputs(result)
         abbreviations = Abbreviations(spec, latex) if abbreviate and fmt != "markdown" else None
@@ -186,10 +195,11 @@ def render_regressor(result: Regression, fmt: str, view: View, abbreviate: bool 
                 ("base parameters beta_b (b = %d)" % len(b_names), base),
                 ("Yb, nonzero entries [row, base parameter]", yb),
                 ("checks", check_lines(result))]
-    intro = [EQUATION, BETA, "parallel axes: " + PARALLEL_AXIS, BASE]
+    intro = [EQUATION, BETA, "parallel axes: " + PARALLEL_AXIS, NUMERIC_BASE if result.numeric else BASE]
     if view.at is not None:
-        intro.append("at: " + ", ".join(f"{s} = {expression_text(v)}" for given in (view.at, view.qd, view.qdd)
-                                         if given for s, v in given.items()))
+        intro.append("at: " + "; ".join(", ".join(f"{s.name}{suffix} = {expression_text(v)}" for s, v in given.items())
+                                        for given, suffix in ((view.at, ""), (view.qd, "_dot"), (view.qdd, "_ddot"))
+                                        if given))
     if fmt == "markdown":
         out = [f"# Regressor of {spec.name}", "", *(f"- {line}" for line in intro), ""]
         for title, lines in sections:
