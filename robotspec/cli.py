@@ -648,30 +648,96 @@ def regressor(spec: SpecArgument, at: AtOption = None,
 
 @app.command()
 def identify(spec: SpecArgument,
-             data: Annotated[str, typer.Argument(help="Samples: columns q1, q1_dot, q1_ddot, tau_q1, ...",
-                                                 metavar="DATA.csv")],
-             method: Annotated[str, typer.Option("--method", help="wls (weighted, Gautier) | ols.")] = "wls",
+             data: Annotated[list[str], typer.Argument(
+                 help="Samples: CSV files (columns q1, q1_dot, q1_ddot, tau_q1, ...) or directories of them, stacked.",
+                 metavar="DATA...")],
+             method: Annotated[str, typer.Option(
+                 "--method", help="wls (weighted, Gautier) | ols | physical (every link's pseudo-inertia PSD, an SDP) "
+                                  "| iv, irls (declined, with the reason).")] = "wls",
+             compare: Annotated[bool, typer.Option("--compare", help="Every method on the same data, a table.")] = False,
+             per_file: Annotated[bool, typer.Option(
+                 "--per-file", help="Fit each file alone; flag files more than 3 sigma from the pooled fit.")] = False,
+             jobs: Annotated[int, typer.Option("--jobs", help="With --per-file: processes reading the files.")] = 1,
+             evaluate: Annotated[bool, typer.Option(
+                 "--evaluate", help="Fit nothing: the residual RMS per joint of the spec's own parameters.")] = False,
              set_: SetOption = None, numeric: NumericOption = False, rigid: RigidOption = False,
-             seed: SeedOption = 0, fmt: FormatOption = "text", output: OutputOption = None,
+             seed: SeedOption = 0, fmt: FormatOption = "text",
+             output: Annotated[Optional[str], typer.Option(
+                 "--output", "-o", help="FILE.yaml: write the identified robot as a spec (the report stays on "
+                                        "stdout); any other FILE: write the report there.")] = None,
              record: Annotated[Optional[str], typer.Option(
                  "--record", "-r", help="Also write FILE.rrd: measured against predicted torque per joint.")] = None,
              ) -> None:
-    """Fit the base parameters to measured torques by least squares: estimates, standard deviations,
-    condition number, residual RMS per joint."""
-    from robotspec.identify.identification import identify as fit_samples, read_samples
-    from robotspec.render.identification import render_identify
+    """Fit the base parameters to measured torques: estimates, standard deviations, condition number,
+    residual RMS per joint; --method physical gives physically consistent standard parameters."""
+    from robotspec.identify import methods
+    from robotspec.identify.data import data_files
+    from robotspec.identify.identification import accumulate_files
+    from robotspec.render import identification as view
     _check_format(fmt)
-    if output is not None and output.endswith(".rrd") and record is None:
-        record, output = output, None
+    if output is not None and output.endswith(".rrd"):
+        raise RobotspecError(f"-o {output}: a recording is written with --record {output}; -o takes the report "
+                             "or, as FILE.yaml, the identified spec")
+    if sum((compare, per_file, evaluate)) > 1:
+        raise RobotspecError("--compare, --per-file and --evaluate are separate questions; give one")
+    if not 1 <= jobs <= 64:
+        raise RobotspecError(f"--jobs must be within [1, 64] (got {jobs})")
+    spec_out = output if output is not None and output.endswith((".yaml", ".yml")) else None
+    if spec_out is not None and (compare or per_file or evaluate):
+        raise RobotspecError("-o FILE.yaml writes the robot of one fit; not with --compare, --per-file or --evaluate")
     robot = _load(spec)
-    samples = read_samples(data, robot)
     overrides, result = _regression(robot, set_, numeric, rigid, seed)
-    fit = fit_samples(result, samples, _numeric_values(robot, overrides), method)
+    values = _numeric_values(robot, overrides)
+    files = data_files(data)
+    label = files[0] if len(files) == 1 else f"{len(files)} files"
+    if per_file:
+        accumulators = _per_file_accumulators(spec, set_, numeric, rigid, seed, files, jobs, result, values)
+        found = methods.per_file([p.name for p in result.base.parameters], accumulators, files, method)
+        emit(view.render_per_file(result, found, fmt), output)
+        return
+    accumulator = accumulate_files(result, files, values)
+    bounds = view.spec_bounds(robot)
+    if evaluate:
+        emit(view.render_evaluate(result, methods.evaluate(result, accumulator, values), accumulator.count, fmt),
+             output)
+        return
+    if compare:
+        emit(view.render_compare(result, methods.compare(result, accumulator, values, bounds, label), fmt), output)
+        return
+    identified = methods.fit(result, accumulator, values, method, bounds, label)
+    for warning in identified.warnings(result):
+        print(f"robotspec: warning: {warning}", file=sys.stderr)
     if record is not None:
+        from robotspec.identify.identification import predictions
         from robotspec.record import RecordingFile
+        measured, predicted, time = predictions(result, files, values, identified.fit.estimate)
         with RecordingFile(record) as recording:
-            recording.write_fit(robot, fit, samples.time)
-    emit(render_identify(result, fit, fmt), output)
+            recording.write_fit(robot, identified.fit, measured, predicted, time)
+    if spec_out is not None:
+        from robotspec.render.identified_spec import identified_spec
+        emit(identified_spec(spec, robot, result, identified, label), spec_out)
+        print(f"wrote {spec_out}", file=sys.stderr)
+        output = None
+    emit(view.render_identify(result, identified, fmt), output)
+
+
+def _per_file_accumulators(spec, set_, numeric, rigid, seed, files, jobs, result, values):
+    """Each file's accumulator, in ``jobs`` processes (each derives the regressor once) or here."""
+    from robotspec.identify.identification import accumulate_files
+    if jobs == 1 or len(files) == 1:
+        return [accumulate_files(result, [path], values) for path in files]
+    from concurrent.futures import ProcessPoolExecutor
+    with ProcessPoolExecutor(max_workers=min(jobs, len(files))) as pool:
+        return list(pool.map(_accumulate_in_worker, [(spec, set_, numeric, rigid, seed, path) for path in files]))
+
+
+def _accumulate_in_worker(arguments):
+    from robotspec.identify.identification import accumulate_files
+    spec, set_, numeric, rigid, seed, path = arguments
+    from robotspec.spec.loader import load_spec
+    robot = load_spec(spec)
+    overrides, result = _regression(robot, set_, numeric, rigid, seed)
+    return accumulate_files(result, [path], _numeric_values(robot, overrides))
 
 
 @app.command()

@@ -275,9 +275,10 @@ class RecordingFile:
         if os.path.exists(self._partial):
             os.remove(self._partial)
 
-    def write_fit(self, spec: RobotSpec, fit, time: np.ndarray | None = None) -> str:
-        """Send an identification fit (robotspec.identify.identification.Fit): measured and predicted torques."""
-        digest = hashlib.sha256(json.dumps([spec.content_hash, fit.method, fit.measured.tolist()]).encode())
+    def write_fit(self, spec: RobotSpec, fit, measured: np.ndarray, predicted: np.ndarray,
+                  time: np.ndarray | None = None) -> str:
+        """Send an identification fit (robotspec.identify.fit.Fit): measured and predicted torques, (N, n) each."""
+        digest = hashlib.sha256(json.dumps([spec.content_hash, fit.method, measured.tolist()]).encode())
         self.recording_id = str(uuid.UUID(digest.hexdigest()[:32]))
         stream = rr.RecordingStream(APPLICATION_ID, recording_id=self.recording_id, send_properties=False)
         stream.set_sinks(rr.FileSink(self._partial))
@@ -289,8 +290,8 @@ class RecordingFile:
         if time is not None:
             indexes.append(rr.TimeColumn("time", duration=np.asarray(time, dtype=float)))
         for k, name in enumerate(spec.coordinate_names):
-            for kind, values in (("measured", fit.measured[:, k]), ("predicted", fit.predicted[:, k]),
-                                 ("residual", fit.measured[:, k] - fit.predicted[:, k])):
+            for kind, values in (("measured", measured[:, k]), ("predicted", predicted[:, k]),
+                                 ("residual", measured[:, k] - predicted[:, k])):
                 stream.send_columns(f"/fit/{name}/{kind}", indexes=indexes,
                                     columns=rr.Scalars.columns(scalars=np.asarray(values, dtype=float)))
         stream.flush()

@@ -136,13 +136,65 @@ def test_bad_data_files_are_located_errors(cli, tmp_path):
     cells = lines[4].split(",")
     cells[2] = "abc"
     text = run("\n".join(lines[:4] + [",".join(cells)] + lines[5:]) + "\n")
-    assert text.status == 2 and "row 5, column 3 (q3) is 'abc'; expected a number" in text.stderr
+    assert text.status == 2 and "row 5, column 3 (q3) is 'abc'; expected a finite decimal number" in text.stderr
     cells[2] = "nan"
     nan = run("\n".join(lines[:4] + [",".join(cells)] + lines[5:]) + "\n")
-    assert nan.status == 2 and "row 5, column 3 (q3) is nan" in nan.stderr
+    assert nan.status == 2 and "row 5, column 3 (q3) is 'nan'" in nan.stderr
     short = run("\n".join(lines[:3]) + "\n")
     assert short.status == 2 and "2 data rows for" in short.stderr and "expected at least" in short.stderr
     assert "Traceback" not in short.stderr + nan.stderr + text.stderr + missing.stderr
+    # issue 24: digits with underscores or in hex are not decimal numbers; a value too large for a float
+    for cell in ("1_000", "0x10", "1e400"):
+        cells[2] = cell
+        bad = run("\n".join(lines[:4] + [",".join(cells)] + lines[5:]) + "\n")
+        assert bad.status == 2 and "row 5, column 3 (q3)" in bad.stderr, (cell, bad)
+    # values that are floats but too large for the regressor: a located refusal, no LinAlgError
+    huge = run(lines[0] + "\n" + "\n".join(",".join(["1e308"] * len(lines[0].split(","))) for _ in range(30)) + "\n")
+    assert huge.status == 2 and "row 2" in huge.stderr and "Traceback" not in huge.stderr, huge
+
+
+def test_a_byte_order_mark_before_the_header_is_skipped(cli, tmp_path):
+    spec, data = _simulated(tmp_path, 0.0, samples=30)
+    plain = cli("identify", spec, data, "-f", "json")
+    marked = tmp_path / "bom.csv"
+    marked.write_bytes(b"\xef\xbb\xbf" + data.read_bytes())
+    result = cli("identify", spec, marked, "-f", "json")
+    assert plain.status == 0 and result.status == 0, result
+    assert json.loads(result.stdout)["base_parameters"] == json.loads(plain.stdout)["base_parameters"]
+
+
+def test_torques_of_1e300_fit_with_finite_deviations(cli, tmp_path):
+    spec, data = _simulated(tmp_path, 0.01, samples=40)
+    base = json.loads(cli("identify", spec, data, "-f", "json").stdout)["base_parameters"]
+    lines = data.read_text().splitlines()
+    header = lines[0].split(",")
+    scaled = [lines[0]]
+    for line in lines[1:]:
+        cells = line.split(",")
+        scaled.append(",".join(repr(float(c) * 1e300) if header[k].startswith("tau_") else c
+                               for k, c in enumerate(cells)))
+    big = tmp_path / "big.csv"
+    big.write_text("\n".join(scaled) + "\n")
+    result = cli("identify", spec, big, "-f", "json")
+    assert result.status == 0, result
+    for small, large in zip(base, json.loads(result.stdout)["base_parameters"]):
+        assert large["std"] is not None and math.isfinite(large["std"])
+        assert large["estimate"] == pytest.approx(small["estimate"] * 1e300, rel=1e-9, abs=1e-300)
+        assert large["std"] == pytest.approx(small["std"] * 1e300, rel=1e-9, abs=1e-300)
+
+
+def test_many_columns_and_duplicates(cli, tmp_path):
+    spec, data = _simulated(tmp_path, 0.0, samples=30)
+    lines = data.read_text().splitlines()
+    extra = 100_000
+    wide = tmp_path / "wide.csv"
+    wide.write_text("\n".join([lines[0] + "," + ",".join(f"x{k}" for k in range(extra))]
+                              + [line + "," + ",".join(["0"] * extra) for line in lines[1:]]) + "\n")
+    assert cli("identify", spec, wide).status == 0
+    twice = tmp_path / "twice.csv"
+    twice.write_text("\n".join([lines[0] + ",q1"] + [line + ",0" for line in lines[1:]]) + "\n")
+    result = cli("identify", spec, twice)
+    assert result.status == 2 and "row 1: column q1 appears twice" in result.stderr
 
 
 def test_excite_writes_a_periodic_trajectory_within_limits_that_identify_reads(cli, tmp_path, truth):

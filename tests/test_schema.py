@@ -123,6 +123,11 @@ def test_regressor_excite_and_identify(cli, tmp_path):
     check("excite", json_of(cli, "excite", planar, "-o", data, "--simulate", "--samples", "40", "--iterations", "10",
                             *DYNAMIC), "excite planar-2r")
     check("identify", json_of(cli, "identify", planar, data, "--set=g=9.81", *PLANAR), "identify planar-2r")
+    for mode in ("--evaluate", "--compare"):
+        check("identify", json_of(cli, "identify", planar, data, mode, *DYNAMIC),
+              f"identify planar-2r {mode}")
+    check("identify", json_of(cli, "identify", planar, data, data, "--per-file", "--set=g=9.81", *PLANAR),
+          "identify planar-2r --per-file")
 
 def test_output_md_documents_every_key_and_names_the_schemas():
     text = (ROOT / "docs" / "output.md").read_text()

@@ -28,7 +28,8 @@ import numpy as np
 from robotspec.spec.errors import RobotspecError
 from robotspec.spec.expr import as_sympy
 from robotspec.spec.loader import RobotSpec
-from robotspec.identify.identification import condition_number, sample_columns, stacked
+from robotspec.identify.data import sample_columns
+from robotspec.identify.fit import condition_number
 
 DEFAULT_RANGE = {"revolute": (-math.pi, math.pi), "prismatic": (-0.5, 0.5)}
 
@@ -157,7 +158,7 @@ def excite(result, values, limits: Limits, period: float = 10.0, harmonics: int 
     def evaluate(a, b):
         a, b, q0 = _feasible(a, b, limits, period, time)
         q, qd, qdd = fourier(a, b, q0, period, time)
-        W = stacked(kernel, np.hstack([q, qd, qdd])).reshape(samples * n, -1)
+        W = kernel(np.hstack([q, qd, qdd]))["Yb"].reshape(samples * n, -1)
         return Trajectory(time, q, qd, qdd, a, b, q0, period, condition_number(W))
 
     draws = [evaluate(*rng.normal(size=(2, n, harmonics))) for _ in range(max(candidates, 1))]
@@ -188,7 +189,7 @@ def spec_beta(result, values) -> np.ndarray:
 def simulate(result, values, rows: np.ndarray, noise: float, seed: int = 0) -> np.ndarray:
     """tau = Y beta at the spec's beta (+ Gaussian noise of standard deviation ``noise``) at ``rows``, (N, n)."""
     beta = spec_beta(result, values)
-    Y = stacked(result.kernel(values, ("Y",)), rows, "Y")
+    Y = result.kernel(values, ("Y",))(rows)["Y"]
     tau = Y @ beta
     if noise > 0:
         tau = tau + np.random.default_rng(seed).normal(scale=noise, size=tau.shape)

@@ -118,8 +118,9 @@ class SampledRegressor:
         n = self.spec.n
         rows = np.asarray(rows, dtype=float).reshape(-1, 3 * n)
         out = np.empty((len(rows), n, len(self.slots)))
-        for start in range(0, len(rows), CHUNK):
-            out[start:start + CHUNK] = self._chunk(rows[start:start + CHUNK])
+        with np.errstate(over="ignore", invalid="ignore"):  # too large inputs give inf/nan, refused by the caller
+            for start in range(0, len(rows), CHUNK):
+                out[start:start + CHUNK] = self._chunk(rows[start:start + CHUNK])
         return out
 
     def _chunk(self, rows: np.ndarray) -> np.ndarray:
@@ -160,12 +161,14 @@ class SampledRegressor:
         generalized = generalized_forces(Arrays, self.frames, forces)
         return np.stack([np.broadcast_to(np.asarray(x, dtype=float), (count, S)) for x in generalized], axis=1)
 
-    def __call__(self, rows: np.ndarray) -> dict[str, np.ndarray]:
-        """{"Y": (N, n, p), "Yb": (N, n, b) when the base columns are known}."""
-        Y = self.slot_columns(rows) @ self.carry
-        out = {"Y": Y}
-        if self.base is not None:
-            out["Yb"] = Y[:, :, list(self.base)]
+    def __call__(self, rows: np.ndarray, names: Sequence[str] = ("Y", "Yb")) -> dict[str, np.ndarray]:
+        """{"Y": (N, n, p), "Yb": (N, n, b)} for the ``names`` asked (Yb once the base columns are known)."""
+        slots = self.slot_columns(rows)
+        out = {}
+        if "Y" in names:
+            out["Y"] = slots @ self.carry
+        if "Yb" in names and self.base is not None:
+            out["Yb"] = slots @ self.carry[:, list(self.base)]
         return out
 
 

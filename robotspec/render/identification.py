@@ -19,7 +19,7 @@ from robotspec import __version__
 from robotspec.spec.expr import as_sympy
 from robotspec.algebra.canonical import expression_text, json_value, round_float
 from robotspec.algebra.compact import AngleNames, Trig, compact, to_latex, to_text
-from robotspec.identify.identification import Fit, Regression, symbolic_outputs
+from robotspec.identify.identification import Regression, symbolic_outputs
 from robotspec.identify.regressor import PARALLEL_AXIS
 from robotspec.render.common import Abbreviations, TextReport, header_lines, to_json
 
@@ -245,58 +245,200 @@ def _latex_left(name: str) -> str:
 # identify
 
 
-def identify_document(result: Regression, fit: Fit) -> dict:
+def _json_number(x):
+    return None if x is None or not math.isfinite(float(x)) else round_float(float(x))
+
+
+def _document(result: Regression, mode: str, samples: int) -> dict:
+    return {"robotspec": 1, "version": __version__, "command": "identify", "robot": result.spec.name,
+            "coordinates": list(result.spec.coordinate_names), "mode": mode, "samples": samples,
+            "route": "numeric" if result.numeric else "symbolic"}
+
+
+def _link_names(result: Regression) -> dict:
+    return {link.index: link.name for link in result.spec.links}
+
+
+def identify_document(result: Regression, identified) -> dict:
     """The JSON document of ``robotspec identify`` (docs/output.md)."""
-    def number(x):
-        return None if not math.isfinite(float(x)) else round_float(float(x))
-    return {
-        "robotspec": 1, "version": __version__, "command": "identify", "robot": result.spec.name,
-        "method": fit.method, "samples": fit.samples,
+    fit = identified.fit
+    number = _json_number
+    names = _link_names(result)
+    document = _document(result, "fit", fit.samples)
+    document.update({
+        "method": fit.method,
         "base_parameters": [{"name": name, "definition": expression_text(p.definition), "estimate": number(e),
                              "std": number(s), "relative_std": number(r)}
                             for name, p, e, s, r in zip(fit.names, result.base.parameters, fit.estimate, fit.std,
                                                         fit.relative_std)],
         "condition_number": number(fit.condition_number),
         "residual_rms": [number(x) for x in fit.residual_rms],
-        "coordinates": list(result.spec.coordinate_names),
-    }
+        "standard_parameters": [{"name": p.name, "link": p.link, "kind": p.kind, "estimate": number(x)}
+                                for p, x in zip(result.standard, identified.beta)],
+        "physical": identified.physical,
+        "pseudo_inertia": [{"link": link, "name": names.get(link, ""),
+                            "smallest_eigenvalue": number(identified.eigenvalues[link]),
+                            "unconstrained_smallest_eigenvalue": number(identified.unconstrained_eigenvalues[link])}
+                           for link in sorted(identified.eigenvalues)],
+        "warnings": identified.warnings(result),
+    })
+    return document
 
 
-def render_identify(result: Regression, fit: Fit, fmt: str):
-    document = identify_document(result, fit)
-    if fmt == "json":
-        return to_json(document)
-    method = {"wls": "weighted least squares (Gautier: weights 1/sigma_j from each joint's residual)",
-              "ols": "ordinary least squares"}[fit.method]
-    head = ["parameter", "estimate", "std", "relative std %"]
-    rows = [[p["name"], _cell(p["estimate"]), _cell(p["std"]), _cell(p["relative_std"], 3)]
-            for p in document["base_parameters"]]
-    summary = [f"{fit.samples} samples x {len(fit.residual_rms)} joints, {len(rows)} base parameters; {method}",
-               f"condition number of the stacked regressor: {_cell(fit.condition_number, 4)}",
-               "residual RMS per joint: " + ", ".join(f"{c} {_cell(x, 4)}" for c, x in
-                                                     zip(result.spec.coordinate_names, fit.residual_rms))]
-    if fmt in ("markdown", "latex"):
-        if fmt == "latex":
-            body = " \\\\\n".join(" & ".join(f"${sympy.latex(sympy.Symbol(r[0]))}$" if i == 0 else r[i] for i in range(4)) for r in rows)
-            return ("% " + "\n% ".join(summary) + "\n\\begin{tabular}{lrrr}\n" + " & ".join(head)
-                    + " \\\\\n\\hline\n" + body + "\n\\end{tabular}\n")
-        table = ["| " + " | ".join(head) + " |", "|---|---:|---:|---:|"]
-        table += ["| `" + r[0] + "` | " + " | ".join(r[1:]) + " |" for r in rows]
-        return f"# Identified base parameters of {result.spec.name}\n\n" + "\n".join(f"- {s}" for s in summary) \
-            + "\n\n" + "\n".join(table) + "\n"
+METHOD_NAMES = {"wls": "weighted least squares (Gautier: weights 1/sigma_j from each joint's residual)",
+                "ols": "ordinary least squares",
+                "physical": "physically consistent least squares (every link's pseudo-inertia PSD, "
+                            "drives >= 0; an SDP solved by Clarabel)"}
+
+
+def _table(head, rows) -> list[str]:
+    widths = [max(len(head[i]), *(len(r[i]) for r in rows)) for i in range(len(head))]
+
+    def line(cells):
+        return "  " + "  ".join(c.ljust(widths[0]) if i == 0 else c.rjust(widths[i]) for i, c in enumerate(cells))
+    return [line(head), *(line(r) for r in rows)]
+
+
+def _plain(result: Regression, sections) -> str:
     report = TextReport(result.spec, abbreviate=False)
     for line in header_lines(result.spec):
         report.line(line)
-    report.line()
-    for line in summary:
-        report.line(line)
-    report.line()
-    report.heading("base parameters")
-    widths = [max(len(head[i]), *(len(r[i]) for r in rows)) for i in range(4)]
-    report.line("  " + "  ".join(h.ljust(widths[0]) if i == 0 else h.rjust(widths[i]) for i, h in enumerate(head)))
-    for r in rows:
-        report.line("  " + "  ".join(c.ljust(widths[0]) if i == 0 else c.rjust(widths[i]) for i, c in enumerate(r)))
+    for title, lines in sections:
+        report.line()
+        if title:
+            report.heading(title)
+        for line in lines:
+            report.line(line)
     return report.finish()
+
+
+def _markdown_table(head, rows) -> list[str]:
+    return ["| " + " | ".join(head) + " |", "|" + "---|" + "---:|" * (len(head) - 1),
+            *("| " + " | ".join(r) + " |" for r in rows)]
+
+
+def render_identify(result: Regression, identified, fmt: str):
+    document = identify_document(result, identified)
+    if fmt == "json":
+        return to_json(document)
+    fit = identified.fit
+    head = ["parameter", "estimate", "std", "relative std %"]
+    rows = [[p["name"], _cell(p["estimate"]), _cell(p["std"]), _cell(p["relative_std"], 3)]
+            for p in document["base_parameters"]]
+    summary = [f"{fit.samples} samples x {len(fit.residual_rms)} joints, {len(rows)} base parameters; "
+               f"{METHOD_NAMES[fit.method]}",
+               f"condition number of the stacked regressor: {_cell(fit.condition_number, 4)}",
+               "residual RMS per joint: " + ", ".join(f"{c} {_cell(x, 4)}" for c, x in
+                                                     zip(result.spec.coordinate_names, fit.residual_rms)),
+               "physically consistent: " + ("yes" if identified.physical else "no")]
+    links = [[str(p["link"]), p["name"], _cell(p["smallest_eigenvalue"], 4),
+              _cell(p["unconstrained_smallest_eigenvalue"], 4)] for p in document["pseudo_inertia"]]
+    link_head = ["link", "name", "smallest eigenvalue of J", "unconstrained fit's"]
+    standard = [[p["name"], _cell(p["estimate"])] for p in document["standard_parameters"]]
+    if fmt == "latex":
+        body = " \\\\\n".join(" & ".join(f"${sympy.latex(sympy.Symbol(r[0]))}$" if i == 0 else r[i]
+                                        for i in range(4)) for r in rows)
+        return ("% " + "\n% ".join(summary) + "\n\\begin{tabular}{lrrr}\n" + " & ".join(head)
+                + " \\\\\n\\hline\n" + body + "\n\\end{tabular}\n")
+    if fmt == "markdown":
+        return "\n".join([f"# Identified base parameters of {result.spec.name}", "",
+                          *(f"- {s}" for s in summary), "", *_markdown_table(head, rows), "",
+                          "## pseudo-inertia per link", "", *_markdown_table(link_head, links), "",
+                          "## standard parameters", "", *_markdown_table(["parameter", "estimate"], standard)]) + "\n"
+    sections = [("", summary), ("base parameters", _table(head, rows))]
+    if links:
+        sections.append(("pseudo-inertia per link (>= 0: a rigid body has these parameters)",
+                         _table(link_head, links)))
+    sections.append(("standard parameters (reproducing the base parameters"
+                     + ("" if fit.method == "physical" else "; the nearest the spec's values") + ")",
+                     _table(["parameter", "estimate"], standard)))
+    if document["warnings"]:
+        sections.append(("warnings", [f"  {w}" for w in document["warnings"]]))
+    return _plain(result, sections)
+
+
+def render_evaluate(result: Regression, rms, samples: int, fmt: str):
+    document = _document(result, "evaluate", samples)
+    document["residual_rms"] = [_json_number(x) for x in rms]
+    if fmt == "json":
+        return to_json(document)
+    lines = [f"the spec's own parameters on {samples} samples (no fit)",
+             "residual RMS per joint: " + ", ".join(f"{c} {_cell(x, 4)}" for c, x in
+                                                   zip(result.spec.coordinate_names, rms))]
+    if fmt in ("markdown", "latex"):
+        mark = "- " if fmt == "markdown" else "% "
+        return "\n".join(mark + line for line in lines) + "\n"
+    return _plain(result, [("", lines)])
+
+
+def render_compare(result: Regression, comparison, fmt: str):
+    from robotspec.identify.methods import max_relative_std
+    samples = comparison.rows[0][1].fit.samples if comparison.rows else 0
+    document = _document(result, "compare", samples)
+    document["methods"] = [{"method": method, "residual_rms": [_json_number(x) for x in found.fit.residual_rms],
+                            "condition_number": _json_number(found.fit.condition_number),
+                            "max_relative_std": _json_number(max_relative_std(found.fit)),
+                            "physical": found.physical} for method, found in comparison.rows]
+    document["declined"] = [{"method": m, "reason": r} for m, r in comparison.declined.items()]
+    if fmt == "json":
+        return to_json(document)
+    head = ["method", "residual RMS (all joints)", "condition number", "max relative std %", "physical"]
+    rows = []
+    for method, found in comparison.rows:
+        total = float(np.sqrt(np.mean(np.asarray(found.fit.residual_rms) ** 2)))
+        rows.append([method, _cell(total, 6), _cell(found.fit.condition_number, 4),
+                     _cell(max_relative_std(found.fit), 3), "yes" if found.physical else "no"])
+    declined = [f"{m}: declined: {r}" for m, r in comparison.declined.items()]
+    if fmt in ("markdown", "latex"):
+        if fmt == "latex":
+            return "\n".join("% " + "  ".join(r) for r in [head, *rows]) + "\n" + "\n".join(f"% {d}" for d in declined) + "\n"
+        return "\n".join([*_markdown_table(head, rows), "", *(f"- {d}" for d in declined)]) + "\n"
+    return _plain(result, [("methods on the same data", _table(head, rows)), ("", [f"  {d}" for d in declined])])
+
+
+def render_per_file(result: Regression, found, fmt: str):
+    document = _document(result, "per_file", found.pooled.samples)
+    number = _json_number
+    document["pooled"] = [{"name": n, "estimate": number(e), "std": number(s)}
+                          for n, e, s in zip(found.pooled.names, found.pooled.estimate, found.pooled.std)]
+    document["threshold"] = number(found.threshold)
+    document["files"] = [{"path": path, "samples": f.samples,
+                          "estimates": [number(x) for x in f.estimate], "std": [number(x) for x in f.std],
+                          "z": [number(x) for x in z], "distance": number(distance), "outlier": outlier,
+                          "beyond_3_sigma": [n for n, v in zip(f.names, z) if abs(v) > 3]}
+                         for path, f, z, distance, outlier in zip(found.paths, found.fits, found.z, found.distance,
+                                                                  found.outliers)]
+    if fmt == "json":
+        return to_json(document)
+    head = ["file", "samples", "distance", "outlier", "parameters beyond 3 sigma"]
+    rows = [[path, str(f.samples), _cell(distance, 4), "yes" if outlier else "no",
+             ", ".join(n for n, v in zip(f.names, z) if abs(v) > 3) or "-"]
+            for path, f, z, distance, outlier in zip(found.paths, found.fits, found.z, found.distance,
+                                                     found.outliers)]
+    if fmt in ("markdown", "latex"):
+        if fmt == "latex":
+            return "\n".join("% " + "  ".join(r) for r in [head, *rows]) + "\n"
+        return "\n".join(_markdown_table(head, rows)) + "\n"
+    title = (f"{len(rows)} files, each fitted alone: distance d^T C^-1 d from the other files kept (chi-square, "
+             f"{len(found.pooled.names)} degrees of freedom; outlier past {found.threshold:.4g}, the 3-sigma tail)")
+    return _plain(result, [(title, _table(head, rows))])
+
+
+def spec_bounds(spec) -> dict:
+    """{link: robotspec.identify.physical.Bounds} from the spec's mass_bounds and com_box (numbers)."""
+    from robotspec.identify.physical import Bounds
+    values = spec.parameter_values()
+    out = {}
+    for link in spec.links:
+        if link.mass_bounds is None and link.com_box is None:
+            continue
+
+        def number(x):
+            return float(as_sympy(x).xreplace(values))
+        mass = None if link.mass_bounds is None else tuple(number(x) for x in link.mass_bounds)
+        com = None if link.com_box is None else tuple(tuple(number(x) for x in corner) for corner in link.com_box)
+        out[link.index] = Bounds(mass, com)
+    return out
 
 
 def _cell(value, digits: int = 6) -> str:

@@ -34,7 +34,7 @@ TOP_KEYS = ("robotspec", "name", "description", "source", "convention", "coordin
             "gravity", "links", "base", "tool", "end_effector", "configurations", "springs")
 LINK_KEYS = ("name", "joint", "variable", "parent", "a", "alpha", "d", "theta", "mass", "com",
              "inertia", "limits", "velocity_limit", "effort_limit", "spring", "damping", "motor", "friction",
-             "origin", "axis", "value")
+             "origin", "axis", "value", "mass_bounds", "com_box")
 INERTIA_KEYS = ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
 TRANSFORM_KEYS = ("xyz", "rpy")
 ORIGIN_KEYS = ("xyz", "rpy", "rotation")
@@ -183,6 +183,8 @@ class Link:
     velocity_limit: sympy.Expr | None = None
     effort_limit: sympy.Expr | None = None
     moving_origin: tuple[tuple, tuple] | None = None
+    mass_bounds: tuple[sympy.Expr, sympy.Expr] | None = None  # identification: lo <= mass <= hi
+    com_box: tuple[tuple, tuple] | None = None  # identification: the centre of mass within [lo xyz, hi xyz]
 
     @property
     def joint_value(self) -> sympy.Expr:
@@ -689,6 +691,10 @@ class _Loader:
         com = self.vector(fields["com"], f"{what} com") if "com" in fields else (sympy.Integer(0),) * 3
         inertia = self.inertia(fields.get("inertia"), what, values)
         limits = self.limits(fields.get("limits"), what, values)
+        mass_bounds = self.limits(fields.get("mass_bounds"), what, values, "mass_bounds")
+        if mass_bounds is not None and (_numeric(mass_bounds[0], values) or 0) < 0:
+            self.error(fields["mass_bounds"], f"{what}: mass_bounds start below 0; expected [lo, hi] with 0 <= lo <= hi")
+        com_box = self.box(fields.get("com_box"), what, values)
         velocity_limit, effort_limit = (self.rate_limit(fields.get(key), what, key, values)
                                         for key in ("velocity_limit", "effort_limit"))
         parent = i - 1
@@ -711,7 +717,8 @@ class _Loader:
                     parent=parent, a=row["a"], alpha=row["alpha"], d=row["d"], theta=row["theta"], mass=mass,
                     com=com, inertia=inertia, limits=limits, spring=spring, damping=damping, motor=motor,
                     position=Position(line, col), friction=friction, origin=origin, axis=axis, value=value,
-                    velocity_limit=velocity_limit, effort_limit=effort_limit, moving_origin=moving_origin)
+                    velocity_limit=velocity_limit, effort_limit=effort_limit, moving_origin=moving_origin,
+                    mass_bounds=mass_bounds, com_box=com_box)
 
     def general_joint(self, node, fields, what, joint, variable, explicit, coordinates):
         """(origin 4x4, unit axis, value, moving origin's (xyz, rpy) or None) of a general joint
@@ -870,16 +877,35 @@ class _Loader:
                               f"{a:.6g} + {b:.6g} < {c:.6g}); no rigid body has these moments")
         return matrix
 
-    def limits(self, node, what, values):
+    def limits(self, node, what, values, key="limits"):
         if node is None:
             return None
-        pair = self.vector(node, f"{what} limits", size=2)
+        pair = self.vector(node, f"{what} {key}", size=2)
         if pair is None:
             return None
         lo, hi = (_numeric(v, values) for v in pair)
         if lo is not None and hi is not None and lo > hi:
-            self.error(node, f"{what}: limits [{lo:g}, {hi:g}] have lo > hi; expected [lo, hi] with lo <= hi")
+            self.error(node, f"{what}: {key} [{lo:g}, {hi:g}] have lo > hi; expected [lo, hi] with lo <= hi")
         return pair
+
+    def box(self, node, what, values):
+        """``com_box: [[x_lo, y_lo, z_lo], [x_hi, y_hi, z_hi]]`` in the link's frame, or None."""
+        if node is None:
+            return None
+        corners = self.sequence(node, f"{what} com_box")
+        if len(corners) != 2:
+            if isinstance(node, yaml.SequenceNode):
+                self.error(node, f"{what}: com_box has {len(corners)} entries; expected [[x_lo, y_lo, z_lo], "
+                           "[x_hi, y_hi, z_hi]]")
+            return None
+        lo, hi = (self.vector(corner, f"{what} com_box[{k}]") for k, corner in enumerate(corners))
+        if lo is None or hi is None:
+            return None
+        for axis, (a, b) in enumerate(zip(lo, hi)):
+            a, b = _numeric(a, values), _numeric(b, values)
+            if a is not None and b is not None and a > b:
+                self.error(node, f"{what}: com_box's {'xyz'[axis]} range [{a:g}, {b:g}] has lo > hi")
+        return lo, hi
 
     def rate_limit(self, node, what, key, values):
         """A ``velocity_limit`` (|qd| bound, rad/s or m/s) or ``effort_limit`` (|tau| bound, N m or N):
