@@ -27,7 +27,7 @@ from robotspec.compile.numeric import compile_program
 from robotspec.compile.straightline import Program
 from robotspec.identify.base_parameters import (BaseCheck, BaseParameter, BaseParameters, base_parameters, check,
                                                 numeric_rank)
-from robotspec.dynamics.newton_euler import acceleration_symbols, fixed_entries, joint_frames, velocity_symbols
+from robotspec.dynamics.joint_frames import acceleration_symbols, fixed_entries, joint_frames, velocity_symbols
 from robotspec.identify.regressor import StandardParameter, parameter_name, regressor_program, standard_parameters
 from robotspec.identify.data import read_chunks
 from robotspec.identify.fit import Accumulator, accumulate

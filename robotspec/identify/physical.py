@@ -34,7 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from robotspec.dynamics.newton_euler import INERTIAL_NAMES
+from robotspec.dynamics.joint_frames import INERTIAL_NAMES
 from robotspec.identify.fit import Accumulator, Fit, Solution, finish
 from robotspec.identify.regressor import StandardParameter
 from robotspec.spec.errors import RobotspecError

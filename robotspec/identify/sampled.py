@@ -30,8 +30,8 @@ import numpy as np
 import sympy
 
 from robotspec.compile.numeric import compile_kernel
-from robotspec.dynamics.newton_euler import (INERTIAL_NAMES, base_gravity, fixed_entries, generalized_forces,
-                                             joint_frames, rnea)
+from robotspec.dynamics.joint_frames import INERTIAL_NAMES, base_gravity, fixed_entries, joint_frames
+from robotspec.dynamics.newton_euler import generalized_forces, rnea
 from robotspec.spec.errors import RobotspecError
 from robotspec.spec.expr import as_sympy
 from robotspec.spec.loader import RobotSpec

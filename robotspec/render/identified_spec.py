@@ -41,7 +41,8 @@ def centroidal(body) -> tuple[float, list[float], dict]:
 
 def _source_document(path: str, spec) -> dict:
     if path.endswith(".urdf"):
-        from robotspec.spec.urdf import load_urdf_file, spec_document
+        from robotspec.spec.urdf import load_urdf_file
+        from robotspec.spec.urdf_document import spec_document
         text = spec_document(load_urdf_file(path)).text
     else:
         with open(path, encoding="utf-8") as handle:
