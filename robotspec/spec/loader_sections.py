@@ -77,6 +77,12 @@ class SectionReader(NodeReader):
             symbols.append(symbol)
         return symbols, False
 
+    def gravity_magnitude(self) -> sympy.Expr:
+        """The default gravity's g: the parameter g (declared, or 9.81 added), or the number 9.81 when g
+        names a coordinate (which is a joint's value, not gravity)."""
+        g = self.names["g"]
+        return sympy.Float(9.81) if g in self.coordinate_set else g
+
     def check_output_names(self, coordinates, link_maps) -> None:
         """No name may read like a symbol of the output: ``c1``/``s23`` (cos q1, sin(q2 + q3) abbreviated)
         or ``q1_dot``/``q1_ddot`` (the velocities and accelerations of the equations of motion)."""
