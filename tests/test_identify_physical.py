@@ -164,4 +164,45 @@ def test_evaluate_compare_and_per_file(cli, tmp_path):
     per = json.loads(result.stdout)["files"]
     assert [f["outlier"] for f in per] == [False, False, True]
     result = cli("identify", spec, *files, "--method", "iv")
-    assert result.status == 2 and "simulator" in result.stderr
+    assert result.status == 2 and "simulating the identified model" in result.stderr
+
+
+def test_mass_bounds_and_com_box_hold_in_the_physical_fit(cli, tmp_path):
+    setup = Setup("panda", samples=200)
+    tau = setup.tau + np.random.default_rng(7).normal(scale=0.05, size=setup.tau.shape)
+    data = tmp_path / "run.csv"
+    _write_csv(data, setup.spec, setup.rows, tau)
+    document = yaml.safe_load((ROOT / "specs" / "panda.yaml").read_text())
+    link = document["links"][6]  # link 7: its mass is not identifiable alone, so only the bounds fix it
+    link["mass_bounds"] = [0.2, 0.3]
+    link["com_box"] = [[-0.01, -0.01, 0.05], [0.01, 0.01, 0.07]]
+    bounded = tmp_path / "bounded.yaml"
+    bounded.write_text(yaml.safe_dump(document, sort_keys=False))
+    import json
+    result = cli("identify", bounded, data, "--method", "physical", "-f", "json")
+    assert result.status == 0, result
+    beta = {p["name"]: p["estimate"] for p in json.loads(result.stdout)["standard_parameters"]}
+    mass = beta["M7"]
+    assert 0.2 - 1e-9 <= mass <= 0.3 + 1e-9
+    for axis, name in enumerate(("MX7", "MY7", "MZ7")):
+        c = beta[name] / mass
+        assert link["com_box"][0][axis] - 1e-7 <= c <= link["com_box"][1][axis] + 1e-7
+    link["mass_bounds"] = [0.3, 0.2]
+    bounded.write_text(yaml.safe_dump(document, sort_keys=False))
+    result = cli("validate", bounded)
+    assert result.status == 2 and "mass_bounds [0.3, 0.2] have lo > hi" in result.stderr
+
+
+def test_identify_refuses_what_it_cannot_do(cli, tmp_path):
+    setup = Setup("panda", samples=120)
+    data = tmp_path / "run.csv"
+    _write_csv(data, setup.spec, setup.rows, setup.tau)
+    spec = ROOT / "specs" / "panda.yaml"
+    result = cli("identify", spec, data, "-o", tmp_path / "fit.rrd")
+    assert result.status == 2 and "--record" in result.stderr and not (tmp_path / "fit.rrd").exists()
+    result = cli("identify", spec, data, "--jobs", "0", "--per-file")
+    assert result.status == 2 and "--jobs" in result.stderr
+    result = cli("identify", spec, data, data, "--per-file", "--jobs", "2", "-f", "json")
+    assert result.status == 0, result
+    import json
+    assert [f["outlier"] for f in json.loads(result.stdout)["files"]] == [False, False]

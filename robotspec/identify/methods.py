@@ -10,8 +10,8 @@ eigenvalue >= -1e-9 and the rotor inertias and viscous and Coulomb coefficients 
 >= -1e-9 of the largest |beta|.
 
 ``iv`` (IDIM-IV, Janot, Vandanjon and Gautier 2014) needs instruments from simulating
-the identified model, which this tree has no simulator for: it is declined with that
-reason (:data:`DECLINED`).
+the identified model along the data; identify cannot use robotspec.simulate (a sibling
+layer), so it is declined with that reason, as ``irls`` is (:data:`DECLINED`).
 """
 
 from __future__ import annotations
@@ -29,9 +29,10 @@ from robotspec.spec.errors import RobotspecError
 from robotspec.spec.expr import as_sympy
 
 METHODS = ("ols", "wls", "physical")
-DECLINED = {"iv": "needs a simulator of the identified model to build its instruments (IDIM-IV, Janot, "
-                  "Vandanjon and Gautier 2014); robotspec has no forward dynamics yet",
-            "irls": "not implemented in this version"}
+DECLINED = {"iv": "not implemented yet: its instruments come from simulating the identified model along the "
+                  "data (IDIM-IV, Janot, Vandanjon and Gautier 2014), and identify cannot use robotspec.simulate "
+                  "(a sibling layer)",
+            "irls": "not implemented yet"}
 CONSISTENT = 1e-9
 
 
