@@ -132,6 +132,8 @@ class Link:
     velocity_limit: sympy.Expr | None = None
     effort_limit: sympy.Expr | None = None
     moving_origin: tuple[tuple, tuple] | None = None
+    mass_bounds: tuple[sympy.Expr, sympy.Expr] | None = None  # identification: lo <= mass <= hi
+    com_box: tuple[tuple, tuple] | None = None  # identification: the centre of mass within [lo xyz, hi xyz]
 
     @property
     def joint_value(self) -> sympy.Expr:

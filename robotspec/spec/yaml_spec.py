@@ -38,7 +38,7 @@ TOP_KEYS = ("robotspec", "name", "description", "source", "convention", "coordin
             "gravity", "links", "base", "tool", "end_effector", "configurations", "springs")
 LINK_KEYS = ("name", "joint", "variable", "parent", "a", "alpha", "d", "theta", "mass", "com",
              "inertia", "limits", "velocity_limit", "effort_limit", "spring", "damping", "motor", "friction",
-             "origin", "axis", "value")
+             "origin", "axis", "value", "mass_bounds", "com_box")
 
 MAX_SPEC_BYTES = 1_000_000
 """A spec larger than this is refused before it is parsed (the shipped ones are under 10 kB)."""
