@@ -73,6 +73,9 @@ class JointFrame:
     inertial parameters (INERTIAL_NAMES) about the frame origin in frame axes;
     ``centroid`` the same body as (m, cx, cy, cz, Ixx, Ixy, Ixz, Iyy, Iyz, Izz)
     with the inertia about the centre of mass (Craig's form).
+    ``carry`` is the constant transform C (R rows, P) from the link's own frame
+    (where the spec gives com and inertia) to this joint frame, x_joint = R x_link + P,
+    or None for the identity or a frame that carries no body.
     """
 
     index: int
@@ -90,6 +93,7 @@ class JointFrame:
     spring: tuple[sympy.Expr, sympy.Expr] | None
     fixed: tuple | None = None
     friction: Friction | None = None
+    carry: tuple | None = None
 
     @property
     def joint_value(self) -> sympy.Expr:
@@ -315,12 +319,15 @@ def joint_frames(spec: RobotSpec, values: Mapping | None = None) -> tuple[JointF
                 com = R * sympy.Matrix(link.com) + C[:3, 3]
                 inertia = R * sympy.Matrix(link.inertia) * R.T
                 mass = link.mass
+                to_joint = None if C == sympy.eye(4) else (tuple(tuple(R[r, c] for c in range(3)) for r in range(3)),
+                                                            tuple(C[r, 3] for r in range(3)))
             else:
                 virtual += 1
                 index, mass = virtual, zero
-                com, inertia = sympy.zeros(3, 1), sympy.zeros(3, 3)
-            frames.append(_frame(link, index, parent, factor, alpha, a, theta, d, rates, mass, com, inertia,
-                                 fixed, own_joint=position == own, values=values))
+                com, inertia, to_joint = sympy.zeros(3, 1), sympy.zeros(3, 3), None
+            frames.append(replace(_frame(link, index, parent, factor, alpha, a, theta, d, rates, mass, com, inertia,
+                                         fixed, own_joint=position == own, values=values),
+                                  carry=_substituted_transform(to_joint, values)))
             parent = index
             pending = post
         carry[link.index] = pending
@@ -343,12 +350,19 @@ def _frame(link, index, parent, factor, alpha, a, theta, d, rates, mass, com, in
     return _substitute(frame, values) if values else frame
 
 
+def _substituted_transform(transform, values: Mapping):
+    """A (R rows, P) transform with ``values`` substituted (None stays None)."""
+    if transform is None or not values:
+        return transform
+    return (tuple(tuple(as_sympy(x).subs(values) for x in row) for row in transform[0]),
+            tuple(as_sympy(x).subs(values) for x in transform[1]))
+
+
 def _substitute(frame: JointFrame, values: Mapping) -> JointFrame:
     def sub(e):
         return as_sympy(e).subs(values)
     spring = (sub(frame.spring[0]), sub(frame.spring[1])) if frame.spring else None
-    fixed = None if frame.fixed is None else (tuple(tuple(sub(x) for x in row) for row in frame.fixed[0]),
-                                              tuple(sub(x) for x in frame.fixed[1]))
+    fixed = _substituted_transform(frame.fixed, values)
     friction = frame.friction
     if friction is not None:
         friction = Friction(*(None if x is None else sub(x) for x in
