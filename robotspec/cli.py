@@ -45,12 +45,28 @@ def _check_format(fmt: str) -> str:
     return fmt
 
 
-def _load(path: str):
+CLOSED_CHAIN_COMMANDS = ("validate", "info", "fk", "ik", "singular", "dynamics")
+"""The commands that answer for a spec with loops; the others refuse it, located at its 'loops' key."""
+
+
+def _load(path: str, command: str):
     from robotspec.spec.loader import load_spec
     spec = load_spec(path)
     for warning in spec.warnings:
         print(str(warning), file=sys.stderr)
+    if spec.loops is not None:
+        if command not in CLOSED_CHAIN_COMMANDS:
+            from robotspec.spec.loops import located
+            raise SpecError([located(spec.path, spec.loops.place, f"{command}: not available for a closed chain "
+                                     f"(the spec has loops); expected one of {', '.join(CLOSED_CHAIN_COMMANDS)}")])
     return spec
+
+
+def _closed_structure(robot, overrides, gamma: bool = False):
+    """The loop checks of robotspec.loops.check with the spec's values after --set."""
+    from robotspec.loops.check import check_loops
+    from robotspec.spec.configuration import substitution
+    return check_loops(robot, substitution(robot, overrides, numeric=True), gamma)
 
 
 def emit(output, path: Optional[str]) -> None:
@@ -84,8 +100,16 @@ def fk(spec: SpecArgument, at: AtOption = None, set_: SetOption = None, fmt: For
     from robotspec.spec.configuration import parse_overrides, parse_vector, substitution
     from robotspec.render.common import render_fk
     _check_format(fmt)
-    robot = _load(spec)
+    robot = _load(spec, "fk")
     overrides = parse_overrides(robot, set_ or [])
+    if robot.loops is not None:
+        from robotspec.loops.kinematics import closed_fk, parse_actuated
+        from robotspec.render.loops import render_closed_kinematics
+        if at is None:
+            raise RobotspecError("fk of a closed chain needs --at (the actuated coordinates' values)")
+        structure = _closed_structure(robot, overrides)
+        emit(render_closed_kinematics(closed_fk(structure, parse_actuated(robot, at, structure.values)), fmt), output)
+        return
     values = substitution(robot, overrides)
     at_values = None
     if at is not None:
@@ -186,7 +210,7 @@ def jacobian(spec: SpecArgument, at: AtOption = None, point: PointOption = "end_
     from robotspec.singular.jacobian import jacobian_measures, numeric_point_jacobian, point_jacobian
     from robotspec.render.singular import render_jacobian
     _check_format(fmt)
-    robot = _load(spec)
+    robot = _load(spec, "jacobian")
     overrides = parse_overrides(robot, set_ or [])
     at_values = parse_vector(robot, at, overrides=overrides) if at is not None else None
     if with_measures and at_values is None:
@@ -214,7 +238,7 @@ def singular(spec: SpecArgument, set_: SetOption = None, numeric: NumericOption 
     from robotspec.render.singular import render_singular
     from robotspec.singular.analysis import singularities
     _check_format(fmt)
-    robot = _load(spec)
+    robot = _load(spec, "singular")
     overrides = parse_overrides(robot, set_ or [])
     emit(render_singular(singularities(robot, overrides, numeric), fmt, abbreviate), output)
 
@@ -241,7 +265,7 @@ def dynamics(spec: SpecArgument, at: AtOption = None,
     from robotspec.dynamics.lagrange import couplings, equations_of_motion, positive_definite, skew_symmetric, symmetric
     from robotspec.render.dynamics import View, choose_fourier, render_dynamics
     _check_format(fmt)
-    robot = _load(spec)
+    robot = _load(spec, "dynamics")
     overrides = parse_overrides(robot, set_ or [])
     at_values = parse_vector(robot, at, overrides=overrides) if at is not None else None
     if at_values is None and (qd is not None or qdd is not None):
@@ -278,7 +302,11 @@ def dynamics(spec: SpecArgument, at: AtOption = None,
 def validate(spec: SpecArgument) -> None:
     """Check a spec: 'SPEC: ok (NAME: N links, ... DH, W warnings)', or every error as FILE:LINE:COL: message
     (exit 2)."""
-    robot = _load(spec)
+    robot = _load(spec, "validate")
+    if robot.loops is not None:
+        from robotspec.render.loops import validate_line
+        print(validate_line(spec, _closed_structure(robot, {})))
+        return
     general = sum(link.origin is not None for link in robot.links)
     kinds = [f"{robot.convention} DH"] if general < len(robot.links) else []
     kinds += ["general joints"] if general else []
@@ -291,7 +319,7 @@ def info(spec: SpecArgument, fmt: FormatOption = "text", output: OutputOption = 
     """The DH table as the textbook prints it, parameters, coordinates, joint types."""
     from robotspec.render.common import render_info
     _check_format(fmt)
-    emit(render_info(_load(spec), fmt), output)
+    emit(render_info(_load(spec, "info"), fmt), output)
 
 
 @app.command()
@@ -326,7 +354,7 @@ def codegen(
     if fmt not in ("text", "json"):
         raise RobotspecError(f"--format '{fmt}' is not known for codegen; expected text or json")
     header = header_path(output) if lang == "c" and output is not None and not stats else None
-    robot = _load(spec)
+    robot = _load(spec, "codegen")
     overrides = parse_overrides(robot, set_ or [])
     if [w.strip() for w in what.split(",")] == ["ik"]:
         _codegen_ik(robot, overrides, lang, output, header, prefix, parameters, stats)
@@ -352,7 +380,7 @@ def derive(spec: SpecArgument,
            output: Annotated[str, typer.Option("--output", "-o", help="Directory to write into.")] = "derived") -> None:
     """Write every derived result (JSON + Markdown, with a header) to DIR, ready to commit."""
     from robotspec.ci.derive import write_derived
-    for path in write_derived(_load(spec), output):
+    for path in write_derived(_load(spec, "derive"), output):
         print(path)
 
 
@@ -373,7 +401,7 @@ def check(spec: SpecArgument,
     """Re-derive SPEC and diff it against committed files. Exit 0 same, 1 stale, 2 error."""
     from robotspec.ci.derive import check_against
     _check_format(fmt)
-    _report_diff(check_against(_load(spec), against), fmt, output)
+    _report_diff(check_against(_load(spec, "check"), against), fmt, output)
 
 
 class _SweepProgress:
@@ -502,7 +530,7 @@ values and the Jacobian's manipulability, determinant and smallest singular valu
     if misplaced:
         raise RobotspecError(f"{', '.join(misplaced)} {'does' if len(misplaced) == 1 else 'do'} "
                              f"not apply to {chosen[0]}")
-    robot = _load(spec)
+    robot = _load(spec, "sweep")
     overrides = parse_overrides(robot, set_ or [])
     values = substitution(robot, overrides, numeric=True)
     steps = DEFAULT_STEPS if steps is None else steps
@@ -588,7 +616,7 @@ or a spec -> URDF (parameters without values named, or given with --set).
             raise RobotspecError("--dh and --tip apply to reading a URDF; a spec is written as URDF as it is")
         from robotspec.convert.urdf_writer import write_urdf
         from robotspec.spec.configuration import parse_overrides
-        robot = _load(source)
+        robot = _load(source, "convert")
         emit(write_urdf(robot, parse_overrides(robot, set_ or [])), output)
     if output is not None:
         print(f"wrote {output}", file=sys.stderr)
@@ -631,7 +659,7 @@ def regressor(spec: SpecArgument, at: AtOption = None,
     from robotspec.spec.configuration import parse_vector
     from robotspec.render.identification import View, render_regressor
     _check_format(fmt)
-    robot = _load(spec)
+    robot = _load(spec, "regressor")
     at_values = parse_vector(robot, at) if at is not None else None
     if at_values is None and (qd is not None or qdd is not None):
         raise RobotspecError("--qd and --qdd need --at (the configuration they belong to)")
@@ -661,7 +689,7 @@ def identify(spec: SpecArgument,
     _check_format(fmt)
     if output is not None and output.endswith(".rrd") and record is None:
         record, output = output, None
-    robot = _load(spec)
+    robot = _load(spec, "identify")
     samples = read_samples(data, robot)
     overrides, result = _regression(robot, set_, False, rigid, seed)
     fit = fit_samples(result, samples, _numeric_values(robot, overrides), method)
@@ -700,7 +728,7 @@ def excite(spec: SpecArgument,
         raise RobotspecError("--noise must be >= 0")
     if noise > 0 and not simulate:
         raise RobotspecError("--noise applies to --simulate")
-    robot = _load(spec)
+    robot = _load(spec, "excite")
     overrides, result = _regression(robot, set_, False, rigid, seed)
     values = _numeric_values(robot, overrides)
     excitation = optimize(result, values, joint_limits(robot, values, qd_max, qdd_max), period, harmonics,
@@ -759,7 +787,7 @@ def ik(spec: SpecArgument,
     from robotspec.spec.configuration import parse_overrides, parse_vector, substitution
     from robotspec.render.ik import render_ik
     _check_format(fmt)
-    robot = _load(spec)
+    robot = _load(spec, "ik")
     overrides = parse_overrides(robot, set_ or [])
     given = [name for name, value in (("--target", target), ("--target-of", target_of), ("--xyz", xyz))
              if value is not None]
@@ -767,6 +795,9 @@ def ik(spec: SpecArgument,
         raise RobotspecError(f"{' and '.join(given)} each give a target; use one")
     if rpy is not None and xyz is None:
         raise RobotspecError("--rpy needs --xyz (the position of the target)")
+    if robot.loops is not None:
+        _closed_ik(robot, overrides, target, target_of, xyz, rpy, fmt, output)
+        return
     if given:
         import numpy as np
         from robotspec.ik.solve import Solver
@@ -794,6 +825,27 @@ def ik(spec: SpecArgument,
     settings = "the spec's values" if numeric else ("symbolic" + (f", {', '.join(f'{k} = {v}' for k, v in overrides.items())}"
                                                                   if overrides else ""))
     emit(render_ik(form, fmt, None, abbreviate, settings), output)
+
+
+def _closed_ik(robot, overrides, target, target_of, xyz, rpy, fmt, output) -> None:
+    """ik of a closed chain: the actuated (and passive) coordinates of every working mode found for a pose."""
+    from robotspec.ik.target import matrix_pose, numbers, xyz_rpy_pose
+    from robotspec.loops.kinematics import closed_fk, closed_ik, parse_actuated
+    from robotspec.render.loops import render_closed_kinematics
+    structure = _closed_structure(robot, overrides)
+    if target is not None:
+        pose = matrix_pose(target)
+    elif target_of is not None:
+        modes = closed_fk(structure, parse_actuated(robot, target_of, structure.values, "--target-of")).modes
+        if not modes:
+            raise RobotspecError(f"--target-of {target_of}: the loops do not close there")
+        pose = modes[0].pose
+    elif xyz is not None:
+        pose = xyz_rpy_pose(tuple(numbers(robot, structure.values, xyz, "--xyz")),
+                            tuple(numbers(robot, structure.values, rpy or "0,0,0", "--rpy")))
+    else:
+        raise RobotspecError("ik of a closed chain needs a target (--target, --target-of or --xyz)")
+    emit(render_closed_kinematics(closed_ik(structure, pose), fmt), output)
 
 
 def _version_callback(value: bool) -> None:

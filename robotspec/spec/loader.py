@@ -24,6 +24,7 @@ import yaml
 
 from robotspec.spec.errors import Diagnostic, SpecError
 from robotspec.spec.expr import SPEC_MAX_TERMS, ExpressionError, name_problem, numeric_value, parse_expression, unsmooth_part
+from robotspec.spec.loops import Loops, read_loops
 from robotspec.spec.transforms import rotation_transform, rpy_transform
 
 FORMAT_VERSION = 1
@@ -31,7 +32,7 @@ CONVENTIONS = ("standard", "modified")
 JOINT_TYPES = {"revolute": "revolute", "R": "revolute", "prismatic": "prismatic", "P": "prismatic"}
 
 TOP_KEYS = ("robotspec", "name", "description", "source", "convention", "coordinates", "parameters",
-            "gravity", "links", "base", "tool", "end_effector", "configurations", "springs")
+            "gravity", "links", "base", "tool", "end_effector", "configurations", "springs", "loops")
 LINK_KEYS = ("name", "joint", "variable", "parent", "a", "alpha", "d", "theta", "mass", "com",
              "inertia", "limits", "velocity_limit", "effort_limit", "spring", "damping", "motor", "friction",
              "origin", "axis", "value")
@@ -221,6 +222,8 @@ class RobotSpec:
     content_hash: str
     warnings: tuple[Diagnostic, ...] = field(default=(), compare=False)
     expressions: tuple[LocatedExpression, ...] = field(default=(), compare=False, repr=False)
+    loops: Loops | None = None
+    """The loop joints closing the tree (robotspec.spec.loops), None for a tree."""
 
     @property
     def n(self) -> int:
@@ -446,6 +449,7 @@ class _Loader:
                 self.error(top["end_effector"], f"end_effector {wanted!r} is not a link{_suggest(str(wanted), names)}; "
                            "expected one of " + ", ".join(names))
         springs = self.point_springs(top.get("springs"), links)
+        loops = read_loops(self, top.get("loops"), links, coordinates)
         self.fail()
         configurations = self.configurations(top.get("configurations"), coordinates, links, values)
         self.fail()
@@ -455,7 +459,7 @@ class _Loader:
             end_effector=end_effector, configurations=MappingProxyType(configurations),
             springs=tuple(springs), description=description, source=source,
             content_hash=hashlib.sha256(self.data).hexdigest(), warnings=tuple(self.warnings),
-            expressions=tuple(self.located))
+            expressions=tuple(self.located), loops=loops)
 
     # -- generic node readers -------------------------------------------------
     def mapping(self, node, allowed, what) -> dict:

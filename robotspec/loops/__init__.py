@@ -1,0 +1,1 @@
+"""Closed chains: loop equations, assembly (fk, ik), mobility checks, singularities and dynamics."""

@@ -1,0 +1,93 @@
+"""Views of closed-chain results (robotspec.loops): fk and ik modes, singularities, dynamics.
+
+Text, Markdown and LaTeX carry the same lines (Markdown in a fenced block, LaTeX in a
+verbatim environment); JSON holds the numbers (docs/output.md, "Closed chains").
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from rich.text import Text
+
+from robotspec.render.common import to_json
+from robotspec.render.numeric import number_text
+
+
+def _vector(values) -> str:
+    return "[" + ", ".join(number_text(float(x)) for x in values) + "]"
+
+
+def _wrap(lines: list[str], fmt: str, title: str):
+    body = "\n".join(lines) + "\n"
+    if fmt == "markdown":
+        return f"# {title}\n\n```\n{body}```\n"
+    if fmt == "latex":
+        return f"% {title}\n\\begin{{verbatim}}\n{body}\\end{{verbatim}}\n"
+    return Text(body)
+
+
+def structure_lines(structure) -> list[str]:
+    spec = structure.spec
+    loops = spec.loops
+    spatial, planar = structure.grubler_kutzbach
+    gk = f"Grubler-Kutzbach M = {spatial} in space" + (f", {planar} in the plane" if planar is not None else "")
+    lines = [f"{spec.name}: closed chain, {len(loops.joints)} loop joint{'s' if len(loops.joints) != 1 else ''} "
+             f"({', '.join(f'{j.name} {j.joint}' for j in loops.joints)})",
+             f"mobility {structure.mobility} (n - rank J = {spec.n} - {structure.rank}; {gk})",
+             f"actuated {', '.join(q.name for q in loops.actuated)}; passive "
+             + ", ".join(spec.coordinates[i].name for i in structure.kernel.equations.passive),
+             "independent loop equations: " + ", ".join(str(structure.kernel.equations.rows[r])
+                                                        for r in structure.rows)]
+    if structure.generic_parameters:
+        lines.append("generic values for " + ", ".join(structure.generic_parameters) + " (no value in the spec)")
+    return lines
+
+
+def structure_document(structure) -> dict:
+    spec = structure.spec
+    spatial, planar = structure.grubler_kutzbach
+    return {"loop_joints": [{"name": j.name, "joint": j.joint, "link": spec.links[j.link - 1].name,
+                             "to": "base" if j.to == 0 else spec.links[j.to - 1].name} for j in spec.loops.joints],
+            "mobility": structure.mobility, "rank": structure.rank,
+            "grubler_kutzbach": {"spatial": spatial, "planar": planar},
+            "actuated": [q.name for q in spec.loops.actuated],
+            "passive": [spec.coordinates[i].name for i in structure.kernel.equations.passive],
+            "equations": [str(structure.kernel.equations.rows[r]) for r in structure.rows],
+            "generic_parameters": list(structure.generic_parameters)}
+
+
+def render_closed_kinematics(result, fmt: str):
+    """fk: the assembly modes for given actuated coordinates; ik: the working modes for a target pose."""
+    spec = result.structure.spec
+    names = spec.coordinate_names
+    if fmt == "json":
+        return to_json({"command": result.kind, **structure_document(result.structure),
+                        "given": [float(x) for x in np.ravel(result.given)], "starts": result.starts,
+                        "task_rows": list(result.task_rows),
+                        "modes": [{"q": dict(zip(names, (float(x) for x in m.q))), "residual": m.residual,
+                                   "det_Jp": m.det_passive, "pose": m.pose.tolist()} for m in result.modes]})
+    lines = structure_lines(result.structure)
+    actuated = [spec.coordinates[i].name for i in result.structure.kernel.equations.actuated]
+    if result.kind == "fk":
+        given = ", ".join(f"{name} = {number_text(float(x))}" for name, x in zip(actuated, result.given))
+        lines.append(f"assembly modes at {given}: {len(result.modes)} found (Gauss-Newton on the passive "
+                     f"coordinates from {result.starts} starts: the named configurations and seeded ones)")
+    else:
+        lines.append(f"target position {_vector(result.given[:3, 3])} (task rows {', '.join(result.task_rows)}): "
+                     f"{len(result.modes)} working mode{'s' if len(result.modes) != 1 else ''} found "
+                     f"(Gauss-Newton on every coordinate from {result.starts} starts)")
+    for k, mode in enumerate(result.modes, 1):
+        lines.append(f"mode {k}: " + ", ".join(f"{name} = {number_text(float(x))}" for name, x in zip(names, mode.q)))
+        lines.append(f"  loop closure |h| = {mode.residual:.1e}, det J_p = {number_text(mode.det_passive)}")
+        lines.append(f"  end effector P_0 = {_vector(mode.pose[:3, 3])}")
+    if not result.modes:
+        lines.append("no assembly closes here: the actuated values lie outside the workspace" if result.kind == "fk"
+                     else "no configuration reaches the target: it lies outside the workspace")
+    return _wrap(lines, fmt, f"{result.kind} of {spec.name} (closed chain)")
+
+
+def validate_line(path: str, structure) -> str:
+    spec = structure.spec
+    return (f"{path}: ok ({spec.name}: {len(spec.links)} links, closed chain with {len(spec.loops.joints)} loop "
+            f"joint{'s' if len(spec.loops.joints) != 1 else ''}, mobility {structure.mobility}, "
+            f"{len(spec.warnings)} warning{'s' if len(spec.warnings) != 1 else ''})")
