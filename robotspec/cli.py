@@ -267,6 +267,9 @@ def dynamics(spec: SpecArgument, at: AtOption = None,
     _check_format(fmt)
     robot = _load(spec, "dynamics")
     overrides = parse_overrides(robot, set_ or [])
+    if robot.loops is not None:
+        _closed_dynamics(robot, overrides, at, qd, qdd, fmt, output)
+        return
     at_values = parse_vector(robot, at, overrides=overrides) if at is not None else None
     if at_values is None and (qd is not None or qdd is not None):
         raise RobotspecError("--qd and --qdd need --at (the configuration they belong to)")
@@ -825,6 +828,25 @@ def ik(spec: SpecArgument,
     settings = "the spec's values" if numeric else ("symbolic" + (f", {', '.join(f'{k} = {v}' for k, v in overrides.items())}"
                                                                   if overrides else ""))
     emit(render_ik(form, fmt, None, abbreviate, settings), output)
+
+
+def _closed_dynamics(robot, overrides, at, qd, qdd, fmt, output) -> None:
+    """dynamics of a closed chain at an assembly: D_a, c_a, g_a, and with --qdd tau_a and the loop forces."""
+    from robotspec.loops.dynamics import closed_dynamics
+    from robotspec.loops.kinematics import closed_fk, parse_actuated
+    from robotspec.render.loops import render_closed_dynamics
+    if at is None:
+        raise RobotspecError("dynamics of a closed chain needs --at (the actuated coordinates' values); its "
+                             "equations are given at an assembled configuration")
+    if qdd is not None and qd is None:
+        raise RobotspecError("--qdd needs --qd (the velocities of the actuated coordinates)")
+    structure = _closed_structure(robot, overrides, gamma=True)
+    modes = closed_fk(structure, parse_actuated(robot, at, structure.values)).modes
+    if not modes:
+        raise RobotspecError(f"--at {at}: the loops do not close there (outside the workspace)")
+    rates = parse_actuated(robot, qd, structure.values, "--qd") if qd is not None else None
+    accelerations = parse_actuated(robot, qdd, structure.values, "--qdd") if qdd is not None else None
+    emit(render_closed_dynamics(closed_dynamics(structure, modes[0].q, rates, accelerations), fmt), output)
 
 
 def _closed_ik(robot, overrides, target, target_of, xyz, rpy, fmt, output) -> None:

@@ -91,3 +91,49 @@ def validate_line(path: str, structure) -> str:
     return (f"{path}: ok ({spec.name}: {len(spec.links)} links, closed chain with {len(spec.loops.joints)} loop "
             f"joint{'s' if len(spec.loops.joints) != 1 else ''}, mobility {structure.mobility}, "
             f"{len(spec.warnings)} warning{'s' if len(spec.warnings) != 1 else ''})")
+
+
+def _matrix_lines(name: str, matrix) -> list[str]:
+    rows = [[number_text(float(x)) for x in row] for row in np.atleast_2d(matrix)]
+    width = max((len(x) for row in rows for x in row), default=1)
+    pad = " " * (len(name) + 3)
+    return [(f"{name} = " if k == 0 else pad) + "[ " + "  ".join(x.rjust(width) for x in row) + " ]"
+            for k, row in enumerate(rows)]
+
+
+def render_closed_dynamics(result, fmt: str):
+    """D_a qdd_a + c_a + g_a = tau_a at one assembly, the map S and the loop forces."""
+    structure = result.structure
+    spec = structure.spec
+    names = spec.coordinate_names
+    actuated = [names[i] for i in structure.kernel.equations.actuated]
+    rows = [str(structure.kernel.equations.rows[r]) for r in structure.rows]
+    if fmt == "json":
+        def listed(x):
+            return None if x is None else np.asarray(x, dtype=float).tolist()
+        return to_json({"command": "dynamics", **structure_document(structure),
+                        "q": dict(zip(names, (float(x) for x in result.q))),
+                        "qd": dict(zip(names, (float(x) for x in result.qd))),
+                        "qdd": None if result.qdd is None else dict(zip(names, (float(x) for x in result.qdd))),
+                        "S": listed(result.S), "D": listed(result.D), "c": listed(result.c), "g": listed(result.g),
+                        "tau": listed(result.tau),
+                        "loop_forces": None if result.forces is None else dict(zip(rows, result.forces.tolist()))})
+    lines = structure_lines(structure)
+    lines.append("at " + ", ".join(f"{n} = {number_text(float(x))}" for n, x in zip(names, result.q))
+                 + " (the passive coordinates solved from the loops)")
+    lines.append("")
+    lines.append("equations of motion in the actuated coordinates: D_a qdd_a + c_a + g_a = tau_a")
+    lines.append("  D_a = S^T D S, c_a = S^T (D s + C qd), g_a = S^T g, qd = S qd_a, qdd = S qdd_a + s")
+    lines += ["  " + line for line in _matrix_lines("S", result.S)]
+    lines += ["  " + line for line in _matrix_lines("D_a", result.D)]
+    lines.append("  c_a = " + _vector(result.c) + "   (velocity terms at qd_a = "
+                 + _vector(result.qd[list(structure.kernel.equations.actuated)]) + ")")
+    lines.append("  g_a = " + _vector(result.g))
+    if result.tau is not None:
+        lines.append("")
+        lines.append("inverse dynamics")
+        lines += [f"  tau_{name} = {number_text(float(x))}" for name, x in zip(actuated, result.tau)]
+        lines.append("loop forces lambda (J_p^T lambda = the tree's passive torques; a position row's force acts on "
+                     "the loop joint's link, its opposite on 'to')")
+        lines += [f"  {row} = {number_text(float(x))}" for row, x in zip(rows, result.forces)]
+    return _wrap(lines, fmt, f"dynamics of {spec.name} (closed chain)")

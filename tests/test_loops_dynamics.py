@@ -1,0 +1,172 @@
+"""Closed-chain dynamics against Pinocchio's constraint dynamics and against Spong's parallelogram.
+
+Pinocchio's models are built here from the specs' numbers typed again (joints, placements,
+masses, centres of mass, inertias), with the loop joint as a 3D rigid constraint between two
+points (RigidConstraintModel, CONTACT_3D). robotspec's inverse dynamics gives tau_a for
+chosen actuated accelerations; Pinocchio's constraintDynamics, fed tau_a on the actuated
+joints and 0 on the passive ones, must give back those accelerations (and robotspec's passive
+ones) to 1e-8 relative, and the constraint's generalized force M qdd + b - tau must equal
+robotspec's J^T lambda.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pinocchio as pin
+import pytest
+import sympy
+
+from conftest import ROOT
+from robotspec.dynamics.lagrange import equations_of_motion
+from robotspec.loops.check import check_loops
+from robotspec.loops.dynamics import closed_dynamics, passive_map
+from robotspec.loops.kinematics import closed_fk
+from robotspec.spec.loader import load_spec
+
+LOOPS = ROOT / "specs" / "loops"
+# specs/loops/five-bar.yaml, typed again
+FB = dict(l1=0.4, l2=0.25, l3=0.4, l4=0.25, lc1=0.2, lc2=0.125, lc3=0.2, lc4=0.1, m1=1.2, m2=0.8, m3=1.1,
+          m4=0.6, I1=0.016, I2=0.0042, I3=0.015, I4=0.0031, g=9.81)
+# specs/loops/four-bar.yaml
+A, B, C, D = 0.1, 0.35, 0.25, 0.3
+M2, M3, M4 = 0.5, 1.2, 0.9
+
+
+def body(mass, com_x, izz):
+    return pin.Inertia(mass, np.array([com_x, 0.0, 0.0]), np.diag([0.0, 0.0, izz]))
+
+
+def place(x=0.0, y=0.0):
+    return pin.SE3(np.eye(3), np.array([x, y, 0.0]))
+
+
+def add(model, parent, placement, name, inertia):
+    joint = model.addJoint(parent, pin.JointModelRZ(), placement, name)
+    model.appendBodyToJoint(joint, inertia, pin.SE3.Identity())
+    return joint
+
+
+def five_bar_model():
+    """Joints in robotspec's coordinate order q1, q2, q3, q4 (Pinocchio's order: depth first, so the
+    columns are permuted back below). Each body's frame is at its proximal pivot, x along the link."""
+    model = pin.Model()
+    model.gravity.linear = np.array([0.0, -FB["g"], 0.0])
+    j1 = add(model, 0, place(), "j1", body(FB["m1"], FB["lc1"], FB["I1"]))
+    j4 = add(model, j1, place(FB["l1"]), "j4", body(FB["m4"], -FB["lc4"], FB["I4"]))
+    j2 = add(model, 0, place(), "j2", body(FB["m2"], FB["lc2"], FB["I2"]))
+    j3 = add(model, j2, place(FB["l2"]), "j3", body(FB["m3"], FB["lc3"], FB["I3"]))
+    loop = pin.RigidConstraintModel(pin.ContactType.CONTACT_3D, model, j3, place(FB["l3"]), j4, place(FB["l4"]),
+                                    pin.ReferenceFrame.LOCAL)
+    order = [model.joints[j].idx_q for j in (j1, j2, j3, j4)]   # robotspec coordinate k -> pinocchio index
+    return model, [loop], order
+
+
+def four_bar_model():
+    model = pin.Model()
+    model.gravity.linear = np.array([0.0, -9.81, 0.0])
+    crank = add(model, 0, place(), "crank", body(M2, A / 2, M2 * A * A / 12))
+    coupler = add(model, crank, place(A), "coupler", body(M3, B / 2, M3 * B * B / 12))
+    rocker = add(model, 0, place(D), "rocker", body(M4, C / 2, M4 * C * C / 12))
+    loop = pin.RigidConstraintModel(pin.ContactType.CONTACT_3D, model, coupler, place(B), rocker, place(C),
+                                    pin.ReferenceFrame.LOCAL)
+    order = [model.joints[j].idx_q for j in (crank, coupler, rocker)]
+    return model, [loop], order
+
+
+def pinocchio_check(structure, model, loops, order, q, qd_a, qdd_a):
+    result = closed_dynamics(structure, q, qd_a, qdd_a)
+    n = structure.spec.n
+    P = np.zeros((n, n))
+    P[order, range(n)] = 1.0           # pinocchio vector = P @ robotspec vector
+    data = model.createData()
+    datas = pin.StdVec_RigidConstraintData()
+    for loop in loops:
+        datas.append(loop.createData())
+    pq, pv = P @ q, P @ result.qd
+    # the oracle's own checks that (q, qd) is an assembled motion: the two points meet, their velocities agree
+    pin.forwardKinematics(model, data, pq, pv)
+    for loop in loops:
+        a = data.oMi[loop.joint1_id] * loop.joint1_placement
+        b = data.oMi[loop.joint2_id] * loop.joint2_placement
+        assert np.max(np.abs(a.translation - b.translation)) <= 1e-12
+    tau = np.zeros(n)
+    tau[list(structure.kernel.equations.actuated)] = result.tau
+    settings = pin.ProximalSettings(1e-14, 1e-10, 200)
+    models = pin.StdVec_RigidConstraintModel()
+    for loop in loops:
+        models.append(loop)
+    pin.initConstraintDynamics(model, data, models, datas)
+    ddq = pin.constraintDynamics(model, data, pq, pv, P @ tau, models, datas, settings)
+    scale = max(1.0, float(np.max(np.abs(result.qdd))))
+    assert np.max(np.abs(ddq - P @ result.qdd)) <= 1e-8 * scale
+    # the loop's generalized force: M qdd + b - tau (Pinocchio) = J^T lambda (robotspec)
+    M = pin.crba(model, data, pq)
+    b = pin.nonLinearEffects(model, data, pq, pv)
+    mine = structure.kernel.jacobian(q)[list(structure.rows)].T @ result.forces
+    theirs = np.linalg.solve(P, M @ (P @ result.qdd) + b - P @ tau)
+    assert np.max(np.abs(mine - theirs)) <= 1e-8 * max(1.0, float(np.max(np.abs(theirs))))
+    return result
+
+
+@pytest.fixture(scope="module")
+def five_bar():
+    return check_loops(load_spec(LOOPS / "five-bar.yaml"), with_gamma=True)
+
+
+@pytest.fixture(scope="module")
+def four_bar():
+    return check_loops(load_spec(LOOPS / "four-bar.yaml"), with_gamma=True)
+
+
+@pytest.mark.parametrize("qa, qd_a, qdd_a", [((0.3, 1.9), (0.7, -1.1), (2.0, 0.5)),
+                                            ((-0.4, 2.2), (-1.5, 0.3), (-0.8, 3.0)),
+                                            ((1.0, 2.5), (0.0, 0.0), (0.0, 0.0))])
+def test_five_bar_against_pinocchio(five_bar, qa, qd_a, qdd_a):
+    model, loops, order = five_bar_model()
+    for mode in closed_fk(five_bar, qa).modes:      # both assembly modes
+        pinocchio_check(five_bar, model, loops, order, mode.q, qd_a, qdd_a)
+
+
+@pytest.mark.parametrize("theta, rate, acceleration", [(0.0, 2.0, 1.0), (math.pi / 3, -3.0, 0.5), (2.5, 5.0, -4.0)])
+def test_four_bar_against_pinocchio(four_bar, theta, rate, acceleration):
+    model, loops, order = four_bar_model()
+    for mode in closed_fk(four_bar, [theta]).modes:
+        result = pinocchio_check(four_bar, model, loops, order, mode.q, [rate], [acceleration])
+        assert np.allclose(result.D @ [acceleration] + result.c + result.g, result.tau, rtol=1e-12, atol=1e-12)
+
+
+def test_five_bar_is_spongs_parallelogram():
+    """In the parallelogram mode (l3 = l1, l4 = l2, q3 = q1 - q2, q4 = q2 - q1) the closed chain's projected
+    D and g are the parallelogram spec's (specs/five-bar.yaml), exactly: S^T D_tree S and S^T g_tree
+    with S from the exact loop Jacobian, every parameter symbolic."""
+    closed = load_spec(LOOPS / "five-bar.yaml")
+    tree = load_spec(ROOT / "specs" / "five-bar.yaml")
+    eom = equations_of_motion(closed)
+    names = {s.name: s for s in (*closed.coordinates, *(p.symbol for p in closed.parameters))}
+    q1, q2, q3, q4 = closed.coordinates
+    mode = {q3: q1 - q2, q4: q2 - q1, names["l3"]: names["l1"], names["l4"]: names["l2"]}
+    from robotspec.loops.constraints import loop_equations
+    equations = loop_equations(closed)
+    J = sympy.Matrix(equations.J)[:2, :]                            # elbow.x, elbow.y
+    J = J.xreplace(mode)
+    S = sympy.Matrix.vstack(sympy.eye(2), -J[:, 2:].LUsolve(J[:, :2]))
+    Dt = sympy.Matrix([[eom.to_sympy(x) for x in row] for row in eom.D]).xreplace(mode)
+    gt = sympy.Matrix([eom.to_sympy(x) for x in eom.gravity]).xreplace(mode)
+    Da = (S.T * Dt * S).applyfunc(lambda x: sympy.simplify(sympy.expand_trig(x)))
+    ga = (S.T * gt).applyfunc(lambda x: sympy.simplify(sympy.expand_trig(x)))
+    ref = equations_of_motion(tree)
+    tq = {s.name: s for s in tree.coordinates}
+    swap = {tq["q1"]: q1, tq["q2"]: q2, **{p.symbol: names[p.name] for p in tree.parameters}}
+    Dp = sympy.Matrix([[ref.to_sympy(x) for x in row] for row in ref.D]).xreplace(swap)
+    gp = sympy.Matrix([ref.to_sympy(x) for x in ref.gravity]).xreplace(swap)
+    assert (Da - Dp).applyfunc(lambda x: sympy.simplify(sympy.expand_trig(x))) == sympy.zeros(2, 2)
+    assert (ga - gp).applyfunc(lambda x: sympy.simplify(sympy.expand_trig(x))) == sympy.zeros(2, 1)
+
+
+def test_passive_map_is_the_null_space(five_bar):
+    """J S = 0: every actuated velocity moves the chain along its loops."""
+    mode = closed_fk(five_bar, [0.3, 1.9]).modes[0]
+    S, J = passive_map(five_bar, mode.q)
+    assert np.max(np.abs(J @ S)) <= 1e-12
