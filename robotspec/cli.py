@@ -240,6 +240,11 @@ def singular(spec: SpecArgument, set_: SetOption = None, numeric: NumericOption 
     _check_format(fmt)
     robot = _load(spec, "singular")
     overrides = parse_overrides(robot, set_ or [])
+    if robot.loops is not None:
+        from robotspec.loops.singular import closed_singularities
+        from robotspec.render.loops import render_closed_singular
+        emit(render_closed_singular(closed_singularities(_closed_structure(robot, overrides)), fmt), output)
+        return
     emit(render_singular(singularities(robot, overrides, numeric), fmt, abbreviate), output)
 
 

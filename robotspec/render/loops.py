@@ -7,6 +7,7 @@ verbatim environment); JSON holds the numbers (docs/output.md, "Closed chains").
 from __future__ import annotations
 
 import numpy as np
+import sympy
 from rich.text import Text
 
 from robotspec.render.common import to_json
@@ -137,3 +138,69 @@ def render_closed_dynamics(result, fmt: str):
                      "the loop joint's link, its opposite on 'to')")
         lines += [f"  {row} = {number_text(float(x))}" for row, x in zip(rows, result.forces)]
     return _wrap(lines, fmt, f"dynamics of {spec.name} (closed chain)")
+
+
+SINGULAR_KINDS = {
+    "direct": ("direct (parallel, type II) singularities: det J_p = 0",
+               "with the actuators locked the chain still moves: the platform gains a freedom"),
+    "inverse": ("inverse (serial, type I) singularities: det [J; J_x] = 0",
+                "with the end effector held the actuators can move: a leg at its workspace boundary"),
+}
+
+
+def render_closed_singular(result, fmt: str):
+    structure = result.structure
+    spec = structure.spec
+    names = spec.coordinate_names
+    if fmt == "json":
+        return to_json({"command": "singular", **structure_document(structure), "task_rows": list(result.task_rows),
+                        "determinants": {k: sympy.sstr(v) for k, v in result.determinants.items()},
+                        "constants": {k: sympy.sstr(v) for k, v in result.constants.items()},
+                        "parameter_factors": {k: [sympy.sstr(x) for x in v] for k, v in result.parameter_factors.items()},
+                        "factors": [{"kind": f.kind, "factor": sympy.sstr(f.expr), "multiplicity": f.multiplicity,
+                                     "solved_for": None if f.roots is None else f.roots[0].name,
+                                     "roots": None if f.roots is None else [sympy.sstr(r) for r in f.roots[1]],
+                                     "example": None if f.example is None else dict(zip(names, f.example.tolist())),
+                                     "ratio": f.ratio, "verified": f.verified} for f in result.factors],
+                        "combined": [{"direct": sympy.sstr(result.factors[i].expr),
+                                      "inverse": sympy.sstr(result.factors[j].expr),
+                                      "example": dict(zip(names, q.tolist()))} for i, j, q in result.combined]})
+    lines = structure_lines(structure)
+    lines.append(f"end-effector task rows J_x: {', '.join(result.task_rows)}")
+    for kind in ("direct", "inverse"):
+        title, meaning = SINGULAR_KINDS[kind]
+        lines += ["", title, f"  ({meaning})"]
+        constant = result.constants[kind]
+        if constant == 0:
+            lines.append("  the determinant vanishes identically: singular everywhere")
+            continue
+        parameters = result.parameter_factors[kind]
+        lines.append(f"  det = {sympy.sstr(constant)}" + "".join(f" * ({sympy.sstr(p)})" for p in parameters)
+                     + "".join(f" * ({sympy.sstr(f.expr)})" + (f"**{f.multiplicity}" if f.multiplicity > 1 else "")
+                               for f in result.factors if f.kind == kind))
+        kind_factors = [f for f in result.factors if f.kind == kind]
+        if not kind_factors:
+            lines.append("  no factor in the coordinates: never singular")
+        for factor in kind_factors:
+            lines += _closed_factor_lines(factor, names)
+    lines += ["", "combined (type III): a direct and an inverse factor vanishing together"]
+    if not result.combined:
+        lines.append("  none found")
+    for i, j, q in result.combined:
+        lines.append(f"  {sympy.sstr(result.factors[i].expr)} = 0 and {sympy.sstr(result.factors[j].expr)} = 0, e.g. at "
+                     + ", ".join(f"{n} = {number_text(float(x))}" for n, x in zip(names, q)))
+    return _wrap(lines, fmt, f"singularities of {spec.name} (closed chain)")
+
+
+def _closed_factor_lines(factor, names) -> list[str]:
+    lines = [f"  {sympy.sstr(factor.expr)} = 0"]
+    if factor.roots is not None:
+        variable, roots = factor.roots
+        lines.append(f"    {variable} = " + " or ".join(sympy.sstr(r) for r in roots))
+    if factor.example is None:
+        lines.append("    not reached: no assembled configuration found where it vanishes")
+    else:
+        lines.append("    e.g. at " + ", ".join(f"{n} = {number_text(float(x))}" for n, x in zip(names, factor.example)))
+        verdict = "the rank drops there" if factor.verified else "NOT confirmed: the matrix keeps its rank there"
+        lines.append(f"    checked: smallest/largest singular value {factor.ratio:.1e} ({verdict})")
+    return lines

@@ -1,0 +1,180 @@
+"""Singularities of a closed chain (Gosselin and Angeles 1990), factored, solved and verified.
+
+With J the independent loop rows (robotspec.loops.check) split into actuated and passive
+columns, J_a qd_a + J_p qd_p = 0, and J_x the task rows of the end effector's Jacobian
+(robotspec.loops.kinematics.task_rows):
+
+- direct (parallel, type II): det J_p = 0. With the actuators locked the passive
+  coordinates, and so the platform, can still move: the chain gains a freedom.
+- inverse (serial, type I): det [J; J_x] = 0. With the end effector held, the actuated
+  coordinates can move: a leg at the boundary of its workspace, the output loses a direction.
+- combined (type III): both at once.
+
+Each determinant is taken exactly (sympy) on the loop equations with the parameters as the
+spec gives them (numbers where it has them, symbols otherwise), brought to sines and cosines
+of single angles and factored into full-angle factors (robotspec.algebra.factoring); a
+factor is solved for a coordinate where it is of degree one (the same solver as ik's).
+Each factor is checked numerically: Gauss-Newton on h(q) = 0 together with factor(q) = 0
+finds an assembled configuration where it vanishes, and there the matrix it divides must
+lose rank (smallest singular value <= 1e-9 of the largest). A factor free of the
+coordinates is a parameter condition (a link of length zero), kept apart.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import sympy
+
+from robotspec.algebra.factoring import factor_trig, solve_for
+from robotspec.algebra.trig import exact
+from robotspec.compile.numeric import compile_kernel
+from robotspec.kinematics.forward import geometric_jacobian
+from robotspec.kinematics.structure import RANK_TOLERANCE, ROWS
+from robotspec.loops.assembly import close, seeded_starts, wrapped
+from robotspec.loops.check import LoopStructure
+from robotspec.loops.constraints import loop_equations
+from robotspec.loops.kinematics import task_rows
+
+KINDS = ("direct", "inverse")
+
+
+@dataclass(frozen=True)
+class ClosedFactor:
+    """One factor of det J_p (``kind`` 'direct') or det [J; J_x] ('inverse') with its roots and its check.
+
+    ``roots`` is (coordinate, [roots]) when a coordinate's closed form was found; ``example`` an
+    assembled configuration (every coordinate) where the factor vanishes, None when Gauss-Newton
+    found none (then ``ratio`` is None); ``ratio`` the smallest over the largest singular value of
+    the factor's matrix there.
+    """
+
+    kind: str
+    expr: sympy.Expr
+    multiplicity: int
+    roots: tuple | None
+    example: np.ndarray | None
+    ratio: float | None
+
+    @property
+    def verified(self) -> bool:
+        return self.ratio is not None and self.ratio <= RANK_TOLERANCE
+
+
+@dataclass(frozen=True)
+class ClosedSingularities:
+    """The factored determinants: ``constants`` and parameter conditions per kind, the coordinate factors,
+    and the configurations found where a direct and an inverse factor vanish together (``combined``)."""
+
+    structure: LoopStructure
+    task_rows: tuple[str, ...]
+    determinants: dict
+    constants: dict
+    parameter_factors: dict
+    factors: tuple[ClosedFactor, ...]
+    combined: tuple[tuple[int, int, np.ndarray], ...]
+
+
+def _exact_values(structure: LoopStructure) -> dict:
+    """The parameters the spec gives numbers, as the rationals their decimals denote (robotspec.algebra.trig.exact),
+    so that the determinants factor without rounding noise."""
+    spec = structure.spec
+    return {p.symbol: exact(p.value)[0] for p in spec.parameters if p.value is not None}
+
+
+def determinants(structure: LoopStructure) -> tuple[dict, tuple[int, ...]]:
+    """({'direct': det J_p, 'inverse': det [J; J_x]} exact, in sines and cosines of single angles; task rows)."""
+    spec = structure.spec
+    equations = loop_equations(spec, _exact_values(structure))
+    J = sympy.Matrix(equations.J)[list(structure.rows), :]
+    passive = list(equations.passive)
+    rows = task_rows(structure)
+    Jx = sympy.Matrix(geometric_jacobian(equations.fk, simplify=False))[list(rows), :]
+    result = {"direct": J[:, passive].det(method="berkowitz") if passive else sympy.Integer(1),
+              "inverse": sympy.Matrix.vstack(J, Jx).det(method="berkowitz")}
+    return {kind: sympy.expand(sympy.expand_trig(value)) for kind, value in result.items()}, rows
+
+
+def _matrix_function(structure: LoopStructure, kind: str, rows: tuple[int, ...]):
+    kernel = structure.kernel
+    passive = list(kernel.equations.passive)
+
+    def matrix(q):
+        J = kernel.jacobian(q)[list(structure.rows)]
+        if kind == "direct":
+            return J[:, passive]
+        return np.vstack([J, kernel.end_effector(q)[1][list(rows)]])
+    return matrix
+
+
+def _ratio(matrix: np.ndarray) -> float:
+    values = np.linalg.svd(matrix, compute_uv=False)
+    return float(values[-1] / values[0]) if values.size and values[0] > 0 else 0.0
+
+
+EXAMPLE_STARTS = 24
+"""Seeded starts (besides the generic assembly) from which a factor's vanishing configuration is sought."""
+
+
+def _vanishing(structure: LoopStructure, exprs: list[sympy.Expr], others: list[sympy.Expr]) -> np.ndarray | None:
+    """An assembled configuration where every expression of ``exprs`` vanishes, or None: of those found from
+    the starts, the one where the ``others`` (the other factors) stay farthest from zero."""
+    spec = structure.spec
+    kernel = structure.kernel
+    numbers = {s: v for s, v in structure.values.items() if s not in set(spec.coordinates)}
+    column = sympy.Matrix(exprs)
+    compiled = compile_kernel({"f": column, "df": column.jacobian(sympy.Matrix(spec.coordinates)),
+                               "others": sympy.Matrix(others or [1])}, spec.coordinates, numbers)
+
+    def extra(q):
+        out = compiled(q[None, :])
+        return out["f"][0, :, 0], out["df"][0]
+    best, margin = None, -1.0
+    for start in [structure.generic] + seeded_starts(kernel, [structure.generic], EXAMPLE_STARTS, seed=3):
+        attempt = close(kernel, start, range(spec.n), structure.rows, extra)
+        if attempt.closed and kernel.assembled(attempt.q):
+            away = float(np.min(np.abs(compiled(attempt.q[None, :])["others"][0, :, 0])))
+            if away > margin:
+                best, margin = wrapped(kernel, attempt.q), away
+    return best
+
+
+def closed_singularities(structure: LoopStructure) -> ClosedSingularities:
+    """Factor, solve and check the direct and inverse singularities (module docstring)."""
+    spec = structure.spec
+    coordinates = set(spec.coordinates)
+    dets, rows = determinants(structure)
+    constants, parameter_factors, factors = {}, {}, []
+    for kind in KINDS:
+        factorization = factor_trig(dets[kind]) if dets[kind] != 0 else None
+        if factorization is None:
+            constants[kind], parameter_factors[kind] = sympy.Integer(0), ()
+            continue
+        constants[kind] = factorization.constant
+        parameter_factors[kind] = tuple(f.expr for f in factorization.factors if not f.expr.free_symbols & coordinates)
+        matrix = _matrix_function(structure, kind, rows)
+        for factor in factorization.factors:
+            if not factor.expr.free_symbols & coordinates:
+                continue
+            roots = None
+            for q in spec.coordinates:
+                if q in factor.expr.free_symbols:
+                    solved = solve_for(factor.expr, q)
+                    if solved:
+                        roots = (q, tuple(solved))
+                        break
+            others = [f.expr for k in KINDS for f in (factor_trig(dets[k]).factors if dets[k] != 0 else ())
+                      if f.expr != factor.expr and f.expr.free_symbols & coordinates]
+            example = _vanishing(structure, [factor.expr], others)
+            ratio = _ratio(matrix(example)) if example is not None else None
+            factors.append(ClosedFactor(kind, factor.expr, factor.multiplicity, roots, example, ratio))
+    combined = []
+    for i, a in enumerate(factors):
+        for j, b in enumerate(factors):
+            if a.kind == "direct" and b.kind == "inverse":
+                example = _vanishing(structure, [a.expr, b.expr], [])
+                if example is not None:
+                    combined.append((i, j, example))
+    return ClosedSingularities(structure, tuple(ROWS[i] for i in rows), dets, constants, parameter_factors,
+                               tuple(factors), tuple(combined))
