@@ -1,8 +1,9 @@
 """Assembling a closed chain: solving h(q) = 0 for the coordinates that are free.
 
-:func:`close` is Gauss-Newton on h (the least-squares step dq = -J_free^+ h, halved while
-it does not reduce |h|), which copes with the redundant rows of planar loops; it stops at
-|h|_inf <= CLOSURE (1e-12 in the spec's length unit) or after MAX_ITERATIONS.
+:func:`close_all` is Gauss-Newton on h (the least-squares step dq = -J_free^+ h, halved while
+it does not reduce |h|) from a batch of starts at once, which copes with the redundant rows of
+planar loops; it stops at |h|_inf <= CLOSURE (1e-12 in the spec's length unit) or after
+MAX_ITERATIONS.
 :func:`assembly_modes` solves the passive coordinates for given actuated ones from each
 named configuration and a fixed set of seeded starts and keeps each distinct solution
 (angles modulo 2 pi): the assembly modes found, not a proof that there are no others.
@@ -25,7 +26,7 @@ from robotspec.loops.constraints import LoopKernel
 CLOSURE = 1e-12
 """A solution closes every loop to this (|h|_inf, in the spec's length unit and radians)."""
 MAX_ITERATIONS = 60
-SEEDED_STARTS = 48
+SEEDED_STARTS = 256
 """Starts besides the named configurations, drawn from a fixed seed (the same answer every run)."""
 DISTINCT = 1e-7
 """Two solutions whose coordinates differ by less than this (angles modulo 2 pi) are one mode."""
@@ -44,42 +45,63 @@ class Closure:
         return self.residual <= CLOSURE
 
 
-def close(kernel: LoopKernel, q0: Sequence[float], free: Sequence[int], rows: Sequence[int] | None = None,
-          extra=None) -> Closure:
-    """Gauss-Newton on h (and ``extra``, a function q -> (residual, Jacobian) of more equations) over
-    the coordinates ``free``, from q0."""
-    q = np.array(q0, dtype=float)
+def close_all(kernel: LoopKernel, starts: np.ndarray, free: Sequence[int], rows: Sequence[int] | None = None,
+              extra=None) -> list[Closure]:
+    """Gauss-Newton on h (and ``extra``: Q (N, n) -> (residuals (N, k), Jacobians (N, k, n)) of more
+    equations) over the coordinates ``free``, from every row of ``starts`` at once (the kernel evaluates
+    the batch in one pass). Each row takes the least-squares step -J_free^+ h, halved while it does not
+    reduce |h|_inf; a row stops at |h|_inf <= CLOSURE / 4, after MAX_ITERATIONS, or when 20 halvings fail."""
+    Q = np.array(starts, dtype=float).reshape(-1, kernel.equations.spec.n)
     free = list(free)
+    count = Q.shape[0]
 
-    def evaluate(q):
-        out = kernel.kernel(q[None, :])
-        h, J = out["h"][0, :, 0], out["J"][0]
+    def evaluate(Q):
+        out = kernel.kernel(Q)
+        h, J = out["h"][:, :, 0], out["J"]
         if rows is not None:
-            h, J = h[list(rows)], J[list(rows)]
+            h, J = h[:, list(rows)], J[:, list(rows)]
         if extra is not None:
-            e, Je = extra(q)
-            h, J = np.concatenate([h, e]), np.vstack([J, Je])
+            e, Je = extra(Q)
+            h, J = np.concatenate([h, e], axis=1), np.concatenate([J, Je], axis=1)
         return h, J
 
-    h, J = evaluate(q)
-    norm = float(np.max(np.abs(h), initial=0.0))
-    for iteration in range(1, MAX_ITERATIONS + 1):
-        if norm <= CLOSURE / 4 or not math.isfinite(norm):
-            return Closure(q, norm, iteration - 1)
-        step = np.linalg.lstsq(J[:, free], -h, rcond=None)[0]
-        length = 1.0
-        while length > 1e-6:
-            trial = q.copy()
-            trial[free] += length * step
+    h, J = evaluate(Q)
+    norms = np.max(np.abs(h), axis=1, initial=0.0)
+    iterations = np.zeros(count, dtype=int)
+    active = np.isfinite(norms) & (norms > CLOSURE / 4)
+    for _ in range(MAX_ITERATIONS):
+        if not active.any():
+            break
+        index = np.nonzero(active)[0]
+        steps = -np.einsum("nij,nj->ni", np.linalg.pinv(J[index][:, :, free]), h[index])
+        lengths = np.ones(index.size)
+        pending = np.ones(index.size, dtype=bool)
+        for _ in range(20):
+            trial = Q[index[pending]].copy()
+            trial[:, free] += lengths[pending, None] * steps[pending]
             h_trial, J_trial = evaluate(trial)
-            trial_norm = float(np.max(np.abs(h_trial), initial=0.0))
-            if trial_norm < norm or trial_norm <= CLOSURE / 4:
-                q, h, J, norm = trial, h_trial, J_trial, trial_norm
+            trial_norms = np.max(np.abs(h_trial), axis=1, initial=0.0)
+            better = (trial_norms < norms[index[pending]]) | (trial_norms <= CLOSURE / 4)
+            chosen = index[pending][better]
+            Q[chosen], h[chosen], J[chosen], norms[chosen] = trial[better], h_trial[better], J_trial[better], \
+                trial_norms[better]
+            iterations[chosen] += 1
+            still = np.nonzero(pending)[0][~better]
+            pending[:] = False
+            pending[still] = True
+            lengths[still] /= 2
+            if not pending.any():
                 break
-            length /= 2
-        else:
-            return Closure(q, norm, iteration)
-    return Closure(q, norm, MAX_ITERATIONS)
+        stalled = index[pending]
+        active[stalled] = False
+        active &= np.isfinite(norms) & (norms > CLOSURE / 4)
+    return [Closure(Q[k], float(norms[k]), int(iterations[k])) for k in range(count)]
+
+
+def close(kernel: LoopKernel, q0: Sequence[float], free: Sequence[int], rows: Sequence[int] | None = None,
+          extra=None) -> Closure:
+    """close_all from one start."""
+    return close_all(kernel, np.asarray(q0, dtype=float)[None, :], free, rows, extra)[0]
 
 
 def wrapped(kernel: LoopKernel, q: np.ndarray) -> np.ndarray:
@@ -130,13 +152,9 @@ def assembly_modes(kernel: LoopKernel, actuated_values: Sequence[float], named: 
     the passive coordinates from each of ``named`` (full configurations) and ``seeded`` starts."""
     equations = kernel.equations
     actuated, passive = equations.actuated, equations.passive
-    starts = [np.array(q, dtype=float) for q in named] + seeded_starts(kernel, named, seeded)
-    closures = []
-    for start in starts:
-        start = start.copy()
-        start[list(actuated)] = actuated_values
-        closures.append(close(kernel, start, passive))
-    return distinct(kernel, closures)
+    starts = np.array([np.array(q, dtype=float) for q in named] + seeded_starts(kernel, named, seeded))
+    starts[:, list(actuated)] = actuated_values
+    return distinct(kernel, close_all(kernel, starts, passive))
 
 
 def independent_rows(J: np.ndarray) -> tuple[int, ...]:

@@ -22,7 +22,7 @@ import sympy
 
 from robotspec.compile.pointwise import sympy_values
 from robotspec.kinematics.structure import generic_parameters, numeric_rank
-from robotspec.loops.assembly import SEEDED_STARTS, Closure, close, generic_point, independent_rows, seeded_starts
+from robotspec.loops.assembly import SEEDED_STARTS, close_all, generic_point, independent_rows, seeded_starts
 from robotspec.loops.constraints import LoopKernel, loop_kernel
 from robotspec.spec.errors import SpecError
 from robotspec.spec.loader import RobotSpec
@@ -75,15 +75,9 @@ def check_loops(spec: RobotSpec, values: Mapping | None = None, with_gamma: bool
     kernel = loop_kernel(spec, numbers, with_gamma)
     n = spec.n
     named = named_configurations(spec, numbers)
-    best: Closure | None = None
-    closed = None
-    for start in named + seeded_starts(kernel, named, SEEDED_STARTS):
-        attempt = close(kernel, start, range(n))
-        if attempt.closed and kernel.assembled(attempt.q):
-            closed = attempt
-            break
-        if best is None or attempt.residual < best.residual:
-            best = attempt
+    attempts = close_all(kernel, np.array(named + seeded_starts(kernel, named, SEEDED_STARTS)), range(n))
+    closed = next((a for a in attempts if a.closed and kernel.assembled(a.q)), None)
+    best = min(attempts, key=lambda a: a.residual)
     gk = grubler_kutzbach(n, loops)
     if closed is None:
         h = np.abs(kernel.residual(best.q))

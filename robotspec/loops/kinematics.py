@@ -25,7 +25,7 @@ import sympy
 
 from robotspec.compile.pointwise import sympy_values
 from robotspec.kinematics.structure import ROWS, numeric_rank
-from robotspec.loops.assembly import SEEDED_STARTS, Closure, assembly_modes, close, distinct, seeded_starts
+from robotspec.loops.assembly import SEEDED_STARTS, Closure, assembly_modes, close_all, distinct, seeded_starts
 from robotspec.loops.check import LoopStructure, named_configurations
 from robotspec.spec.configuration import parse_value
 from robotspec.spec.errors import RobotspecError
@@ -47,7 +47,8 @@ class Mode:
 
 @dataclass(frozen=True)
 class ClosedKinematics:
-    """The modes found for one question (``kind`` 'fk' with actuated values, 'ik' with a target)."""
+    """The modes found for one question (``kind`` 'fk' with actuated values, 'ik' with a target);
+    ``outside_limits`` counts the modes found with some joint beyond the spec's ``limits`` (left out)."""
 
     structure: LoopStructure
     kind: str
@@ -55,6 +56,31 @@ class ClosedKinematics:
     modes: tuple[Mode, ...]
     starts: int
     task_rows: tuple[str, ...] = ()
+    outside_limits: int = 0
+
+
+LIMIT_TOLERANCE = 1e-9
+
+
+def within_limits(structure: LoopStructure, q: np.ndarray) -> bool:
+    """Every link with ``limits`` has its joint value within them (1e-9) at q; angles are taken modulo
+    2 pi into the limits when a turn brings them in."""
+    spec = structure.spec
+    point = {**sympy_values(structure.values), **dict(zip(spec.coordinates, (sympy.Float(x) for x in q)))}
+    for link in spec.links:
+        if link.limits is None:
+            continue
+        lo, hi = (float(sympy.N(sympy.sympify(x).xreplace(point))) for x in link.limits)
+        value = float(sympy.N(sympy.sympify(link.joint_value).xreplace(point)))
+        candidates = [value] if link.joint == "prismatic" else [value + 2 * np.pi * k for k in (-1, 0, 1)]
+        if not any(lo - LIMIT_TOLERANCE <= v <= hi + LIMIT_TOLERANCE for v in candidates):
+            return False
+    return True
+
+
+def _split_by_limits(structure: LoopStructure, modes) -> tuple[tuple, int]:
+    kept = tuple(m for m in modes if within_limits(structure, m.q))
+    return kept, len(modes) - len(kept)
 
 
 def _mode(structure: LoopStructure, closure: Closure) -> Mode:
@@ -69,9 +95,9 @@ def closed_fk(structure: LoopStructure, actuated_values: Sequence[float]) -> Clo
     """Every assembly mode found for the actuated coordinates' ``actuated_values`` (module docstring)."""
     named = named_configurations(structure.spec, structure.values)
     closures = assembly_modes(structure.kernel, np.asarray(actuated_values, dtype=float), named)
-    modes = tuple(_mode(structure, c) for c in closures)
+    modes, outside = _split_by_limits(structure, [_mode(structure, c) for c in closures])
     return ClosedKinematics(structure, "fk", np.asarray(actuated_values, dtype=float), modes,
-                            len(named) + SEEDED_STARTS)
+                            len(named) + SEEDED_STARTS, outside_limits=outside)
 
 
 def task_rows(structure: LoopStructure) -> tuple[int, ...]:
@@ -95,13 +121,14 @@ def _pose_error(kernel, target: np.ndarray, rows: Sequence[int]):
     """q -> (task rows of the pose error, their Jacobian rows) for Gauss-Newton (module docstring)."""
     rows = list(rows)
 
-    def extra(q):
-        H, Jx = kernel.end_effector(q)
-        error = np.zeros(6)
-        error[:3] = H[:3, 3] - target[:3, 3]
-        M = H[:3, :3] @ target[:3, :3].T
-        error[3:] = 0.5 * np.array([M[2, 1] - M[1, 2], M[0, 2] - M[2, 0], M[1, 0] - M[0, 1]])
-        return error[rows], Jx[rows]
+    def extra(Q):
+        out = kernel.kernel(Q)
+        H, Jx = out["H"], out["Jx"]
+        error = np.zeros((Q.shape[0], 6))
+        error[:, :3] = H[:, :3, 3] - target[:3, 3]
+        M = H[:, :3, :3] @ target[:3, :3].T
+        error[:, 3:] = 0.5 * np.stack([M[:, 2, 1] - M[:, 1, 2], M[:, 0, 2] - M[:, 2, 0], M[:, 1, 0] - M[:, 0, 1]], axis=1)
+        return error[:, rows], Jx[:, rows]
     return extra
 
 
@@ -113,13 +140,11 @@ def closed_ik(structure: LoopStructure, target: np.ndarray) -> ClosedKinematics:
     extra = _pose_error(kernel, target, rows)
     named = named_configurations(spec, structure.values)
     starts = named + seeded_starts(kernel, named)
-    closures = []
-    for start in starts:
-        closure = close(kernel, start, range(spec.n), structure.rows, extra)
-        closures.append(closure)
-    modes = tuple(_mode(structure, c) for c in distinct(kernel, closures)
-                  if np.max(np.abs(kernel.end_effector(c.q)[0][:3, 3] - target[:3, 3])) <= POSITION_MATCH)
-    return ClosedKinematics(structure, "ik", target, modes, len(starts), tuple(ROWS[i] for i in rows))
+    closures = close_all(kernel, np.array(starts), range(spec.n), structure.rows, extra)
+    modes, outside = _split_by_limits(structure, [
+        _mode(structure, c) for c in distinct(kernel, closures)
+        if np.max(np.abs(kernel.end_effector(c.q)[0][:3, 3] - target[:3, 3])) <= POSITION_MATCH])
+    return ClosedKinematics(structure, "ik", target, modes, len(starts), tuple(ROWS[i] for i in rows), outside)
 
 
 def parse_actuated(spec, text: str, values, what: str = "--at") -> np.ndarray:

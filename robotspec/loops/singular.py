@@ -10,34 +10,45 @@ columns, J_a qd_a + J_p qd_p = 0, and J_x the task rows of the end effector's Ja
   coordinates can move: a leg at the boundary of its workspace, the output loses a direction.
 - combined (type III): both at once.
 
-Each determinant is taken exactly (sympy) on the loop equations with the parameters as the
+Each determinant is taken exactly (by its block structure, robotspec.loops.determinant) on the loop equations with the parameters as the
 spec gives them (numbers where it has them, symbols otherwise), brought to sines and cosines
 of single angles and factored into full-angle factors (robotspec.algebra.factoring); a
 factor is solved for a coordinate where it is of degree one (the same solver as ik's).
 Each factor is checked numerically: Gauss-Newton on h(q) = 0 together with factor(q) = 0
 finds an assembled configuration where it vanishes, and there the matrix it divides must
-lose rank (smallest singular value <= 1e-9 of the largest). A factor free of the
+lose rank (smallest singular value <= 1e-6 of the largest, VERIFIED_RATIO). Combined
+singularities are sought for pairs of solved factors. A factor free of the
 coordinates is a parameter condition (a link of length zero), kept apart.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 import sympy
 
-from robotspec.algebra.factoring import factor_trig, solve_for
+from robotspec.algebra.factoring import Factorization, TrigFactor, factor_trig, solve_for
 from robotspec.algebra.trig import exact
 from robotspec.compile.numeric import compile_kernel
 from robotspec.kinematics.forward import geometric_jacobian
-from robotspec.kinematics.structure import RANK_TOLERANCE, ROWS
-from robotspec.loops.assembly import close, seeded_starts, wrapped
+from robotspec.kinematics.structure import ROWS
+from robotspec.loops.assembly import close_all, seeded_starts, wrapped
 from robotspec.loops.check import LoopStructure
 from robotspec.loops.constraints import loop_equations
+from robotspec.loops.determinant import structured_det
 from robotspec.loops.kinematics import task_rows
 
 KINDS = ("direct", "inverse")
+VERIFIED_RATIO = 1e-6
+"""A factor is confirmed where its matrix's smallest singular value is below this fraction of the largest:
+the zero is found to |factor| <= 1e-12, which bounds the smallest singular value by about 1e-12 over the
+product of the others (1e-8 for a Delta's nine)."""
+FACTOR_LIMIT = 1500
+"""A determinant with more operations than this (sympy count_ops) is kept whole, not factored: the
+half-angle factorization of a Delta's 6000-operation det J_p does not finish in minutes. It is still
+checked like a factor."""
 
 
 @dataclass(frozen=True)
@@ -59,7 +70,7 @@ class ClosedFactor:
 
     @property
     def verified(self) -> bool:
-        return self.ratio is not None and self.ratio <= RANK_TOLERANCE
+        return self.ratio is not None and self.ratio <= VERIFIED_RATIO
 
 
 @dataclass(frozen=True)
@@ -91,8 +102,13 @@ def determinants(structure: LoopStructure) -> tuple[dict, tuple[int, ...]]:
     passive = list(equations.passive)
     rows = task_rows(structure)
     Jx = sympy.Matrix(geometric_jacobian(equations.fk, simplify=False))[list(rows), :]
-    result = {"direct": J[:, passive].det(method="berkowitz") if passive else sympy.Integer(1),
-              "inverse": sympy.Matrix.vstack(J, Jx).det(method="berkowitz")}
+    groups: dict[str, list[int]] = {}
+    for position, row in enumerate(structure.rows):
+        groups.setdefault(equations.rows[row].joint, []).append(position)
+    loop_groups = list(groups.values())
+    task_group = [list(range(len(structure.rows), len(structure.rows) + len(rows)))]
+    result = {"direct": structured_det(J[:, passive], loop_groups) if passive else sympy.Integer(1),
+              "inverse": structured_det(sympy.Matrix.vstack(J, Jx), loop_groups + task_group)}
     return {kind: sympy.expand(sympy.expand_trig(value)) for kind, value in result.items()}, rows
 
 
@@ -113,7 +129,7 @@ def _ratio(matrix: np.ndarray) -> float:
     return float(values[-1] / values[0]) if values.size and values[0] > 0 else 0.0
 
 
-EXAMPLE_STARTS = 24
+EXAMPLE_STARTS = 64
 """Seeded starts (besides the generic assembly) from which a factor's vanishing configuration is sought."""
 
 
@@ -127,17 +143,25 @@ def _vanishing(structure: LoopStructure, exprs: list[sympy.Expr], others: list[s
     compiled = compile_kernel({"f": column, "df": column.jacobian(sympy.Matrix(spec.coordinates)),
                                "others": sympy.Matrix(others or [1])}, spec.coordinates, numbers)
 
-    def extra(q):
-        out = compiled(q[None, :])
-        return out["f"][0, :, 0], out["df"][0]
+    def extra(Q):
+        out = compiled(Q)
+        return out["f"][:, :, 0], out["df"]
     best, margin = None, -1.0
-    for start in [structure.generic] + seeded_starts(kernel, [structure.generic], EXAMPLE_STARTS, seed=3):
-        attempt = close(kernel, start, range(spec.n), structure.rows, extra)
+    starts = np.array([structure.generic] + seeded_starts(kernel, [structure.generic], EXAMPLE_STARTS, seed=3))
+    for attempt in close_all(kernel, starts, range(spec.n), structure.rows, extra):
         if attempt.closed and kernel.assembled(attempt.q):
             away = float(np.min(np.abs(compiled(attempt.q[None, :])["others"][0, :, 0])))
             if away > margin:
                 best, margin = wrapped(kernel, attempt.q), away
     return best
+
+
+@lru_cache(maxsize=8)
+def _factored(det: sympy.Expr) -> Factorization:
+    """factor_trig of ``det``, or ``det`` as one factor when it is larger than FACTOR_LIMIT."""
+    if sympy.count_ops(det) > FACTOR_LIMIT:
+        return Factorization(sympy.Integer(1), (TrigFactor(det, 1, None),))
+    return factor_trig(det)
 
 
 def closed_singularities(structure: LoopStructure) -> ClosedSingularities:
@@ -147,7 +171,7 @@ def closed_singularities(structure: LoopStructure) -> ClosedSingularities:
     dets, rows = determinants(structure)
     constants, parameter_factors, factors = {}, {}, []
     for kind in KINDS:
-        factorization = factor_trig(dets[kind]) if dets[kind] != 0 else None
+        factorization = _factored(dets[kind]) if dets[kind] != 0 else None
         if factorization is None:
             constants[kind], parameter_factors[kind] = sympy.Integer(0), ()
             continue
@@ -159,20 +183,20 @@ def closed_singularities(structure: LoopStructure) -> ClosedSingularities:
                 continue
             roots = None
             for q in spec.coordinates:
-                if q in factor.expr.free_symbols:
+                if q in factor.expr.free_symbols and sympy.count_ops(factor.expr) <= FACTOR_LIMIT:
                     solved = solve_for(factor.expr, q)
                     if solved:
                         roots = (q, tuple(solved))
                         break
-            others = [f.expr for k in KINDS for f in (factor_trig(dets[k]).factors if dets[k] != 0 else ())
-                      if f.expr != factor.expr and f.expr.free_symbols & coordinates]
+            others = [f.expr for k in KINDS for f in (_factored(dets[k]).factors if dets[k] != 0 else ())
+                      if f.expr != factor.expr and f.expr.free_symbols & coordinates and f.poly is not None]
             example = _vanishing(structure, [factor.expr], others)
             ratio = _ratio(matrix(example)) if example is not None else None
             factors.append(ClosedFactor(kind, factor.expr, factor.multiplicity, roots, example, ratio))
     combined = []
     for i, a in enumerate(factors):
         for j, b in enumerate(factors):
-            if a.kind == "direct" and b.kind == "inverse":
+            if a.kind == "direct" and b.kind == "inverse" and a.roots is not None and b.roots is not None:
                 example = _vanishing(structure, [a.expr, b.expr], [])
                 if example is not None:
                     combined.append((i, j, example))

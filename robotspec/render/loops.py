@@ -64,7 +64,7 @@ def render_closed_kinematics(result, fmt: str):
     if fmt == "json":
         return to_json({"command": result.kind, **structure_document(result.structure),
                         "given": [float(x) for x in np.ravel(result.given)], "starts": result.starts,
-                        "task_rows": list(result.task_rows),
+                        "task_rows": list(result.task_rows), "outside_limits": result.outside_limits,
                         "modes": [{"q": dict(zip(names, (float(x) for x in m.q))), "residual": m.residual,
                                    "det_Jp": m.det_passive, "pose": m.pose.tolist()} for m in result.modes]})
     lines = structure_lines(result.structure)
@@ -81,6 +81,8 @@ def render_closed_kinematics(result, fmt: str):
         lines.append(f"mode {k}: " + ", ".join(f"{name} = {number_text(float(x))}" for name, x in zip(names, mode.q)))
         lines.append(f"  loop closure |h| = {mode.residual:.1e}, det J_p = {number_text(mode.det_passive)}")
         lines.append(f"  end effector P_0 = {_vector(mode.pose[:3, 3])}")
+    if result.outside_limits:
+        lines.append(f"left out: {result.outside_limits} more found with a joint beyond the spec's limits")
     if not result.modes:
         lines.append("no assembly closes here: the actuated values lie outside the workspace" if result.kind == "fk"
                      else "no configuration reaches the target: it lies outside the workspace")
