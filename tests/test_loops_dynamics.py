@@ -170,3 +170,53 @@ def test_passive_map_is_the_null_space(five_bar):
     mode = closed_fk(five_bar, [0.3, 1.9]).modes[0]
     S, J = passive_map(five_bar, mode.q)
     assert np.max(np.abs(J @ S)) <= 1e-12
+
+
+# specs/loops/delta.yaml, typed again
+DR, Dr, DL, Dl, MU, MF, MP = 0.2, 0.05, 0.3, 0.8, 0.4, 0.2, 0.5
+PHI = [0.0, 2 * math.pi / 3, 4 * math.pi / 3]
+
+
+def rod(mass, length):
+    return pin.Inertia(mass, np.array([length / 2, 0.0, 0.0]), np.diag([0.0, mass * length ** 2 / 12,
+                                                                         mass * length ** 2 / 12]))
+
+
+def delta_model():
+    model = pin.Model()
+    model.gravity.linear = np.array([0.0, 0.0, -9.81])
+    forearms, order = [], []
+    for phi in PHI:
+        rotation = pin.utils.rotate("z", phi)
+        upper = model.addJoint(0, pin.JointModelRY(), pin.SE3(rotation, DR * np.array([math.cos(phi), math.sin(phi), 0])),
+                               f"upper{phi}")
+        model.appendBodyToJoint(upper, rod(MU, DL), pin.SE3.Identity())
+        cross = model.addJoint(upper, pin.JointModelRY(), place(DL), f"cross{phi}")
+        forearm = model.addJoint(cross, pin.JointModelRZ(), pin.SE3.Identity(), f"forearm{phi}")
+        model.appendBodyToJoint(forearm, rod(MF, Dl), pin.SE3.Identity())
+        forearms.append(forearm)
+        order += [upper, cross, forearm]
+    px = model.addJoint(0, pin.JointModelPX(), pin.SE3.Identity(), "px")
+    py = model.addJoint(px, pin.JointModelPY(), pin.SE3.Identity(), "py")
+    pz = model.addJoint(py, pin.JointModelPZ(), pin.SE3.Identity(), "pz")
+    model.appendBodyToJoint(pz, pin.Inertia(MP, np.zeros(3), np.diag([0.001, 0.001, 0.002])), pin.SE3.Identity())
+    order += [px, py, pz]
+    loops = [pin.RigidConstraintModel(pin.ContactType.CONTACT_3D, model, f, place(Dl), pz,
+                                      place(Dr * math.cos(phi), Dr * math.sin(phi)), pin.ReferenceFrame.LOCAL)
+             for f, phi in zip(forearms, PHI)]
+    return model, loops, [model.joints[j].idx_q for j in order]
+
+
+@pytest.fixture(scope="module")
+def delta():
+    return check_loops(load_spec(LOOPS / "delta.yaml"), with_gamma=True)
+
+
+@pytest.mark.parametrize("th, rates, accelerations", [((0.5, 0.5, 0.5), (1.0, -0.5, 0.3), (2.0, -1.0, 4.0)),
+                                                    ((0.2, 0.7, 0.4), (-2.0, 1.5, 0.0), (0.0, 3.0, -2.0))])
+def test_delta_against_pinocchio(delta, th, rates, accelerations):
+    model, loops, order = delta_model()
+    modes = closed_fk(delta, list(th)).modes
+    assert len(modes) == 2
+    for mode in modes:
+        pinocchio_check(delta, model, loops, order, mode.q, rates, accelerations)
