@@ -140,12 +140,21 @@ def _vanishing(structure: LoopStructure, exprs: list[sympy.Expr], others: list[s
     kernel = structure.kernel
     numbers = {s: v for s, v in structure.values.items() if s not in set(spec.coordinates)}
     column = sympy.Matrix(exprs)
-    compiled = compile_kernel({"f": column, "df": column.jacobian(sympy.Matrix(spec.coordinates)),
-                               "others": sympy.Matrix(others or [1])}, spec.coordinates, numbers)
+    compiled = compile_kernel({"f": column, "others": sympy.Matrix(others or [1])}, spec.coordinates, numbers)
+    n = spec.n
 
     def extra(Q):
-        out = compiled(Q)
-        return out["f"][:, :, 0], out["df"]
+        """The factors and their gradient by central differences (step 1e-6 |q|): the residual stays exact,
+        the step only approximate, which Gauss-Newton tolerates; no symbolic gradient of a large factor."""
+        steps = 1e-6 * np.maximum(1.0, np.abs(Q))
+        shifted = np.repeat(Q[:, None, :], 2 * n, axis=1)
+        for k in range(n):
+            shifted[:, 2 * k, k] += steps[:, k]
+            shifted[:, 2 * k + 1, k] -= steps[:, k]
+        values = compiled(np.concatenate([Q, shifted.reshape(-1, n)]))["f"][:, :, 0]
+        f, around = values[:Q.shape[0]], values[Q.shape[0]:].reshape(Q.shape[0], 2 * n, -1)
+        gradient = (around[:, 0::2] - around[:, 1::2]) / (2 * steps[:, :, None])
+        return f, np.transpose(gradient, (0, 2, 1))
     best, margin = None, -1.0
     starts = np.array([structure.generic] + seeded_starts(kernel, [structure.generic], EXAMPLE_STARTS, seed=3))
     for attempt in close_all(kernel, starts, range(spec.n), structure.rows, extra):
