@@ -88,3 +88,23 @@ def test_examples_lose_rank(analysis):
         matrix = J[:, 2:] if factor.kind == "direct" else np.vstack([J, differences(tip, q)])
         values = np.linalg.svd(matrix, compute_uv=False)
         assert values[-1] <= 1e-6 * values[0], (factor.expr, values)
+
+
+def test_structured_determinants_are_the_determinants():
+    """The Delta's det J_p and det [J; J_x] by block structure (block-triangular peeling, components, the
+    legs' Laplace expansion) equal the determinants of the numbers at assembled configurations."""
+    from robotspec.loops.singular import determinants
+    from robotspec.loops.kinematics import task_rows
+    structure = check_loops(load_spec(ROOT / "specs" / "loops" / "delta.yaml"))
+    dets, rows = determinants(structure)
+    kernel = structure.kernel
+    passive = list(kernel.equations.passive)
+    for th in ([0.5, 0.5, 0.5], [0.2, 0.7, -0.4]):
+        for mode in closed_fk(structure, th).modes:
+            q = mode.q
+            point = dict(zip(structure.spec.coordinates, q))
+            J = kernel.jacobian(q)[list(structure.rows)]
+            Jx = kernel.end_effector(q)[1][list(task_rows(structure))]
+            for kind, matrix in (("direct", J[:, passive]), ("inverse", np.vstack([J, Jx]))):
+                expected = np.linalg.det(matrix)
+                assert abs(float(sympy.N(dets[kind].xreplace(point))) - expected) <= 1e-9 * max(1.0, abs(expected))
