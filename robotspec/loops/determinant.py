@@ -13,7 +13,8 @@ rules reduce the determinant before anything is expanded:
    cross product of M[g, I_g] (n_g[j] = (-1)^j det M[g minus row j, I_g]): for a Delta,
    the forearm directions, and det J_p = 0 where they are coplanar.
 
-Otherwise sympy's Berkowitz determinant. Every rule keeps the sign (the permutations'
+Otherwise sympy's Berkowitz determinant, for blocks up to DENSE_LIMIT rows (larger ones are
+refused: the work would be unbounded). Every rule keeps the sign (the permutations'
 parities, Laplace's sign), so the result is det M itself.
 """
 
@@ -101,6 +102,21 @@ def structured_det(M: sympy.Matrix, groups: list[list[int]]) -> sympy.Expr:
     legs = _leg_reduction(M, P, groups)
     if legs is not None:
         return legs
+    return _berkowitz(M)
+
+
+DENSE_LIMIT = 8
+"""The largest block taken by sympy's Berkowitz determinant (its work grows as n^4 products of entries
+that grow themselves): a larger block without structure is refused (TooLarge)."""
+
+
+class TooLarge(ValueError):
+    """A block of the determinant is larger than DENSE_LIMIT and has none of the structures above."""
+
+
+def _berkowitz(M: sympy.Matrix) -> sympy.Expr:
+    if M.rows > DENSE_LIMIT:
+        raise TooLarge(f"a {M.rows} x {M.rows} block without block structure (more than {DENSE_LIMIT})")
     return M.det(method="berkowitz")
 
 
@@ -131,4 +147,4 @@ def _leg_reduction(M, P, groups):
                   for j in range(len(g))]
         B = M.extract(list(g), shared)
         rows.append([sympy.expand(sum(normal[j] * B[j, k] for j in range(len(g)))) for k in range(len(shared))])
-    return sign * (-1) ** exponent * sympy.Matrix(rows).det(method="berkowitz")
+    return sign * (-1) ** exponent * _berkowitz(sympy.Matrix(rows))

@@ -37,7 +37,9 @@ from robotspec.kinematics.structure import ROWS
 from robotspec.loops.assembly import close_all, seeded_starts, wrapped
 from robotspec.loops.check import LoopStructure
 from robotspec.loops.constraints import loop_equations
-from robotspec.loops.determinant import structured_det
+from robotspec.loops.determinant import TooLarge, structured_det
+from robotspec.spec.errors import SpecError
+from robotspec.spec.loops import located
 from robotspec.loops.kinematics import task_rows
 
 KINDS = ("direct", "inverse")
@@ -107,8 +109,13 @@ def determinants(structure: LoopStructure) -> tuple[dict, tuple[int, ...]]:
         groups.setdefault(equations.rows[row].joint, []).append(position)
     loop_groups = list(groups.values())
     task_group = [list(range(len(structure.rows), len(structure.rows) + len(rows)))]
-    result = {"direct": structured_det(J[:, passive], loop_groups) if passive else sympy.Integer(1),
-              "inverse": structured_det(sympy.Matrix.vstack(J, Jx), loop_groups + task_group)}
+    try:
+        result = {"direct": structured_det(J[:, passive], loop_groups) if passive else sympy.Integer(1),
+                  "inverse": structured_det(sympy.Matrix.vstack(J, Jx), loop_groups + task_group)}
+    except TooLarge as exc:
+        raise SpecError([located(spec.path, spec.loops.place, f"singular: the loop Jacobian's determinant has {exc}; "
+                                 "expected loops whose legs have coordinates of their own (robotspec.loops.determinant)")]) \
+            from None
     return {kind: sympy.expand(sympy.expand_trig(value)) for kind, value in result.items()}, rows
 
 
