@@ -72,6 +72,60 @@ def pinocchio_model(spec):
     return pin, build_pinocchio(pin, spec)
 
 
+PINOCCHIO_DRIVER = r"""
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <vector>
+#include <pinocchio/multibody.hpp>
+#include <pinocchio/algorithm/aba.hpp>
+#include <pinocchio/serialization.hpp>
+int main(int argc, char **argv) {
+    pinocchio::Model model;
+    model.loadFromBinary(argv[1]);
+    pinocchio::Data data(model);
+    int count = std::atoi(argv[2]), repeat = std::atoi(argv[3]);
+    std::srand(1);
+    std::vector<Eigen::VectorXd> q(count), v(count), tau(count);
+    for (int i = 0; i < count; i++) {
+        q[i] = Eigen::VectorXd::Random(model.nq) * 1.5;
+        v[i] = Eigen::VectorXd::Random(model.nv) * 1.5;
+        tau[i] = Eigen::VectorXd::Random(model.nv) * 1.5;
+    }
+    double best = 1e30, sum = 0;
+    for (int r = 0; r < repeat; r++) {
+        auto t0 = std::chrono::steady_clock::now();
+        for (int i = 0; i < count; i++) { pinocchio::aba(model, data, q[i], v[i], tau[i]); sum += data.ddq[0]; }
+        double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        if (s < best) best = s;
+    }
+    std::printf("%.6e %g\n", best / count, sum);
+}
+"""
+
+
+def native_pinocchio(directory: Path):
+    """Pinocchio's C++ aba in a compiled loop (-O3 -march=native), built against the installed wheel's
+    headers and Eigen's; (path of the driver, None) or (None, why not)."""
+    import pinocchio as pin
+    prefix = Path(pin.__file__).resolve().parents[4]   # .../cmeel.prefix
+    eigen = next((p for p in (Path("/usr/include/eigen3"), prefix / "include" / "eigen3") if (p / "Eigen").exists()),
+                 None)
+    cxx = shutil.which("c++") or shutil.which("g++")
+    if eigen is None or cxx is None or not (prefix / "include" / "pinocchio").exists():
+        return None, "no C++ compiler, Pinocchio headers or Eigen headers (apt-get install libeigen3-dev)"
+    (directory / "aba.cpp").write_text(PINOCCHIO_DRIVER)
+    flags = ["-std=c++17", "-O3", "-march=native", "-DNDEBUG", "-DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS",
+             "-DBOOST_MPL_LIMIT_LIST_SIZE=30", "-DBOOST_MPL_LIMIT_VECTOR_SIZE=30"]
+    build = subprocess.run([cxx, *flags, f"-I{prefix / 'include'}", f"-I{eigen}", str(directory / "aba.cpp"),
+                            "-o", str(directory / "aba"), f"-L{prefix / 'lib'}", "-lpinocchio_default",
+                            "-lboost_serialization", "-lboost_filesystem", f"-Wl,-rpath,{prefix / 'lib'}"],
+                           capture_output=True, text=True)
+    if build.returncode != 0:
+        return None, "the C++ driver did not build: " + build.stderr.strip().splitlines()[-1]
+    return directory / "aba", None
+
+
 def compiled_loop(model, count: int, repeat: int) -> float | None:
     cc = shutil.which("cc")
     if cc is None:
@@ -99,9 +153,13 @@ def ctypes_function(model, directory: Path):
 
 def per_call(count: int) -> None:
     print(f"## Forward dynamics per call ({count} states, best of 5), microseconds\n")
-    print("| robot | fd ops LTDL / ABA (kept) | C loop -O3 | C via ctypes | pinocchio aba (Python) | "
-          "NumPy batch of 10,000, per state | max abs diff vs aba |")
-    print("|---|---|---|---|---|---|---|")
+    print("| robot | fd ops LTDL / ABA (kept) | C loop -O3 | Pinocchio C++ aba loop -O3 | C via ctypes | "
+          "pinocchio aba (Python) | NumPy batch of 10,000, per state | max abs diff vs aba |")
+    print("|---|---|---|---|---|---|---|---|")
+    work = Path(tempfile.mkdtemp(prefix="bench-simulate-"))
+    driver, why = native_pinocchio(work)
+    if why:
+        print(f"(Pinocchio C++: {why})\n")
     for name in ("puma560", "panda"):
         spec = load_spec(str(ROOT / "specs" / f"{name}.yaml"))
         model = code_model(spec, ("fd",))
@@ -114,6 +172,12 @@ def per_call(count: int) -> None:
         loop = compiled_loop(model, count, 5)
         pin, pmodel = pinocchio_model(spec)
         data = pmodel.createData()
+        native = None
+        if driver is not None:
+            pmodel.saveToBinary(str(work / f"{name}.bin"))
+            run = subprocess.run([str(driver), str(work / f"{name}.bin"), str(count), "5"], capture_output=True,
+                                 text=True, check=True)
+            native = float(run.stdout.split()[0])
         q, v, tau = (np.ascontiguousarray(x[:, k * n:(k + 1) * n]) for k in range(3))
 
         def aba():
@@ -136,7 +200,10 @@ def per_call(count: int) -> None:
         numpy_time = best(lambda: module.fd(batch[:, :n], batch[:, n:2 * n], batch[:, 2 * n:]), 5) / 10000 * 1e6
         diff = float(np.max(np.abs(module.fd(q, v, tau) - np.array(aba()))))
         loop_text = f"{loop * 1e6:.3f}" if loop is not None else "- (no cc)"
-        print(f"| {name} | {ops} | {loop_text} | {via_ctypes:.3f} | {pinocchio:.3f} | {numpy_time:.3f} | {diff:.1e} |")
+        native_text = f"{native * 1e6:.3f}" if native is not None else "-"
+        print(f"| {name} | {ops} | {loop_text} | {native_text} | {via_ctypes:.3f} | {pinocchio:.3f} | {numpy_time:.3f} "
+              f"| {diff:.1e} |")
+    shutil.rmtree(work, ignore_errors=True)
     print()
 
 

@@ -147,8 +147,9 @@ def mujoco_model(path):
 
 @pytest.mark.parametrize("urdf", ["double_pendulum.urdf", "double_pendulum_continuous.urdf", "ur5.urdf",
                                   "panda.urdf"])
-def test_forward_dynamics_equals_mujoco(urdf):
+def test_forward_dynamics_equals_mujoco(urdf, tmp_path, monkeypatch):
     import mujoco
+    monkeypatch.chdir(tmp_path)   # MuJoCo writes its warnings (a URDF joint's equal limits) to ./MUJOCO_LOG.TXT
     path = os.path.join(URDFS, urdf)
     spec, kernels = fd_kernels(path)
     model = mujoco_model(path)
