@@ -2,7 +2,7 @@
 
 ``robotspec dynamics SPEC --at Q --qd V --tau T`` (qdd from tau) and ``robotspec simulate``
 (robotspec.simulate.run.SimulationResult). Numbers are written as the canonical printer
-writes floats (12 significant digits); the JSON documents are docs/schema/dynamics-fd and
+writes floats (12 significant digits); the JSON documents are docs/schema/dynamics-forward.schema.json and
 docs/schema/simulate.schema.json.
 """
 
