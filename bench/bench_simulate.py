@@ -5,8 +5,9 @@
 
 Prints (nothing is asserted):
 1. operations of codegen --what fd per route (LTDL of M, ABA) for the PUMA 560 and the Panda;
-2. per call: the generated C fd in a compiled C loop, the same C called from Python (ctypes), and
-   Pinocchio's aba called from Python (its bindings run the C++ aba), on the same states;
+2. per call: the generated C fd in a compiled C loop, Pinocchio's C++ aba in a compiled loop (when
+   Eigen's headers are installed: a C++ driver built against the wheel's headers, minutes to compile),
+   the same C called from Python (ctypes), and Pinocchio's aba called from Python, on the same states;
 3. the generated NumPy fd over a batch of 10,000 states, microseconds per state;
 4. `robotspec simulate specs/panda.yaml --duration 10 --dt 0.001 -o run.rrd` wall time, cold (an empty
    kernel cache) and warm;
