@@ -171,21 +171,34 @@ class _Stages:
     ROBOTSPEC_PROGRESS=1 (never with ROBOTSPEC_PROGRESS=0): a line when a stage starts, one
     every HEARTBEAT seconds while it runs, and the elapsed time when the derivation ends
     or is interrupted.
+
+    With a ``budget`` (seconds of the process's CPU time, > 0) the derivation is stopped
+    when it has used that much (a profiling timer, SIGPROF): a RobotspecError naming the
+    budget, the stage it was in and ``alternative`` (the numeric command that answers instead).
     """
 
     LONG = 8
     HEARTBEAT = 15.0
 
-    def __init__(self, robot, command: str):
+    def __init__(self, robot, command: str, budget: float = 0.0, alternative: str = ""):
         setting = os.environ.get("ROBOTSPEC_PROGRESS")
         self.enabled = setting == "1" or (setting != "0" and len(robot.links) > self.LONG and sys.stderr.isatty())
         self.prefix = f"robotspec: {command} of {robot.name} ({len(robot.links)} links, symbolic)"
+        self.budget, self.alternative, self.current = budget, alternative, "starting"
         self._timer = None
 
     def __enter__(self):
+        import signal
         import time
         self.start = time.monotonic()
+        if self.budget > 0:
+            self._previous = signal.signal(signal.SIGPROF, self._over_budget)
+            signal.setitimer(signal.ITIMER_PROF, self.budget, 1.0)  # again each second, should a handler swallow it
         return self
+
+    def _over_budget(self, *_) -> None:
+        raise RobotspecError(f"{self.prefix[len('robotspec: '):]} stopped at its budget of {self.budget:g} s of "
+                             f"CPU time while {self.current} (--budget SECONDS sets it, 0 for none); {self.alternative}")
 
     def _elapsed(self) -> float:
         import time
@@ -202,6 +215,7 @@ class _Stages:
         self._beat(text)
 
     def stage(self, text: str) -> None:
+        self.current = text
         if self.enabled:
             if self._timer is not None:
                 self._timer.cancel()
@@ -209,6 +223,10 @@ class _Stages:
             self._beat(text)
 
     def __exit__(self, kind, *exc) -> None:
+        if self.budget > 0:
+            import signal
+            signal.setitimer(signal.ITIMER_PROF, 0)
+            signal.signal(signal.SIGPROF, self._previous)
         if self._timer is not None:
             self._timer.cancel()
         if self.enabled:
@@ -257,18 +275,38 @@ def jacobian(spec: SpecArgument, at: AtOption = None, point: PointOption = "end_
     emit(render_jacobian(result, fmt, conditioning, abbreviate), output)
 
 
+BudgetOption = Annotated[float, typer.Option(
+    "--budget", help="Stop the symbolic derivation after this many seconds of CPU time, naming the numeric "
+    "alternative (0: no limit).")]
+DEFAULT_BUDGET = 60.0   # singular, dynamics: a user waiting at a terminal
+DERIVE_BUDGET = 600.0   # derive, check: every result of the spec, in CI
+
+
+def _check_budget(budget: float) -> float:
+    import math
+    if not math.isfinite(budget) or budget < 0:
+        raise RobotspecError(f"--budget {budget:g} is not a number of seconds >= 0")
+    return budget
+
+
 @app.command()
 def singular(spec: SpecArgument, set_: SetOption = None, numeric: NumericOption = False, fmt: FormatOption = "text",
-             output: OutputOption = None, abbreviate: AbbreviateOption = True) -> None:
+             output: OutputOption = None, abbreviate: AbbreviateOption = True,
+             budget: BudgetOption = DEFAULT_BUDGET) -> None:
     """Where the Jacobian loses rank: spherical wrist, decoupling, factored determinant,
     each condition solved, named and verified numerically."""
     from robotspec.spec.configuration import parse_overrides
     from robotspec.render.singular import render_singular
     from robotspec.singular.analysis import singularities
     _check_format(fmt)
+    _check_budget(budget)
     robot = _load(spec)
     overrides = parse_overrides(robot, set_ or [])
-    emit(render_singular(singularities(robot, overrides, numeric), fmt, abbreviate), output)
+    alternative = (f"numerically, 'robotspec jacobian {spec} --at Q --measures' gives the smallest singular value "
+                   f"at a configuration Q and 'robotspec sweep {spec}' plots it along a motion")
+    with _Stages(robot, "singular", budget, alternative) as stages:
+        result = singularities(robot, overrides, numeric, stages.stage)
+    emit(render_singular(result, fmt, abbreviate), output)
 
 
 @app.command()
@@ -282,7 +320,7 @@ def dynamics(spec: SpecArgument, at: AtOption = None,
              check: Annotated[bool, typer.Option(
                  "--check", help="Prove D symmetric and Ddot - 2C skew-symmetric; test D positive definite.")] = False,
              fmt: FormatOption = "text", output: OutputOption = None, abbreviate: AbbreviateOption = True,
-             exact: ExactOption = False) -> None:
+             exact: ExactOption = False, budget: BudgetOption = DEFAULT_BUDGET) -> None:
     """Equations of motion D(q) qdd + C(q, qd) qd + g(q) = tau (Euler-Lagrange, Spong ch. 7).
 
     Prints D, the nonzero Christoffel symbols, C, the potential, g, the extra
@@ -298,6 +336,7 @@ def dynamics(spec: SpecArgument, at: AtOption = None,
     from robotspec.dynamics.checks import couplings, positive_definite, skew_symmetric, symmetric
     from robotspec.render.dynamics import View, choose_fourier, render_dynamics
     _check_format(fmt)
+    _check_budget(budget)
     robot = _load(spec)
     overrides = parse_overrides(robot, set_ or [])
     at_values = parse_vector(robot, at, overrides=overrides) if at is not None else None
@@ -324,17 +363,23 @@ def dynamics(spec: SpecArgument, at: AtOption = None,
                 view = View(at=at_values, qd=qd_values, qdd=qdd_values, overrides=overrides)
                 emit(render_numeric_dynamics(result, fmt, view), output)
                 return
-    with _Stages(robot, "dynamics") as stages:
+    alternative = (f"numerically, 'robotspec dynamics {spec} --at Q --qd QD --qdd QDD' gives M, g and tau at a "
+                   "state (every parameter with a value)")
+    with _Stages(robot, "dynamics", budget, alternative) as stages:
         stages.stage("Euler-Lagrange equations (composite inertias, Christoffel symbols, gravity)")
         eom = equations_of_motion(robot, values)
-    checks = None
-    if check:
-        checks = {"symmetric": symmetric(eom), "skew": skew_symmetric(eom), "definite": positive_definite(eom)}
-    view = View(at=at_values, qd=qd_values, qdd=qdd_values, overrides=overrides, checks=checks,
-                couplings=couplings(eom) if at_values is None else None,
-                fourier=choose_fourier(eom) if at_values is None else (),
-                decimals=at_values is not None and not exact and fmt != "json")
-    emit(render_dynamics(eom, fmt, view, abbreviate), output)
+        checks = None
+        if check:
+            stages.stage("checking D symmetric, Ddot - 2C skew-symmetric, D positive definite")
+            checks = {"symmetric": symmetric(eom), "skew": skew_symmetric(eom), "definite": positive_definite(eom)}
+        stages.stage("finding the couplings and the Fourier form")
+        view = View(at=at_values, qd=qd_values, qdd=qdd_values, overrides=overrides, checks=checks,
+                    couplings=couplings(eom) if at_values is None else None,
+                    fourier=choose_fourier(eom) if at_values is None else (),
+                    decimals=at_values is not None and not exact and fmt != "json")
+        stages.stage("writing the equations")
+        rendered = render_dynamics(eom, fmt, view, abbreviate)
+    emit(rendered, output)
 
 
 def _forward_dynamics(robot, overrides, at_values, qd: Optional[str], tau: str, fmt: str, output, exact: bool,
@@ -395,8 +440,8 @@ def info(spec: SpecArgument, fmt: FormatOption = "text", output: OutputOption = 
 def codegen(
     spec: SpecArgument,
     lang: Annotated[str, typer.Option("--lang", help="numpy | c | python.")] = "numpy",
-    what: Annotated[str, typer.Option("--what", help="Comma-separated: fk, jacobian, M, C, g, tau, Y, Yb, fd (forward dynamics), or all "
-                                      "(all but Y, Yb, fd).")] = "all",
+    what: Annotated[str, typer.Option("--what", help="Comma-separated: fk, jacobian, M, C, g, tau, Y, Yb, fd (forward "
+        "dynamics), or all (all but Y, Yb, fd); or ik alone (the closed-form inverse kinematics, numpy or c).")] = "all",
     output: Annotated[Optional[str], typer.Option(
         "--output", "-o", help="Write to FILE (for c also FILE's .h header) instead of stdout.")] = None,
     parameters: Annotated[Optional[str], typer.Option(
@@ -431,9 +476,14 @@ def codegen(
         check_target(header)
     robot = _load(spec)
     overrides = parse_overrides(robot, set_ or [])
-    if [w.strip() for w in what.split(",")] == ["ik"]:
+    wanted = [w.strip() for w in what.split(",")]
+    if wanted == ["ik"]:
         _codegen_ik(robot, overrides, lang, output, header, prefix, parameters, stats)
         return
+    if "ik" in wanted:
+        raise RobotspecError("--what ik is generated on its own (a module of its own, ik(T)): run "
+                             f"'codegen --what ik' and 'codegen --what {','.join(w for w in wanted if w != 'ik')}' "
+                             "separately")
     model = code_model(robot, parse_what(what), parameters or default_parameters(robot, overrides), overrides)
     if stats:
         emit(stats_text(model, fmt), output)
@@ -453,11 +503,20 @@ def _report_diff(result, fmt: str, output: Optional[str]) -> None:
 
 @app.command()
 def derive(spec: SpecArgument,
-           output: Annotated[str, typer.Option("--output", "-o", help="Directory to write into.")] = "derived") -> None:
+           output: Annotated[str, typer.Option("--output", "-o", help="Directory to write into.")] = "derived",
+           budget: BudgetOption = DERIVE_BUDGET) -> None:
     """Write every derived result (JSON + Markdown, with a header) to DIR, ready to commit."""
     from robotspec.ci.derive import write_derived
-    for path in write_derived(_load(spec), output):
+    robot = _load(spec)
+    with _Stages(robot, "derive", _check_budget(budget), _DERIVE_ALTERNATIVE) as stages:
+        stages.stage("deriving fk, the Jacobian, the singularities and the dynamics")
+        paths = write_derived(robot, output)
+    for path in paths:
         print(path)
+
+
+_DERIVE_ALTERNATIVE = ("the numeric commands answer at a configuration instead (fk, jacobian --measures, "
+                       "dynamics with --at)")
 
 
 @app.command()
@@ -473,11 +532,15 @@ def diff(old: Annotated[str, typer.Argument(help="Old derived file or directory.
 @app.command()
 def check(spec: SpecArgument,
           against: Annotated[str, typer.Option("--against", help="Directory of committed derivations.")],
-          fmt: FormatOption = "text", output: OutputOption = None) -> None:
+          fmt: FormatOption = "text", output: OutputOption = None, budget: BudgetOption = DERIVE_BUDGET) -> None:
     """Re-derive SPEC and diff it against committed files. Exit 0 same, 1 stale, 2 error."""
     from robotspec.ci.derive import check_against
     _check_format(fmt)
-    _report_diff(check_against(_load(spec), against), fmt, output)
+    robot = _load(spec)
+    with _Stages(robot, "check", _check_budget(budget), _DERIVE_ALTERNATIVE) as stages:
+        stages.stage("re-deriving fk, the Jacobian, the singularities and the dynamics")
+        result = check_against(robot, against)
+    _report_diff(result, fmt, output)
 
 
 class _SweepProgress:
@@ -819,11 +882,13 @@ SeedOption = Annotated[int, typer.Option("--seed", parser=_seed, help="Seed of t
 
 
 def _regression(robot, set_, numeric: bool, rigid: bool, seed: int):
+    """The regression of ``robot``: the numeric route for a numeric robot (no parameters, or --numeric)."""
     from robotspec.spec.configuration import parse_overrides, substitution
-    from robotspec.identify.identification import regression
+    from robotspec.identify.identification import numeric_robot, regression
     overrides = parse_overrides(robot, set_ or [])
+    numeric = numeric or numeric_robot(robot)
     values = substitution(robot, overrides, numeric=numeric)
-    return overrides, regression(robot, values, drives=not rigid, seed=seed)
+    return overrides, regression(robot, values, drives=not rigid, seed=seed, numeric=numeric)
 
 
 def _numeric_values(robot, overrides) -> dict:
@@ -862,30 +927,96 @@ def regressor(spec: SpecArgument, at: AtOption = None,
 
 @app.command()
 def identify(spec: SpecArgument,
-             data: Annotated[str, typer.Argument(help="Samples: columns q1, q1_dot, q1_ddot, tau_q1, ...",
-                                                 metavar="DATA.csv")],
-             method: Annotated[str, typer.Option("--method", help="wls (weighted, Gautier) | ols.")] = "wls",
-             set_: SetOption = None, rigid: RigidOption = False, seed: SeedOption = 0,
-             fmt: FormatOption = "text", output: OutputOption = None,
+             data: Annotated[list[str], typer.Argument(
+                 help="Samples: CSV files (columns q1, q1_dot, q1_ddot, tau_q1, ...) or directories of them, stacked.",
+                 metavar="DATA...")],
+             method: Annotated[str, typer.Option(
+                 "--method", help="wls (weighted, Gautier) | ols | physical (every link's pseudo-inertia PSD, an SDP) "
+                                  "| iv, irls (declined, with the reason).")] = "wls",
+             compare: Annotated[bool, typer.Option("--compare", help="Every method on the same data, a table.")] = False,
+             per_file: Annotated[bool, typer.Option(
+                 "--per-file", help="Fit each file alone; flag files more than 3 sigma from the pooled fit.")] = False,
+             jobs: Annotated[int, typer.Option("--jobs", parser=_integer, help="With --per-file: processes reading the files.")] = 1,
+             evaluate: Annotated[bool, typer.Option(
+                 "--evaluate", help="Fit nothing: the residual RMS per joint of the spec's own parameters.")] = False,
+             set_: SetOption = None, numeric: NumericOption = False, rigid: RigidOption = False,
+             seed: SeedOption = 0, fmt: FormatOption = "text",
+             output: Annotated[Optional[str], typer.Option(
+                 "--output", "-o", help="FILE.yaml: write the identified robot as a spec (the report stays on "
+                                        "stdout); any other FILE: write the report there.")] = None,
              record: Annotated[Optional[str], typer.Option(
                  "--record", "-r", help="Also write FILE.rrd: measured against predicted torque per joint.")] = None,
              ) -> None:
-    """Fit the base parameters to measured torques by least squares: estimates, standard deviations,
-    condition number, residual RMS per joint."""
-    from robotspec.identify.identification import identify as fit_samples, read_samples
-    from robotspec.render.identification import render_identify
+    """Fit the base parameters to measured torques: estimates, standard deviations, condition number,
+    residual RMS per joint; --method physical gives physically consistent standard parameters."""
+    from robotspec.identify import methods
+    from robotspec.identify.data import data_files
+    from robotspec.identify.identification import accumulate_files
+    from robotspec.render import identification as view
     _check_format(fmt)
-    if output is not None and output.endswith(".rrd") and record is None:
-        record, output = output, None
+    if output is not None and output.endswith(".rrd"):
+        raise RobotspecError(f"-o {output}: a recording is written with --record {output}; -o takes the report "
+                             "or, as FILE.yaml, the identified spec")
+    if sum((compare, per_file, evaluate)) > 1:
+        raise RobotspecError("--compare, --per-file and --evaluate are separate questions; give one")
+    if not 1 <= jobs <= 64:
+        raise RobotspecError(f"--jobs must be within [1, 64] (got {jobs})")
+    spec_out = output if output is not None and output.endswith((".yaml", ".yml")) else None
+    if spec_out is not None and (compare or per_file or evaluate):
+        raise RobotspecError("-o FILE.yaml writes the robot of one fit; not with --compare, --per-file or --evaluate")
     robot = _load(spec)
-    samples = read_samples(data, robot)
-    overrides, result = _regression(robot, set_, False, rigid, seed)
-    fit = fit_samples(result, samples, _numeric_values(robot, overrides), method)
+    overrides, result = _regression(robot, set_, numeric, rigid, seed)
+    values = _numeric_values(robot, overrides)
+    files = data_files(data)
+    label = files[0] if len(files) == 1 else f"{len(files)} files"
+    if per_file:
+        accumulators = _per_file_accumulators(spec, set_, numeric, rigid, seed, files, jobs, result, values)
+        found = methods.per_file([p.name for p in result.base.parameters], accumulators, files, method)
+        emit(view.render_per_file(result, found, fmt), output)
+        return
+    accumulator = accumulate_files(result, files, values)
+    bounds = view.spec_bounds(robot)
+    if evaluate:
+        emit(view.render_evaluate(result, methods.evaluate(result, accumulator, values), accumulator.count, fmt),
+             output)
+        return
+    if compare:
+        emit(view.render_compare(result, methods.compare(result, accumulator, values, bounds, label), fmt), output)
+        return
+    identified = methods.fit(result, accumulator, values, method, bounds, label)
+    for warning in identified.warnings(result):
+        print(f"robotspec: warning: {warning}", file=sys.stderr)
     if record is not None:
+        from robotspec.identify.identification import predictions
         from robotspec.record import RecordingFile
+        measured, predicted, time = predictions(result, files, values, identified.fit.estimate)
         with RecordingFile(record) as recording:
-            recording.write_fit(robot, fit, samples.time)
-    emit(render_identify(result, fit, fmt), output)
+            recording.write_fit(robot, identified.fit, measured, predicted, time)
+    if spec_out is not None:
+        from robotspec.render.identified_spec import identified_spec
+        emit(identified_spec(spec, robot, result, identified, label), spec_out)
+        print(f"wrote {spec_out}", file=sys.stderr)
+        output = None
+    emit(view.render_identify(result, identified, fmt), output)
+
+
+def _per_file_accumulators(spec, set_, numeric, rigid, seed, files, jobs, result, values):
+    """Each file's accumulator, in ``jobs`` processes (each derives the regressor once) or here."""
+    from robotspec.identify.identification import accumulate_files
+    if jobs == 1 or len(files) == 1:
+        return [accumulate_files(result, [path], values) for path in files]
+    from concurrent.futures import ProcessPoolExecutor
+    with ProcessPoolExecutor(max_workers=min(jobs, len(files))) as pool:
+        return list(pool.map(_accumulate_in_worker, [(spec, set_, numeric, rigid, seed, path) for path in files]))
+
+
+def _accumulate_in_worker(arguments):
+    from robotspec.identify.identification import accumulate_files
+    spec, set_, numeric, rigid, seed, path = arguments
+    from robotspec.spec.loader import load_spec
+    robot = load_spec(spec)
+    overrides, result = _regression(robot, set_, numeric, rigid, seed)
+    return accumulate_files(result, [path], _numeric_values(robot, overrides))
 
 
 @app.command()
@@ -902,8 +1033,8 @@ def excite(spec: SpecArgument,
            simulate: Annotated[bool, typer.Option(
                "--simulate", help="Fill tau from the spec's own parameter values.")] = False,
            noise: Annotated[float, typer.Option("--noise", parser=_number, help="With --simulate: Gaussian noise sigma on tau.")] = 0.0,
-           set_: SetOption = None, rigid: RigidOption = False, seed: SeedOption = 0,
-           fmt: FormatOption = "text", summary: Annotated[Optional[str], typer.Option(
+           set_: SetOption = None, numeric: NumericOption = False, rigid: RigidOption = False,
+           seed: SeedOption = 0, fmt: FormatOption = "text", summary: Annotated[Optional[str], typer.Option(
                "--summary", help="Write the summary to FILE instead of stdout.")] = None) -> None:
     """Write an exciting trajectory (Swevers' Fourier series within the joint limits) as DATA.csv for identify.
 
@@ -917,7 +1048,7 @@ def excite(spec: SpecArgument,
     if noise > 0 and not simulate:
         raise RobotspecError("--noise applies to --simulate")
     robot = _load(spec)
-    overrides, result = _regression(robot, set_, False, rigid, seed)
+    overrides, result = _regression(robot, set_, numeric, rigid, seed)
     values = _numeric_values(robot, overrides)
     excitation = optimize(result, values, joint_limits(robot, values, qd_max, qdd_max), period, harmonics,
                           samples, iterations=iterations, seed=seed)
