@@ -224,7 +224,7 @@ def test_gravity_compensation_holds_and_pd_reaches_its_target():
 def test_simulate_command_outputs(cli, tmp_path):
     import jsonschema
     from rerun.chunk import RrdReader
-    from robotspec.identify.identification import read_samples
+    from robotspec.identify.data import read_samples
     spec_path = os.path.join(SPECS, "planar-2r.yaml")
     sets = [f"--set={k}={v}" for k, v in robot_data.SAMPLES["planar-2r"].items()]
     rrd, csv = tmp_path / "run.rrd", tmp_path / "run.csv"
