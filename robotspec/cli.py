@@ -440,8 +440,8 @@ def info(spec: SpecArgument, fmt: FormatOption = "text", output: OutputOption = 
 def codegen(
     spec: SpecArgument,
     lang: Annotated[str, typer.Option("--lang", help="numpy | c | python.")] = "numpy",
-    what: Annotated[str, typer.Option("--what", help="Comma-separated: fk, jacobian, M, C, g, tau, Y, Yb, fd (forward "
-        "dynamics), or all (all but Y, Yb, fd); or ik alone (the closed-form inverse kinematics, numpy or c).")] = "all",
+    what: Annotated[str, typer.Option("--what", help="Comma-separated functions, or ik alone (the closed-form inverse "
+        "kinematics, numpy or c): fk, jacobian, M, C, g, tau, Y, Yb, fd (forward dynamics), or all (all but Y, Yb, fd).")] = "all",
     output: Annotated[Optional[str], typer.Option(
         "--output", "-o", help="Write to FILE (for c also FILE's .h header) instead of stdout.")] = None,
     parameters: Annotated[Optional[str], typer.Option(
