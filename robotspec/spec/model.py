@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 import sympy
 
 from robotspec.spec.errors import Diagnostic, Location
+from robotspec.spec.loops import Loops
 
 
 @dataclass(frozen=True)
@@ -174,6 +175,8 @@ class RobotSpec:
     expressions: tuple[LocatedExpression, ...] = field(default=(), compare=False, repr=False)
     conversion: tuple[str, ...] = field(default=(), compare=False)
     """What reading a URDF did: the tip chosen and why, names changed, decimals snapped (empty for YAML)."""
+    loops: Loops | None = None
+    """The loop joints closing the tree (robotspec.spec.loops), None for a tree."""
 
     @property
     def n(self) -> int:
