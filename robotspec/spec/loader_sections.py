@@ -79,9 +79,14 @@ class SectionReader(NodeReader):
 
     def check_output_names(self, coordinates, link_maps) -> None:
         """No name may read like a symbol of the output: ``c1``/``s23`` (cos q1, sin(q2 + q3) abbreviated)
-        or ``q1_dot``/``q1_ddot`` (the velocities and accelerations of the equations of motion)."""
+        or ``q1_dot``/``q1_ddot`` (the velocities and accelerations of the equations of motion); and no
+        coordinate may be named like a column of the samples identify reads and excite writes: ``t`` (the
+        time) or ``tau_q1`` (q1's torque)."""
         derived = {f"{c}{suffix}": (c, word) for c in coordinates
                    for suffix, word in (("_dot", "velocity"), ("_ddot", "acceleration"))}
+        columns = {c.name: "the samples' time column" for c in coordinates if c.name == "t"}
+        columns.update({f"tau_{c}": f"the samples' torque column of {c}" for c in coordinates
+                        if f"tau_{c}" in {q.name for q in coordinates}})
         position = {c.name: i for i, c in enumerate(coordinates)}
         for name, symbol in self.names.items():
             node = self.parameter_nodes.get(name) or self.coordinate_nodes.get(symbol)
@@ -95,6 +100,9 @@ class SectionReader(NodeReader):
             elif name in derived:
                 coordinate, word = derived[name]
                 self.error(node, f"name '{name}' is the name of {coordinate}'s {word} in the equations of motion; "
+                           "expected another name")
+            elif name in columns and symbol in set(coordinates):
+                self.error(node, f"coordinate '{name}' is named like {columns[name]} of identify and excite; "
                            "expected another name")
 
     def check_coordinates_used(self, coordinates, links) -> None:

@@ -30,7 +30,7 @@ from robotspec.spec.transforms import rpy_from_rotation
 from robotspec.spec.urdf_model import Inertial, UrdfJoint, UrdfRobot, lump
 from robotspec.spec.urdf_reader import suggest
 
-OUTPUT_LIKE = re.compile(r"[cs][1-9][0-9]*|.+_d?dot")
+OUTPUT_LIKE = re.compile(r"[cs][1-9][0-9]*|.+_d?dot|t|tau_.+")  # the output's c1, q1_dot; the samples' t, tau_q1
 """Names that read like the output's abbreviations (c1 = cos q1) or rates (q1_dot, q1_ddot)."""
 
 
@@ -57,7 +57,8 @@ def identifier(name: str, taken, index: int | None = None) -> str:
     code); a leading digit gets ``q_``, and a name with nothing left is
     ``q<index>`` (``q`` without an index); a Python keyword, a function or
     constant of the expressions, ``g``, or a name that reads like the output's
-    ``c1``/``s23`` or ``x_dot``/``x_ddot`` gets ``_joint``; then ``_2``, ``_3``, ...
+    ``c1``/``s23`` or ``x_dot``/``x_ddot``, or like a column of the samples (``t``,
+    ``tau_x``) gets ``_joint``; then ``_2``, ``_3``, ...
     until it is not in ``taken``.
     """
     folded = "".join(c for c in unicodedata.normalize("NFKD", name) if not unicodedata.combining(c))
