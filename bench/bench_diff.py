@@ -47,10 +47,12 @@ def seconds(tree: pathlib.Path, path: pathlib.Path) -> str:
     for _ in range(2):
         start = time.monotonic()
         try:
-            subprocess.run([sys.executable, "-m", "robotspec", "diff", str(path), str(path)], env=env,
-                           capture_output=True, timeout=TIMEOUT, check=False)
+            done = subprocess.run([sys.executable, "-m", "robotspec", "diff", str(path), str(path)], env=env,
+                                  capture_output=True, timeout=TIMEOUT, check=False)
         except subprocess.TimeoutExpired:
             return f"> {TIMEOUT:.0f} s"
+        if done.returncode != 0 or not done.stdout.strip().endswith(b")"):  # 'same; unchanged: N (...)'
+            return f"exit {done.returncode}"
         elapsed = time.monotonic() - start
         best = elapsed if best is None else min(best, elapsed)
     return f"{best:.2f} s"

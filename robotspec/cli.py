@@ -112,8 +112,7 @@ def emit(output, path: Optional[str]) -> None:
     if isinstance(output, Text) and sys.stdout.isatty():
         Console(highlight=False, soft_wrap=True).print(output, end="")
         return
-    text = _text(output)
-    sys.stdout.write(text)
+    sys.stdout.write(_text(output))
 
 
 def emit_files(files: dict) -> None:
@@ -172,21 +171,34 @@ class _Stages:
     ROBOTSPEC_PROGRESS=1 (never with ROBOTSPEC_PROGRESS=0): a line when a stage starts, one
     every HEARTBEAT seconds while it runs, and the elapsed time when the derivation ends
     or is interrupted.
+
+    With a ``budget`` (seconds of the process's CPU time, > 0) the derivation is stopped
+    when it has used that much (a profiling timer, SIGPROF): a RobotspecError naming the
+    budget, the stage it was in and ``alternative`` (the numeric command that answers instead).
     """
 
     LONG = 8
     HEARTBEAT = 15.0
 
-    def __init__(self, robot, command: str):
+    def __init__(self, robot, command: str, budget: float = 0.0, alternative: str = ""):
         setting = os.environ.get("ROBOTSPEC_PROGRESS")
         self.enabled = setting == "1" or (setting != "0" and len(robot.links) > self.LONG and sys.stderr.isatty())
         self.prefix = f"robotspec: {command} of {robot.name} ({len(robot.links)} links, symbolic)"
+        self.budget, self.alternative, self.current = budget, alternative, "starting"
         self._timer = None
 
     def __enter__(self):
+        import signal
         import time
         self.start = time.monotonic()
+        if self.budget > 0:
+            self._previous = signal.signal(signal.SIGPROF, self._over_budget)
+            signal.setitimer(signal.ITIMER_PROF, self.budget, 1.0)  # again each second, should a handler swallow it
         return self
+
+    def _over_budget(self, *_) -> None:
+        raise RobotspecError(f"{self.prefix[len('robotspec: '):]} stopped at its budget of {self.budget:g} s of "
+                             f"CPU time while {self.current} (--budget SECONDS sets it, 0 for none); {self.alternative}")
 
     def _elapsed(self) -> float:
         import time
@@ -203,6 +215,7 @@ class _Stages:
         self._beat(text)
 
     def stage(self, text: str) -> None:
+        self.current = text
         if self.enabled:
             if self._timer is not None:
                 self._timer.cancel()
@@ -210,6 +223,10 @@ class _Stages:
             self._beat(text)
 
     def __exit__(self, kind, *exc) -> None:
+        if self.budget > 0:
+            import signal
+            signal.setitimer(signal.ITIMER_PROF, 0)
+            signal.signal(signal.SIGPROF, self._previous)
         if self._timer is not None:
             self._timer.cancel()
         if self.enabled:
@@ -258,30 +275,52 @@ def jacobian(spec: SpecArgument, at: AtOption = None, point: PointOption = "end_
     emit(render_jacobian(result, fmt, conditioning, abbreviate), output)
 
 
+BudgetOption = Annotated[float, typer.Option(
+    "--budget", help="Stop the symbolic derivation after this many seconds of CPU time, naming the numeric "
+    "alternative (0: no limit).")]
+DEFAULT_BUDGET = 60.0   # singular, dynamics: a user waiting at a terminal
+DERIVE_BUDGET = 600.0   # derive, check: every result of the spec, in CI
+
+
+def _check_budget(budget: float) -> float:
+    import math
+    if not math.isfinite(budget) or budget < 0:
+        raise RobotspecError(f"--budget {budget:g} is not a number of seconds >= 0")
+    return budget
+
+
 @app.command()
 def singular(spec: SpecArgument, set_: SetOption = None, numeric: NumericOption = False, fmt: FormatOption = "text",
-             output: OutputOption = None, abbreviate: AbbreviateOption = True) -> None:
+             output: OutputOption = None, abbreviate: AbbreviateOption = True,
+             budget: BudgetOption = DEFAULT_BUDGET) -> None:
     """Where the Jacobian loses rank: spherical wrist, decoupling, factored determinant,
     each condition solved, named and verified numerically."""
     from robotspec.spec.configuration import parse_overrides
     from robotspec.render.singular import render_singular
     from robotspec.singular.analysis import singularities
     _check_format(fmt)
+    _check_budget(budget)
     robot = _load(spec)
     overrides = parse_overrides(robot, set_ or [])
-    emit(render_singular(singularities(robot, overrides, numeric), fmt, abbreviate), output)
+    alternative = (f"numerically, 'robotspec jacobian {spec} --at Q --measures' gives the smallest singular value "
+                   f"at a configuration Q and 'robotspec sweep {spec}' plots it along a motion")
+    with _Stages(robot, "singular", budget, alternative) as stages:
+        result = singularities(robot, overrides, numeric, stages.stage)
+    emit(render_singular(result, fmt, abbreviate), output)
 
 
 @app.command()
 def dynamics(spec: SpecArgument, at: AtOption = None,
              qd: Annotated[Optional[str], typer.Option("--qd", help="Velocities, written like --at.")] = None,
              qdd: Annotated[Optional[str], typer.Option("--qdd", help="Accelerations, written like --at.")] = None,
+             tau: Annotated[Optional[str], typer.Option(
+                 "--tau", help="Generalized forces, written like --at: answer qdd (forward dynamics).")] = None,
              set_: SetOption = None,
              numeric: Annotated[bool, typer.Option("--numeric", help="Use the parameters' values.")] = False,
              check: Annotated[bool, typer.Option(
                  "--check", help="Prove D symmetric and Ddot - 2C skew-symmetric; test D positive definite.")] = False,
              fmt: FormatOption = "text", output: OutputOption = None, abbreviate: AbbreviateOption = True,
-             exact: ExactOption = False) -> None:
+             exact: ExactOption = False, budget: BudgetOption = DEFAULT_BUDGET) -> None:
     """Equations of motion D(q) qdd + C(q, qd) qd + g(q) = tau (Euler-Lagrange, Spong ch. 7).
 
     Prints D, the nonzero Christoffel symbols, C, the potential, g, the extra
@@ -289,17 +328,26 @@ def dynamics(spec: SpecArgument, at: AtOption = None,
     force conjugate to the coordinates. With --at (and --qd, --qdd) the
     parameters' values are used too, giving numbers (inverse dynamics): computed
     numerically when every value is known, printed as decimals (--exact: exact).
+    With --at, --tau (and --qd, default 0) it answers qdd instead (forward dynamics, D
+    factored along the tree, never inverted).
     """
     from robotspec.spec.configuration import parse_overrides, parse_vector, substitution
     from robotspec.dynamics.lagrange import equations_of_motion
     from robotspec.dynamics.checks import couplings, positive_definite, skew_symmetric, symmetric
     from robotspec.render.dynamics import View, choose_fourier, render_dynamics
     _check_format(fmt)
+    _check_budget(budget)
     robot = _load(spec)
     overrides = parse_overrides(robot, set_ or [])
     at_values = parse_vector(robot, at, overrides=overrides) if at is not None else None
-    if at_values is None and (qd is not None or qdd is not None):
-        raise RobotspecError("--qd and --qdd need --at (the configuration they belong to)")
+    if at_values is None and (qd is not None or qdd is not None or tau is not None):
+        raise RobotspecError("--qd, --qdd and --tau need --at (the configuration they belong to)")
+    if tau is not None:
+        if qdd is not None:
+            raise RobotspecError("--tau and --qdd are two questions: --qdd gives tau (inverse dynamics), --tau gives "
+                                 "qdd (forward dynamics); pass one")
+        _forward_dynamics(robot, overrides, at_values, qd, tau, fmt, output, exact, check)
+        return
     qd_values = parse_vector(robot, qd, "--qd", overrides) if qd is not None else None
     qdd_values = parse_vector(robot, qdd, "--qdd", overrides) if qdd is not None else None
     values = substitution(robot, overrides, numeric=numeric or at_values is not None)
@@ -315,17 +363,57 @@ def dynamics(spec: SpecArgument, at: AtOption = None,
                 view = View(at=at_values, qd=qd_values, qdd=qdd_values, overrides=overrides)
                 emit(render_numeric_dynamics(result, fmt, view), output)
                 return
-    with _Stages(robot, "dynamics") as stages:
+    alternative = (f"numerically, 'robotspec dynamics {spec} --at Q --qd QD --qdd QDD' gives M, g and tau at a "
+                   "state (every parameter with a value)")
+    with _Stages(robot, "dynamics", budget, alternative) as stages:
         stages.stage("Euler-Lagrange equations (composite inertias, Christoffel symbols, gravity)")
         eom = equations_of_motion(robot, values)
-    checks = None
-    if check:
-        checks = {"symmetric": symmetric(eom), "skew": skew_symmetric(eom), "definite": positive_definite(eom)}
-    view = View(at=at_values, qd=qd_values, qdd=qdd_values, overrides=overrides, checks=checks,
-                couplings=couplings(eom) if at_values is None else None,
-                fourier=choose_fourier(eom) if at_values is None else (),
-                decimals=at_values is not None and not exact and fmt != "json")
-    emit(render_dynamics(eom, fmt, view, abbreviate), output)
+        checks = None
+        if check:
+            stages.stage("checking D symmetric, Ddot - 2C skew-symmetric, D positive definite")
+            checks = {"symmetric": symmetric(eom), "skew": skew_symmetric(eom), "definite": positive_definite(eom)}
+        stages.stage("finding the couplings and the Fourier form")
+        view = View(at=at_values, qd=qd_values, qdd=qdd_values, overrides=overrides, checks=checks,
+                    couplings=couplings(eom) if at_values is None else None,
+                    fourier=choose_fourier(eom) if at_values is None else (),
+                    decimals=at_values is not None and not exact and fmt != "json")
+        stages.stage("writing the equations")
+        rendered = render_dynamics(eom, fmt, view, abbreviate)
+    emit(rendered, output)
+
+
+def _forward_dynamics(robot, overrides, at_values, qd: Optional[str], tau: str, fmt: str, output, exact: bool,
+                      check: bool) -> None:
+    """``dynamics --at --qd --tau``: qdd by LTDL of D on the compiled program (robotspec.dynamics.forward)."""
+    import numpy as np
+    from robotspec.compile.native import compile_scalar
+    from robotspec.compile.pointwise import coordinates_vector
+    from robotspec.dynamics.forward import check_pivots, ltdl_program, torque_symbols
+    from robotspec.dynamics.joint_frames import velocity_symbols
+    from robotspec.render.simulation import render_forward
+    from robotspec.spec.configuration import parse_vector, substitution
+    if exact or check:
+        raise RobotspecError("--tau answers qdd in numbers; --exact and --check do not apply to it")
+    values = substitution(robot, overrides, numeric=True)
+    missing = [p.name for p in robot.parameters if robot.symbol(p.name) not in values]
+    if missing:
+        raise RobotspecError(f"--tau needs every parameter's value; {', '.join(missing)} "
+                             f"{'has' if len(missing) == 1 else 'have'} none (--set NAME=VALUE)")
+    q = coordinates_vector(robot, {**values, **at_values})
+    qd_vector = coordinates_vector(robot, {**values, **parse_vector(robot, qd, "--qd", overrides)}) \
+        if qd is not None else np.zeros(robot.n)
+    tau_vector = coordinates_vector(robot, {**values, **parse_vector(robot, tau, "--tau", overrides)})
+    program = ltdl_program(robot, values)
+    kernel = compile_scalar(program, ["fd", "pivots", "M"], (*robot.coordinates, *velocity_symbols(robot),
+                                                             *torque_symbols(robot)), values, native=False)
+    slices = kernel.offsets()
+    try:
+        out = kernel(np.concatenate([q, qd_vector, tau_vector]))
+    except ZeroDivisionError:
+        out = np.zeros(sum(r * c for r, c in kernel.shapes.values()))
+    D = out[slices["M"]].reshape(robot.n, robot.n)
+    check_pivots(robot, out[slices["pivots"]], np.diag(D), "at --at")
+    emit(render_forward(robot, q, qd_vector, tau_vector, out[slices["fd"]], fmt, overrides), output)
 
 
 @app.command()
@@ -352,7 +440,8 @@ def info(spec: SpecArgument, fmt: FormatOption = "text", output: OutputOption = 
 def codegen(
     spec: SpecArgument,
     lang: Annotated[str, typer.Option("--lang", help="numpy | c | python.")] = "numpy",
-    what: Annotated[str, typer.Option("--what", help="Comma-separated: fk, jacobian, M, C, g, tau, Y, Yb, or all (all but Y, Yb).")] = "all",
+    what: Annotated[str, typer.Option("--what", help="Comma-separated: fk, jacobian, M, C, g, tau, Y, Yb, or all (all but Y, Yb); "
+        "or ik alone (the closed-form inverse kinematics, numpy or c).")] = "all",
     output: Annotated[Optional[str], typer.Option(
         "--output", "-o", help="Write to FILE (for c also FILE's .h header) instead of stdout.")] = None,
     parameters: Annotated[Optional[str], typer.Option(
@@ -387,9 +476,14 @@ def codegen(
         check_target(header)
     robot = _load(spec)
     overrides = parse_overrides(robot, set_ or [])
-    if [w.strip() for w in what.split(",")] == ["ik"]:
+    wanted = [w.strip() for w in what.split(",")]
+    if wanted == ["ik"]:
         _codegen_ik(robot, overrides, lang, output, header, prefix, parameters, stats)
         return
+    if "ik" in wanted:
+        raise RobotspecError("--what ik is generated on its own (a module of its own, ik(T)): run "
+                             f"'codegen --what ik' and 'codegen --what {','.join(w for w in wanted if w != 'ik')}' "
+                             "separately")
     model = code_model(robot, parse_what(what), parameters or default_parameters(robot, overrides), overrides)
     if stats:
         emit(stats_text(model, fmt), output)
@@ -409,11 +503,20 @@ def _report_diff(result, fmt: str, output: Optional[str]) -> None:
 
 @app.command()
 def derive(spec: SpecArgument,
-           output: Annotated[str, typer.Option("--output", "-o", help="Directory to write into.")] = "derived") -> None:
+           output: Annotated[str, typer.Option("--output", "-o", help="Directory to write into.")] = "derived",
+           budget: BudgetOption = DERIVE_BUDGET) -> None:
     """Write every derived result (JSON + Markdown, with a header) to DIR, ready to commit."""
     from robotspec.ci.derive import write_derived
-    for path in write_derived(_load(spec), output):
+    robot = _load(spec)
+    with _Stages(robot, "derive", _check_budget(budget), _DERIVE_ALTERNATIVE) as stages:
+        stages.stage("deriving fk, the Jacobian, the singularities and the dynamics")
+        paths = write_derived(robot, output)
+    for path in paths:
         print(path)
+
+
+_DERIVE_ALTERNATIVE = ("the numeric commands answer at a configuration instead (fk, jacobian --measures, "
+                       "dynamics with --at)")
 
 
 @app.command()
@@ -429,11 +532,15 @@ def diff(old: Annotated[str, typer.Argument(help="Old derived file or directory.
 @app.command()
 def check(spec: SpecArgument,
           against: Annotated[str, typer.Option("--against", help="Directory of committed derivations.")],
-          fmt: FormatOption = "text", output: OutputOption = None) -> None:
+          fmt: FormatOption = "text", output: OutputOption = None, budget: BudgetOption = DERIVE_BUDGET) -> None:
     """Re-derive SPEC and diff it against committed files. Exit 0 same, 1 stale, 2 error."""
     from robotspec.ci.derive import check_against
     _check_format(fmt)
-    _report_diff(check_against(_load(spec), against), fmt, output)
+    robot = _load(spec)
+    with _Stages(robot, "check", _check_budget(budget), _DERIVE_ALTERNATIVE) as stages:
+        stages.stage("re-deriving fk, the Jacobian, the singularities and the dynamics")
+        result = check_against(robot, against)
+    _report_diff(result, fmt, output)
 
 
 class _SweepProgress:
@@ -605,6 +712,110 @@ values and the Jacobian's manipulability, determinant and smallest singular valu
     if not quiet:
         print(f"wrote {recording.path}: {configurations.steps} steps of {robot.name}; "
               f"open it with: rerun {recording.path}")
+
+
+@app.command()
+def simulate(
+    spec: SpecArgument,
+    start: Annotated[Optional[str], typer.Option(
+        "--from", help="Start configuration, written like --at (default: the spec's home, else zeros).")] = None,
+    qd: Annotated[Optional[str], typer.Option("--qd", help="Start velocities, written like --at (default 0).")] = None,
+    duration: Annotated[float, typer.Option("--duration", help="Simulated seconds.")] = 5.0,
+    dt: Annotated[float, typer.Option("--dt", help="Time step in seconds.")] = 0.001,
+    integrator: Annotated[str, typer.Option(
+        "--integrator", help="rk4 | semi-implicit | variational.")] = "rk4",
+    torque: Annotated[Optional[str], typer.Option(
+        "--torque", help="zero (passive), gravity (tau = g(q)), or one expression per coordinate "
+        "of t, the coordinates, their rates q1_dot.. and the parameters: 'sin(t),0'.")] = None,
+    pd: Annotated[Optional[str], typer.Option(
+        "--pd", help="KP,KD: joint-space PD with gravity compensation toward --to.")] = None,
+    to: Annotated[Optional[str], typer.Option("--to", help="The PD target configuration, written like --at.")] = None,
+    output: Annotated[Optional[str], typer.Option("--output", "-o", help="Write a rerun recording (.rrd).")] = None,
+    csv: Annotated[Optional[str], typer.Option(
+        "--csv", help="Write the samples: t, q1.., q1_dot.., q1_ddot.., tau_q1.., energy.")] = None,
+    fmt: Annotated[str, typer.Option("--format", "-f", help="text | markdown | json (the summary).")] = "text",
+    summary: Annotated[Optional[str], typer.Option("--summary", help="Write the summary to FILE.")] = None,
+    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar.")] = False,
+    set_: SetOption = None,
+) -> None:
+    """Simulate the robot: integrate its equations of motion from a state under a torque input.
+
+    Prints the steps, the energy E = T + V, the work in and dissipated, the drift of
+    E - W_in + W_diss, the final state and where a coordinate left its limits (there is no
+    contact model: limits are reported, not enforced).
+    """
+    import time
+    import numpy as np
+    from robotspec.compile.pointwise import coordinates_vector
+    from robotspec.render.simulation import RunSettings, render_simulation, simulation_csv
+    from robotspec.simulate.inputs import expression_input, gravity_input, parse_gains, pd_input, zero_input
+    from robotspec.simulate.model import SimulationModel
+    from robotspec.simulate.run import INTEGRATORS, simulate as run_simulation, steps_for
+    from robotspec.spec.configuration import parse_overrides, parse_vector, substitution
+    from robotspec.spec.loader_sections import check_finite
+    from robotspec.sweep import coordinate_limits, home
+    began = time.perf_counter()
+    if fmt not in ("text", "markdown", "json"):
+        raise RobotspecError(f"--format '{fmt}' is not known for simulate; expected text, markdown or json")
+    if integrator not in INTEGRATORS:
+        raise RobotspecError(f"--integrator '{integrator}' is not known; expected one of {', '.join(INTEGRATORS)}")
+    if (pd is None) != (to is None):
+        raise RobotspecError("--pd KP,KD and --to CONFIG go together (a PD toward a configuration)")
+    if pd is not None and torque is not None:
+        raise RobotspecError("--pd and --torque both give the torque; pass one")
+    steps_for(duration, dt)
+    gains = parse_gains(pd) if pd is not None else None
+    robot = _load(spec)
+    overrides = parse_overrides(robot, set_ or [])
+    values = substitution(robot, overrides, numeric=True)
+    missing = [p.name for p in robot.parameters if robot.symbol(p.name) not in values]
+    if missing:
+        raise RobotspecError(f"simulate needs every parameter's value; {', '.join(missing)} "
+                             f"{'has' if len(missing) == 1 else 'have'} none (--set NAME=VALUE)")
+
+    def vector(text, option, configuration=False):
+        parsed = parse_vector(robot, text, option, overrides)
+        if configuration:   # the spec's expressions must stay finite there, as for --at
+            check_finite(robot, {**values, **parsed}, f"at {option} {text.strip()}")
+        return coordinates_vector(robot, {**values, **parsed})
+    q0 = vector(start, "--from", True) if start is not None else home(robot, values)
+    qd0 = vector(qd, "--qd") if qd is not None else np.zeros(robot.n)
+    target = vector(to, "--to", True) if to is not None else None
+    with _SweepProgress(not quiet and sys.stderr.isatty()) as progress:
+        progress.stage("deriving and compiling the dynamics")
+        model = SimulationModel(robot, values)
+        if pd is not None:
+            law = pd_input(model.gravity, *gains, target, to)
+        elif torque is None or torque.strip() == "zero":
+            law = zero_input(robot.n)
+        elif torque.strip() == "gravity":
+            law = gravity_input(model.gravity)
+        else:
+            law = expression_input(robot, values, torque)
+        steps = steps_for(duration, dt)
+        if integrator == "variational":
+            progress.stage("deriving the Lagrangian's gradient")
+            model.lagrangian
+        result = run_simulation(model, q0, qd0, duration, dt, integrator, law, coordinate_limits(robot, values),
+                                progress.stage("simulating", steps))
+        written = []
+        if csv is not None:
+            progress.stage(f"writing {csv}")
+            emit(simulation_csv(robot, result), csv)
+            written.append(csv)
+        if output is not None:
+            from robotspec.compile.kinematics import compile_kinematics
+            from robotspec.record import RecordingFile
+            from robotspec.sweep import simulation_configurations, evaluate
+            with RecordingFile(output) as recording:
+                progress.stage("evaluating the kinematics")
+                configurations = simulation_configurations(result, overrides)
+                evaluated = evaluate(robot, compile_kinematics(robot, values), configurations)
+                recording.write_simulation(evaluated, result, progress=progress.stage(f"writing {output}", steps))
+            written.append(output)
+    start_name = start if start is not None else ("home" if "home" in robot.configurations else "zero")
+    settings = RunSettings(start_name, q0, qd0, duration, tuple(written), time.perf_counter() - began)
+    emit(render_simulation(robot, result, settings, fmt), summary)
 
 
 # --- URDF: convert ---------------------------------------------------------------------
@@ -910,8 +1121,9 @@ for _command in app.registered_commands:   # every command that reads a SPEC, de
 def main(argv: Optional[list[str]] = None) -> None:
     """Entry point: typer handles usage errors (exit 2); RobotspecError becomes messages and exit 2.
 
-    Text is Unicode end to end: where stdout's encoding cannot write a character of a name (ASCII
-    under PYTHONIOENCODING=ascii), it is written as a backslash escape, as Python writes stderr.
+    Text is Unicode end to end: where a stream's encoding cannot write a character of a name (ASCII
+    under PYTHONIOENCODING=ascii), it is written as a backslash escape (\\u673a, \\U0001f916), as
+    Python writes stderr; -o FILE is always UTF-8.
     """
     for stream in (sys.stdout, sys.stderr):
         if hasattr(stream, "reconfigure"):

@@ -24,8 +24,7 @@ MAX_ERRORS = 50
 """The loader stops after this many errors (each may search the names for a suggestion)."""
 YAML_TAG = "tag:yaml.org,2002:"
 YAML_DECIMAL = re.compile(r"[-+]?(?:0|[1-9][0-9]*|[0-9]+\.[0-9]*(?:[eE][-+]?[0-9]+)?|\.[0-9]+(?:[eE][-+]?[0-9]+)?"
-                          r"|\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN))")
-"""YAML's numbers written in decimal; the other forms YAML 1.1 reads (0x10, 0b1, 010, 1_000, 1:30) are refused."""
+                          r"|\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN))")  # YAML's numbers, decimal ones only
 SCALAR_TAGS = frozenset(YAML_TAG + t for t in ("null", "bool", "int", "float", "str"))
 COLLECTION_TAGS = frozenset(YAML_TAG + t for t in ("seq", "map"))
 
