@@ -6,8 +6,8 @@ Three documents of about 6 MB each, written into a temporary folder: an array of
 300,000 decimals, 125,000 named 2 x 2 matrices (fk's ``{"name", "matrix"}`` list),
 and a 4,000 x 100 matrix of expressions. Each is diffed with itself by
 ``python -m robotspec diff`` with this tree first on PYTHONPATH (and with BASELINE,
-any earlier checkout, when given); wall time of the best of 2 runs, a run cut at
-TIMEOUT seconds. The work must be linear in the file's size: before issue 24 the
+any earlier checkout, when given); CPU time (user + system) of the best of 2 runs,
+a run cut at TIMEOUT seconds of wall time. The work must be linear in the file's size: before issue 24 the
 named matrices took a scan of every entry per name (quadratic).
 """
 
@@ -19,11 +19,11 @@ import pathlib
 import random
 import subprocess
 import sys
+import resource
 import tempfile
-import time
 
 TREE = pathlib.Path(__file__).resolve().parent.parent
-TIMEOUT = 120.0
+TIMEOUT = 200.0
 
 
 def documents(folder: pathlib.Path) -> dict[str, pathlib.Path]:
@@ -42,18 +42,21 @@ def documents(folder: pathlib.Path) -> dict[str, pathlib.Path]:
 
 
 def seconds(tree: pathlib.Path, path: pathlib.Path) -> str:
+    """CPU seconds (user + system) of the child, best of 2: the figure a loaded machine does not inflate."""
     env = dict(os.environ, PYTHONPATH=str(tree))
     best = None
     for _ in range(2):
-        start = time.monotonic()
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
         try:
             done = subprocess.run([sys.executable, "-m", "robotspec", "diff", str(path), str(path)], env=env,
-                                  capture_output=True, timeout=TIMEOUT, check=False)
+                                  cwd=path.parent, capture_output=True, timeout=TIMEOUT, check=False)  # not this
+            # tree's folder: python -m puts the working directory first on sys.path
         except subprocess.TimeoutExpired:
-            return f"> {TIMEOUT:.0f} s"
+            return f"> {TIMEOUT:.0f} s wall"
         if done.returncode != 0 or not done.stdout.strip().endswith(b")"):  # 'same; unchanged: N (...)'
             return f"exit {done.returncode}"
-        elapsed = time.monotonic() - start
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        elapsed = after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime
         best = elapsed if best is None else min(best, elapsed)
     return f"{best:.2f} s"
 

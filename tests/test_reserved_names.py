@@ -6,12 +6,15 @@ them: gravity is the number 9.81 when ``g`` names a coordinate (a parameter name
 position (``q_0``, ``p_0``, ``x0``), and the regressor's and the outputs' symbols
 (``m1``, ``XX1``, ``tau``, ``M``, ``Y``, ...) never meet the spec's. So each name below
 is used as a coordinate, a parameter and a link name of a two-link arm, every
-command is run on it in a real process, and every number it prints (fk, jacobian,
-dynamics on both routes, regressor, singular, ik, excite's trajectory and identify's fit, the generated
-NumPy and Python code evaluated) must equal those of the same arm with neutral names
+command is run on it in a real process (PYTHONIOENCODING=ascii), and every number
+it prints (fk, jacobian, dynamics on both routes, regressor, singular, ik, excite's
+trajectory, identify's fit, the fk of the URDF convert writes, the generated NumPy
+and Python code evaluated) must equal those of the same arm with neutral names
 (``x1``, ``x2``, ``lk1``, ...): a collision would change a number or fail a command.
-The names the spec format refuses (functions, constants, keywords, ``_`` prefixes,
-``c1``/``s23``, ``q1_dot``) are tested in test_spec_errors.py.
+The one collision that cannot be kept apart, a coordinate named like a column of
+the samples (``t``, ``tau_q1``), is refused at load. The names the spec format
+refuses otherwise (functions, constants, keywords, ``_`` prefixes, ``c1``/``s23``,
+``q1_dot``) are tested in test_spec_errors.py.
 """
 
 from __future__ import annotations
@@ -78,7 +81,8 @@ def commands(spec, folder) -> list[list]:
             ["sweep", spec, "--line", "home,other", "--steps", "3", "-q", "-o", folder / "line.rrd"],
             ["excite", spec, "-o", folder / "trajectory.csv", "--simulate", "--samples", "12", "--harmonics", "1",
              "--iterations", "2"],
-            ["identify", spec, folder / "trajectory.csv", "-f", "json"]]
+            ["identify", spec, folder / "trajectory.csv", "-f", "json"],
+            ["convert", spec, "-o", folder / "arm.urdf"], ["fk", folder / "arm.urdf", "--at", AT, "-f", "json"]]
 
 
 def numbers(value) -> list[float]:
@@ -125,7 +129,7 @@ def figures(folder, names) -> list:
     out += [(folder / name).stat().st_size > 0 for name in ("model.c", "model.h", "samples.rrd", "line.rrd")]
     rows = (folder / "trajectory.csv").read_text().splitlines()
     out.append([float(x) for row in rows[1:] for x in row.split(",")])
-    out.append(numbers(json.loads(results[-1]["stdout"])))
+    out += [numbers(json.loads(results[k]["stdout"])) for k in (-3, -1)]  # identify's fit, fk of the written URDF
     return out
 
 
