@@ -79,6 +79,9 @@ def _check_format(fmt: str) -> str:
     return fmt
 
 
+CLOSED_CHAIN_COMMANDS = ("validate", "info", "fk", "ik", "singular", "dynamics")
+"""The commands that answer for a spec with loops; the others refuse it, located at its 'loops' key."""
+
 TipOption = Annotated[Optional[str], typer.Option(
     "--tip", help="A URDF's end-effector link (default: the leaf of the longest chain, a gripper's mimic-coupled "
     "joints left out; info says which and why).")]
@@ -89,13 +92,25 @@ _URDF_OPTIONS: contextvars.ContextVar = contextvars.ContextVar("urdf_options", d
 """(--tip, --ignore-mimic) of the running command, for :func:`_load` (set by :func:`_reading_urdf`)."""
 
 
-def _load(path: str):
+def _load(path: str, command: str):
     from robotspec.spec.loader import load_spec
     tip, ignore_mimic = _URDF_OPTIONS.get()
     spec = load_spec(path, tip, ignore_mimic)
     for warning in spec.warnings:
         print(str(warning), file=sys.stderr)
+    if spec.loops is not None:
+        if command not in CLOSED_CHAIN_COMMANDS:
+            from robotspec.spec.loops import located
+            raise SpecError([located(spec.path, spec.loops.place, f"{command}: not available for a closed chain "
+                                     f"(the spec has loops); expected one of {', '.join(CLOSED_CHAIN_COMMANDS)}")])
     return spec
+
+
+def _closed_structure(robot, overrides, gamma: bool = False):
+    """The loop checks of robotspec.loops.check with the spec's values after --set."""
+    from robotspec.loops.check import check_loops
+    from robotspec.spec.configuration import substitution
+    return check_loops(robot, substitution(robot, overrides, numeric=True), gamma)
 
 
 def _text(output) -> str:
@@ -136,8 +151,16 @@ def fk(spec: SpecArgument, at: AtOption = None, set_: SetOption = None, fmt: For
     from robotspec.spec.configuration import parse_overrides, parse_vector, substitution
     from robotspec.render.common import render_fk
     _check_format(fmt)
-    robot = _load(spec)
+    robot = _load(spec, "fk")
     overrides = parse_overrides(robot, set_ or [])
+    if robot.loops is not None:
+        from robotspec.loops.kinematics import closed_fk, parse_actuated
+        from robotspec.render.loops import render_closed_kinematics
+        if at is None:
+            raise RobotspecError("fk of a closed chain needs --at (the actuated coordinates' values)")
+        structure = _closed_structure(robot, overrides)
+        emit(render_closed_kinematics(closed_fk(structure, parse_actuated(robot, at, structure.values)), fmt), output)
+        return
     values = substitution(robot, overrides)
     at_values = None
     if at is not None:
@@ -256,7 +279,7 @@ def jacobian(spec: SpecArgument, at: AtOption = None, point: PointOption = "end_
     from robotspec.singular.jacobian import jacobian_measures, numeric_point_jacobian, point_jacobian
     from robotspec.render.singular import render_jacobian
     _check_format(fmt)
-    robot = _load(spec)
+    robot = _load(spec, "jacobian")
     overrides = parse_overrides(robot, set_ or [])
     at_values = parse_vector(robot, at, overrides=overrides) if at is not None else None
     if with_measures and at_values is None:
@@ -300,10 +323,15 @@ def singular(spec: SpecArgument, set_: SetOption = None, numeric: NumericOption 
     from robotspec.singular.analysis import singularities
     _check_format(fmt)
     _check_budget(budget)
-    robot = _load(spec)
+    robot = _load(spec, "singular")
     overrides = parse_overrides(robot, set_ or [])
     alternative = (f"numerically, 'robotspec jacobian {spec} --at Q --measures' gives the smallest singular value "
                    f"at a configuration Q and 'robotspec sweep {spec}' plots it along a motion")
+    if robot.loops is not None:
+        from robotspec.loops.singular import closed_singularities
+        from robotspec.render.loops import render_closed_singular
+        emit(render_closed_singular(closed_singularities(_closed_structure(robot, overrides)), fmt), output)
+        return
     with _Stages(robot, "singular", budget, alternative) as stages:
         result = singularities(robot, overrides, numeric, stages.stage)
     emit(render_singular(result, fmt, abbreviate), output)
@@ -337,8 +365,11 @@ def dynamics(spec: SpecArgument, at: AtOption = None,
     from robotspec.render.dynamics import View, choose_fourier, render_dynamics
     _check_format(fmt)
     _check_budget(budget)
-    robot = _load(spec)
+    robot = _load(spec, "dynamics")
     overrides = parse_overrides(robot, set_ or [])
+    if robot.loops is not None:
+        _closed_dynamics(robot, overrides, at, qd, qdd, fmt, output)
+        return
     at_values = parse_vector(robot, at, overrides=overrides) if at is not None else None
     if at_values is None and (qd is not None or qdd is not None or tau is not None):
         raise RobotspecError("--qd, --qdd and --tau need --at (the configuration they belong to)")
@@ -420,7 +451,11 @@ def _forward_dynamics(robot, overrides, at_values, qd: Optional[str], tau: str, 
 def validate(spec: SpecArgument) -> None:
     """Check a spec: 'SPEC: ok (NAME: N links, ... DH, W warnings)', or every error as FILE:LINE:COL: message
     (exit 2)."""
-    robot = _load(spec)
+    robot = _load(spec, "validate")
+    if robot.loops is not None:
+        from robotspec.render.loops import validate_line
+        print(validate_line(spec, _closed_structure(robot, {})))
+        return
     general = sum(link.origin is not None for link in robot.links)
     kinds = [f"{robot.convention} DH"] if general < len(robot.links) else []
     kinds += ["general joints"] if general else []
@@ -433,7 +468,7 @@ def info(spec: SpecArgument, fmt: FormatOption = "text", output: OutputOption = 
     """The DH table as the textbook prints it, parameters, coordinates, joint types."""
     from robotspec.render.common import render_info
     _check_format(fmt)
-    emit(render_info(_load(spec), fmt), output)
+    emit(render_info(_load(spec, "info"), fmt), output)
 
 
 @app.command()
@@ -474,7 +509,7 @@ def codegen(
     header = header_path(output) if lang == "c" and output is not None and not stats else None
     if header is not None:
         check_target(header)
-    robot = _load(spec)
+    robot = _load(spec, "codegen")
     overrides = parse_overrides(robot, set_ or [])
     wanted = [w.strip() for w in what.split(",")]
     if wanted == ["ik"]:
@@ -507,7 +542,7 @@ def derive(spec: SpecArgument,
            budget: BudgetOption = DERIVE_BUDGET) -> None:
     """Write every derived result (JSON + Markdown, with a header) to DIR, ready to commit."""
     from robotspec.ci.derive import write_derived
-    robot = _load(spec)
+    robot = _load(spec, "derive")
     with _Stages(robot, "derive", _check_budget(budget), _DERIVE_ALTERNATIVE) as stages:
         stages.stage("deriving fk, the Jacobian, the singularities and the dynamics")
         paths = write_derived(robot, output)
@@ -536,7 +571,7 @@ def check(spec: SpecArgument,
     """Re-derive SPEC and diff it against committed files. Exit 0 same, 1 stale, 2 error."""
     from robotspec.ci.derive import check_against
     _check_format(fmt)
-    robot = _load(spec)
+    robot = _load(spec, "check")
     with _Stages(robot, "check", _check_budget(budget), _DERIVE_ALTERNATIVE) as stages:
         stages.stage("re-deriving fk, the Jacobian, the singularities and the dynamics")
         result = check_against(robot, against)
@@ -669,7 +704,7 @@ values and the Jacobian's manipulability, determinant and smallest singular valu
     if misplaced:
         raise RobotspecError(f"{', '.join(misplaced)} {'does' if len(misplaced) == 1 else 'do'} "
                              f"not apply to {chosen[0]}")
-    robot = _load(spec)
+    robot = _load(spec, "sweep")
     overrides = parse_overrides(robot, set_ or [])
     values = substitution(robot, overrides, numeric=True)
     steps = DEFAULT_STEPS if steps is None else steps
@@ -765,7 +800,7 @@ def simulate(
         raise RobotspecError("--pd and --torque both give the torque; pass one")
     steps_for(duration, dt)
     gains = parse_gains(pd) if pd is not None else None
-    robot = _load(spec)
+    robot = _load(spec, "simulate")
     overrides = parse_overrides(robot, set_ or [])
     values = substitution(robot, overrides, numeric=True)
     missing = [p.name for p in robot.parameters if robot.symbol(p.name) not in values]
@@ -867,7 +902,7 @@ or a spec -> URDF (parameters without values named, or given with --set).
                                  "as it is")
         from robotspec.convert.urdf_writer import write_urdf
         from robotspec.spec.configuration import parse_overrides
-        robot = _load(source)
+        robot = _load(source, "convert")
         emit(write_urdf(robot, parse_overrides(robot, set_ or [])), output)
     if output is not None:
         print(f"wrote {output}", file=sys.stderr)
@@ -882,11 +917,13 @@ SeedOption = Annotated[int, typer.Option("--seed", parser=_seed, help="Seed of t
 
 
 def _regression(robot, set_, numeric: bool, rigid: bool, seed: int):
+    """The regression of ``robot``: the numeric route for a numeric robot (no parameters, or --numeric)."""
     from robotspec.spec.configuration import parse_overrides, substitution
-    from robotspec.identify.identification import regression
+    from robotspec.identify.identification import numeric_robot, regression
     overrides = parse_overrides(robot, set_ or [])
+    numeric = numeric or numeric_robot(robot)
     values = substitution(robot, overrides, numeric=numeric)
-    return overrides, regression(robot, values, drives=not rigid, seed=seed)
+    return overrides, regression(robot, values, drives=not rigid, seed=seed, numeric=numeric)
 
 
 def _numeric_values(robot, overrides) -> dict:
@@ -910,7 +947,7 @@ def regressor(spec: SpecArgument, at: AtOption = None,
     from robotspec.spec.configuration import parse_vector
     from robotspec.render.identification import View, render_regressor
     _check_format(fmt)
-    robot = _load(spec)
+    robot = _load(spec, "regressor")
     at_values = parse_vector(robot, at) if at is not None else None
     if at_values is None and (qd is not None or qdd is not None):
         raise RobotspecError("--qd and --qdd need --at (the configuration they belong to)")
@@ -925,30 +962,96 @@ def regressor(spec: SpecArgument, at: AtOption = None,
 
 @app.command()
 def identify(spec: SpecArgument,
-             data: Annotated[str, typer.Argument(help="Samples: columns q1, q1_dot, q1_ddot, tau_q1, ...",
-                                                 metavar="DATA.csv")],
-             method: Annotated[str, typer.Option("--method", help="wls (weighted, Gautier) | ols.")] = "wls",
-             set_: SetOption = None, rigid: RigidOption = False, seed: SeedOption = 0,
-             fmt: FormatOption = "text", output: OutputOption = None,
+             data: Annotated[list[str], typer.Argument(
+                 help="Samples: CSV files (columns q1, q1_dot, q1_ddot, tau_q1, ...) or directories of them, stacked.",
+                 metavar="DATA...")],
+             method: Annotated[str, typer.Option(
+                 "--method", help="wls (weighted, Gautier) | ols | physical (every link's pseudo-inertia PSD, an SDP) "
+                                  "| iv, irls (declined, with the reason).")] = "wls",
+             compare: Annotated[bool, typer.Option("--compare", help="Every method on the same data, a table.")] = False,
+             per_file: Annotated[bool, typer.Option(
+                 "--per-file", help="Fit each file alone; flag files more than 3 sigma from the pooled fit.")] = False,
+             jobs: Annotated[int, typer.Option("--jobs", parser=_integer, help="With --per-file: processes reading the files.")] = 1,
+             evaluate: Annotated[bool, typer.Option(
+                 "--evaluate", help="Fit nothing: the residual RMS per joint of the spec's own parameters.")] = False,
+             set_: SetOption = None, numeric: NumericOption = False, rigid: RigidOption = False,
+             seed: SeedOption = 0, fmt: FormatOption = "text",
+             output: Annotated[Optional[str], typer.Option(
+                 "--output", "-o", help="FILE.yaml: write the identified robot as a spec (the report stays on "
+                                        "stdout); any other FILE: write the report there.")] = None,
              record: Annotated[Optional[str], typer.Option(
                  "--record", "-r", help="Also write FILE.rrd: measured against predicted torque per joint.")] = None,
              ) -> None:
-    """Fit the base parameters to measured torques by least squares: estimates, standard deviations,
-    condition number, residual RMS per joint."""
-    from robotspec.identify.identification import identify as fit_samples, read_samples
-    from robotspec.render.identification import render_identify
+    """Fit the base parameters to measured torques: estimates, standard deviations, condition number,
+    residual RMS per joint; --method physical gives physically consistent standard parameters."""
+    from robotspec.identify import methods
+    from robotspec.identify.data import data_files
+    from robotspec.identify.identification import accumulate_files
+    from robotspec.render import identification as view
     _check_format(fmt)
-    if output is not None and output.endswith(".rrd") and record is None:
-        record, output = output, None
-    robot = _load(spec)
-    samples = read_samples(data, robot)
-    overrides, result = _regression(robot, set_, False, rigid, seed)
-    fit = fit_samples(result, samples, _numeric_values(robot, overrides), method)
+    if output is not None and output.endswith(".rrd"):
+        raise RobotspecError(f"-o {output}: a recording is written with --record {output}; -o takes the report "
+                             "or, as FILE.yaml, the identified spec")
+    if sum((compare, per_file, evaluate)) > 1:
+        raise RobotspecError("--compare, --per-file and --evaluate are separate questions; give one")
+    if not 1 <= jobs <= 64:
+        raise RobotspecError(f"--jobs must be within [1, 64] (got {jobs})")
+    spec_out = output if output is not None and output.endswith((".yaml", ".yml")) else None
+    if spec_out is not None and (compare or per_file or evaluate):
+        raise RobotspecError("-o FILE.yaml writes the robot of one fit; not with --compare, --per-file or --evaluate")
+    robot = _load(spec, "identify")
+    overrides, result = _regression(robot, set_, numeric, rigid, seed)
+    values = _numeric_values(robot, overrides)
+    files = data_files(data)
+    label = files[0] if len(files) == 1 else f"{len(files)} files"
+    if per_file:
+        accumulators = _per_file_accumulators(spec, set_, numeric, rigid, seed, files, jobs, result, values)
+        found = methods.per_file([p.name for p in result.base.parameters], accumulators, files, method)
+        emit(view.render_per_file(result, found, fmt), output)
+        return
+    accumulator = accumulate_files(result, files, values)
+    bounds = view.spec_bounds(robot)
+    if evaluate:
+        emit(view.render_evaluate(result, methods.evaluate(result, accumulator, values), accumulator.count, fmt),
+             output)
+        return
+    if compare:
+        emit(view.render_compare(result, methods.compare(result, accumulator, values, bounds, label), fmt), output)
+        return
+    identified = methods.fit(result, accumulator, values, method, bounds, label)
+    for warning in identified.warnings(result):
+        print(f"robotspec: warning: {warning}", file=sys.stderr)
     if record is not None:
+        from robotspec.identify.identification import predictions
         from robotspec.record import RecordingFile
+        measured, predicted, time = predictions(result, files, values, identified.fit.estimate)
         with RecordingFile(record) as recording:
-            recording.write_fit(robot, fit, samples.time)
-    emit(render_identify(result, fit, fmt), output)
+            recording.write_fit(robot, identified.fit, measured, predicted, time)
+    if spec_out is not None:
+        from robotspec.render.identified_spec import identified_spec
+        emit(identified_spec(spec, robot, result, identified, label), spec_out)
+        print(f"wrote {spec_out}", file=sys.stderr)
+        output = None
+    emit(view.render_identify(result, identified, fmt), output)
+
+
+def _per_file_accumulators(spec, set_, numeric, rigid, seed, files, jobs, result, values):
+    """Each file's accumulator, in ``jobs`` processes (each derives the regressor once) or here."""
+    from robotspec.identify.identification import accumulate_files
+    if jobs == 1 or len(files) == 1:
+        return [accumulate_files(result, [path], values) for path in files]
+    from concurrent.futures import ProcessPoolExecutor
+    with ProcessPoolExecutor(max_workers=min(jobs, len(files))) as pool:
+        return list(pool.map(_accumulate_in_worker, [(spec, set_, numeric, rigid, seed, path) for path in files]))
+
+
+def _accumulate_in_worker(arguments):
+    from robotspec.identify.identification import accumulate_files
+    spec, set_, numeric, rigid, seed, path = arguments
+    from robotspec.spec.loader import load_spec
+    robot = load_spec(spec)
+    overrides, result = _regression(robot, set_, numeric, rigid, seed)
+    return accumulate_files(result, [path], _numeric_values(robot, overrides))
 
 
 @app.command()
@@ -965,8 +1068,8 @@ def excite(spec: SpecArgument,
            simulate: Annotated[bool, typer.Option(
                "--simulate", help="Fill tau from the spec's own parameter values.")] = False,
            noise: Annotated[float, typer.Option("--noise", parser=_number, help="With --simulate: Gaussian noise sigma on tau.")] = 0.0,
-           set_: SetOption = None, rigid: RigidOption = False, seed: SeedOption = 0,
-           fmt: FormatOption = "text", summary: Annotated[Optional[str], typer.Option(
+           set_: SetOption = None, numeric: NumericOption = False, rigid: RigidOption = False,
+           seed: SeedOption = 0, fmt: FormatOption = "text", summary: Annotated[Optional[str], typer.Option(
                "--summary", help="Write the summary to FILE instead of stdout.")] = None) -> None:
     """Write an exciting trajectory (Swevers' Fourier series within the joint limits) as DATA.csv for identify.
 
@@ -979,8 +1082,8 @@ def excite(spec: SpecArgument,
         raise RobotspecError("--noise must be >= 0")
     if noise > 0 and not simulate:
         raise RobotspecError("--noise applies to --simulate")
-    robot = _load(spec)
-    overrides, result = _regression(robot, set_, False, rigid, seed)
+    robot = _load(spec, "excite")
+    overrides, result = _regression(robot, set_, numeric, rigid, seed)
     values = _numeric_values(robot, overrides)
     excitation = optimize(result, values, joint_limits(robot, values, qd_max, qdd_max), period, harmonics,
                           samples, iterations=iterations, seed=seed)
@@ -1009,8 +1112,10 @@ def _codegen_ik(robot, overrides, lang: str, output, header, prefix, parameters,
     solver = Solver(robot, overrides)
     if not solver.form.found:
         from robotspec.render.ik import reason_text
+        how = ("gives every solution by elimination (not generated as code yet)" if solver.method == "elimination"
+               else "solves numerically")
         raise RobotspecError(f"{robot.name}: no closed form found, because {reason_text(solver.form)}; "
-                             "`robotspec ik SPEC --target ...` solves numerically")
+                             f"`robotspec ik SPEC --target ...` {how}")
     if lang == "numpy":
         emit(numpy_source(solver.form, solver.exact.base, solver.exact.tool), output)
         return
@@ -1033,13 +1138,21 @@ def ik(spec: SpecArgument,
        rpy: Annotated[Optional[str], typer.Option(
            "--rpy", help="Orientation R,P,Y of the target (Rz(Y) Ry(P) Rx(R); default 0,0,0).")] = None,
        set_: SetOption = None, numeric: NumericOption = False, fmt: FormatOption = "text",
-       output: OutputOption = None, abbreviate: AbbreviateOption = True) -> None:
+       output: OutputOption = None, abbreviate: AbbreviateOption = True,
+       free: Annotated[Optional[str], typer.Option(
+           "--free", help="A redundant (7-joint) arm: hold this joint at these values, NAME=V1[,V2,...], or "
+           "NAME alone with --samples over its limits; the other six are solved by elimination.")] = None,
+       samples: Annotated[Optional[int], typer.Option(
+           "--samples", help="With --free NAME: this many values over the joint's limits (default 8).")] = None,
+       near: Annotated[Optional[str], typer.Option(
+           "--near", help="A redundant arm: list first the solution reached from this configuration "
+           "(written like --at).")] = None) -> None:
     """Inverse kinematics: the closed form (each joint's formula, branches, order, degenerate poses),
     or with a target every solution with its branch, fk residual and joint-limit flag."""
     from robotspec.spec.configuration import parse_overrides, parse_vector, substitution
     from robotspec.render.ik import render_ik
     _check_format(fmt)
-    robot = _load(spec)
+    robot = _load(spec, "ik")
     overrides = parse_overrides(robot, set_ or [])
     given = [name for name, value in (("--target", target), ("--target-of", target_of), ("--xyz", xyz))
              if value is not None]
@@ -1047,6 +1160,9 @@ def ik(spec: SpecArgument,
         raise RobotspecError(f"{' and '.join(given)} each give a target; use one")
     if rpy is not None and xyz is None:
         raise RobotspecError("--rpy needs --xyz (the position of the target)")
+    if robot.loops is not None:
+        _closed_ik(robot, overrides, target, target_of, xyz, rpy, fmt, output)
+        return
     if given:
         import numpy as np
         from robotspec.ik.solve import Solver
@@ -1066,18 +1182,105 @@ def ik(spec: SpecArgument,
         else:
             pose = xyz_rpy_pose(tuple(numbers(robot, values, xyz, "--xyz")),
                                 tuple(numbers(robot, values, rpy or "0,0,0", "--rpy")))
-        result = solver.solve(pose)
-        emit(render_ik(solver.form, fmt, result, abbreviate, "the spec's values"), output)
+        if free is None and near is None and samples is None:
+            result = solver.solve(pose)
+        else:
+            result = _redundant(robot, solver, values, pose, free, samples, near)
+        emit(render_ik(solver.form, fmt, result, abbreviate, "the spec's values", solver.general, solver.geometry),
+             output)
         return
+    if free is not None or near is not None or samples is not None:
+        raise RobotspecError("--free, --samples and --near go with a target (--target, --target-of or --xyz)")
     from robotspec.ik.closed_form import derive
     from robotspec.ik.solve import task_of
-    from robotspec.kinematics.structure import exact_spec
+    from robotspec.kinematics.structure import angle_parameters, exact_spec
     values = substitution(robot, overrides, numeric=numeric)
-    exact, _, _ = exact_spec(robot, values)
-    form = derive(exact, task_of(robot, substitution(robot, overrides, numeric=True)))
-    settings = "the spec's values" if numeric else ("symbolic" + (f", {', '.join(f'{k} = {v}' for k, v in overrides.items())}"
-                                                                  if overrides else ""))
-    emit(render_ik(form, fmt, None, abbreviate, settings), output)
+    valued = substitution(robot, overrides, numeric=True)
+    angles = {p: valued[p] for p in angle_parameters(robot) if p in valued and p not in values}
+    exact, _, _ = exact_spec(robot, {**values, **angles})
+    form = derive(exact, task_of(robot, valued))
+    given = [f"{k} = {v}" for k, v in overrides.items()] + [f"{k} = {v} (an angle)" for k, v in angles.items()]
+    settings = "the spec's values" if numeric else "symbolic" + "".join(f", {g}" for g in given)
+    general, geometry = None, ()
+    if not form.found and len(form.task) == 6:
+        from robotspec.ik.solve import general_for
+        general, geometry = general_for(robot, overrides)
+    emit(render_ik(form, fmt, None, abbreviate, settings, general, geometry), output)
+
+
+MAX_FREE_SAMPLES = 1000
+
+
+def _redundant(robot, solver, values, pose, free, samples, near):
+    """``ik --free/--samples/--near``: a redundant arm's solutions, one joint held at each value."""
+    import numpy as np
+    from robotspec.spec.configuration import parse_vector
+    if solver.spec.n != 7 or len(solver.rows) != 6:
+        raise RobotspecError(f"--free, --samples and --near are for a 7-joint arm with a 6-direction task; "
+                             f"{robot.name} has {robot.n} joints")
+    if samples is not None and not 1 <= samples <= MAX_FREE_SAMPLES:
+        raise RobotspecError(f"--samples {samples}: give 1 to {MAX_FREE_SAMPLES}")
+    name, given = (free or "").partition("=")[::2]
+    name = name.strip() or solver.default_free()
+    if name is None:
+        raise RobotspecError("no joint to hold: with any one joint held the other six are singular for the elimination")
+    if given:
+        if samples is not None:
+            raise RobotspecError("--free NAME=VALUES lists the values; --samples goes with --free NAME alone")
+        parts = [p for p in given.split(",") if p.strip()]
+        if not parts or len(parts) > MAX_FREE_SAMPLES:
+            raise RobotspecError(f"--free {free}: give 1 to {MAX_FREE_SAMPLES} values")
+        from robotspec.ik.target import numbers
+        held = numbers(robot, values, given, "--free", (len(parts),))
+    else:
+        if name not in robot.coordinate_names:
+            raise RobotspecError(f"--free {name}: not a coordinate; the coordinates are {', '.join(robot.coordinate_names)}")
+        held = solver.free_values(name, samples or 8)
+    start = None
+    if near is not None:
+        at = parse_vector(robot, near, "--near")
+        start = np.array([float(at[c].xreplace(values)) for c in robot.coordinates])
+    return solver.solve_family(pose, name, held, start)
+
+
+def _closed_dynamics(robot, overrides, at, qd, qdd, fmt, output) -> None:
+    """dynamics of a closed chain at an assembly: D_a, c_a, g_a, and with --qdd tau_a and the loop forces."""
+    from robotspec.loops.dynamics import closed_dynamics
+    from robotspec.loops.kinematics import closed_fk, parse_actuated
+    from robotspec.render.loops import render_closed_dynamics
+    if at is None:
+        raise RobotspecError("dynamics of a closed chain needs --at (the actuated coordinates' values); its "
+                             "equations are given at an assembled configuration")
+    if qdd is not None and qd is None:
+        raise RobotspecError("--qdd needs --qd (the velocities of the actuated coordinates)")
+    structure = _closed_structure(robot, overrides, gamma=True)
+    modes = closed_fk(structure, parse_actuated(robot, at, structure.values)).modes
+    if not modes:
+        raise RobotspecError(f"--at {at}: the loops do not close there (outside the workspace)")
+    rates = parse_actuated(robot, qd, structure.values, "--qd") if qd is not None else None
+    accelerations = parse_actuated(robot, qdd, structure.values, "--qdd") if qdd is not None else None
+    emit(render_closed_dynamics(closed_dynamics(structure, modes[0].q, rates, accelerations), fmt), output)
+
+
+def _closed_ik(robot, overrides, target, target_of, xyz, rpy, fmt, output) -> None:
+    """ik of a closed chain: the actuated (and passive) coordinates of every working mode found for a pose."""
+    from robotspec.ik.target import matrix_pose, numbers, xyz_rpy_pose
+    from robotspec.loops.kinematics import closed_fk, closed_ik, parse_actuated
+    from robotspec.render.loops import render_closed_kinematics
+    structure = _closed_structure(robot, overrides)
+    if target is not None:
+        pose = matrix_pose(target)
+    elif target_of is not None:
+        modes = closed_fk(structure, parse_actuated(robot, target_of, structure.values, "--target-of")).modes
+        if not modes:
+            raise RobotspecError(f"--target-of {target_of}: the loops do not close there")
+        pose = modes[0].pose
+    elif xyz is not None:
+        pose = xyz_rpy_pose(tuple(numbers(robot, structure.values, xyz, "--xyz")),
+                            tuple(numbers(robot, structure.values, rpy or "0,0,0", "--rpy")))
+    else:
+        raise RobotspecError("ik of a closed chain needs a target (--target, --target-of or --xyz)")
+    emit(render_closed_kinematics(closed_ik(structure, pose), fmt), output)
 
 
 def _version_callback(value: bool) -> None:

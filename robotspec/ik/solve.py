@@ -6,8 +6,11 @@ fk, or a numeric solver where there is no closed form.
 - Each candidate is checked by forward kinematics (robotspec.compile.kinematics.compile_kinematics:
   the world pose with the tool): position residual |p - p_target| (m) and orientation
   residual, the angle of R_target^T R (rad; only when the task has angular
-  directions). A candidate off by more than 1e-12 is polished by damped least squares
-  (below); one that stays off by more than ACCEPT is dropped.
+  directions), all candidates in one kernel call. A valid candidate off by more than
+  1e-12 (or an invalid one, a square root clamped at the branches' boundary, off by
+  less than RESCUE) is polished by POLISH_STEPS of damped least squares (below); one
+  that stays off by more than ACCEPT is dropped. The Jacobian's rank is tested on all
+  of them in one call; only a rank-deficient one is examined for a family.
 - Damped least squares (Wampler 1986; Buss 2004): dq = J^T (J J^T + lambda^2 I)^-1 e on
   the task rows of the geometric Jacobian, e = [p_target - p; theta axis of
   R_target R^T], lambda = min(|e|, 1)/2 (Gauss-Newton near the solution), steps no
@@ -35,7 +38,7 @@ from __future__ import annotations
 import itertools
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import sympy
@@ -47,6 +50,11 @@ from robotspec.spec.expr import as_sympy
 ACCEPT = 1e-9
 """A solution reproduces the target to this (m and rad)."""
 POLISH = 1e-12
+"""A closed-form candidate off by more than this (m, rad) is polished by POLISH_STEPS damped-least-squares steps."""
+POLISH_STEPS = 12
+RESCUE = 1e-4
+"""A branch the closed form marks invalid (a square root of a negative number, clamped to 0) is
+polished too when it is off by less than this: a pose on the branches' boundary, up to rounding."""
 SEEDS = 32
 MAX_STEP = 0.3
 """The largest damped-least-squares step (rad or m, Euclidean over the coordinates)."""
@@ -95,10 +103,11 @@ class IKResult:
 
 
 def _error(target: np.ndarray, poses: np.ndarray) -> np.ndarray:
-    """(N, 6): [p_t - p, theta axis of R_t R^T] (the rotation vector, world frame)."""
+    """(N, 6): [p_t - p, theta axis of R_t R^T] (the rotation vector, world frame); ``target`` one
+    pose (4, 4) or one per row (N, 4, 4)."""
     e = np.empty(poses.shape[:-2] + (6,))
-    e[..., :3] = target[:3, 3] - poses[..., :3, 3]
-    r = target[:3, :3] @ np.swapaxes(poses[..., :3, :3], -1, -2)
+    e[..., :3] = target[..., :3, 3] - poses[..., :3, 3]
+    r = target[..., :3, :3] @ np.swapaxes(poses[..., :3, :3], -1, -2)
     vee = 0.5 * np.stack([r[..., 2, 1] - r[..., 1, 2], r[..., 0, 2] - r[..., 2, 0], r[..., 1, 0] - r[..., 0, 1]], -1)
     sin = np.linalg.norm(vee, axis=-1)
     cos = 0.5 * (np.trace(r, axis1=-2, axis2=-1) - 1.0)
@@ -136,21 +145,128 @@ class Solver:
         self.angles = np.array([link.joint == "revolute" for link in self._joint_links()])
         self.limits = self._limits()
         self._ik = None
+        self.elimination, self.general_reason = None, None
+        self.held: dict[int, float] = {}
+        self.moving = list(range(spec.n))
         if self.form.found:
             namespace: dict = {}
             source = numpy_source(self.form, exact.base, exact.tool, header=False)
             exec(compile(source, "<robotspec.ik.program>", "exec"), namespace)  # generated: numbers and names only
             self._ik = namespace["ik"]
             self.branches = namespace["BRANCHES"]
+        elif len(self.rows) == 6:
+            self.elimination, self.general_reason = general_method(self.kinematics, spec.n)
         self.angular = any(r >= 3 for r in self.rows)
 
     def closed_form(self, poses: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The generated ik(T) on a batch of poses: (q (N, k, n), valid (N, k))."""
         return self._ik(poses)
 
+    def hold(self, free: Mapping[str, float]) -> None:
+        """Hold the coordinates named in ``free`` at their values (``ik --free``) and solve the other six
+        by elimination (robotspec.ik.elimination on the chain with those joints folded in)."""
+        from robotspec.ik.elimination import Elimination, chain_of
+        names = list(self.spec.coordinate_names)
+        unknown = [name for name in free if name not in names]
+        if unknown:
+            raise RobotspecError(f"--free {unknown[0]}: not a coordinate; the coordinates are {', '.join(names)}")
+        if self._ik is not None or self.spec.n - len(free) != 6 or len(self.rows) != 6:
+            raise RobotspecError(f"--free holds joints of a redundant arm until six are left for the six task "
+                                 f"directions; {self.spec.name} has {self.spec.n} joints and {len(self.rows)} "
+                                 f"task directions")
+        chain = chain_of(self.kinematics, self.spec.n)
+        if chain is None:
+            raise RobotspecError("--free: the elimination needs revolute joints, each driven by its own coordinate")
+        held = {names.index(name): float(value) for name, value in free.items()}
+        elimination = Elimination(chain.locked(held))
+        if elimination.reason is not None:
+            joints = ", ".join(free)
+            raise RobotspecError(f"--free {joints}: with {joints} held the other six joints' equations are singular "
+                                 f"in every ordering of the loop (special axes); hold another joint "
+                                 f"(robotspec ik SPEC names the default)")
+        self.held, self.elimination = held, elimination
+        self.moving = [i for i in range(self.spec.n) if i not in held]
+
+    def default_free(self) -> str | None:
+        """The joint ``ik`` holds by default (:func:`default_free`)."""
+        if len(self.rows) != 6:
+            return None
+        return default_free(self.kinematics, self.spec.coordinate_names)
+
+    def free_values(self, name: str, samples: int) -> list[float]:
+        """``samples`` values evenly over the coordinate's limits (or (-pi, pi]), ends included when limited."""
+        index = list(self.spec.coordinate_names).index(name)
+        limits = self.limits[index]
+        if limits is None:
+            return list(np.linspace(-math.pi, math.pi, samples, endpoint=False) + math.pi / samples)
+        return list(np.linspace(limits[0], limits[1], samples))
+
+    def solve_family(self, target, name: str, values, near: np.ndarray | None = None) -> IKResult:
+        """A redundant arm's solutions at ``target``: every solution with coordinate ``name`` held at each
+        of ``values`` (branch "name = value"), and with ``near`` first the solution damped least squares
+        reaches from that configuration with every joint moving (branch "nearest the given configuration":
+        the point of the family it lies closest to, locally)."""
+        target = np.asarray(target, dtype=float)
+        solutions: list[Solution] = []
+        if near is not None:
+            q = self.wrap(self.dls(target, near[None], 200, POLISH * 1e-2, list(range(self.spec.n)))[0])
+            p, o = self.residuals(target, q)
+            if p[0] <= ACCEPT and (o is None or o[0] <= ACCEPT):
+                solutions.append(Solution(tuple(float(x) for x in q), "nearest the given configuration", float(p[0]),
+                                          None if o is None else float(o[0]), self.within_limits(q), (), None))
+        for value in values:
+            self.hold({name: value})
+            result = self.solve(target)
+            solutions += [replace(s, branch=f"{name} = {value:.6g}") for s in result.solutions]
+        distance = None if solutions else result.distance
+        return IKResult(self.spec.coordinate_names, tuple(tuple(float(x) for x in row) for row in target),
+                        f"elimination, {name} held", tuple(solutions), distance)
+
+    @property
+    def geometry(self) -> tuple:
+        """Without a closed form: nearly special consecutive axes (robotspec.ik.elimination.near_special)."""
+        from robotspec.ik.elimination import chain_of, near_special
+        if self._ik is not None:
+            return ()
+        chain = chain_of(self.kinematics, self.spec.n)
+        return near_special(chain) if chain is not None else ()
+
+    @property
+    def general(self) -> str | None:
+        """Without a closed form: "elimination" or why not (:func:`general_method`); None otherwise."""
+        if self._ik is not None:
+            return None
+        return "elimination" if self.elimination is not None else self.general_reason
+
     @property
     def method(self) -> str:
-        return "closed form" if self._ik is not None else "numeric"
+        return "closed form" if self._ik is not None else "elimination" if self.elimination is not None else "numeric"
+
+    def eliminated(self, poses: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Every solution of each pose by the elimination (robotspec.ik.elimination), each root polished by
+        NEWTON_STEPS damped-least-squares steps on the spec's kinematics and kept when it reproduces the
+        pose to ACCEPT, repeated roots once: (q (N, 24, 6), valid (N, 24)), angles in (-pi, pi]."""
+        from robotspec.ik.elimination import NEWTON_STEPS
+        poses = np.asarray(poses, dtype=float).reshape(-1, 4, 4)
+        moving, real = self.elimination.candidates(poses)
+        q = np.empty(moving.shape[:2] + (self.spec.n,))
+        q[..., self.moving] = moving
+        for i, value in self.held.items():
+            q[..., i] = value
+        rows = np.flatnonzero(real.ravel())
+        flat = q.reshape(-1, self.spec.n)
+        targets = np.repeat(poses, q.shape[1], axis=0)[rows]
+        polished = self.wrap(self.newton(targets, self.dls(targets, flat[rows], NEWTON_STEPS, POLISH * 1e-2)))
+        e = np.abs(_error(targets, self.poses(polished))).max(axis=-1)
+        flat = np.full_like(flat, np.nan)
+        flat[rows] = polished
+        valid = np.zeros(flat.shape[0], dtype=bool)
+        valid[rows] = e <= ACCEPT * 1e-1
+        q, valid = flat.reshape(q.shape), valid.reshape(real.shape)
+        for k in range(1, q.shape[1]):        # a repeated root: kept once
+            d = np.abs(self._difference(q[:, :k], q[:, k:k + 1])).max(axis=-1)
+            valid[:, k] &= ~np.any(valid[:, :k] & (d < SAME), axis=1)
+        return q, valid
 
     def _joint_links(self):
         links = []
@@ -178,9 +294,13 @@ class Solver:
         position = np.linalg.norm(e[:, :3], axis=-1)
         return position, (np.linalg.norm(e[:, 3:], axis=-1) if self.angular else None)
 
-    def dls(self, target: np.ndarray, q: np.ndarray, iterations: int = 60) -> np.ndarray:
-        """Damped least squares from every row of ``q`` at once (module docstring); each row's best iterate."""
+    def dls(self, target: np.ndarray, q: np.ndarray, iterations: int = 60, tolerance: float = 1e-14,
+            columns=None) -> np.ndarray:
+        """Damped least squares from every row of ``q`` at once (module docstring); each row's best
+        iterate, stopping when every row's error is below ``tolerance``; only the coordinates
+        ``columns`` move (default: those not held by --free)."""
         q = np.array(np.atleast_2d(q), dtype=float)
+        columns = self.moving if columns is None else columns
         rows = self.rows
         best, best_norm = q.copy(), np.full(len(q), np.inf)
         for _ in range(iterations):
@@ -189,14 +309,31 @@ class Solver:
             norm = np.linalg.norm(e, axis=-1)
             better = norm < best_norm
             best[better], best_norm[better] = q[better], norm[better]
-            if np.all(norm < 1e-14):
+            if np.all(norm < tolerance):
                 break
-            j = out["jacobian"][:, rows, :]
+            j = out["jacobian"][:, rows, :][:, :, columns]
             damping = (0.5 * np.minimum(1.0, norm))[:, None, None] ** 2 + 1e-12
             jjt = j @ np.swapaxes(j, -1, -2) + damping * np.eye(len(rows))
             step = (np.swapaxes(j, -1, -2) @ np.linalg.solve(jjt, e[..., None]))[..., 0]
             size = np.linalg.norm(step, axis=-1, keepdims=True)
-            q = q + step * np.minimum(1.0, MAX_STEP / np.maximum(size, 1e-300))
+            q[:, columns] += step * np.minimum(1.0, MAX_STEP / np.maximum(size, 1e-300))
+        return best
+
+    def newton(self, targets: np.ndarray, q: np.ndarray, steps: int = 2) -> np.ndarray:
+        """Gauss-Newton steps dq = J^+ e (undamped, so that a direction with a small singular value,
+        which damped least squares leaves where its damping dominates, is resolved too), each row
+        keeping its best iterate."""
+        best = np.array(q, dtype=float)
+        best_norm = np.linalg.norm(_error(targets, self.poses(best))[:, self.rows], axis=-1)
+        x = best.copy()
+        for _ in range(steps):
+            out = self.kinematics.kernel(x)
+            e = _error(targets, out["end_effector"])[:, self.rows]
+            j = out["jacobian"][:, self.rows, :][:, :, self.moving]
+            x[:, self.moving] += (np.linalg.pinv(j, rcond=1e-15) @ e[..., None])[..., 0]
+            norm = np.linalg.norm(_error(targets, self.poses(x))[:, self.rows], axis=-1)
+            better = norm < best_norm
+            best[better], best_norm[better] = x[better], norm[better]
         return best
 
     def wrap(self, q: np.ndarray) -> np.ndarray:
@@ -221,17 +358,18 @@ class Solver:
         """(q moved to the family's representative, free coordinates, fixed combination) or (q, (), None)
         (module docstring, "Free families"). ``traced`` collects the curved families traced so far
         for one target, (points, representative): a solution on one of them is not traced again."""
-        j = self.kinematics.kernel(q[None])["jacobian"][0][self.rows]
+        j = self.kinematics.kernel(q[None])["jacobian"][0][self.rows][:, self.moving]
         _, sigma, vt = np.linalg.svd(j)
-        if len(sigma) == 0 or len(sigma) == self.spec.n and sigma[-1] > RANK_TOLERANCE * sigma[0]:
+        if len(sigma) == 0 or len(sigma) == len(self.moving) and sigma[-1] > RANK_TOLERANCE * sigma[0]:
             return q, (), None
-        v = vt[-1]
+        v = np.zeros(self.spec.n)
+        v[self.moving] = vt[-1]
         names = self.spec.coordinate_names
         involved = [i for i in range(len(v)) if abs(v[i]) > 1e-6]
         if self._stays(target, np.array([q + 0.5 * v, q - 0.5 * v])):  # a straight family (q4 + q6 at q5 = 0)
             first = involved[0]
             representative = self.dls(target, (q - (q[first] / v[first]) * v)[None], 20)[0]
-        elif len(sigma) == self.spec.n and self._curved(target, q, v):
+        elif len(sigma) == len(self.moving) and self._curved(target, q, v):
             traced = [] if traced is None else traced
             known = [r for points, r in traced if self._distance(points, q[None]).min() < 0.75 * TRACE]
             if known:
@@ -242,6 +380,16 @@ class Solver:
         else:
             return q, (), None
         return representative, tuple(names[i] for i in involved), self._fixed(v, involved)
+
+    def _regular(self, q: np.ndarray) -> np.ndarray:
+        """Per row of ``q``: the task Jacobian has full column rank (no family through it; the
+        test of :meth:`family`, on every row in one kernel call)."""
+        if len(self.rows) < len(self.moving) or not len(q):
+            return np.zeros(len(q), dtype=bool)
+        finite = np.nan_to_num(q)
+        jacobian = self.kinematics.kernel(finite)["jacobian"][:, self.rows][:, :, self.moving]
+        sigma = np.linalg.svd(jacobian, compute_uv=False)
+        return sigma[:, -1] > RANK_TOLERANCE * sigma[:, 0]
 
     def _stays(self, target: np.ndarray, q: np.ndarray) -> bool:
         position, orientation = self.residuals(target, q)
@@ -257,7 +405,8 @@ class Solver:
             bool(np.all(self._distance(landed, probes) < 0.5 * PROBE))
 
     def _null(self, q: np.ndarray, previous: np.ndarray) -> np.ndarray:
-        v = np.linalg.svd(self.kinematics.kernel(q[None])["jacobian"][0][self.rows])[2][-1]
+        v = np.zeros(self.spec.n)
+        v[self.moving] = np.linalg.svd(self.kinematics.kernel(q[None])["jacobian"][0][self.rows][:, self.moving])[2][-1]
         return v if v @ previous >= 0 else -v
 
     def _representative(self, target: np.ndarray, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -335,27 +484,42 @@ class Solver:
         if self._ik is not None:
             q, valid = self._ik(target)
             candidates = [(np.nan_to_num(q[k]), self.branches[k], bool(valid[k])) for k in range(len(valid))]
+        elif self.elimination is not None:
+            q, valid = self.eliminated(target)
+            candidates = [(q[0, k], "root", True) for k in np.flatnonzero(valid[0])] or [(np.nan_to_num(q[0, 0]), "root", False)]
         else:
             candidates = [(seed, "numeric", True) for seed in self.seeds()]
         starts = np.array([c[0] for c in candidates])
         position, orientation = self.residuals(target, starts)
         worst = position if orientation is None else np.maximum(position, orientation)
-        polish = worst > POLISH
+        if self.elimination is not None:
+            polish, iterations = worst > POLISH, POLISH_STEPS
+        elif self._ik is not None:   # a valid branch off by rounding, an invalid one at its boundary: a few Newton steps
+            polish = (worst > POLISH) & (np.array([c[2] for c in candidates]) | (worst < RESCUE))
+            iterations = POLISH_STEPS
+        else:
+            polish, iterations = worst > POLISH, 200
         if np.any(polish):
-            starts[polish] = self.dls(target, starts[polish], 60 if self._ik is not None else 200)
-            position, orientation = self.residuals(target, starts)
+            starts[polish] = self.dls(target, starts[polish], iterations, POLISH * 1e-2)
+        starts = self.wrap(starts)
+        position, orientation = self.residuals(target, starts)
         solutions: list[Solution] = []
         kept: list[np.ndarray] = []
         traced: list = []
+        regular = self._regular(starts)
         for k, (start, branch, _) in enumerate(candidates):
             bad = position[k] > ACCEPT or (orientation is not None and orientation[k] > ACCEPT)
             if bad or not np.all(np.isfinite(starts[k])):
                 continue
-            q, free, fixed = self.family(target, starts[k], traced)
-            q = self.wrap(q)
+            if regular[k]:
+                q, free, fixed, p, o = starts[k], (), None, position[k:k + 1], \
+                    None if orientation is None else orientation[k:k + 1]
+            else:       # moved to its family's representative: checked again
+                q, free, fixed = self.family(target, starts[k], traced)
+                q = self.wrap(q)
+                p, o = self.residuals(target, q)
             if any(self._same(q, other) for other in kept):
                 continue
-            p, o = self.residuals(target, q)
             if p[0] > ACCEPT or (o is not None and o[0] > ACCEPT):
                 continue
             kept.append(q)
@@ -386,6 +550,50 @@ class Solver:
                 row.append(rng.uniform(lo, hi))
             rows.append(row)
         return np.array(rows, dtype=float)
+
+
+def general_method(kinematics, n: int):
+    """(robotspec.ik.elimination.Elimination, None) for a 6R chain where the elimination applies, else
+    (None, reason code: "joints" (not six revolute joints each driven by its coordinate) or "rank"
+    (the elimination singular in every ordering of the loop: special geometry))."""
+    from robotspec.ik.elimination import Elimination, chain_of
+    chain = chain_of(kinematics, n) if n == 6 else None
+    if chain is None:
+        return None, "joints"
+    elimination = Elimination(chain)
+    return (elimination, None) if elimination.reason is None else (None, elimination.reason)
+
+
+def default_free(kinematics, names) -> str | None:
+    """The joint a 7-joint arm holds by default: the last one whose holding (at 0.3 rad) leaves six
+    joints the elimination solves; None when none does (or the arm has not 7 revolute joints)."""
+    from robotspec.ik.elimination import Elimination, chain_of
+    chain = chain_of(kinematics, len(names)) if len(names) == 7 else None
+    if chain is None:
+        return None
+    for i in reversed(range(len(names))):
+        if Elimination(chain.locked({i: 0.3})).reason is None:
+            return names[i]
+    return None
+
+
+def general_for(spec: RobotSpec, overrides: Mapping | None = None) -> tuple[str, tuple]:
+    """("elimination" when :func:`general_method` applies to ``spec`` with its values, "free:NAME" for a
+    7-joint arm whose default held joint is NAME (:func:`default_free`), else a reason code ("values"
+    when a length has no value); the nearly special axes, robotspec.ik.elimination.near_special)."""
+    from robotspec.compile.kinematics import compile_kinematics
+    from robotspec.ik.elimination import chain_of, near_special
+    values = spec.parameter_values(overrides)
+    if any(p.symbol not in values for p in spec.parameters):
+        return "values", ()
+    kinematics = compile_kinematics(spec, values)
+    chain = chain_of(kinematics, spec.n)
+    geometry = near_special(chain) if chain is not None else ()
+    if spec.n == 7:
+        name = default_free(kinematics, spec.coordinate_names)
+        return (f"free:{name}" if name is not None else "rank"), geometry
+    elimination, reason = general_method(kinematics, spec.n)
+    return ("elimination" if elimination is not None else reason), geometry
 
 
 def task_of(spec: RobotSpec, values: Mapping) -> tuple[str, ...]:
