@@ -5,7 +5,8 @@
 1. regressor and identify of 7-axis URDF arms (baxter's left arm and talos' left arm from
    example-robot-data, a sub-chain written as a spec): this tree (the numeric route;
    ``identify`` of 2,000 samples) beside the checkout given as --baseline (before the
-   numeric route: the symbolic one), capped at 60 s, CPU time of each child process.
+   numeric route: the symbolic one), capped at 60 s, CPU time of each child process; and
+   the whole baxter URDF (a 17-joint tree) the same way.
 2. The Panda's physically consistent fit (70 inertial parameters plus friction: the
    spec's), the SDP alone, beside the weighted least-squares fit of the same data.
 3. 1,000,000 samples of the Panda read and stacked (``identify``, a child process):
@@ -64,7 +65,7 @@ def arm_spec(urdf: Path, prefix: str, out: Path, name: str) -> Path | None:
     except Exception as exc:  # noqa: BLE001 - a figure, not a test: say why and go on
         print(f"  {urdf.name}: not read ({exc})")
         return None
-    links = [link for link in document["links"] if link["name"].startswith(prefix)]
+    links = [link for link in document["links"] if link["name"].startswith(prefix) and "value" in link]
     links[0]["parent"] = "base"
     document.update(name=name, links=links, coordinates=[link["value"] for link in links])
     document.pop("end_effector", None)
@@ -84,11 +85,12 @@ def arms(tmp: Path, baseline: Path | None) -> None:
         "site-packages" / "cmeel.prefix" / "share" / "example-robot-data" / "robots"
     cases = [(share / "baxter_description" / "urdf" / "baxter.urdf", "left_", "baxter-left-arm"),
              (share / "talos_data" / "robots" / "talos_left_arm.urdf", "arm_left_", "talos-left-arm")]
+    cases.append((cases[0][0], None, "baxter (the whole URDF: a 17-joint tree)"))
     for urdf, prefix, name in cases:
-        spec = arm_spec(urdf, prefix, tmp / f"{name}.yaml", name)
+        spec = urdf if prefix is None else arm_spec(urdf, prefix, tmp / f"{name}.yaml", name)
         if spec is None:
             continue
-        data = tmp / f"{name}.csv"
+        data = tmp / f"{name.split()[0]}.csv"
         excite(spec, data, 2000)
         for label, path in (("this tree", ROOT), ("baseline", baseline)):
             if path is None:
