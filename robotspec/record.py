@@ -317,7 +317,7 @@ class RecordingFile:
         tau, the energy and its drift, on the timelines ``step`` and ``time`` (simulated seconds)."""
         self.recording_id = recording_id(result)
         stream = rr.RecordingStream(APPLICATION_ID, recording_id=self.recording_id, send_properties=False)
-        stream.set_sinks(rr.FileSink(self._partial), default_blueprint=blueprint(result))
+        stream.set_sinks(rr.FileSink(self._stage.partial), default_blueprint=blueprint(result))
         stream.send_recording_name(recording_name(result))
         _send_static(stream, result)
         segments = result.link_segments()
@@ -351,7 +351,7 @@ class RecordingFile:
         stream = rr.RecordingStream(APPLICATION_ID, recording_id=self.recording_id, send_properties=False)
         sinks = [rr.FileSink(self._stage.partial)]
         if spawn:
-            rr.spawn(connect=False)
+            rr.spawn(connect=False, recording=stream)  # a viewer for this stream (there is no global one)
             sinks.append(rr.GrpcSink(DEFAULT_VIEWER))
         if connect is not None:
             sinks.append(rr.GrpcSink(_viewer_url(connect)))
