@@ -155,7 +155,7 @@ def seeded(runs: int) -> None:
     from robotspec.identify.physical import pseudo_inertia
     for name in ("puma560", "panda"):
         setup = Setup(name)
-        physical = within = inside = 0
+        physical = within = inside = pairs = 0
         start = time.perf_counter()
         for seed in range(runs):
             acc = setup.accumulator(0.05, seed)
@@ -164,11 +164,15 @@ def seeded(runs: int) -> None:
             physical += all(np.linalg.eigvalsh(pseudo_inertia(found.beta[i]))[0] >= -1e-9
                             for i in _links(setup.result).values())
             within += np.sqrt(np.mean(found.fit.residual_rms ** 2)) <= 1.05 * np.sqrt(np.mean(ols.fit.residual_rms ** 2))
-            inside += bool(np.all(np.abs(found.fit.estimate - setup.truth) <= 3 * ols.fit.std + 1e-12))
+            near = np.abs(found.fit.estimate - setup.truth) <= 3 * ols.fit.std + 1e-12
+            inside += bool(np.all(near))
+            pairs += int(np.sum(near))
             assert np.allclose(_definitions(setup) @ found.beta, found.fit.estimate, rtol=1e-12, atol=1e-12)
         elapsed = time.perf_counter() - start
+        total = runs * len(setup.truth)
         print(f"  {name}: physical {physical}/{runs}, RMS within 5 % of OLS {within}/{runs}, base parameters "
-              f"within 3 sigma of the truth {inside}/{runs}; {elapsed:.1f} s ({elapsed / runs:.2f} s a run)")
+              f"within 3 sigma of the truth: {pairs}/{total} ({100 * pairs / total:.1f} %), all at once in "
+              f"{inside}/{runs} runs; {elapsed:.1f} s ({elapsed / runs:.2f} s a run)")
 
 
 def main() -> None:

@@ -91,8 +91,10 @@ def test_physical_fits_are_physical_close_to_ols_and_bracket_the_truth(setup):
         assert total <= 1.05 * np.sqrt(np.mean(ols.fit.residual_rms ** 2))
         D = _definitions(setup)
         assert np.allclose(D @ found.beta, found.fit.estimate, rtol=1e-12, atol=1e-12)
-        inside += bool(np.all(np.abs(found.fit.estimate - setup.truth) <= 3 * ols.fit.std + 1e-12))
-    assert inside >= math.ceil(0.95 * runs) - 1 if runs < 20 else inside >= 0.95 * runs
+        inside += int(np.sum(np.abs(found.fit.estimate - setup.truth) <= 3 * ols.fit.std + 1e-12))
+    # each base parameter within 3 sigma of the truth in >= 95 % of the (run, parameter) pairs; all b at
+    # once would be 0.9973^b of the runs even for an ideal estimator (89 % for the Panda's 43)
+    assert inside >= 0.95 * runs * len(setup.truth)
 
 
 def _links(result):
