@@ -14,7 +14,7 @@ gives beta_b = D beta, which the physically consistent fit
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import symengine as se
@@ -51,6 +51,7 @@ class Regression:
     program: Program | None  # None on the numeric route
     check: BaseCheck
     sampled: SampledRegressor | None = None  # the numeric route's Y and Yb
+    compiled: dict = field(default_factory=dict, compare=False, repr=False)  # the numeric route's compiled Y
 
     @property
     def inputs(self) -> tuple[sympy.Symbol, ...]:
@@ -64,8 +65,27 @@ class Regression:
         """Y and Yb as one vectorized function of the rows [q, qd, qdd] (``values`` for the parameters):
         {name: (N, n, columns)}. On the numeric route the sampled regressor (its values are fixed)."""
         if self.sampled is not None:
-            return lambda rows: self.sampled(rows, names)
+            return self._numeric_kernel(names)
         return compile_program(self.program, list(names), self.inputs, values)
+
+
+    def _numeric_kernel(self, names: Sequence[str]):
+        """The numeric route's Y on many samples: the straight-line program of robotspec.identify.regressor with
+        every value substituted, compiled once (about eight times faster per sample than the recursion over
+        arrays of robotspec.identify.sampled, which finds the base columns); Yb its base columns."""
+        if "Y" not in self.compiled:
+            program = regressor_program(self.spec, self.standard, self.values)
+            self.compiled["Y"] = compile_program(program, ["Y"], self.inputs, {})
+        kernel, base = self.compiled["Y"], list(self.sampled.base)
+
+        def evaluate(rows):
+            with np.errstate(over="ignore", invalid="ignore"):  # too large inputs give inf/nan, refused by the caller
+                Y = kernel(rows)["Y"]
+            out = {"Y": Y} if "Y" in names else {}
+            if "Yb" in names:
+                out["Yb"] = Y[:, :, base]
+            return out
+        return evaluate
 
 
 def numeric_robot(spec: RobotSpec) -> bool:
