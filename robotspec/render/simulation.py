@@ -17,7 +17,7 @@ from rich.text import Text
 
 from robotspec import __version__
 from robotspec.algebra.canonical import round_float
-from robotspec.identify.identification import sample_columns
+from robotspec.identify.data import sample_columns
 from robotspec.render.common import to_json
 from robotspec.render.numeric import number_text
 from robotspec.spec.loader import RobotSpec
@@ -175,7 +175,7 @@ def _summary_lines(spec: RobotSpec, result, settings: RunSettings, markdown: boo
 
 def simulation_csv(spec: RobotSpec, result) -> str:
     """run.csv: t, q1.., q1_dot.., q1_ddot.., tau_q1.. (the columns identify reads,
-    robotspec.identify.identification.sample_columns), energy; numbers to 17 significant digits."""
+    robotspec.identify.data.sample_columns), energy; numbers to 17 significant digits."""
     q, qd, qdd, tau = sample_columns(spec)
     header = ",".join(["t", *q, *qd, *qdd, *tau, "energy"])
     table = np.column_stack([result.t, result.q, result.qd, result.qdd, result.tau, result.energy])
