@@ -79,6 +79,9 @@ def _check_format(fmt: str) -> str:
     return fmt
 
 
+CLOSED_CHAIN_COMMANDS = ("validate", "info", "fk", "ik", "singular", "dynamics")
+"""The commands that answer for a spec with loops; the others refuse it, located at its 'loops' key."""
+
 TipOption = Annotated[Optional[str], typer.Option(
     "--tip", help="A URDF's end-effector link (default: the leaf of the longest chain, a gripper's mimic-coupled "
     "joints left out; info says which and why).")]
@@ -89,13 +92,25 @@ _URDF_OPTIONS: contextvars.ContextVar = contextvars.ContextVar("urdf_options", d
 """(--tip, --ignore-mimic) of the running command, for :func:`_load` (set by :func:`_reading_urdf`)."""
 
 
-def _load(path: str):
+def _load(path: str, command: str):
     from robotspec.spec.loader import load_spec
     tip, ignore_mimic = _URDF_OPTIONS.get()
     spec = load_spec(path, tip, ignore_mimic)
     for warning in spec.warnings:
         print(str(warning), file=sys.stderr)
+    if spec.loops is not None:
+        if command not in CLOSED_CHAIN_COMMANDS:
+            from robotspec.spec.loops import located
+            raise SpecError([located(spec.path, spec.loops.place, f"{command}: not available for a closed chain "
+                                     f"(the spec has loops); expected one of {', '.join(CLOSED_CHAIN_COMMANDS)}")])
     return spec
+
+
+def _closed_structure(robot, overrides, gamma: bool = False):
+    """The loop checks of robotspec.loops.check with the spec's values after --set."""
+    from robotspec.loops.check import check_loops
+    from robotspec.spec.configuration import substitution
+    return check_loops(robot, substitution(robot, overrides, numeric=True), gamma)
 
 
 def _text(output) -> str:
@@ -136,8 +151,16 @@ def fk(spec: SpecArgument, at: AtOption = None, set_: SetOption = None, fmt: For
     from robotspec.spec.configuration import parse_overrides, parse_vector, substitution
     from robotspec.render.common import render_fk
     _check_format(fmt)
-    robot = _load(spec)
+    robot = _load(spec, "fk")
     overrides = parse_overrides(robot, set_ or [])
+    if robot.loops is not None:
+        from robotspec.loops.kinematics import closed_fk, parse_actuated
+        from robotspec.render.loops import render_closed_kinematics
+        if at is None:
+            raise RobotspecError("fk of a closed chain needs --at (the actuated coordinates' values)")
+        structure = _closed_structure(robot, overrides)
+        emit(render_closed_kinematics(closed_fk(structure, parse_actuated(robot, at, structure.values)), fmt), output)
+        return
     values = substitution(robot, overrides)
     at_values = None
     if at is not None:
@@ -256,7 +279,7 @@ def jacobian(spec: SpecArgument, at: AtOption = None, point: PointOption = "end_
     from robotspec.singular.jacobian import jacobian_measures, numeric_point_jacobian, point_jacobian
     from robotspec.render.singular import render_jacobian
     _check_format(fmt)
-    robot = _load(spec)
+    robot = _load(spec, "jacobian")
     overrides = parse_overrides(robot, set_ or [])
     at_values = parse_vector(robot, at, overrides=overrides) if at is not None else None
     if with_measures and at_values is None:
@@ -300,10 +323,15 @@ def singular(spec: SpecArgument, set_: SetOption = None, numeric: NumericOption 
     from robotspec.singular.analysis import singularities
     _check_format(fmt)
     _check_budget(budget)
-    robot = _load(spec)
+    robot = _load(spec, "singular")
     overrides = parse_overrides(robot, set_ or [])
     alternative = (f"numerically, 'robotspec jacobian {spec} --at Q --measures' gives the smallest singular value "
                    f"at a configuration Q and 'robotspec sweep {spec}' plots it along a motion")
+    if robot.loops is not None:
+        from robotspec.loops.singular import closed_singularities
+        from robotspec.render.loops import render_closed_singular
+        emit(render_closed_singular(closed_singularities(_closed_structure(robot, overrides)), fmt), output)
+        return
     with _Stages(robot, "singular", budget, alternative) as stages:
         result = singularities(robot, overrides, numeric, stages.stage)
     emit(render_singular(result, fmt, abbreviate), output)
@@ -337,8 +365,11 @@ def dynamics(spec: SpecArgument, at: AtOption = None,
     from robotspec.render.dynamics import View, choose_fourier, render_dynamics
     _check_format(fmt)
     _check_budget(budget)
-    robot = _load(spec)
+    robot = _load(spec, "dynamics")
     overrides = parse_overrides(robot, set_ or [])
+    if robot.loops is not None:
+        _closed_dynamics(robot, overrides, at, qd, qdd, fmt, output)
+        return
     at_values = parse_vector(robot, at, overrides=overrides) if at is not None else None
     if at_values is None and (qd is not None or qdd is not None or tau is not None):
         raise RobotspecError("--qd, --qdd and --tau need --at (the configuration they belong to)")
@@ -420,7 +451,11 @@ def _forward_dynamics(robot, overrides, at_values, qd: Optional[str], tau: str, 
 def validate(spec: SpecArgument) -> None:
     """Check a spec: 'SPEC: ok (NAME: N links, ... DH, W warnings)', or every error as FILE:LINE:COL: message
     (exit 2)."""
-    robot = _load(spec)
+    robot = _load(spec, "validate")
+    if robot.loops is not None:
+        from robotspec.render.loops import validate_line
+        print(validate_line(spec, _closed_structure(robot, {})))
+        return
     general = sum(link.origin is not None for link in robot.links)
     kinds = [f"{robot.convention} DH"] if general < len(robot.links) else []
     kinds += ["general joints"] if general else []
@@ -433,15 +468,15 @@ def info(spec: SpecArgument, fmt: FormatOption = "text", output: OutputOption = 
     """The DH table as the textbook prints it, parameters, coordinates, joint types."""
     from robotspec.render.common import render_info
     _check_format(fmt)
-    emit(render_info(_load(spec), fmt), output)
+    emit(render_info(_load(spec, "info"), fmt), output)
 
 
 @app.command()
 def codegen(
     spec: SpecArgument,
     lang: Annotated[str, typer.Option("--lang", help="numpy | c | python.")] = "numpy",
-    what: Annotated[str, typer.Option("--what", help="Comma-separated: fk, jacobian, M, C, g, tau, Y, Yb, or all (all but Y, Yb); "
-        "or ik alone (the closed-form inverse kinematics, numpy or c).")] = "all",
+    what: Annotated[str, typer.Option("--what", help="Comma-separated functions, or ik alone (the closed-form inverse "
+        "kinematics, numpy or c): fk, jacobian, M, C, g, tau, Y, Yb, fd (forward dynamics), or all (all but Y, Yb, fd).")] = "all",
     output: Annotated[Optional[str], typer.Option(
         "--output", "-o", help="Write to FILE (for c also FILE's .h header) instead of stdout.")] = None,
     parameters: Annotated[Optional[str], typer.Option(
@@ -474,7 +509,7 @@ def codegen(
     header = header_path(output) if lang == "c" and output is not None and not stats else None
     if header is not None:
         check_target(header)
-    robot = _load(spec)
+    robot = _load(spec, "codegen")
     overrides = parse_overrides(robot, set_ or [])
     wanted = [w.strip() for w in what.split(",")]
     if wanted == ["ik"]:
@@ -507,7 +542,7 @@ def derive(spec: SpecArgument,
            budget: BudgetOption = DERIVE_BUDGET) -> None:
     """Write every derived result (JSON + Markdown, with a header) to DIR, ready to commit."""
     from robotspec.ci.derive import write_derived
-    robot = _load(spec)
+    robot = _load(spec, "derive")
     with _Stages(robot, "derive", _check_budget(budget), _DERIVE_ALTERNATIVE) as stages:
         stages.stage("deriving fk, the Jacobian, the singularities and the dynamics")
         paths = write_derived(robot, output)
@@ -536,7 +571,7 @@ def check(spec: SpecArgument,
     """Re-derive SPEC and diff it against committed files. Exit 0 same, 1 stale, 2 error."""
     from robotspec.ci.derive import check_against
     _check_format(fmt)
-    robot = _load(spec)
+    robot = _load(spec, "check")
     with _Stages(robot, "check", _check_budget(budget), _DERIVE_ALTERNATIVE) as stages:
         stages.stage("re-deriving fk, the Jacobian, the singularities and the dynamics")
         result = check_against(robot, against)
@@ -669,7 +704,7 @@ values and the Jacobian's manipulability, determinant and smallest singular valu
     if misplaced:
         raise RobotspecError(f"{', '.join(misplaced)} {'does' if len(misplaced) == 1 else 'do'} "
                              f"not apply to {chosen[0]}")
-    robot = _load(spec)
+    robot = _load(spec, "sweep")
     overrides = parse_overrides(robot, set_ or [])
     values = substitution(robot, overrides, numeric=True)
     steps = DEFAULT_STEPS if steps is None else steps
@@ -765,7 +800,7 @@ def simulate(
         raise RobotspecError("--pd and --torque both give the torque; pass one")
     steps_for(duration, dt)
     gains = parse_gains(pd) if pd is not None else None
-    robot = _load(spec)
+    robot = _load(spec, "simulate")
     overrides = parse_overrides(robot, set_ or [])
     values = substitution(robot, overrides, numeric=True)
     missing = [p.name for p in robot.parameters if robot.symbol(p.name) not in values]
@@ -867,7 +902,7 @@ or a spec -> URDF (parameters without values named, or given with --set).
                                  "as it is")
         from robotspec.convert.urdf_writer import write_urdf
         from robotspec.spec.configuration import parse_overrides
-        robot = _load(source)
+        robot = _load(source, "convert")
         emit(write_urdf(robot, parse_overrides(robot, set_ or [])), output)
     if output is not None:
         print(f"wrote {output}", file=sys.stderr)
@@ -912,7 +947,7 @@ def regressor(spec: SpecArgument, at: AtOption = None,
     from robotspec.spec.configuration import parse_vector
     from robotspec.render.identification import View, render_regressor
     _check_format(fmt)
-    robot = _load(spec)
+    robot = _load(spec, "regressor")
     at_values = parse_vector(robot, at) if at is not None else None
     if at_values is None and (qd is not None or qdd is not None):
         raise RobotspecError("--qd and --qdd need --at (the configuration they belong to)")
@@ -964,7 +999,7 @@ def identify(spec: SpecArgument,
     spec_out = output if output is not None and output.endswith((".yaml", ".yml")) else None
     if spec_out is not None and (compare or per_file or evaluate):
         raise RobotspecError("-o FILE.yaml writes the robot of one fit; not with --compare, --per-file or --evaluate")
-    robot = _load(spec)
+    robot = _load(spec, "identify")
     overrides, result = _regression(robot, set_, numeric, rigid, seed)
     values = _numeric_values(robot, overrides)
     files = data_files(data)
@@ -1047,7 +1082,7 @@ def excite(spec: SpecArgument,
         raise RobotspecError("--noise must be >= 0")
     if noise > 0 and not simulate:
         raise RobotspecError("--noise applies to --simulate")
-    robot = _load(spec)
+    robot = _load(spec, "excite")
     overrides, result = _regression(robot, set_, numeric, rigid, seed)
     values = _numeric_values(robot, overrides)
     excitation = optimize(result, values, joint_limits(robot, values, qd_max, qdd_max), period, harmonics,
@@ -1117,7 +1152,7 @@ def ik(spec: SpecArgument,
     from robotspec.spec.configuration import parse_overrides, parse_vector, substitution
     from robotspec.render.ik import render_ik
     _check_format(fmt)
-    robot = _load(spec)
+    robot = _load(spec, "ik")
     overrides = parse_overrides(robot, set_ or [])
     given = [name for name, value in (("--target", target), ("--target-of", target_of), ("--xyz", xyz))
              if value is not None]
@@ -1125,6 +1160,9 @@ def ik(spec: SpecArgument,
         raise RobotspecError(f"{' and '.join(given)} each give a target; use one")
     if rpy is not None and xyz is None:
         raise RobotspecError("--rpy needs --xyz (the position of the target)")
+    if robot.loops is not None:
+        _closed_ik(robot, overrides, target, target_of, xyz, rpy, fmt, output)
+        return
     if given:
         import numpy as np
         from robotspec.ik.solve import Solver
@@ -1203,6 +1241,46 @@ def _redundant(robot, solver, values, pose, free, samples, near):
         at = parse_vector(robot, near, "--near")
         start = np.array([float(at[c].xreplace(values)) for c in robot.coordinates])
     return solver.solve_family(pose, name, held, start)
+
+
+def _closed_dynamics(robot, overrides, at, qd, qdd, fmt, output) -> None:
+    """dynamics of a closed chain at an assembly: D_a, c_a, g_a, and with --qdd tau_a and the loop forces."""
+    from robotspec.loops.dynamics import closed_dynamics
+    from robotspec.loops.kinematics import closed_fk, parse_actuated
+    from robotspec.render.loops import render_closed_dynamics
+    if at is None:
+        raise RobotspecError("dynamics of a closed chain needs --at (the actuated coordinates' values); its "
+                             "equations are given at an assembled configuration")
+    if qdd is not None and qd is None:
+        raise RobotspecError("--qdd needs --qd (the velocities of the actuated coordinates)")
+    structure = _closed_structure(robot, overrides, gamma=True)
+    modes = closed_fk(structure, parse_actuated(robot, at, structure.values)).modes
+    if not modes:
+        raise RobotspecError(f"--at {at}: the loops do not close there (outside the workspace)")
+    rates = parse_actuated(robot, qd, structure.values, "--qd") if qd is not None else None
+    accelerations = parse_actuated(robot, qdd, structure.values, "--qdd") if qdd is not None else None
+    emit(render_closed_dynamics(closed_dynamics(structure, modes[0].q, rates, accelerations), fmt), output)
+
+
+def _closed_ik(robot, overrides, target, target_of, xyz, rpy, fmt, output) -> None:
+    """ik of a closed chain: the actuated (and passive) coordinates of every working mode found for a pose."""
+    from robotspec.ik.target import matrix_pose, numbers, xyz_rpy_pose
+    from robotspec.loops.kinematics import closed_fk, closed_ik, parse_actuated
+    from robotspec.render.loops import render_closed_kinematics
+    structure = _closed_structure(robot, overrides)
+    if target is not None:
+        pose = matrix_pose(target)
+    elif target_of is not None:
+        modes = closed_fk(structure, parse_actuated(robot, target_of, structure.values, "--target-of")).modes
+        if not modes:
+            raise RobotspecError(f"--target-of {target_of}: the loops do not close there")
+        pose = modes[0].pose
+    elif xyz is not None:
+        pose = xyz_rpy_pose(tuple(numbers(robot, structure.values, xyz, "--xyz")),
+                            tuple(numbers(robot, structure.values, rpy or "0,0,0", "--rpy")))
+    else:
+        raise RobotspecError("ik of a closed chain needs a target (--target, --target-of or --xyz)")
+    emit(render_closed_kinematics(closed_ik(structure, pose), fmt), output)
 
 
 def _version_callback(value: bool) -> None:

@@ -34,6 +34,8 @@ import sympy
 
 from robotspec.compile.numeric import program_lines
 from robotspec.compile.straightline import ExpressionPrinter, Program
+from robotspec.spec.errors import RobotspecError
+from robotspec.spec.output import write_file
 
 COMPILE_TIMEOUT = 120
 """Seconds the C compiler may take before the Python lines are used instead."""
@@ -203,9 +205,7 @@ def cached_scalar(key: str, build: Callable[[], tuple], native: bool = True) -> 
         meta = {"library": kernel.library, "shapes": {k: list(v) for k, v in kernel.shapes.items()},
                 "inputs": [s.name for s in kernel.inputs], "operations": kernel.operations}
         try:
-            with open(entry + ".partial", "w") as handle:
-                json.dump(meta, handle)
-            os.replace(entry + ".partial", entry)
-        except OSError:
+            write_file(entry, json.dumps(meta))  # whole or not at all, never through a planted link
+        except RobotspecError:
             pass
     return kernel
