@@ -5,7 +5,8 @@
 1. regressor and identify of 7-axis URDF arms (baxter's left arm and talos' left arm from
    example-robot-data, a sub-chain written as a spec): this tree (the numeric route;
    ``identify`` of 2,000 samples) beside the checkout given as --baseline (before the
-   numeric route: the symbolic one), capped at 60 s, CPU time of each child process.
+   numeric route: the symbolic one), capped at 60 s, CPU time of each child process; and
+   the whole baxter URDF (a 17-joint tree) the same way.
 2. The Panda's physically consistent fit (70 inertial parameters plus friction: the
    spec's), the SDP alone, beside the weighted least-squares fit of the same data.
 3. 1,000,000 samples of the Panda read and stacked (``identify``, a child process):
@@ -64,7 +65,7 @@ def arm_spec(urdf: Path, prefix: str, out: Path, name: str) -> Path | None:
     except Exception as exc:  # noqa: BLE001 - a figure, not a test: say why and go on
         print(f"  {urdf.name}: not read ({exc})")
         return None
-    links = [link for link in document["links"] if link["name"].startswith(prefix)]
+    links = [link for link in document["links"] if link["name"].startswith(prefix) and "value" in link]
     links[0]["parent"] = "base"
     document.update(name=name, links=links, coordinates=[link["value"] for link in links])
     document.pop("end_effector", None)
@@ -84,11 +85,12 @@ def arms(tmp: Path, baseline: Path | None) -> None:
         "site-packages" / "cmeel.prefix" / "share" / "example-robot-data" / "robots"
     cases = [(share / "baxter_description" / "urdf" / "baxter.urdf", "left_", "baxter-left-arm"),
              (share / "talos_data" / "robots" / "talos_left_arm.urdf", "arm_left_", "talos-left-arm")]
+    cases.append((cases[0][0], None, "baxter (the whole URDF: a 17-joint tree)"))
     for urdf, prefix, name in cases:
-        spec = arm_spec(urdf, prefix, tmp / f"{name}.yaml", name)
+        spec = urdf if prefix is None else arm_spec(urdf, prefix, tmp / f"{name}.yaml", name)
         if spec is None:
             continue
-        data = tmp / f"{name}.csv"
+        data = tmp / f"{name.split()[0]}.csv"
         excite(spec, data, 2000)
         for label, path in (("this tree", ROOT), ("baseline", baseline)):
             if path is None:
@@ -153,7 +155,7 @@ def seeded(runs: int) -> None:
     from robotspec.identify.physical import pseudo_inertia
     for name in ("puma560", "panda"):
         setup = Setup(name)
-        physical = within = inside = 0
+        physical = within = inside = pairs = 0
         start = time.perf_counter()
         for seed in range(runs):
             acc = setup.accumulator(0.05, seed)
@@ -162,11 +164,15 @@ def seeded(runs: int) -> None:
             physical += all(np.linalg.eigvalsh(pseudo_inertia(found.beta[i]))[0] >= -1e-9
                             for i in _links(setup.result).values())
             within += np.sqrt(np.mean(found.fit.residual_rms ** 2)) <= 1.05 * np.sqrt(np.mean(ols.fit.residual_rms ** 2))
-            inside += bool(np.all(np.abs(found.fit.estimate - setup.truth) <= 3 * ols.fit.std + 1e-12))
+            near = np.abs(found.fit.estimate - setup.truth) <= 3 * ols.fit.std + 1e-12
+            inside += bool(np.all(near))
+            pairs += int(np.sum(near))
             assert np.allclose(_definitions(setup) @ found.beta, found.fit.estimate, rtol=1e-12, atol=1e-12)
         elapsed = time.perf_counter() - start
+        total = runs * len(setup.truth)
         print(f"  {name}: physical {physical}/{runs}, RMS within 5 % of OLS {within}/{runs}, base parameters "
-              f"within 3 sigma of the truth {inside}/{runs}; {elapsed:.1f} s ({elapsed / runs:.2f} s a run)")
+              f"within 3 sigma of the truth: {pairs}/{total} ({100 * pairs / total:.1f} %), all at once in "
+              f"{inside}/{runs} runs; {elapsed:.1f} s ({elapsed / runs:.2f} s a run)")
 
 
 def main() -> None:
