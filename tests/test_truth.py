@@ -139,7 +139,9 @@ def test_validate_prints_what_the_readme_says(cli):
     assert re.fullmatch(re.escape(f"{ROOT / 'specs' / 'puma560.yaml'}: ok (puma560: 6 links, standard DH, ")
                         + r"\d+ warnings?\)\n", result.stdout), result.stdout
     readme = (ROOT / "README.md").read_text()
-    assert "`SPEC: ok (NAME: N links, standard\\|modified DH, W warnings)`" in readme
+    assert "`SPEC: ok (NAME: N links, KINDS, W warnings)`, KINDS `standard DH`, `modified DH`, `general joints`" in readme
+    general = cli("validate", ROOT / "tests" / "data" / "general-arm.yaml")
+    assert general.status == 0 and "general joints" in general.stdout, general.stdout
 
 
 EXTERNAL = {"Stanford.py", "UR5.py", "config/ur5/physical_parameters.yaml", "physical_parameters.yaml"}
