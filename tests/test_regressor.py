@@ -26,7 +26,7 @@ PI = math.pi
 
 
 def _regression(spec, drives=True, values=None):
-    from robotspec.dynamics.identification import regression
+    from robotspec.identify.identification import regression
     return regression(spec, values, drives=drives)
 
 
@@ -149,7 +149,8 @@ def test_modified_dh_prismatic_friction_regressor_against_reference():
 
 def test_friction_in_equations_of_motion_and_generated_tau(tmp_path):
     from robotspec.codegen.generate import code_model, render
-    from robotspec.dynamics.lagrange import equations_of_motion, numeric
+    from robotspec.dynamics.lagrange import equations_of_motion
+    from robotspec.dynamics.checks import numeric
     spec = loads_spec(MODIFIED_RPR, "rpr.yaml")
     eom = equations_of_motion(spec, spec.parameter_values())
     assert list(eom.terms) == ["damping", "friction"]
@@ -247,7 +248,7 @@ def _pinocchio_rank(convention, rows, gravity=(0, 0, -9.81), samples=40, seed=1)
     for _ in range(samples):
         q, v, a = rng.uniform(-PI, PI, model.nq), rng.uniform(-1, 1, model.nv), rng.uniform(-1, 1, model.nv)
         stack.append(np.array(pin.computeJointTorqueRegressor(model, data, q, v, a)))
-    from robotspec.dynamics.base_parameters import numeric_rank
+    from robotspec.identify.base_parameters import numeric_rank
     return numeric_rank(np.vstack(stack))
 
 
