@@ -240,3 +240,32 @@ def test_convert_refuses_an_output_name_of_the_wrong_kind(cli, tmp_path):
     for source, output in ((URDFS / "ur5.urdf", tmp_path / "x.urdf"), ("specs/planar-2r.yaml", tmp_path / "x.yaml")):
         result = cli("convert", source, "-o", output)
         assert result.status == 2 and "expected -o NAME." in result.stderr and not output.exists(), result
+
+
+def test_a_round_trip_keeps_the_root_frames_name_and_every_frames_place(cli, tmp_path):
+    """tiago's and pr2's shape: the root is base_footprint and base_link a fixed child 0.1 m above it.
+    URDF -> spec -> URDF names the written root base_footprint (before: base_link, at the footprint's
+    place, 0.1 m from where base_link is); every link both files have is where Pinocchio has it in the
+    original, at q = 0 and at another configuration."""
+    from urdf_support import PinocchioRobot
+    arm = (f'<link name="shoulder">{INERTIAL}</link><link name="forearm">{INERTIAL}</link>'
+           '<joint name="j1" type="revolute"><parent link="base_link"/><child link="shoulder"/>'
+           '<origin xyz="0 0 0.2"/><axis xyz="0 0 1"/><limit lower="-2" upper="2" effort="1" velocity="1"/></joint>'
+           '<joint name="j2" type="revolute"><parent link="shoulder"/><child link="forearm"/>'
+           '<origin xyz="0.3 0 0" rpy="0 0.5 0"/><axis xyz="0 1 0"/><limit lower="-2" upper="2" effort="1" '
+           'velocity="1"/></joint>')
+    original = tmp_path / "mobile.urdf"
+    original.write_text('<robot name="mobile"><link name="base_footprint"/><link name="base_link"/>'
+                        '<joint name="footprint" type="fixed"><parent link="base_footprint"/><child link="base_link"/>'
+                        f'<origin xyz="0 0 0.1"/></joint>{arm}</robot>')
+    spec, back = tmp_path / "mobile.yaml", tmp_path / "back.urdf"
+    assert cli("convert", original, "-o", spec).status == 0
+    assert cli("convert", spec, "-o", back).status == 0
+    assert read_urdf(back.read_bytes(), str(back)).root == "base_footprint"
+    first, second = PinocchioRobot(original), PinocchioRobot(back)
+    for q in ({"j1": 0.0, "j2": 0.0}, {"j1": 0.7, "j2": -1.1}):
+        frames, written = first.compute(q)[0], second.compute(q)[0]
+        common = set(frames) & set(written) - {"universe"}
+        assert {"base_footprint", "shoulder", "forearm"} <= common
+        for name in common:
+            assert np.allclose(frames[name], written[name], atol=1e-12), name

@@ -39,7 +39,7 @@ from robotspec.spec.decimals import expression_text, snap
 from robotspec.spec.loader import RobotSpec
 from robotspec.spec.transforms import rpy_from_rotation
 from robotspec.spec.urdf import load_document
-from robotspec.spec.urdf_document import (SpecDocument, YamlLines, coordinate_names, general_link_lines, gravity_line,
+from robotspec.spec.urdf_document import (SpecDocument, YamlLines, base_frame_line, coordinate_names, general_link_lines, gravity_line,
                                           inertial_lines, joint_lines as extra_lines, mimic_value, point_spring_lines,
                                           quote, spec_document, welded)
 from robotspec.spec.urdf_model import UrdfRobot, lump
@@ -220,6 +220,8 @@ def dh_document(robot: UrdfRobot, convention: str, tip: str | None = None) -> Sp
     out.add("robotspec: 1")
     out.add(f"name: {quote(robot.name)}")
     out.add(f"source: {quote('URDF ' + os.path.basename(robot.path))}")
+    for text in base_frame_line(robot):
+        out.add(text, robot.links[robot.root].where.line)
     out.add(f"convention: {convention}")
     coordinates = [names[j.name] for j in chain + branches if j.mimic is None]
     if coupled:

@@ -146,7 +146,7 @@ def write_urdf(spec: RobotSpec, overrides=None) -> str:
                              f"(give {'it' if len(missing) == 1 else 'each'} one with --set NAME=VALUE)")
     values = spec.parameter_values(overrides)
     names = {link.name for link in spec.links}
-    root = "base_link" if "base_link" not in names else "robotspec_base"
+    root = spec.base_frame if spec.base_frame not in names else "robotspec_base"
     tool_name = "tool0" if "tool0" not in names else "robotspec_tool"
     split = [_split(spec, link, values) for link in spec.links]
     owner = {}

@@ -172,6 +172,9 @@ class RobotSpec:
     expressions: tuple[LocatedExpression, ...] = field(default=(), compare=False, repr=False)
     conversion: tuple[str, ...] = field(default=(), compare=False)
     """What reading a URDF did: the tip chosen and why, names changed, decimals snapped (empty for YAML)."""
+    base_frame: str = "base_link"
+    """The name of the base's frame: the root link of the URDF it was read from, the root link
+    ``convert`` writes."""
 
     @property
     def n(self) -> int:

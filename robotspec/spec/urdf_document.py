@@ -163,6 +163,12 @@ def point_spring_lines(robot: UrdfRobot, body: dict, to_body) -> list[str]:
     return lines
 
 
+def base_frame_line(robot: UrdfRobot) -> list[str]:
+    """``base_frame: ROOT`` when the URDF's root link is not named base_link (the name the spec's base
+    has by default), so that the URDF convert writes back names its root as this one does."""
+    return [f"base_frame: {quote(robot.root)}"] if robot.root != "base_link" else []
+
+
 def gravity_line(robot: UrdfRobot) -> list[str]:
     return [f"gravity: [{', '.join(number_text(g) for g in robot.gravity)}]"] if robot.gravity is not None else []
 
@@ -255,6 +261,8 @@ def spec_document(robot: UrdfRobot, tip: str | None = None) -> SpecDocument:
     out.add("robotspec: 1")
     out.add(f"name: {quote(robot.name)}")
     out.add(f"source: {quote('URDF ' + os.path.basename(path))}")
+    for text in base_frame_line(robot):
+        out.add(text, robot.links[robot.root].where)
     if mimics:
         out.add("coordinates: [" + ", ".join(names[j.name] for j in order if j.mimic is None) + "]")
     for text in gravity_line(robot):
