@@ -30,7 +30,7 @@ import re
 from dataclasses import dataclass
 from xml.parsers import expat
 
-from robotspec.spec.errors import Diagnostic, Location, SpecError
+from robotspec.spec.errors import Diagnostic, Location, SpecError, printable as visible_text
 
 MAX_BYTES = 50_000_000
 """A URDF larger than this is refused (example-robot-data's largest is under 1 MB)."""
@@ -60,6 +60,12 @@ def printable(text: str) -> str:
     return json.dumps(str(text), ensure_ascii=True)[1:-1].replace("--", "-\\u002d")
 
 
+def visible(text: str) -> str:
+    """``text`` as a message quotes it: every character as itself but controls, format characters and
+    line separators (escaped, :func:`robotspec.spec.errors.printable`) and quotes (``\\"``)."""
+    return visible_text(text).replace('"', '\\"')
+
+
 class Element:
     """A kept element: tag, attributes, kept children, and where it starts."""
 
@@ -72,9 +78,10 @@ class Element:
         return [child for child in self.children if child.tag == tag]
 
     def describe(self) -> str:
+        """``<joint name="关节1">``: the tag and name as written (any script), controls and quotes escaped."""
         name = self.attrib.get("name")
         tag = printable(self.tag)
-        return f'<{tag} name="{printable(name)}">' if name is not None else f"<{tag}>"
+        return f'<{tag} name="{visible(name)}">' if name is not None else f"<{tag}>"
 
     @property
     def location(self) -> Location:
