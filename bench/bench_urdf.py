@@ -47,8 +47,8 @@ def main() -> None:
     from robotspec.codegen.generate import code_model
     from robotspec.convert.dh import dh_document
     from robotspec.spec.loader import load_spec, loads_spec
-    from robotspec.spec.urdf import load_urdf_file
-    from_urdf = loads_spec(dh_document(load_urdf_file(URDF / "ur5.urdf"), "standard").text, "ur5.urdf")
+    from robotspec.spec.urdf import read_urdf_file
+    from_urdf = loads_spec(dh_document(read_urdf_file(URDF / "ur5.urdf"), "standard").text, "ur5.urdf")
     typed = load_spec(ROOT / "specs" / "ur5.yaml")
     print()
     print("| UR5 operations (baked) | fk | jacobian | M | C | g | tau |")

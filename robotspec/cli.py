@@ -592,8 +592,8 @@ or a spec -> URDF (parameters without values named, or given with --set).
             raise RobotspecError("--set applies to a spec written as URDF, not to reading a URDF")
         if dh is not None and dh not in ("standard", "modified"):
             raise RobotspecError(f"--dh '{dh}' is not known; expected standard or modified")
-        from robotspec.spec.urdf import load_document, load_urdf_file, spec_document
-        robot = load_urdf_file(source, ignore_mimic)
+        from robotspec.spec.urdf import load_document, read_urdf_file, spec_document
+        robot = read_urdf_file(source, ignore_mimic)
         for warning in robot.warnings:
             print(str(warning), file=sys.stderr)
         if dh is None:

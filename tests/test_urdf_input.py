@@ -215,7 +215,7 @@ def test_names_cannot_inject_lines_into_the_written_yaml_or_urdf(cli, tmp_path):
     assert result.status == 0, result
     spec = loads_spec(out.read_text())
     assert spec.name == "x\nlinks: []\n# --> \"'" and spec.links[0].name.startswith("armx\n")
-    assert all(line.startswith(("#", " ", "robotspec", "name", "source", "links", "tool", "end_effector"))
+    assert all(line.startswith(("#", " ", "robotspec", "name", "source", "base_frame", "links", "tool", "end_effector"))
                for line in out.read_text().splitlines())
     back = tmp_path / "back.urdf"
     assert cli("convert", out, "-o", back).status == 0

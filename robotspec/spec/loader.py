@@ -28,12 +28,14 @@ from robotspec.spec.loader_links import LinkReader
 from robotspec.spec.loader_sections import SectionReader, check_finite
 from robotspec.spec.model import (Friction, JointSpring, LocatedExpression, Link, Motor, Parameter, PointSpring,
                                   RobotSpec)
-from robotspec.spec.yaml_nodes import (COLLECTION_TAGS, MAX_ERRORS, MAX_NESTING, SCALAR_TAGS, SURROGATE, TAG_EXPECTS,
+from robotspec.spec.yaml_nodes import (COLLECTION_TAGS, MAX_ERRORS, SCALAR_TAGS, SURROGATE, TAG_EXPECTS,
                                        YAML_TAG, BoundedYAMLReader, GeneratedYAMLReader, clip, joined_surrogates, kind,
                                        scalar_value, stem, suggest)
 
-__all__ = ["Friction", "JointSpring", "Link", "LocatedExpression", "MAX_ERRORS", "MAX_NESTING", "MAX_SPEC_BYTES", "Motor",
-           "Parameter", "PointSpring", "RobotSpec", "check_finite", "load_spec", "loads_spec"]
+__all__ = ["Friction", "JointSpring", "Link", "LocatedExpression", "MAX_ERRORS", "MAX_SPEC_BYTES", "Motor", "Parameter",
+           "PointSpring", "RobotSpec", "check_finite", "load_spec", "loads_spec"]
+"""The loader's public names, the model's dataclasses among them (they were defined here before
+robotspec.spec.model; code written against either home keeps working)."""
 
 FORMAT_VERSION = 1
 CONVENTIONS = ("standard", "modified")

@@ -18,17 +18,16 @@ from __future__ import annotations
 import os
 from dataclasses import replace
 
-from robotspec.spec.decimals import expression_text, number_text, snap, tidy
+from robotspec.spec.decimals import number_text
 from robotspec.spec.errors import Diagnostic, Location, SpecError
 from robotspec.spec.transforms import rpy_from_rotation
 from robotspec.spec.urdf_document import SpecDocument, identifier, spec_document, welded
-from robotspec.spec.urdf_model import UrdfRobot, lump
+from robotspec.spec.urdf_model import UrdfRobot
 from robotspec.spec.urdf_reader import read_urdf, read_urdf_file
 from robotspec.spec.urdf_xml import printable
 
-__all__ = ["SpecDocument", "UrdfRobot", "expression_text", "identifier", "load_document", "load_urdf",
-           "load_urdf_file", "loads_urdf", "lump", "number_text", "printable", "read_urdf", "rpy_from_rotation",
-           "snap", "spec_document", "tidy", "welded"]
+__all__ = ["SpecDocument", "UrdfRobot", "identifier", "load_document", "load_urdf", "loads_urdf", "number_text",
+           "printable", "read_urdf", "read_urdf_file", "rpy_from_rotation", "spec_document", "welded"]
 
 
 def load_document(document: SpecDocument, path: str):
@@ -57,11 +56,6 @@ def loads_urdf(data, path: str = "<urdf>", tip: str | None = None, ignore_mimic:
     reader's own warnings (xacro markup skipped, mimics ignored) come first."""
     robot = read_urdf(data, path, ignore_mimic)
     return _with_reader_warnings(load_document(spec_document(robot, tip), path), robot)
-
-
-def load_urdf_file(path: str | os.PathLike, ignore_mimic: bool = False) -> UrdfRobot:
-    """Read and validate the URDF file at ``path``, streamed."""
-    return read_urdf_file(path, ignore_mimic)
 
 
 def load_urdf(path: str | os.PathLike, tip: str | None = None, ignore_mimic: bool = False):

@@ -124,9 +124,6 @@ class UrdfRobot:
             link = joint.parent
         return joints[::-1]
 
-    def leaves(self) -> list[str]:
-        return [name for name in self.links if not self.children.get(name)]
-
     def coupled_joints(self) -> set[str]:
         """The moving joints in a mimic relation: each mimic joint and the joint it mimics."""
         coupled = set()
