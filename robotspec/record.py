@@ -1,4 +1,4 @@
-"""A sweep -> a rerun recording (.rrd); the only module that imports rerun.
+"""A sweep or a simulation -> a rerun recording (.rrd); the only module that imports rerun.
 
 Everything is computed first (robotspec.sweep); this module only sends the
 arrays, as columns (``send_columns``), through an explicit
@@ -37,6 +37,14 @@ Entity paths (stable; i is the 1-based link index, q a coordinate's name):
 ``/plots/line/branch``         Scalars: the index of the ik branch followed (``--line``)
 ============================== ==========================================================
 
+A simulation (``robotspec simulate -o run.rrd``, :meth:`RecordingFile.write_simulation`) has
+the entity paths above (its configurations are the simulated steps, ``/robot/sweep`` says
+the integrator, step, duration, input and start) on the timelines ``step`` and ``time``
+(simulated seconds), and per coordinate q ``/plots/velocity/{q}`` and ``/plots/torque/{q}``,
+``/plots/energy/kinetic``, ``/plots/energy/potential``, ``/plots/energy/total`` (E = T + V),
+``/plots/energy/conserved`` (E - W_in + W_diss) and ``/plots/drift/relative`` (Scalars); its
+blueprint shows those plots instead of the Jacobian measures.
+
 A fit (``robotspec identify -o fit.rrd``, :meth:`RecordingFile.write_fit`) has the timeline
 ``sample`` (0 .. N-1) and, when the data has a ``t`` column, ``time`` (seconds); per
 coordinate q ``/fit/{q}/measured``, ``/fit/{q}/predicted`` (Yb beta_b at the estimate) and
@@ -49,7 +57,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
 import re
 import uuid
 
@@ -61,10 +68,13 @@ import rerun.blueprint as rrb
 from robotspec.spec.errors import RobotspecError
 from robotspec.render.common import render_info
 from robotspec.spec.loader import RobotSpec
+from robotspec.spec.output import Staged
 from robotspec.sweep import Progress, SweepResult
 
 APPLICATION_ID = "robotspec"
 TIMELINE = "step"
+TIME_TIMELINE = "time"
+"""A simulation's second timeline: simulated seconds."""
 SEND_ROWS = 25000
 """Steps sent per ``send_columns`` call (and per progress report)."""
 AXIS_FRACTION = 0.1
@@ -94,6 +104,8 @@ def recording_name(result: SweepResult) -> str:
         what = f"path {described['path']}"
     elif kind == "line":
         what = f"line {described['line']} ({described['branch']})"
+    elif kind == "simulation":
+        what = f"simulation ({described['integrator']}, {described['duration']} s)"
     else:
         what = f"{described['samples']} samples, seed {described['seed']}"
     return f"{result.spec.name}: {what}"
@@ -107,14 +119,20 @@ def blueprint(result: SweepResult) -> rrb.Blueprint:
     else:
         trail = rrb.VisibleTimeRanges(timeline=TIMELINE, start=rrb.TimeRangeBoundary.infinite(),
                                       end=rrb.TimeRangeBoundary.cursor_relative(seq=0))
-    plots = [rrb.TimeSeriesView(origin="/plots/joints", name="joint values"),
-             rrb.TimeSeriesView(origin="/plots/jacobian", name="Jacobian measures")]
+    plots = [rrb.TimeSeriesView(origin="/plots/joints", name="joint values")]
+    if result.configurations.kind == "simulation":
+        plots += [rrb.TimeSeriesView(origin="/plots/velocity", name="joint rates qd"),
+                  rrb.TimeSeriesView(origin="/plots/torque", name="torques tau"),
+                  rrb.TimeSeriesView(origin="/plots/energy", name="energy"),
+                  rrb.TimeSeriesView(origin="/plots/drift", name="energy drift")]
+    else:
+        plots.append(rrb.TimeSeriesView(origin="/plots/jacobian", name="Jacobian measures"))
     if result.gravity is not None:
         plots.append(rrb.TimeSeriesView(origin="/plots/gravity", name="gravity torques g(q)"))
     if result.configurations.series:
         plots.append(rrb.TimeSeriesView(origin="/plots/line", name="ik branch followed"))
     plots.append(rrb.Tabs(rrb.TextDocumentView(origin="/robot/dh", name="DH table"),
-                          rrb.TextDocumentView(origin="/robot/sweep", name="sweep"),
+                          rrb.TextDocumentView(origin="/robot/sweep", name=result.configurations.kind),
                           rrb.TextDocumentView(origin="/robot/name", name="robot")))
     return rrb.Blueprint(
         rrb.Horizontal(
@@ -190,26 +208,30 @@ def _send_static(stream: rr.RecordingStream, result: SweepResult) -> None:
 
 
 def _transform(stream, path, index, matrices) -> None:
-    stream.send_columns(path, indexes=[index], columns=rr.Transform3D.columns(
+    stream.send_columns(path, indexes=index, columns=rr.Transform3D.columns(
         translation=np.ascontiguousarray(matrices[:, :3, 3], dtype=np.float32), mat3x3=_mat3x3(matrices[:, :3, :3])))
 
 
 def _scalars(stream, path, index, values) -> None:
-    stream.send_columns(path, indexes=[index], columns=rr.Scalars.columns(scalars=values))
+    stream.send_columns(path, indexes=index, columns=rr.Scalars.columns(scalars=values))
 
 
-def _send_block(stream: rr.RecordingStream, result: SweepResult, segments: np.ndarray, block: slice) -> None:
+def _send_block(stream: rr.RecordingStream, result: SweepResult, segments: np.ndarray, block: slice,
+                time: np.ndarray | None = None) -> None:
+    """One block of steps; with ``time`` (seconds per step) on the timeline ``time`` as well as ``step``."""
     spec = result.spec
-    index = rr.TimeColumn(TIMELINE, sequence=np.arange(block.start, block.stop))
+    index = [rr.TimeColumn(TIMELINE, sequence=np.arange(block.start, block.stop))]
+    if time is not None:
+        index.append(rr.TimeColumn(TIME_TIMELINE, duration=np.asarray(time[block], dtype=float)))
     for i in range(len(spec.links)):
         _transform(stream, f"/world/frames/{i + 1}", index, result.frames[block, i])
     _transform(stream, "/world/frames/ee", index, result.end_effector[block])
     links = segments[block]
-    stream.send_columns("/world/links", indexes=[index], columns=rr.LineStrips3D.columns(
+    stream.send_columns("/world/links", indexes=index, columns=rr.LineStrips3D.columns(
         strips=_strips(links.reshape(-1, 2, 3))).partition(np.full(len(links), links.shape[1])))
     positions = np.ascontiguousarray(result.end_effector[block, :3, 3], dtype=np.float32)
     for path in ("/world/end_effector", "/world/trail"):
-        stream.send_columns(path, indexes=[index], columns=rr.Points3D.columns(positions=positions))
+        stream.send_columns(path, indexes=index, columns=rr.Points3D.columns(positions=positions))
     configurations = result.configurations
     for k, name in enumerate(spec.coordinate_names):
         _scalars(stream, f"/plots/joints/{name}", index, configurations.q[block, k])
@@ -239,11 +261,12 @@ def default_path(spec: RobotSpec) -> str:
 
 
 class RecordingFile:
-    """The .rrd file at ``path``, written whole or not at all.
+    """The .rrd file at ``path``, written whole or not at all (robotspec.spec.output).
 
-    Entering claims a temporary file next to ``path`` (so an unwritable path
-    fails before any work); :meth:`write` streams a sweep into it; leaving
-    without an error renames it into place, leaving with one removes it::
+    Entering checks ``path`` and claims a temporary file next to it (so an
+    unwritable path, a link or a special file fails before any work);
+    :meth:`write` streams a sweep into it; leaving without an error fsyncs it
+    and renames it into place, leaving with one removes it::
 
         with RecordingFile("arm.rrd") as recording:
             recording.write(evaluate(...))
@@ -251,36 +274,26 @@ class RecordingFile:
 
     def __init__(self, path: str):
         self.path = path
-        directory, name = os.path.split(os.path.abspath(path))
-        self._partial = os.path.join(directory, f".{name}.{os.getpid()}.partial")
+        self._stage = Staged(path)
         self.recording_id: str | None = None
 
     def __enter__(self) -> RecordingFile:
-        if os.path.isdir(self.path):
-            raise RobotspecError(f"cannot write {self.path}: it is a directory; expected a FILE.rrd path")
-        try:
-            open(self._partial, "xb").close()
-        except OSError as exc:
-            raise RobotspecError(f"cannot write {self.path}: {exc.strerror or exc}") from None
+        self._stage.__enter__()
         return self
 
     def __exit__(self, kind, error, traceback) -> None:
-        if kind is None and self.recording_id is not None:
-            try:
-                os.replace(self._partial, self.path)
-                return
-            except OSError as exc:
-                os.remove(self._partial)
-                raise RobotspecError(f"cannot write {self.path}: {exc.strerror or exc}") from None
-        if os.path.exists(self._partial):
-            os.remove(self._partial)
+        try:
+            if kind is None and self.recording_id is not None:
+                self._stage.commit()
+        finally:
+            self._stage.__exit__(kind, error, traceback)
 
     def write_fit(self, spec: RobotSpec, fit, time: np.ndarray | None = None) -> str:
         """Send an identification fit (robotspec.identify.identification.Fit): measured and predicted torques."""
         digest = hashlib.sha256(json.dumps([spec.content_hash, fit.method, fit.measured.tolist()]).encode())
         self.recording_id = str(uuid.UUID(digest.hexdigest()[:32]))
         stream = rr.RecordingStream(APPLICATION_ID, recording_id=self.recording_id, send_properties=False)
-        stream.set_sinks(rr.FileSink(self._partial))
+        stream.set_sinks(rr.FileSink(self._stage.partial))
         stream.send_recording_name(f"{spec.name} identification ({fit.method})")
         stream.log("/fit/summary", rr.TextDocument(
             f"{spec.name}: {fit.method}, {fit.samples} samples, condition number {fit.condition_number:.4g}"),
@@ -297,6 +310,35 @@ class RecordingFile:
         stream.disconnect()
         return self.recording_id
 
+    def write_simulation(self, result: SweepResult, simulation, *, progress: Progress | None = None) -> str:
+        """Send a simulation (robotspec.simulate.run.SimulationResult) whose configurations ``result``
+        (kind ``simulation``) evaluated the robot along: the robot moving, and the plots of q, qd,
+        tau, the energy and its drift, on the timelines ``step`` and ``time`` (simulated seconds)."""
+        self.recording_id = recording_id(result)
+        stream = rr.RecordingStream(APPLICATION_ID, recording_id=self.recording_id, send_properties=False)
+        stream.set_sinks(rr.FileSink(self._stage.partial), default_blueprint=blueprint(result))
+        stream.send_recording_name(recording_name(result))
+        _send_static(stream, result)
+        segments = result.link_segments()
+        names = result.spec.coordinate_names
+        for start in range(0, result.steps, SEND_ROWS):
+            block = slice(start, min(start + SEND_ROWS, result.steps))
+            _send_block(stream, result, segments, block, simulation.t)
+            index = [rr.TimeColumn(TIMELINE, sequence=np.arange(block.start, block.stop)),
+                     rr.TimeColumn(TIME_TIMELINE, duration=np.asarray(simulation.t[block], dtype=float))]
+            for k, name in enumerate(names):
+                _scalars(stream, f"/plots/velocity/{name}", index, simulation.qd[block, k])
+                _scalars(stream, f"/plots/torque/{name}", index, simulation.tau[block, k])
+            for name, series in (("kinetic", simulation.kinetic), ("potential", simulation.potential),
+                                 ("total", simulation.energy), ("conserved", simulation.conserved)):
+                _scalars(stream, f"/plots/energy/{name}", index, series[block])
+            _scalars(stream, "/plots/drift/relative", index, simulation.drift[block])
+            if progress is not None:
+                progress(block.stop, result.steps)
+        stream.flush()
+        stream.disconnect()
+        return self.recording_id
+
     def write(self, result: SweepResult, *, spawn: bool = False, connect: str | None = None,
               progress: Progress | None = None) -> str:
         """Send ``result`` to the file (and to a viewer); return the recording id.
@@ -306,7 +348,7 @@ class RecordingFile:
         """
         self.recording_id = recording_id(result)
         stream = rr.RecordingStream(APPLICATION_ID, recording_id=self.recording_id, send_properties=False)
-        sinks = [rr.FileSink(self._partial)]
+        sinks = [rr.FileSink(self._stage.partial)]
         if spawn:
             rr.spawn(connect=False)
             sinks.append(rr.GrpcSink(DEFAULT_VIEWER))

@@ -23,6 +23,8 @@ MAX_NESTING = 32
 MAX_ERRORS = 50
 """The loader stops after this many errors (each may search the names for a suggestion)."""
 YAML_TAG = "tag:yaml.org,2002:"
+YAML_DECIMAL = re.compile(r"[-+]?(?:0|[1-9][0-9]*|[0-9]+\.[0-9]*(?:[eE][-+]?[0-9]+)?|\.[0-9]+(?:[eE][-+]?[0-9]+)?"
+                          r"|\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN))")  # YAML's numbers, decimal ones only
 SCALAR_TAGS = frozenset(YAML_TAG + t for t in ("null", "bool", "int", "float", "str"))
 COLLECTION_TAGS = frozenset(YAML_TAG + t for t in ("seq", "map"))
 
