@@ -39,9 +39,9 @@ from robotspec.spec.decimals import expression_text, snap
 from robotspec.spec.loader import RobotSpec
 from robotspec.spec.transforms import rpy_from_rotation
 from robotspec.spec.urdf import load_document
-from robotspec.spec.urdf_document import (SpecDocument, YamlLines, base_frame_line, coordinate_names, general_link_lines, gravity_line,
-                                          inertial_lines, joint_lines as extra_lines, mimic_value, point_spring_lines,
-                                          quote, spec_document, welded)
+from robotspec.spec.urdf_document import (SpecDocument, YamlLines, base_frame_line, coordinate_names,
+                                          general_link_lines, gravity_line, inertial_lines, joint_lines as extra_lines,
+                                          mimic_value, point_spring_lines, quote, spec_document, welded)
 from robotspec.spec.urdf_model import UrdfRobot, lump
 
 TOLERANCE = 1e-9

@@ -35,7 +35,7 @@ FORMAT_VERSION = 1
 CONVENTIONS = ("standard", "modified")
 
 TOP_KEYS = ("robotspec", "name", "description", "source", "convention", "coordinates", "parameters",
-            "gravity", "links", "base", "tool", "end_effector", "configurations", "springs")
+            "gravity", "links", "base", "tool", "end_effector", "configurations", "springs", "base_frame")
 LINK_KEYS = ("name", "joint", "variable", "parent", "a", "alpha", "d", "theta", "mass", "com",
              "inertia", "limits", "velocity_limit", "effort_limit", "spring", "damping", "motor", "friction",
              "origin", "axis", "value")
@@ -164,6 +164,7 @@ class _Loader(LinkReader, SectionReader):
         name = self.text(top.get("name"), "name") or stem(self.path)
         description = self.text(top.get("description"), "description") or ""
         source = self.text(top.get("source"), "source") or ""
+        base_frame = self.text(top.get("base_frame"), "base_frame") or "base_link"
 
         parameters = self.parameters(top.get("parameters"))
         self.values = {p.symbol: p.value for p in parameters if p.value is not None}
@@ -207,7 +208,7 @@ class _Loader(LinkReader, SectionReader):
             name=str(name), path=self.path, convention=convention, coordinates=tuple(coordinates),
             parameters=tuple(parameters), links=tuple(links), gravity=gravity, base=base, tool=tool,
             end_effector=end_effector, configurations=MappingProxyType(configurations),
-            springs=tuple(springs), description=description, source=source,
+            springs=tuple(springs), description=description, source=source, base_frame=base_frame,
             content_hash=hashlib.sha256(self.data).hexdigest(), warnings=tuple(self.warnings),
             expressions=tuple(self.located))
 
