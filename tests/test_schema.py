@@ -112,6 +112,10 @@ def test_ik_derivations_and_solutions(cli):
     solutions = json_of(cli, "ik", puma, "--target-of", "qn")
     assert solutions["solutions"], solutions
     check("ik", solutions, "ik puma560 --target-of qn")
+    panda = ROOT / "specs" / "panda.yaml"
+    solutions = json_of(cli, "ik", panda, "--target-of", "ready", "--free", "q7=0.3", "--near", "ready")
+    assert solutions["method"] == "elimination, q7 held" and solutions["solutions"], solutions
+    check("ik", solutions, "ik panda --free q7=0.3")
 
 
 def test_regressor_excite_and_identify(cli, tmp_path):
@@ -123,6 +127,11 @@ def test_regressor_excite_and_identify(cli, tmp_path):
     check("excite", json_of(cli, "excite", planar, "-o", data, "--simulate", "--samples", "40", "--iterations", "10",
                             *DYNAMIC), "excite planar-2r")
     check("identify", json_of(cli, "identify", planar, data, "--set=g=9.81", *PLANAR), "identify planar-2r")
+    for mode in ("--evaluate", "--compare"):
+        check("identify", json_of(cli, "identify", planar, data, mode, *DYNAMIC),
+              f"identify planar-2r {mode}")
+    check("identify", json_of(cli, "identify", planar, data, data, "--per-file", "--set=g=9.81", *PLANAR),
+          "identify planar-2r --per-file")
 
 def test_output_md_documents_every_key_and_names_the_schemas():
     text = (ROOT / "docs" / "output.md").read_text()
