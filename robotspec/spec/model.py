@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 import sympy
 
 from robotspec.spec.errors import Diagnostic, Location
+from robotspec.spec.loops import Loops
 
 
 @dataclass(frozen=True)
@@ -177,6 +178,8 @@ class RobotSpec:
     base_frame: str = "base_link"
     """The name of the base's frame: the root link of the URDF it was read from, the root link
     ``convert`` writes."""
+    loops: Loops | None = None
+    """The loop joints closing the tree (robotspec.spec.loops), None for a tree."""
 
     @property
     def n(self) -> int:
