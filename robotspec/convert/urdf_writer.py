@@ -159,7 +159,7 @@ def write_urdf(spec: RobotSpec, overrides=None) -> str:
                                  "joint whose displacement is the coordinate itself")
     link_names = _Names(link.name for link in spec.links)          # URDF's two name spaces: links, joints
     joint_names = _Names(q.name for q in spec.coordinates)
-    root, tool_name = link_names.fresh("base_link"), link_names.fresh("tool0")
+    root, tool_name = link_names.fresh(spec.base_frame), link_names.fresh("tool0")
     post = {0: _numeric(spec.base.subs(values))}
     for link, (_, p, _, _) in zip(spec.links, split):
         post[link.index] = p
