@@ -58,10 +58,10 @@ def child(args, env_path=ROOT, timeout=60.0):
 def arm_spec(urdf: Path, prefix: str, out: Path, name: str) -> Path | None:
     """The links of ``urdf`` whose names start with ``prefix`` as a spec (a 7-axis sub-chain)."""
     import yaml
-    from robotspec.spec.urdf import load_urdf_file
+    from robotspec.spec.urdf_reader import read_urdf_file
     from robotspec.spec.urdf_document import spec_document
     try:
-        document = yaml.safe_load(spec_document(load_urdf_file(urdf)).text)
+        document = yaml.safe_load(spec_document(read_urdf_file(urdf)).text)
     except Exception as exc:  # noqa: BLE001 - a figure, not a test: say why and go on
         print(f"  {urdf.name}: not read ({exc})")
         return None

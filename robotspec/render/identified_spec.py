@@ -41,9 +41,9 @@ def centroidal(body) -> tuple[float, list[float], dict]:
 
 def _source_document(path: str, spec) -> dict:
     if path.endswith(".urdf"):
-        from robotspec.spec.urdf import load_urdf_file
+        from robotspec.spec.urdf_reader import read_urdf_file
         from robotspec.spec.urdf_document import spec_document
-        text = spec_document(load_urdf_file(path)).text
+        text = spec_document(read_urdf_file(path)).text
     else:
         with open(path, encoding="utf-8") as handle:
             text = handle.read()
