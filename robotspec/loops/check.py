@@ -25,6 +25,7 @@ from robotspec.kinematics.structure import generic_parameters, numeric_rank
 from robotspec.loops.assembly import SEEDED_STARTS, close_all, generic_point, independent_rows, seeded_starts
 from robotspec.loops.constraints import LoopKernel, loop_kernel
 from robotspec.spec.errors import SpecError
+from robotspec.spec.expr import as_sympy
 from robotspec.spec.loader import RobotSpec
 from robotspec.spec.loops import grubler_kutzbach, located
 
@@ -55,14 +56,14 @@ class LoopStructure:
 def named_configurations(spec: RobotSpec, values: Mapping) -> list[np.ndarray]:
     """The spec's configurations as float vectors (values written with parameters take theirs)."""
     numbers = sympy_values(values)
-    return [np.array([float(sympy.N(sympy.sympify(x).xreplace(numbers), 17)) for x in q])
+    return [np.array([float(sympy.N(as_sympy(x).xreplace(numbers), 17)) for x in q])
             for q in spec.configurations.values()]
 
 
 def loop_values(spec: RobotSpec, values: Mapping) -> tuple[dict, tuple[str, ...]]:
     """Numbers for every parameter: ``values``', else the spec's, else generic (named in the second item)."""
     given = {symbol: value for symbol, value in values.items() if symbol not in set(spec.coordinates)
-             and not sympy.sympify(value).free_symbols}
+             and not as_sympy(value).free_symbols}
     numbers = generic_parameters(spec, np.random.default_rng(0), given)
     generic = tuple(p.name for p in spec.parameters if p.symbol not in given and p.value is None)
     return numbers, generic

@@ -29,6 +29,7 @@ from robotspec.loops.assembly import SEEDED_STARTS, Closure, assembly_modes, clo
 from robotspec.loops.check import LoopStructure, named_configurations
 from robotspec.spec.configuration import parse_value
 from robotspec.spec.errors import RobotspecError
+from robotspec.spec.expr import as_sympy
 
 
 POSITION_MATCH = 1e-9
@@ -70,8 +71,8 @@ def within_limits(structure: LoopStructure, q: np.ndarray) -> bool:
     for link in spec.links:
         if link.limits is None:
             continue
-        lo, hi = (float(sympy.N(sympy.sympify(x).xreplace(point))) for x in link.limits)
-        value = float(sympy.N(sympy.sympify(link.joint_value).xreplace(point)))
+        lo, hi = (float(sympy.N(as_sympy(x).xreplace(point))) for x in link.limits)
+        value = float(sympy.N(as_sympy(link.joint_value).xreplace(point)))
         candidates = [value] if link.joint == "prismatic" else [value + 2 * np.pi * k for k in (-1, 0, 1)]
         if not any(lo - LIMIT_TOLERANCE <= v <= hi + LIMIT_TOLERANCE for v in candidates):
             return False
@@ -156,7 +157,7 @@ def parse_actuated(spec, text: str, values, what: str = "--at") -> np.ndarray:
     text = text.strip()
 
     def number(expr) -> float:
-        value = sympy.sympify(expr).xreplace(numbers)
+        value = as_sympy(expr).xreplace(numbers)
         if value.free_symbols:
             raise RobotspecError(f"{what}: no numeric value for {', '.join(sorted(map(str, value.free_symbols)))}; "
                                  "give it one (--set NAME=VALUE)")

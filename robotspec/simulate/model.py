@@ -27,6 +27,7 @@ from robotspec.dynamics.forward import PIVOT_TOLERANCE, check_pivots, ltdl_progr
 from robotspec.dynamics.joint_frames import joint_frames, velocity_symbols
 from robotspec.dynamics.programs import dynamics_program
 from robotspec.spec.errors import RobotspecError
+from robotspec.spec.expr import as_sympy
 from robotspec.spec.loader import Friction, RobotSpec
 
 
@@ -34,7 +35,7 @@ def _float(value) -> float:
     try:
         return float(value)
     except TypeError:
-        raise RobotspecError(f"no numeric value for {', '.join(sorted(s.name for s in sympy.sympify(value).free_symbols))}; "
+        raise RobotspecError(f"no numeric value for {', '.join(sorted(s.name for s in as_sympy(value).free_symbols))}; "
                              "give each a value (--set NAME=VALUE)") from None
 
 
