@@ -1,0 +1,287 @@
+"""The conformance matrix (issue 18), the suite's slice: every command on every robot class, and every
+URDF example-robot-data ships through the cheap commands, each through a real subprocess
+(tests/conformance.py; bench/conformance.py runs every command on every URDF).
+
+Each cell must exit 0, or 2 with a located message (FILE:LINE:COL: or 'robotspec: error:') that this
+file documents in REFUSALS; never a traceback, never past its time. Where an oracle applies the
+numbers are checked: fk --at's frames, jacobian --at and dynamics --at's D, g and tau against
+Pinocchio on the URDFs (its own reading of the file), against the robots typed in tests/robot_data.py
+(shipped specs) and in tests/test_cross_route.py (tests/data specs).
+"""
+
+from __future__ import annotations
+
+import json
+import re
+
+import numpy as np
+import pytest
+import sympy
+
+import conformance
+from robotspec.spec.loader import load_spec
+
+BUDGET = 2.0        # CPU seconds of singular, dynamics, derive and check in the slice (--budget)
+CLASS_TIMEOUT = 600  # wall seconds for every command on one robot class (a loaded 2-core machine)
+URDF_TIMEOUT = 600   # wall seconds for the cheap commands on URDF_CHUNK URDFs
+URDF_CHUNK = 12
+TOL = 1e-8           # the JSON's 12 significant digits, relative to the largest entry (at least 1)
+
+# The identification cells take 8-10 s of CPU each on a numeric robot today (the symbolic
+# regrouping; issue 18 asks for the sampled rank instead), so the slice runs them on these
+# classes and bench/conformance.py on all.
+IDENTIFICATION = {"codegen --what Y,Yb", "regressor", "excite", "identify"}
+IDENTIFICATION_CLASSES = {"standard DH (symbolic)", "prismatic", "mimic joint (URDF)"}
+
+# (class, cell): a fragment of the documented refusal. A cell refusing without an entry here, or
+# an entry whose cell answers, fails: the table is the documentation of what is refused and why.
+NO_VALUE = "no value for"
+NO_NUMERIC = "no numeric value for"
+OVER_BUDGET = "stopped at its budget of"
+NO_CLOSED_FORM = "closed form"
+NOT_POLYNOMIAL = "not a polynomial in the sines and cosines"   # half angles (q/2): docs/output.md, singular
+NO_URDF_VALUE = "a URDF holds numbers only"
+NOT_WRITTEN = "cannot read"     # the cell before it (excite, convert) refused, so there is no file
+NO_RANGE = "samples need a range"
+REFUSALS = {
+    **{("standard DH (symbolic)", cell): fragment for cell, fragment in (
+        ("ik --target-of", NO_VALUE), ("sweep", NO_NUMERIC), ("codegen --what ik", NO_VALUE), ("excite", NO_NUMERIC),
+        ("identify", NOT_WRITTEN), ("convert", NO_URDF_VALUE), ("convert back", NOT_WRITTEN))},
+    **{("prismatic", cell): fragment for cell, fragment in (
+        ("ik --target-of", NO_VALUE), ("sweep", NO_RANGE), ("codegen --what ik", NO_VALUE), ("excite", NO_NUMERIC),
+        ("identify", NOT_WRITTEN), ("convert", NO_URDF_VALUE), ("convert back", NOT_WRITTEN))},
+    **{("general joints, symbolic", cell): fragment for cell, fragment in (
+        ("singular", OVER_BUDGET), ("ik --target-of", NO_NUMERIC), ("sweep", NO_NUMERIC),
+        ("codegen --what ik", NO_NUMERIC), ("convert", NO_URDF_VALUE), ("convert back", NOT_WRITTEN),
+        ("derive", OVER_BUDGET), ("check", OVER_BUDGET))},
+    **{("general joints, tool, rotated base", cell): OVER_BUDGET for cell in ("singular", "derive", "check")},
+    **{("tree", cell): fragment for cell, fragment in (
+        ("singular", OVER_BUDGET), ("sweep", NO_RANGE), ("derive", OVER_BUDGET), ("check", OVER_BUDGET))},
+    **{("mimic joint (URDF)", cell): fragment for cell, fragment in (
+        ("singular", NOT_POLYNOMIAL), ("codegen --what ik", NO_CLOSED_FORM), ("derive", NOT_POLYNOMIAL),
+        ("check", NOT_POLYNOMIAL))},
+}
+
+
+def close(actual, expected, what: str) -> None:
+    actual, expected = np.asarray(actual, dtype=float), np.asarray(expected, dtype=float)
+    scale = max(1.0, float(np.abs(expected).max()) if expected.size else 1.0)
+    worst = float(np.abs(actual - expected).max()) if expected.size else 0.0
+    assert worst <= TOL * scale, f"{what}: differs by {worst:.3g}"
+
+
+def check_cells(name: str, spec, results: dict, refusals: dict) -> None:
+    """Every cell ok or a documented refusal (``refusals``: {cell: fragment})."""
+    for cell, result in results.items():
+        assert result["status"] != "timeout", f"{name}: robotspec {' '.join(result['command'])}: no answer in time"
+        kind, why = conformance.verdict(result, spec)
+        what = f"{name}: robotspec {' '.join(result['command'])}"
+        assert kind != "RED", f"{what}: {why}"
+        if cell in refusals and refusals[cell] == OVER_BUDGET and kind == "ok":
+            continue  # a faster machine answers within the budget
+        if cell in refusals:
+            assert kind == "refused" and refusals[cell] in why, f"{what}: expected a refusal '{refusals[cell]}', got {kind} {why}"
+        else:
+            assert kind == "ok", f"{what}: refused, not documented in REFUSALS: {why}"
+
+
+# ----------------------------------------------------------------------------
+# oracles
+
+
+def _oracle(spec):
+    """(frames(q) -> {link name: 4x4}, end(q), J(q), M(q), g(q), tau(q, qd, qdd)) of a typed robot, or None."""
+    import os
+    name = os.path.splitext(os.path.basename(spec.path))[0]
+    from test_cross_route import ORACLES
+    if name in ORACLES:
+        robot = ORACLES[name]()
+        return None, robot.end, robot.jacobian, robot.M, robot.g, robot.tau
+    import robot_data
+    from jacobian_support import oracle
+    if name in robot_data.BUILDERS and not any(p.value is None for p in spec.parameters):
+        robot = oracle(spec)
+        return None, robot.fk, robot.jacobian, robot.M, robot.g, robot.tau
+    return None
+
+
+def numbers(document: dict, key: str) -> np.ndarray:
+    return np.array(document[key], dtype=float)
+
+
+def vector(text: str) -> np.ndarray:
+    return np.array([float(x) for x in text.split(",")])
+
+
+def check_against_typed(spec_path, results: dict) -> bool:
+    """fk --at, jacobian --at, dynamics --at against the typed oracle; False when there is none."""
+    spec = load_spec(str(spec_path))
+    oracle = _oracle(spec)
+    if oracle is None:
+        return False
+    _, end, jacobian, M, g, tau = oracle
+    at, qd, qdd = (vector(conformance.configuration(spec.n, seed)) for seed in (1, 2, 3))
+    fk = json.loads(results["fk --at"]["stdout"])
+    close(fk["end_effector"]["matrix"], np.real(end(at)), f"{spec.name} fk --at")
+    J = json.loads(results["jacobian --at"]["stdout"])
+    close(J["jacobian"], np.real(jacobian(at)), f"{spec.name} jacobian --at")
+    if any(link.has_inertia for link in spec.links):
+        document = json.loads(results["dynamics --at"]["stdout"])
+        close(numbers(document, "D"), M(at), f"{spec.name} D")
+        close(numbers(document, "g"), g(at), f"{spec.name} g")
+        extra = sum((np.array(v, dtype=float) for v in document.get("terms", {}).values()), np.zeros(spec.n))
+        close(numbers(document, "tau") - extra, tau(at, qd, qdd), f"{spec.name} tau")
+    return True
+
+
+class Pinocchio:
+    """Pinocchio's own reading of a URDF (fixed base, every joint its own; robotspec's mimic maps are
+    applied as the joints' displacements) at robotspec's coordinates."""
+
+    def __init__(self, path, spec):
+        from urdf_support import PinocchioRobot
+        self.robot, self.spec = PinocchioRobot(path), spec
+        model = self.robot.model
+        body = self.robot.pin.FrameType.BODY
+        self.joint_of = {link.name: model.names[model.frames[model.getFrameId(link.name, body)].parentJoint]
+                         for link in spec.links}
+        self.B = np.zeros((model.nv, spec.n))
+        for link in spec.links:
+            for k, q in enumerate(spec.coordinates):
+                self.B[self.robot.velocity_index(self.joint_of[link.name]), k] = float(sympy.diff(link.joint_value, q))
+
+    def displacements(self, q, rate=None) -> dict:
+        values = dict(zip(self.spec.coordinates, q))
+        if rate is not None:
+            return {self.robot.model.names[j]: (self.B @ rate)[self.robot.model.idx_vs[j]]
+                    for j in range(1, self.robot.model.njoints)}
+        result = {name: 0.0 for name in self.robot.model.names[1:]}
+        for link in self.spec.links:
+            result[self.joint_of[link.name]] = float(link.joint_value.xreplace(values))
+        return result
+
+    def compute(self, q, qd, qdd):
+        return self.robot.compute(self.displacements(q), self.displacements(q, qd), self.displacements(q, qdd))
+
+
+def check_against_pinocchio(path, results: dict) -> None:
+    """fk --at's every frame and end effector, dynamics --at's D, g and tau - extra terms, against Pinocchio."""
+    spec = load_spec(str(path))
+    oracle = Pinocchio(path, spec)
+    at, qd, qdd = (vector(conformance.configuration(spec.n, seed)) for seed in (1, 2, 3))
+    frames, M, g, tau = oracle.compute(at, qd, qdd)
+    fk = json.loads(results["fk --at"]["stdout"])
+    for frame in fk["frames"]:
+        close(frame["matrix"], frames[frame["link"]], f"{path.name} fk --at frame {frame['link']}")
+    info = json.loads(results["info"]["stdout"])
+    tip = next((m.group(1) for note in info.get("conversion", [])
+                for m in [re.match(r"end effector: link '([^']+)'", note)] if m), None)
+    if tip is not None and tip in frames:
+        close(fk["end_effector"]["matrix"], frames[tip], f"{path.name} fk --at end effector {tip}")
+    if "dynamics --at" in results and results["dynamics --at"]["status"] == 0:
+        document = json.loads(results["dynamics --at"]["stdout"])
+        B = oracle.B
+        close(numbers(document, "D"), B.T @ M @ B, f"{path.name} D")
+        close(numbers(document, "g"), B.T @ g, f"{path.name} g")
+        extra = sum((np.array(v, dtype=float) for v in document.get("terms", {}).values()), np.zeros(spec.n))
+        close(numbers(document, "tau") - extra, B.T @ tau, f"{path.name} tau")
+
+
+# ----------------------------------------------------------------------------
+# every command x every robot class
+
+
+@pytest.fixture(scope="module")
+def classes(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("classes")
+    return tmp, conformance.robot_classes(tmp, light=True)
+
+
+def _class_names():
+    import tempfile
+    import pathlib
+    with tempfile.TemporaryDirectory() as directory:
+        return list(conformance.robot_classes(pathlib.Path(directory), light=True))
+
+
+@pytest.mark.parametrize("name", _class_names())
+def test_every_command_on_every_robot_class(name, classes):
+    tmp, table = classes
+    spec = table[name]
+    n = conformance.coordinates_of(spec)
+    assert n > 0, f"{name}: {spec} does not load"
+    plan = conformance.commands(spec, n, tmp, BUDGET, full=True)
+    if name not in IDENTIFICATION_CLASSES:
+        plan = {cell: arguments for cell, arguments in plan.items() if cell not in IDENTIFICATION}
+    results = conformance.run_robot(spec, plan, tmp, CLASS_TIMEOUT)
+    check_cells(name, spec, results, {cell: fragment for (robot, cell), fragment in REFUSALS.items() if robot == name})
+    if spec.suffix == ".urdf":
+        check_against_pinocchio(spec, results)
+    else:
+        check_against_typed(spec, results)
+
+
+def test_the_classes_cover_issue_18():
+    names = set(_class_names())
+    for required in ("standard DH", "modified DH", "general joints, symbolic", "general joints, tool, rotated base",
+                     "prismatic", "tree", "coupled coordinates", "moving origins", "mimic joint"):
+        assert any(n.startswith(required) for n in names), required
+
+
+# ----------------------------------------------------------------------------
+# every URDF of example-robot-data through the cheap commands
+
+URDFS = conformance.urdf_files()
+
+
+@pytest.fixture(scope="module")
+def urdf_results(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("urdf")
+    plans = [(path, conformance.commands(path, max(1, conformance.coordinates_of(path)), tmp, BUDGET, full=False))
+             for path in URDFS]
+    results = {}
+    for start in range(0, len(plans), URDF_CHUNK):  # a slow robot costs its chunk's timeout, not the rest
+        results.update(conformance.run_plans(plans[start:start + URDF_CHUNK], tmp, URDF_TIMEOUT))
+    return results
+
+
+def test_example_robot_data_is_installed():
+    assert len(URDFS) >= 60, "example-robot-data (the test extra) ships 69 URDFs"
+
+
+@pytest.mark.parametrize("path", URDFS, ids=[conformance.urdf_name(p) for p in URDFS])
+def test_every_example_robot_data_urdf(path, urdf_results):
+    results = urdf_results[str(path)]
+    assert set(results) == set(CHEAP_CELLS), f"{path.name}: not every cell ran: {sorted(results)}"
+    check_cells(conformance.urdf_name(path), path, results, URDF_REFUSALS.get(conformance.urdf_name(path), {}))
+    if all(r["status"] == 0 for r in results.values()):
+        check_against_pinocchio(path, results)
+
+
+# {urdf name: {cell: fragment}}: the URDFs robotspec refuses, and why.
+CHEAP_CELLS = ("validate", "info", "fk --at", "jacobian --at", "dynamics --at")
+URDF_REFUSALS: dict = {
+    "alex_psyonic_hands": dict.fromkeys(CHEAP_CELLS, "--ignore-mimic"),   # mimics a joint it does not have
+    "quadrotor_base": dict.fromkeys(CHEAP_CELLS, "has no moving joint"),  # a rigid body alone
+    "iris_simple": dict.fromkeys(CHEAP_CELLS, "has no moving joint"),
+    "ur3": dict.fromkeys(CHEAP_CELLS, "has no <link>"),   # a xacro wrapper: <robot> holding only includes
+}
+
+
+def test_singular_of_talos_left_arm(tmp_path):
+    """Issue 18: singular on talos' left arm (7 joints and the gripper: minors) raised TypeError, a
+    complex acos root of a solved condition reaching sympy.Float; now every condition found has
+    examples on it with a lower rank and the generic rank nearby (its own numeric check)."""
+    path = next((p for p in URDFS if p.name == "talos_left_arm.urdf"), None)
+    if path is None:
+        pytest.skip("example-robot-data has no talos_left_arm.urdf")
+    results = conformance.run_robot(path, {"singular": ["singular", "-f", "json"]}, tmp_path, CLASS_TIMEOUT)
+    result = results["singular"]
+    assert result["status"] == 0 and "Traceback" not in result["stderr"], result["stderr"][-2000:]
+    document = json.loads(result["stdout"])
+    assert document["singularities"], "the arm has singular configurations"
+    for found in document["singularities"]:
+        verified = found["verified"]
+        assert verified["passed"] and verified["examples"], found["equations"]
+        for example in verified["examples"]:
+            assert example["rank"] < document["generic_rank"] == example["nearby_rank"]
