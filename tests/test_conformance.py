@@ -57,6 +57,9 @@ REFUSALS = {
     **{("general joints, tool, rotated base", cell): OVER_BUDGET for cell in ("singular", "derive", "check")},
     **{("tree", cell): fragment for cell, fragment in (
         ("singular", OVER_BUDGET), ("sweep", NO_RANGE), ("derive", OVER_BUDGET), ("check", OVER_BUDGET))},
+    **{("coupled coordinates", cell): fragment for cell, fragment in (
+        ("sweep", NO_RANGE), ("codegen --what ik", NO_CLOSED_FORM), ("convert", "a URDF joint moves about or along its one axis only"),
+        ("convert back", NOT_WRITTEN))},
     **{("mimic joint (URDF)", cell): fragment for cell, fragment in (
         ("singular", NOT_POLYNOMIAL), ("codegen --what ik", NO_CLOSED_FORM), ("derive", NOT_POLYNOMIAL),
         ("check", NOT_POLYNOMIAL))},
