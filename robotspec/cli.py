@@ -30,6 +30,37 @@ app = typer.Typer(
     rich_markup_mode=None,  # help texts are plain: [v; omega] is text, not rich markup
 )
 
+def _integer(text: str) -> int:
+    """An integer option, decimal only (robotspec.spec.configuration.decimal_integer)."""
+    if not isinstance(text, str):  # the default value
+        return text
+    from robotspec.spec.configuration import decimal_integer
+    try:
+        return decimal_integer(text)
+    except ValueError as exc:
+        raise typer.BadParameter(str(exc)) from None
+
+
+def _number(text: str) -> float:
+    """A number option, finite and decimal (robotspec.spec.configuration.decimal_number)."""
+    if not isinstance(text, str):  # the default value
+        return text
+    from robotspec.spec.configuration import decimal_number
+    try:
+        return decimal_number(text)
+    except ValueError as exc:
+        raise typer.BadParameter(str(exc)) from None
+
+
+def _seed(text: str) -> int:
+    """--seed of sweep, regressor, identify and excite: a decimal integer that
+    robotspec.spec.configuration.check_seed accepts (the library's one check)."""
+    if not isinstance(text, str):  # the default value
+        return text
+    from robotspec.spec.configuration import check_seed
+    return check_seed(_integer(text))
+
+
 SpecArgument = Annotated[str, typer.Argument(help="The robot spec (YAML).", metavar="SPEC")]
 FormatOption = Annotated[str, typer.Option("--format", "-f", help="text | latex | markdown | json.")]
 OutputOption = Annotated[Optional[str], typer.Option("--output", "-o", help="Write to FILE instead of stdout.")]
@@ -67,20 +98,27 @@ def _load(path: str):
     return spec
 
 
+def _text(output) -> str:
+    return output.plain if isinstance(output, Text) else output
+
+
 def emit(output, path: Optional[str]) -> None:
-    """Write a rendered result: rich on a terminal, plain text in a pipe or a file."""
+    """Write a rendered result: rich on a terminal, plain text in a pipe, or -o FILE whole or not at all
+    (robotspec.spec.output)."""
     if path is not None:
-        text = output.plain if isinstance(output, Text) else output
-        try:
-            with open(path, "w", encoding="utf-8") as handle:
-                handle.write(text)
-        except OSError as exc:
-            raise RobotspecError(f"cannot write {path}: {exc.strerror or exc}") from None
+        from robotspec.spec.output import write_file
+        write_file(path, _text(output))
         return
     if isinstance(output, Text) and sys.stdout.isatty():
         Console(highlight=False, soft_wrap=True).print(output, end="")
         return
-    sys.stdout.write(output.plain if isinstance(output, Text) else output)
+    sys.stdout.write(_text(output))
+
+
+def emit_files(files: dict) -> None:
+    """Write several results that belong together ({path: rendered}): all of them or none."""
+    from robotspec.spec.output import write_files
+    write_files({path: _text(output) for path, output in files.items()})
 
 
 ExactOption = Annotated[bool, typer.Option(
@@ -275,6 +313,8 @@ def singular(spec: SpecArgument, set_: SetOption = None, numeric: NumericOption 
 def dynamics(spec: SpecArgument, at: AtOption = None,
              qd: Annotated[Optional[str], typer.Option("--qd", help="Velocities, written like --at.")] = None,
              qdd: Annotated[Optional[str], typer.Option("--qdd", help="Accelerations, written like --at.")] = None,
+             tau: Annotated[Optional[str], typer.Option(
+                 "--tau", help="Generalized forces, written like --at: answer qdd (forward dynamics).")] = None,
              set_: SetOption = None,
              numeric: Annotated[bool, typer.Option("--numeric", help="Use the parameters' values.")] = False,
              check: Annotated[bool, typer.Option(
@@ -288,6 +328,8 @@ def dynamics(spec: SpecArgument, at: AtOption = None,
     force conjugate to the coordinates. With --at (and --qd, --qdd) the
     parameters' values are used too, giving numbers (inverse dynamics): computed
     numerically when every value is known, printed as decimals (--exact: exact).
+    With --at, --tau (and --qd, default 0) it answers qdd instead (forward dynamics, D
+    factored along the tree, never inverted).
     """
     from robotspec.spec.configuration import parse_overrides, parse_vector, substitution
     from robotspec.dynamics.lagrange import equations_of_motion
@@ -298,8 +340,14 @@ def dynamics(spec: SpecArgument, at: AtOption = None,
     robot = _load(spec)
     overrides = parse_overrides(robot, set_ or [])
     at_values = parse_vector(robot, at, overrides=overrides) if at is not None else None
-    if at_values is None and (qd is not None or qdd is not None):
-        raise RobotspecError("--qd and --qdd need --at (the configuration they belong to)")
+    if at_values is None and (qd is not None or qdd is not None or tau is not None):
+        raise RobotspecError("--qd, --qdd and --tau need --at (the configuration they belong to)")
+    if tau is not None:
+        if qdd is not None:
+            raise RobotspecError("--tau and --qdd are two questions: --qdd gives tau (inverse dynamics), --tau gives "
+                                 "qdd (forward dynamics); pass one")
+        _forward_dynamics(robot, overrides, at_values, qd, tau, fmt, output, exact, check)
+        return
     qd_values = parse_vector(robot, qd, "--qd", overrides) if qd is not None else None
     qdd_values = parse_vector(robot, qdd, "--qdd", overrides) if qdd is not None else None
     values = substitution(robot, overrides, numeric=numeric or at_values is not None)
@@ -332,6 +380,40 @@ def dynamics(spec: SpecArgument, at: AtOption = None,
         stages.stage("writing the equations")
         rendered = render_dynamics(eom, fmt, view, abbreviate)
     emit(rendered, output)
+
+
+def _forward_dynamics(robot, overrides, at_values, qd: Optional[str], tau: str, fmt: str, output, exact: bool,
+                      check: bool) -> None:
+    """``dynamics --at --qd --tau``: qdd by LTDL of D on the compiled program (robotspec.dynamics.forward)."""
+    import numpy as np
+    from robotspec.compile.native import compile_scalar
+    from robotspec.compile.pointwise import coordinates_vector
+    from robotspec.dynamics.forward import check_pivots, ltdl_program, torque_symbols
+    from robotspec.dynamics.joint_frames import velocity_symbols
+    from robotspec.render.simulation import render_forward
+    from robotspec.spec.configuration import parse_vector, substitution
+    if exact or check:
+        raise RobotspecError("--tau answers qdd in numbers; --exact and --check do not apply to it")
+    values = substitution(robot, overrides, numeric=True)
+    missing = [p.name for p in robot.parameters if robot.symbol(p.name) not in values]
+    if missing:
+        raise RobotspecError(f"--tau needs every parameter's value; {', '.join(missing)} "
+                             f"{'has' if len(missing) == 1 else 'have'} none (--set NAME=VALUE)")
+    q = coordinates_vector(robot, {**values, **at_values})
+    qd_vector = coordinates_vector(robot, {**values, **parse_vector(robot, qd, "--qd", overrides)}) \
+        if qd is not None else np.zeros(robot.n)
+    tau_vector = coordinates_vector(robot, {**values, **parse_vector(robot, tau, "--tau", overrides)})
+    program = ltdl_program(robot, values)
+    kernel = compile_scalar(program, ["fd", "pivots", "M"], (*robot.coordinates, *velocity_symbols(robot),
+                                                             *torque_symbols(robot)), values, native=False)
+    slices = kernel.offsets()
+    try:
+        out = kernel(np.concatenate([q, qd_vector, tau_vector]))
+    except ZeroDivisionError:
+        out = np.zeros(sum(r * c for r, c in kernel.shapes.values()))
+    D = out[slices["M"]].reshape(robot.n, robot.n)
+    check_pivots(robot, out[slices["pivots"]], np.diag(D), "at --at")
+    emit(render_forward(robot, q, qd_vector, tau_vector, out[slices["fd"]], fmt, overrides), output)
 
 
 @app.command()
@@ -378,6 +460,7 @@ def codegen(
     from robotspec.compile.escape import checked_c_identifier
     from robotspec.codegen.generate import LANGUAGES, code_model, default_parameters, header_path, parse_what, render, stats_text
     from robotspec.spec.configuration import parse_overrides
+    from robotspec.spec.output import check_target
     if lang not in LANGUAGES:
         raise RobotspecError(f"--lang '{lang}' is not known; expected one of {', '.join(LANGUAGES)}")
     if prefix is not None:
@@ -386,7 +469,11 @@ def codegen(
         checked_c_identifier(prefix)
     if fmt not in ("text", "json"):
         raise RobotspecError(f"--format '{fmt}' is not known for codegen; expected text or json")
+    if output is not None:
+        check_target(output)  # before the derivation: a path it cannot write fails at once
     header = header_path(output) if lang == "c" and output is not None and not stats else None
+    if header is not None:
+        check_target(header)
     robot = _load(spec)
     overrides = parse_overrides(robot, set_ or [])
     wanted = [w.strip() for w in what.split(",")]
@@ -403,8 +490,9 @@ def codegen(
         return
     files = render(model, lang, os.path.basename(header) if header else None, prefix)
     if "header" in files:
-        emit(files["header"], header)
-    emit(files["source"], output)
+        emit_files({header: files["header"], output: files["source"]})
+    else:
+        emit(files["source"], output)
 
 
 def _report_diff(result, fmt: str, output: Optional[str]) -> None:
@@ -529,7 +617,7 @@ def sweep(
         "--to", help="Last value of --joint (default: its upper limit, or pi).")] = None,
     path: Annotated[Optional[str], typer.Option(
         "--path", help="A straight joint-space path through named configurations: home,ready.")] = None,
-    samples: Annotated[Optional[int], typer.Option("--samples", help="N random configurations within the limits.")] = None,
+    samples: Annotated[Optional[int], typer.Option("--samples", parser=_integer, help="N random configurations within the limits.")] = None,
     line: Annotated[Optional[str], typer.Option(
         "--line", help="A straight task-space line between the poses of two named configurations A,B, solved by ik "
         "on one branch (with --line-from-pose or --line-to-pose: the configuration of the other end).")] = None,
@@ -538,9 +626,9 @@ def sweep(
         "X,Y,Z or X,Y,Z,R,P,Y (as ik --xyz, --rpy).")] = None,
     line_to: Annotated[Optional[str], typer.Option(
         "--line-to-pose", help="End the line at this pose (written as --line-from-pose).")] = None,
-    seed: Annotated[int, typer.Option("--seed", help="Seed of --samples.")] = 0,
+    seed: Annotated[int, typer.Option("--seed", parser=_seed, help="Seed of --samples.")] = 0,
     steps: Annotated[Optional[int], typer.Option(
-        "--steps", help="Steps of --joint or --path, both ends included (default: 101).")] = None,
+        "--steps", parser=_integer, help="Steps of --joint or --path, both ends included (default: 101).")] = None,
     at: AtOption = None,
     output: Annotated[Optional[str], typer.Option(
         "--output", "-o", help="The recording to write (default: NAME-sweep.rrd, NAME the spec's name).")] = None,
@@ -626,6 +714,110 @@ values and the Jacobian's manipulability, determinant and smallest singular valu
               f"open it with: rerun {recording.path}")
 
 
+@app.command()
+def simulate(
+    spec: SpecArgument,
+    start: Annotated[Optional[str], typer.Option(
+        "--from", help="Start configuration, written like --at (default: the spec's home, else zeros).")] = None,
+    qd: Annotated[Optional[str], typer.Option("--qd", help="Start velocities, written like --at (default 0).")] = None,
+    duration: Annotated[float, typer.Option("--duration", help="Simulated seconds.")] = 5.0,
+    dt: Annotated[float, typer.Option("--dt", help="Time step in seconds.")] = 0.001,
+    integrator: Annotated[str, typer.Option(
+        "--integrator", help="rk4 | semi-implicit | variational.")] = "rk4",
+    torque: Annotated[Optional[str], typer.Option(
+        "--torque", help="zero (passive), gravity (tau = g(q)), or one expression per coordinate "
+        "of t, the coordinates, their rates q1_dot.. and the parameters: 'sin(t),0'.")] = None,
+    pd: Annotated[Optional[str], typer.Option(
+        "--pd", help="KP,KD: joint-space PD with gravity compensation toward --to.")] = None,
+    to: Annotated[Optional[str], typer.Option("--to", help="The PD target configuration, written like --at.")] = None,
+    output: Annotated[Optional[str], typer.Option("--output", "-o", help="Write a rerun recording (.rrd).")] = None,
+    csv: Annotated[Optional[str], typer.Option(
+        "--csv", help="Write the samples: t, q1.., q1_dot.., q1_ddot.., tau_q1.., energy.")] = None,
+    fmt: Annotated[str, typer.Option("--format", "-f", help="text | markdown | json (the summary).")] = "text",
+    summary: Annotated[Optional[str], typer.Option("--summary", help="Write the summary to FILE.")] = None,
+    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar.")] = False,
+    set_: SetOption = None,
+) -> None:
+    """Simulate the robot: integrate its equations of motion from a state under a torque input.
+
+    Prints the steps, the energy E = T + V, the work in and dissipated, the drift of
+    E - W_in + W_diss, the final state and where a coordinate left its limits (there is no
+    contact model: limits are reported, not enforced).
+    """
+    import time
+    import numpy as np
+    from robotspec.compile.pointwise import coordinates_vector
+    from robotspec.render.simulation import RunSettings, render_simulation, simulation_csv
+    from robotspec.simulate.inputs import expression_input, gravity_input, parse_gains, pd_input, zero_input
+    from robotspec.simulate.model import SimulationModel
+    from robotspec.simulate.run import INTEGRATORS, simulate as run_simulation, steps_for
+    from robotspec.spec.configuration import parse_overrides, parse_vector, substitution
+    from robotspec.spec.loader_sections import check_finite
+    from robotspec.sweep import coordinate_limits, home
+    began = time.perf_counter()
+    if fmt not in ("text", "markdown", "json"):
+        raise RobotspecError(f"--format '{fmt}' is not known for simulate; expected text, markdown or json")
+    if integrator not in INTEGRATORS:
+        raise RobotspecError(f"--integrator '{integrator}' is not known; expected one of {', '.join(INTEGRATORS)}")
+    if (pd is None) != (to is None):
+        raise RobotspecError("--pd KP,KD and --to CONFIG go together (a PD toward a configuration)")
+    if pd is not None and torque is not None:
+        raise RobotspecError("--pd and --torque both give the torque; pass one")
+    steps_for(duration, dt)
+    gains = parse_gains(pd) if pd is not None else None
+    robot = _load(spec)
+    overrides = parse_overrides(robot, set_ or [])
+    values = substitution(robot, overrides, numeric=True)
+    missing = [p.name for p in robot.parameters if robot.symbol(p.name) not in values]
+    if missing:
+        raise RobotspecError(f"simulate needs every parameter's value; {', '.join(missing)} "
+                             f"{'has' if len(missing) == 1 else 'have'} none (--set NAME=VALUE)")
+
+    def vector(text, option, configuration=False):
+        parsed = parse_vector(robot, text, option, overrides)
+        if configuration:   # the spec's expressions must stay finite there, as for --at
+            check_finite(robot, {**values, **parsed}, f"at {option} {text.strip()}")
+        return coordinates_vector(robot, {**values, **parsed})
+    q0 = vector(start, "--from", True) if start is not None else home(robot, values)
+    qd0 = vector(qd, "--qd") if qd is not None else np.zeros(robot.n)
+    target = vector(to, "--to", True) if to is not None else None
+    with _SweepProgress(not quiet and sys.stderr.isatty()) as progress:
+        progress.stage("deriving and compiling the dynamics")
+        model = SimulationModel(robot, values)
+        if pd is not None:
+            law = pd_input(model.gravity, *gains, target, to)
+        elif torque is None or torque.strip() == "zero":
+            law = zero_input(robot.n)
+        elif torque.strip() == "gravity":
+            law = gravity_input(model.gravity)
+        else:
+            law = expression_input(robot, values, torque)
+        steps = steps_for(duration, dt)
+        if integrator == "variational":
+            progress.stage("deriving the Lagrangian's gradient")
+            model.lagrangian
+        result = run_simulation(model, q0, qd0, duration, dt, integrator, law, coordinate_limits(robot, values),
+                                progress.stage("simulating", steps))
+        written = []
+        if csv is not None:
+            progress.stage(f"writing {csv}")
+            emit(simulation_csv(robot, result), csv)
+            written.append(csv)
+        if output is not None:
+            from robotspec.compile.kinematics import compile_kinematics
+            from robotspec.record import RecordingFile
+            from robotspec.sweep import simulation_configurations, evaluate
+            with RecordingFile(output) as recording:
+                progress.stage("evaluating the kinematics")
+                configurations = simulation_configurations(result, overrides)
+                evaluated = evaluate(robot, compile_kinematics(robot, values), configurations)
+                recording.write_simulation(evaluated, result, progress=progress.stage(f"writing {output}", steps))
+            written.append(output)
+    start_name = start if start is not None else ("home" if "home" in robot.configurations else "zero")
+    settings = RunSettings(start_name, q0, qd0, duration, tuple(written), time.perf_counter() - began)
+    emit(render_simulation(robot, result, settings, fmt), summary)
+
+
 # --- URDF: convert ---------------------------------------------------------------------
 
 
@@ -686,7 +878,7 @@ or a spec -> URDF (parameters without values named, or given with --set).
 
 RigidOption = Annotated[bool, typer.Option(
     "--rigid", help="The links' inertial parameters only: leave out motor inertia and friction.")]
-SeedOption = Annotated[int, typer.Option("--seed", help="Seed of the random samples and searches.")]
+SeedOption = Annotated[int, typer.Option("--seed", parser=_seed, help="Seed of the random samples and searches.")]
 
 
 def _regression(robot, set_, numeric: bool, rigid: bool, seed: int):
@@ -762,17 +954,17 @@ def identify(spec: SpecArgument,
 @app.command()
 def excite(spec: SpecArgument,
            output: Annotated[str, typer.Option("--output", "-o", help="The trajectory CSV to write.")],
-           period: Annotated[float, typer.Option("--period", help="Period T of the trajectory, s.")] = 10.0,
-           harmonics: Annotated[int, typer.Option("--harmonics", help="Harmonics L of the Fourier series.")] = 5,
-           samples: Annotated[int, typer.Option("--samples", help="Samples over one period.")] = 100,
+           period: Annotated[float, typer.Option("--period", parser=_number, help="Period T of the trajectory, s.")] = 10.0,
+           harmonics: Annotated[int, typer.Option("--harmonics", parser=_integer, help="Harmonics L of the Fourier series.")] = 5,
+           samples: Annotated[int, typer.Option("--samples", parser=_integer, help="Samples over one period.")] = 100,
            qd_max: Annotated[float, typer.Option(
-               "--qd-max", help="Velocity limit of every joint (rad/s or m/s); a link's velocity_limit where lower.")] = 1.0,
+               "--qd-max", parser=_number, help="Velocity limit of every joint (rad/s or m/s); a link's velocity_limit where lower.")] = 1.0,
            qdd_max: Annotated[float, typer.Option(
-               "--qdd-max", help="Acceleration limit of every joint (rad/s^2 or m/s^2).")] = 2.0,
-           iterations: Annotated[int, typer.Option("--iterations", help="Steps of the descent.")] = 80,
+               "--qdd-max", parser=_number, help="Acceleration limit of every joint (rad/s^2 or m/s^2).")] = 2.0,
+           iterations: Annotated[int, typer.Option("--iterations", parser=_integer, help="Steps of the descent.")] = 80,
            simulate: Annotated[bool, typer.Option(
                "--simulate", help="Fill tau from the spec's own parameter values.")] = False,
-           noise: Annotated[float, typer.Option("--noise", help="With --simulate: Gaussian noise sigma on tau.")] = 0.0,
+           noise: Annotated[float, typer.Option("--noise", parser=_number, help="With --simulate: Gaussian noise sigma on tau.")] = 0.0,
            set_: SetOption = None, rigid: RigidOption = False, seed: SeedOption = 0,
            fmt: FormatOption = "text", summary: Annotated[Optional[str], typer.Option(
                "--summary", help="Write the summary to FILE instead of stdout.")] = None) -> None:
@@ -826,8 +1018,9 @@ def _codegen_ik(robot, overrides, lang: str, output, header, prefix, parameters,
     name = c_include_name(os.path.basename(header)) if header else None
     files = c_source(solver.form, solver.exact.base, solver.exact.tool, prefix, name)
     if "header" in files:
-        emit(files["header"], header)
-    emit(files["source"], output)
+        emit_files({header: files["header"], output: files["source"]})
+    else:
+        emit(files["source"], output)
 
 
 @app.command()
@@ -863,8 +1056,12 @@ def ik(spec: SpecArgument,
         if target is not None:
             pose = matrix_pose(target)
         elif target_of is not None:
-            at = parse_vector(robot, target_of, "--target-of")
-            q = np.array([float(at[c].xreplace(values)) for c in robot.coordinates])
+            at = {c: value.xreplace(values) for c, value in parse_vector(robot, target_of, "--target-of").items()}
+            unknown = sorted({s.name for value in at.values() for s in value.free_symbols})
+            if unknown:
+                raise RobotspecError(f"--target-of {target_of}: {', '.join(unknown)} ha{'ve' if len(unknown) > 1 else 's'} "
+                                     "no value; give it with --set NAME=VALUE")
+            q = np.array([float(at[c]) for c in robot.coordinates])
             pose = solver.poses(q)[0]
         else:
             pose = xyz_rpy_pose(tuple(numbers(robot, values, xyz, "--xyz")),
@@ -924,8 +1121,9 @@ for _command in app.registered_commands:   # every command that reads a SPEC, de
 def main(argv: Optional[list[str]] = None) -> None:
     """Entry point: typer handles usage errors (exit 2); RobotspecError becomes messages and exit 2.
 
-    Text is Unicode end to end: where stdout's encoding cannot write a character of a name (ASCII
-    under PYTHONIOENCODING=ascii), it is written as a backslash escape, as Python writes stderr.
+    Text is Unicode end to end: where a stream's encoding cannot write a character of a name (ASCII
+    under PYTHONIOENCODING=ascii), it is written as a backslash escape (\\u673a, \\U0001f916), as
+    Python writes stderr; -o FILE is always UTF-8.
     """
     for stream in (sys.stdout, sys.stderr):
         if hasattr(stream, "reconfigure"):

@@ -1,0 +1,211 @@
+"""A straight-line program -> one function of one input row, for loops that cannot batch.
+
+A time integrator evaluates the dynamics at one state, then the next: NumPy's batch
+kernels (robotspec.compile.numeric) spend a microsecond per line on a row of one.
+:func:`compile_scalar` prints the program's live lines as C99 (the same printer as
+``robotspec codegen --lang c``), compiles them with the system's C compiler
+(``cc -O2``, or ``$CC``) into a shared library loaded through ctypes, and falls back to
+the same lines as plain Python (``math``) when there is no compiler. Either way the
+source holds no user text: inputs are ``_x0, _x1, ...`` and intermediates ``x0, x1, ...``
+(robotspec.compile.numeric.program_lines), so only numbers, those names and math functions are
+compiled.
+
+Compiled libraries are kept under ``$XDG_CACHE_HOME/robotspec/kernels`` (default
+``~/.cache/...``, created private to the user and used only when it is), named by the
+SHA-256 of their source, so a second run of the same spec does not compile again;
+:func:`cached_scalar` also remembers which library a derivation gave (keyed by what the
+caller derives from and robotspec's own source), so a second run does not derive either.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import hashlib
+import json
+import os
+import shutil
+import subprocess
+import tempfile
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+import sympy
+
+from robotspec.compile.numeric import program_lines
+from robotspec.compile.straightline import ExpressionPrinter, Program
+
+COMPILE_TIMEOUT = 120
+"""Seconds the C compiler may take before the Python lines are used instead."""
+
+
+@dataclass(frozen=True)
+class ScalarKernel:
+    """``kernel(x)`` -> the outputs' entries (row-major, in ``names`` order) at one input row ``x``.
+
+    ``native`` says whether the lines run as compiled C (else as Python); ``shapes`` maps
+    each output to its (rows, cols); ``operations`` counts the printed lines' operations.
+    """
+
+    inputs: tuple[sympy.Symbol, ...]
+    shapes: Mapping[str, tuple[int, int]]
+    operations: int
+    native: bool
+    _function: Callable = field(repr=False, compare=False)
+    library: str | None = None
+    """The compiled library's file name in the kernel cache (None: not cached)."""
+
+    def __call__(self, x) -> np.ndarray:
+        return self._function(x)
+
+    def offsets(self) -> dict[str, slice]:
+        """{name: slice of the flat result}."""
+        out, at = {}, 0
+        for name, (rows, cols) in self.shapes.items():
+            out[name] = slice(at, at + rows * cols)
+            at += rows * cols
+        return out
+
+
+def compile_scalar(program: Program, names: Sequence[str], inputs: Sequence[sympy.Symbol],
+                   values: Mapping | None = None, native: bool = True) -> ScalarKernel:
+    """A :class:`ScalarKernel` of the outputs ``names`` of ``program`` (``values`` substituted first).
+
+    ``native=False`` (or no C compiler) gives the Python lines.
+    """
+    inputs = tuple(inputs)
+    lines, entries, shapes, known = program_lines(program, names, inputs, values)
+    operations = Program(tuple(lines), {"out": sympy.ImmutableMatrix(len(entries), 1, entries)}).count().total
+    built = _native(lines, entries, known, len(inputs)) if native else None
+    if built is None:
+        return ScalarKernel(inputs, shapes, operations, False, _python(lines, entries, known, len(inputs)))
+    function, library = built
+    return ScalarKernel(inputs, shapes, operations, True, function, library)
+
+
+def _python(lines, entries, known, inputs: int):
+    printer = ExpressionPrinter("python", {s: s.name for s in known})
+    source = ["def kernel(q):"]
+    source += [f"    _x{i} = q[{i}]" for i in range(inputs)]
+    source += [f"    {symbol.name} = {printer(expr)}" for symbol, expr in lines]
+    source.append("    return [" + ", ".join(printer(e) for e in entries) + "]")
+    namespace = {"math": __import__("math")}
+    exec(compile("\n".join(source) + "\n", "<robotspec.compile.native kernel>", "exec"), namespace)  # no user text
+    kernel = namespace["kernel"]
+
+    def call(x):
+        return np.array(kernel([float(v) for v in x]))
+    return call
+
+
+def _c_source(lines, entries, known, inputs: int) -> str:
+    printer = ExpressionPrinter("c", {s: s.name for s in known})
+    source = ["#include <math.h>", "void kernel(const double *q, double *out)", "{"]
+    source += [f"    const double _x{i} = q[{i}];" for i in range(inputs)]
+    source += [f"    const double {symbol.name} = {printer(expr)};" for symbol, expr in lines]
+    source += [f"    out[{k}] = {printer(e)};" for k, e in enumerate(entries)]
+    source.append("}")
+    return "\n".join(source) + "\n"
+
+
+def _cache_directory() -> str | None:
+    root = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    directory = os.path.join(root, "robotspec", "kernels")
+    try:
+        os.makedirs(directory, mode=0o700, exist_ok=True)
+        info = os.stat(directory)
+        if info.st_uid != os.getuid() or info.st_mode & 0o022:
+            return None
+        return directory
+    except OSError:
+        return None
+
+
+def _native(lines, entries, known, inputs: int):
+    """(call, library file name in the cache or None) of the lines compiled as C, or None without a compiler."""
+    compiler = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc") or shutil.which("clang")
+    if not compiler:
+        return None
+    source = _c_source(lines, entries, known, inputs)
+    digest = hashlib.sha256(source.encode()).hexdigest()[:32]
+    cache = _cache_directory()
+    with tempfile.TemporaryDirectory(prefix="robotspec-kernel-") as work:
+        library = os.path.join(cache, f"{digest}.so") if cache else os.path.join(work, "kernel.so")
+        if not os.path.exists(library):
+            path = os.path.join(work, "kernel.c")
+            with open(path, "w") as handle:
+                handle.write(source)
+            built = os.path.join(work, "kernel.so")
+            try:
+                subprocess.run([compiler, "-O2", "-shared", "-fPIC", "-o", built, path, "-lm"], check=True,
+                               capture_output=True, timeout=COMPILE_TIMEOUT)
+            except (OSError, subprocess.SubprocessError):
+                return None
+            if cache:
+                os.replace(built, library)
+            else:
+                library = built
+        call = _load(library, inputs, len(entries))
+    return call, (os.path.basename(library) if cache else None)
+
+
+def _load(library: str, inputs: int, size: int):
+    function = ctypes.CDLL(library).kernel
+    pointer = ctypes.POINTER(ctypes.c_double)
+    function.restype = None
+    row, out = np.zeros(max(inputs, 1)), np.zeros(max(size, 1))
+    row_pointer, out_pointer = row.ctypes.data_as(pointer), out.ctypes.data_as(pointer)
+
+    def call(x):
+        row[:inputs] = x
+        function(row_pointer, out_pointer)
+        return out[:size].copy()
+    return call
+
+
+def _source_digest() -> str:
+    """SHA-256 of robotspec's own source files: a cached kernel is valid only for the code that derived it."""
+    digest = hashlib.sha256()
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    for directory, folders, files in sorted(os.walk(root)):
+        folders.sort()
+        for name in sorted(files):
+            if name.endswith(".py"):
+                with open(os.path.join(directory, name), "rb") as handle:
+                    digest.update(name.encode() + handle.read())
+    return digest.hexdigest()
+
+
+def cached_scalar(key: str, build: Callable[[], tuple], native: bool = True) -> ScalarKernel:
+    """``compile_scalar(*build())``, remembered in the kernel cache under ``key`` (with robotspec's source
+    digest): a later call with the same key loads the compiled library without deriving anything.
+
+    ``key`` must name everything the program depends on (the spec's content hash, the values, the
+    outputs). Without a compiler or a usable cache this is compile_scalar.
+    """
+    cache = _cache_directory() if native else None
+    name = hashlib.sha256(f"{_source_digest()}\n{key}".encode()).hexdigest()[:32]
+    entry = os.path.join(cache, f"{name}.json") if cache else None
+    if entry and os.path.exists(entry):
+        try:
+            with open(entry) as handle:
+                meta = json.load(handle)
+            library = os.path.join(cache, os.path.basename(str(meta["library"])))
+            shapes = {str(k): (int(r), int(c)) for k, (r, c) in meta["shapes"].items()}
+            inputs = tuple(sympy.Symbol(str(s)) for s in meta["inputs"])
+            if os.path.exists(library):
+                size = sum(r * c for r, c in shapes.values())
+                return ScalarKernel(inputs, shapes, int(meta["operations"]), True, _load(library, len(inputs), size))
+        except (OSError, ValueError, KeyError, TypeError):
+            pass
+    kernel = compile_scalar(*build(), native=native)
+    if entry and kernel.native and kernel.library:
+        meta = {"library": kernel.library, "shapes": {k: list(v) for k, v in kernel.shapes.items()},
+                "inputs": [s.name for s in kernel.inputs], "operations": kernel.operations}
+        try:
+            with open(entry + ".partial", "w") as handle:
+                json.dump(meta, handle)
+            os.replace(entry + ".partial", entry)
+        except OSError:
+            pass
+    return kernel
