@@ -60,6 +60,12 @@ REFUSALS = {
     **{("coupled coordinates", cell): fragment for cell, fragment in (
         ("sweep", NO_RANGE), ("codegen --what ik", NO_CLOSED_FORM), ("convert", "a URDF joint moves about or along its one axis only"),
         ("convert back", NOT_WRITTEN))},
+    **{("moving origins", cell): fragment for cell, fragment in (
+        ("singular", NOT_POLYNOMIAL), ("codegen --what ik", NO_CLOSED_FORM), ("convert", "a URDF joint's origin is fixed"),
+        ("convert back", NOT_WRITTEN), ("derive", OVER_BUDGET), ("check", OVER_BUDGET))},
+    **{("closed chain (five-bar)", cell): fragment for cell, fragment in (
+        ("ik --target-of", NO_VALUE), ("sweep", NO_NUMERIC), ("codegen --what ik", NO_VALUE),
+        ("convert", NO_URDF_VALUE), ("convert back", NOT_WRITTEN))},
     **{("mimic joint (URDF)", cell): fragment for cell, fragment in (
         ("singular", NOT_POLYNOMIAL), ("codegen --what ik", NO_CLOSED_FORM), ("derive", NOT_POLYNOMIAL),
         ("check", NOT_POLYNOMIAL))},
