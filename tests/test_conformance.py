@@ -122,6 +122,18 @@ def vector(text: str) -> np.ndarray:
     return np.array([float(x) for x in text.split(",")])
 
 
+def generated_module(results: dict):
+    """The module ``codegen numpy`` wrote (its -o FILE), or None when that cell did not run or answer."""
+    result = results.get("codegen numpy")
+    if result is None or result["status"] != 0:
+        return None
+    import types
+    path = result["command"][result["command"].index("-o") + 1]
+    module = types.ModuleType("generated_conformance")
+    exec(compile(open(path).read(), path, "exec"), module.__dict__)
+    return module
+
+
 def check_against_typed(spec_path, results: dict) -> bool:
     """fk --at, jacobian --at, dynamics --at against the typed oracle; False when there is none."""
     spec = load_spec(str(spec_path))
@@ -132,6 +144,10 @@ def check_against_typed(spec_path, results: dict) -> bool:
     at, qd, qdd = (vector(conformance.configuration(spec.n, seed)) for seed in (1, 2, 3))
     fk = json.loads(results["fk --at"]["stdout"])
     close(fk["end_effector"]["matrix"], np.real(end(at)), f"{spec.name} fk --at")
+    module = generated_module(results)
+    if module is not None:
+        close(module.fk(at), np.real(end(at)), f"{spec.name} codegen numpy fk")
+        close(module.jacobian(at), np.real(jacobian(at)), f"{spec.name} codegen numpy jacobian")
     J = json.loads(results["jacobian --at"]["stdout"])
     close(J["jacobian"], np.real(jacobian(at)), f"{spec.name} jacobian --at")
     if any(link.has_inertia for link in spec.links):
@@ -187,6 +203,9 @@ def check_against_pinocchio(path, results: dict) -> None:
                 for m in [re.match(r"end effector: link '([^']+)'", note)] if m), None)
     if tip is not None and tip in frames:
         close(fk["end_effector"]["matrix"], frames[tip], f"{path.name} fk --at end effector {tip}")
+        module = generated_module(results)
+        if module is not None:
+            close(module.fk(at), frames[tip], f"{path.name} codegen numpy fk")
     if "dynamics --at" in results and results["dynamics --at"]["status"] == 0:
         document = json.loads(results["dynamics --at"]["stdout"])
         B = oracle.B
