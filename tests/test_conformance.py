@@ -48,8 +48,8 @@ REFUSALS = {
         ("ik --target-of", NO_VALUE), ("sweep", NO_NUMERIC), ("codegen --what ik", NO_VALUE), ("excite", NO_NUMERIC),
         ("identify", NOT_WRITTEN), ("convert", NO_URDF_VALUE), ("convert back", NOT_WRITTEN))},
     **{("prismatic", cell): fragment for cell, fragment in (
-        ("ik --target-of", NO_VALUE), ("sweep", NO_RANGE), ("codegen --what ik", NO_VALUE), ("excite", NO_NUMERIC),
-        ("identify", NOT_WRITTEN), ("convert", NO_URDF_VALUE), ("convert back", NOT_WRITTEN))},
+        ("ik --target-of", NO_VALUE), ("sweep", NO_RANGE), ("codegen --what ik", NO_VALUE),
+        ("convert", NO_URDF_VALUE), ("convert back", NOT_WRITTEN))},
     **{("general joints, symbolic", cell): fragment for cell, fragment in (
         ("singular", OVER_BUDGET), ("ik --target-of", NO_NUMERIC), ("sweep", NO_NUMERIC),
         ("codegen --what ik", NO_NUMERIC), ("convert", NO_URDF_VALUE), ("convert back", NOT_WRITTEN),
