@@ -882,11 +882,13 @@ SeedOption = Annotated[int, typer.Option("--seed", parser=_seed, help="Seed of t
 
 
 def _regression(robot, set_, numeric: bool, rigid: bool, seed: int):
+    """The regression of ``robot``: the numeric route for a numeric robot (no parameters, or --numeric)."""
     from robotspec.spec.configuration import parse_overrides, substitution
-    from robotspec.identify.identification import regression
+    from robotspec.identify.identification import numeric_robot, regression
     overrides = parse_overrides(robot, set_ or [])
+    numeric = numeric or numeric_robot(robot)
     values = substitution(robot, overrides, numeric=numeric)
-    return overrides, regression(robot, values, drives=not rigid, seed=seed)
+    return overrides, regression(robot, values, drives=not rigid, seed=seed, numeric=numeric)
 
 
 def _numeric_values(robot, overrides) -> dict:
@@ -925,30 +927,96 @@ def regressor(spec: SpecArgument, at: AtOption = None,
 
 @app.command()
 def identify(spec: SpecArgument,
-             data: Annotated[str, typer.Argument(help="Samples: columns q1, q1_dot, q1_ddot, tau_q1, ...",
-                                                 metavar="DATA.csv")],
-             method: Annotated[str, typer.Option("--method", help="wls (weighted, Gautier) | ols.")] = "wls",
-             set_: SetOption = None, rigid: RigidOption = False, seed: SeedOption = 0,
-             fmt: FormatOption = "text", output: OutputOption = None,
+             data: Annotated[list[str], typer.Argument(
+                 help="Samples: CSV files (columns q1, q1_dot, q1_ddot, tau_q1, ...) or directories of them, stacked.",
+                 metavar="DATA...")],
+             method: Annotated[str, typer.Option(
+                 "--method", help="wls (weighted, Gautier) | ols | physical (every link's pseudo-inertia PSD, an SDP) "
+                                  "| iv, irls (declined, with the reason).")] = "wls",
+             compare: Annotated[bool, typer.Option("--compare", help="Every method on the same data, a table.")] = False,
+             per_file: Annotated[bool, typer.Option(
+                 "--per-file", help="Fit each file alone; flag files more than 3 sigma from the pooled fit.")] = False,
+             jobs: Annotated[int, typer.Option("--jobs", parser=_integer, help="With --per-file: processes reading the files.")] = 1,
+             evaluate: Annotated[bool, typer.Option(
+                 "--evaluate", help="Fit nothing: the residual RMS per joint of the spec's own parameters.")] = False,
+             set_: SetOption = None, numeric: NumericOption = False, rigid: RigidOption = False,
+             seed: SeedOption = 0, fmt: FormatOption = "text",
+             output: Annotated[Optional[str], typer.Option(
+                 "--output", "-o", help="FILE.yaml: write the identified robot as a spec (the report stays on "
+                                        "stdout); any other FILE: write the report there.")] = None,
              record: Annotated[Optional[str], typer.Option(
                  "--record", "-r", help="Also write FILE.rrd: measured against predicted torque per joint.")] = None,
              ) -> None:
-    """Fit the base parameters to measured torques by least squares: estimates, standard deviations,
-    condition number, residual RMS per joint."""
-    from robotspec.identify.identification import identify as fit_samples, read_samples
-    from robotspec.render.identification import render_identify
+    """Fit the base parameters to measured torques: estimates, standard deviations, condition number,
+    residual RMS per joint; --method physical gives physically consistent standard parameters."""
+    from robotspec.identify import methods
+    from robotspec.identify.data import data_files
+    from robotspec.identify.identification import accumulate_files
+    from robotspec.render import identification as view
     _check_format(fmt)
-    if output is not None and output.endswith(".rrd") and record is None:
-        record, output = output, None
+    if output is not None and output.endswith(".rrd"):
+        raise RobotspecError(f"-o {output}: a recording is written with --record {output}; -o takes the report "
+                             "or, as FILE.yaml, the identified spec")
+    if sum((compare, per_file, evaluate)) > 1:
+        raise RobotspecError("--compare, --per-file and --evaluate are separate questions; give one")
+    if not 1 <= jobs <= 64:
+        raise RobotspecError(f"--jobs must be within [1, 64] (got {jobs})")
+    spec_out = output if output is not None and output.endswith((".yaml", ".yml")) else None
+    if spec_out is not None and (compare or per_file or evaluate):
+        raise RobotspecError("-o FILE.yaml writes the robot of one fit; not with --compare, --per-file or --evaluate")
     robot = _load(spec)
-    samples = read_samples(data, robot)
-    overrides, result = _regression(robot, set_, False, rigid, seed)
-    fit = fit_samples(result, samples, _numeric_values(robot, overrides), method)
+    overrides, result = _regression(robot, set_, numeric, rigid, seed)
+    values = _numeric_values(robot, overrides)
+    files = data_files(data)
+    label = files[0] if len(files) == 1 else f"{len(files)} files"
+    if per_file:
+        accumulators = _per_file_accumulators(spec, set_, numeric, rigid, seed, files, jobs, result, values)
+        found = methods.per_file([p.name for p in result.base.parameters], accumulators, files, method)
+        emit(view.render_per_file(result, found, fmt), output)
+        return
+    accumulator = accumulate_files(result, files, values)
+    bounds = view.spec_bounds(robot)
+    if evaluate:
+        emit(view.render_evaluate(result, methods.evaluate(result, accumulator, values), accumulator.count, fmt),
+             output)
+        return
+    if compare:
+        emit(view.render_compare(result, methods.compare(result, accumulator, values, bounds, label), fmt), output)
+        return
+    identified = methods.fit(result, accumulator, values, method, bounds, label)
+    for warning in identified.warnings(result):
+        print(f"robotspec: warning: {warning}", file=sys.stderr)
     if record is not None:
+        from robotspec.identify.identification import predictions
         from robotspec.record import RecordingFile
+        measured, predicted, time = predictions(result, files, values, identified.fit.estimate)
         with RecordingFile(record) as recording:
-            recording.write_fit(robot, fit, samples.time)
-    emit(render_identify(result, fit, fmt), output)
+            recording.write_fit(robot, identified.fit, measured, predicted, time)
+    if spec_out is not None:
+        from robotspec.render.identified_spec import identified_spec
+        emit(identified_spec(spec, robot, result, identified, label), spec_out)
+        print(f"wrote {spec_out}", file=sys.stderr)
+        output = None
+    emit(view.render_identify(result, identified, fmt), output)
+
+
+def _per_file_accumulators(spec, set_, numeric, rigid, seed, files, jobs, result, values):
+    """Each file's accumulator, in ``jobs`` processes (each derives the regressor once) or here."""
+    from robotspec.identify.identification import accumulate_files
+    if jobs == 1 or len(files) == 1:
+        return [accumulate_files(result, [path], values) for path in files]
+    from concurrent.futures import ProcessPoolExecutor
+    with ProcessPoolExecutor(max_workers=min(jobs, len(files))) as pool:
+        return list(pool.map(_accumulate_in_worker, [(spec, set_, numeric, rigid, seed, path) for path in files]))
+
+
+def _accumulate_in_worker(arguments):
+    from robotspec.identify.identification import accumulate_files
+    spec, set_, numeric, rigid, seed, path = arguments
+    from robotspec.spec.loader import load_spec
+    robot = load_spec(spec)
+    overrides, result = _regression(robot, set_, numeric, rigid, seed)
+    return accumulate_files(result, [path], _numeric_values(robot, overrides))
 
 
 @app.command()
@@ -965,8 +1033,8 @@ def excite(spec: SpecArgument,
            simulate: Annotated[bool, typer.Option(
                "--simulate", help="Fill tau from the spec's own parameter values.")] = False,
            noise: Annotated[float, typer.Option("--noise", parser=_number, help="With --simulate: Gaussian noise sigma on tau.")] = 0.0,
-           set_: SetOption = None, rigid: RigidOption = False, seed: SeedOption = 0,
-           fmt: FormatOption = "text", summary: Annotated[Optional[str], typer.Option(
+           set_: SetOption = None, numeric: NumericOption = False, rigid: RigidOption = False,
+           seed: SeedOption = 0, fmt: FormatOption = "text", summary: Annotated[Optional[str], typer.Option(
                "--summary", help="Write the summary to FILE instead of stdout.")] = None) -> None:
     """Write an exciting trajectory (Swevers' Fourier series within the joint limits) as DATA.csv for identify.
 
@@ -980,7 +1048,7 @@ def excite(spec: SpecArgument,
     if noise > 0 and not simulate:
         raise RobotspecError("--noise applies to --simulate")
     robot = _load(spec)
-    overrides, result = _regression(robot, set_, False, rigid, seed)
+    overrides, result = _regression(robot, set_, numeric, rigid, seed)
     values = _numeric_values(robot, overrides)
     excitation = optimize(result, values, joint_limits(robot, values, qd_max, qdd_max), period, harmonics,
                           samples, iterations=iterations, seed=seed)
@@ -1009,8 +1077,10 @@ def _codegen_ik(robot, overrides, lang: str, output, header, prefix, parameters,
     solver = Solver(robot, overrides)
     if not solver.form.found:
         from robotspec.render.ik import reason_text
+        how = ("gives every solution by elimination (not generated as code yet)" if solver.method == "elimination"
+               else "solves numerically")
         raise RobotspecError(f"{robot.name}: no closed form found, because {reason_text(solver.form)}; "
-                             "`robotspec ik SPEC --target ...` solves numerically")
+                             f"`robotspec ik SPEC --target ...` {how}")
     if lang == "numpy":
         emit(numpy_source(solver.form, solver.exact.base, solver.exact.tool), output)
         return
@@ -1033,7 +1103,15 @@ def ik(spec: SpecArgument,
        rpy: Annotated[Optional[str], typer.Option(
            "--rpy", help="Orientation R,P,Y of the target (Rz(Y) Ry(P) Rx(R); default 0,0,0).")] = None,
        set_: SetOption = None, numeric: NumericOption = False, fmt: FormatOption = "text",
-       output: OutputOption = None, abbreviate: AbbreviateOption = True) -> None:
+       output: OutputOption = None, abbreviate: AbbreviateOption = True,
+       free: Annotated[Optional[str], typer.Option(
+           "--free", help="A redundant (7-joint) arm: hold this joint at these values, NAME=V1[,V2,...], or "
+           "NAME alone with --samples over its limits; the other six are solved by elimination.")] = None,
+       samples: Annotated[Optional[int], typer.Option(
+           "--samples", help="With --free NAME: this many values over the joint's limits (default 8).")] = None,
+       near: Annotated[Optional[str], typer.Option(
+           "--near", help="A redundant arm: list first the solution reached from this configuration "
+           "(written like --at).")] = None) -> None:
     """Inverse kinematics: the closed form (each joint's formula, branches, order, degenerate poses),
     or with a target every solution with its branch, fk residual and joint-limit flag."""
     from robotspec.spec.configuration import parse_overrides, parse_vector, substitution
@@ -1066,18 +1144,65 @@ def ik(spec: SpecArgument,
         else:
             pose = xyz_rpy_pose(tuple(numbers(robot, values, xyz, "--xyz")),
                                 tuple(numbers(robot, values, rpy or "0,0,0", "--rpy")))
-        result = solver.solve(pose)
-        emit(render_ik(solver.form, fmt, result, abbreviate, "the spec's values"), output)
+        if free is None and near is None and samples is None:
+            result = solver.solve(pose)
+        else:
+            result = _redundant(robot, solver, values, pose, free, samples, near)
+        emit(render_ik(solver.form, fmt, result, abbreviate, "the spec's values", solver.general, solver.geometry),
+             output)
         return
+    if free is not None or near is not None or samples is not None:
+        raise RobotspecError("--free, --samples and --near go with a target (--target, --target-of or --xyz)")
     from robotspec.ik.closed_form import derive
     from robotspec.ik.solve import task_of
-    from robotspec.kinematics.structure import exact_spec
+    from robotspec.kinematics.structure import angle_parameters, exact_spec
     values = substitution(robot, overrides, numeric=numeric)
-    exact, _, _ = exact_spec(robot, values)
-    form = derive(exact, task_of(robot, substitution(robot, overrides, numeric=True)))
-    settings = "the spec's values" if numeric else ("symbolic" + (f", {', '.join(f'{k} = {v}' for k, v in overrides.items())}"
-                                                                  if overrides else ""))
-    emit(render_ik(form, fmt, None, abbreviate, settings), output)
+    valued = substitution(robot, overrides, numeric=True)
+    angles = {p: valued[p] for p in angle_parameters(robot) if p in valued and p not in values}
+    exact, _, _ = exact_spec(robot, {**values, **angles})
+    form = derive(exact, task_of(robot, valued))
+    given = [f"{k} = {v}" for k, v in overrides.items()] + [f"{k} = {v} (an angle)" for k, v in angles.items()]
+    settings = "the spec's values" if numeric else "symbolic" + "".join(f", {g}" for g in given)
+    general, geometry = None, ()
+    if not form.found and len(form.task) == 6:
+        from robotspec.ik.solve import general_for
+        general, geometry = general_for(robot, overrides)
+    emit(render_ik(form, fmt, None, abbreviate, settings, general, geometry), output)
+
+
+MAX_FREE_SAMPLES = 1000
+
+
+def _redundant(robot, solver, values, pose, free, samples, near):
+    """``ik --free/--samples/--near``: a redundant arm's solutions, one joint held at each value."""
+    import numpy as np
+    from robotspec.spec.configuration import parse_vector
+    if solver.spec.n != 7 or len(solver.rows) != 6:
+        raise RobotspecError(f"--free, --samples and --near are for a 7-joint arm with a 6-direction task; "
+                             f"{robot.name} has {robot.n} joints")
+    if samples is not None and not 1 <= samples <= MAX_FREE_SAMPLES:
+        raise RobotspecError(f"--samples {samples}: give 1 to {MAX_FREE_SAMPLES}")
+    name, given = (free or "").partition("=")[::2]
+    name = name.strip() or solver.default_free()
+    if name is None:
+        raise RobotspecError("no joint to hold: with any one joint held the other six are singular for the elimination")
+    if given:
+        if samples is not None:
+            raise RobotspecError("--free NAME=VALUES lists the values; --samples goes with --free NAME alone")
+        parts = [p for p in given.split(",") if p.strip()]
+        if not parts or len(parts) > MAX_FREE_SAMPLES:
+            raise RobotspecError(f"--free {free}: give 1 to {MAX_FREE_SAMPLES} values")
+        from robotspec.ik.target import numbers
+        held = numbers(robot, values, given, "--free", (len(parts),))
+    else:
+        if name not in robot.coordinate_names:
+            raise RobotspecError(f"--free {name}: not a coordinate; the coordinates are {', '.join(robot.coordinate_names)}")
+        held = solver.free_values(name, samples or 8)
+    start = None
+    if near is not None:
+        at = parse_vector(robot, near, "--near")
+        start = np.array([float(at[c].xreplace(values)) for c in robot.coordinates])
+    return solver.solve_family(pose, name, held, start)
 
 
 def _version_callback(value: bool) -> None:

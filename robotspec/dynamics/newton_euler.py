@@ -338,6 +338,16 @@ def carry_to_joint_frame(b, body, alpha, a) -> list:
     return _transfer(b, body, JointRotation(b, frame))
 
 
+def carry_body(b, body, carry) -> list:
+    """A body's ten parameters about a link's own frame, carried into its joint frame through
+    JointFrame.carry (R, P): the parallel-axis transfer of :func:`_transfer` (the identity for None)."""
+    if carry is None:
+        return list(body)
+    zero = sympy.Integer(0)
+    frame = JointFrame(0, 0, False, zero, zero, zero, zero, (), (), (), zero, zero, None, fixed=carry)
+    return _transfer(b, body, JointRotation(b, frame))
+
+
 def _transfer(b, body, joint: JointRotation):
     """A body's ten parameters carried from its frame into the parent frame (parallel axes)."""
     J = joint.rotate_tensor(_symmetric(body))
