@@ -27,11 +27,17 @@ URDF_TIMEOUT = 600   # wall seconds for the cheap commands on URDF_CHUNK URDFs
 URDF_CHUNK = 12
 TOL = 1e-8           # the JSON's 12 significant digits, relative to the largest entry (at least 1)
 
-# The identification cells take 8-10 s of CPU each on a numeric robot today (the symbolic
-# regrouping; issue 18 asks for the sampled rank instead), so the slice runs them on these
-# classes and bench/conformance.py on all.
+def _class_names():
+    import tempfile
+    import pathlib
+    with tempfile.TemporaryDirectory() as directory:
+        return list(conformance.robot_classes(pathlib.Path(directory), light=True))
+
+
+# The identification cells run on every class (since the sampled-rank base parameters of numeric
+# robots, about a second each); IDENTIFICATION_CLASSES can narrow them should they grow slow again.
 IDENTIFICATION = {"codegen --what Y,Yb", "regressor", "excite", "identify"}
-IDENTIFICATION_CLASSES = {"standard DH (symbolic)", "prismatic", "mimic joint (URDF)"}
+IDENTIFICATION_CLASSES = set(_class_names())
 
 # (class, cell): a fragment of the documented refusal. A cell refusing without an entry here, or
 # an entry whose cell answers, fails: the table is the documentation of what is refused and why.
@@ -43,6 +49,7 @@ NOT_POLYNOMIAL = "not a polynomial in the sines and cosines"   # half angles (q/
 NO_URDF_VALUE = "a URDF holds numbers only"
 NOT_WRITTEN = "cannot read"     # the cell before it (excite, convert) refused, so there is no file
 NO_RANGE = "samples need a range"
+ONE_AXIS = "a URDF joint moves about or along its one axis only"
 REFUSALS = {
     **{("standard DH (symbolic)", cell): fragment for cell, fragment in (
         ("ik --target-of", NO_VALUE), ("sweep", NO_NUMERIC), ("codegen --what ik", NO_VALUE), ("excite", NO_NUMERIC),
@@ -51,20 +58,21 @@ REFUSALS = {
         ("ik --target-of", NO_VALUE), ("sweep", NO_RANGE), ("codegen --what ik", NO_VALUE),
         ("convert", NO_URDF_VALUE), ("convert back", NOT_WRITTEN))},
     **{("general joints, symbolic", cell): fragment for cell, fragment in (
-        ("singular", OVER_BUDGET), ("ik --target-of", NO_NUMERIC), ("sweep", NO_NUMERIC),
+        ("regressor", NO_NUMERIC), ("excite", NO_NUMERIC), ("identify", NO_NUMERIC), ("singular", OVER_BUDGET), ("ik --target-of", NO_NUMERIC), ("sweep", NO_NUMERIC),
         ("codegen --what ik", NO_NUMERIC), ("convert", NO_URDF_VALUE), ("convert back", NOT_WRITTEN),
         ("derive", OVER_BUDGET), ("check", OVER_BUDGET))},
     **{("general joints, tool, rotated base", cell): OVER_BUDGET for cell in ("singular", "derive", "check")},
     **{("tree", cell): fragment for cell, fragment in (
-        ("singular", OVER_BUDGET), ("sweep", NO_RANGE), ("derive", OVER_BUDGET), ("check", OVER_BUDGET))},
+        ("singular", OVER_BUDGET), ("sweep", NO_RANGE), ("codegen --what ik", NO_CLOSED_FORM), ("derive", OVER_BUDGET),
+        ("check", OVER_BUDGET), ("convert", ONE_AXIS), ("convert back", NOT_WRITTEN))},
     **{("coupled coordinates", cell): fragment for cell, fragment in (
-        ("sweep", NO_RANGE), ("codegen --what ik", NO_CLOSED_FORM), ("convert", "a URDF joint moves about or along its one axis only"),
+        ("sweep", NO_RANGE), ("codegen --what ik", NO_CLOSED_FORM), ("convert", ONE_AXIS),
         ("convert back", NOT_WRITTEN))},
     **{("moving origins", cell): fragment for cell, fragment in (
         ("singular", NOT_POLYNOMIAL), ("codegen --what ik", NO_CLOSED_FORM), ("convert", "a URDF joint's origin is fixed"),
         ("convert back", NOT_WRITTEN), ("derive", OVER_BUDGET), ("check", OVER_BUDGET))},
     **{("closed chain (five-bar)", cell): fragment for cell, fragment in (
-        ("ik --target-of", NO_VALUE), ("sweep", NO_NUMERIC), ("codegen --what ik", NO_VALUE),
+        ("regressor", NO_NUMERIC), ("excite", NO_NUMERIC), ("identify", NO_NUMERIC), ("ik --target-of", NO_VALUE), ("sweep", NO_NUMERIC), ("codegen --what ik", NO_VALUE),
         ("convert", NO_URDF_VALUE), ("convert back", NOT_WRITTEN))},
     **{("mimic joint (URDF)", cell): fragment for cell, fragment in (
         ("singular", NOT_POLYNOMIAL), ("codegen --what ik", NO_CLOSED_FORM), ("derive", NOT_POLYNOMIAL),
@@ -223,13 +231,6 @@ def check_against_pinocchio(path, results: dict) -> None:
 def classes(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("classes")
     return tmp, conformance.robot_classes(tmp, light=True)
-
-
-def _class_names():
-    import tempfile
-    import pathlib
-    with tempfile.TemporaryDirectory() as directory:
-        return list(conformance.robot_classes(pathlib.Path(directory), light=True))
 
 
 @pytest.mark.parametrize("name", _class_names())
