@@ -52,10 +52,10 @@ NO_RANGE = "samples need a range"
 ONE_AXIS = "a URDF joint moves about or along its one axis only"
 REFUSALS = {
     **{("standard DH (symbolic)", cell): fragment for cell, fragment in (
-        ("ik --target-of", NO_VALUE), ("sweep", NO_NUMERIC), ("codegen --what ik", NO_VALUE), ("excite", NO_NUMERIC),
-        ("identify", NOT_WRITTEN), ("convert", NO_URDF_VALUE), ("convert back", NOT_WRITTEN))},
+        ("ik --target-of", NO_VALUE), ("sweep", NO_NUMERIC), ("codegen --what ik", NO_VALUE), ("regressor", NO_NUMERIC),
+        ("excite", NO_NUMERIC), ("identify", NO_NUMERIC), ("convert", NO_URDF_VALUE), ("convert back", NOT_WRITTEN))},
     **{("prismatic", cell): fragment for cell, fragment in (
-        ("ik --target-of", NO_VALUE), ("sweep", NO_RANGE), ("codegen --what ik", NO_VALUE),
+        ("ik --target-of", NO_VALUE), ("sweep", NO_RANGE), ("codegen --what ik", NO_VALUE), ("regressor", NO_NUMERIC),
         ("convert", NO_URDF_VALUE), ("convert back", NOT_WRITTEN))},
     **{("general joints, symbolic", cell): fragment for cell, fragment in (
         ("regressor", NO_NUMERIC), ("excite", NO_NUMERIC), ("identify", NO_NUMERIC), ("singular", OVER_BUDGET), ("ik --target-of", NO_NUMERIC), ("sweep", NO_NUMERIC),
