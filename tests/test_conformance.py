@@ -41,8 +41,8 @@ IDENTIFICATION_CLASSES = set(_class_names())
 
 # (class, cell): a fragment of the documented refusal. A cell refusing without an entry here, or
 # an entry whose cell answers, fails: the table is the documentation of what is refused and why.
-NO_VALUE = "no value for"
-NO_NUMERIC = "no numeric value for"
+NO_VALUE = "value (--set NAME=VALUE)"   # "no value for l1, l2; give each a value (--set NAME=VALUE)"
+NO_NUMERIC = NO_VALUE   # "no numeric value for ...": the same want, worded by the numeric route
 OVER_BUDGET = "stopped at its budget of"
 NO_CLOSED_FORM = "closed form"
 NOT_POLYNOMIAL = "not a polynomial in the sines and cosines"   # half angles (q/2): docs/output.md, singular
