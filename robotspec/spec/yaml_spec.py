@@ -27,6 +27,7 @@ from robotspec.spec.errors import Diagnostic, SpecError
 from robotspec.spec.loader_links import LinkReader
 from robotspec.spec.loader_sections import SectionReader
 from robotspec.spec.model import Parameter, RobotSpec
+from robotspec.spec.loops import read_loops
 from robotspec.spec.yaml_nodes import (COLLECTION_TAGS, SCALAR_TAGS, SURROGATE, TAG_EXPECTS, YAML_DECIMAL,
                                        YAML_TAG, BoundedYAMLReader, GeneratedYAMLReader, clip, joined_surrogates, kind,
                                        scalar_value, stem, suggest)
@@ -35,7 +36,7 @@ FORMAT_VERSION = 1
 CONVENTIONS = ("standard", "modified")
 
 TOP_KEYS = ("robotspec", "name", "description", "source", "convention", "coordinates", "parameters",
-            "gravity", "links", "base", "tool", "end_effector", "configurations", "springs")
+            "gravity", "links", "base", "tool", "end_effector", "configurations", "springs", "loops")
 LINK_KEYS = ("name", "joint", "variable", "parent", "a", "alpha", "d", "theta", "mass", "com",
              "inertia", "limits", "velocity_limit", "effort_limit", "spring", "damping", "motor", "friction",
              "origin", "axis", "value", "mass_bounds", "com_box")
@@ -200,6 +201,7 @@ class _Loader(LinkReader, SectionReader):
                 self.error(top["end_effector"], f"end_effector {wanted!r} is not a link{suggest(str(wanted), names)}; "
                            "expected one of " + ", ".join(names))
         springs = self.point_springs(top.get("springs"), links)
+        loops = read_loops(self, top.get("loops"), links, coordinates)
         self.fail()
         configurations = self.configurations(top.get("configurations"), coordinates, links, values)
         self.fail()
@@ -209,7 +211,7 @@ class _Loader(LinkReader, SectionReader):
             end_effector=end_effector, configurations=MappingProxyType(configurations),
             springs=tuple(springs), description=description, source=source,
             content_hash=hashlib.sha256(self.data).hexdigest(), warnings=tuple(self.warnings),
-            expressions=tuple(self.located))
+            expressions=tuple(self.located), loops=loops)
 
 
 
