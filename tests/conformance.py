@@ -134,7 +134,7 @@ def commands(spec: pathlib.Path, n: int, tmp: pathlib.Path, budget: float, full:
         "info": ["info", "-f", "json"],
         "fk --at": ["fk", "--at", at, "-f", "json"],
         "jacobian --at": ["jacobian", "--at", at, "-f", "json"],
-        "dynamics --at": ["dynamics", "--at", at, "--qd", qd, "--qdd", qdd, "-f", "json"],
+        "dynamics --at": ["dynamics", "--at", at, "--qd", qd, "--qdd", qdd, "-f", "json", "--budget", f"{budget:g}"],
     }
     if not full:
         return cheap

@@ -282,13 +282,19 @@ def test_example_robot_data_is_installed():
 def test_every_example_robot_data_urdf(path, urdf_results):
     results = urdf_results[str(path)]
     assert set(results) == set(CHEAP_CELLS), f"{path.name}: not every cell ran: {sorted(results)}"
-    check_cells(conformance.urdf_name(path), path, results, URDF_REFUSALS.get(conformance.urdf_name(path), {}))
+    refusals = dict(URDF_REFUSALS.get(conformance.urdf_name(path), {}))
+    if FRICTION.search(path.read_text()):
+        # joint friction: the numeric route leaves friction to the symbolic one (README, "Commands"),
+        # which on a large tree stops at its budget and says so (talos: 32-44 links)
+        refusals.setdefault("dynamics --at", OVER_BUDGET)
+    check_cells(conformance.urdf_name(path), path, results, refusals)
     if all(r["status"] == 0 for r in results.values()):
         check_against_pinocchio(path, results)
 
 
 # {urdf name: {cell: fragment}}: the URDFs robotspec refuses, and why.
 CHEAP_CELLS = ("validate", "info", "fk --at", "jacobian --at", "dynamics --at")
+FRICTION = re.compile(r'friction="(?!0*\.?0*")')   # a <dynamics friction="..."> that is not zero
 URDF_REFUSALS: dict = {
     "alex_psyonic_hands": dict.fromkeys(CHEAP_CELLS, "--ignore-mimic"),   # mimics a joint it does not have
     "quadrotor_base": dict.fromkeys(CHEAP_CELLS, "has no moving joint"),  # a rigid body alone

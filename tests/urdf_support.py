@@ -39,7 +39,9 @@ class PinocchioRobot:
         q, v, a = self._vectors(displacement, rate or {}, acceleration or {})
         pin.forwardKinematics(model, data, q)
         pin.updateFramePlacements(model, data)
-        frames = {f.name: data.oMf[i].homogeneous.copy() for i, f in enumerate(model.frames)}
+        # a link's (BODY) frame wins over a joint's of the same name (so100: joint 'gripper' in link 'jaw')
+        order = sorted(range(len(model.frames)), key=lambda i: model.frames[i].type == pin.FrameType.BODY)
+        frames = {model.frames[i].name: data.oMf[i].homogeneous.copy() for i in order}
         M = pin.crba(model, data, q).copy()
         M = np.triu(M) + np.triu(M, 1).T
         g = pin.computeGeneralizedGravity(model, data, q).copy()
