@@ -18,26 +18,27 @@ from rich.text import Text
 from robotspec.spec.errors import RobotspecError, SpecError
 
 
-def parse_integer(text: str) -> int:
-    """An integer option, decimal only (robotspec.spec.configuration.decimal_integer)."""
-    if not isinstance(text, str):  # the default value
+def _option_value(text, parse):
+    """``parse(text)`` for an option given on the command line (a ValueError is typer's usage error,
+    exit 2); the option's default, which is not text, as it is."""
+    if not isinstance(text, str):
         return text
-    from robotspec.spec.configuration import decimal_integer
     try:
-        return decimal_integer(text)
+        return parse(text)
     except ValueError as exc:
         raise typer.BadParameter(str(exc)) from None
+
+
+def parse_integer(text: str) -> int:
+    """An integer option, decimal only (robotspec.spec.configuration.decimal_integer)."""
+    from robotspec.spec.configuration import decimal_integer
+    return _option_value(text, decimal_integer)
 
 
 def parse_number(text: str) -> float:
     """A number option, finite and decimal (robotspec.spec.configuration.decimal_number)."""
-    if not isinstance(text, str):  # the default value
-        return text
     from robotspec.spec.configuration import decimal_number
-    try:
-        return decimal_number(text)
-    except ValueError as exc:
-        raise typer.BadParameter(str(exc)) from None
+    return _option_value(text, decimal_number)
 
 
 def parse_seed(text: str) -> int:
