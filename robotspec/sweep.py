@@ -39,7 +39,7 @@ import sympy
 from robotspec.spec.errors import RobotspecError
 from robotspec.compile.kinematics import KinematicsKernel, number_text, number_value
 from robotspec.compile.numeric import Kernel, compile_kernel
-from robotspec.spec.configuration import check_seed
+from robotspec.spec.configuration import check_seed, coordinate_limits
 from robotspec.spec.loader import RobotSpec
 
 DEFAULT_STEPS = 101
@@ -91,19 +91,9 @@ def _coordinate_index(spec: RobotSpec, name: str) -> int:
     return names.index(name)
 
 
-def coordinate_limits(spec: RobotSpec, values: Mapping) -> list[tuple[float, float] | None]:
-    """[lo, hi] of each coordinate: link k's ``limits`` when the spec has one link per coordinate
-    (the reading the spec loader's limit check uses), else none."""
-    if spec.n != len(spec.links):
-        return [None] * spec.n
-    return [None if link.limits is None else
-            tuple(number_value(bound, values, f"link {link.index} limits") for bound in link.limits)
-            for link in spec.links]
-
-
 def _is_prismatic(spec: RobotSpec, index: int) -> bool:
     coordinate = spec.coordinates[index]
-    return any(link.joint == "prismatic" and coordinate in link.d.free_symbols for link in spec.links)
+    return any(link.joint == "prismatic" and coordinate in link.joint_value.free_symbols for link in spec.links)
 
 
 def coordinate_ranges(spec: RobotSpec, values: Mapping) -> list[tuple[float, float] | None]:

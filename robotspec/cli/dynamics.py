@@ -266,9 +266,9 @@ def simulate(
     from robotspec.simulate.inputs import expression_input, gravity_input, parse_gains, pd_input, zero_input
     from robotspec.simulate.model import SimulationModel
     from robotspec.simulate.run import INTEGRATORS, simulate as run_simulation, steps_for
-    from robotspec.spec.configuration import parse_overrides, parse_vector, substitution
+    from robotspec.spec.configuration import coordinate_limits, parse_overrides, parse_vector, substitution
     from robotspec.spec.loader_sections import check_finite
-    from robotspec.sweep import coordinate_limits, home
+    from robotspec.sweep import home
     began = time.perf_counter()
     if fmt not in ("text", "markdown", "json"):
         raise RobotspecError(f"--format '{fmt}' is not known for simulate; expected text, markdown or json")

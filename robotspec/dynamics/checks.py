@@ -21,6 +21,7 @@ import sympy
 
 from robotspec.algebra.trig import PolynomialFunction
 from robotspec.dynamics.lagrange import ZERO, EquationsOfMotion
+from robotspec.spec.configuration import coordinate_limits
 from robotspec.spec.errors import RobotspecError
 from robotspec.spec.expr import as_sympy
 from robotspec.spec.loader import RobotSpec
@@ -340,19 +341,17 @@ def _physical(eom: EquationsOfMotion, values) -> bool:
 
 
 def _sample_ranges(spec: RobotSpec, values) -> tuple[list, list]:
-    """Per coordinate: its link's limits when the link's joint value is that coordinate, else +-pi or [0, 1]."""
+    """Per coordinate: its limits (``coordinate_limits``) when they are numbers with ``values`` (symengine
+    symbols to numbers), else +-pi, or [0, 1] for a coordinate whose joint is prismatic."""
     import math
 
+    named = {spec.symbol(str(symbol)): as_sympy(value) for symbol, value in values.items()}
+    limits = coordinate_limits(spec, {symbol: value for symbol, value in named.items() if symbol is not None},
+                               required=False)
     lows, highs = [], []
-    for index, q in enumerate(spec.coordinates):
-        low, high = (-math.pi, math.pi)
-        link = spec.links[index] if index < len(spec.links) else None
-        if link is not None and link.joint == "prismatic":
-            low, high = 0.0, 1.0
-        if link is not None and link.limits is not None and link.joint_value.has(q):
-            bounds = [se.expand(se.sympify(x).xreplace(values)) for x in link.limits]
-            if all(b.is_Number for b in bounds):
-                low, high = (float(b) for b in bounds)
+    for joints, bounds in zip(spec.coordinate_joints, limits):
+        prismatic = bool(joints) and joints[0].joint == "prismatic"
+        low, high = bounds if bounds is not None else ((0.0, 1.0) if prismatic else (-math.pi, math.pi))
         lows.append(low)
         highs.append(high)
     return lows, highs

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from robotspec.spec.errors import RobotspecError
+from robotspec.spec.configuration import coordinate_limits
 from robotspec.spec.expr import as_sympy
 from robotspec.spec.loader import RobotSpec
 from robotspec.spec.output import write_file
@@ -83,23 +84,20 @@ PERIODS = (1e-3, 1e6)
 
 
 def joint_limits(spec: RobotSpec, values, velocity: float, acceleration: float) -> Limits:
-    """The spec's position limits (default +-pi rad, +-0.5 m) for each coordinate that is a link's joint value,
-    and its speed bound: the link's ``velocity_limit`` when it has one and it is lower, else ``velocity``."""
+    """The spec's position limits (``coordinate_limits``; default +-pi rad, +-0.5 m) of each coordinate,
+    and its speed bound: the lowest ``velocity_limit`` of the links whose joint variable it is when
+    lower than ``velocity``, else ``velocity``."""
     low, high, speeds = [], [], []
-    for index, q in enumerate(spec.coordinates):
-        link = next((link for link in spec.links if link.joint_value.has(q)), None)
-        kind = link.joint if link is not None else "revolute"
-        lo, hi = DEFAULT_RANGE[kind]
-        if link is not None and link.limits is not None and index < len(spec.links):
-            bounds = [link.limits[0].subs(values), link.limits[1].subs(values)]
-            if not all(bound.is_number for bound in bounds):
-                raise RobotspecError(f"the limits of {q.name} need numbers; give their parameters with --set")
-            lo, hi = float(bounds[0]), float(bounds[1])
+    for q, joints, limits in zip(spec.coordinates, spec.coordinate_joints, coordinate_limits(spec, values)):
+        link = next(iter(joints), None) or next((link for link in spec.links if link.joint_value.has(q)), None)
+        lo, hi = limits if limits is not None else DEFAULT_RANGE[link.joint if link is not None else "revolute"]
         low.append(lo)
         high.append(hi)
         speed = velocity
-        if link is not None and link.velocity_limit is not None and link.joint_value == q:
-            bound = link.velocity_limit.subs(values)
+        for joint in joints:
+            if joint.velocity_limit is None:
+                continue
+            bound = joint.velocity_limit.subs(values)
             if not bound.is_number:
                 raise RobotspecError(f"the velocity limit of {q.name} needs numbers; give its parameters with --set")
             speed = min(speed, float(bound)) if float(bound) > 0 else speed

@@ -44,6 +44,7 @@ import numpy as np
 import sympy
 
 from robotspec.spec.errors import RobotspecError
+from robotspec.spec.configuration import coordinate_limits
 from robotspec.spec.loader import RobotSpec
 from robotspec.spec.expr import as_sympy
 
@@ -143,7 +144,7 @@ class Solver:
         self.exact = exact
         self.form = derive(exact, self.task)
         self.angles = np.array([link.joint == "revolute" for link in self._joint_links()])
-        self.limits = self._limits()
+        self.limits = coordinate_limits(spec, values)
         self._ik = None
         self.elimination, self.general_reason = None, None
         self.held: dict[int, float] = {}
@@ -274,16 +275,6 @@ class Solver:
             link = next((link for link in self.spec.links if link.joint_value.has(q)), None)
             links.append(link if link is not None else self.spec.links[0])
         return links
-
-    def _limits(self) -> list[tuple[float, float] | None]:
-        out = []
-        for q, link in zip(self.spec.coordinates, self._joint_links()):
-            if link.limits is None or link.joint_value != q and not (link.joint_value - q).is_number:
-                out.append(None)
-                continue
-            lo, hi = (float(as_sympy(v).xreplace(self.values)) for v in link.limits)
-            out.append((lo, hi))
-        return out
 
     # -- evaluation -------------------------------------------------------------------
     def poses(self, q: np.ndarray) -> np.ndarray:

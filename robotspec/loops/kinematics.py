@@ -30,6 +30,7 @@ from robotspec.loops.check import LoopStructure, named_configurations
 from robotspec.spec.configuration import parse_value
 from robotspec.spec.errors import RobotspecError
 from robotspec.spec.expr import as_sympy
+from robotspec.spec.model import limited_variable
 
 
 POSITION_MATCH = 1e-9
@@ -64,15 +65,16 @@ LIMIT_TOLERANCE = 1e-9
 
 
 def within_limits(structure: LoopStructure, q: np.ndarray) -> bool:
-    """Every link with ``limits`` has its joint value within them (1e-9) at q; angles are taken modulo
-    2 pi into the limits when a turn brings them in."""
+    """Every link with ``limits`` has its joint variable (``limited_variable``: its coordinate, or a coupled
+    joint's value) within them (1e-9) at q; angles are taken modulo 2 pi into the limits when a turn
+    brings them in."""
     spec = structure.spec
     point = {**sympy_values(structure.values), **dict(zip(spec.coordinates, (sympy.Float(x) for x in q)))}
     for link in spec.links:
         if link.limits is None:
             continue
         lo, hi = (float(sympy.N(as_sympy(x).xreplace(point))) for x in link.limits)
-        value = float(sympy.N(as_sympy(link.joint_value).xreplace(point)))
+        value = float(sympy.N(as_sympy(limited_variable(link, spec.coordinates)).xreplace(point)))
         candidates = [value] if link.joint == "prismatic" else [value + 2 * np.pi * k for k in (-1, 0, 1)]
         if not any(lo - LIMIT_TOLERANCE <= v <= hi + LIMIT_TOLERANCE for v in candidates):
             return False

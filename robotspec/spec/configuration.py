@@ -20,6 +20,7 @@ from robotspec.spec.expr import (CONSTANTS, MAX_MAGNITUDE, SPEC_MAX_TERMS, Expre
                                   numeric_value, parse_expression)
 from robotspec.spec.loader_sections import check_finite
 from robotspec.spec.model import RobotSpec
+from robotspec.spec.yaml_nodes import known_number
 
 
 DECIMAL_INTEGER = re.compile(r"[-+]?[0-9]{1,30}")
@@ -160,6 +161,38 @@ def check_range(spec: RobotSpec, values: Mapping[sympy.Symbol, sympy.Expr], q) -
             raise SpecError([Diagnostic(spec.path, located.position.line, located.position.col,
                                         f"{located.what}: '{located.text}' can exceed {MAX_MAGNITUDE:g} in magnitude "
                                         f"over the sweep ({reaches}); expected a sweep within a smaller range")])
+
+
+def coordinate_limits(spec: RobotSpec, values: Mapping, required: bool = True) -> list[tuple[float, float] | None]:
+    """[lo, hi] of each coordinate, in coordinate order: the ``limits`` of the links whose joint variable
+    it is (``RobotSpec.coordinate_joints``: any declared order of the coordinates, links without one,
+    coupled joints), their intersection when several links share it; None without any. A bound that
+    needs a parameter without a value raises a RobotspecError naming it, or with ``required=False``
+    leaves that coordinate's limits None."""
+    result = []
+    for q, joints in zip(spec.coordinates, spec.coordinate_joints):
+        bounds = []
+        for link in joints:
+            if link.limits is None:
+                continue
+            pair = [known_number(bound, values) for bound in link.limits]
+            if None in pair:
+                if required:
+                    names = sorted({s.name for bound in link.limits for s in bound.xreplace(dict(values)).free_symbols})
+                    raise RobotspecError(f"link {link.index} ({link.name}) limits of {q.name}: no numeric value for "
+                                         f"{', '.join(names)}; give it with --set NAME=VALUE")
+                bounds = None
+                break
+            bounds.append(pair)
+        if not bounds:
+            result.append(None)
+            continue
+        lo, hi = max(lo for lo, _ in bounds), min(hi for _, hi in bounds)
+        if lo > hi:
+            raise RobotspecError(f"{q.name}: the limits of links {', '.join(str(link.index) for link in joints)} "
+                                 "have no value in common")
+        result.append((lo, hi))
+    return result
 
 
 def _sets(overrides: Mapping[str, sympy.Expr]) -> str:

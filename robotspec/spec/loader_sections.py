@@ -11,7 +11,7 @@ import yaml
 
 from robotspec.spec.errors import Diagnostic, SpecError
 from robotspec.spec.expr import ExpressionError, name_problem, numeric_value
-from robotspec.spec.model import Parameter, PointSpring, RobotSpec
+from robotspec.spec.model import Parameter, PointSpring, RobotSpec, limited_variable
 from robotspec.spec.yaml_nodes import NodeReader, clip, known_number, quoted, suggest
 
 POINT_SPRING_KEYS = ("name", "link", "point", "anchor", "k")
@@ -186,19 +186,19 @@ class SectionReader(NodeReader):
                                   f"in configuration '{key}'")
             if problem is not None:
                 self.errors.append(problem)
-            if len(links) == len(coordinates):
-                self.check_within_limits(value_node, what, exprs, links, values)
+            self.check_within_limits(value_node, what, dict(zip(coordinates, exprs)), coordinates, links, values)
         return result
 
-    def check_within_limits(self, node, what, exprs, links, values) -> None:
-        for value, link in zip(exprs, links):
+    def check_within_limits(self, node, what, configuration, coordinates, links, values) -> None:
+        """Warn for each link whose joint variable (:func:`~robotspec.spec.model.limited_variable`: its
+        coordinate, or the joint value of a coupled joint) is outside its ``limits`` at ``configuration``."""
+        for link in links:
             if link.limits is None:
                 continue
-            number = known_number(value, values)
+            number = known_number(limited_variable(link, coordinates).xreplace(configuration), values)
             lo, hi = (known_number(v, values) for v in link.limits)
             if None not in (number, lo, hi) and not lo - 1e-12 <= number <= hi + 1e-12:
                 self.warn(node, f"{what}: link {link.index} value {number:g} is outside its limits [{lo:g}, {hi:g}]")
-
 
 
 def check_finite(spec: RobotSpec, values: Mapping, where: str) -> None:

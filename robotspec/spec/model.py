@@ -206,6 +206,11 @@ class RobotSpec:
             values[self.symbol(name)] = value
         return values
 
+    @property
+    def coordinate_joints(self) -> tuple[tuple[Link, ...], ...]:
+        """Per coordinate, the links whose joint variable it is (:func:`coordinate_joints`)."""
+        return coordinate_joints(self.coordinates, self.links)
+
     def link_named(self, name: str) -> Link | None:
         return next((link for link in self.links if link.name == name), None)
 
@@ -217,3 +222,25 @@ class RobotSpec:
             links.append(link)
             index = link.parent
         return tuple(reversed(links))
+
+
+def limited_variable(link: Link, coordinates) -> sympy.Expr:
+    """What a link's ``limits`` bound, its joint variable: the coordinate q when the joint value is q plus
+    a term free of coordinates (``theta: q3 + pi/2`` is limited in q3, as Corke's ``qlim`` and URDF's
+    ``<limit>`` are), else the joint value itself (a mimic's ``2*q1``, a coupled ``q1 - q2``)."""
+    value = link.joint_value
+    moving = value.free_symbols & set(coordinates)
+    if len(moving) == 1:
+        (q,) = moving
+        if not (value - q).free_symbols & moving:
+            return q
+    return value
+
+
+def coordinate_joints(coordinates, links) -> tuple[tuple[Link, ...], ...]:
+    """Per coordinate q, in coordinate order, the links whose joint variable (:func:`limited_variable`)
+    is q, in link order: the links whose ``limits`` and ``velocity_limit`` bound q. The one pairing of
+    coordinates with links, whatever order the ``coordinates`` are declared in; empty for a coordinate
+    that only moves joints through expressions (a twist, a mimic multiplier, a moving origin)."""
+    variables = [limited_variable(link, coordinates) for link in links]
+    return tuple(tuple(link for link, variable in zip(links, variables) if variable == q) for q in coordinates)
