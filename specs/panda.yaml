@@ -30,10 +30,11 @@
 #     Franka's own URDF-based models use -0.04762; either gives the same
 #     equations of motion. Link 1's large ixx, iyy likewise do not enter.
 #   - Friction (identified in the same paper) is not modelled.
-#   - The all-zero pose `zero` is outside joint 4's range (q4 <= -0.0698); `home`
-#     is libfranka's start pose from its examples.
+#   - The all-zero pose is outside joint 4's range (q4 <= -0.0698), so it is
+#     not a named configuration (`--at 0,0,0,0,0,0,0` still computes it);
+#     `home` is libfranka's start pose from its examples.
 # Expected flange position (tool frame origin):
-#   zero [0.088, 0, 0.926]   home [0.306891, 0, 0.590282]
+#   q = 0 [0.088, 0, 0.926]   home [0.306891, 0, 0.590282]
 # Gravity torques from these parameters (g = 9.81) agree within 0.1 N m with
 #   the generated get_GravityVector.m of the same repository (built from the
 #   identified base parameters): at home g(q) is about
@@ -113,6 +114,5 @@ tool:
   xyz: [0, 0, 0.107]    # flange: Franka's row "F: a = 0, d = 0.107, alpha = 0"
   rpy: [0, 0, 0]
 configurations:
-  zero: [0, 0, 0, 0, 0, 0, 0]                        # all zero (q4 outside its limit)
   home: [0, -pi/4, 0, -3*pi/4, 0, pi/2, pi/4]        # libfranka examples' start pose
   ready: [0, -pi/4, 0, -3*pi/4, 0, pi/2, pi/4]       # = home

@@ -9,14 +9,24 @@
 #   the same file.
 # Notes:
 #   - m1 = 0 as in Corke: Armstrong found no value for it, and link 1 only
-#     rotates about its own axis (its inertia enters through iyy = 0.35, the
+#     rotates about its own axis (its inertia enters through iyy, the
 #     axis of joint 1 being y1 of frame 1).
 #   - Centres of mass and inertias are in the standard-DH link frames; Corke's
 #     I = [Ixx Iyy Izz Ixy Iyz Ixz], all products of inertia zero.
-#   - Kept as published, though a consistency check will flag them: link 3's
-#     inertia [0.066, 0.086, 0.0125] breaks the triangle inequality
-#     (iyy = 0.086 > ixx + izz = 0.0785), and link 1's [0, 0.35, 0] is only
-#     its axis component (the others do not enter the dynamics).
+#   - Link 3's published moments (Armstrong, Khatib & Burdick 1986:
+#     0.066, 0.0125, 0.086 in their frame; Corke's [0.066, 0.086, 0.0125] in
+#     the standard-DH frame 3) are no rigid body's: iyy = 0.086 > ixx + izz =
+#     0.0785 breaks the triangle inequality. They are written here corrected
+#     without changing the dynamics: delta = 0.01 is added to link 3's two
+#     moments normal to joint 3 (ixx, izz: joint 3 turns about y3) and taken
+#     from link 1's moment about the waist (iyy = 0.35 - 0.01). Link 3's
+#     angular velocity normal to its joint axis is q1_dot z0 (z0 stays
+#     normal to z1 = z2), so delta (1 - y3 y3^T) adds delta q1_dot^2 / 2 to
+#     the kinetic energy, exactly what delta on link 1's waist moment
+#     removes: D(q), C, g and tau are those of the published set (checked in
+#     tests/test_robot_data.py against the published numbers). Link 1's
+#     [0, 0.34, 0] is only its axis component (the others do not enter the
+#     dynamics).
 #   - Negative gear ratios are kept: they record the motor's sense of rotation.
 #     Motor friction (Corke's B, Tc) is not modelled.
 #   - Shoulder height: d1 = 0 as in the MATLAB model (base frame at the
@@ -50,7 +60,7 @@ links:
     alpha: pi/2
     mass: 0
     com: [0, 0, 0]
-    inertia: {ixx: 0, iyy: 0.35, izz: 0}
+    inertia: {ixx: 0, iyy: 0.34, izz: 0}        # 0.35 - 0.01 (notes)
     limits: [-160*deg, 160*deg]
     motor: {inertia: 200.0e-6, gear_ratio: -62.6111}
   - name: link2
@@ -70,7 +80,7 @@ links:
     alpha: -pi/2
     mass: 4.8
     com: [-0.0203, -0.0141, 0.070]
-    inertia: {ixx: 0.066, iyy: 0.086, izz: 0.0125}
+    inertia: {ixx: 0.076, iyy: 0.086, izz: 0.0225}  # 0.066 + 0.01, 0.086, 0.0125 + 0.01 (notes)
     limits: [-225*deg, 45*deg]
     motor: {inertia: 200.0e-6, gear_ratio: -53.7063}
   - name: link4

@@ -21,10 +21,16 @@
 #   d1 = 0.412 (Spong 0) and a constant theta3 = -pi/2 on the prismatic joint
 #   (Spong 0). Corke's inertial data are in Corke's frames, so his values are
 #   the defaults; `--set d1=0 theta3=0` gives Spong's table exactly.
-# Known warning cases, kept AS PUBLISHED on purpose:
-#   - Link 5's inertia [0.003, 0.0004, 0] breaks the triangle inequality
-#     (ixx = 0.003 > iyy + izz = 0.0004); link 4's [0.002, 0.001, 0.001] sits
-#     exactly on it (ixx = iyy + izz). A checker should warn on link 5.
+# Corrected: link 5's published moments [0.003, 0.0004, 0] are no rigid body's
+#   (ixx = 0.003 > iyy + izz = 0.0004: izz = 0 makes a body a line along z,
+#   whose ixx and iyy are equal). Its izz is written as 0.0026 = ixx - iyy, the
+#   least value a rigid body with Paul's ixx and iyy can have (it then sits on
+#   the triangle inequality, as link 4's [0.002, 0.001, 0.001] does). This
+#   changes the dynamics of the published set by link 5's 0.0026 about z5.
+# Corke's qz (all zero) has the quill at d3 = 0, below its 12 in stroke:
+#   `home` here is the shortest stroke instead (= `ready`); fk at qz is
+#   `--at 0,0,0,0,0,0`.
+# Known oddities, kept AS PUBLISHED on purpose:
 #   - Several centres of mass look ten times too large for metres (link 2
 #     y = -1.054, link 3 z = -6.447, link 6 z = 1.554, link 5 y = 0.566), where
 #     Paul's tables, in centimetres, suggest -0.1054, -0.6447, 0.1554, 0.0057 m;
@@ -102,7 +108,7 @@ links:
     alpha: pi/2
     mass: 0.630
     com: [0, 0.566, 0.003]
-    inertia: {ixx: 0.003, iyy: 0.0004, izz: 0}
+    inertia: {ixx: 0.003, iyy: 0.0004, izz: 0.0026}   # izz 0 published (notes)
     limits: [-90*deg, 90*deg]
     motor: {inertia: 0.097, gear_ratio: 1}
   - name: link6
@@ -117,6 +123,6 @@ links:
     limits: [-170*deg, 170*deg]
     motor: {inertia: 0.020, gear_ratio: 1}
 configurations:
-  home: [0, 0, 0, 0, 0, 0]            # Corke's qz (d3 = 0 is below the 12 in stroke limit)
+  home: [0, 0, 12*inch, 0, 0, 0]      # the shortest stroke (Corke's qz, all zero, is below it)
   ready: [0, 0, 12*inch, 0, 0, 0]     # joint angles zero, quill at its shortest stroke
   extended: [0, 0, 50*inch, 0, 0, 0]  # quill fully out

@@ -146,15 +146,22 @@ def planar_3r(l1=1.0, l2=0.8, l3=0.5, m1=2.0, m2=1.5, m3=0.8, g=9.81):
     ]), gravity=(0, -g, 0))
 
 
+PUMA_PUBLISHED_INERTIA = [(0, 0.35, 0), (0.13, 0.524, 0.539), (0.066, 0.086, 0.0125), (1.8e-3, 1.3e-3, 1.8e-3),
+                          (0.3e-3, 0.4e-3, 0.3e-3), (0.15e-3, 0.15e-3, 0.04e-3)]
+"""Corke's mdl_puma560.m moments [Ixx Iyy Izz] as published (link 3's break the triangle inequality)."""
+
+
 def puma560(a2=0.4318, a3=0.0203, d3=0.15005, d4=0.4318, g=9.81):
     """Corke's mdl_puma560.m (standard DH, params of 8/95): alpha = 90, 0, -90, 90, -90, 0;
-    m, r, I = [Ixx Iyy Izz] (products zero), Jm and G; m1 = 0."""
+    m, r, I = [Ixx Iyy Izz] (products zero), Jm and G; m1 = 0. The spec's correction of link 3's
+    moments (0.066, 0.086, 0.0125 published): 0.01 added to its ixx and izz, taken from link 1's iyy
+    (0.35 published), which leaves the dynamics unchanged (PUMA_PUBLISHED_INERTIA, test_robot_data)."""
     alpha = [pi / 2, 0, -pi / 2, pi / 2, -pi / 2, 0]
     a = [0, a2, a3, 0, 0, 0]
     d = [0, 0, d3, d4, 0, 0]
     m = [0, 17.4, 4.8, 0.82, 0.34, 0.09]
     r = [(0, 0, 0), (-0.3638, 0.006, 0.2275), (-0.0203, -0.0141, 0.070), (0, 0.019, 0), (0, 0, 0), (0, 0, 0.032)]
-    I = [(0, 0.35, 0), (0.13, 0.524, 0.539), (0.066, 0.086, 0.0125), (1.8e-3, 1.3e-3, 1.8e-3),
+    I = [(0, 0.34, 0), (0.13, 0.524, 0.539), (0.076, 0.086, 0.0225), (1.8e-3, 1.3e-3, 1.8e-3),
          (0.3e-3, 0.4e-3, 0.3e-3), (0.15e-3, 0.15e-3, 0.04e-3)]
     Jm = [200e-6, 200e-6, 200e-6, 33e-6, 33e-6, 33e-6]
     G = [-62.6111, 107.815, -53.7063, 76.0364, 71.923, 76.686]
@@ -237,14 +244,15 @@ def spherical_wrist(d6, g=9.81):
 
 def stanford(d1=0.412, d2=0.154, d6=0.263, theta3=-pi / 2, inch=INCH, g=9.81):
     """Corke's mdl_stanford.m (standard DH; Paul 1981 Tables 6.5-6.6): alpha = -90, 90, 0, -90, 90, 0,
-    d = d1, d2, d3*, 0, 0, d6, theta3 = -90 on the slide; Jm with gear ratio 1."""
+    d = d1, d2, d3*, 0, 0, d6, theta3 = -90 on the slide; Jm with gear ratio 1. Link 5's izz is the
+    spec's 0.0026 = ixx - iyy (0 published: no rigid body has moments 0.003, 0.0004, 0)."""
     alpha = [-pi / 2, pi / 2, 0, -pi / 2, pi / 2, 0]
     d = [d1, d2, 0, 0, 0, d6]
     theta = [0, 0, theta3, 0, 0, 0]
     m = [9.29, 5.01, 4.25, 1.08, 0.630, 0.51]
     r = [(0, 0.0175, -0.1105), (0, -1.054, 0), (0, 0, -6.447), (0, 0.092, -0.054), (0, 0.566, 0.003), (0, 0, 1.554)]
     I = [(0.276, 0.255, 0.071), (0.108, 0.018, 0.100), (2.51, 2.51, 0.006), (0.002, 0.001, 0.001),
-         (0.003, 0.0004, 0), (0.013, 0.013, 0.0003)]
+         (0.003, 0.0004, 0.0026), (0.013, 0.013, 0.0003)]
     Jm = [0.953, 2.193, 0.782, 0.106, 0.097, 0.020]
     joints = "RRPRRR"
     return Robot("stanford", ["q1", "q2", "d3", "q4", "q5", "q6"], chain([

@@ -130,3 +130,31 @@ def test_base_and_tool_rpy_are_parsed_as_urdf_does(write_spec):
     tool = [[0, 0, 1, 0.1], [1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 0, 1]]
     np.testing.assert_allclose(np.array(spec.base, dtype=float), base, atol=1e-15)
     np.testing.assert_allclose(np.array(spec.tool, dtype=float), tool, atol=1e-15)
+
+
+def test_puma560_corrected_inertias_keep_the_published_dynamics():
+    """specs/puma560.yaml moves 0.01 kg m^2 from link 1's waist moment to link 3's two moments normal to
+    joint 3, so that link 3's moments are a rigid body's; D(q) and tau must be those of Corke's published
+    moments (robot_data.PUMA_PUBLISHED_INERTIA), by tests/reference.py's Newton-Euler on both sets."""
+    import reference as ref
+
+    typed = robot_data.robot("puma560")
+
+    def serial(moments):
+        return ref.SerialRobot([ref.SerialLink("R", a=item.body.a, alpha=item.body.alpha, d=item.body.d,
+                                               mass=item.body.mass, com=item.body.com, inertia=np.diag(m))
+                                for item, m in zip(typed.links, moments)])
+
+    corrected = [np.diag(item.body.inertia) for item in typed.links]
+    published = serial(robot_data.PUMA_PUBLISHED_INERTIA)
+    ours = serial(corrected)
+    a, b, c = sorted(robot_data.PUMA_PUBLISHED_INERTIA[2])
+    assert a + b < c  # why: the published link 3 is no rigid body
+    for moments in corrected[1:]:
+        a, b, c = sorted(moments)
+        assert a + b >= c - 1e-15
+    rng = np.random.default_rng(7)
+    for _ in range(20):
+        q, qd, qdd = rng.uniform(-2, 2, (3, 6))
+        np.testing.assert_allclose(ref.mass_matrix(ours, q), ref.mass_matrix(published, q), rtol=0, atol=1e-13)
+        np.testing.assert_allclose(ref.rnea(ours, q, qd, qdd), ref.rnea(published, q, qd, qdd), rtol=0, atol=1e-12)

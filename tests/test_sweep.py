@@ -122,8 +122,8 @@ def test_limit_warnings_name_the_coordinate_and_its_limits():
     assert limit_warnings(spec, values, beyond) == [
         "q2 goes over [-3.14159, 0], outside its limits [-0.785398, 3.92699]"]
     assert limit_warnings(spec, values, joint_sweep(spec, values, "q2", steps=3)) == []
-    stanford = load("stanford")  # its home (Corke's qz) has the quill at d3 = 0, below its stroke
-    held = joint_sweep(stanford, numbers(stanford), "q1", 0, 1, steps=3)
+    stanford = load("stanford")  # Corke's qz has the quill at d3 = 0, below its stroke
+    held = joint_sweep(stanford, numbers(stanford), "q1", 0, 1, steps=3, at={q: 0 for q in stanford.coordinates})
     assert limit_warnings(stanford, numbers(stanford), held) == ["d3 is held at 0, outside its limits [0.3048, 1.27]"]
 
 
