@@ -81,8 +81,9 @@ class Abbreviations:
 # text
 
 
-def matrix_lines(name: str, matrix, show) -> list[str]:
-    """A matrix as an aligned grid, or one entry per line when too wide."""
+def matrix_lines(name: str, matrix, show, first: int = 0) -> list[str]:
+    """A matrix as an aligned grid, or one entry per line when too wide, each named as ``diff`` names it:
+    ``H_0^3[0,3]`` (rows and columns from ``first``: 0, or 1 for dynamics' D[1,2], robotspec.ci.compare)."""
     cells = [[show(matrix[r, c]) for c in range(matrix.shape[1])] for r in range(matrix.shape[0])]
     widths = [max(len(cells[r][c]) for r in range(len(cells))) for c in range(len(cells[0]))]
     if sum(widths) + 3 * len(widths) + 4 <= GRID_WIDTH:
@@ -90,11 +91,20 @@ def matrix_lines(name: str, matrix, show) -> list[str]:
         for row in cells:
             lines.append("  [ " + "   ".join(cell.rjust(width) for cell, width in zip(row, widths)) + " ]")
         return lines
-    lines = [f"{name} (entries [row, col], from 0):"]
+    lines = [f"{name} (entries [row, col], from {first}):"]
     for r, row in enumerate(cells):
         for c, cell in enumerate(row):
-            lines.append(f"  {name}[{r},{c}] = {cell}")
+            lines.append(f"  {name}[{r + first},{c + first}] = {cell}")
     return lines
+
+
+def vector_lines(name: str, entries, show) -> list[str]:
+    """A vector (fk's position P_0) on one line, or one entry per line when too wide, each named as ``diff``
+    names it: ``P_0[0]``, from 0."""
+    cells = [show(entry) for entry in entries]
+    if sum(len(cell) for cell in cells) + 3 * len(cells) + 4 <= GRID_WIDTH:
+        return [f"{name} = [ " + "   ".join(cells) + " ]"]
+    return [f"{name} (entries [i], from 0):", *(f"  {name}[{i}] = {cell}" for i, cell in enumerate(cells))]
 
 
 class TextReport:
@@ -116,7 +126,13 @@ class TextReport:
         self.text.append(line + "\n", style=style)
 
     def matrix(self, name: str, matrix) -> None:
-        lines = matrix_lines(name, matrix, self.show)
+        self.block(matrix_lines(name, matrix, self.show))
+
+    def vector(self, name: str, entries) -> None:
+        self.block(vector_lines(name, entries, self.show))
+
+    def block(self, lines: list[str]) -> None:
+        """A matrix's or vector's lines: the first (its name) bold."""
         self.text.append(lines[0] + "\n", style="bold")
         for line in lines[1:]:
             self.line(line)
@@ -207,7 +223,7 @@ def _fk_text(fk: ForwardKinematics, at, abbreviate: bool) -> Text:
     n = spec.end_effector
     report.heading(f"end effector: link {spec.links[n - 1].name}" + (" with tool" if spec.tool != sympy.eye(4) else ""))
     report.matrix(f"H_0^{n}", fk.end_effector)
-    report.matrix("P_0", fk.position.T)
+    report.vector("P_0", list(fk.position))
     report.matrix(f"R_0^{n}", fk.rotation)
     if len(spec.links) > 1:
         report.line()

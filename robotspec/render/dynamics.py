@@ -500,10 +500,8 @@ class _Cells:
 
 
 def _text_matrix(report: TextReport, name: str, rows) -> None:
-    lines = matrix_lines(name, _Cells(rows), str)
-    report.text.append(lines[0] + "\n", style="bold")
-    for line in lines[1:]:
-        report.line(line)
+    """D or C, its entries from 1 as diff names them (D[1,2])."""
+    report.block(matrix_lines(name, _Cells(rows), str, first=1))
 
 
 def _latex_matrix(rows) -> str:

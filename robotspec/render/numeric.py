@@ -121,7 +121,7 @@ def _text(result, view: View):
     for title, name, rows in blocks:
         report.line()
         report.heading(title)
-        for line in matrix_lines(name, _Grid(rows), str):
+        for line in matrix_lines(name, _Grid(rows), str, first=1):
             report.line(line)
     report.line()
     report.heading("Christoffel symbols c_ijk = 1/2 (dD_kj/dq_i + dD_ki/dq_j - dD_ij/dq_k), nonzero, i <= j "
@@ -133,7 +133,7 @@ def _text(result, view: View):
                                for i, j, k, value in entries.christoffel))
     report.line()
     report.heading("Coriolis and centrifugal matrix C, C_kj = sum_i c_ijk qd_i")
-    for line in matrix_lines("C", _Grid(entries.C), str):
+    for line in matrix_lines("C", _Grid(entries.C), str, first=1):
         report.line(line)
     report.line()
     report.heading("potential energy V")

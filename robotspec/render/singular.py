@@ -123,7 +123,7 @@ def render_jacobian(result: JacobianResult, fmt: str, measures: Measures | None 
                 f"{' '.join(spec.coordinate_names)}")
     report.line()
     report.matrix("J", result.matrix)
-    report.matrix("p", result.position.T)
+    report.vector("p", list(result.position))
     if measures is not None:
         report.line()
         report.heading("measures")
