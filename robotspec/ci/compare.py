@@ -13,7 +13,9 @@ hash and path) is not compared.
 
 from __future__ import annotations
 
+import functools
 import hashlib
+import itertools
 import json
 import math
 import os
@@ -118,14 +120,19 @@ def _kind(value) -> str:
 _STRING = re.compile(r'"(?:[^"\\]|\\.)*"')
 
 
+_SURROGATE_ESCAPE = re.compile(r"\\u[dD][89a-fA-F]")
+
+
 def _plain(text: str, document) -> bool:
     """True when ``document`` (parsed from ``text``) nests at most MAX_DEPTH deep and holds no lone
-    surrogate: both found at C speed (the nesting from the brackets outside strings, the surrogates
-    by encoding), so :func:`shape_problem`'s walk runs only to locate a problem."""
-    try:
-        json.dumps(document, ensure_ascii=False).encode("utf-8")
-    except UnicodeEncodeError:
-        return False
+    surrogate: both found at C speed (the nesting from the brackets outside strings; a surrogate only
+    from a ``\\uD800``-``\\uDFFF`` escape, the UTF-8 text itself cannot hold one, and then by encoding),
+    so :func:`shape_problem`'s walk runs only to locate a problem."""
+    if _SURROGATE_ESCAPE.search(text):
+        try:
+            json.dumps(document, ensure_ascii=False).encode("utf-8")
+        except UnicodeEncodeError:
+            return False
     brackets = np.frombuffer(_STRING.sub("", text).encode("ascii", "ignore"), dtype=np.uint8)
     steps = (brackets == ord("[")).astype(np.int32) + (brackets == ord("{")) - (brackets == ord("]")) - (brackets == ord("}"))
     return steps.size == 0 or int(np.cumsum(steps).max()) <= MAX_DEPTH + 1
@@ -180,7 +187,36 @@ def layout_problem(document: Mapping) -> str | None:
 
 
 def _is_matrix(value) -> bool:
-    return isinstance(value, list) and value and all(isinstance(row, list) for row in value)
+    return isinstance(value, list) and bool(value) and _LISTS.issuperset(map(type, value))
+
+
+_SCALARS = frozenset({int, float, str, bool, type(None)})
+_LISTS = frozenset({list})
+_NAMED_KEYS = frozenset({"name", "matrix"})
+
+
+@functools.lru_cache(maxsize=256)
+def _suffixes(rows: int, columns: int, first: int) -> tuple[str, ...]:
+    """``[r,c]`` of every entry of a rows x columns matrix, row by row, indices from ``first``."""
+    return tuple(f"[{r},{c}]" for r in range(first, rows + first) for c in range(first, columns + first))
+
+
+def _flatten_matrix(prefix: str, value: list, one_based: bool, out: _Entries) -> None:
+    """A matrix's entries ``prefix[r,c]``: a rectangular one of numbers and strings in one update
+    (the names' suffixes shared by every matrix of its shape), any other entry by entry."""
+    out.indexed.add(prefix.partition("[")[0])
+    width = len(value[0])
+    entries = list(itertools.chain.from_iterable(value))
+    if len(entries) == width * len(value) and set(map(len, value)) == {width} \
+            and _SCALARS.issuperset(map(type, entries)):
+        out.update(zip(map(prefix.__add__, _suffixes(len(value), width, int(one_based))), entries))
+        return
+    for r, row in enumerate(value, int(one_based)):
+        for c, entry in enumerate(row, int(one_based)):
+            if isinstance(entry, (list, dict)):
+                _flatten_value(f"{prefix}[{r},{c}]", entry, one_based, out)
+            else:
+                out[f"{prefix}[{r},{c}]"] = entry
 
 
 def _flatten_value(prefix: str, value, one_based: bool, out: _Entries) -> None:
@@ -188,22 +224,19 @@ def _flatten_value(prefix: str, value, one_based: bool, out: _Entries) -> None:
         for key in sorted(value):
             _flatten_value(f"{prefix}.{key}" if prefix else key, value[key], one_based, out)
     elif _is_matrix(value):
-        out.indexed.add(prefix.partition("[")[0])
-        for r, row in enumerate(value, int(one_based)):
-            for c, entry in enumerate(row, int(one_based)):
-                if isinstance(entry, (list, dict)):
-                    _flatten_value(f"{prefix}[{r},{c}]", entry, one_based, out)
-                else:
-                    out[f"{prefix}[{r},{c}]"] = entry
+        _flatten_matrix(prefix, value, one_based, out)
     elif isinstance(value, list) and value and all(isinstance(v, dict) and "name" in v for v in value):
         for item in value:
-            rest = {k: v for k, v in item.items() if k != "name"}
-            body = rest.pop("matrix", None)
+            body = item.get("matrix")
             name = str(item["name"])
             if body is not None and name not in out and name.partition("[")[0] not in out.indexed:
-                _flatten_value(name, body, one_based, out)
-            for key in sorted(rest):
-                _flatten_value(f"{name}.{key}", rest[key], one_based, out)
+                if _is_matrix(body):
+                    _flatten_matrix(name, body, one_based, out)
+                else:
+                    _flatten_value(name, body, one_based, out)
+            if len(item) > 1 + ("matrix" in item):
+                for key in sorted(key for key in item if key not in _NAMED_KEYS):
+                    _flatten_value(f"{name}.{key}", item[key], one_based, out)
     elif isinstance(value, list):
         if all(not isinstance(v, (list, dict)) for v in value) and prefix in ("coordinates", "columns", "rows"):
             out[prefix] = ", ".join(str(v) for v in value)
@@ -339,19 +372,32 @@ def _numerically_equal(name: str, a: sympy.Expr, b: sympy.Expr, names: Mapping[s
 # documents, files, directories
 
 
+_MISSING = object()
+
+
 def compare_documents(old: Mapping, new: Mapping, file: str, counts: dict) -> tuple[list, list, list]:
     """(changed, added, removed) entries between two derived documents."""
+    if old == new:  # equal at C speed (a NaN is not: it takes the entry-by-entry route, which finds it equal)
+        counts["identical"] = counts.get("identical", 0) + len(flatten(old))
+        return [], [], []
     a, b = flatten(old), flatten(new)
     changed, added, removed = [], [], []
-    for name in a:
-        if name not in b:
-            removed.append(Change(file, name, a[name], None))
+    identical = 0
+    for name, before in a.items():
+        after = b.get(name, _MISSING)
+        if after is _MISSING:
+            removed.append(Change(file, name, before, None))
             continue
-        method = equal_by(f"{file}:{name}", a[name], b[name])
+        if before == after:  # equal_by's first test, without its call for each of a large file's entries
+            identical += 1
+            continue
+        method = equal_by(f"{file}:{name}", before, after)
         if method is None:
-            changed.append(Change(file, name, a[name], b[name]))
+            changed.append(Change(file, name, before, after))
         else:
             counts[method] = counts.get(method, 0) + 1
+    if identical:
+        counts["identical"] = counts.get("identical", 0) + identical
     added = [Change(file, name, None, b[name]) for name in b if name not in a]
     return changed, added, removed
 
