@@ -1,9 +1,9 @@
 """Identification figures, each beside its baseline measured in the same run.
 
-    python bench/bench_identify.py [--runs 100] [--rows 1000000] [--baseline CHECKOUT]
+    python bench/bench_identify.py [--runs 100] [--rows 1000000] [--baseline CHECKOUT] [--figures 1234]
 
-1. regressor and identify of 7-axis URDF arms (baxter's left arm and talos' left arm from
-   example-robot-data, a sub-chain written as a spec): this tree (the numeric route;
+1. regressor and identify of 7-axis URDF arms (baxter's left arm and talos' left arm,
+   arm_left_1..7 of talos_reduced.urdf, from example-robot-data, a sub-chain written as a spec): this tree (the numeric route;
    ``identify`` of 2,000 samples) beside the checkout given as --baseline (before the
    numeric route: the symbolic one), capped at 60 s, CPU time of each child process; and
    the whole baxter URDF (a 17-joint tree) the same way.
@@ -65,9 +65,13 @@ def arm_spec(urdf: Path, prefix: str, out: Path, name: str) -> Path | None:
     except Exception as exc:  # noqa: BLE001 - a figure, not a test: say why and go on
         print(f"  {urdf.name}: not read ({exc})")
         return None
-    links = [link for link in document["links"] if link["name"].startswith(prefix) and "value" in link]
+    links = [link for link in document["links"] if link["name"].startswith(prefix) and
+             ("value" in link or "variable" in link)]  # a general joint's value, or a joint's own variable
     links[0]["parent"] = "base"
-    document.update(name=name, links=links, coordinates=[link["value"] for link in links])
+    document.update(name=name, links=links)
+    document.pop("coordinates", None)
+    if all("value" in link for link in links):
+        document["coordinates"] = [link["value"] for link in links]
     document.pop("end_effector", None)
     out.write_text(yaml.safe_dump(document, sort_keys=False))
     return out
@@ -84,7 +88,7 @@ def arms(tmp: Path, baseline: Path | None) -> None:
     share = Path(sys.prefix) / "lib" / f"python{sys.version_info.major}.{sys.version_info.minor}" / \
         "site-packages" / "cmeel.prefix" / "share" / "example-robot-data" / "robots"
     cases = [(share / "baxter_description" / "urdf" / "baxter.urdf", "left_", "baxter-left-arm"),
-             (share / "talos_data" / "robots" / "talos_left_arm.urdf", "arm_left_", "talos-left-arm")]
+             (share / "talos_data" / "robots" / "talos_reduced.urdf", "arm_left_", "talos-left-arm")]
     cases.append((cases[0][0], None, "baxter (the whole URDF: a 17-joint tree)"))
     for urdf, prefix, name in cases:
         spec = urdf if prefix is None else arm_spec(urdf, prefix, tmp / f"{name}.yaml", name)
@@ -180,12 +184,17 @@ def main() -> None:
     parser.add_argument("--runs", type=int, default=100)
     parser.add_argument("--rows", type=int, default=1_000_000)
     parser.add_argument("--baseline", type=Path, default=None, help="an earlier checkout for figures 1 and 3")
+    parser.add_argument("--figures", default="1234", help="the figures to measure, e.g. 1 or 13")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
-        arms(Path(tmp), args.baseline)
-        panda_sdp()
-        million(Path(tmp), args.rows, args.baseline)
-        seeded(args.runs)
+        if "1" in args.figures:
+            arms(Path(tmp), args.baseline)
+        if "2" in args.figures:
+            panda_sdp()
+        if "3" in args.figures:
+            million(Path(tmp), args.rows, args.baseline)
+        if "4" in args.figures:
+            seeded(args.runs)
 
 
 if __name__ == "__main__":

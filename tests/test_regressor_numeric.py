@@ -120,3 +120,31 @@ def test_regressor_labels_velocities_and_accelerations(cli):
     assert result.status == 0, result
     line = next(x for x in result.stdout.splitlines() if x.startswith("at:"))
     assert line == "at: joint1 = 0.1, joint2 = 0.2; joint1_dot = 1, joint2_dot = 2; joint1_ddot = 3, joint2_ddot = 4"
+
+
+def test_identify_kernel_answers_by_the_recursion_then_compiles(monkeypatch):
+    """identify's numeric kernel takes the recursion over arrays for its first SAMPLED_ROWS data rows (no
+    compilation: talos' left arm identified in about 1.8 s of CPU instead of 2.6) and the compiled
+    program after them; on both routes Y beta is Pinocchio's rnea of the URDF and Yb Y's base columns."""
+    pin = pytest.importorskip("pinocchio")
+    import robotspec.identify.identification as identification
+    path = DATA / "urdf" / "double_pendulum.urdf"
+    spec = load_spec(str(path))
+    values = substitution(spec, {}, numeric=True)
+    result = regression(spec, values, drives=False, numeric=True)
+    beta = spec_beta(result, values)
+    model = pin.buildModelFromUrdf(str(path))
+    data = model.createData()
+    monkeypatch.setattr(identification, "SAMPLED_ROWS", 10)
+    kernel = result.kernel({})
+    rows = _rows(spec.n, 8, 3)
+    routes = [kernel(rows)]
+    assert "Y" not in result.compiled  # 8 rows: the recursion
+    routes.append(kernel(rows))
+    assert "Y" in result.compiled  # 16 rows: compiled
+    n = spec.n
+    for out in routes:
+        assert np.array_equal(out["Yb"], out["Y"][:, :, list(result.sampled.base)])
+        for k, row in enumerate(rows):
+            expected = pin.rnea(model, data, row[:n], row[n:2 * n], row[2 * n:])
+            assert np.max(np.abs(out["Y"][k] @ beta - expected)) <= 1e-9 * max(1.0, np.max(np.abs(expected)))

@@ -35,6 +35,10 @@ from robotspec.identify.sampled import SampledRegressor, numeric_base, random_ro
 from robotspec.spec.expr import as_sympy
 
 METHODS = ("wls", "ols")
+SAMPLED_ROWS = 5000
+"""Data rows the numeric route evaluates by the recursion over arrays before it compiles Y's straight-line
+program: for a 7-axis arm (talos' left arm) the compilation costs 0.8 s, the recursion 0.11 ms a row
+and the compiled program 0.016 ms (bench/bench_identify.py)."""
 
 
 @dataclass(frozen=True)
@@ -70,17 +74,23 @@ class Regression:
 
 
     def _numeric_kernel(self, names: Sequence[str]):
-        """The numeric route's Y on many samples: the straight-line program of robotspec.identify.regressor with
-        every value substituted, compiled once (about eight times faster per sample than the recursion over
-        arrays of robotspec.identify.sampled, which finds the base columns); Yb its base columns."""
-        if "Y" not in self.compiled:
-            program = regressor_program(self.spec, self.standard, self.values)
-            self.compiled["Y"] = compile_program(program, ["Y"], self.inputs, {})
-        kernel, base = self.compiled["Y"], list(self.sampled.base)
+        """The numeric route's Y on many samples: robotspec.identify.sampled's recursion over arrays for the
+        first SAMPLED_ROWS rows, then the straight-line program of robotspec.identify.regressor with every
+        value substituted, compiled once (about seven times faster per sample, but its compilation costs
+        as much as some thousands of rows of the recursion); Yb its base columns."""
+        base, seen = list(self.sampled.base), [0]
 
         def evaluate(rows):
-            with np.errstate(over="ignore", invalid="ignore"):  # too large inputs give inf/nan, refused by the caller
-                Y = kernel(rows)["Y"]
+            rows = np.asarray(rows, dtype=float)
+            if "Y" not in self.compiled and seen[0] + len(rows) <= SAMPLED_ROWS:
+                seen[0] += len(rows)
+                Y = self.sampled(rows, ("Y",))["Y"]
+            else:
+                if "Y" not in self.compiled:
+                    program = regressor_program(self.spec, self.standard, self.values)
+                    self.compiled["Y"] = compile_program(program, ["Y"], self.inputs, {})
+                with np.errstate(over="ignore", invalid="ignore"):  # too large inputs give inf/nan, refused by the caller
+                    Y = self.compiled["Y"](rows)["Y"]
             out = {"Y": Y} if "Y" in names else {}
             if "Yb" in names:
                 out["Yb"] = Y[:, :, base]

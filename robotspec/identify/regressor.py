@@ -184,17 +184,18 @@ class LinearBuilder(Symbolic):
         return Symbolic.let(self, expr)
 
 
-def spec_frame_bodies(spec: RobotSpec, parameters: Sequence[StandardParameter], values: Mapping | None = None) -> dict:
+def spec_frame_bodies(spec: RobotSpec, parameters: Sequence[StandardParameter], values: Mapping | None = None,
+                      frames: Sequence | None = None) -> dict:
     """{link index: its ten joint-frame body entries as linear forms in the spec-frame parameters}.
 
     Modified DH rows: the frames coincide. Standard DH rows with constant a_i, alpha_i: carried through
     Tx(a_i) Rx(alpha_i) (newton_euler.carry_to_joint_frame), coefficients in a_i and exact trig of alpha_i.
     General joints, moving origins, coupled coordinates: carried through the joint
     frame's JointFrame.carry, the constant transform from the link's frame to it
-    (newton_euler.carry_body).
+    (newton_euler.carry_body). ``frames``: joint_frames(spec, values) when the caller has them.
     """
     values = dict(values or {})
-    carries = {f.index: f.carry for f in joint_frames(spec, values)}
+    carries = {f.index: f.carry for f in (frames if frames is not None else joint_frames(spec, values))}
     coordinates = set(spec.coordinates)
     builder = LinearBuilder(name_all=False)
     symbols = {(p.link, p.kind): p.symbol for p in parameters}

@@ -102,7 +102,7 @@ class SampledRegressor:
         slots += [(f.index, kind) for f in frames for kind in DRIVE_NAMES if (f.index, kind) in present]
         where = {slot: k for k, slot in enumerate(slots)}
         carry = np.zeros((len(slots), len(standard)))
-        bodies = spec_frame_bodies(spec, standard, values)
+        bodies = spec_frame_bodies(spec, standard, values, frames)
         for m, p in enumerate(standard):
             if p.kind in DRIVE_NAMES:
                 carry[where[p.link, p.kind], m] = 1.0
