@@ -142,8 +142,8 @@ def commands(spec: pathlib.Path, n: int, tmp: pathlib.Path, budget: float, full:
     urdf = spec.suffix == ".urdf"
     cells = {
         **cheap,
-        "fk": ["fk", "-f", "json"],
-        "jacobian": ["jacobian", "-f", "json"],
+        "fk": ["fk", "-f", "json", *budgeted],
+        "jacobian": ["jacobian", "-f", "json", *budgeted],
         "singular": ["singular", "-f", "json", *budgeted],
         "dynamics": ["dynamics", "-f", "json", *budgeted],
         "ik --target-of": ["ik", "--target-of", at, "-f", "json"],

@@ -320,3 +320,18 @@ def test_singular_of_talos_left_arm(tmp_path):
         assert verified["passed"] and verified["examples"], found["equations"]
         for example in verified["examples"]:
             assert example["rank"] < document["generic_rank"] == example["nearby_rank"]
+
+
+def test_symbolic_jacobian_of_a_large_tree_stops_at_its_budget(tmp_path):
+    """The full matrix's one red cell (alex_nub_hands, 19 joints: the symbolic Jacobian of its 10-joint tip
+    chain ran past the robot's 900 s): fk and jacobian take --budget as singular and dynamics do, and stop
+    there with exit 2, the stage and the numeric command that answers instead."""
+    path = next((p for p in URDFS if p.name == "alex_nub_hands.urdf"), None)
+    if path is None:
+        pytest.skip("example-robot-data has no alex_nub_hands.urdf")
+    results = conformance.run_robot(path, {"jacobian": ["jacobian", "-f", "json", "--budget", "1"]}, tmp_path,
+                                    CLASS_TIMEOUT)
+    result = results["jacobian"]
+    assert result["status"] == 2 and "Traceback" not in result["stderr"], result["stderr"][-2000:]
+    assert "budget" in result["stderr"] and "--at Q --measures" in result["stderr"], result["stderr"][-2000:]
+    assert conformance.verdict(result, path)[0] == "refused"

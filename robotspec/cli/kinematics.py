@@ -15,7 +15,8 @@ from robotspec.spec.errors import RobotspecError
 
 
 def fk(spec: SpecArgument, at: AtOption = None, set_: SetOption = None, fmt: FormatOption = "text",
-       output: OutputOption = None, abbreviate: AbbreviateOption = True, exact: ExactOption = False) -> None:
+       output: OutputOption = None, abbreviate: AbbreviateOption = True, exact: ExactOption = False,
+       budget: BudgetOption = DEFAULT_BUDGET) -> None:
     """Forward kinematics: every H_{i-1}^i, the product H_0^n, P_0 and R_0^n.
 
     With --at the parameters' values are used too, giving numbers: computed numerically
@@ -44,7 +45,8 @@ def fk(spec: SpecArgument, at: AtOption = None, set_: SetOption = None, fmt: For
         result = forward_kinematics_at(robot, values, at_values)
     else:
         from robotspec.kinematics.forward import forward_kinematics
-        with Stages(robot, "fk") as stages:
+        alternative = f"numerically, 'robotspec fk {spec} --at Q' gives every transform at a configuration"
+        with Stages(robot, "fk", check_budget(budget), alternative) as stages:
             stages.stage("multiplying the link transforms")
             result = forward_kinematics(robot, values)
         if at_values is not None and not exact and fmt != "json":
@@ -59,7 +61,7 @@ def jacobian(spec: SpecArgument, at: AtOption = None, point: PointOption = "end_
                  "--measures", help="Add Yoshikawa manipulability, condition number and smallest singular value "
                  "on the task rows (needs --at).")] = False,
              fmt: FormatOption = "text", output: OutputOption = None, abbreviate: AbbreviateOption = True,
-             exact: ExactOption = False) -> None:
+             exact: ExactOption = False, budget: BudgetOption = DEFAULT_BUDGET) -> None:
     """The geometric Jacobian [v; omega] in the world frame, columns in coordinate order.
 
     With --at the parameters' values are used too, giving numbers: computed numerically
@@ -78,7 +80,9 @@ def jacobian(spec: SpecArgument, at: AtOption = None, point: PointOption = "end_
     if at_values is not None and not exact and numeric_question(robot, values, at_values):
         result = numeric_point_jacobian(robot, point, values, at_values, overrides)
     else:
-        with Stages(robot, "jacobian") as stages:
+        alternative = (f"numerically, 'robotspec jacobian {spec} --at Q --measures' gives J and its conditioning "
+                       "at a configuration")
+        with Stages(robot, "jacobian", check_budget(budget), alternative) as stages:
             stages.stage("differentiating the forward kinematics")
             result = point_jacobian(robot, point, values, at_values, overrides)
         if at_values is not None and not exact and fmt != "json":
