@@ -18,7 +18,7 @@ from robotspec import __version__
 from robotspec.algebra.canonical import expression_text, json_value, round_float
 from robotspec.compile.pointwise import cleaned
 from robotspec.ik.branches import WORDS, branch_name
-from robotspec.ik.closed_form import ClosedForm, Definition, Step
+from robotspec.ik.steps import ClosedForm, Definition, Step
 from robotspec.ik.solve import SEEDS
 from robotspec.render.common import (CONVENTION_TEXT, Abbreviations, header_lines, latex_sections, markdown_sections,
                                      to_json)

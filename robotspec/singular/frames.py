@@ -19,14 +19,7 @@ from robotspec.kinematics.model import axis_label, joint_screw, link_transform
 from robotspec.kinematics.structure import (SEED, ReferencePoint, end_effector_point, generic_configuration,
                                             generic_parameters)
 from robotspec.spec.loader import Link, RobotSpec
-
-
-def inverse_transform(transform: sympy.Matrix) -> sympy.Matrix:
-    rotation, position = transform[:3, :3], transform[:3, 3]
-    inverse = sympy.eye(4)
-    inverse[:3, :3] = rotation.T
-    inverse[:3, 3] = -rotation.T * position
-    return inverse
+from robotspec.spec.transforms import inverse_transform
 
 
 def chain_frames(spec: RobotSpec, body: int, frame: int | None) -> dict[int, sympy.Matrix]:

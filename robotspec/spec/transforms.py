@@ -38,6 +38,15 @@ def translation(x=0, y=0, z=0) -> sympy.ImmutableMatrix:
     return sympy.ImmutableMatrix([[1, 0, 0, x], [0, 1, 0, y], [0, 0, 1, z], [0, 0, 0, 1]])
 
 
+def inverse_transform(transform) -> sympy.Matrix:
+    """[R p; 0 1]^-1 = [R^T  -R^T p; 0 1] of a homogeneous transform (exact, no division)."""
+    rotation, position = transform[:3, :3], transform[:3, 3]
+    inverse = sympy.eye(4)
+    inverse[:3, :3] = rotation.T
+    inverse[:3, 3] = -rotation.T * position
+    return inverse
+
+
 def rpy_transform(xyz, rpy) -> sympy.ImmutableMatrix:
     """URDF-style fixed transform: Trans(xyz) Rz(yaw) Ry(pitch) Rx(roll), rpy = (roll, pitch, yaw)."""
     result = translation(*xyz)
