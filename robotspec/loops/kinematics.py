@@ -27,7 +27,7 @@ from robotspec.compile.pointwise import sympy_values
 from robotspec.kinematics.structure import ROWS, numeric_rank
 from robotspec.loops.assembly import SEEDED_STARTS, Closure, assembly_modes, close_all, distinct, seeded_starts
 from robotspec.loops.check import LoopStructure, named_configurations
-from robotspec.spec.configuration import parse_value
+from robotspec.spec.configuration import parse_vector
 from robotspec.spec.errors import RobotspecError
 from robotspec.spec.expr import as_sympy
 
@@ -149,12 +149,12 @@ def closed_ik(structure: LoopStructure, target: np.ndarray) -> ClosedKinematics:
 
 
 def parse_actuated(spec, text: str, values, what: str = "--at") -> np.ndarray:
-    """The actuated coordinates' values from ``text``: a named configuration (its actuated entries),
-    name=value pairs of the actuated coordinates, or their values in order."""
+    """The actuated coordinates' values from ``text`` (robotspec.spec.configuration.parse_vector over
+    the actuated coordinates: a named configuration's entries, name=value pairs or values in order),
+    as numbers with the parameters' ``values``."""
     actuated = spec.loops.actuated
-    names = [q.name for q in actuated]
     numbers = sympy_values({s: v for s, v in values.items() if s not in set(spec.coordinates)})
-    text = text.strip()
+    given = parse_vector(spec, text, what, coordinates=actuated, kind="an actuated coordinate")
 
     def number(expr) -> float:
         value = as_sympy(expr).xreplace(numbers)
@@ -162,25 +162,4 @@ def parse_actuated(spec, text: str, values, what: str = "--at") -> np.ndarray:
             raise RobotspecError(f"{what}: no numeric value for {', '.join(sorted(map(str, value.free_symbols)))}; "
                                  "give it one (--set NAME=VALUE)")
         return float(sympy.N(value, 17))
-    if text in spec.configurations:
-        row = dict(zip(spec.coordinates, spec.configurations[text]))
-        return np.array([number(row[q]) for q in actuated])
-    parts = [part.strip() for part in text.split(",") if part.strip()]
-    if parts and all("=" in part for part in parts):
-        given = {}
-        for part in parts:
-            name, _, value = part.partition("=")
-            name = name.strip()
-            if name not in names:
-                raise RobotspecError(f"{what}: '{name}' is not an actuated coordinate; expected {', '.join(names)} "
-                                     "(the passive ones are solved from the loops)")
-            given[name] = number(parse_value(spec, value, f"{what} {name}"))
-        missing = [name for name in names if name not in given]
-        if missing:
-            raise RobotspecError(f"{what}: no value for {', '.join(missing)}; expected all of {', '.join(names)}")
-        return np.array([given[name] for name in names])
-    if len(parts) != len(names) or any("=" in part for part in parts):
-        known = ", ".join(spec.configurations) or "none"
-        raise RobotspecError(f"{what}: '{text}' is not {len(names)} values of the actuated coordinates "
-                             f"({', '.join(names)}) or a named configuration (the spec has: {known})")
-    return np.array([number(parse_value(spec, part, f"{what} {name}")) for name, part in zip(names, parts)])
+    return np.array([number(given[q]) for q in actuated])

@@ -11,7 +11,7 @@ from __future__ import annotations
 import difflib
 import math
 import re
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 
 import sympy
 
@@ -68,27 +68,34 @@ def parse_value(spec: RobotSpec, text: str, what: str,
 
 
 def parse_vector(spec: RobotSpec, text: str, what: str = "--at",
-                 overrides: Mapping[str, sympy.Expr] | None = None) -> dict[sympy.Symbol, sympy.Expr]:
+                 overrides: Mapping[str, sympy.Expr] | None = None,
+                 coordinates: Sequence[sympy.Symbol] | None = None,
+                 kind: str = "a coordinate") -> dict[sympy.Symbol, sympy.Expr]:
     """{coordinate: value} from pairs, a positional list or a configuration name.
 
-    For a configuration (``--at``), every expression of the spec must stay
-    finite there with the parameters' values (after ``overrides``): a SpecError
-    names the expression's place otherwise. ``--qd`` and ``--qdd`` values only
-    need to be finite themselves.
+    ``coordinates``: the ones accepted (default every coordinate of the spec, in its
+    order; a closed chain's actuated ones), each given exactly once; ``kind`` what a
+    message calls one ("an actuated coordinate"); a named configuration gives its
+    entries of those. For a whole configuration (``--at``), every expression of the
+    spec must stay finite there with the parameters' values (after ``overrides``): a
+    SpecError names the expression's place otherwise. ``--qd`` and ``--qdd`` values,
+    and a subset's, only need to be finite themselves.
     """
-    values = _parse_vector(spec, text, what, overrides)
-    if what == "--at":
+    accepted = tuple(spec.coordinates if coordinates is None else coordinates)
+    values = _parse_vector(spec, text, what, overrides, accepted, kind)
+    if what == "--at" and accepted == tuple(spec.coordinates):
         where = f"at --at {text.strip()}" + (f" {_sets(overrides)}" if overrides else "")
         check_finite(spec, {**spec.parameter_values(overrides), **values}, where)
     return values
 
 
-def _parse_vector(spec, text, what, overrides) -> dict[sympy.Symbol, sympy.Expr]:
+def _parse_vector(spec, text, what, overrides, accepted, kind) -> dict[sympy.Symbol, sympy.Expr]:
     text = text.strip()
     if text in spec.configurations:
-        return dict(zip(spec.coordinates, spec.configurations[text]))
+        row = dict(zip(spec.coordinates, spec.configurations[text]))
+        return {c: row[c] for c in accepted}
     parts = [part.strip() for part in text.split(",") if part.strip()]
-    names = spec.coordinate_names
+    names = [c.name for c in accepted]
     if parts and all("=" in part for part in parts):
         result = {}
         for part in parts:
@@ -97,11 +104,11 @@ def _parse_vector(spec, text, what, overrides) -> dict[sympy.Symbol, sympy.Expr]
             if name not in names:
                 close = difflib.get_close_matches(name, names, n=2)
                 hint = f" (did you mean {' or '.join(close)}?)" if close else ""
-                raise RobotspecError(f"{what}: '{name}' is not a coordinate{hint}; expected one of {', '.join(names)}")
-            if spec.coordinates[names.index(name)] in result:
-                raise RobotspecError(f"{what}: {name} is given twice; expected each coordinate once")
-            result[spec.coordinates[names.index(name)]] = parse_value(spec, value, f"{what} {name}", overrides)
-        missing = [c.name for c in spec.coordinates if c not in result]
+                raise RobotspecError(f"{what}: '{name}' is not {kind}{hint}; expected one of {', '.join(names)}")
+            if accepted[names.index(name)] in result:
+                raise RobotspecError(f"{what}: {name} is given twice; expected each once")
+            result[accepted[names.index(name)]] = parse_value(spec, value, f"{what} {name}", overrides)
+        missing = [c.name for c in accepted if c not in result]
         if missing:
             raise RobotspecError(f"{what}: no value for {', '.join(missing)}; expected all of {', '.join(names)}")
         return result
@@ -114,7 +121,7 @@ def _parse_vector(spec, text, what, overrides) -> dict[sympy.Symbol, sympy.Expr]
     if len(parts) != len(names):
         raise RobotspecError(f"{what}: '{text}' has {len(parts)} values; expected {len(names)} "
                              f"({', '.join(names)}) or a named configuration (the spec has: {known})")
-    return {c: parse_value(spec, part, f"{what} {c.name}", overrides) for c, part in zip(spec.coordinates, parts)}
+    return {c: parse_value(spec, part, f"{what} {c.name}", overrides) for c, part in zip(accepted, parts)}
 
 
 def parse_overrides(spec: RobotSpec, assignments: Iterable[str]) -> dict[str, sympy.Expr]:
