@@ -8,8 +8,8 @@ from typing import Annotated, Optional
 import typer
 
 from robotspec.cli.common import (
-    AbbreviateOption, AtOption, FormatOption, NumericOption, OutputOption, SetOption, SpecArgument, check_format,
-    emit, load, parse_integer, parse_number, parse_seed)
+    URDF_OPTIONS, AbbreviateOption, AtOption, FormatOption, NumericOption, OutputOption, SetOption, SpecArgument,
+    check_format, emit, load, parse_integer, parse_number, parse_seed)
 from robotspec.spec.errors import RobotspecError
 
 
@@ -129,7 +129,8 @@ def identify(spec: SpecArgument,
             recording.write_fit(robot, identified.fit, measured, predicted, time)
     if spec_out is not None:
         from robotspec.render.identified_spec import identified_spec
-        emit(identified_spec(spec, robot, result, identified, label), spec_out)
+        from robotspec.spec.loader import spec_text
+        emit(identified_spec(spec_text(robot, *URDF_OPTIONS.get()), robot, result, identified, label), spec_out)
         print(f"wrote {spec_out}", file=sys.stderr)
         output = None
     emit(view.render_identify(result, identified, fmt), output)

@@ -1,6 +1,7 @@
 """``identify -o identified.yaml``: the input robot written back as a spec with the identified parameters.
 
-The input spec's document (a URDF's through robotspec.spec.urdf.spec_document) with,
+The input spec's document (a URDF's: the spec document written from it with the
+command's --tip, robotspec.spec.loader.spec_text, read by the cli) with,
 per link, ``mass``, ``com`` and ``inertia`` replaced by those of the standard
 parameters beta (the inverse of the parallel-axis theorem of
 robotspec.identify.regressor: m = M, c = MS / M, I_c = J - m (c.c 1 - c c^T); a
@@ -39,25 +40,15 @@ def centroidal(body) -> tuple[float, list[float], dict]:
     return M, [float(x) for x in c], keys
 
 
-def _source_document(path: str, spec) -> dict:
-    if path.endswith(".urdf"):
-        from robotspec.spec.urdf_reader import read_urdf_file
-        from robotspec.spec.urdf_document import spec_document
-        text = spec_document(read_urdf_file(path)).text
-    else:
-        with open(path, encoding="utf-8") as handle:
-            text = handle.read()
-    return yaml.safe_load(text)
-
-
 def _flow(value) -> str:
     text = yaml.safe_dump(value, default_flow_style=True, width=10 ** 6, allow_unicode=True)
     return text.removesuffix("\n").removesuffix("\n...").strip()
 
 
-def identified_spec(path: str, spec, result, identified, label: str) -> str:
-    """The YAML text of the identified robot (module docstring)."""
-    document = _source_document(path, spec)
+def identified_spec(text: str, spec, result, identified, label: str) -> str:
+    """The YAML text of the identified robot (module docstring): ``text`` is the YAML the robot
+    ``spec`` was loaded from (robotspec.spec.loader.spec_text), with a URDF's --tip."""
+    document = yaml.safe_load(text)
     method = identified.fit.method
     source = f"identified by robotspec identify --method {method} from {label}"
     beta = {p.name: float(x) for p, x in zip(result.standard, identified.beta)}
