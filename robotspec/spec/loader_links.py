@@ -333,27 +333,29 @@ class LinkReader(NodeReader):
         return bound
 
     def joint_spring(self, node, what):
-        if node is None:
-            return None
-        fields = self.mapping(node, JOINT_SPRING_KEYS, f"{what} spring")
-        if "k" not in fields:
-            self.error(node, f"{what} spring: missing 'k' (stiffness)")
-            return None
-        k = self.expression(fields["k"], f"{what} spring k")
-        rest = self.expression(fields["rest"], f"{what} spring rest") if "rest" in fields else sympy.Integer(0)
-        return JointSpring(k, rest) if k is not None and rest is not None else None
+        """``spring: {k, rest}``: the stiffness k (required) and the rest value (default 0)."""
+        found = self.required_and_default(node, f"{what} spring", JOINT_SPRING_KEYS, "stiffness", 0)
+        return JointSpring(*found) if found is not None else None
 
     def motor(self, node, what):
+        """``motor: {inertia, gear_ratio}``: the rotor inertia Jm (required) and the ratio (default 1)."""
+        found = self.required_and_default(node, f"{what} motor", MOTOR_KEYS, "rotor inertia Jm", 1)
+        return Motor(*found) if found is not None else None
+
+    def required_and_default(self, node, what, keys, meaning, default):
+        """The two expressions of a section of ``keys`` = (required, optional): the first's absence is
+        an error naming ``meaning``, the second defaults to ``default``; None where either fails."""
         if node is None:
             return None
-        fields = self.mapping(node, MOTOR_KEYS, f"{what} motor")
-        if "inertia" not in fields:
-            self.error(node, f"{what} motor: missing 'inertia' (rotor inertia Jm)")
+        required, optional = keys
+        fields = self.mapping(node, keys, what)
+        if required not in fields:
+            self.error(node, f"{what}: missing '{required}' ({meaning})")
             return None
-        inertia = self.expression(fields["inertia"], f"{what} motor inertia")
-        ratio = self.expression(fields["gear_ratio"], f"{what} motor gear_ratio") if "gear_ratio" in fields \
-            else sympy.Integer(1)
-        return Motor(inertia, ratio) if inertia is not None and ratio is not None else None
+        first = self.expression(fields[required], f"{what} {required}")
+        second = self.expression(fields[optional], f"{what} {optional}") if optional in fields \
+            else sympy.Integer(default)
+        return (first, second) if first is not None and second is not None else None
 
     def friction(self, node, what, values):
         if node is None:
