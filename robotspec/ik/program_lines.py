@@ -29,7 +29,7 @@ cos q and sin q of a solved angle are those of its step, not recomputed. The inp
 the world pose of the end effector, tool included; base^-1 T tool^-1 is formed first.
 The expressions are collected on the values that depend on no sign (so that products
 over several branches come last), with one sympy CSE pass per step; the glue (the
-clamped square roots, atan2, the guards and the validity flags) are lines of their own
+clamped square roots, atan2, the guards and the validity flags) is lines of its own
 kind, printed per language by robotspec.ik.program_text.
 """
 
@@ -62,6 +62,8 @@ class Line:
 
 @dataclass
 class Program:
+    """The lines in evaluation order, the sign axes of every name, and the names that vary with T."""
+
     lines: list[Line] = field(default_factory=list)
     axes: dict = field(default_factory=dict)        # name -> frozenset of sign indices
     varying: set = field(default_factory=set)       # names that depend on T (arrays in NumPy)

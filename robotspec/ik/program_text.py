@@ -29,7 +29,6 @@ from robotspec.spec.expr import as_sympy
 TOLERANCE = 1e-10
 """A discriminant counts as >= 0 down to -TOLERANCE times the squared size of its terms."""
 
-
 GLUE = {"root": ("np.sqrt(np.maximum({e}, 0.0))", "sqrt(fmax({e}, 0.0))"),
         "angle": ("np.arctan2({sin}, {cos})", "wrap_angle(atan2({sin}, {cos}))"),
         "guard": ("np.where({condition} <= 0.0, {otherwise}, {e})", "({condition} <= 0.0) ? {otherwise} : {e}"),
