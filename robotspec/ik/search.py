@@ -9,7 +9,7 @@ take (in this order of preference):
   both arguments, D^2 > 0, so no division), S, C, D reduced modulo c^2 + s^2 = 1;
   degenerate where D = 0. Up to three such pairs whose determinants are not proportional
   are kept (a constant D, which never degenerates, alone); an evaluation combines them
-  weighted by D^2 (robotspec.ik.program);
+  weighted by D^2 (robotspec.ik.program_lines);
 - a prismatic variable in a linear equation a d + e = 0: d = -e/a;
 - one equation a c + b s = e: q = atan2(b, a) +/- atan2(sqrt(a^2 + b^2 - e^2), e), two
   branches, real where a^2 + b^2 >= e^2, the variable free where a = b = 0;
