@@ -242,12 +242,16 @@ def drift(long: bool) -> None:
             print(f"| {name} | {integrator} | {steps} | {d.max():.3g} | {d[:1001].max():.3g} / {d[-1001:].max():.3g} "
                   f"| {result.wall_time:.1f} |")
     spec = load_spec(str(ROOT / "specs" / "panda.yaml"))
-    model = SimulationModel(spec, spec.parameter_values())
     home = [0, -math.pi / 4, 0, -3 * math.pi / 4, 0, math.pi / 2, math.pi / 4]
-    for dt in (1e-3, 5e-4):
-        result = simulate(model, home, np.zeros(7), 10.0, dt, "rk4")
-        print(f"| panda falling from home | rk4 | {int(round(10 / dt))} of {dt * 1e3:g} ms | {result.drift.max():.3g} "
-              f"| (fastest joint {np.max(np.abs(result.qd)):.0f} rad/s) | {result.wall_time:.1f} |")
+    for label, values in (("panda upright, falling from home", {}), ("panda ceiling-mounted (g = -9.81), from home",
+                                                                      {"g": -9.81})):
+        model = SimulationModel(spec, spec.parameter_values(values))
+        for dt in (1e-3, 5e-4, 2.5e-4):
+            result = simulate(model, home, np.zeros(7), 10.0, dt, "rk4")
+            first = result.drift[:int(round(1 / dt)) + 1].max()
+            print(f"| {label} | rk4 | {int(round(10 / dt))} of {dt * 1e3:g} ms | {result.drift.max():.3g} "
+                  f"| {first:.3g} / {result.drift[-int(round(1 / dt)) - 1:].max():.3g} (fastest joint "
+                  f"{np.max(np.abs(result.qd)):.0f} rad/s) | {result.wall_time:.1f} |")
     print()
 
 

@@ -4,8 +4,10 @@
   periods from matrices typed here (2 pi / omega, omega^2 the eigenvalues of M^-1 K at the
   equilibrium), 1e-6 relative, and against scipy's solve_ivp (DOP853, rtol 1e-12) of the
   equations of motion typed here from the spec's comments (Spong sec. 7.4);
-- energy: the passive, undamped PUMA 560 and Panda 10 s at dt = 1 ms with rk4 drift below
-  1e-8 (relative to max(|E0|, T_max)); semi-implicit Euler and the variational integrator
+- energy: the passive, undamped PUMA 560 and Panda (ceiling-mounted, from home) 10 s at dt = 1 ms
+  with rk4 drift below 1e-8 (relative to max(|E0|, T_max)); the upright Panda falling from home
+  drifts more, by rk4's truncation (fourth order in dt); dE/dt along qdd is the input power less
+  the dissipated (the energy and qdd agree); semi-implicit Euler and the variational integrator
   show no secular growth (the spread of E over the last second is within 2x of the first's);
 - the work bookkeeping: with damping and a time-varying input, E - W_in + W_diss stays put;
 - inputs: gravity compensation holds a robot still, PD reaches its target;
@@ -157,18 +159,73 @@ def windows(result, seconds=1.0):
     return float(np.max(result.drift[:k])), float(np.max(result.drift[-k:]))
 
 
-@pytest.mark.parametrize("name, start", [
-    ("puma560", [0, 0.5, -0.5, 0, 0.3, 0]),
-    ("panda", [0.3, math.pi + 0.3, 0.3, 0.3, 0.3, 0.3, 0.3]),   # swinging about the hanging pose
+PANDA_HOME = [0, -math.pi / 4, 0, -3 * math.pi / 4, 0, math.pi / 2, math.pi / 4]
+
+
+@pytest.mark.parametrize("name, start, overrides", [
+    ("puma560", [0, 0.5, -0.5, 0, 0.3, 0], ()),
+    # mounted on the ceiling (g = -9.81: gravity along +z of the base), released at home, inside its limits;
+    # upright from home the arm whirls to 95 rad/s and rk4 at 1 ms drifts 1.2e-7 (its truncation:
+    # test_rk4_drift_of_the_falling_panda_is_fourth_order)
+    ("panda", PANDA_HOME, (("g", -9.81),)),
 ])
-def test_rk4_energy_drift_10_s_at_1_ms(name, start):
-    sim = model(os.path.join(SPECS, f"{name}.yaml"))
+def test_rk4_energy_drift_10_s_at_1_ms(name, start, overrides):
+    sim = model(os.path.join(SPECS, f"{name}.yaml"), overrides)
     result = simulate(sim, start, np.zeros(len(start)), 10.0, 1e-3, "rk4")
     assert result.steps == 10000 and not sim.dissipation.present
     drift = float(np.max(result.drift))
     print(f"{name}: rk4 10 s at 1 ms, relative energy drift {drift:.3g} (T_max {np.max(result.kinetic):.3g} J)")
     assert drift < 1e-8
     assert np.max(result.kinetic) > 1.0, "the robot moves"
+
+
+def test_rk4_drift_of_the_falling_panda_is_fourth_order():
+    """The upright Panda falling from home: over its first second (before runs at different dt part ways,
+    the motion being chaotic) halving dt divides the drift by 2^4, as rk4's truncation does; an
+    inconsistency between the energy and qdd (a gravity vector, an inertia or a constant not the same in
+    both) would leave a floor that no dt removes."""
+    sim = model(os.path.join(SPECS, "panda.yaml"))
+    drifts = [float(np.max(simulate(sim, PANDA_HOME, np.zeros(7), 1.0, dt, "rk4").drift)) for dt in (1e-3, 5e-4)]
+    print(f"panda from home, rk4 1 s: drift {drifts[0]:.3g} at 1 ms, {drifts[1]:.3g} at 0.5 ms")
+    assert 13 < drifts[0] / drifts[1] < 20
+
+
+@pytest.mark.parametrize("path, overrides", [
+    ("specs/panda.yaml", ()),
+    ("specs/belt-2r.yaml", tuple(sorted(robot_data.SAMPLES["belt-2r"].items()))),
+    ("tests/data/urdf/double_pendulum.urdf", ()),
+])
+def test_the_energy_rate_along_qdd_is_the_power_in_less_the_power_dissipated(path, overrides):
+    """dE/dt = tau . qd - (damping + friction) . qd along the equations of motion, by central differences
+    of E = 1/2 qd^T D qd + V along (qd, qdd) at random states (the energy and the forward dynamics
+    agree), and the Panda's T and V differences against Pinocchio's computeKineticEnergy and
+    computePotentialEnergy."""
+    sim = model(os.path.join(ROOT, path), overrides)
+    n, rng = sim.n, np.random.default_rng(5)
+
+    def energy(q, qd):
+        _, D, V = sim.evaluate(q, qd, np.zeros(n), lambda: "")
+        return 0.5 * qd @ D @ qd + V
+    for _ in range(3):
+        q, qd, tau = rng.uniform(-1.5, 1.5, n), rng.uniform(-2, 2, n), rng.uniform(-3, 3, n)
+        qdd, _, _ = sim.evaluate(q, qd, tau, lambda: "")
+        h = 1e-5
+        rate = (energy(q + h * qd, qd + h * qdd) - energy(q - h * qd, qd - h * qdd)) / (2 * h)
+        power = tau @ qd - (sim.dissipation.forces(qd) @ qd if sim.dissipation.present else 0.0)
+        assert abs(rate - power) < 1e-6 * max(1.0, abs(tau @ qd)), (rate, power)
+    if "panda" in path:
+        import pin_model
+        import pinocchio as pin
+        robot = pin_model.PinRobot(robot_data.robot("panda"))
+        q0, q, qd = rng.uniform(-1.5, 1.5, (3, n))
+        _, D, V = sim.evaluate(q, qd, np.zeros(n), lambda: "")
+        _, _, V0 = sim.evaluate(q0, qd, np.zeros(n), lambda: "")
+        theta, theta0, rate = robot.B @ q, robot.B @ q0, robot.B @ qd
+        kinetic = pin.computeKineticEnergy(robot.model, robot.data, theta, rate)
+        potential = (pin.computePotentialEnergy(robot.model, robot.data, theta)
+                     - pin.computePotentialEnergy(robot.model, robot.data, theta0))
+        assert 0.5 * qd @ D @ qd == pytest.approx(kinetic, rel=1e-12)
+        assert V - V0 == pytest.approx(potential, rel=1e-12, abs=1e-12)
 
 
 @pytest.mark.parametrize("integrator", ["semi-implicit", "variational"])
