@@ -251,6 +251,9 @@ def simulate(
     fmt: Annotated[str, typer.Option("--format", "-f", help="text | markdown | json (the summary).")] = "text",
     summary: Annotated[Optional[str], typer.Option("--summary", help="Write the summary to FILE.")] = None,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar.")] = False,
+    no_kernel_cache: Annotated[bool, typer.Option(
+        "--no-kernel-cache", help="Neither load nor keep compiled kernels in ~/.cache/robotspec/kernels "
+        "(as ROBOTSPEC_KERNEL_CACHE=off): compile into a private temporary directory.")] = False,
     set_: SetOption = None,
 ) -> None:
     """Simulate the robot: integrate its equations of motion from a state under a torque input.
@@ -270,6 +273,9 @@ def simulate(
     from robotspec.spec.loader_sections import check_finite
     from robotspec.sweep import coordinate_limits, home
     began = time.perf_counter()
+    if no_kernel_cache:
+        from robotspec.compile import kernel_cache
+        kernel_cache.disable()
     if fmt not in ("text", "markdown", "json"):
         raise RobotspecError(f"--format '{fmt}' is not known for simulate; expected text, markdown or json")
     if integrator not in INTEGRATORS:

@@ -11,8 +11,9 @@ source holds no user text: inputs are ``_x0, _x1, ...`` and intermediates ``x0, 
 compiled.
 
 Compiled libraries are kept under ``$XDG_CACHE_HOME/robotspec/kernels`` (default
-``~/.cache/...``, created private to the user and used only when it is), named by the
-SHA-256 of their source, so a second run of the same spec does not compile again;
+``~/.cache/...``; robotspec.compile.kernel_cache: private to the user, each file checked
+before it is loaded, named by the SHA-256 of source, compiler and flags; off with
+``ROBOTSPEC_KERNEL_CACHE=off``), so a second run of the same spec does not compile again;
 :func:`cached_scalar` also remembers which library a derivation gave (keyed by what the
 caller derives from and robotspec's own source), so a second run does not derive either.
 """
@@ -20,6 +21,7 @@ caller derives from and robotspec's own source), so a second run does not derive
 from __future__ import annotations
 
 import ctypes
+import functools
 import hashlib
 import json
 import os
@@ -32,6 +34,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import sympy
 
+from robotspec.compile import kernel_cache
 from robotspec.compile.numeric import program_lines
 from robotspec.compile.straightline import ExpressionPrinter, Program
 from robotspec.spec.errors import RobotspecError
@@ -110,45 +113,56 @@ def _c_source(lines, entries, known, inputs: int) -> str:
     return "\n".join(source) + "\n"
 
 
-def _cache_directory() -> str | None:
-    root = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
-    directory = os.path.join(root, "robotspec", "kernels")
-    try:
-        os.makedirs(directory, mode=0o700, exist_ok=True)
-        info = os.stat(directory)
-        if info.st_uid != os.getuid() or info.st_mode & 0o022:
-            return None
-        return directory
-    except OSError:
+FLAGS = ("-O2", "-shared", "-fPIC")
+"""The C compiler's flags for a kernel (with ``-lm``); part of a cached library's name."""
+
+
+def compiler() -> str | None:
+    """``$CC``, else cc, gcc or clang on the PATH; None without one."""
+    return os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc") or shutil.which("clang")
+
+
+def build_library(source: str, cache: str | None, work: str) -> str | None:
+    """The path of ``source`` compiled as a shared library: the cached one when a trusted copy is kept
+    (robotspec.compile.kernel_cache), else compiled in ``work`` (a private temporary directory) and,
+    with a cache, moved into it. None without a compiler or when it fails."""
+    cc = compiler()
+    if not cc:
         return None
+    if cache:
+        library = os.path.join(cache, kernel_cache.library_name(source, cc, FLAGS))
+        if kernel_cache.trusted(library):
+            return library
+    path = os.path.join(work, "kernel.c")
+    with open(path, "w") as handle:
+        handle.write(source)
+    built = os.path.join(work, "kernel.so")
+    try:
+        subprocess.run([cc, *FLAGS, "-o", built, path, "-lm"], check=True, capture_output=True,
+                       timeout=COMPILE_TIMEOUT)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    if not cache:
+        return built
+    os.chmod(built, 0o700)
+    try:
+        os.replace(built, library)   # over a planted file or link, never through it
+    except OSError:
+        return built
+    return library
 
 
 def _native(lines, entries, known, inputs: int):
     """(call, library file name in the cache or None) of the lines compiled as C, or None without a compiler."""
-    compiler = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc") or shutil.which("clang")
-    if not compiler:
-        return None
     source = _c_source(lines, entries, known, inputs)
-    digest = hashlib.sha256(source.encode()).hexdigest()[:32]
-    cache = _cache_directory()
+    cache = kernel_cache.directory()
     with tempfile.TemporaryDirectory(prefix="robotspec-kernel-") as work:
-        library = os.path.join(cache, f"{digest}.so") if cache else os.path.join(work, "kernel.so")
-        if not os.path.exists(library):
-            path = os.path.join(work, "kernel.c")
-            with open(path, "w") as handle:
-                handle.write(source)
-            built = os.path.join(work, "kernel.so")
-            try:
-                subprocess.run([compiler, "-O2", "-shared", "-fPIC", "-o", built, path, "-lm"], check=True,
-                               capture_output=True, timeout=COMPILE_TIMEOUT)
-            except (OSError, subprocess.SubprocessError):
-                return None
-            if cache:
-                os.replace(built, library)
-            else:
-                library = built
-        call = _load(library, inputs, len(entries))
-    return call, (os.path.basename(library) if cache else None)
+        library = build_library(source, cache, work)
+        if library is None:
+            return None
+        call = _load(library, inputs, len(entries))   # loaded before the temporary directory goes
+    kept = cache is not None and os.path.dirname(library) == cache
+    return call, (os.path.basename(library) if kept else None)
 
 
 def _load(library: str, inputs: int, size: int):
@@ -165,6 +179,7 @@ def _load(library: str, inputs: int, size: int):
     return call
 
 
+@functools.lru_cache(maxsize=None)
 def _source_digest() -> str:
     """SHA-256 of robotspec's own source files: a cached kernel is valid only for the code that derived it."""
     digest = hashlib.sha256()
@@ -185,17 +200,19 @@ def cached_scalar(key: str, build: Callable[[], tuple], native: bool = True) -> 
     ``key`` must name everything the program depends on (the spec's content hash, the values, the
     outputs). Without a compiler or a usable cache this is compile_scalar.
     """
-    cache = _cache_directory() if native else None
-    name = hashlib.sha256(f"{_source_digest()}\n{key}".encode()).hexdigest()[:32]
+    cache = kernel_cache.directory() if native else None
+    cc = compiler()
+    built_by = f"{kernel_cache.compiler_identity(cc)}\n{' '.join(FLAGS)}" if cache and cc else ""
+    name = hashlib.sha256(f"{_source_digest()}\n{built_by}\n{key}".encode()).hexdigest()[:32]
     entry = os.path.join(cache, f"{name}.json") if cache else None
-    if entry and os.path.exists(entry):
+    if entry and kernel_cache.trusted(entry):
         try:
             with open(entry) as handle:
                 meta = json.load(handle)
             library = os.path.join(cache, os.path.basename(str(meta["library"])))
             shapes = {str(k): (int(r), int(c)) for k, (r, c) in meta["shapes"].items()}
             inputs = tuple(sympy.Symbol(str(s)) for s in meta["inputs"])
-            if os.path.exists(library):
+            if kernel_cache.trusted(library):
                 size = sum(r * c for r, c in shapes.values())
                 return ScalarKernel(inputs, shapes, int(meta["operations"]), True, _load(library, len(inputs), size))
         except (OSError, ValueError, KeyError, TypeError):
@@ -206,6 +223,7 @@ def cached_scalar(key: str, build: Callable[[], tuple], native: bool = True) -> 
                 "inputs": [s.name for s in kernel.inputs], "operations": kernel.operations}
         try:
             write_file(entry, json.dumps(meta))  # whole or not at all, never through a planted link
-        except RobotspecError:
+            os.chmod(entry, 0o600)
+        except (RobotspecError, OSError):
             pass
     return kernel
