@@ -228,14 +228,21 @@ def test_the_energy_rate_along_qdd_is_the_power_in_less_the_power_dissipated(pat
         assert V - V0 == pytest.approx(potential, rel=1e-12, abs=1e-12)
 
 
+@pytest.mark.skipif(__import__("shutil").which("cc") is None,
+                    reason="no C compiler (cc): 10^5 steps in the Python loop take minutes")
 @pytest.mark.parametrize("integrator", ["semi-implicit", "variational"])
 def test_symplectic_energy_error_stays_bounded(integrator):
-    """10^4 steps here (the suite's budget); bench/bench_simulate.py runs 10^5 on the PUMA and the Panda."""
+    """10^5 steps of 1 ms on the PUMA 560 (the C loop, robotspec/simulate/native_loop.c): the largest drift
+    over the last second is within 2x of the first second's, and over the last tenth of the run within 2x
+    of the first tenth's (no secular growth; rk4's error, by contrast, grows)."""
     sim = model(os.path.join(SPECS, "puma560.yaml"))
-    result = simulate(sim, [0, 0.5, -0.5, 0, 0.3, 0], np.zeros(6), 10.0, 1e-3, integrator)
+    result = simulate(sim, [0, 0.5, -0.5, 0, 0.3, 0], np.zeros(6), 100.0, 1e-3, integrator)
+    assert result.steps == 100_000
     first, last = windows(result)
-    print(f"puma560: {integrator} 10^4 steps, largest drift over the first second {first:.3g}, the last {last:.3g}")
-    assert last <= 2 * first
+    early, late = windows(result, 10.0)
+    print(f"puma560: {integrator} 10^5 steps, largest drift over the first / last second {first:.3g} / {last:.3g}, "
+          f"first / last 10 s {early:.3g} / {late:.3g}")
+    assert last <= 2 * first and late <= 2 * early
     assert np.max(result.drift) < (1e-2 if integrator == "semi-implicit" else 1e-5)
 
 

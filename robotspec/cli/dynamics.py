@@ -331,7 +331,7 @@ def simulate(
             with RecordingFile(output) as recording:
                 progress.stage("evaluating the kinematics")
                 configurations = simulation_configurations(result, overrides)
-                evaluated = evaluate(robot, compile_kinematics(robot, values), configurations)
+                evaluated = evaluate(robot, compile_kinematics(robot, values, model.key), configurations)
                 recording.write_simulation(evaluated, result, progress=progress.stage(f"writing {output}", steps))
             written.append(output)
     start_name = start if start is not None else ("home" if "home" in robot.configurations else "zero")

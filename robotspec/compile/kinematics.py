@@ -16,7 +16,9 @@ import numpy as np
 import sympy
 
 from robotspec.algebra.canonical import round_float
+from robotspec.compile.native import ScalarKernel, cached_scalar, compiler
 from robotspec.compile.numeric import Kernel, compile_kernel
+from robotspec.compile.straightline import optimize, program_from_matrices
 from robotspec.kinematics.forward import forward_kinematics, geometric_jacobian
 from robotspec.kinematics.structure import ROWS, task_rows as task_row_names
 from robotspec.spec.errors import RobotspecError
@@ -53,7 +55,7 @@ class KinematicsKernel:
     gravity when gravity lies along a base axis, else None.
     """
 
-    kernel: Kernel
+    kernel: Kernel | RowKernel
     base: np.ndarray
     parents: tuple[int, ...]
     has_tool: bool
@@ -73,13 +75,43 @@ def task_rows(kernel: Kernel, n: int) -> tuple[int, ...]:
     return tuple(ROWS.index(name) for name in task_row_names(list(jacobians)))
 
 
-def compile_kinematics(spec: RobotSpec, values: Mapping) -> KinematicsKernel:
-    """Derive H_0^i, the end effector and J with ``values`` (parameters) substituted; compile them."""
+class RowKernel:
+    """A :class:`Kernel`'s call, ``{name: (N, rows, cols)}``, by a compiled C kernel called row by row
+    (robotspec.compile.native.ScalarKernel)."""
+
+    def __init__(self, scalar: ScalarKernel):
+        self.scalar, self.inputs, self.shapes = scalar, scalar.inputs, scalar.shapes
+
+    def __call__(self, values) -> dict[str, np.ndarray]:
+        batch = np.atleast_2d(np.asarray(values, dtype=float))
+        flat = np.array([self.scalar(row) for row in batch]).reshape(len(batch), -1)
+        return {name: flat[:, part].reshape(len(batch), *self.shapes[name])
+                for name, part in self.scalar.offsets().items()}
+
+
+def _matrices(spec: RobotSpec, values: Mapping) -> dict[str, sympy.Matrix]:
     fk = forward_kinematics(spec, values)
     matrices = {f"frame{i}": frame for i, frame in enumerate(fk.frames, 1)}
     matrices["end_effector"] = fk.end_effector
     matrices["jacobian"] = geometric_jacobian(fk, simplify=False)  # shares the frames' subexpressions
-    kernel = compile_kernel(matrices, spec.coordinates, values)
+    return matrices
+
+
+def compile_kinematics(spec: RobotSpec, values: Mapping, cache_key: str | None = None) -> KinematicsKernel:
+    """Derive H_0^i, the end effector and J with ``values`` (parameters) substituted; compile them.
+
+    With ``cache_key`` (naming the spec and the values) and a C compiler, they are one C kernel kept
+    in the kernel cache (robotspec.compile.native.cached_scalar), so a second run neither derives
+    nor compiles them; else one vectorized NumPy kernel.
+    """
+    if cache_key is not None and compiler() is not None:
+        def build():
+            matrices = {name: sympy.Matrix(m).xreplace(dict(values)) for name, m in _matrices(spec, values).items()}
+            program = optimize(program_from_matrices(matrices, "e"), set(spec.coordinates))
+            return program, list(matrices), spec.coordinates, values
+        kernel = RowKernel(cached_scalar(cache_key + " kinematics", build))
+    else:
+        kernel = compile_kernel(_matrices(spec, values), spec.coordinates, values)
     base = compile_kernel({"base": spec.base}, (), values)(np.zeros((1, 0)))["base"][0]
     parameters = tuple((p.name, number_text(number_value(values[p.symbol], values, p.name)))
                        for p in spec.parameters if p.symbol in values)

@@ -59,6 +59,9 @@ class ScalarKernel:
     _function: Callable = field(repr=False, compare=False)
     library: str | None = None
     """The compiled library's file name in the kernel cache (None: not cached)."""
+    address: int | None = None
+    """The address of the compiled ``void kernel(const double *x, double *out)`` (None: Python lines),
+    for C loops that call it (robotspec.simulate.native_loop); valid while the kernel lives."""
 
     def __call__(self, x) -> np.ndarray:
         return self._function(x)
@@ -84,8 +87,8 @@ def compile_scalar(program: Program, names: Sequence[str], inputs: Sequence[symp
     built = _native(lines, entries, known, len(inputs)) if native else None
     if built is None:
         return ScalarKernel(inputs, shapes, operations, False, _python(lines, entries, known, len(inputs)))
-    function, library = built
-    return ScalarKernel(inputs, shapes, operations, True, function, library)
+    (function, address), library = built
+    return ScalarKernel(inputs, shapes, operations, True, function, library, address)
 
 
 def _python(lines, entries, known, inputs: int):
@@ -166,6 +169,7 @@ def _native(lines, entries, known, inputs: int):
 
 
 def _load(library: str, inputs: int, size: int):
+    """(call, address of the C function): ``call(x)`` copies x in and the outputs out."""
     function = ctypes.CDLL(library).kernel
     pointer = ctypes.POINTER(ctypes.c_double)
     function.restype = None
@@ -176,7 +180,8 @@ def _load(library: str, inputs: int, size: int):
         row[:inputs] = x
         function(row_pointer, out_pointer)
         return out[:size].copy()
-    return call
+    call.function = function   # the library stays loaded while the call lives
+    return call, ctypes.cast(function, ctypes.c_void_p).value
 
 
 @functools.lru_cache(maxsize=None)
@@ -214,7 +219,8 @@ def cached_scalar(key: str, build: Callable[[], tuple], native: bool = True) -> 
             inputs = tuple(sympy.Symbol(str(s)) for s in meta["inputs"])
             if kernel_cache.trusted(library):
                 size = sum(r * c for r, c in shapes.values())
-                return ScalarKernel(inputs, shapes, int(meta["operations"]), True, _load(library, len(inputs), size))
+                function, address = _load(library, len(inputs), size)
+                return ScalarKernel(inputs, shapes, int(meta["operations"]), True, function, meta["library"], address)
         except (OSError, ValueError, KeyError, TypeError):
             pass
     kernel = compile_scalar(*build(), native=native)

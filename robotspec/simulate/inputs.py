@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 import sympy
 
-from robotspec.compile.native import compile_scalar
+from robotspec.compile.native import ScalarKernel, compile_scalar
 from robotspec.compile.straightline import Program
 from robotspec.spec.errors import RobotspecError
 from robotspec.spec.expr import ExpressionError, parse_expression
@@ -37,6 +37,12 @@ class TorqueInput:
     kind: str
     description: str
     law: Callable[[float, np.ndarray, np.ndarray], np.ndarray]
+    kernel: ScalarKernel | None = None
+    """The compiled expressions of (t, q, qd) (kind expressions), for the C loop."""
+    gains: tuple[float, float] | None = None
+    """(KP, KD) of kind pd."""
+    target: np.ndarray | None = None
+    """q* of kind pd."""
 
 
 def rate_name(name: str) -> str:
@@ -56,7 +62,7 @@ def gravity_input(gravity: Callable) -> TorqueInput:
 def pd_input(gravity: Callable, kp: float, kd: float, target: np.ndarray, target_name: str) -> TorqueInput:
     target = np.asarray(target, dtype=float)
     return TorqueInput("pd", f"PD to {target_name}: tau = g(q) + {kp:g} (q* - q) - {kd:g} qd",
-                       lambda t, q, qd: gravity(q) + kp * (target - q) - kd * qd)
+                       lambda t, q, qd: gravity(q) + kp * (target - q) - kd * qd, gains=(kp, kd), target=target)
 
 
 def expression_input(spec: RobotSpec, values: Mapping, text: str, native: bool = True) -> TorqueInput:
@@ -90,7 +96,7 @@ def expression_input(spec: RobotSpec, values: Mapping, text: str, native: bool =
     program = Program((), {"tau": sympy.ImmutableMatrix(expressions)})
     kernel = compile_scalar(program, ["tau"], (TIME, *spec.coordinates, *rates), values, native)
     return TorqueInput("expressions", "tau = (" + ", ".join(part.strip() for _, part in parts) + ")",
-                       lambda t, q, qd: kernel(np.concatenate([[t], q, qd])))
+                       lambda t, q, qd: kernel(np.concatenate([[t], q, qd])), kernel=kernel)
 
 
 def _split(text: str) -> list[tuple[int, str]]:

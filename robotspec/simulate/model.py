@@ -57,19 +57,20 @@ class Dissipation:
         joint = self.damping * rates
         for j, friction in enumerate(self.friction):
             if friction is not None:
-                joint[j] += friction.force(rates[j], lambda x: float((x > 0) - (x < 0)), math.tanh)
+                joint[j] += friction.force(float(rates[j]), lambda x: float((x > 0) - (x < 0)), math.tanh)
         return self.B.T @ joint
 
 
 class SimulationModel:
-    """The kernels of one spec with every parameter known (``values``)."""
+    """The kernels of one spec with every parameter known (``values``); ``key`` names the spec and the
+    values (for the kernel cache)."""
 
     def __init__(self, spec: RobotSpec, values: Mapping, native: bool = True):
         self.spec, self.values, self.native = spec, dict(values), native
         n = spec.n
         self.n = n
         qd, tau = velocity_symbols(spec), torque_symbols(spec)
-        self._key = json.dumps([spec.content_hash, sorted((str(k), sympy.srepr(v)) for k, v in self.values.items())])
+        self.key = json.dumps([spec.content_hash, sorted((str(k), sympy.srepr(v)) for k, v in self.values.items())])
 
         def dynamics():
             program = ltdl_program(spec, values, also=("g",))
@@ -81,8 +82,8 @@ class SimulationModel:
         def gravity():
             program = self._program if hasattr(self, "_program") else ltdl_program(spec, values, also=("g",))
             return program, ["g"], spec.coordinates, values
-        self.state = cached_scalar(self._key + " state", dynamics, native)
-        self.gravity_kernel = cached_scalar(self._key + " gravity", gravity, native)
+        self.state = cached_scalar(self.key + " state", dynamics, native)
+        self.gravity_kernel = cached_scalar(self.key + " gravity", gravity, native)
         slices = self.state.offsets()
         self._fd, self._pivots, self._M = slices["fd"], slices["pivots"], slices["M"]
         self._V, self._size = slices["V"].start, slices["V"].stop
@@ -118,13 +119,18 @@ class SimulationModel:
         diagonal = np.nan_to_num(np.diag(out[self._M].reshape(self.n, self.n)), nan=0.0)
         self._pivot_floor = PIVOT_TOLERANCE * max(1.0, float(np.max(np.abs(diagonal))))
 
+    @property
+    def pivot_floor(self) -> float:
+        """A pivot of D at or below this is D singular (set_scale)."""
+        return self._pivot_floor
+
     def gravity(self, q) -> np.ndarray:
         return self.gravity_kernel(q)
 
     @cached_property
     def lagrangian(self) -> ScalarKernel:
         """(dL/dq, D) of (q, v), L = 1/2 v^T D(q) v - V(q) (the symplectic integrators')."""
-        return cached_scalar(self._key + " lagrangian", self._lagrangian_program, self.native)
+        return cached_scalar(self.key + " lagrangian", self._lagrangian_program, self.native)
 
     def _lagrangian_program(self):
         spec, values = self.spec, self.values

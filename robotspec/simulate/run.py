@@ -37,6 +37,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from robotspec.simulate import native_loop
 from robotspec.simulate.inputs import TorqueInput
 from robotspec.simulate.model import SimulationModel
 from robotspec.spec.errors import RobotspecError
@@ -160,8 +161,10 @@ class _Recorder:
 
 
 def simulate(model: SimulationModel, q0, qd0, duration: float, dt: float, integrator: str = "rk4",
-             torque: TorqueInput | None = None, limits=None, progress: Progress | None = None) -> SimulationResult:
-    """Integrate from (q0, qd0) for ``duration`` seconds at ``dt`` (module docstring)."""
+             torque: TorqueInput | None = None, limits=None, progress: Progress | None = None,
+             compiled_loop: bool = True) -> SimulationResult:
+    """Integrate from (q0, qd0) for ``duration`` seconds at ``dt`` (module docstring); in C
+    (robotspec.simulate.native_loop) where it applies and ``compiled_loop``, else in Python."""
     if integrator not in INTEGRATORS:
         raise RobotspecError(f"--integrator '{integrator}' is not known; expected one of {', '.join(INTEGRATORS)}")
     spec, n = model.spec, model.n
@@ -175,8 +178,15 @@ def simulate(model: SimulationModel, q0, qd0, duration: float, dt: float, integr
     record = _Recorder(steps, n, limits or [None] * n)
     model.set_scale(q)
     started = clock.perf_counter()
-    stepper = {"rk4": _rk4, "semi-implicit": _semi_implicit, "variational": _variational}[integrator]
-    stepper(model, torque, q, qd, dt, steps, record, progress)
+    if compiled_loop and native_loop.applies(model, torque, integrator):
+        failed = native_loop.run(model, torque, integrator, q, qd, dt, steps, record, progress, _where,
+                                 NEWTON_ITERATIONS, NEWTON_TOLERANCE)
+        if failed is not None:
+            diverged, step = failed
+            raise newton_failure(integrator, diverged, _where(step, step * dt)())
+    else:
+        stepper = {"rk4": _rk4, "semi-implicit": _semi_implicit, "variational": _variational}[integrator]
+        stepper(model, torque, q, qd, dt, steps, record, progress)
     wall = clock.perf_counter() - started
     exits, largest = record.exits(spec.coordinate_names)
     return SimulationResult(integrator, dt, torque.description, model.state.native, record.t, record.q, record.qd,
@@ -250,12 +260,19 @@ def _iterate(correction, x, name: str, where):
     for _ in range(NEWTON_ITERATIONS):
         dx, evaluated = correction(x)
         if not np.all(np.isfinite(dx)):
-            raise RobotspecError(f"the {name} step {where()} diverged; reduce --dt")
+            raise newton_failure(name, True, where())
         if np.max(np.abs(dx)) <= NEWTON_TOLERANCE * max(1.0, float(np.max(np.abs(x)))):
             return x, evaluated
         x = x + dx
-    raise RobotspecError(f"the {name} step {where()}: its Newton iteration did not converge in {NEWTON_ITERATIONS} "
-                         "iterations; reduce --dt")
+    raise newton_failure(name, False, where())
+
+
+def newton_failure(name: str, diverged: bool, where: str) -> RobotspecError:
+    """The error of an implicit step whose iteration diverged or did not converge."""
+    if diverged:
+        return RobotspecError(f"the {name} step {where} diverged; reduce --dt")
+    return RobotspecError(f"the {name} step {where}: its Newton iteration did not converge in {NEWTON_ITERATIONS} "
+                          "iterations; reduce --dt")
 
 
 def _nonconservative(model, torque, t, q, v):
