@@ -1,7 +1,7 @@
 """Forward dynamics and simulation: generated fd beside Pinocchio's aba, and the simulate command.
 
     python bench/bench_simulate.py            # figures of bench/README.md "Simulation"
-    python bench/bench_simulate.py --long     # also the 10^5-step symplectic runs (minutes)
+    python bench/bench_simulate.py --long     # also the 10^5-step symplectic runs (seconds each, in C)
 
 Prints (nothing is asserted):
 1. operations of codegen --what fd per route (LTDL of M, ABA) for the PUMA 560 and the Panda;
@@ -9,10 +9,12 @@ Prints (nothing is asserted):
    Eigen's headers are installed: a C++ driver built against the wheel's headers, minutes to compile),
    the same C called from Python (ctypes), and Pinocchio's aba called from Python, on the same states;
 3. the generated NumPy fd over a batch of 10,000 states, microseconds per state;
-4. `robotspec simulate specs/panda.yaml --duration 10 --dt 0.001 -o run.rrd` wall time, cold (an empty
-   kernel cache) and warm;
-5. energy drift of passive undamped runs (rk4 10 s at 1 ms; with --long semi-implicit and
-   variational 10^5 steps).
+4. the rk4 loop of the Panda in Python (robotspec/simulate/run.py) beside the C loop (native_loop.c);
+5. `robotspec simulate specs/panda.yaml --duration 10 --dt 0.001 -o run.rrd` wall and CPU time, cold (an
+   empty kernel cache) and warm, with the load average;
+6. energy drift of passive undamped runs (rk4 10 s at 1 ms, the Panda from home at 1, 0.5 and 0.25 ms
+   upright and ceiling-mounted; with --long semi-implicit and variational 10^5 steps, the largest drift
+   over the first and last second and the first and last tenth of the run).
 """
 
 from __future__ import annotations
@@ -209,21 +211,43 @@ def per_call(count: int) -> None:
 
 
 def command() -> None:
-    print("## `robotspec simulate specs/panda.yaml --duration 10 --dt 0.001 -o run.rrd` (rk4), wall seconds\n")
-    print("| run | wall s | integration s (its summary) |")
-    print("|---|---|---|")
     import json
+    import resource
+    print("## `robotspec simulate specs/panda.yaml --duration 10 --dt 0.001 -o run.rrd` (rk4), seconds\n")
+    print(f"load average before: {os.getloadavg()[0]:.2f}\n")
+    print("| run | wall | CPU (user + system) | integration (its summary) | in C |")
+    print("|---|---|---|---|---|")
     with tempfile.TemporaryDirectory() as directory:
         environment = {**os.environ, "PYTHONPATH": str(ROOT), "XDG_CACHE_HOME": directory}
-        for run in ("cold (empty kernel cache)", "warm", "warm"):
+        for run in ("cold (empty kernel cache)", "warm", "warm", "warm"):
+            before = resource.getrusage(resource.RUSAGE_CHILDREN)
             start = time.perf_counter()
             out = subprocess.run([sys.executable, "-m", "robotspec", "simulate", str(ROOT / "specs" / "panda.yaml"),
                                   "--duration", "10", "--dt", "0.001", "-o", str(Path(directory) / "run.rrd"),
                                   "-f", "json", "--quiet"], capture_output=True, text=True, env=environment,
                                  check=True)
             wall = time.perf_counter() - start
-            print(f"| {run} | {wall:.2f} | {json.loads(out.stdout)['wall_time']['integration']:.2f} |")
-    print()
+            after = resource.getrusage(resource.RUSAGE_CHILDREN)
+            cpu = after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime
+            document = json.loads(out.stdout)
+            print(f"| {run} | {wall:.2f} | {cpu:.2f} | {document['wall_time']['integration']:.3f} | "
+                  f"{document['compiled']} |")
+    print(f"\nload average after: {os.getloadavg()[0]:.2f}\n")
+
+
+def integrate_loops() -> None:
+    """The same rk4 run through run.py's Python loop and through native_loop.c."""
+    from robotspec.simulate.model import SimulationModel
+    from robotspec.simulate.run import simulate
+    print("## rk4, Panda from home, 10 s at 1 ms: the Python loop beside the C loop, seconds\n")
+    spec = load_spec(str(ROOT / "specs" / "panda.yaml"))
+    model = SimulationModel(spec, spec.parameter_values())
+    home = [0, -math.pi / 4, 0, -3 * math.pi / 4, 0, math.pi / 2, math.pi / 4]
+    runs = {loop: simulate(model, home, np.zeros(7), 10.0, 1e-3, "rk4", compiled_loop=loop == "C")
+            for loop in ("Python", "C")}
+    difference = float(np.max(np.abs(runs["Python"].q - runs["C"].q)))
+    print(f"Python loop {runs['Python'].wall_time:.3f}, C loop {runs['C'].wall_time:.3f}; "
+          f"largest |q_Python - q_C| {difference:.1e}\n")
 
 
 def drift(long: bool) -> None:
@@ -239,8 +263,9 @@ def drift(long: bool) -> None:
         for integrator, steps in runs:
             result = simulate(model, STARTS[name], np.zeros(spec.n), steps * 1e-3, 1e-3, integrator)
             d = result.drift
+            tenth = (len(d) - 1) // 10 + 1
             print(f"| {name} | {integrator} | {steps} | {d.max():.3g} | {d[:1001].max():.3g} / {d[-1001:].max():.3g} "
-                  f"| {result.wall_time:.1f} |")
+                  f"(first / last tenth {d[:tenth].max():.3g} / {d[-tenth:].max():.3g}) | {result.wall_time:.1f} |")
     spec = load_spec(str(ROOT / "specs" / "panda.yaml"))
     home = [0, -math.pi / 4, 0, -3 * math.pi / 4, 0, math.pi / 2, math.pi / 4]
     for label, values in (("panda upright, falling from home", {}), ("panda ceiling-mounted (g = -9.81), from home",
@@ -262,6 +287,7 @@ def main() -> None:
     arguments = parser.parse_args()
     print(f"load average at the start: {os.getloadavg()[0]:.2f}\n")
     per_call(arguments.count)
+    integrate_loops()
     command()
     drift(arguments.long)
     print(f"load average at the end: {os.getloadavg()[0]:.2f}")

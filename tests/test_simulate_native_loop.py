@@ -73,3 +73,21 @@ def test_joint_friction_runs_in_python(write_spec):
     assert not native_loop.applies(sim, zero_input(1), "rk4")
     result = simulate(sim, [0.3], [0.0], 1.0, 1e-3, "rk4")
     assert result.dissipated[-1] > 0 and np.max(result.drift) < 1e-8
+
+
+def test_the_recordings_cached_kinematics_equal_the_numpy_kernels(tmp_path, monkeypatch):
+    """compile_kinematics with a cache key (one C kernel, the recording's) against the NumPy kernel
+    (checked against Pinocchio in tests/test_pinocchio.py), at random configurations."""
+    from robotspec.compile.kinematics import compile_kinematics
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    spec = load_spec(os.path.join(ROOT, "specs", "cylindrical.yaml"))
+    values = spec.parameter_values(robot_data.SAMPLES.get("cylindrical", {}))
+    q = np.random.default_rng(2).uniform(-3, 3, (5, spec.n))
+    expected = compile_kinematics(spec, values).kernel(q)
+    for _ in range(2):   # derived and compiled, then loaded from the cache
+        cached = compile_kinematics(spec, values, "cylindrical test")
+        out = cached.kernel(q)
+        assert sorted(out) == sorted(expected)
+        for name in expected:
+            np.testing.assert_allclose(out[name], expected[name], rtol=0, atol=1e-12, err_msg=name)
+    assert cached.task_rows == compile_kinematics(spec, values).task_rows
