@@ -27,6 +27,9 @@ W_in = integral of tau . qd dt (the inputs' work), W_diss = integral of (damping
 (the work dissipated), so H = E - W_in + W_diss is conserved by the equations, and its
 drift |H - H_0| / max(|E_0|, T_max) measures the integration's error. No contact model:
 joint limits are not enforced; where a coordinate leaves its limits, the step is reported.
+
+The loops below are the reference; robotspec.simulate.native_loop runs the same steps in C
+(native_loop.c) when every kernel is compiled and no joint has friction.
 """
 
 from __future__ import annotations
