@@ -116,3 +116,17 @@ def test_no_kernel_cache_through_a_subprocess(tmp_path):
                          env={**os.environ, "PYTHONPATH": ROOT, "XDG_CACHE_HOME": str(tmp_path)})
     assert run.returncode == 0, run.stderr
     assert files(tmp_path / "robotspec" / "kernels") == []
+
+
+@pytest.mark.skipif(os.getuid() != 0, reason="giving a file to another user (chown) needs root")
+def test_a_file_owned_by_another_user_is_not_loaded(cache):
+    builds = []
+    cached_scalar("owned", counted(2, builds))
+    library = next(cache.glob("*.so"))
+    os.chown(library, 12345, -1)
+    assert not kernel_cache.trusted(str(library))
+    cached_scalar("owned", counted(2, builds))
+    assert builds == [2, 2] and os.stat(library).st_uid == os.getuid(), "rebuilt, and the rebuilt file replaced it"
+    os.chown(cache, 12345, -1)
+    assert kernel_cache.directory() is None
+    os.chown(cache, os.getuid(), -1)

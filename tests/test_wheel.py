@@ -95,3 +95,8 @@ def test_the_installed_wheel_runs_without_the_source_tree(wheel, tmp_path):
     assert "0.9" in fk
     dynamics = run("dynamics", "wheel-2r.yaml", "--at", "0,0", "--qd", "0,0", "--qdd", "0,0", "--format", "json")
     assert '"tau"' in dynamics
+
+
+def test_the_wheel_holds_the_simulate_c_loop(wheel):
+    """robotspec/simulate/native_loop.c is compiled at run time (pyproject's package-data)."""
+    assert "robotspec/simulate/native_loop.c" in zipfile.ZipFile(wheel).namelist()
