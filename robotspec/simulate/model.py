@@ -61,6 +61,22 @@ class Dissipation:
         return self.B.T @ joint
 
 
+def _dissipation(spec: RobotSpec, values: Mapping) -> Dissipation:
+    """The damping and friction of the joint frames in floats (none without any in the spec: the joint
+    frames are not derived then)."""
+    n = spec.n
+    if all((link.damping is None or as_sympy(link.damping).xreplace(dict(values)) == 0) and link.friction is None
+           for link in spec.links):
+        return Dissipation(np.zeros((0, n)), np.zeros(0), ())
+    frames = joint_frames(spec, values)
+    return Dissipation(
+        np.array([[_float(r) for r in f.rates] for f in frames], dtype=float).reshape(len(frames), n),
+        np.array([_float(f.damping) for f in frames]),
+        tuple(None if f.friction is None else Friction(*(None if x is None else _float(x) for x in
+              (f.friction.viscous, f.friction.coulomb, f.friction.offset, f.friction.smooth)))
+              for f in frames))
+
+
 class SimulationModel:
     """The kernels of one spec with every parameter known (``values``); ``key`` names the spec and the
     values (for the kernel cache)."""
@@ -88,13 +104,7 @@ class SimulationModel:
         self._fd, self._pivots, self._M = slices["fd"], slices["pivots"], slices["M"]
         self._V, self._size = slices["V"].start, slices["V"].stop
         self._pivot_floor = 0.0  # set from D at the start (set_scale); a pivot at or below it is D singular
-        frames = joint_frames(spec, values)
-        self.dissipation = Dissipation(
-            np.array([[_float(r) for r in f.rates] for f in frames], dtype=float).reshape(len(frames), n),
-            np.array([_float(f.damping) for f in frames]),
-            tuple(None if f.friction is None else Friction(*(None if x is None else _float(x) for x in
-                  (f.friction.viscous, f.friction.coulomb, f.friction.offset, f.friction.smooth)))
-                  for f in frames))
+        self.dissipation = _dissipation(spec, values)
 
     def evaluate(self, q, qd, tau, where: Callable[[], str]):
         """(qdd, D, V) at one state; a located RobotspecError (``where()`` says when) when D is not
