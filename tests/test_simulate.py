@@ -172,7 +172,7 @@ PANDA_HOME = [0, -math.pi / 4, 0, -3 * math.pi / 4, 0, math.pi / 2, math.pi / 4]
 def test_rk4_energy_drift_10_s_at_1_ms(name, start, overrides):
     sim = model(os.path.join(SPECS, f"{name}.yaml"), overrides)
     result = simulate(sim, start, np.zeros(len(start)), 10.0, 1e-3, "rk4")
-    assert result.steps == 10000 and not sim.dissipation.present
+    assert result.steps == 10000 and not sim.dissipative
     drift = float(np.max(result.drift))
     print(f"{name}: rk4 10 s at 1 ms, relative energy drift {drift:.3g} (T_max {np.max(result.kinetic):.3g} J)")
     assert drift < 1e-8
@@ -204,22 +204,24 @@ def test_the_energy_rate_along_qdd_is_the_power_in_less_the_power_dissipated(pat
     n, rng = sim.n, np.random.default_rng(5)
 
     def energy(q, qd):
-        _, D, V = sim.evaluate(q, qd, np.zeros(n), lambda: "")
+        _, D, V, _ = sim.evaluate(q, qd, np.zeros(n), lambda: "")
         return 0.5 * qd @ D @ qd + V
     for _ in range(3):
         q, qd, tau = rng.uniform(-1.5, 1.5, n), rng.uniform(-2, 2, n), rng.uniform(-3, 3, n)
-        qdd, _, _ = sim.evaluate(q, qd, tau, lambda: "")
+        qdd, _, _, dissipative = sim.evaluate(q, qd, tau, lambda: "")
         h = 1e-5
         rate = (energy(q + h * qd, qd + h * qdd) - energy(q - h * qd, qd - h * qdd)) / (2 * h)
-        power = tau @ qd - (sim.dissipation.forces(qd) @ qd if sim.dissipation.present else 0.0)
+        power = tau @ qd - dissipative @ qd
+        if "double_pendulum" in path:   # damping="0.05" on both joints of the URDF, typed here
+            np.testing.assert_allclose(dissipative, 0.05 * qd, rtol=1e-14, atol=1e-15)
         assert abs(rate - power) < 1e-6 * max(1.0, abs(tau @ qd)), (rate, power)
     if "panda" in path:
         import pin_model
         import pinocchio as pin
         robot = pin_model.PinRobot(robot_data.robot("panda"))
         q0, q, qd = rng.uniform(-1.5, 1.5, (3, n))
-        _, D, V = sim.evaluate(q, qd, np.zeros(n), lambda: "")
-        _, _, V0 = sim.evaluate(q0, qd, np.zeros(n), lambda: "")
+        _, D, V, _ = sim.evaluate(q, qd, np.zeros(n), lambda: "")
+        _, _, V0, _ = sim.evaluate(q0, qd, np.zeros(n), lambda: "")
         theta, theta0, rate = robot.B @ q, robot.B @ q0, robot.B @ qd
         kinetic = pin.computeKineticEnergy(robot.model, robot.data, theta, rate)
         potential = (pin.computePotentialEnergy(robot.model, robot.data, theta)
@@ -260,7 +262,7 @@ def test_work_in_and_dissipated_balance_the_energy(tmp_path):
     from robotspec.simulate.inputs import expression_input
     path = os.path.join(ROOT, "tests", "data", "urdf", "double_pendulum.urdf")
     sim = model(path)
-    assert sim.dissipation.present
+    assert sim.dissipative
     law = expression_input(sim.spec, sim.values, "0.5*sin(2*t), -0.2*joint2_dot + 0.1")
     result = simulate(sim, [0.4, -0.3], [0.0, 0.0], 5.0, 1e-3, "rk4", law)
     assert result.dissipated[-1] > 1e-3 and abs(result.work_in[-1]) > 1e-3

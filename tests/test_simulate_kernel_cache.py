@@ -13,7 +13,6 @@ import pytest
 import sympy
 
 sys.path.insert(0, os.path.dirname(__file__))
-import robot_data  # noqa: E402
 
 from robotspec.compile import kernel_cache  # noqa: E402
 from robotspec.compile.native import FLAGS, cached_scalar  # noqa: E402
@@ -107,11 +106,11 @@ def test_a_library_is_named_by_its_source_compiler_and_flags(tmp_path):
     assert name != kernel_cache.library_name(source, cc, (*FLAGS, "-ffast-math"))
 
 
-def test_no_kernel_cache_through_a_subprocess(tmp_path):
+def test_no_kernel_cache_through_a_subprocess(tmp_path, write_spec):
     """`simulate --no-kernel-cache` leaves the cache empty (ROBOTSPEC_KERNEL_CACHE=off: the first test)."""
-    spec = os.path.join(ROOT, "specs", "planar-2r.yaml")
-    sets = [f"--set={k}={v}" for k, v in robot_data.SAMPLES["planar-2r"].items()]
-    run = subprocess.run([sys.executable, "-m", "robotspec", "simulate", spec, *sets, "--duration", "0.01",
+    from test_simulate import PENDULUM
+    spec = write_spec(PENDULUM)
+    run = subprocess.run([sys.executable, "-m", "robotspec", "simulate", spec, "--duration", "0.01",
                           "--quiet", "--no-kernel-cache"], capture_output=True, text=True, timeout=300,
                          env={**os.environ, "PYTHONPATH": ROOT, "XDG_CACHE_HOME": str(tmp_path)})
     assert run.returncode == 0, run.stderr

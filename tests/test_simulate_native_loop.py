@@ -66,13 +66,23 @@ def test_the_c_loop_fails_where_the_python_loop_does(integrator):
     assert messages[0] == messages[1]
 
 
-def test_joint_friction_runs_in_python(write_spec):
+@pytest.mark.parametrize("integrator", ["rk4", "variational"])
+def test_joint_friction_in_the_c_loop(write_spec, integrator):
+    """Viscous and smoothed Coulomb friction (fv v + fc tanh(v / eps)) on a pendulum: the C loop takes the
+    Python loop's steps, the dissipated work is the integral of the friction power typed here, and
+    E - W_in + W_diss stays put."""
     spec = load_spec(write_spec(PENDULUM.replace("com: [0, 0, 0]", "com: [0, 0, 0]\n        friction: "
-                                                 "{viscous: 0.1, coulomb: 0.05}")))
+                                                 "{viscous: 0.1, coulomb: 0.05, smooth: 0.01}")))
     sim = SimulationModel(spec, spec.parameter_values())
-    assert not native_loop.applies(sim, zero_input(1), "rk4")
-    result = simulate(sim, [0.3], [0.0], 1.0, 1e-3, "rk4")
-    assert result.dissipated[-1] > 0 and np.max(result.drift) < 1e-8
+    assert native_loop.applies(sim, zero_input(1), integrator)
+    python = simulate(sim, [0.3], [0.0], 1.0, 1e-3, integrator, compiled_loop=False)
+    compiled = simulate(sim, [0.3], [0.0], 1.0, 1e-3, integrator)
+    same_run(python, compiled)
+    rate = compiled.qd[:, 0]
+    power = (0.1 * rate + 0.05 * np.tanh(rate / 0.01)) * rate
+    trapezoid = float(np.sum((power[1:] + power[:-1]) / 2) * 1e-3)
+    assert compiled.dissipated[-1] == pytest.approx(trapezoid, rel=1e-3) and trapezoid > 1e-2
+    assert np.max(compiled.drift) < (1e-8 if integrator == "rk4" else 1e-4)
 
 
 def test_the_recordings_cached_kinematics_equal_the_numpy_kernels(tmp_path, monkeypatch):

@@ -323,6 +323,22 @@ def potential_program(spec: RobotSpec, values: Mapping | None = None) -> Program
     return Program(tuple(b.assignments), {"V": sympy.ImmutableMatrix([[gravity + springs]])})
 
 
+def dissipation_program(spec: RobotSpec, values: Mapping | None = None) -> Program:
+    """Output ``dissipation`` (n x 1) of the rates qd: the generalized damping and friction force
+    B^T (b_j rate_j + friction_j(rate_j)), rate_j = rates_j . qd (newton_euler.friction_force, the
+    recursions' terms, left-hand side), whose power qd . F a simulation books as dissipated."""
+    frames = joint_frames(spec, values)
+    qd = velocity_symbols(spec)
+    b = Symbolic("dsp")
+    force = [sympy.Integer(0)] * spec.n
+    for f in frames:
+        rate = b.let(sum((r * v for r, v in zip(f.rates, qd)), sympy.Integer(0)))
+        joint = b.let(f.damping * rate + friction_force(b, f, rate))
+        for i, r in enumerate(f.rates):
+            force[i] += r * joint
+    return Program(tuple(b.assignments), {"dissipation": sympy.ImmutableMatrix(spec.n, 1, force)})
+
+
 def _zero_pivot_text(spec: RobotSpec, link) -> str:
     return (f"link {link.index} ({link.name}): the inertia matrix D is singular for every q (no mass or inertia "
             "moves with its joint); forward dynamics needs D positive definite: give the link (or those it carries) "

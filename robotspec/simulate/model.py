@@ -6,16 +6,15 @@ V(q) (gravity and springs, robotspec.dynamics.forward.potential_program), so the
 E = 1/2 qd^T D qd + V of every step costs no second evaluation. The variational
 integrator adds a kernel of (q, v): dL/dq of L = 1/2 v^T D(q) v - V(q) by forward-mode
 differentiation of the same program (robotspec.compile.straightline.with_partials), and D.
-Damping and friction are evaluated here in floats from the joint frames (the same
-Friction.force as the recursions) to book the work they dissipate.
+Both kernels also give the damping and friction force at their rates
+(robotspec.dynamics.forward.dissipation_program: the recursions' terms), to book the work
+they dissipate.
 """
 
 from __future__ import annotations
 
 import json
-import math
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, replace
 from functools import cached_property
 
 import numpy as np
@@ -23,58 +22,19 @@ import sympy
 
 from robotspec.compile.native import ScalarKernel, cached_scalar
 from robotspec.compile.straightline import Program, with_partials
-from robotspec.dynamics.forward import PIVOT_TOLERANCE, check_pivots, ltdl_program, potential_program, torque_symbols
-from robotspec.dynamics.joint_frames import joint_frames, velocity_symbols
+from robotspec.dynamics.forward import (PIVOT_TOLERANCE, check_pivots, dissipation_program, ltdl_program,
+                                        potential_program, torque_symbols)
+from robotspec.dynamics.joint_frames import velocity_symbols
 from robotspec.dynamics.programs import dynamics_program
 from robotspec.spec.errors import RobotspecError
 from robotspec.spec.expr import as_sympy
-from robotspec.spec.loader import Friction, RobotSpec
+from robotspec.spec.loader import RobotSpec
 
 
-def _float(value) -> float:
-    try:
-        return float(value)
-    except TypeError:
-        raise RobotspecError(f"no numeric value for {', '.join(sorted(s.name for s in as_sympy(value).free_symbols))}; "
-                             "give each a value (--set NAME=VALUE)") from None
-
-
-@dataclass(frozen=True)
-class Dissipation:
-    """Damping and friction in floats: B (joint rates = B qd), per joint b_j and Friction."""
-
-    B: np.ndarray
-    damping: np.ndarray
-    friction: tuple
-
-    @cached_property
-    def present(self) -> bool:
-        return bool(self.damping.any()) or any(f is not None for f in self.friction)
-
-    def forces(self, qd: np.ndarray) -> np.ndarray:
-        """B^T (b_j rate_j + friction_j(rate_j)): the generalized dissipative force (left-hand side)."""
-        rates = self.B @ qd
-        joint = self.damping * rates
-        for j, friction in enumerate(self.friction):
-            if friction is not None:
-                joint[j] += friction.force(float(rates[j]), lambda x: float((x > 0) - (x < 0)), math.tanh)
-        return self.B.T @ joint
-
-
-def _dissipation(spec: RobotSpec, values: Mapping) -> Dissipation:
-    """The damping and friction of the joint frames in floats (none without any in the spec: the joint
-    frames are not derived then)."""
-    n = spec.n
-    if all((link.damping is None or as_sympy(link.damping).xreplace(dict(values)) == 0) and link.friction is None
-           for link in spec.links):
-        return Dissipation(np.zeros((0, n)), np.zeros(0), ())
-    frames = joint_frames(spec, values)
-    return Dissipation(
-        np.array([[_float(r) for r in f.rates] for f in frames], dtype=float).reshape(len(frames), n),
-        np.array([_float(f.damping) for f in frames]),
-        tuple(None if f.friction is None else Friction(*(None if x is None else _float(x) for x in
-              (f.friction.viscous, f.friction.coulomb, f.friction.offset, f.friction.smooth)))
-              for f in frames))
+def dissipative(spec: RobotSpec, values: Mapping) -> bool:
+    """Some joint has damping (not zero with ``values``) or friction."""
+    return any((link.damping is not None and as_sympy(link.damping).xreplace(dict(values)) != 0)
+               or link.friction is not None for link in spec.links)
 
 
 class SimulationModel:
@@ -88,34 +48,36 @@ class SimulationModel:
         qd, tau = velocity_symbols(spec), torque_symbols(spec)
         self.key = json.dumps([spec.content_hash, sorted((str(k), sympy.srepr(v)) for k, v in self.values.items())])
 
+        self.dissipative = dissipative(spec, values)
+        extra = ["dissipation"] if self.dissipative else []
+
         def dynamics():
             program = ltdl_program(spec, values, also=("g",))
-            potential = potential_program(spec, values)
-            self._program = Program(program.assignments + potential.assignments,
-                                    {**program.outputs, **potential.outputs})
-            return self._program, ["fd", "pivots", "M", "V"], (*spec.coordinates, *qd, *tau), values
+            parts = [program, potential_program(spec, values)]
+            if self.dissipative:
+                parts.append(dissipation_program(spec, values))
+            self._program = Program(sum((p.assignments for p in parts), ()),
+                                    {k: v for p in parts for k, v in p.outputs.items()})
+            return self._program, ["fd", "pivots", "M", "V", *extra], (*spec.coordinates, *qd, *tau), values
 
-        def gravity():
-            program = self._program if hasattr(self, "_program") else ltdl_program(spec, values, also=("g",))
-            return program, ["g"], spec.coordinates, values
         self.state = cached_scalar(self.key + " state", dynamics, native)
-        self.gravity_kernel = cached_scalar(self.key + " gravity", gravity, native)
         slices = self.state.offsets()
         self._fd, self._pivots, self._M = slices["fd"], slices["pivots"], slices["M"]
-        self._V, self._size = slices["V"].start, slices["V"].stop
+        self._V, self._size = slices["V"].start, sum(r * c for r, c in self.state.shapes.values())
+        self._dissipation = slices.get("dissipation")
         self._pivot_floor = 0.0  # set from D at the start (set_scale); a pivot at or below it is D singular
-        self.dissipation = _dissipation(spec, values)
 
     def evaluate(self, q, qd, tau, where: Callable[[], str]):
-        """(qdd, D, V) at one state; a located RobotspecError (``where()`` says when) when D is not
-        positive definite there or the state is not finite."""
+        """(qdd, D, V, the damping and friction force at qd) at one state; a located RobotspecError
+        (``where()`` says when) when D is not positive definite there or the state is not finite."""
         try:
             out = self.state(np.concatenate([q, qd, tau]))
         except (ZeroDivisionError, OverflowError, ValueError):
             out = np.full(self._size, np.nan)
         if not out[self._pivots].min() > self._pivot_floor or not np.isfinite(out[self._fd]).all():
             self._fail(out, where())
-        return out[self._fd], out[self._M].reshape(self.n, self.n), float(out[self._V])
+        lost = out[self._dissipation] if self._dissipation is not None else np.zeros(self.n)
+        return out[self._fd], out[self._M].reshape(self.n, self.n), float(out[self._V]), lost
 
     def _fail(self, out, where: str):
         D = out[self._M].reshape(self.n, self.n)
@@ -134,12 +96,22 @@ class SimulationModel:
         """A pivot of D at or below this is D singular (set_scale)."""
         return self._pivot_floor
 
+    @cached_property
+    def gravity_kernel(self) -> ScalarKernel:
+        """g(q) (the gravity and PD inputs'), compiled when first asked for."""
+        def gravity():
+            spec, values = self.spec, self.values
+            program = self._program if hasattr(self, "_program") else ltdl_program(spec, values, also=("g",))
+            return program, ["g"], spec.coordinates, values
+        return cached_scalar(self.key + " gravity", gravity, self.native)
+
     def gravity(self, q) -> np.ndarray:
         return self.gravity_kernel(q)
 
     @cached_property
     def lagrangian(self) -> ScalarKernel:
-        """(dL/dq, D) of (q, v), L = 1/2 v^T D(q) v - V(q) (the symplectic integrators')."""
+        """(dL/dq, D, and with damping or friction their force at v) of (q, v), L = 1/2 v^T D(q) v - V(q)
+        (the symplectic integrators')."""
         return cached_scalar(self.key + " lagrangian", self._lagrangian_program, self.native)
 
     def _lagrangian_program(self):
@@ -152,5 +124,10 @@ class SimulationModel:
         program = Program(mass.assignments + potential.assignments,
                           {"L": sympy.ImmutableMatrix([[kinetic - potential.outputs["V"][0, 0]]]), "M": D})
         extended, partials = with_partials(program, "L", spec.coordinates, "dl")
-        program = replace(extended, outputs={"dLdq": sympy.ImmutableMatrix([p[0, 0] for p in partials]), "M": D})
-        return program, ["dLdq", "M"], (*spec.coordinates, *v), values
+        outputs = {"dLdq": sympy.ImmutableMatrix([p[0, 0] for p in partials]), "M": D}
+        assignments = extended.assignments
+        if self.dissipative:
+            dissipation = dissipation_program(spec, values)
+            assignments += dissipation.assignments
+            outputs.update(dissipation.outputs)
+        return Program(assignments, outputs), list(outputs), (*spec.coordinates, *v), values

@@ -16,7 +16,9 @@
 typedef void (*kernel_t)(const double *, double *);
 
 enum { N, STEPS, FIRST, LAST, STATE_SIZE, FD, PIVOTS, MASS, POTENTIAL, TORQUE_KIND, TORQUE_SIZE, TORQUE_OFFSET,
-       LAGRANGIAN_SIZE, DLDQ, LMASS, ITERATIONS, DAMPED, METHOD, COUNT_INTS };
+       LAGRANGIAN_SIZE, DLDQ, LMASS, ITERATIONS, DISSIPATION, LDISSIPATION, METHOD, COUNT_INTS };
+/* DISSIPATION, LDISSIPATION: the offsets of the damping and friction force in the state and the
+ * Lagrangian kernels' outputs, or -1 without damping or friction */
 enum { H, KP, KD, PIVOT_FLOOR, TOLERANCE, COUNT_REALS };
 enum { TORQUE_ZERO, TORQUE_GRAVITY, TORQUE_PD, TORQUE_EXPRESSIONS };
 enum { RK4, SEMI_IMPLICIT, VARIATIONAL };
@@ -26,7 +28,7 @@ typedef struct {
     const long *ints;
     const double *reals;
     kernel_t state, torque, lagrangian;
-    const double *target, *damping;
+    const double *target;
     double *x, *out, *torque_in, *torque_out, *lagrangian_out, *scratch, *factor;
     double *bad;       /* the state (q, qd, tau, t) whose evaluation failed */
 } context;
@@ -99,15 +101,9 @@ static void input(context *c, double t, const double *q, const double *qd, doubl
         for (int i = 0; i < n; i++) tau[i] += c->reals[KP] * (c->target[i] - q[i]) - c->reals[KD] * qd[i];
 }
 
-/* the dissipated power qd . (K qd) of linear damping (K = B^T diag(b) B) */
-static double lost_power(context *c, const double *v, double *force) {
-    int n = (int)c->ints[N];
-    if (!c->ints[DAMPED]) {
-        for (int i = 0; i < n; i++) force[i] = 0.0;
-        return 0.0;
-    }
-    multiply(c->damping, v, force, n);
-    return dot(force, v, n);
+/* the damping and friction force in a kernel's output (``at`` its offset, -1: none) */
+static void dissipative(const double *out, long at, double *force, int n) {
+    for (int i = 0; i < n; i++) force[i] = at < 0 ? 0.0 : out[at + i];
 }
 
 /* the state kernel at (q, qd, tau): c->out holds fd, pivots, D, V; 0 (and c->bad set) when D is not
@@ -140,7 +136,8 @@ static int forces_at(context *c, double t, const double *q, const double *qd, fo
     if (f->D) memcpy(f->D, c->out + c->ints[MASS], n * n * sizeof(double));
     f->V = c->out[c->ints[POTENTIAL]];
     f->power = dot(f->tau, qd, n);
-    f->lost = lost_power(c, qd, c->scratch);
+    dissipative(c->out, c->ints[DISSIPATION], c->scratch, n);
+    f->lost = dot(c->scratch, qd, n);
     return 1;
 }
 
@@ -224,7 +221,7 @@ static int advance(context *c, long k, double t, double *q, const double *qd, co
         if (method == SEMI_IMPLICIT) {       /* x = v: D(q0) v = p0 + h (dL/dq + F)(q0, v) */
             lagrangian(c, q, x);
             input(c, t, q, x, forcing);
-            lost_power(c, x, lost);
+            dissipative(c->lagrangian_out, c->ints[LDISSIPATION], lost, n);
             for (int i = 0; i < n; i++) rhs[i] = p[i] + h * (gradient[i] + forcing[i] - lost[i]);
             if (!solve(D, rhs, dx, c->factor, n)) { status[0] = DIVERGED; status[1] = k; return 0; }
             for (int i = 0; i < n; i++) dx[i] -= x[i];
@@ -232,7 +229,7 @@ static int advance(context *c, long k, double t, double *q, const double *qd, co
             for (int i = 0; i < n; i++) { mid[i] = 0.5 * (q[i] + x[i]); v[i] = (x[i] - q[i]) / h; }
             lagrangian(c, mid, v);
             input(c, t + 0.5 * h, mid, v, forcing);
-            lost_power(c, v, lost);
+            dissipative(c->lagrangian_out, c->ints[LDISSIPATION], lost, n);
             multiply(Dm, v, Dv, n);
             for (int i = 0; i < n; i++) {
                 double impulse = 0.5 * h * (gradient[i] + forcing[i] - lost[i]);
@@ -295,12 +292,12 @@ static long symplectic(context *c, records *r, double *carry, long *status, doub
 }
 
 /* Integrate steps FIRST..LAST (ints, reals: the enums above; kernels: state, torque, lagrangian;
- * target, damping: the PD target and K; carry: the state between calls; outputs: t, q, qd, qdd,
+ * target: the PD target; carry: the state between calls; outputs: t, q, qd, qdd,
  * tau, kinetic, potential, work_in, dissipated; bad: 3n + 1; status: [code, step]). 1 when done. */
-long integrate(const long *ints, const double *reals, void **kernels, const double *target, const double *damping,
-               double *carry, double **outputs, double *bad, long *status) {
+long integrate(const long *ints, const double *reals, void **kernels, const double *target, double *carry,
+               double **outputs, double *bad, long *status) {
     int n = (int)ints[N];
-    context c = {ints, reals, (kernel_t)kernels[0], (kernel_t)kernels[1], (kernel_t)kernels[2], target, damping};
+    context c = {ints, reals, (kernel_t)kernels[0], (kernel_t)kernels[1], (kernel_t)kernels[2], target};
     size_t size = 3 * n + 1 + ints[STATE_SIZE] + 2 * n + 1 + ints[TORQUE_SIZE] + ints[LAGRANGIAN_SIZE] + n + n * n
                   + 32 * n + 2 * n * n;
     double *memory = calloc(size, sizeof(double)), *m = memory;

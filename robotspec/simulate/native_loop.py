@@ -8,9 +8,9 @@ cache like the kernels (robotspec.compile.native.build_library); it calls the ke
 their C function pointers and writes the rows of run.py's recorder directly, ``CHUNK`` steps
 per call, so a progress bar still moves.
 
-It applies when every kernel a step needs is compiled C and the dissipation is linear damping
-(K = B^T diag(b) B, the dissipated force K qd); with joint friction, or without a C compiler,
-run.py's Python loop runs (the same steps: tests/test_simulate.py compares the two).
+It applies when every kernel a step needs is compiled C (the damping and friction forces are
+outputs of the state and Lagrangian kernels, robotspec.simulate.model); without a C compiler
+run.py's Python loop runs (the same steps: tests/test_simulate_native_loop.py compares the two).
 """
 
 from __future__ import annotations
@@ -45,7 +45,7 @@ def _integrate():
             return None
         function = ctypes.CDLL(library).integrate   # the function keeps its library loaded
     pointer = ctypes.c_void_p
-    function.argtypes = [pointer] * 9
+    function.argtypes = [pointer] * 8
     function.restype = ctypes.c_long
     return function
 
@@ -54,11 +54,14 @@ def _address(array: np.ndarray) -> int:
     return array.ctypes.data
 
 
+def _start(slices: dict, name: str) -> int:
+    """The offset of output ``name`` in a kernel's result, -1 when it has none."""
+    return slices[name].start if name in slices else -1
+
+
 def applies(model, torque, integrator: str) -> bool:
     """The C loop can run this simulation (module docstring)."""
     if not model.state.native or model.state.address is None:
-        return False
-    if any(f is not None for f in model.dissipation.friction):
         return False
     if torque.kind in ("gravity", "pd") and model.gravity_kernel.address is None:
         return False
@@ -85,10 +88,6 @@ def run(model, torque, integrator: str, q, qd, h: float, steps: int, record, pro
     symplectic = integrator != "rk4"
     lagrangian = model.lagrangian if symplectic else None
     lagrangian_slices = lagrangian.offsets() if lagrangian else {"dLdq": slice(0, 0), "M": slice(0, 0)}
-    dissipation = model.dissipation
-    damped = bool(dissipation.damping.any())
-    K = np.ascontiguousarray(dissipation.B.T @ np.diag(dissipation.damping) @ dissipation.B) if damped \
-        else np.zeros((n, n))
     gains = torque.gains or (0.0, 0.0)
     target = np.ascontiguousarray(torque.target if torque.target is not None else np.zeros(n), dtype=float)
     reals = np.array([h, gains[0], gains[1], model.pivot_floor, tolerance], dtype=float)
@@ -105,9 +104,10 @@ def run(model, torque, integrator: str, q, qd, h: float, steps: int, record, pro
         ints = np.array([n, steps, first, last, sum(r * c for r, c in state.shapes.values()), slices["fd"].start,
                          slices["pivots"].start, slices["M"].start, slices["V"].start, TORQUES[torque.kind],
                          torque_size, 0, sum(r * c for r, c in lagrangian.shapes.values()) if lagrangian else 0,
-                         lagrangian_slices["dLdq"].start, lagrangian_slices["M"].start, iterations, int(damped),
+                         lagrangian_slices["dLdq"].start, lagrangian_slices["M"].start, iterations,
+                         _start(slices, "dissipation"), _start(lagrangian_slices, "dissipation"),
                          METHODS[integrator]], dtype=np.int64)
-        done = integrate(_address(ints), _address(reals), kernels, _address(target), _address(K), _address(carry),
+        done = integrate(_address(ints), _address(reals), kernels, _address(target), _address(carry),
                          output_pointers, _address(bad), _address(status))
         if not done:
             code, step = int(status[0]), int(status[1])

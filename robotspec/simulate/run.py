@@ -29,7 +29,7 @@ drift |H - H_0| / max(|E_0|, T_max) measures the integration's error. No contact
 joint limits are not enforced; where a coordinate leaves its limits, the step is reported.
 
 The loops below are the reference; robotspec.simulate.native_loop runs the same steps in C
-(native_loop.c) when every kernel is compiled and no joint has friction.
+(native_loop.c) when every kernel is compiled.
 """
 
 from __future__ import annotations
@@ -209,10 +209,8 @@ def _tick(progress, k, steps):
 def _forces(model: SimulationModel, torque: TorqueInput, k: int, t: float, q, qd):
     """(qdd, tau, D, V, input power tau.qd, dissipated power) at one state."""
     tau = np.asarray(torque.law(t, q, qd), dtype=float)
-    qdd, D, V = model.evaluate(q, qd, tau, _where(k, t))
-    dissipation = model.dissipation
-    lost = float(dissipation.forces(qd) @ qd) if dissipation.present else 0.0
-    return qdd, tau, D, V, float(tau @ qd), lost
+    qdd, D, V, dissipative = model.evaluate(q, qd, tau, _where(k, t))
+    return qdd, tau, D, V, float(tau @ qd), float(dissipative @ qd)
 
 
 def _rk4(model, torque, q, qd, h, steps, record, progress):
@@ -251,7 +249,7 @@ def _symplectic(model, torque, q, qd, h, steps, record, progress, advance):
         work_in += supplied
         dissipated += lost
         t = (k + 1) * h
-        _, D, _ = model.evaluate(q, np.zeros(n), np.zeros(n), _where(k + 1, t))
+        _, D, _, _ = model.evaluate(q, np.zeros(n), np.zeros(n), _where(k + 1, t))
         qd = np.linalg.solve(D, p)
         a, tau, D, V, _, _ = _forces(model, torque, k + 1, t, q, qd)
         _tick(progress, k + 1, steps)
@@ -278,22 +276,23 @@ def newton_failure(name: str, diverged: bool, where: str) -> RobotspecError:
                           "iterations; reduce --dt")
 
 
-def _nonconservative(model, torque, t, q, v):
-    """F = tau - damping - friction at (t, q, v): the inputs' and the dissipative parts."""
-    forcing = np.asarray(torque.law(t, q, v), dtype=float)
-    dissipation = model.dissipation
-    return forcing, dissipation.forces(v) if dissipation.present else np.zeros(model.n)
+def _dissipated_force(lagrangian, n: int):
+    """The damping and friction force in the Lagrangian kernel's output (zeros without any)."""
+    part = lagrangian.offsets().get("dissipation")
+    zeros = np.zeros(n)
+    return (lambda out: out[part]) if part is not None else (lambda out: zeros)
 
 
 def _semi_implicit(model, torque, q, qd, h, steps, record, progress):
     lagrangian = model.lagrangian
     slices = lagrangian.offsets()
+    dissipated_force = _dissipated_force(lagrangian, model.n)
 
     def advance(k, t, q, qd, a, D, p):
         def correction(v):
-            gradient = lagrangian(np.concatenate([q, v]))[slices["dLdq"]]
-            forcing, lost = _nonconservative(model, torque, t, q, v)
-            return np.linalg.solve(D, p + h * (gradient + forcing - lost)) - v, (forcing, lost)
+            out = lagrangian(np.concatenate([q, v]))
+            forcing, lost = np.asarray(torque.law(t, q, v), dtype=float), dissipated_force(out)
+            return np.linalg.solve(D, p + h * (out[slices["dLdq"]] + forcing - lost)) - v, (forcing, lost)
         v, (forcing, lost) = _iterate(correction, qd + h * a, "semi-implicit", _where(k, t))
         return q + h * v, D @ v, h * float(forcing @ v), h * float(lost @ v)
     _symplectic(model, torque, q, qd, h, steps, record, progress, advance)
@@ -303,13 +302,14 @@ def _variational(model, torque, q, qd, h, steps, record, progress):
     lagrangian = model.lagrangian
     n = model.n
     slices = lagrangian.offsets()
+    dissipated_force = _dissipated_force(lagrangian, n)
 
     def advance(k, t, q, qd, a, D, p):
         def correction(q1):
             mid, v = 0.5 * (q + q1), (q1 - q) / h
             out = lagrangian(np.concatenate([mid, v]))
             Dm = out[slices["M"]].reshape(n, n)
-            forcing, lost = _nonconservative(model, torque, t + 0.5 * h, mid, v)
+            forcing, lost = np.asarray(torque.law(t + 0.5 * h, mid, v), dtype=float), dissipated_force(out)
             impulse = 0.5 * h * (out[slices["dLdq"]] + forcing - lost)
             return h * np.linalg.solve(Dm, p + impulse - Dm @ v), (Dm @ v + impulse, forcing, lost)
         q1, (p1, forcing, lost) = _iterate(correction, q + h * qd + 0.5 * h * h * a, "variational", _where(k, t))
