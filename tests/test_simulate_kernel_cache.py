@@ -129,3 +129,14 @@ def test_a_file_owned_by_another_user_is_not_loaded(cache):
     os.chown(cache, 12345, -1)
     assert kernel_cache.directory() is None
     os.chown(cache, os.getuid(), -1)
+
+
+def test_a_cache_root_others_can_write_is_used_only_when_sticky(tmp_path, monkeypatch):
+    root = tmp_path / "shared"
+    root.mkdir()
+    monkeypatch.setenv("XDG_CACHE_HOME", str(root))
+    monkeypatch.delenv(kernel_cache.ENVIRONMENT, raising=False)
+    os.chmod(root, 0o777)
+    assert kernel_cache.directory() is None
+    os.chmod(root, 0o1777)
+    assert kernel_cache.directory() == str(root / "robotspec" / "kernels")

@@ -5,8 +5,9 @@ else can have written it:
 
 - the directory ``$XDG_CACHE_HOME/robotspec/kernels`` (default ``~/.cache/...``) is created
   private (0700); it and ``robotspec/`` above it must be directories (not links) owned by the
-  user and writable by nobody else, or the cache is not used (kernels are compiled afresh into a
-  private temporary directory, as with the cache off);
+  user and writable by nobody else, and the cache root above them not writable by others unless
+  sticky (as /tmp is), or the cache is not used (kernels are compiled afresh into a private
+  temporary directory, as with the cache off);
 - each file is loaded only when it is a regular file (not a link) owned by the user and
   writable by nobody else (:func:`trusted`);
 - a library's name is the SHA-256 of its C source, the compiler (its resolved path and the first
@@ -68,6 +69,9 @@ def directory() -> str | None:
             info = os.lstat(path)
             if not stat.S_ISDIR(info.st_mode) or not _private(info):
                 return None
+        above = os.stat(root)
+        if above.st_mode & (stat.S_IWGRP | stat.S_IWOTH) and not above.st_mode & stat.S_ISVTX:
+            return None   # others could rename robotspec/ away and put their own in its place
         return kernels
     except OSError:
         return None
