@@ -6,7 +6,6 @@ from __future__ import annotations
 import math
 import os
 import shutil
-import subprocess
 import sys
 
 import pytest
@@ -106,15 +105,18 @@ def test_a_library_is_named_by_its_source_compiler_and_flags(tmp_path):
     assert name != kernel_cache.library_name(source, cc, (*FLAGS, "-ffast-math"))
 
 
-def test_no_kernel_cache_through_a_subprocess(tmp_path, write_spec):
-    """`simulate --no-kernel-cache` leaves the cache empty (ROBOTSPEC_KERNEL_CACHE=off: the first test)."""
+def test_simulate_no_kernel_cache(cli, cache, write_spec, monkeypatch):
+    """`simulate --no-kernel-cache` neither writes nor reads the cache (without it, the run fills it)."""
     from test_simulate import PENDULUM
-    spec = write_spec(PENDULUM)
-    run = subprocess.run([sys.executable, "-m", "robotspec", "simulate", spec, "--duration", "0.01",
-                          "--quiet", "--no-kernel-cache"], capture_output=True, text=True, timeout=300,
-                         env={**os.environ, "PYTHONPATH": ROOT, "XDG_CACHE_HOME": str(tmp_path)})
-    assert run.returncode == 0, run.stderr
-    assert files(tmp_path / "robotspec" / "kernels") == []
+    monkeypatch.setenv(kernel_cache.ENVIRONMENT, "on")   # restored after the test: the option sets it off
+    spec = write_spec(PENDULUM.replace("m: 1.3", "m: 1.31"))   # a spec no other test compiled
+    result = cli("simulate", spec, "--duration", "0.01", "--quiet", "--no-kernel-cache", "-f", "json")
+    assert result.status == 0, result
+    assert files(cache) == []
+    monkeypatch.setenv(kernel_cache.ENVIRONMENT, "on")
+    result = cli("simulate", spec, "--duration", "0.01", "--quiet", "-f", "json")
+    assert result.status == 0, result
+    assert any(name.endswith(".so") for name in files(cache))
 
 
 @pytest.mark.skipif(os.getuid() != 0, reason="giving a file to another user (chown) needs root")

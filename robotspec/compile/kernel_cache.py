@@ -29,17 +29,15 @@ import subprocess
 
 ENVIRONMENT = "ROBOTSPEC_KERNEL_CACHE"
 OFF = ("off", "0", "no", "false")
-_disabled = False
 
 
 def disable() -> None:
-    """Turn the cache off for the rest of this process (``--no-kernel-cache``)."""
-    global _disabled
-    _disabled = True
+    """Turn the cache off for the rest of this process (``--no-kernel-cache``): ROBOTSPEC_KERNEL_CACHE=off."""
+    os.environ[ENVIRONMENT] = "off"
 
 
 def enabled() -> bool:
-    return not _disabled and os.environ.get(ENVIRONMENT, "").strip().lower() not in OFF
+    return os.environ.get(ENVIRONMENT, "").strip().lower() not in OFF
 
 
 def _private(info: os.stat_result) -> bool:
