@@ -109,7 +109,9 @@ def compile_kinematics(spec: RobotSpec, values: Mapping, cache_key: str | None =
             matrices = {name: sympy.Matrix(m).xreplace(dict(values)) for name, m in _matrices(spec, values).items()}
             program = optimize(program_from_matrices(matrices, "e"), set(spec.coordinates))
             return program, list(matrices), spec.coordinates, values
-        kernel = RowKernel(cached_scalar(cache_key + " kinematics", build))
+        scalar = cached_scalar(cache_key + " kinematics", build)
+        kernel = RowKernel(scalar) if scalar.native else compile_kernel(_matrices(spec, values), spec.coordinates,
+                                                                        values)
     else:
         kernel = compile_kernel(_matrices(spec, values), spec.coordinates, values)
     base = compile_kernel({"base": spec.base}, (), values)(np.zeros((1, 0)))["base"][0]
