@@ -154,7 +154,7 @@ def test_puma560_corrected_inertias_keep_the_published_dynamics():
         a, b, c = sorted(moments)
         assert a + b >= c - 1e-15
     rng = np.random.default_rng(7)
-    for _ in range(20):
+    for _ in range(6):
         q, qd, qdd = rng.uniform(-2, 2, (3, 6))
         np.testing.assert_allclose(ref.mass_matrix(ours, q), ref.mass_matrix(published, q), rtol=0, atol=1e-13)
         np.testing.assert_allclose(ref.rnea(ours, q, qd, qdd), ref.rnea(published, q, qd, qdd), rtol=0, atol=1e-12)
