@@ -82,3 +82,20 @@ def test_a_surrogate_pair_escape_is_text_and_a_lone_one_is_refused(cli, tmp_path
     assert cli("diff", pair, pair).status == 0
     refused = cli("diff", lone, lone)
     assert refused.status == 2 and "lone surrogate" in refused.stderr
+
+
+def test_a_uniform_named_list_flattens_as_item_by_item():
+    """fk's frames (every item {"name", "matrix"}, one shape) go in one pass; a repeated name, a name with
+    '[' or a ragged matrix among them take the item-by-item loop, whose rules stay (the first of a repeated
+    name wins)."""
+    uniform = {"robotspec": 1, "command": "fk", "x": [{"name": "H_0^1", "matrix": [[1, "c1"], [0, 1]]},
+                                                       {"name": "H_0^2", "matrix": [[2, 3], [None, 1.5]]}]}
+    assert list(flatten(uniform).items()) == [("H_0^1[0,0]", 1), ("H_0^1[0,1]", "c1"), ("H_0^1[1,0]", 0),
+                                              ("H_0^1[1,1]", 1), ("H_0^2[0,0]", 2), ("H_0^2[0,1]", 3),
+                                              ("H_0^2[1,0]", None), ("H_0^2[1,1]", 1.5)]
+    repeated = {"robotspec": 1, "command": "fk", "x": [{"name": "A", "matrix": [[1]]}, {"name": "A", "matrix": [[2]]}]}
+    assert flatten(repeated) == {"A[0,0]": 1}
+    bracket = {"robotspec": 1, "command": "fk", "x": [{"name": "A", "matrix": [[1]]}, {"name": "A[0]", "matrix": [[2]]}]}
+    assert flatten(bracket) == {"A[0,0]": 1}
+    dynamics = {"robotspec": 1, "command": "dynamics", "x": [{"name": "M", "matrix": [[1, 2]]}]}
+    assert flatten(dynamics) == {"M[1,1]": 1, "M[1,2]": 2}

@@ -192,6 +192,7 @@ def _is_matrix(value) -> bool:
 
 _SCALARS = frozenset({int, float, str, bool, type(None)})
 _LISTS = frozenset({list})
+_STRINGS = frozenset({str})
 _NAMED_KEYS = frozenset({"name", "matrix"})
 
 
@@ -219,6 +220,32 @@ def _flatten_matrix(prefix: str, value: list, one_based: bool, out: _Entries) ->
                 out[f"{prefix}[{r},{c}]"] = entry
 
 
+def _flatten_uniform_named(items: list, one_based: bool, out: _Entries) -> bool:
+    """fk's list of ``{"name", "matrix"}`` items all at once when every item is just those two keys, the
+    names distinct strings without ``[`` and new to ``out``, and the matrices of numbers and strings of
+    one rectangular shape: the entries the item-by-item loop gives, in its order, built by C-speed
+    passes; False (nothing done) otherwise."""
+    if not all(len(item) == 2 and "matrix" in item for item in items):
+        return False
+    names = [item["name"] for item in items]
+    matrices = [item["matrix"] for item in items]
+    if not _STRINGS.issuperset(map(type, names)) or len(set(names)) != len(names) \
+            or any("[" in name for name in names) or not out.keys().isdisjoint(names) or not out.indexed.isdisjoint(names):
+        return False
+    if not _LISTS.issuperset(map(type, matrices)) or len(set(map(len, matrices))) != 1 or not matrices[0]:
+        return False
+    rows = list(itertools.chain.from_iterable(matrices))
+    if not _LISTS.issuperset(map(type, rows)) or len(set(map(len, rows))) != 1 or not rows[0]:
+        return False
+    entries = list(itertools.chain.from_iterable(rows))
+    if not _SCALARS.issuperset(map(type, entries)):
+        return False
+    suffixes = _suffixes(len(matrices[0]), len(rows[0]), int(one_based))
+    out.update(zip([name + suffix for name in names for suffix in suffixes], entries))
+    out.indexed.update(names)
+    return True
+
+
 def _flatten_value(prefix: str, value, one_based: bool, out: _Entries) -> None:
     if isinstance(value, dict):
         for key in sorted(value):
@@ -226,6 +253,8 @@ def _flatten_value(prefix: str, value, one_based: bool, out: _Entries) -> None:
     elif _is_matrix(value):
         _flatten_matrix(prefix, value, one_based, out)
     elif isinstance(value, list) and value and all(isinstance(v, dict) and "name" in v for v in value):
+        if _flatten_uniform_named(value, one_based, out):
+            return
         for item in value:
             body = item.get("matrix")
             name = str(item["name"])
