@@ -265,6 +265,8 @@ class ExpressionPrinter:
         name = type(e).__name__
         if name == "sign":
             return self.sign(e.args[0])
+        if name == "Abs":
+            return f"{ {'numpy': 'np.abs', 'python': 'math.fabs', 'c': 'fabs'}[self.lang]}({self(e.args[0])})"
         if name not in _FUNCTIONS:
             raise RobotspecError(f"cannot generate code for the function {name}")
         return f"{self.module}{_FUNCTIONS[name]}({', '.join(self(a) for a in e.args)})"

@@ -104,14 +104,24 @@ def close(kernel: LoopKernel, q0: Sequence[float], free: Sequence[int], rows: Se
     return close_all(kernel, np.asarray(q0, dtype=float)[None, :], free, rows, extra)[0]
 
 
+_ANGLES: dict = {}
+
+
+def _angle_mask(spec) -> np.ndarray:
+    """Which coordinates are angles (robotspec.kinematics.model.angle_coordinates), found once per spec."""
+    if id(spec) not in _ANGLES or _ANGLES[id(spec)][0] is not spec:
+        if len(_ANGLES) >= 16:
+            _ANGLES.clear()
+        angles = angle_coordinates(spec)
+        _ANGLES[id(spec)] = (spec, np.array([symbol in angles for symbol in spec.coordinates], dtype=bool))
+    return _ANGLES[id(spec)][1]
+
+
 def wrapped(kernel: LoopKernel, q: np.ndarray) -> np.ndarray:
     """q with every angle coordinate in (-pi, pi]."""
-    spec = kernel.equations.spec
-    angles = angle_coordinates(spec)
+    mask = _angle_mask(kernel.equations.spec)
     q = q.copy()
-    for i, symbol in enumerate(spec.coordinates):
-        if symbol in angles:
-            q[i] = math.pi - (math.pi - q[i]) % (2 * math.pi)
+    q[mask] = math.pi - (math.pi - q[mask]) % (2 * math.pi)
     return q
 
 

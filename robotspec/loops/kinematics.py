@@ -1,5 +1,11 @@
 """Forward and inverse kinematics of a closed chain, at numbers.
 
+Both questions take the closed form of robotspec.loops.closed_form where the loop equations
+allow one (every branch of it evaluated; a branch is kept when it closes every loop to
+BRANCH_MATCH, then polished by Gauss-Newton to |h| <= 1e-12, and for ik when it also reaches
+the target as below); otherwise Gauss-Newton from many starts, as follows. The result says
+which (``method``).
+
 Forward (``fk``): for given actuated coordinates, every assembly mode found
 (robotspec.loops.assembly.assembly_modes), each with its passive coordinates, its closure
 residual |h|_inf, det J_p (zero at a direct singularity) and the end-effector pose.
@@ -27,6 +33,7 @@ from robotspec.compile.pointwise import sympy_values
 from robotspec.kinematics.structure import ROWS, numeric_rank
 from robotspec.loops.assembly import SEEDED_STARTS, Closure, assembly_modes, close_all, distinct, seeded_starts
 from robotspec.loops.check import LoopStructure, named_configurations
+from robotspec.loops.closed_form import ClosedFormPlan, derive_plan
 from robotspec.spec.configuration import parse_value
 from robotspec.spec.errors import RobotspecError
 from robotspec.spec.expr import as_sympy
@@ -34,6 +41,8 @@ from robotspec.spec.expr import as_sympy
 
 POSITION_MATCH = 1e-9
 """An ik mode reaches the target's position in x, y and z to this, also in rows outside the task rows."""
+BRANCH_MATCH = 1e-8
+"""A closed-form branch is a solution when it closes the loops (and meets the target's task rows) to this."""
 
 
 @dataclass(frozen=True)
@@ -58,6 +67,10 @@ class ClosedKinematics:
     starts: int
     task_rows: tuple[str, ...] = ()
     outside_limits: int = 0
+    method: str = "Gauss-Newton"
+    """'closed form' (robotspec.loops.closed_form; ``starts`` then counts its branches) or 'Gauss-Newton'."""
+    route: tuple[str, ...] = ()
+    """The closed form's steps in order (ClosedFormPlan.describe)."""
 
 
 LIMIT_TOLERANCE = 1e-9
@@ -92,8 +105,61 @@ def _mode(structure: LoopStructure, closure: Closure) -> Mode:
     return Mode(closure.q, closure.residual, float(np.linalg.det(Jp)) if Jp.size else 1.0, H)
 
 
-def closed_fk(structure: LoopStructure, actuated_values: Sequence[float]) -> ClosedKinematics:
-    """Every assembly mode found for the actuated coordinates' ``actuated_values`` (module docstring)."""
+_PLANS: dict = {}
+
+
+def plan_of(structure: LoopStructure, kind: str) -> ClosedFormPlan | None:
+    """The closed-form plan of ``kind`` ('fk' or 'ik') for ``structure``, derived once per structure."""
+    key = (id(structure), kind)
+    if key not in _PLANS or _PLANS[key][0] is not structure:
+        if len(_PLANS) >= 16:
+            _PLANS.clear()
+        rows = tuple(ROWS[i] for i in task_rows(structure)) if kind == "ik" else ()
+        _PLANS[key] = (structure, derive_plan(structure, kind, rows))
+    return _PLANS[key][1]
+
+
+def _closed_form_modes(structure: LoopStructure, plan: ClosedFormPlan, given: np.ndarray, free, rows=None,
+                       extra=None) -> list[Closure]:
+    """The branches of ``plan`` at ``given`` that close the loops (and meet ``extra``'s rows) to BRANCH_MATCH,
+    polished by Gauss-Newton over ``free``, one per mode."""
+    kernel = structure.kernel
+    candidates = plan.solve(given)
+    if not candidates.size:
+        return []
+    h = kernel.kernel(candidates)["h"][:, :, 0]
+    if extra is not None:
+        h = np.concatenate([h, extra(candidates)[0]], axis=1)
+    kept = candidates[np.max(np.abs(h), axis=1, initial=0.0) <= BRANCH_MATCH]
+    if not kept.size:
+        return []
+    return distinct(kernel, close_all(kernel, kept, free, rows, extra))
+
+
+METHODS = ("auto", "closed form", "Gauss-Newton")
+"""``method`` of closed_fk and closed_ik: 'auto' takes the closed form where there is one."""
+
+
+def _plan(structure: LoopStructure, kind: str, method: str) -> ClosedFormPlan | None:
+    if method not in METHODS:
+        raise RobotspecError(f"method '{method}': expected one of {', '.join(METHODS)}")
+    plan = None if method == "Gauss-Newton" else plan_of(structure, kind)
+    if plan is None and method == "closed form":
+        raise RobotspecError(f"{structure.spec.name}: no closed-form {kind} for this chain "
+                             "(robotspec.loops.closed_form found an unknown it cannot isolate)")
+    return plan
+
+
+def closed_fk(structure: LoopStructure, actuated_values: Sequence[float], method: str = "auto") -> ClosedKinematics:
+    """Every assembly mode for the actuated coordinates' ``actuated_values``: the closed form's where
+    there is one (``method`` 'auto'), else those Gauss-Newton finds (module docstring)."""
+    given = np.asarray(actuated_values, dtype=float)
+    plan = _plan(structure, "fk", method)
+    if plan is not None:
+        closures = _closed_form_modes(structure, plan, given, structure.kernel.equations.passive)
+        modes, outside = _split_by_limits(structure, [_mode(structure, c) for c in closures])
+        return ClosedKinematics(structure, "fk", given, modes, plan.branches, outside_limits=outside,
+                                method="closed form", route=plan.describe())
     named = named_configurations(structure.spec, structure.values)
     closures = assembly_modes(structure.kernel, np.asarray(actuated_values, dtype=float), named)
     modes, outside = _split_by_limits(structure, [_mode(structure, c) for c in closures])
@@ -133,19 +199,27 @@ def _pose_error(kernel, target: np.ndarray, rows: Sequence[int]):
     return extra
 
 
-def closed_ik(structure: LoopStructure, target: np.ndarray) -> ClosedKinematics:
+def closed_ik(structure: LoopStructure, target: np.ndarray, method: str = "auto") -> ClosedKinematics:
     """Every working mode found for the end-effector ``target`` (4 x 4): all coordinates solved at once."""
     kernel = structure.kernel
     spec = structure.spec
     rows = task_rows(structure)
     extra = _pose_error(kernel, target, rows)
-    named = named_configurations(spec, structure.values)
-    starts = named + seeded_starts(kernel, named)
-    closures = close_all(kernel, np.array(starts), range(spec.n), structure.rows, extra)
+    plan = _plan(structure, "ik", method)
+    if plan is not None:
+        found = _closed_form_modes(structure, plan, np.asarray(target, dtype=float)[:3, :4], range(spec.n),
+                                   structure.rows, extra)
+        starts, method, route = plan.branches, "closed form", plan.describe()
+    else:
+        named = named_configurations(spec, structure.values)
+        initial = named + seeded_starts(kernel, named)
+        found = distinct(kernel, close_all(kernel, np.array(initial), range(spec.n), structure.rows, extra))
+        starts, method, route = len(initial), "Gauss-Newton", ()
     modes, outside = _split_by_limits(structure, [
-        _mode(structure, c) for c in distinct(kernel, closures)
+        _mode(structure, c) for c in found
         if np.max(np.abs(kernel.end_effector(c.q)[0][:3, 3] - target[:3, 3])) <= POSITION_MATCH])
-    return ClosedKinematics(structure, "ik", target, modes, len(starts), tuple(ROWS[i] for i in rows), outside)
+    return ClosedKinematics(structure, "ik", target, modes, starts, tuple(ROWS[i] for i in rows), outside,
+                            method, route)
 
 
 def parse_actuated(spec, text: str, values, what: str = "--at") -> np.ndarray:

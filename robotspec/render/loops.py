@@ -65,18 +65,24 @@ def render_closed_kinematics(result, fmt: str):
         return to_json({"command": result.kind, **structure_document(result.structure),
                         "given": [float(x) for x in np.ravel(result.given)], "starts": result.starts,
                         "task_rows": list(result.task_rows), "outside_limits": result.outside_limits,
+                        "method": result.method, "route": list(result.route),
                         "modes": [{"q": dict(zip(names, (float(x) for x in m.q))), "residual": m.residual,
                                    "det_Jp": m.det_passive, "pose": m.pose.tolist()} for m in result.modes]})
     lines = structure_lines(result.structure)
     actuated = [spec.coordinates[i].name for i in result.structure.kernel.equations.actuated]
+    closed_form = result.method == "closed form"
     if result.kind == "fk":
         given = ", ".join(f"{name} = {number_text(float(x))}" for name, x in zip(actuated, result.given))
-        lines.append(f"assembly modes at {given}: {len(result.modes)} found (Gauss-Newton on the passive "
-                     f"coordinates from {result.starts} starts: the named configurations and seeded ones)")
+        how = (f"in closed form, every one of {result.starts} branches tried" if closed_form else
+               f"Gauss-Newton on the passive coordinates from {result.starts} starts: the named configurations "
+               "and seeded ones; no closed form for this chain")
+        lines.append(f"assembly modes at {given}: {len(result.modes)} found ({how})")
     else:
+        how = (f"in closed form, every one of {result.starts} branches tried" if closed_form else
+               f"Gauss-Newton on every coordinate from {result.starts} starts; no closed form for this chain")
         lines.append(f"target position {_vector(result.given[:3, 3])} (task rows {', '.join(result.task_rows)}): "
-                     f"{len(result.modes)} working mode{'s' if len(result.modes) != 1 else ''} found "
-                     f"(Gauss-Newton on every coordinate from {result.starts} starts)")
+                     f"{len(result.modes)} working mode{'s' if len(result.modes) != 1 else ''} found ({how})")
+    lines += [f"  route: {step}" for step in result.route]
     for k, mode in enumerate(result.modes, 1):
         lines.append(f"mode {k}: " + ", ".join(f"{name} = {number_text(float(x))}" for name, x in zip(names, mode.q)))
         lines.append(f"  loop closure |h| = {mode.residual:.1e}, det J_p = {number_text(mode.det_passive)}")
