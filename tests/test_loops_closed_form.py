@@ -110,3 +110,51 @@ def test_three_rrr_fk_has_no_closed_form_and_closes(three_rrr):
             t, psi = mode.q[2 * i], mode.q[2 * i + 1]
             end = RB * e(PHI[i]) + L1 * e(t) + L2 * e(t + psi)
             assert np.max(np.abs(end - C)) <= 1e-12
+
+
+SB, SP, MASS, G = 0.5, 0.3, 2.0, 9.81           # specs/loops/stewart-gough.yaml
+BASE_DEG = [-15, 15, 105, 135, 225, 255]
+PLATFORM_DEG = [-45, 45, 75, 165, 195, 285]
+
+
+def rotation(axis, angle):
+    c, s = math.cos(angle), math.sin(angle)
+    return {"x": np.array([[1, 0, 0], [0, c, -s], [0, s, c]]), "y": np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]]),
+            "z": np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])}[axis]
+
+
+def stewart_configuration(p, angles):
+    """Every coordinate of the spec at the platform pose (p, R = Rx Ry Rz): the leg lengths d_i = |P_i - B_i|
+    and the cross angles of the leg direction n = Rx(u1) Ry(u2) z = [sin u2, -sin u1 cos u2, cos u1 cos u2]."""
+    R = rotation("x", angles[0]) @ rotation("y", angles[1]) @ rotation("z", angles[2])
+    B = [SB * np.array([math.cos(math.radians(b)), math.sin(math.radians(b)), 0.0]) for b in BASE_DEG]
+    P = [p + R @ (SP * np.array([math.cos(math.radians(a)), math.sin(math.radians(a)), 0.0])) for a in PLATFORM_DEG]
+    q = []
+    for Pi, Bi in zip(P, B):
+        d = float(np.linalg.norm(Pi - Bi))
+        n = (Pi - Bi) / d
+        q += [math.atan2(-n[1], n[2]), math.asin(n[0]), d]
+    return np.array(q + list(p) + list(angles)), R, B, P
+
+
+def test_stewart_gough_leg_lengths_close_the_loops_and_the_statics_balance_the_weight():
+    """The typed leg lengths and cross angles close robotspec's loops; at rest the dynamics in the leg lengths
+    give g_a = J^-T [0, 0, m g, 0, 0, 0] and D_a = J^-T diag(m I, R I_p R^T) J^-1, with the inverse
+    Jacobian's rows [n_i, (P_i - p) x n_i] typed from the joint positions (massless legs). The closed-form
+    ik of the same pose (d_i = |P_i - B_i|, one working mode) is bench/bench_loops_closed_form.py's (40 s here)."""
+    from robotspec.loops.dynamics import closed_dynamics
+    structure = check_loops(load_spec(LOOPS / "stewart-gough.yaml"), with_gamma=True)
+    p = np.array([0.02, -0.01, 0.82])
+    q, R, B, P = stewart_configuration(p, (0.05, -0.04, 0.1))
+    assert np.max(np.abs(structure.kernel.residual(q))) <= 1e-12
+    n = [(Pi - Bi) / np.linalg.norm(Pi - Bi) for Pi, Bi in zip(P, B)]
+    J = np.array([np.concatenate([ni, np.cross(Pi - p, ni)]) for ni, Pi in zip(n, P)])
+    dynamics = closed_dynamics(structure, q, np.zeros(6), np.zeros(6))
+    Jinv_T = np.linalg.inv(J).T
+    expected_g = Jinv_T @ np.array([0, 0, MASS * G, 0, 0, 0])
+    assert np.max(np.abs(dynamics.g - expected_g)) <= 1e-9 * np.max(np.abs(expected_g))
+    M = np.zeros((6, 6))
+    M[:3, :3] = MASS * np.eye(3)
+    M[3:, 3:] = R @ np.diag([0.04, 0.04, 0.08]) @ R.T
+    expected_D = Jinv_T @ M @ np.linalg.inv(J)
+    assert np.max(np.abs(dynamics.D - expected_D)) <= 1e-9 * np.max(np.abs(expected_D))

@@ -43,17 +43,18 @@ from robotspec.algebra.factoring import solve_for
 from robotspec.compile.numeric import Kernel, compile_kernel
 from robotspec.kinematics.model import angle_coordinates
 from robotspec.loops.check import LoopStructure
+from robotspec.spec.errors import RobotspecError
 
 INDEPENDENCE = 1e-9
 """|p_side - c|^2 does not change with R when it varies by less than this (relative) at random configurations."""
 SAMPLES = 3
 EQUATION_LIMIT = 600
 """Equations with more operations than this (sympy count_ops) are not solved: the work stays bounded."""
-MAX_COORDINATES = 12
-"""Trees with more coordinates are not tried (Gauss-Newton instead): the derivation's sympy work grows with
-the frames' size, and the Stewart-Gough platform's 24 coordinates take minutes."""
 MAX_BRANCHES = 4096
-"""A plan whose branches multiply past this is not taken (Gauss-Newton instead)."""
+"""More live branches than this after a step is an error (the work input can cause stays bounded)."""
+CHECK = 1e-6
+"""A branch stays while the equations it determines vanish to this (a spurious root misses by far more; a
+tangent root clamped by CLAMP by about sqrt(CLAMP) rounding, 3e-8)."""
 ANGULAR_ENTRIES = {("wz",): ((0, 0), (1, 0)), ("wx",): ((1, 1), (2, 1)), ("wy",): ((2, 2), (0, 2)),
                    ("wx", "wy", "wz"): tuple((i, j) for i in range(3) for j in range(3))}
 """Entries of R(q) - R_T taken as equations for the task's angular rows."""
@@ -86,6 +87,9 @@ class Step:
     arguments: Kernel | None = None
     """The arguments of the roots' acos, asin and square roots, which ``kernel`` takes clamped after ``inputs``."""
     clamps: tuple[str, ...] = ()
+    checks: Kernel | None = None
+    """The equations whose every unknown is known after this step ('e', k x 1): a branch where one of them
+    exceeds CHECK is dropped there (a spurious root), which keeps the branches few."""
 
     def describe(self) -> str:
         names = ", ".join(u.name for u in self.unknowns)
@@ -97,7 +101,8 @@ class Step:
 @dataclass(frozen=True)
 class ClosedFormPlan:
     """The derived route: ``inputs`` (the actuated coordinates, or the target's 12 entries), the
-    spheres of step 1 that were used, and the steps in order; ``solve`` evaluates every branch."""
+    spheres of step 1 that were used, and the steps in order; ``solve`` evaluates every branch
+    (dropping, after each step, those that fail an equation the step has determined)."""
 
     kind: str
     coordinates: tuple[sympy.Symbol, ...]
@@ -105,20 +110,16 @@ class ClosedFormPlan:
     spheres: tuple[Sphere, ...]
     steps: tuple[Step, ...]
 
-    @property
-    def branches(self) -> int:
-        count = 1
-        for step in self.steps:
-            count *= 2 if step.kind == "quadric" else step.kernel.shapes["roots"][0]
-        return count
-
     def describe(self) -> tuple[str, ...]:
         lines = [f"sphere of {s.constraint} about {s.pivot}'s joint (eliminating {', '.join(q.name for q in s.eliminated)})"
                  for s in self.spheres]
         return tuple(lines + [step.describe() for step in self.steps])
 
-    def solve(self, given: Sequence[float]) -> np.ndarray:
-        """Every branch's coordinates (rows; NaN rows where a root is not real) for the inputs ``given``."""
+    def solve(self, given: Sequence[float], bounds: dict | None = None) -> np.ndarray:
+        """Every branch's coordinates (rows) for the inputs ``given``; a branch is dropped where a root is not
+        real, where it fails an equation already determined, and where a coordinate of ``bounds``
+        ({symbol: (low, high, is_angle)}, an angle taken modulo 2 pi) falls outside them."""
+        bounds = bounds or {}
         symbols = list(self.coordinates) + [s for s in self.inputs if s not in set(self.coordinates)]
         column = {s: k for k, s in enumerate(symbols)}
         state = np.full((1, len(symbols)), np.nan)
@@ -138,7 +139,22 @@ class ClosedFormPlan:
                     state = np.repeat(state, 2, axis=0)
                     state[:, [column[u] for u in step.unknowns]] = values.reshape(-1, len(step.unknowns))
                 state = state[np.all(np.isfinite(state[:, [column[u] for u in step.unknowns]]), axis=1)]
+                for u in step.unknowns:
+                    if u in bounds:
+                        state = state[_within(state[:, column[u]], *bounds[u])]
+                if step.checks is not None and len(state):
+                    residual = step.checks(state[:, [column[s] for s in step.checks.inputs]])["e"][:, :, 0]
+                    state = state[np.max(np.abs(residual), axis=1) <= CHECK]
+                if len(state) > MAX_BRANCHES:
+                    raise RobotspecError(f"closed-form {self.kind}: more than {MAX_BRANCHES} branches survive "
+                                         f"{step.describe()}; expected spurious roots to fail the equations")
         return np.real(state[:, :len(self.coordinates)])
+
+
+def _within(values: np.ndarray, low: float, high: float, angle: bool, tolerance: float = 1e-9) -> np.ndarray:
+    """Which values lie in [low, high] (within ``tolerance``; an angle also after a turn either way)."""
+    shifts = (-2 * np.pi, 0.0, 2 * np.pi) if angle else (0.0,)
+    return np.any([(values + k >= low - tolerance) & (values + k <= high + tolerance) for k in shifts], axis=0)
 
 
 CLAMP = 1e-9
@@ -267,17 +283,55 @@ def _point_pairs(structure: LoopStructure, kind: str, target: sympy.Matrix | Non
     return pairs
 
 
-def _one_unknown(equations, unknown: set, known: set):
+_PLACEHOLDERS = tuple(sympy.Symbol(f"_coefficient{k}", real=True) for k in range(3))
+
+
+def _placed(generic: sympy.Expr, variable: sympy.Symbol, coefficients) -> list[sympy.Expr] | None:
+    """solve_for of ``generic`` (written in _PLACEHOLDERS, so that its cache serves every equation of one
+    shape), with the placeholders then replaced by ``coefficients``."""
+    roots = solve_for(generic, variable)
+    if roots is None:
+        return None
+    back = dict(zip(_PLACEHOLDERS, coefficients))
+    return [root.xreplace(back) for root in roots]
+
+
+def _roots(expr: sympy.Expr, variable: sympy.Symbol, angles: set) -> list[sympy.Expr] | None:
+    """Roots of ``expr`` = 0 for ``variable`` by solve_for, taken on the equation's shape with placeholder
+    coefficients (a_2 v^2 + a_1 v + a_0 for a length, a_0 cos v + a_1 sin v + a_2 for an angle), the
+    coefficients put back after: solve_for on a large expression itself takes minutes (the Stewart-Gough
+    platform's). Other shapes go to solve_for whole when small (EQUATION_LIMIT)."""
+    a = _PLACEHOLDERS
+    if variable in angles:
+        c, s = sympy.Dummy("c"), sympy.Dummy("s")
+        replaced = expr.xreplace({sympy.cos(variable): c, sympy.sin(variable): s})
+        if variable not in replaced.free_symbols:
+            poly = sympy.Poly(replaced, c, s)
+            if poly.total_degree() == 1:
+                coefficients = [poly.coeff_monomial(c), poly.coeff_monomial(s), poly.coeff_monomial(1)]
+                return _placed(a[0] * sympy.cos(variable) + a[1] * sympy.sin(variable) + a[2], variable, coefficients)
+        return solve_for(expr, variable) if sympy.count_ops(expr) <= EQUATION_LIMIT else None
+    try:
+        poly = sympy.Poly(expr, variable)
+    except sympy.PolynomialError:
+        return None
+    if poly.degree() not in (1, 2) or any(variable in k.free_symbols for k in poly.all_coeffs()):
+        return None
+    coefficients = list(reversed(poly.all_coeffs()))
+    return _placed(sum(a[k] * variable ** k for k in range(len(coefficients))), variable, coefficients)
+
+
+def _one_unknown(equations, unknown: set, known: set, angles: set):
     """The first equation in exactly one unknown (all its other symbols known) that solve_for solves,
     preferring fewer roots: (equation, unknown, roots) or None."""
     best = None
     for expr in equations:
         free = expr.free_symbols
         open_ = free & unknown
-        if len(open_) != 1 or not free - open_ <= known or sympy.count_ops(expr) > EQUATION_LIMIT:
+        if len(open_) != 1 or not free - open_ <= known:
             continue
         variable = next(iter(open_))
-        roots = solve_for(expr, variable)
+        roots = _roots(expr, variable, angles)
         if not roots:
             continue
         if best is None or len(roots) < len(best[2]):
@@ -343,8 +397,6 @@ def _angular_equations(fk, target: sympy.Matrix, task_rows: Sequence[str]) -> li
 def derive_plan(structure: LoopStructure, kind: str, task_rows: Sequence[str] = ()) -> ClosedFormPlan | None:
     """The closed-form route for ``kind`` 'fk' or 'ik' (module docstring), or None where there is none."""
     spec = structure.spec
-    if spec.n > MAX_COORDINATES:
-        return None
     equations_ = structure.kernel.equations
     coordinates = tuple(spec.coordinates)
     fk = equations_.fk
@@ -374,24 +426,32 @@ def derive_plan(structure: LoopStructure, kind: str, task_rows: Sequence[str] = 
                     if e.free_symbols & unknown:
                         rows.append(e)
                         spheres[e] = found[0]
+    every = list(rows)
+    checked: set = set()
+
+    def checks_after() -> Kernel | None:
+        ready = [e for e in every if e not in checked and e.free_symbols & unknown and e.free_symbols <= known]
+        checked.update(ready)
+        if not ready:
+            return None
+        ins = tuple(sorted(set().union(*(e.free_symbols for e in ready)), key=symbols.index))
+        return compile_kernel({"e": sympy.Matrix(ready)}, ins)
     angles = set(angle_coordinates(spec)) & unknown
     known = set(inputs)
     steps: list[Step] = []
     used: list[Sphere] = []
-    count = 1
     while unknown - known:
         open_ = unknown - known
-        single = _one_unknown(rows, open_, known)
+        single = _one_unknown(rows, open_, known, angles)
         if single is not None:
             expr, variable, roots = single
             ins = tuple(sorted(expr.free_symbols - {variable}, key=symbols.index))
             roots, clamped, kinds = _clamped(roots)
             kernel = compile_kernel({"roots": sympy.Matrix(roots)}, ins + clamped)
             arguments = compile_kernel({"arguments": sympy.Matrix([a for a, _ in kinds])}, ins) if kinds else None
-            steps.append(Step("root", (variable,), (expr,), ins, kernel, None, arguments,
-                              tuple(kind for _, kind in kinds)))
-            count *= len(roots)
             known.add(variable)
+            steps.append(Step("root", (variable,), (expr,), ins, kernel, None, arguments,
+                              tuple(kind for _, kind in kinds), checks_after()))
         else:
             quadric = _quadric(rows, open_, known, angles)
             if quadric is None:
@@ -399,11 +459,8 @@ def derive_plan(structure: LoopStructure, kind: str, task_rows: Sequence[str] = 
             members, lengths, Q, b, c = quadric
             ins = tuple(sorted(set().union(*(e.free_symbols for e in members)) - set(lengths), key=symbols.index))
             kernel = compile_kernel({"b": b, "c": c}, ins)
-            steps.append(Step("quadric", lengths, tuple(members), ins, kernel, Q))
-            count *= 2
             known |= set(lengths)
-        if count > MAX_BRANCHES:
-            return None
+            steps.append(Step("quadric", lengths, tuple(members), ins, kernel, Q, checks=checks_after()))
         rows = [e for e in rows if e.free_symbols & (unknown - known)]
     for step in steps:
         for expr in step.equations:

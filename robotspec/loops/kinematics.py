@@ -2,7 +2,7 @@
 
 Both questions take the closed form of robotspec.loops.closed_form where the loop equations
 allow one (every branch of it evaluated; a branch is kept when it closes every loop to
-BRANCH_MATCH, then polished by Gauss-Newton to |h| <= 1e-12, and for ik when it also reaches
+BRANCH_MATCH (1e-6), then polished by Gauss-Newton to |h| <= 1e-12, and for ik when it also reaches
 the target as below); otherwise Gauss-Newton from many starts, as follows. The result says
 which (``method``).
 
@@ -41,7 +41,7 @@ from robotspec.spec.expr import as_sympy
 
 POSITION_MATCH = 1e-9
 """An ik mode reaches the target's position in x, y and z to this, also in rows outside the task rows."""
-BRANCH_MATCH = 1e-8
+BRANCH_MATCH = 1e-6
 """A closed-form branch is a solution when it closes the loops (and meets the target's task rows) to this."""
 
 
@@ -68,7 +68,8 @@ class ClosedKinematics:
     task_rows: tuple[str, ...] = ()
     outside_limits: int = 0
     method: str = "Gauss-Newton"
-    """'closed form' (robotspec.loops.closed_form; ``starts`` then counts its branches) or 'Gauss-Newton'."""
+    """'closed form' (robotspec.loops.closed_form; ``starts`` then counts the branches that reached its last
+    step) or 'Gauss-Newton'."""
     route: tuple[str, ...] = ()
     """The closed form's steps in order (ClosedFormPlan.describe)."""
 
@@ -90,6 +91,22 @@ def within_limits(structure: LoopStructure, q: np.ndarray) -> bool:
         if not any(lo - LIMIT_TOLERANCE <= v <= hi + LIMIT_TOLERANCE for v in candidates):
             return False
     return True
+
+
+def coordinate_bounds(structure: LoopStructure) -> dict:
+    """{coordinate: (low, high, is_angle)} of every link whose joint value is a coordinate and that has ``limits``
+    (numbers at the structure's values): the bounds within_limits applies, for pruning branches early."""
+    spec = structure.spec
+    numbers = sympy_values(structure.values)
+    bounds = {}
+    for link in spec.links:
+        value = as_sympy(link.joint_value)
+        if link.limits is None or value not in set(spec.coordinates):
+            continue
+        limits = [as_sympy(x).xreplace(numbers) for x in link.limits]
+        if all(x.is_number for x in limits):
+            bounds[value] = (float(limits[0]), float(limits[1]), link.joint != "prismatic")
+    return bounds
 
 
 def _split_by_limits(structure: LoopStructure, modes) -> tuple[tuple, int]:
@@ -120,20 +137,20 @@ def plan_of(structure: LoopStructure, kind: str) -> ClosedFormPlan | None:
 
 
 def _closed_form_modes(structure: LoopStructure, plan: ClosedFormPlan, given: np.ndarray, free, rows=None,
-                       extra=None) -> list[Closure]:
-    """The branches of ``plan`` at ``given`` that close the loops (and meet ``extra``'s rows) to BRANCH_MATCH,
-    polished by Gauss-Newton over ``free``, one per mode."""
+                       extra=None) -> tuple[list[Closure], int]:
+    """(the branches of ``plan`` at ``given`` that close the loops (and meet ``extra``'s rows) to BRANCH_MATCH,
+    polished by Gauss-Newton over ``free``, one per mode; the count of branches that reached the end)."""
     kernel = structure.kernel
-    candidates = plan.solve(given)
+    candidates = plan.solve(given, coordinate_bounds(structure))
     if not candidates.size:
-        return []
+        return [], 0
     h = kernel.kernel(candidates)["h"][:, :, 0]
     if extra is not None:
         h = np.concatenate([h, extra(candidates)[0]], axis=1)
     kept = candidates[np.max(np.abs(h), axis=1, initial=0.0) <= BRANCH_MATCH]
     if not kept.size:
-        return []
-    return distinct(kernel, close_all(kernel, kept, free, rows, extra))
+        return [], len(candidates)
+    return distinct(kernel, close_all(kernel, kept, free, rows, extra)), len(candidates)
 
 
 METHODS = ("auto", "closed form", "Gauss-Newton")
@@ -156,9 +173,9 @@ def closed_fk(structure: LoopStructure, actuated_values: Sequence[float], method
     given = np.asarray(actuated_values, dtype=float)
     plan = _plan(structure, "fk", method)
     if plan is not None:
-        closures = _closed_form_modes(structure, plan, given, structure.kernel.equations.passive)
+        closures, branches = _closed_form_modes(structure, plan, given, structure.kernel.equations.passive)
         modes, outside = _split_by_limits(structure, [_mode(structure, c) for c in closures])
-        return ClosedKinematics(structure, "fk", given, modes, plan.branches, outside_limits=outside,
+        return ClosedKinematics(structure, "fk", given, modes, branches, outside_limits=outside,
                                 method="closed form", route=plan.describe())
     named = named_configurations(structure.spec, structure.values)
     closures = assembly_modes(structure.kernel, np.asarray(actuated_values, dtype=float), named)
@@ -207,9 +224,9 @@ def closed_ik(structure: LoopStructure, target: np.ndarray, method: str = "auto"
     extra = _pose_error(kernel, target, rows)
     plan = _plan(structure, "ik", method)
     if plan is not None:
-        found = _closed_form_modes(structure, plan, np.asarray(target, dtype=float)[:3, :4], range(spec.n),
-                                   structure.rows, extra)
-        starts, method, route = plan.branches, "closed form", plan.describe()
+        found, starts = _closed_form_modes(structure, plan, np.asarray(target, dtype=float)[:3, :4],
+                                           range(spec.n), structure.rows, extra)
+        method, route = "closed form", plan.describe()
     else:
         named = named_configurations(spec, structure.values)
         initial = named + seeded_starts(kernel, named)

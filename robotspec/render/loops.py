@@ -73,12 +73,12 @@ def render_closed_kinematics(result, fmt: str):
     closed_form = result.method == "closed form"
     if result.kind == "fk":
         given = ", ".join(f"{name} = {number_text(float(x))}" for name, x in zip(actuated, result.given))
-        how = (f"in closed form, every one of {result.starts} branches tried" if closed_form else
+        how = (f"in closed form, {result.starts} branches through every step, each checked" if closed_form else
                f"Gauss-Newton on the passive coordinates from {result.starts} starts: the named configurations "
                "and seeded ones; no closed form for this chain")
         lines.append(f"assembly modes at {given}: {len(result.modes)} found ({how})")
     else:
-        how = (f"in closed form, every one of {result.starts} branches tried" if closed_form else
+        how = (f"in closed form, {result.starts} branches through every step, each checked" if closed_form else
                f"Gauss-Newton on every coordinate from {result.starts} starts; no closed form for this chain")
         lines.append(f"target position {_vector(result.given[:3, 3])} (task rows {', '.join(result.task_rows)}): "
                      f"{len(result.modes)} working mode{'s' if len(result.modes) != 1 else ''} found ({how})")
