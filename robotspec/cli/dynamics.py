@@ -143,6 +143,38 @@ def _closed_dynamics(robot, overrides, at, qd, qdd, fmt, output) -> None:
     emit(render_closed_dynamics(closed_dynamics(structure, modes[0].q, rates, accelerations), fmt), output)
 
 
+def _closed_simulate(robot, overrides, start, qd, duration, dt, torque, fmt, output) -> None:
+    """simulate of a closed chain (robotspec.loops.forward): from the assembly mode at --from's actuated values
+    nearest the named configuration (the first mode found otherwise), the torque zero or gravity."""
+    import numpy as np
+    from robotspec.loops.check import named_configurations
+    from robotspec.loops.forward import ClosedModel, simulate_closed
+    from robotspec.loops.kinematics import closed_fk, parse_actuated
+    from robotspec.loops.assembly import wrapped
+    from robotspec.render.loops import render_closed_simulation
+    law = (torque or "zero").strip()
+    if law not in ("zero", "gravity"):
+        raise RobotspecError(f"--torque '{torque}': a closed chain takes zero or gravity (tau_a = g_a(q))")
+    structure = closed_structure(robot, overrides, gamma=True)
+    named = dict(zip(robot.configurations, named_configurations(robot, structure.values)))
+    start = start if start is not None else ("home" if "home" in named else next(iter(named), None))
+    if start is None:
+        raise RobotspecError("simulate of a closed chain needs --from (the actuated coordinates' values)")
+    modes = closed_fk(structure, parse_actuated(robot, start, structure.values, "--from")).modes
+    if not modes:
+        raise RobotspecError(f"--from {start}: the loops do not close there (outside the workspace)")
+    mode = modes[0]
+    if start in named:
+        mode = min(modes, key=lambda m: float(np.max(np.abs(wrapped(structure.kernel, m.q - named[start])))))
+    rates = parse_actuated(robot, qd, structure.values, "--qd") if qd is not None else None
+    model = ClosedModel(structure)
+    push = (lambda t, q, qd_a: model.gravity(q)) if law == "gravity" else None
+    run = simulate_closed(model, mode.q, rates if rates is not None else np.zeros(len(model.actuated)), duration,
+                          dt, push)
+    described = "gravity compensation tau_a = g_a(q)" if law == "gravity" else "zero (passive)"
+    emit(render_closed_simulation(run, described, fmt), output)
+
+
 def codegen(
     spec: SpecArgument,
     lang: Annotated[str, typer.Option("--lang", help="numpy | c | python.")] = "numpy",
@@ -288,6 +320,14 @@ def simulate(
     gains = parse_gains(pd) if pd is not None else None
     robot = load(spec, "simulate")
     overrides = parse_overrides(robot, set_ or [])
+    if robot.loops is not None:
+        refused = [name for name, given in (("--pd", pd), ("--output", output), ("--csv", csv)) if given is not None]
+        if refused or integrator != "rk4":
+            raise RobotspecError(f"simulate of a closed chain: {', '.join(refused) or '--integrator ' + integrator} "
+                                 "not available (it integrates its actuated coordinates by RK4, the torque zero "
+                                 "or gravity); expected none of --pd, --output, --csv and --integrator rk4")
+        _closed_simulate(robot, overrides, start, qd, duration, dt, torque, fmt, summary)
+        return
     values = substitution(robot, overrides, numeric=True)
     missing = [p.name for p in robot.parameters if robot.symbol(p.name) not in values]
     if missing:

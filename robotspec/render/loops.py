@@ -212,3 +212,33 @@ def _closed_factor_lines(factor, names) -> list[str]:
         verdict = "the rank drops there" if factor.verified else "NOT confirmed: the matrix keeps its rank there"
         lines.append(f"    checked: smallest/largest singular value {factor.ratio:.1e} ({verdict})")
     return lines
+
+
+def render_closed_simulation(run, torque: str, fmt: str):
+    """simulate of a closed chain: the run's settings, the constraint violation, the energy and the final state."""
+    structure = run.structure
+    spec = structure.spec
+    names = spec.coordinate_names
+    actuated = [names[i] for i in structure.kernel.equations.actuated]
+    steps = len(run.t) - 1
+    final_q = dict(zip(names, (float(x) for x in run.q[-1])))
+    final_rates = dict(zip(actuated, (float(x) for x in run.qd_a[-1])))
+    if fmt == "json":
+        return to_json({"command": "simulate", **structure_document(structure), "integrator": "rk4",
+                        "stabilisation": "projection", "torque": torque, "dt": run.dt, "steps": steps,
+                        "duration": float(run.t[-1]), "closure": run.closure,
+                        "velocity_closure": run.velocity_closure, "energy_start": float(run.energy[0]),
+                        "energy_end": float(run.energy[-1]), "drift": run.drift,
+                        "final": {"q": final_q, "qd": final_rates}})
+    lines = structure_lines(structure)
+    lines.append(f"{steps} steps of {number_text(run.dt)} s ({number_text(float(run.t[-1]))} s): RK4 on the actuated "
+                 f"coordinates ({', '.join(actuated)}), the passive ones projected onto h(q) = 0 at every evaluation "
+                 "(Gauss-Newton; no Baumgarte stabilisation needed)")
+    lines.append(f"torque: {torque}")
+    lines.append(f"constraint violation over the run: max |h|_inf = {run.closure:.1e}, "
+                 f"max |J qd|_inf = {run.velocity_closure:.1e}")
+    lines.append(f"energy E = T + V: {number_text(float(run.energy[0]))} at the start, "
+                 f"{number_text(float(run.energy[-1]))} at the end, max |E - E(0)| = {run.drift:.2e}")
+    lines.append("final q: " + ", ".join(f"{k} = {number_text(v)}" for k, v in final_q.items()))
+    lines.append("final qd: " + ", ".join(f"{k} = {number_text(v)}" for k, v in final_rates.items()))
+    return _wrap(lines, fmt, f"simulate of {spec.name} (closed chain)")
