@@ -68,7 +68,7 @@ def check_format(fmt: str) -> str:
     return fmt
 
 
-CLOSED_CHAIN_COMMANDS = ("validate", "info", "fk", "ik", "singular", "dynamics", "simulate")
+CLOSED_CHAIN_COMMANDS = ("validate", "info", "fk", "ik", "singular", "dynamics", "simulate", "convert")
 """The commands that answer for a spec with loops; the others refuse it, located at its 'loops' key."""
 
 TipOption = Annotated[Optional[str], typer.Option(

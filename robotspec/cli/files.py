@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import sys
 from typing import Annotated, Optional
 
@@ -236,6 +237,17 @@ or a spec -> URDF (parameters without values named, or given with --set).
         from robotspec.convert.urdf_writer import write_urdf
         from robotspec.spec.configuration import parse_overrides
         robot = load(source, "convert")
-        emit(write_urdf(robot, parse_overrides(robot, set_ or [])), output)
+        overrides = parse_overrides(robot, set_ or [])
+        text = write_urdf(robot, overrides)
+        if robot.loops is not None:
+            from robotspec.convert.loops_sidecar import loops_sidecar, sidecar_path
+            if output is None:
+                raise RobotspecError(f"{source}: a closed chain is written as a URDF (its spanning tree) and a "
+                                     "sidecar with its loop joints (URDF holds only trees); expected -o NAME.urdf")
+            sidecar = sidecar_path(output)
+            emit(loops_sidecar(robot, os.path.basename(output), overrides), sidecar)
+            print(f"robotspec: note: URDF holds only trees: {output} is the spanning tree of {robot.name}, its "
+                  f"{len(robot.loops.joints)} loop joints are in {sidecar}", file=sys.stderr)
+        emit(text, output)
     if output is not None:
         print(f"wrote {output}", file=sys.stderr)

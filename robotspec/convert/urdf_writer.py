@@ -160,9 +160,7 @@ def write_urdf(spec: RobotSpec, overrides=None) -> str:
     link_names = _Names(link.name for link in spec.links)          # URDF's two name spaces: links, joints
     joint_names = _Names(q.name for q in spec.coordinates)
     root, tool_name = link_names.fresh(spec.base_frame), link_names.fresh("tool0")
-    post = {0: _numeric(spec.base.subs(values))}
-    for link, (_, p, _, _) in zip(spec.links, split):
-        post[link.index] = p
+    post = spec_frames_in_urdf(spec, values, split)
     lines = ['<?xml version="1.0"?>',
              f"<!-- {printable(spec.name)}: written by robotspec convert from {printable(spec.path)}. -->"]
     lines += [f"<robot name={quoteattr(spec.name)}>",
@@ -229,6 +227,21 @@ class _Names:
 
 # XML 1.0's characters (production [2] Char): the others cannot be written in an XML document at all
 _NOT_XML = re.compile("[^\t\n\r\u0020-\ud7ff\ue000-\ufffd\U00010000-\U0010ffff]")
+
+
+def spec_frames_in_urdf(spec: RobotSpec, values, split=None) -> dict[int, np.ndarray]:
+    """{link index: P_i}: the spec's frame H_0^i is the written URDF link's frame times P_i (the standard DH
+    row's fixed part, the identity otherwise); P_0 the spec's base transform, in the URDF's root link."""
+    split = split if split is not None else [_split(spec, link, values) for link in spec.links]
+    post = {0: _numeric(spec.base.subs(values))}
+    for link, (_, p, _, _) in zip(spec.links, split):
+        post[link.index] = p
+    return post
+
+
+def root_link_name(spec: RobotSpec) -> str:
+    """The written URDF's root link: the spec's base_frame, suffixed when a link has that name (as write_urdf)."""
+    return _Names(link.name for link in spec.links).fresh(spec.base_frame)
 
 
 def check_xml_names(spec: RobotSpec) -> None:
