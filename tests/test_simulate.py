@@ -248,6 +248,21 @@ def test_symplectic_energy_error_stays_bounded(integrator):
     assert np.max(result.drift) < (1e-2 if integrator == "semi-implicit" else 1e-5)
 
 
+@pytest.mark.skipif(__import__("shutil").which("cc") is None,
+                    reason="no C compiler (cc): 10^5 steps in the Python loop take minutes")
+def test_variational_energy_error_of_the_panda_stays_bounded():
+    """10^5 steps of 1 ms on the Panda (ceiling-mounted, released at home): the largest drift over the last
+    tenth of the run (10 s) is within 2x of the first tenth's. The first *second* is the fall from rest, slower
+    than anything after it, and a symplectic method's error follows the speed, not the time, so on the
+    Panda the second-by-second comparison measures the motion, not growth (first 3.1e-6, last 2.5e-5)."""
+    sim = model(os.path.join(SPECS, "panda.yaml"), (("g", -9.81),))
+    result = simulate(sim, PANDA_HOME, np.zeros(7), 100.0, 1e-3, "variational")
+    early, late = windows(result, 10.0)
+    print(f"panda: variational 10^5 steps, largest drift over the first / last 10 s {early:.3g} / {late:.3g}")
+    assert late <= 2 * early and np.max(result.drift) < 1e-4
+    assert np.max(result.kinetic) > 1.0, "the robot moves"
+
+
 def test_the_variational_integrator_is_second_order():
     """Halving dt divides the error in q(1 s) against a fine rk4 run by about 4 (a first-order method: 2)."""
     sim = model(os.path.join(SPECS, "planar-2r.yaml"), tuple(sorted(robot_data.SAMPLES["planar-2r"].items())))
