@@ -19,7 +19,9 @@ pin = pytest.importorskip("pinocchio")
 import pin_model  # noqa: E402
 import robot_data  # noqa: E402
 from robotspec.identify import methods  # noqa: E402
+from robotspec.identify.data import Samples  # noqa: E402
 from robotspec.identify.fit import Accumulator  # noqa: E402
+from robotspec.identify.passes import Passes  # noqa: E402
 from robotspec.identify.identification import regression, spec_base_values  # noqa: E402
 from robotspec.identify.physical import pseudo_inertia  # noqa: E402
 from robotspec.spec.configuration import substitution  # noqa: E402
@@ -47,16 +49,26 @@ class Setup:
             q += a * np.sin(w * t)[:, None] + b * np.cos(w * t)[:, None]
             qd += w * (a * np.cos(w * t)[:, None] - b * np.sin(w * t)[:, None])
             qdd += -w * w * (a * np.sin(w * t)[:, None] + b * np.cos(w * t)[:, None])
+        self.time = t
         self.rows = np.hstack([q, qd, qdd])
         self.tau = np.array([self.pin.rnea(r[:n], r[n:2 * n], r[2 * n:]) for r in self.rows])
         self.Yb = self.result.kernel(self.values, ("Yb",))(self.rows)["Yb"]
         self.truth = spec_base_values(self.result, self.values)
 
+    def torques(self, sigma: float, seed: int) -> np.ndarray:
+        return self.tau + np.random.default_rng(seed).normal(scale=sigma, size=self.tau.shape)
+
     def accumulator(self, sigma: float, seed: int) -> Accumulator:
-        tau = self.tau + np.random.default_rng(seed).normal(scale=sigma, size=self.tau.shape)
         acc = Accumulator(self.spec.n, len(self.result.base))
-        acc.add(self.Yb, tau)
+        acc.add(self.Yb, self.torques(sigma, seed))
         return acc
+
+    def passes(self, sigma: float, seed: int, time: bool = True) -> Passes:
+        """The samples replayed for irls and iv (with the time column t unless ``time`` is False)."""
+        n, tau = self.spec.n, self.torques(sigma, seed)
+        chunk = Samples("run", self.rows[:, :n], self.rows[:, n:2 * n], self.rows[:, 2 * n:], tau,
+                        self.time if time else None)
+        return Passes(self.result.kernel(self.values, ("Yb",)), lambda: [chunk])
 
 
 @pytest.fixture(scope="module", params=["puma560", "panda"])
@@ -69,9 +81,9 @@ def test_the_simulated_torques_are_the_regressor_at_the_truth(setup):
 
 
 def test_zero_noise_every_method_recovers_the_truth(setup):
-    acc = setup.accumulator(0.0, 0)
+    acc, data = setup.accumulator(0.0, 0), setup.passes(0.0, 0)
     for method in methods.METHODS:
-        found = methods.fit(setup.result, acc, setup.values, method)
+        found = methods.fit(setup.result, acc, setup.values, method, data=data)
         error = np.max(np.abs(found.fit.estimate - setup.truth)) / np.max(np.abs(setup.truth))
         assert error <= 1e-8, (method, error)
 
@@ -159,14 +171,14 @@ def test_evaluate_compare_and_per_file(cli, tmp_path):
     result = cli("identify", spec, files[0], "--compare", "-f", "json")
     assert result.status == 0, result
     document = json.loads(result.stdout)
-    assert [m["method"] for m in document["methods"]] == ["ols", "wls", "physical"]
-    assert any(d["method"] == "iv" for d in document["declined"])
+    assert [m["method"] for m in document["methods"]] == ["ols", "wls", "irls", "physical"]
+    assert [d["method"] for d in document["declined"]] == ["iv"] and "no time column" in document["declined"][0]["reason"]
     result = cli("identify", spec, tmp_path, "--per-file", "-f", "json")
     assert result.status == 0, result
     per = json.loads(result.stdout)["files"]
     assert [f["outlier"] for f in per] == [False, False, True]
     result = cli("identify", spec, *files, "--method", "iv")
-    assert result.status == 2 and "simulating the identified model" in result.stderr
+    assert result.status == 2 and "has no time column t" in result.stderr
 
 
 def test_mass_bounds_and_com_box_hold_in_the_physical_fit(cli, tmp_path):

@@ -10,6 +10,7 @@ import typer
 from robotspec.cli.common import (
     AbbreviateOption, AtOption, FormatOption, NumericOption, OutputOption, SetOption, SpecArgument, check_format,
     emit, load, parse_integer, parse_number, parse_seed)
+from robotspec.identify.blas import single_thread
 from robotspec.spec.errors import RobotspecError
 
 
@@ -61,13 +62,15 @@ def regressor(spec: SpecArgument, at: AtOption = None,
     emit(render_regressor(result, fmt, view, abbreviate), output)
 
 
+@single_thread()
 def identify(spec: SpecArgument,
              data: Annotated[list[str], typer.Argument(
                  help="Samples: CSV files (columns q1, q1_dot, q1_ddot, tau_q1, ...) or directories of them, stacked.",
                  metavar="DATA...")],
              method: Annotated[str, typer.Option(
-                 "--method", help="wls (weighted, Gautier) | ols | physical (every link's pseudo-inertia PSD, an SDP) "
-                                  "| iv, irls (declined, with the reason).")] = "wls",
+                 "--method", help="wls (weighted, Gautier) | ols | irls (Huber, per-joint MAD scale) | iv (IDIM-IV: "
+                                  "instruments from simulating the estimate; needs a time column t) | physical "
+                                  "(every link's pseudo-inertia PSD, an SDP).")] = "wls",
              compare: Annotated[bool, typer.Option("--compare", help="Every method on the same data, a table.")] = False,
              per_file: Annotated[bool, typer.Option(
                  "--per-file", help="Fit each file alone; flag files more than 3 sigma from the pooled fit.")] = False,
@@ -86,7 +89,7 @@ def identify(spec: SpecArgument,
     residual RMS per joint; --method physical gives physically consistent standard parameters."""
     from robotspec.identify import methods
     from robotspec.identify.data import data_files
-    from robotspec.identify.identification import accumulate_files
+    from robotspec.identify.identification import accumulate_files, data_passes
     from robotspec.render import identification as view
     check_format(fmt)
     if output is not None and output.endswith(".rrd"):
@@ -115,10 +118,12 @@ def identify(spec: SpecArgument,
         emit(view.render_evaluate(result, methods.evaluate(result, accumulator, values), accumulator.count, fmt),
              output)
         return
+    passes = data_passes(result, files, values)
     if compare:
-        emit(view.render_compare(result, methods.compare(result, accumulator, values, bounds, label), fmt), output)
+        emit(view.render_compare(result, methods.compare(result, accumulator, values, bounds, label, passes), fmt),
+             output)
         return
-    identified = methods.fit(result, accumulator, values, method, bounds, label)
+    identified = methods.fit(result, accumulator, values, method, bounds, label, passes)
     for warning in identified.warnings(result):
         print(f"robotspec: warning: {warning}", file=sys.stderr)
     if record is not None:
@@ -145,6 +150,7 @@ def _per_file_accumulators(spec, set_, numeric, rigid, seed, files, jobs, result
         return list(pool.map(_accumulate_in_worker, [(spec, set_, numeric, rigid, seed, path) for path in files]))
 
 
+@single_thread()
 def _accumulate_in_worker(arguments):
     from robotspec.identify.identification import accumulate_files
     spec, set_, numeric, rigid, seed, path = arguments

@@ -30,9 +30,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from robotspec.identify.blas import single_thread
 from robotspec.spec.errors import RobotspecError
 
-METHODS = ("wls", "ols", "physical")
+
+
+class Declined(RobotspecError):
+    """A method that cannot answer on these data (the reason says why); --compare lists it as declined."""
 
 
 def condition_number(W: np.ndarray) -> float:
@@ -47,6 +51,16 @@ def condition_number(W: np.ndarray) -> float:
     return float(math.sqrt(eigenvalues[-1] / eigenvalues[0]))
 
 
+GRAM_CONDITION = 1e4
+GRAM_RESIDUAL = 1e-8
+
+
+def _gram_factor(G: np.ndarray) -> np.ndarray:
+    """An upper triangular R with R^T R = G (symmetric PSD up to rounding; Accumulator's Gram route)."""
+    values, vectors = np.linalg.eigh(G)
+    return np.linalg.qr(np.sqrt(np.maximum(values, 0.0))[:, None] * vectors.T, mode="r")
+
+
 def _triangle_condition(R: np.ndarray) -> float:
     """The condition number of a square R factor (inf when singular)."""
     singular = np.linalg.svd(R, compute_uv=False)
@@ -56,14 +70,31 @@ def _triangle_condition(R: np.ndarray) -> float:
 
 
 class Accumulator:
-    """Per joint the augmented R factor of [W_j | tau_j / s], updated a chunk at a time (module docstring)."""
+    """Per joint the augmented R factor of [W_j | tau_j / s], updated a chunk at a time (module docstring).
 
-    def __init__(self, joints: int, parameters: int):
-        self.n, self.b = joints, parameters
-        self.R = [np.zeros((parameters + 1, parameters + 1)) for _ in range(joints)]
+    ``route`` "qr" updates R by Householder QR per chunk; "gram" sums the Gram matrices
+    A_j^T A_j of A_j = [W_j | tau_j / s] (one BLAS product per chunk, about ten times
+    cheaper) and forms R once, from the eigendecomposition G_j = V L V^T as the R of the QR
+    of L^(1/2) V^T (negative rounding eigenvalues taken as 0). That squares the condition
+    number, so :meth:`precise` says whether the Gram route can be trusted on these data
+    (module docstring); when not, the caller stacks the data again by QR.
+    """
+
+    def __init__(self, joints: int, parameters: int, route: str = "qr"):
+        self.n, self.b, self.route = joints, parameters, route
+        self._R = [np.zeros((parameters + 1, parameters + 1)) for _ in range(joints)]
+        self._gram = np.zeros((joints, parameters + 1, parameters + 1)) if route == "gram" else None
+        self._stale = False
         self.count = 0
         self.scale: float | None = None
         self.largest = 0.0
+
+    @property
+    def R(self) -> list[np.ndarray]:
+        if self._stale:
+            self._R = [_gram_factor(G) for G in self._gram]
+            self._stale = False
+        return self._R
 
     def add(self, Yb: np.ndarray, tau: np.ndarray, path: str = "", first_row: int = 2) -> None:
         """Add the samples of one chunk: Yb (N, n, b), tau (N, n)."""
@@ -75,12 +106,33 @@ class Accumulator:
             top = float(np.max(np.abs(tau), initial=0.0))
             self.scale = 2.0 ** math.frexp(top)[1] if top > 0 else 1.0
         self.largest = max(self.largest, float(np.max(np.abs(tau), initial=0.0)))
-        for j in range(self.n):
-            rows = np.column_stack([Yb[:, j, :], tau[:, j] / self.scale])
-            R = np.linalg.qr(np.vstack([self.R[j], rows]), mode="r")
-            self.R[j][:len(R)] = R
-            self.R[j][len(R):] = 0.0
+        with single_thread():
+            for j in range(self.n):
+                rows = np.column_stack([Yb[:, j, :], tau[:, j] / self.scale])
+                if self._gram is not None:
+                    with np.errstate(over="ignore", invalid="ignore"):
+                        self._gram[j] += rows.T @ rows
+                    self._stale = True
+                    continue
+                R = np.linalg.qr(np.vstack([self._R[j], rows]), mode="r")
+                self._R[j][:len(R)] = R
+                self._R[j][len(R):] = 0.0
         self.count += len(tau)
+
+    def precise(self) -> bool:
+        """Whether the Gram route's factors hold the fit to about 1e-8 (always, for the QR route): the Gram
+        matrices are finite, the stacked W's condition number is at most ``GRAM_CONDITION`` (rounding of the
+        normal equations ~ cond^2 1e-16) and every joint's own residual |r_j|^2 is at least ``GRAM_RESIDUAL``
+        of |tau_j / s|^2 (the residual is a difference of the two, so a smaller one is lost to cancellation:
+        noise-free data)."""
+        if self._gram is None:
+            return True
+        if not np.all(np.isfinite(self._gram)):
+            return False
+        for G, R in zip(self._gram, self.R):
+            if R[-1, -1] ** 2 < GRAM_RESIDUAL * G[-1, -1]:
+                return False
+        return _triangle_condition(stacked_factor(self).R1) <= GRAM_CONDITION
 
     def merged(self, other: "Accumulator") -> "Accumulator":
         """This accumulator and another (of other files) as one; both keep their scales exactly (powers of two)."""
@@ -98,7 +150,7 @@ class Accumulator:
                 R = acc.R[j].copy()
                 R[:, -1] *= acc.scale / out.scale
                 parts.append(R)
-            out.R[j] = np.linalg.qr(np.vstack(parts), mode="r")
+            out._R[j] = np.linalg.qr(np.vstack(parts), mode="r")
         return out
 
 
@@ -141,7 +193,7 @@ class Fit:
     covariance_factor: np.ndarray  # G with covariance G G^T (b x b): sigma R_1^-1, in the data's units
 
 
-def _solve(solution: Solution) -> np.ndarray:
+def solve_factor(solution: Solution) -> np.ndarray:
     return np.linalg.solve(solution.R1, solution.z) if solution.R1.size else np.zeros(0)
 
 
@@ -177,10 +229,13 @@ def covariance_factor(solution: Solution, acc: Accumulator, x: np.ndarray) -> np
     return sigma * np.linalg.inv(solution.R1)
 
 
-def finish(method: str, names, acc: Accumulator, solution: Solution, x: np.ndarray) -> Fit:
-    """The Fit of estimate ``x`` (scaled units) of the problem ``solution``."""
+def finish(method: str, names, acc: Accumulator, solution: Solution, x: np.ndarray,
+           covariance: np.ndarray | None = None) -> Fit:
+    """The Fit of estimate ``x`` (scaled units) of the problem ``solution``: its condition number is that of
+    ``solution.R1``, the residual RMS that of ``acc``, the covariance factor ``covariance`` (scaled units) when
+    the method gives its own, else :func:`covariance_factor`'s."""
     scale = acc.scale or 1.0
-    G = covariance_factor(solution, acc, x)
+    G = covariance_factor(solution, acc, x) if covariance is None else covariance
     std = np.linalg.norm(G, axis=1) * scale  # the norm before the scale: no squares of 1e300
     G = G * scale
     estimate = x * scale
@@ -199,7 +254,7 @@ def least_squares(names, acc: Accumulator, method: str = "wls", path: str = "") 
     check_excited(acc, path)
     weights = weights_of(acc) if method == "wls" else None
     solution = stacked_factor(acc, weights)
-    return finish(method, names, acc, solution, _solve(solution))
+    return finish(method, names, acc, solution, solve_factor(solution))
 
 
 def accumulate(kernel, chunks: Iterable, b: int, n: int, acc: Accumulator | None = None) -> Accumulator:

@@ -31,6 +31,7 @@ from robotspec.dynamics.joint_frames import acceleration_symbols, fixed_entries,
 from robotspec.identify.regressor import StandardParameter, parameter_name, regressor_program, standard_parameters
 from robotspec.identify.data import read_chunks
 from robotspec.identify.fit import Accumulator, accumulate
+from robotspec.identify.passes import Passes
 from robotspec.identify.sampled import SampledRegressor, numeric_base, random_rows
 from robotspec.spec.expr import as_sympy
 
@@ -72,19 +73,29 @@ class Regression:
     def _numeric_kernel(self, names: Sequence[str]):
         """The numeric route's Y on many samples: the straight-line program of robotspec.identify.regressor with
         every value substituted, compiled once (about eight times faster per sample than the recursion over
-        arrays of robotspec.identify.sampled, which finds the base columns); Yb its base columns."""
-        if "Y" not in self.compiled:
-            program = regressor_program(self.spec, self.standard, self.values)
-            self.compiled["Y"] = compile_program(program, ["Y"], self.inputs, {})
-        kernel, base = self.compiled["Y"], list(self.sampled.base)
+        arrays of robotspec.identify.sampled, which finds the base columns); Yb its base columns. Yb alone
+        (the fits) compiles only the base columns and the lines they need."""
+        if "program" not in self.compiled:
+            self.compiled["program"] = regressor_program(self.spec, self.standard, self.values)
+        program, base = self.compiled["program"], list(self.sampled.base)
+        only_base = tuple(names) == ("Yb",)
+        key = "Yb" if only_base else "Y"
+        if key not in self.compiled:
+            Y = program.outputs["Y"]
+            outputs = {"Yb": Y[:, base]} if only_base else {"Y": Y}
+            self.compiled[key] = compile_program(Program(program.assignments, outputs), [key], self.inputs, {})
+        kernel = self.compiled[key]
 
         def evaluate(rows):
             with np.errstate(over="ignore", invalid="ignore"):  # too large inputs give inf/nan, refused by the caller
-                Y = kernel(rows)["Y"]
-            out = {"Y": Y} if "Y" in names else {}
+                out = kernel(rows)
+            if only_base:
+                return out
+            Y = out["Y"]
+            result = {"Y": Y} if "Y" in names else {}
             if "Yb" in names:
-                out["Yb"] = Y[:, :, base]
-            return out
+                result["Yb"] = Y[:, :, base]
+            return result
         return evaluate
 
 
@@ -219,16 +230,32 @@ def definition_matrix(result: Regression, values: Mapping) -> np.ndarray:
     return D
 
 
-def accumulate_files(result: Regression, paths: Sequence[str], values: Mapping,
-                     accumulator: Accumulator | None = None) -> Accumulator:
-    """Every file's samples through Yb into one accumulator (robotspec.identify.fit), a chunk at a time."""
+def accumulate_files(result: Regression, paths: Sequence[str], values: Mapping) -> Accumulator:
+    """Every file's samples through Yb into one accumulator (robotspec.identify.fit), a chunk at a time.
+
+    A new accumulator takes the Gram route; when it is not precise on these data (noise-free torques, an
+    ill-conditioned W: Accumulator.precise) the files are read and stacked again by QR."""
     kernel = result.kernel(values, ("Yb",))
-    for path in paths:
-        accumulator = accumulate(kernel, read_chunks(path, result.spec), len(result.base), result.spec.n,
-                                 accumulator)
-    if accumulator is None or accumulator.count == 0:
+
+    def stack(route):
+        acc = Accumulator(result.spec.n, len(result.base), route)
+        for path in paths:
+            acc = accumulate(kernel, read_chunks(path, result.spec), len(result.base), result.spec.n, acc)
+        return acc
+    stacked = stack("gram")
+    if stacked.count and not stacked.precise():
+        stacked = stack("qr")
+    if stacked.count == 0:
         raise RobotspecError(f"{', '.join(paths)}: no data rows")
-    return accumulator
+    return stacked
+
+
+def data_passes(result: Regression, paths: Sequence[str], values: Mapping) -> Passes:
+    """The files' samples replayed pass after pass with their Yb (robotspec.identify.passes), for irls and iv."""
+    def chunks():
+        for path in paths:
+            yield from read_chunks(path, result.spec)
+    return Passes(result.kernel(values, ("Yb",)), chunks)
 
 
 def spec_base_values(result: Regression, values: Mapping) -> np.ndarray:

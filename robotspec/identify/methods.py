@@ -9,9 +9,11 @@ A set is physically consistent when every link's pseudo-inertia has its smallest
 eigenvalue >= -1e-9 and the rotor inertias and viscous and Coulomb coefficients are
 >= -1e-9 of the largest |beta|.
 
-``iv`` (IDIM-IV, Janot, Vandanjon and Gautier 2014) needs instruments from simulating
-the identified model along the data; identify cannot use robotspec.simulate (a sibling
-layer), so it is declined with that reason, as ``irls`` is (:data:`DECLINED`).
+``irls`` (robotspec.identify.robust: Huber weights, per-joint MAD scale) and ``iv``
+(robotspec.identify.instrumental: IDIM-IV, instruments from simulating the estimate
+along the data) revisit the samples once per iteration (a
+robotspec.identify.passes.Passes); a method that cannot answer on the data raises
+robotspec.identify.fit.Declined with the reason, which --compare lists.
 """
 
 from __future__ import annotations
@@ -22,17 +24,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from robotspec.identify.fit import Accumulator, Fit, joint_residuals, least_squares, stacked_factor
+from robotspec.identify.fit import Accumulator, Declined, Fit, joint_residuals, least_squares, stacked_factor
 from robotspec.identify.identification import Regression, definition_matrix, spec_base_values
+from robotspec.identify.instrumental import instrumental
+from robotspec.identify.passes import Passes
+from robotspec.identify.robust import irls
 from robotspec.identify.physical import NONNEGATIVE, Bounds, physical_fit, smallest_eigenvalues, standard_from_base
 from robotspec.spec.errors import RobotspecError
 from robotspec.spec.expr import as_sympy
 
-METHODS = ("ols", "wls", "physical")
-DECLINED = {"iv": "not implemented yet: its instruments come from simulating the identified model along the "
-                  "data (IDIM-IV, Janot, Vandanjon and Gautier 2014), and identify cannot use robotspec.simulate "
-                  "(a sibling layer)",
-            "irls": "not implemented yet"}
+METHODS = ("ols", "wls", "irls", "iv", "physical")
+ITERATIVE = {"irls": irls, "iv": instrumental}
 CONSISTENT = 1e-9
 
 
@@ -45,6 +47,7 @@ class Identified:
     eigenvalues: Mapping[int, float]  # per link, of beta's pseudo-inertia
     negative_drives: tuple[str, ...]  # Ia, fv, fc parameters below zero
     unconstrained_eigenvalues: Mapping[int, float]  # per link, of the least-squares fit's beta
+    iterations: int | None = None  # passes over the data of irls and iv
 
     @property
     def physical(self) -> bool:
@@ -75,16 +78,20 @@ def prior_beta(result: Regression, values: Mapping) -> np.ndarray:
 
 
 def fit(result: Regression, acc: Accumulator, values: Mapping, method: str = "wls",
-        bounds: Mapping[int, Bounds] | None = None, path: str = "") -> Identified:
-    """Fit with ``method`` (module docstring)."""
-    if method in DECLINED:
-        raise RobotspecError(f"--method {method}: declined: {DECLINED[method]}")
+        bounds: Mapping[int, Bounds] | None = None, path: str = "", data: Passes | None = None) -> Identified:
+    """Fit with ``method`` (module docstring); ``data`` replays the samples stacked in ``acc`` (irls, iv)."""
     if method not in METHODS:
         raise RobotspecError(f"--method '{method}' is not known; expected one of {', '.join(METHODS)}")
     names = [p.name for p in result.base.parameters]
     D = definition_matrix(result, values)
     prior = prior_beta(result, values)
-    unconstrained = least_squares(names, acc, "wls" if method == "physical" else method, path)
+    iterations = None
+    if method in ITERATIVE:
+        if data is None:
+            raise Declined(f"--method {method} revisits the samples; none were given to replay")
+        unconstrained, iterations = ITERATIVE[method](names, acc, data, path)
+    else:
+        unconstrained = least_squares(names, acc, "wls" if method == "physical" else method, path)
     nearest = standard_from_base(D, unconstrained.estimate, prior)
     raw = smallest_eigenvalues(nearest, result.standard)
     if method == "physical":
@@ -93,7 +100,8 @@ def fit(result: Regression, acc: Accumulator, values: Mapping, method: str = "wl
         beta, the_fit = found.beta, found.fit
     else:
         beta, the_fit = nearest, unconstrained
-    return Identified(the_fit, beta, smallest_eigenvalues(beta, result.standard), _negative(result, beta), raw)
+    return Identified(the_fit, beta, smallest_eigenvalues(beta, result.standard), _negative(result, beta), raw,
+                      iterations)
 
 
 def evaluate(result: Regression, acc: Accumulator, values: Mapping) -> np.ndarray:
@@ -110,9 +118,16 @@ class Comparison:
     declined: Mapping[str, str]
 
 
-def compare(result: Regression, acc: Accumulator, values: Mapping, bounds=None, path: str = "") -> Comparison:
-    rows = tuple((method, fit(result, acc, values, method, bounds, path)) for method in METHODS)
-    return Comparison(rows, dict(DECLINED))
+def compare(result: Regression, acc: Accumulator, values: Mapping, bounds=None, path: str = "",
+            data: Passes | None = None) -> Comparison:
+    """Every method of METHODS on the same data; one that declines is listed with its reason."""
+    rows, declined = [], {}
+    for method in METHODS:
+        try:
+            rows.append((method, fit(result, acc, values, method, bounds, path, data)))
+        except Declined as reason:
+            declined[method] = str(reason)
+    return Comparison(tuple(rows), declined)
 
 
 def max_relative_std(the_fit: Fit) -> float:

@@ -282,11 +282,16 @@ def identify_document(result: Regression, identified) -> dict:
                            for link in sorted(identified.eigenvalues)],
         "warnings": identified.warnings(result),
     })
+    if identified.iterations is not None:
+        document["iterations"] = identified.iterations
     return document
 
 
 METHOD_NAMES = {"wls": "weighted least squares (Gautier: weights 1/sigma_j from each joint's residual)",
                 "ols": "ordinary least squares",
+                "irls": "iteratively reweighted least squares (Huber weights, c = 1.345, per-joint scale 1.4826 MAD)",
+                "iv": "IDIM-IV (Janot, Vandanjon and Gautier 2014: instruments from simulating the estimate with the "
+                      "measured torques)",
                 "physical": "physically consistent least squares (every link's pseudo-inertia PSD, "
                             "drives >= 0; an SDP solved by Clarabel)"}
 
@@ -326,7 +331,8 @@ def render_identify(result: Regression, identified, fmt: str):
     rows = [[p["name"], _cell(p["estimate"]), _cell(p["std"]), _cell(p["relative_std"], 3)]
             for p in document["base_parameters"]]
     summary = [f"{fit.samples} samples x {len(fit.residual_rms)} joints, {len(rows)} base parameters; "
-               f"{METHOD_NAMES[fit.method]}",
+               f"{METHOD_NAMES[fit.method]}"
+               + ("" if identified.iterations is None else f", {identified.iterations} passes over the data"),
                f"condition number of the stacked regressor: {_cell(fit.condition_number, 4)}",
                "residual RMS per joint: " + ", ".join(f"{c} {_cell(x, 4)}" for c, x in
                                                      zip(result.spec.coordinate_names, fit.residual_rms)),
