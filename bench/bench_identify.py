@@ -1,6 +1,6 @@
 """Identification figures, each beside its baseline measured in the same run.
 
-    python bench/bench_identify.py [--runs 100] [--rows 1000000] [--baseline CHECKOUT]
+    python bench/bench_identify.py [--runs 100] [--rows 1000000] [--baseline CHECKOUT] [--only 2,3,4,5,6]
 
 1. regressor and identify of 7-axis URDF arms (baxter's left arm and talos' left arm from
    example-robot-data, a sub-chain written as a spec): this tree (the numeric route;
@@ -17,11 +17,19 @@
    (tests/test_identify_physical.py's Setup): how often the physical fit is physical
    (every pseudo-inertia PSD to 1e-9), its torque RMS within 5 % of OLS, its base
    parameters within 3 sigma of the truth; the suite runs 8 of them.
+5. The stacking alone, in process, on 200,000 rows of figure 3's file: the Householder QR
+   route per chunk with numpy's default BLAS threads (the route before the Gram route)
+   beside the Gram route on one BLAS thread, and the largest relative difference of their
+   weighted least-squares estimates.
+6. irls and iv on the PUMA 560 and the Panda (figure 4's data, one seed, sigma 0 and
+   0.05): seconds, passes, the largest error relative to the truth (sigma 0) and the
+   largest |error| / std (sigma 0.05), beside ols.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import math
 import os
 import resource
@@ -148,6 +156,69 @@ def million(tmp: Path, rows: int, baseline: Path | None) -> None:
         print(f"  baseline {baseline}: {wall:.1f} s wall, {cpu:.1f} s CPU, peak {peak:.0f} MB (exit {code})")
 
 
+def routes(tmp: Path, rows: int) -> None:
+    print(f"5. stacking {rows:,} rows of the Panda in process: QR route (default BLAS threads) beside the Gram route")
+    from robotspec.identify.blas import single_thread
+    from robotspec.identify.data import read_chunks
+    from robotspec.identify.fit import Accumulator, least_squares
+    from robotspec.identify.identification import regression
+    from robotspec.spec.configuration import substitution
+    from robotspec.spec.loader import load_spec
+    spec = load_spec(str(ROOT / "specs" / "panda.yaml"))
+    values = substitution(spec, {}, numeric=True)
+    result = regression(spec, values, numeric=True)
+    data = tmp / "panda-route.csv"
+    write_rows(data, spec, rows)
+    kernel = result.kernel(values, ("Yb",))
+    chunks = [(kernel(c.rows())["Yb"], c.tau) for c in read_chunks(str(data), spec)]
+    names = [p.name for p in result.base.parameters]
+    estimates = {}
+    for label, route, threads in (("QR, default threads", "qr", False), ("Gram, one thread", "gram", True)):
+        start = time.process_time()
+        with single_thread() if threads else contextlib.nullcontext():
+            acc = Accumulator(spec.n, len(result.base), route)
+            for Yb, tau in chunks:
+                acc.add(Yb, tau) if threads else _add_threaded(acc, Yb, tau)
+            estimates[label] = least_squares(names, acc).estimate
+        print(f"  {label}: {time.process_time() - start:.2f} s CPU (precise: {acc.precise()})")
+    a, b = estimates.values()
+    print(f"  largest relative difference of the estimates: {np.max(np.abs(a - b)) / np.max(np.abs(a)):.1e}")
+
+
+def _add_threaded(acc, Yb, tau):
+    """Accumulator.add's QR update with numpy's default BLAS threads (the route before this change)."""
+    if acc.scale is None:
+        top = float(np.max(np.abs(tau)))
+        acc.scale = 2.0 ** math.frexp(top)[1] if top > 0 else 1.0
+    acc.largest = max(acc.largest, float(np.max(np.abs(tau))))
+    for j in range(acc.n):
+        rows = np.column_stack([Yb[:, j, :], tau[:, j] / acc.scale])
+        R = np.linalg.qr(np.vstack([acc.R[j], rows]), mode="r")
+        acc.R[j][:len(R)] = R
+        acc.R[j][len(R):] = 0.0
+    acc.count += len(tau)
+
+
+def iterative() -> None:
+    print("6. irls and iv beside ols (one seed; Pinocchio-simulated torques, time column t)")
+    from test_identify_physical import Setup
+    from robotspec.identify import methods
+    for name in ("puma560", "panda"):
+        setup = Setup(name)
+        for sigma in (0.0, 0.05):
+            acc, data = setup.accumulator(sigma, 1), setup.passes(sigma, 1)
+            cells = []
+            for method in ("ols", "irls", "iv"):
+                start = time.perf_counter()
+                found = methods.fit(setup.result, acc, setup.values, method, data=data)
+                elapsed = time.perf_counter() - start
+                error = np.abs(found.fit.estimate - setup.truth)
+                figure = (f"error {np.max(error) / np.max(np.abs(setup.truth)):.1e}" if sigma == 0 else
+                          f"max |error|/std {np.max(error / found.fit.std):.2f}")
+                cells.append(f"{method} {elapsed:.2f} s, {found.iterations or 0} passes, {figure}")
+            print(f"  {name}, sigma {sigma}: " + "; ".join(cells))
+
+
 def seeded(runs: int) -> None:
     print(f"4. {runs} seeded runs, sigma 0.05, Pinocchio-simulated torques")
     from test_identify_physical import Setup, _definitions, _links
@@ -180,12 +251,15 @@ def main() -> None:
     parser.add_argument("--runs", type=int, default=100)
     parser.add_argument("--rows", type=int, default=1_000_000)
     parser.add_argument("--baseline", type=Path, default=None, help="an earlier checkout for figures 1 and 3")
+    parser.add_argument("--only", default="1,2,3,4,5,6", help="the figures to measure, e.g. 3,5")
     args = parser.parse_args()
+    only = {int(k) for k in args.only.split(",")}
     with tempfile.TemporaryDirectory() as tmp:
-        arms(Path(tmp), args.baseline)
-        panda_sdp()
-        million(Path(tmp), args.rows, args.baseline)
-        seeded(args.runs)
+        figures = {1: lambda: arms(Path(tmp), args.baseline), 2: panda_sdp,
+                   3: lambda: million(Path(tmp), args.rows, args.baseline), 4: lambda: seeded(args.runs),
+                   5: lambda: routes(Path(tmp), 200_000), 6: iterative}
+        for k in sorted(only):
+            figures[k]()
 
 
 if __name__ == "__main__":

@@ -124,6 +124,11 @@ def test_the_gram_route_matches_qr_and_falls_back_on_exact_data(planar):
             gram.add(planar.Yb[start:start + 70], tau[start:start + 70])
             qr.add(planar.Yb[start:start + 70], tau[start:start + 70])
         assert gram.precise() is precise
+        if precise:  # joint 3 does not see links 1 and 2: its W_3's zero columns stay rank deficient
+            names = [p.name for p in planar.result.base.parameters]
+            by_gram, by_qr = (methods.least_squares(names, acc, "wls") for acc in (gram, qr))
+            assert np.allclose(by_gram.weights, by_qr.weights, rtol=1e-4)
+            assert np.all(np.abs(by_gram.estimate - by_qr.estimate) <= 1e-4 * by_qr.std)
         for G, R in zip(gram.R, qr.R):
             assert np.allclose(G.T @ G, R.T @ R, rtol=1e-9, atol=1e-9 * np.abs(R.T @ R).max())
             assert np.allclose(np.triu(G), G)
@@ -144,11 +149,14 @@ def test_cli_irls_iv_compare_and_a_time_that_goes_back(cli, planar, tmp_path):
     result = cli("identify", spec, data, "--compare", "--numeric", "-f", "json")
     assert result.status == 0, result
     document = json.loads(result.stdout)
+    from test_schema import check
+    check("identify", document, "identify planar-3r --compare")
     assert [m["method"] for m in document["methods"]] == list(methods.METHODS) and document["declined"] == []
     for method in ("irls", "iv"):
         result = cli("identify", spec, data, "--numeric", "--method", method, "-f", "json", "-o", tmp_path / f"{method}.yaml")
         assert result.status == 0, result
         document = json.loads(result.stdout)
+        check("identify", document, f"identify planar-3r --method {method}")
         assert document["method"] == method and document["iterations"] >= 1
         estimate = np.array([p["estimate"] for p in document["base_parameters"]])
         std = np.array([p["std"] for p in document["base_parameters"]])

@@ -220,3 +220,20 @@ def test_identify_refuses_what_it_cannot_do(cli, tmp_path):
     assert result.status == 0, result
     import json
     assert [f["outlier"] for f in json.loads(result.stdout)["files"]] == [False, False]
+
+
+def test_the_gram_route_weighs_the_joints_as_qr_does(setup):
+    """A joint that does not see a parameter has a zero column in W_j: the Gram route's factor must keep it
+    exactly rank deficient, or the joint's own fit absorbs noise and its weight 1 / sigma_j shifts (4e-5 on the
+    Panda before GRAM_FLOOR)."""
+    n, b = setup.spec.n, len(setup.result.base)
+    gram, qr = Accumulator(n, b, "gram"), Accumulator(n, b)
+    tau = setup.torques(0.05, 11)
+    gram.add(setup.Yb, tau)
+    qr.add(setup.Yb, tau)
+    assert gram.precise()
+    names = [p.name for p in setup.result.base.parameters]
+    by_gram, by_qr = (methods.least_squares(names, acc, "wls") for acc in (gram, qr))
+    assert np.allclose(by_gram.weights, by_qr.weights, rtol=1e-4)  # sigma_j from W_j alone, less conditioned
+    assert np.all(np.abs(by_gram.estimate - by_qr.estimate) <= 1e-4 * by_qr.std)  # far within the noise
+    assert np.max(np.abs(by_gram.estimate - by_qr.estimate)) <= 1e-6 * np.max(np.abs(by_qr.estimate))

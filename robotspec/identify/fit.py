@@ -7,7 +7,11 @@ held whole: for each joint j the R factor of the augmented matrix [W_j | tau_j /
 stacked on the chunk's rows, so memory is independent of N. With R = [[R_1, z],
 [0, rho]], the least-squares solution is R_1 x = z and |tau - W x|^2 = |R [x; -1]|^2;
 s is a power of two near the torques' magnitude (exact scaling: torques of 1e300
-fit without overflow).
+fit without overflow). The files' stacking (robotspec.identify.identification.
+accumulate_files) sums the Gram matrices A_j^T A_j instead, about ten times cheaper,
+and forms R once (:class:`Accumulator`, route "gram"); when that route is not precise
+on the data (:meth:`Accumulator.precise`: noise-free torques, a condition number of W
+above 1e4) the data are stacked again by QR.
 
 - ordinary least squares: the joints' factors stacked and reduced by one more QR,
   residual variance sigma^2 = |r|^2 / (N n - b), covariance sigma^2 (R_1^T R_1)^-1 = G G^T
@@ -53,12 +57,24 @@ def condition_number(W: np.ndarray) -> float:
 
 GRAM_CONDITION = 1e4
 GRAM_RESIDUAL = 1e-8
+GRAM_FLOOR = 1e-13
+"""Eigenvalues of a (column-equilibrated) Gram matrix below this times its largest are rounding (about
+b * 1e-16 of it) and taken as 0: a column of W_j that vanishes (a joint that does not see a parameter) stays
+exactly rank deficient."""
 
 
 def _gram_factor(G: np.ndarray) -> np.ndarray:
-    """An upper triangular R with R^T R = G (symmetric PSD up to rounding; Accumulator's Gram route)."""
-    values, vectors = np.linalg.eigh(G)
-    return np.linalg.qr(np.sqrt(np.maximum(values, 0.0))[:, None] * vectors.T, mode="r")
+    """An upper triangular R with R^T R = G (symmetric PSD up to rounding; Accumulator's Gram route).
+
+    G is equilibrated first, S = D^-1 G D^-1 with D = diag(G)^(1/2) (columns of very different sizes, a
+    rotor's r^2 beside a first moment, do not hide each other's rounding), S = V L V^T with the
+    eigenvalues below GRAM_FLOOR of the largest taken as 0, and R the R of the QR of L^(1/2) V^T D.
+    """
+    d = np.sqrt(np.maximum(np.diag(G), 0.0))
+    d = np.where(d > 0, d, 1.0)
+    values, vectors = np.linalg.eigh(G / np.outer(d, d))
+    values = np.where(values > GRAM_FLOOR * max(float(values[-1]), 0.0), values, 0.0)
+    return np.linalg.qr(np.sqrt(values)[:, None] * vectors.T * d[None, :], mode="r")
 
 
 def _triangle_condition(R: np.ndarray) -> float:
@@ -120,8 +136,9 @@ class Accumulator:
         self.count += len(tau)
 
     def precise(self) -> bool:
-        """Whether the Gram route's factors hold the fit to about 1e-8 (always, for the QR route): the Gram
-        matrices are finite, the stacked W's condition number is at most ``GRAM_CONDITION`` (rounding of the
+        """Whether the Gram route's factors hold the fit far within its deviations (always, for the QR route;
+        the estimates agree with QR's to about 1e-4 of their std, the weights' sigma_j, from each joint's
+        nearly rank-deficient W_j alone, to about 1e-5): the Gram matrices are finite, the stacked W's condition number is at most ``GRAM_CONDITION`` (rounding of the
         normal equations ~ cond^2 1e-16) and every joint's own residual |r_j|^2 is at least ``GRAM_RESIDUAL``
         of |tau_j / s|^2 (the residual is a difference of the two, so a smaller one is lost to cancellation:
         noise-free data)."""
@@ -129,8 +146,8 @@ class Accumulator:
             return True
         if not np.all(np.isfinite(self._gram)):
             return False
-        for G, R in zip(self._gram, self.R):
-            if R[-1, -1] ** 2 < GRAM_RESIDUAL * G[-1, -1]:
+        for G, (residual, _) in zip(self._gram, own_residuals(self)):  # noise-free: rounding's residual
+            if residual < GRAM_RESIDUAL * G[-1, -1]:
                 return False
         return _triangle_condition(stacked_factor(self).R1) <= GRAM_CONDITION
 
@@ -197,14 +214,26 @@ def solve_factor(solution: Solution) -> np.ndarray:
     return np.linalg.solve(solution.R1, solution.z) if solution.R1.size else np.zeros(0)
 
 
-def weights_of(acc: Accumulator) -> np.ndarray | None:
-    """1 / sigma_j from each joint's own fit (module docstring), None when some sigma_j is 0."""
-    sigmas = []
+OWN_RCOND = 1e-6
+"""Directions of W_j weaker than this times its strongest are left out of joint j's own fit: a joint alone
+sees some parameters barely (W_j is nearly rank deficient), the Gram route resolves such directions only to
+about 1e-8 of the strongest, and a direction left out changes |r_j|^2 by about 1 / N of it."""
+
+
+def own_residuals(acc: Accumulator) -> list[tuple[float, int]]:
+    """(|r_j|^2, rank W_j) of each joint's equations fitted alone (scaled units; W_j may be rank deficient,
+    rank relative to OWN_RCOND)."""
+    out = []
     for R in acc.R:
         R1, z = R[:acc.b, :acc.b], R[:acc.b, acc.b]
-        x, _, rank, _ = np.linalg.lstsq(R1, z, rcond=1e-12)
-        residual = float(np.sum((R @ np.append(x, -1.0)) ** 2))
-        sigmas.append(math.sqrt(residual / max(acc.count - rank, 1)))
+        x, _, rank, _ = np.linalg.lstsq(R1, z, rcond=OWN_RCOND)
+        out.append((float(np.sum((R @ np.append(x, -1.0)) ** 2)), int(rank)))
+    return out
+
+
+def weights_of(acc: Accumulator) -> np.ndarray | None:
+    """1 / sigma_j from each joint's own fit (module docstring), None when some sigma_j is 0."""
+    sigmas = [math.sqrt(residual / max(acc.count - rank, 1)) for residual, rank in own_residuals(acc)]
     scale = max(acc.largest / acc.scale if acc.scale else 0.0, 1e-300)
     if min(sigmas) > 1e-12 * scale:
         return 1 / np.array(sigmas)

@@ -35,7 +35,6 @@ from robotspec.identify.passes import Passes
 from robotspec.identify.sampled import SampledRegressor, numeric_base, random_rows
 from robotspec.spec.expr import as_sympy
 
-METHODS = ("wls", "ols")
 
 
 @dataclass(frozen=True)
