@@ -53,7 +53,7 @@ def child(args, env_path=ROOT, timeout=60.0):
     start = time.perf_counter()
     try:
         done = subprocess.run([PYTHON, "-m", "robotspec", *map(str, args)], env=env, capture_output=True,
-                              timeout=timeout)
+                              timeout=timeout, cwd=env_path)  # -m puts the cwd first on sys.path
         code = done.returncode
     except subprocess.TimeoutExpired:
         return math.inf, timeout, math.nan, "timeout"
@@ -149,10 +149,10 @@ def million(tmp: Path, rows: int, baseline: Path | None) -> None:
     data = tmp / "panda-rows.csv"
     write_rows(data, load_spec(str(spec_path)), rows)
     print(f"  file: {data.stat().st_size / 1e6:.0f} MB")
-    cpu, wall, peak, code = child(["identify", spec_path, data], timeout=600)
+    cpu, wall, peak, code = child(["identify", spec_path, data], timeout=900)
     print(f"  this tree: {wall:.1f} s wall, {cpu:.1f} s CPU, peak {peak:.0f} MB (exit {code})")
     if baseline is not None:
-        cpu, wall, peak, code = child(["identify", spec_path, data], env_path=baseline, timeout=600)
+        cpu, wall, peak, code = child(["identify", spec_path, data], env_path=baseline, timeout=900)
         print(f"  baseline {baseline}: {wall:.1f} s wall, {cpu:.1f} s CPU, peak {peak:.0f} MB (exit {code})")
 
 

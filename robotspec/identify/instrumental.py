@@ -192,7 +192,11 @@ def instrumental(names, acc: Accumulator, data: Passes, path: str = "") -> tuple
     weights = start.weights if start.weights is not None else np.ones(acc.n)
     x = start.estimate / scale
     for iteration in range(1, MAX_ITERATIONS + 1):
-        sums = _pass(data, x, weights, scale, acc.n, acc.b)
+        try:
+            sums = _pass(data, x, weights, scale, acc.n, acc.b)
+        except Declined as reason:
+            which = "the least-squares start" if iteration == 1 else f"the estimate of iteration {iteration - 1}"
+            raise Declined(f"{reason}; simulating {which}") from None
         if sums.diverged():
             raise Declined("--method iv: the simulated model diverges: its positions left the measured ones by "
                            "more than their own spread")

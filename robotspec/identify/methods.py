@@ -34,7 +34,6 @@ from robotspec.spec.errors import RobotspecError
 from robotspec.spec.expr import as_sympy
 
 METHODS = ("ols", "wls", "irls", "iv", "physical")
-ITERATIVE = {"irls": irls, "iv": instrumental}
 CONSISTENT = 1e-9
 
 
@@ -86,10 +85,12 @@ def fit(result: Regression, acc: Accumulator, values: Mapping, method: str = "wl
     D = definition_matrix(result, values)
     prior = prior_beta(result, values)
     iterations = None
-    if method in ITERATIVE:
-        if data is None:
-            raise Declined(f"--method {method} revisits the samples; none were given to replay")
-        unconstrained, iterations = ITERATIVE[method](names, acc, data, path)
+    if method in ("irls", "iv") and data is None:
+        raise Declined(f"--method {method} revisits the samples; none were given to replay")
+    if method == "irls":
+        unconstrained, iterations = irls(names, acc, data, path)
+    elif method == "iv":
+        unconstrained, iterations = instrumental(names, acc, data, path)
     else:
         unconstrained = least_squares(names, acc, "wls" if method == "physical" else method, path)
     nearest = standard_from_base(D, unconstrained.estimate, prior)
