@@ -203,6 +203,7 @@ def iterative() -> None:
     print("6. irls and iv beside ols (one seed; Pinocchio-simulated torques, time column t)")
     from test_identify_physical import Setup
     from robotspec.identify import methods
+    from robotspec.identify.fit import Declined
     for name in ("puma560", "panda"):
         setup = Setup(name)
         for sigma in (0.0, 0.05):
@@ -210,7 +211,11 @@ def iterative() -> None:
             cells = []
             for method in ("ols", "irls", "iv"):
                 start = time.perf_counter()
-                found = methods.fit(setup.result, acc, setup.values, method, data=data)
+                try:
+                    found = methods.fit(setup.result, acc, setup.values, method, data=data)
+                except Declined as reason:
+                    cells.append(f"{method} declined after {time.perf_counter() - start:.2f} s ({reason})")
+                    continue
                 elapsed = time.perf_counter() - start
                 error = np.abs(found.fit.estimate - setup.truth)
                 figure = (f"error {np.max(error) / np.max(np.abs(setup.truth)):.1e}" if sigma == 0 else

@@ -71,7 +71,7 @@ def test_zero_noise_irls_and_iv_recover_the_truth(planar):
     acc, data = planar.accumulator(0.0, 0), planar.passes(0.0, 0)
     for method in ("irls", "iv"):
         found = methods.fit(planar.result, acc, planar.values, method, data=data)
-        assert _error(found, planar) <= 1e-8, method
+        assert _error(found, planar) <= 1e-8 and found.fit.method == method, method
 
 
 def test_irls_solves_hubers_equations_and_resists_outliers(planar):
@@ -177,3 +177,30 @@ def test_single_thread_restores_the_thread_count():
         assert all(get() == 1 for _, get in thread_controls())
     assert [get() for _, get in thread_controls()] == before
     assert math.isfinite(sum(before))
+
+
+def test_hostile_times_through_a_real_process(planar, tmp_path):
+    """Time columns that IDIM-IV cannot simulate along, in one child process: exit 2, a located reason."""
+    from real_process import run_many
+    spec = str(ROOT / "specs" / "planar-3r.yaml")
+    tau = planar.torques(0.05, 2)
+    cases = {}
+    for name, value in (("nan", "nan"), ("huge", "1e308"), ("repeat", None)):
+        path = tmp_path / f"{name}.csv"
+        _write(path, planar, tau)
+        lines = path.read_text().splitlines()
+        cells = lines[10].split(",")
+        cells[0] = value if value is not None else lines[9].split(",")[0]
+        lines[10] = ",".join(cells)
+        path.write_text("\n".join(lines) + "\n")
+        cases[name] = ["identify", spec, str(path), "--numeric", "--method", "iv"]
+    bare = tmp_path / "bare.csv"
+    _write(bare, planar, tau, time=False)
+    cases["bare"] = ["identify", spec, str(bare), "--numeric", "--method", "iv"]
+    results = dict(zip(cases, run_many(list(cases.values()), None)))
+    for name, found in results.items():
+        assert found["status"] == 2 and "Traceback" not in found["stderr"], (name, found)
+    for name in ("nan", "repeat"):
+        assert "row 11: the time t does not increase" in results[name]["stderr"], results[name]
+    assert "row 12: the time t does not increase" in results["huge"]["stderr"]  # 1e308 then back down
+    assert "has no time column t" in results["bare"]["stderr"]

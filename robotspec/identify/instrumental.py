@@ -17,9 +17,9 @@ The simulated model is the identified base-parameter model itself, tau = Yb(q, q
 x: Yb is linear in qdd, so one evaluation of Yb at the rows [q, qd, 0], [q, qd, e_1],
 ..., [q, qd, e_n] gives h(q, qd) = Yb(q, qd, 0) x and the columns of the mass matrix
 M(q) e_k = Yb(q, qd, e_k) x - h (:func:`mass_and_bias`), and qdd = M^-1 (tau - h) (the
-forward dynamics of robotspec.dynamics.forward for the same model; the regressor is
-used because x is a base-parameter estimate, which no spec's standard parameters need
-to match). M must be positive definite (Cholesky) at every simulated state.
+equation robotspec.dynamics.forward solves for a spec; here the model is the regressor's,
+because x is a base-parameter estimate, which no spec's standard parameters need to
+match). M must be positive definite (Cholesky) at every simulated state.
 
 The simulation is driven by the measured torques, held over each sample interval
 [t_i, t_i+1] of the data's time column ``t`` (zero-order hold, as a drive's command is),

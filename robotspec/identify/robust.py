@@ -26,6 +26,8 @@ asymptotic covariance).
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from robotspec.identify.fit import (Accumulator, Declined, Fit, covariance_factor, finish, least_squares, solve_factor,
@@ -58,7 +60,7 @@ def irls(names, acc: Accumulator, data: Passes, path: str = "") -> tuple[Fit, in
     s = np.asarray(start.residual_rms, dtype=float)
     tiny = 1e-12 * max(acc.largest, 1e-300)
     if np.any(s <= tiny):
-        return start, 0
+        return replace(start, method="irls"), 0
     x = start.estimate / scale
     for passes in range(1, MAX_PASSES + 1):
         weighted = Accumulator(acc.n, acc.b)
@@ -75,7 +77,7 @@ def irls(names, acc: Accumulator, data: Passes, path: str = "") -> tuple[Fit, in
         if not (np.all(np.isfinite(new_x)) and np.all(np.isfinite(new_s))):
             raise Declined(f"--method irls: the reweighted fit is not finite in floating point at pass {passes}")
         if np.any(new_s <= tiny):
-            return start, passes
+            return replace(start, method="irls"), passes
         moved = np.max(np.abs(new_x - x)) <= SETTLED * max(float(np.max(np.abs(new_x))), 1e-300)
         rescaled = np.max(np.abs(new_s - s) / s) <= SETTLED
         x, s = new_x, new_s
