@@ -27,7 +27,7 @@ one classical Runge-Kutta step (RK4) per interval. The simulated state at t_i th
 depends on torques before t_i only; its acceleration is the left limit at t_i (the
 model under the held torque tau_i-1), so Z's row i is independent of the noise of
 sample i. An open-loop simulation of a robot drifts away from any measured
-trajectory, so the simulation restarts from the measured q, qd after ``HORIZON`` = 0.1 s
+trajectory, so the simulation restarts from the measured q, qd after ``HORIZON`` = 0.1 s (t in seconds)
 (a round number of samples at the chunk's median sample interval, at least 1 and at most
 ``MAX_SEGMENT``; shorter than the ~0.3 s in which an arm's open-loop motion under gravity
 leaves the data, sqrt(l / g) for a 1 m link). All segments are integrated together,
