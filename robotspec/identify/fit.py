@@ -7,7 +7,11 @@ held whole: for each joint j the R factor of the augmented matrix [W_j | tau_j /
 stacked on the chunk's rows, so memory is independent of N. With R = [[R_1, z],
 [0, rho]], the least-squares solution is R_1 x = z and |tau - W x|^2 = |R [x; -1]|^2;
 s is a power of two near the torques' magnitude (exact scaling: torques of 1e300
-fit without overflow).
+fit without overflow). The files' stacking (robotspec.identify.identification.
+accumulate_files) sums the Gram matrices A_j^T A_j instead, about ten times cheaper,
+and forms R once (:class:`Accumulator`, route "gram"); when that route is not precise
+on the data (:meth:`Accumulator.precise`: noise-free torques, a condition number of W
+above 1e4) the data are stacked again by QR.
 
 - ordinary least squares: the joints' factors stacked and reduced by one more QR,
   residual variance sigma^2 = |r|^2 / (N n - b), covariance sigma^2 (R_1^T R_1)^-1 = G G^T
@@ -30,9 +34,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from robotspec.identify.blas import single_thread
 from robotspec.spec.errors import RobotspecError
 
-METHODS = ("wls", "ols", "physical")
+
+
+class Declined(RobotspecError):
+    """A method that cannot answer on these data (the reason says why); --compare lists it as declined."""
 
 
 def condition_number(W: np.ndarray) -> float:
@@ -47,6 +55,28 @@ def condition_number(W: np.ndarray) -> float:
     return float(math.sqrt(eigenvalues[-1] / eigenvalues[0]))
 
 
+GRAM_CONDITION = 1e4
+GRAM_RESIDUAL = 1e-8
+GRAM_FLOOR = 1e-13
+"""Eigenvalues of a (column-equilibrated) Gram matrix below this times its largest are rounding (about
+b * 1e-16 of it) and taken as 0: a column of W_j that vanishes (a joint that does not see a parameter) stays
+exactly rank deficient."""
+
+
+def _gram_factor(G: np.ndarray) -> np.ndarray:
+    """An upper triangular R with R^T R = G (symmetric PSD up to rounding; Accumulator's Gram route).
+
+    G is equilibrated first, S = D^-1 G D^-1 with D = diag(G)^(1/2) (columns of very different sizes, a
+    rotor's r^2 beside a first moment, do not hide each other's rounding), S = V L V^T with the
+    eigenvalues below GRAM_FLOOR of the largest taken as 0, and R the R of the QR of L^(1/2) V^T D.
+    """
+    d = np.sqrt(np.maximum(np.diag(G), 0.0))
+    d = np.where(d > 0, d, 1.0)
+    values, vectors = np.linalg.eigh(G / np.outer(d, d))
+    values = np.where(values > GRAM_FLOOR * max(float(values[-1]), 0.0), values, 0.0)
+    return np.linalg.qr(np.sqrt(values)[:, None] * vectors.T * d[None, :], mode="r")
+
+
 def _triangle_condition(R: np.ndarray) -> float:
     """The condition number of a square R factor (inf when singular)."""
     singular = np.linalg.svd(R, compute_uv=False)
@@ -56,14 +86,31 @@ def _triangle_condition(R: np.ndarray) -> float:
 
 
 class Accumulator:
-    """Per joint the augmented R factor of [W_j | tau_j / s], updated a chunk at a time (module docstring)."""
+    """Per joint the augmented R factor of [W_j | tau_j / s], updated a chunk at a time (module docstring).
 
-    def __init__(self, joints: int, parameters: int):
-        self.n, self.b = joints, parameters
-        self.R = [np.zeros((parameters + 1, parameters + 1)) for _ in range(joints)]
+    ``route`` "qr" updates R by Householder QR per chunk; "gram" sums the Gram matrices
+    A_j^T A_j of A_j = [W_j | tau_j / s] (one BLAS product per chunk, about ten times
+    cheaper) and forms R once, from the eigendecomposition G_j = V L V^T as the R of the QR
+    of L^(1/2) V^T (negative rounding eigenvalues taken as 0). That squares the condition
+    number, so :meth:`precise` says whether the Gram route can be trusted on these data
+    (module docstring); when not, the caller stacks the data again by QR.
+    """
+
+    def __init__(self, joints: int, parameters: int, route: str = "qr"):
+        self.n, self.b, self.route = joints, parameters, route
+        self._R = [np.zeros((parameters + 1, parameters + 1)) for _ in range(joints)]
+        self._gram = np.zeros((joints, parameters + 1, parameters + 1)) if route == "gram" else None
+        self._stale = False
         self.count = 0
         self.scale: float | None = None
         self.largest = 0.0
+
+    @property
+    def R(self) -> list[np.ndarray]:
+        if self._stale:
+            self._R = [_gram_factor(G) for G in self._gram]
+            self._stale = False
+        return self._R
 
     def add(self, Yb: np.ndarray, tau: np.ndarray, path: str = "", first_row: int = 2) -> None:
         """Add the samples of one chunk: Yb (N, n, b), tau (N, n)."""
@@ -75,12 +122,34 @@ class Accumulator:
             top = float(np.max(np.abs(tau), initial=0.0))
             self.scale = 2.0 ** math.frexp(top)[1] if top > 0 else 1.0
         self.largest = max(self.largest, float(np.max(np.abs(tau), initial=0.0)))
-        for j in range(self.n):
-            rows = np.column_stack([Yb[:, j, :], tau[:, j] / self.scale])
-            R = np.linalg.qr(np.vstack([self.R[j], rows]), mode="r")
-            self.R[j][:len(R)] = R
-            self.R[j][len(R):] = 0.0
+        with single_thread():
+            for j in range(self.n):
+                rows = np.column_stack([Yb[:, j, :], tau[:, j] / self.scale])
+                if self._gram is not None:
+                    with np.errstate(over="ignore", invalid="ignore"):
+                        self._gram[j] += rows.T @ rows
+                    self._stale = True
+                    continue
+                R = np.linalg.qr(np.vstack([self._R[j], rows]), mode="r")
+                self._R[j][:len(R)] = R
+                self._R[j][len(R):] = 0.0
         self.count += len(tau)
+
+    def precise(self) -> bool:
+        """Whether the Gram route's factors hold the fit far within its deviations (always, for the QR route;
+        the estimates agree with QR's to about 1e-4 of their std, the weights' sigma_j, from each joint's
+        nearly rank-deficient W_j alone, to about 1e-5): the Gram matrices are finite, the stacked W's condition number is at most ``GRAM_CONDITION`` (rounding of the
+        normal equations ~ cond^2 1e-16) and every joint's own residual |r_j|^2 is at least ``GRAM_RESIDUAL``
+        of |tau_j / s|^2 (the residual is a difference of the two, so a smaller one is lost to cancellation:
+        noise-free data)."""
+        if self._gram is None:
+            return True
+        if not np.all(np.isfinite(self._gram)):
+            return False
+        for G, (residual, _) in zip(self._gram, own_residuals(self)):  # noise-free: rounding's residual
+            if residual < GRAM_RESIDUAL * G[-1, -1]:
+                return False
+        return _triangle_condition(stacked_factor(self).R1) <= GRAM_CONDITION
 
     def merged(self, other: "Accumulator") -> "Accumulator":
         """This accumulator and another (of other files) as one; both keep their scales exactly (powers of two)."""
@@ -98,7 +167,7 @@ class Accumulator:
                 R = acc.R[j].copy()
                 R[:, -1] *= acc.scale / out.scale
                 parts.append(R)
-            out.R[j] = np.linalg.qr(np.vstack(parts), mode="r")
+            out._R[j] = np.linalg.qr(np.vstack(parts), mode="r")
         return out
 
 
@@ -141,18 +210,30 @@ class Fit:
     covariance_factor: np.ndarray  # G with covariance G G^T (b x b): sigma R_1^-1, in the data's units
 
 
-def _solve(solution: Solution) -> np.ndarray:
+def solve_factor(solution: Solution) -> np.ndarray:
     return np.linalg.solve(solution.R1, solution.z) if solution.R1.size else np.zeros(0)
+
+
+OWN_RCOND = 1e-6
+"""Directions of W_j weaker than this times its strongest are left out of joint j's own fit: a joint alone
+sees some parameters barely (W_j is nearly rank deficient), the Gram route resolves such directions only to
+about 1e-8 of the strongest, and a direction left out changes |r_j|^2 by about 1 / N of it."""
+
+
+def own_residuals(acc: Accumulator) -> list[tuple[float, int]]:
+    """(|r_j|^2, rank W_j) of each joint's equations fitted alone (scaled units; W_j may be rank deficient,
+    rank relative to OWN_RCOND)."""
+    out = []
+    for R in acc.R:
+        R1, z = R[:acc.b, :acc.b], R[:acc.b, acc.b]
+        x, _, rank, _ = np.linalg.lstsq(R1, z, rcond=OWN_RCOND)
+        out.append((float(np.sum((R @ np.append(x, -1.0)) ** 2)), int(rank)))
+    return out
 
 
 def weights_of(acc: Accumulator) -> np.ndarray | None:
     """1 / sigma_j from each joint's own fit (module docstring), None when some sigma_j is 0."""
-    sigmas = []
-    for R in acc.R:
-        R1, z = R[:acc.b, :acc.b], R[:acc.b, acc.b]
-        x, _, rank, _ = np.linalg.lstsq(R1, z, rcond=1e-12)
-        residual = float(np.sum((R @ np.append(x, -1.0)) ** 2))
-        sigmas.append(math.sqrt(residual / max(acc.count - rank, 1)))
+    sigmas = [math.sqrt(residual / max(acc.count - rank, 1)) for residual, rank in own_residuals(acc)]
     scale = max(acc.largest / acc.scale if acc.scale else 0.0, 1e-300)
     if min(sigmas) > 1e-12 * scale:
         return 1 / np.array(sigmas)
@@ -177,10 +258,13 @@ def covariance_factor(solution: Solution, acc: Accumulator, x: np.ndarray) -> np
     return sigma * np.linalg.inv(solution.R1)
 
 
-def finish(method: str, names, acc: Accumulator, solution: Solution, x: np.ndarray) -> Fit:
-    """The Fit of estimate ``x`` (scaled units) of the problem ``solution``."""
+def finish(method: str, names, acc: Accumulator, solution: Solution, x: np.ndarray,
+           covariance: np.ndarray | None = None) -> Fit:
+    """The Fit of estimate ``x`` (scaled units) of the problem ``solution``: its condition number is that of
+    ``solution.R1``, the residual RMS that of ``acc``, the covariance factor ``covariance`` (scaled units) when
+    the method gives its own, else :func:`covariance_factor`'s."""
     scale = acc.scale or 1.0
-    G = covariance_factor(solution, acc, x)
+    G = covariance_factor(solution, acc, x) if covariance is None else covariance
     std = np.linalg.norm(G, axis=1) * scale  # the norm before the scale: no squares of 1e300
     G = G * scale
     estimate = x * scale
@@ -199,7 +283,7 @@ def least_squares(names, acc: Accumulator, method: str = "wls", path: str = "") 
     check_excited(acc, path)
     weights = weights_of(acc) if method == "wls" else None
     solution = stacked_factor(acc, weights)
-    return finish(method, names, acc, solution, _solve(solution))
+    return finish(method, names, acc, solution, solve_factor(solution))
 
 
 def accumulate(kernel, chunks: Iterable, b: int, n: int, acc: Accumulator | None = None) -> Accumulator:
