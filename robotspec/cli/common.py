@@ -70,6 +70,14 @@ def check_format(fmt: str) -> str:
 
 CLOSED_CHAIN_COMMANDS = ("validate", "info", "fk", "ik", "singular", "dynamics", "simulate", "convert")
 """The commands that answer for a spec with loops; the others refuse it, located at its 'loops' key."""
+CLOSED_CHAIN_REFUSALS = {
+    "codegen": "its fk is a closed form with branches or a Gauss-Newton search and its dynamics a projection "
+               "through J_p^-1 at each configuration, which the generator does not write yet; the tree's own "
+               "functions would ignore the loops",
+    "regressor": "the closed chain's regressor is the tree's projected by S^T at each configuration, not "
+                 "written yet; the tree's would ignore the loop forces",
+}
+"""Why the commands that need it most refuse a closed chain (said after 'the spec has loops')."""
 
 TipOption = Annotated[Optional[str], typer.Option(
     "--tip", help="A URDF's end-effector link (default: the leaf of the longest chain, a gripper's mimic-coupled "
@@ -90,8 +98,10 @@ def load(path: str, command: str):
     if spec.loops is not None:
         if command not in CLOSED_CHAIN_COMMANDS:
             from robotspec.spec.loops import located
+            why = CLOSED_CHAIN_REFUSALS.get(command, "")
             raise SpecError([located(spec.path, spec.loops.place, f"{command}: not available for a closed chain "
-                                     f"(the spec has loops); expected one of {', '.join(CLOSED_CHAIN_COMMANDS)}")])
+                                     f"(the spec has loops{'; ' + why if why else ''}); expected one of "
+                                     f"{', '.join(CLOSED_CHAIN_COMMANDS)}")])
     return spec
 
 
