@@ -68,12 +68,9 @@ def check_format(fmt: str) -> str:
     return fmt
 
 
-CLOSED_CHAIN_COMMANDS = ("validate", "info", "fk", "ik", "singular", "dynamics", "simulate", "convert")
+CLOSED_CHAIN_COMMANDS = ("validate", "info", "fk", "ik", "singular", "dynamics", "simulate", "convert", "codegen")
 """The commands that answer for a spec with loops; the others refuse it, located at its 'loops' key."""
 CLOSED_CHAIN_REFUSALS = {
-    "codegen": "its fk is a closed form with branches or a Gauss-Newton search and its dynamics a projection "
-               "through J_p^-1 at each configuration, which the generator does not write yet; the tree's own "
-               "functions would ignore the loops",
     "regressor": "the closed chain's regressor is the tree's projected by S^T at each configuration, not "
                  "written yet; the tree's would ignore the loop forces",
 }

@@ -12,7 +12,7 @@ from robotspec.cli.common import (
     DEFAULT_BUDGET, AbbreviateOption, AtOption, BudgetOption, ExactOption, FormatOption, OutputOption, SetOption,
     SpecArgument, check_budget, check_format, closed_structure, emit, emit_files, load, numeric_question)
 from robotspec.cli.progress import Stages, SweepProgress
-from robotspec.spec.errors import RobotspecError
+from robotspec.spec.errors import RobotspecError, SpecError
 
 
 def dynamics(spec: SpecArgument, at: AtOption = None,
@@ -175,6 +175,21 @@ def _closed_simulate(robot, overrides, start, qd, duration, dt, torque, fmt, out
     emit(render_closed_simulation(run, described, fmt), output)
 
 
+def _codegen_closed(robot, overrides, lang, wanted, stats, output) -> None:
+    """codegen of a closed chain: one NumPy module with fk (Gauss-Newton) and the projected dynamics
+    (robotspec.codegen.closed)."""
+    from robotspec.codegen.closed import closed_numpy_module
+    from robotspec.spec.loops import located
+    unknown = [w for w in wanted if w not in ("all", "fk", "dynamics")]
+    if lang != "numpy" or stats or unknown:
+        asked = f"--lang {lang}" if lang != "numpy" else "--stats" if stats else f"--what {','.join(unknown)}"
+        raise SpecError([located(robot.path, robot.loops.place, f"codegen: {asked} not available for a closed chain "
+                                 "(the spec has loops); expected --lang numpy and --what fk, dynamics or all (one "
+                                 "module: fk by Gauss-Newton, the dynamics projected onto the actuated coordinates)")])
+    structure = closed_structure(robot, overrides, gamma=True)
+    emit(closed_numpy_module(structure), output)
+
+
 def codegen(
     spec: SpecArgument,
     lang: Annotated[str, typer.Option("--lang", help="numpy | c | python.")] = "numpy",
@@ -215,6 +230,9 @@ def codegen(
     robot = load(spec, "codegen")
     overrides = parse_overrides(robot, set_ or [])
     wanted = [w.strip() for w in what.split(",")]
+    if robot.loops is not None:
+        _codegen_closed(robot, overrides, lang, wanted, stats, output)
+        return
     if wanted == ["ik"]:
         _codegen_ik(robot, overrides, lang, output, header, prefix, parameters, stats)
         return
