@@ -54,9 +54,15 @@ from dataclasses import dataclass
 import numpy as np
 
 GRID = np.array([0.0, 2 * np.pi / 3, 4 * np.pi / 3])
+LENGTHS = np.array([-1.0, 0.0, 1.0])
+"""A prismatic joint's interpolation points (m): any three distinct values fix a quadratic."""
+HALF = np.array([[1.0, 0.0, 1.0], [1.0, 0.0, -1.0], [0.0, 2.0, 0.0]])
+"""(1, cos q, sin q) times (1 + x^2) as coefficients of (1, x, x^2), x = tan(q/2)."""
 SEED = 20261218
 REAL = 1e-6
 """An eigenvalue counts as real when |Im y| <= REAL (1 + |y|)."""
+FAR = 1e6
+"""A root with a joint value this large (a prismatic joint's, m) or not finite is no solution."""
 NEWTON_STEPS = 4
 REPEATED = 1e-6
 """Two real eigenvalues this close (relative) count as one repeated root."""
@@ -72,6 +78,20 @@ def _rz(q: np.ndarray) -> np.ndarray:
     out[..., 0, 0], out[..., 0, 1], out[..., 1, 0], out[..., 1, 1] = c, -s, s, c
     out[..., 2, 2] = out[..., 3, 3] = 1.0
     return out
+
+
+def _tz(d: np.ndarray) -> np.ndarray:
+    """Tz(d) as (..., 4, 4)."""
+    d = np.asarray(d, dtype=float)
+    out = np.zeros(d.shape + (4, 4))
+    out[..., 0, 0] = out[..., 1, 1] = out[..., 2, 2] = out[..., 3, 3] = 1.0
+    out[..., 2, 3] = d
+    return out
+
+
+def motion(q: np.ndarray, prismatic: bool) -> np.ndarray:
+    """A joint's motion about (along) its axis z: Rz(q), or Tz(q) for a prismatic joint; (..., 4, 4)."""
+    return _tz(q) if prismatic else _rz(q)
 
 
 def _inverse(h: np.ndarray) -> np.ndarray:
@@ -101,32 +121,40 @@ def quantities(l: np.ndarray, p: np.ndarray) -> np.ndarray:
     return np.concatenate([l, p, pp, pl, np.cross(p, l), pp * l - 2 * pl * p], axis=-1)
 
 
-def _trig(q: np.ndarray) -> np.ndarray:
-    """(1, cos q, sin q), (..., 3)."""
+def _trig(q: np.ndarray, prismatic: bool = False) -> np.ndarray:
+    """(1, cos q, sin q), or (1, d, d^2) for a prismatic joint: the monomials Raghavan and Roth's
+    quantities are linear in, per joint (module docstring); (..., 3)."""
+    q = np.asarray(q, dtype=float)
+    if prismatic:
+        return np.stack([np.ones_like(q), q, q * q], -1)
     return np.stack([np.ones_like(q), np.cos(q), np.sin(q)], -1)
 
 
 @dataclass(frozen=True)
 class Chain:
-    """T = F_1 Rz(q_1) F_2 ... F_n Rz(q_n) F_(n+1) (module docstring; the elimination takes n = 6)."""
+    """T = F_1 M_1(q_1) F_2 ... F_n M_n(q_n) F_(n+1), M_i = Rz or, where ``prismatic[i]``, Tz
+    (module docstring; the elimination takes n = 6)."""
 
     frames: tuple[np.ndarray, ...]
+    prismatic: tuple[bool, ...]
 
     def pose(self, q: np.ndarray) -> np.ndarray:
         out = np.broadcast_to(self.frames[0], q.shape[:-1] + (4, 4))
         for i in range(len(self.frames) - 1):
-            out = out @ _rz(q[..., i]) @ self.frames[i + 1]
+            out = out @ motion(q[..., i], self.prismatic[i]) @ self.frames[i + 1]
         return out
 
     def locked(self, values: dict[int, float]) -> "Chain":
-        """The chain with joint i (0-based) held at ``values[i]``: F_i Rz(v) F_(i+1) folded into one frame."""
+        """The chain with joint i (0-based) held at ``values[i]``: F_i M_i(v) F_(i+1) folded into one frame."""
         frames = [self.frames[0]]
+        prismatic = []
         for i in range(len(self.frames) - 1):
             if i in values:
-                frames[-1] = frames[-1] @ _rz(np.array(values[i])) @ self.frames[i + 1]
+                frames[-1] = frames[-1] @ motion(np.array(values[i]), self.prismatic[i]) @ self.frames[i + 1]
             else:
                 frames.append(self.frames[i + 1])
-        return Chain(tuple(frames))
+                prismatic.append(self.prismatic[i])
+        return Chain(tuple(frames), tuple(prismatic))
 
 
 def chain_of(kinematics, n: int) -> Chain | None:
@@ -138,7 +166,7 @@ def chain_of(kinematics, n: int) -> Chain | None:
     worlds = [kinematics.base] + [at_zero[f"frame{i}"][0] for i in range(1, n + 1)]
     if len(at_zero) - 2 != n:
         return None
-    lefts, rights = [], []
+    lefts, rights, prismatic = [], [], []
     for i in range(n):
         a0 = _inverse(worlds[i]) @ worlds[i + 1]
         moved = np.zeros((1, n))
@@ -148,15 +176,20 @@ def chain_of(kinematics, n: int) -> Chain | None:
         screw = _inverse(a0) @ _inverse(before) @ out[f"frame{i + 1}"][0]
         r, t = screw[:3, :3], screw[:3, 3]
         u = 0.5 * np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]])
-        if abs(np.linalg.norm(u) - 1) > 1e-9:
-            return None        # not a quarter turn about one axis: prismatic or coupled
-        c = np.linalg.lstsq(np.eye(3) - r, t, rcond=None)[0]
-        p = _axis_frame(u, c)
+        if np.abs(r - np.eye(3)).max() < 1e-12 and abs(np.linalg.norm(t) - np.pi / 2) < 1e-9:
+            p = _axis_frame(t, np.zeros(3))      # prismatic: moved pi/2 along one axis
+            prismatic.append(True)
+        elif abs(np.linalg.norm(u) - 1) > 1e-9:
+            return None        # neither a quarter turn about one axis nor a translation: coupled
+        else:
+            c = np.linalg.lstsq(np.eye(3) - r, t, rcond=None)[0]
+            p = _axis_frame(u, c)
+            prismatic.append(False)
         lefts.append(a0 @ p)
         rights.append(_inverse(p))
     tool = _inverse(worlds[n]) @ at_zero["end_effector"][0]
     frames = [kinematics.base @ lefts[0]] + [rights[i - 1] @ lefts[i] for i in range(1, n)] + [rights[n - 1] @ tool]
-    chain = Chain(tuple(frames))
+    chain = Chain(tuple(frames), tuple(prismatic))
     q = np.random.default_rng(SEED).uniform(-3, 3, (8, n))
     if np.abs(chain.pose(q) - kernel(q)["end_effector"]).max() > 1e-9:
         return None
@@ -182,6 +215,10 @@ class Ordering:
     def sign(self) -> float:
         return -1.0 if self.reverse else 1.0
 
+    def types(self, chain: Chain) -> tuple[bool, ...]:
+        """Whether the joint at each position is prismatic."""
+        return tuple(chain.prismatic[j] for j in self.joints)
+
 
 class Elimination:
     """The elimination for one chain (module docstring); ``reason`` None when some ordering applies."""
@@ -191,18 +228,15 @@ class Elimination:
         rng = np.random.default_rng(SEED)
         self.shift = rng.uniform(0.3, 2.8)
         self.moebius = rng.uniform(0.5, 1.5, 4) * np.array([1, -1, 1, 1])
-        grid3 = np.array(list(itertools.product(GRID + self.shift, GRID, GRID)))
-        self.grid3 = grid3
-        self.left_solve = np.linalg.inv(self._basis3(grid3))     # (27, 27)
-        grid2 = np.array(list(itertools.product(GRID, GRID)))
-        self.grid2 = grid2
-        self.right_solve = np.linalg.inv(_m12(grid2[:, 0], grid2[:, 1]))   # (9, 9)
+        self._tables: dict[tuple[bool, ...], tuple] = {}
         q = rng.uniform(-3, 3, (4, 6))
         poses = chain.pose(q)
         self.orderings: list[Ordering] = []
         for reverse in (False, True):
             for shift in range(6):
                 ordering = Ordering(reverse, shift)
+                if ordering.types(chain)[5]:
+                    continue       # the eliminated last joint must fix e_z and e_w: a revolute one
                 try:
                     found, real, _ = self._ordered(ordering, poses)
                 except np.linalg.LinAlgError:
@@ -212,9 +246,22 @@ class Elimination:
                     self.orderings.append(ordering)
         self.reason = None if self.orderings else "rank"
 
-    def _basis3(self, grid) -> np.ndarray:
-        t3 = _trig(grid[:, 0] - self.shift)
-        return (t3[:, :, None] * _m12(grid[:, 1], grid[:, 2])[:, None, :]).reshape(len(grid), 27)
+    def _offset3(self, types: tuple[bool, ...]) -> float:
+        """The seeded shift of a revolute third joint's angle (0 for a prismatic one)."""
+        return 0.0 if types[2] else self.shift
+
+    def tables(self, types: tuple[bool, ...]):
+        """(grid3 (27, 3), its interpolation (27, 27), grid2 (9, 2), its interpolation (9, 9)) for the
+        joint types of an ordering: angles on GRID, prismatic values on LENGTHS."""
+        if types not in self._tables:
+            values = [LENGTHS if prismatic else GRID for prismatic in types]
+            grid3 = np.array(list(itertools.product(values[2] + self._offset3(types), values[3], values[4])))
+            t3 = _trig(grid3[:, 0] - self._offset3(types), types[2])
+            basis3 = (t3[:, :, None] * _m12(grid3[:, 1], grid3[:, 2], types[3], types[4])[:, None, :]).reshape(27, 27)
+            grid2 = np.array(list(itertools.product(values[0], values[1])))
+            self._tables[types] = (grid3, np.linalg.inv(basis3), grid2,
+                                   np.linalg.inv(_m12(grid2[:, 0], grid2[:, 1], types[0], types[1])))
+        return self._tables[types]
 
     def _frames(self, ordering: Ordering, poses: np.ndarray) -> np.ndarray:
         """F'_1 .. F'_7 of the ordering's chain (N, 7, 4, 4): F'_1 = I, F'_(i+2) the loop's frame after
@@ -234,28 +281,29 @@ class Elimination:
             out[:, position + 1] = after[i]
         return out
 
-    def _candidates(self, frames: np.ndarray):
+    def _candidates(self, frames: np.ndarray, types: tuple[bool, ...]):
         """(q (N, 24, 6) in the ordering's joints, real (N, 24)) from the eigenvalue problem of
-        F'_1 Rz F'_2 ... Rz F'_7 = I (module docstring)."""
+        F'_1 M_1 F'_2 ... M_6 F'_7 = I (module docstring), ``types`` the positions' prismatic flags."""
         count = len(frames)
+        g3, left_solve, g2, right_solve = self.tables(types)
+        shift = self._offset3(types)
         m = _inverse(frames[:, 6])                               # M' = F'_7^-1
         # the left side's coefficients: quantities(q3, q4, q5) on the 27-point grid, interpolated
-        g3 = self.grid3
-        h = frames[:, None, 2] @ _rz(g3[:, 0])[None] @ frames[:, None, 3] @ _rz(g3[:, 1])[None] @ \
-            frames[:, None, 4] @ _rz(g3[:, 2])[None] @ frames[:, None, 5]
+        h = frames[:, None, 2] @ motion(g3[:, 0], types[2])[None] @ frames[:, None, 3] @ \
+            motion(g3[:, 1], types[3])[None] @ frames[:, None, 4] @ motion(g3[:, 2], types[4])[None] @ frames[:, None, 5]
         left = quantities(h[..., :3, 2], h[..., :3, 3])            # (N, 27, 14)
-        a = np.einsum("kg,ngq->nkq", self.left_solve, left).reshape(count, 3, 9, 14)
-        # the right side's: (F'_1 Rz(q1) F'_2 Rz(q2))^-1 M' on the 9-point grid
-        g2 = self.grid2
-        h = _inverse(frames[:, None, 0] @ _rz(g2[:, 0])[None] @ frames[:, None, 1] @ _rz(g2[:, 1])[None]) @ m[:, None]
+        a = np.einsum("kg,ngq->nkq", left_solve, left).reshape(count, 3, 9, 14)
+        # the right side's: (F'_1 M_1(q1) F'_2 M_2(q2))^-1 M' on the 9-point grid
+        h = _inverse(frames[:, None, 0] @ motion(g2[:, 0], types[0])[None] @ frames[:, None, 1] @
+                     motion(g2[:, 1], types[1])[None]) @ m[:, None]
         right = quantities(h[..., :3, 2], h[..., :3, 3])           # (N, 9, 14)
-        b = np.einsum("mg,ngq->nmq", self.right_solve, right)      # (N, 9 monomials of q1, q2, 14)
+        b = np.einsum("mg,ngq->nmq", right_solve, right)           # (N, 9 monomials of q1, q2, 14)
         u, _, _ = np.linalg.svd(np.swapaxes(b[:, 1:, :], -1, -2))  # the eight non-constant columns
         null = np.swapaxes(u[:, :, 8:], -1, -2)                    # (N, 6, 14)
         a[:, 0, 0, :] -= b[:, 0, :]                                # B's constant column moved left
         e = np.einsum("nrq,nkmq->nkrm", null, a).reshape(count, 3, 6, 3, 3)   # [k3, r, k4, k5]
-        half = np.array([[1.0, 0.0, 1.0], [1.0, 0.0, -1.0], [0.0, 2.0, 0.0]])  # 1, c, s times (1 + x^2)
-        poly = np.einsum("nkrab,ai,bj,kt->ntrij", e, half, half, half)
+        h3, h4, h5 = (np.eye(3) if prismatic else HALF for prismatic in types[2:5])
+        poly = np.einsum("nkrab,ai,bj,kt->ntrij", e, h4, h5, h3)
         big = np.zeros((count, 3, 12, 4, 3))
         big[:, :, :6, :3, :] = poly
         big[:, :, 6:, 1:, :] = poly                                # the six times x4
@@ -282,27 +330,31 @@ class Elimination:
         gap = np.abs(y[:, :, None] - y[:, None, :]) <= REPEATED * (1 + np.abs(y[:, :, None]))
         repeated = np.any(gap & ~np.eye(24, dtype=bool) & real[:, :, None] & real[:, None, :], axis=(1, 2))
         y, v = y.real, vectors[:, :12, :].real
-        q3 = 2 * np.arctan2(a_ * y + b_, c_ * y + d_) + self.shift
+        with np.errstate(all="ignore"):
+            x3 = (a_ * y + b_) / (c_ * y + d_)
+        q3 = x3 if types[2] else 2 * np.arctan2(a_ * y + b_, c_ * y + d_) + shift
         v = np.swapaxes(v, -1, -2).reshape(count, 24, 4, 3)        # [root, x4 power, x5 power]
-        q4, q5 = _half_angle(v, 2), _half_angle(v, 3)
+        q4, q5 = _half_angle(v, 2, types[3]), _half_angle(v, 3, types[4])
         # q1, q2 from B's eight columns by least squares: B8 m12' = A'(q3) m45
-        t3 = _trig(q3 - self.shift)
-        m45 = _m12(q4.ravel(), q5.ravel()).reshape(count, 24, 9)
+        t3 = _trig(_bounded(q3 - shift), types[2])
+        m45 = _m12(_bounded(q4.ravel()), _bounded(q5.ravel()), types[3], types[4]).reshape(count, 24, 9)
         rhs = np.einsum("nrk,nkmq,nrm->nrq", t3, a, m45)
         m12 = np.einsum("nmq,nrq->nrm", np.linalg.pinv(np.swapaxes(b[:, 1:, :], -1, -2)), rhs)
-        # m12' order: (1 c2), (1 s2), (c1 1), (c1 c2), (c1 s2), (s1 1), (s1 c2), (s1 s2)
-        q1, q2 = np.arctan2(m12[..., 5], m12[..., 2]), np.arctan2(m12[..., 1], m12[..., 0])
+        # m12' order: (1 c2), (1 s2), (c1 1), (c1 c2), (c1 s2), (s1 1), (s1 c2), (s1 s2); d for c, d^2 for s
+        # where a joint is prismatic (the constant normalised to 1: d1 = m12'[2], d2 = m12'[0])
+        q1 = m12[..., 2] if types[0] else np.arctan2(m12[..., 5], m12[..., 2])
+        q2 = m12[..., 0] if types[1] else np.arctan2(m12[..., 1], m12[..., 0])
         q = np.stack([q1, q2, q3, q4, q5, np.zeros_like(q1)], -1)
         h = np.broadcast_to(frames[:, None, 0], q.shape[:-1] + (4, 4))
         for i in range(5):
-            h = h @ _rz(q[..., i]) @ frames[:, None, i + 1]
+            h = h @ motion(_bounded(q[..., i]), types[i]) @ frames[:, None, i + 1]
         r = _inverse(h) @ m[:, None]                               # Rz(q6) = (F'_1 Rz1 .. F'_6)^-1 M'
         q[..., 5] = np.arctan2(r[..., 1, 0], r[..., 0, 0])
-        return q, real & np.all(np.isfinite(q), axis=-1), repeated
+        return q, real & np.all(np.abs(q) < FAR, axis=-1), repeated
 
     def _ordered(self, ordering: Ordering, poses: np.ndarray):
         """(q (N, 24, 6) in the chain's joint order, real, repeated (N,)) by one ordering."""
-        q, real, repeated = self._candidates(self._frames(ordering, poses))
+        q, real, repeated = self._candidates(self._frames(ordering, poses), ordering.types(self.chain))
         out = np.empty_like(q)
         out[..., list(ordering.joints)] = ordering.sign * q
         return out, real, repeated
@@ -329,13 +381,19 @@ class Elimination:
         return np.concatenate(parts, axis=1), np.concatenate(masks, axis=1)
 
 
-def _m12(a, b) -> np.ndarray:
-    """The nine products of (1, cos a, sin a) and (1, cos b, sin b), (N, 9)."""
-    return (_trig(a)[:, :, None] * _trig(b)[:, None, :]).reshape(-1, 9)
+def _bounded(x: np.ndarray) -> np.ndarray:
+    """x where finite and below FAR, else 0 (a root that is no solution, kept from overflowing)."""
+    return np.where(np.abs(x) < FAR, x, 0.0)
 
 
-def _half_angle(v: np.ndarray, axis: int) -> np.ndarray:
-    """2 atan2(v[k+1], v[k]) along ``axis`` (x4's or x5's powers) at the best-scaled pair of entries."""
+def _m12(a, b, prismatic_a: bool = False, prismatic_b: bool = False) -> np.ndarray:
+    """The nine products of (1, cos a, sin a) and (1, cos b, sin b) ((1, d, d^2) for a prismatic joint), (N, 9)."""
+    return (_trig(a, prismatic_a)[:, :, None] * _trig(b, prismatic_b)[:, None, :]).reshape(-1, 9)
+
+
+def _half_angle(v: np.ndarray, axis: int, prismatic: bool = False) -> np.ndarray:
+    """2 atan2(v[k+1], v[k]) along ``axis`` (x4's or x5's powers) at the best-scaled pair of entries; for
+    a prismatic joint (x its value) the ratio v[k+1] / v[k]."""
     size = v.shape[axis]
     lower = np.take(v, range(size - 1), axis=axis)
     upper = np.take(v, range(1, size), axis=axis)
@@ -343,6 +401,9 @@ def _half_angle(v: np.ndarray, axis: int) -> np.ndarray:
     best = np.argmax(flat, axis=-1)[..., None]
     lo = np.take_along_axis(lower.reshape(flat.shape), best, -1)[..., 0]
     hi = np.take_along_axis(upper.reshape(flat.shape), best, -1)[..., 0]
+    if prismatic:
+        with np.errstate(all="ignore"):
+            return hi / lo
     return 2 * np.arctan2(hi, lo)
 
 
@@ -362,7 +423,7 @@ def near_special(chain: Chain) -> tuple[tuple[int, int, str, float], ...]:
     lines = []
     for i in range(len(chain.frames) - 1):
         lines.append((h[:3, 2].copy(), h[:3, 3].copy()))
-        h = h @ chain.frames[i + 1]
+        h = h @ chain.frames[i + 1]     # at q = 0 every joint's motion is the identity
     out = []
     for i in range(len(lines) - 1):
         (u, a), (v, b) = lines[i], lines[i + 1]
