@@ -206,11 +206,14 @@ def ik(spec: SpecArgument,
     form = derive(exact, task_of(robot, valued))
     given = [f"{k} = {v}" for k, v in overrides.items()] + [f"{k} = {v} (an angle)" for k, v in angles.items()]
     settings = "the spec's values" if numeric else "symbolic" + "".join(f", {g}" for g in given)
-    general, geometry = None, ()
+    general, geometry, reach = None, (), None
     if not form.found and len(form.task) == 6:
         from robotspec.ik.solve import general_for
         general, geometry = general_for(robot, overrides)
-    emit(render_ik(form, fmt, None, abbreviate, settings, general, geometry), output)
+    if len(form.task) == 5 and robot.n == 5:
+        from robotspec.ik.solve import reach_for
+        reach = reach_for(robot, overrides)
+    emit(render_ik(form, fmt, None, abbreviate, settings, general, geometry, reach), output)
 
 
 MAX_FREE_SAMPLES = 1000

@@ -1,5 +1,6 @@
-"""Every solution of a general 6R arm by elimination: Raghavan and Roth (1993), solved as an
-eigenvalue problem (Manocha and Canny 1994), for arms whose equations do not decouple.
+"""Every solution of a general 6-joint arm (revolute and prismatic joints) by elimination: Raghavan
+and Roth (1993), solved as an eigenvalue problem (Manocha and Canny 1994), for arms whose equations
+do not decouple.
 
 The chain. Each revolute joint's link transform is A_i(q) = A_i(0) S_i(q), S_i a rotation
 about the joint's axis line (u_i through c_i, in link i's frame), so with P_i = [Rot(e_z -> u_i), c_i]
@@ -35,6 +36,15 @@ entries are the monomials, q_4 = 2 atan2(v[i+1, j], v[i, j]) and q_5 likewise at
 best-scaled entries; q_1, q_2 from B's eight columns by least squares; q_6 from
 Rz(q_6) = (F_1 Rz(q_1) .. F_6)^-1 M. Every candidate is polished by Newton steps on the
 actual kinematics (robotspec.ik.solve's error) and kept when it reproduces the pose.
+
+Prismatic joints. A prismatic joint moves by Tz(d) instead of Rz(q): l, p x l and the
+rest change by polynomials of degree at most 2 in d (p linear in d, p.p and the last vector
+quadratic), so the monomials (1, d, d^2) take the place of (1, c, s) for that joint: the
+interpolation points are d in {-1, 0, 1} m, the tangent half-angle is replaced by d itself
+((1, d, d^2) already a quadratic in x = d), and back-substitution reads d as a ratio
+(v[i+1, j] / v[i, j]; d_1, d_2 from their own entries of m_12, the constant being 1; the
+eliminated last joint d_6 is not possible: Tz moves e_w, so orderings with a prismatic joint
+last are skipped). Roots with a value beyond FAR are dropped.
 
 Which joints play q_1 .. q_6. The equations above hold for any way round the closed loop
 G_0 Rz(q_1) G_1 ... Rz(q_6) G_6 = I (G_0..G_5 = F_1..F_6, G_6 = F_7 T^-1): started at any
@@ -241,6 +251,7 @@ class Elimination:
                     found, real, _ = self._ordered(ordering, poses)
                 except np.linalg.LinAlgError:
                     continue
+                found = np.where(real[..., None], found, 0.0)
                 distance = np.abs(np.remainder(found - q[:, None] + np.pi, 2 * np.pi) - np.pi).max(axis=-1)
                 if np.all(np.where(real, distance, np.inf).min(axis=1) < 1e-6):
                     self.orderings.append(ordering)

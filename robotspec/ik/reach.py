@@ -15,12 +15,14 @@ one scalar condition: the reachable poses form a five-dimensional set (position 
 of the three orientation angles, where the planar three-axis chain reaches). The distance
 between the two lines, |m| / |a x z_1| (0 when parallel), says how far a target is off it.
 
-The nearest pose reached at the target's position: T' = [Q R p], Q the rotation about the
-target point found by minimum-norm Newton steps on m(Q) = 0 from Q = I (Q <- exp(dw) Q,
-dw = -m g / |g|^2, g the gradient of m with respect to a rotation dw applied on the left:
-g = A x (z_1 x B) + Q r x (A x z_1), A = Q a, r = R c_t, B = p - o_1 + Q r): the orientation
-nearest the target's to first order, the position kept. Every solution of T' is then the
-closed form's (robotspec.ik.solve).
+The nearest pose reached at the target's position: T' = [Q R p], Q = exp(w) the rotation about
+the target point of least angle |w| with m(Q) = 0 (the angle between R and Q R is |w|). The
+Lagrange condition w || grad m(w) is solved by minimum-norm Newton steps from w = 0,
+w <- ((grad m . w - m) / |grad m|^2) grad m, with grad m = J_l(w)^T g, g the gradient of m
+for a rotation applied on the left (g = A x (z_1 x B) + Q r x (A x z_1), A = Q a, r = R c_t,
+B = p - o_1 + Q r) and J_l the left Jacobian of exp: the least rotation near the target's
+orientation (a local minimum: the first reached from w = 0), the position kept. Every
+solution of T' is then the closed form's (robotspec.ik.solve).
 """
 
 from __future__ import annotations
@@ -69,19 +71,34 @@ class FiveAxis:
         pose = np.asarray(pose, dtype=float)
         p, rotation = pose[:3, 3], pose[:3, :3]
         a, r = rotation @ self.roll, rotation @ self.roll_point
-        q = np.eye(3)
+        w = np.zeros(3)
         for _ in range(NEWTON_STEPS):
+            q = _exp(w)
             big_a, qr = q @ a, q @ r
             b = p - self.origin + qr
             m = float(np.cross(big_a, self.base) @ b)
-            if abs(m) < REACHED * 1e-3:
+            g = _left_jacobian(w).T @ (np.cross(big_a, np.cross(self.base, b)) + np.cross(qr, np.cross(big_a, self.base)))
+            step = (g @ w - m) / (g @ g) * g - w
+            w = w + step
+            if np.linalg.norm(step) < 1e-15 and abs(m) < REACHED * 1e-3:
                 break
-            g = np.cross(big_a, np.cross(self.base, b)) + np.cross(qr, np.cross(big_a, self.base))
-            q = _exp(-m * g / (g @ g)) @ q
+        q = _exp(w)
         out = pose.copy()
         out[:3, :3] = q @ rotation
-        angle = float(np.arccos(np.clip(0.5 * (np.trace(q) - 1), -1.0, 1.0)))
-        return out, angle
+        return out, float(np.linalg.norm(w))
+
+
+def _hat(w: np.ndarray) -> np.ndarray:
+    return np.array([[0, -w[2], w[1]], [w[2], 0, -w[0]], [-w[1], w[0], 0]])
+
+
+def _left_jacobian(w: np.ndarray) -> np.ndarray:
+    """J_l(w): d exp(w) = [J_l(w) dw]x exp(w) (Chirikjian; I + (1 - cos t)/t^2 W + (t - sin t)/t^3 W^2)."""
+    t = np.linalg.norm(w)
+    hat = _hat(w)
+    if t < 1e-8:
+        return np.eye(3) + 0.5 * hat
+    return np.eye(3) + (1 - np.cos(t)) / t ** 2 * hat + (t - np.sin(t)) / t ** 3 * hat @ hat
 
 
 def _exp(w: np.ndarray) -> np.ndarray:

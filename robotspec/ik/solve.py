@@ -87,6 +87,18 @@ class Solution:
 
 
 @dataclass(frozen=True)
+class Reached:
+    """A five-axis arm's target off the poses it reaches (robotspec.ik.reach): the roll axis ``offset`` (m)
+    from the arm's plane through the base axis; solved instead at ``pose``, the target's orientation
+    turned by ``angle`` (rad) about the target point; ``names`` (base joint, roll joint)."""
+
+    offset: float
+    angle: float
+    pose: tuple[tuple[float, ...], ...]
+    names: tuple[str, str]
+
+
+@dataclass(frozen=True)
 class IKResult:
     """The solutions for one target; ``distance``: (m, rad) to the nearest pose found when
     there is none. ``method``: "closed form" or "numeric"."""
@@ -96,6 +108,7 @@ class IKResult:
     method: str
     solutions: tuple[Solution, ...]
     distance: tuple[float, float | None] | None
+    reached: "Reached | None" = None
 
     @property
     def reachable(self) -> bool:
@@ -156,6 +169,7 @@ class Solver:
             self.branches = namespace["BRANCHES"]
         elif len(self.rows) == 6:
             self.elimination, self.general_reason = general_method(self.kinematics, spec.n)
+        self.five = five_axis_of(self.kinematics, spec) if len(self.rows) == 5 else None
         self.angular = any(r >= 3 for r in self.rows)
 
     def closed_form(self, poses: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -176,7 +190,7 @@ class Solver:
                                  f"task directions")
         chain = chain_of(self.kinematics, self.spec.n)
         if chain is None:
-            raise RobotspecError("--free: the elimination needs revolute joints, each driven by its own coordinate")
+            raise RobotspecError("--free: the elimination needs revolute or prismatic joints, each driven by its own coordinate")
         held = {names.index(name): float(value) for name, value in free.items()}
         elimination = Elimination(chain.locked(held))
         if elimination.reason is not None:
@@ -480,7 +494,16 @@ class Solver:
 
     # -- solving ----------------------------------------------------------------------
     def solve(self, target) -> IKResult:
-        target = np.asarray(target, dtype=float)
+        """Every solution of ``target``; a five-axis arm's target off the poses it reaches is solved at the
+        nearest orientation it reaches at the target's position (robotspec.ik.reach), said in ``reached``."""
+        from robotspec.ik.reach import REACHED
+        target = given = np.asarray(target, dtype=float)
+        reached = None
+        if self.five is not None and self.five.offset(target) > REACHED:
+            pose, angle = self.five.nearest(target)
+            reached = Reached(self.five.offset(target), angle, tuple(tuple(float(x) for x in row) for row in pose),
+                              (self.five.names[0], self.five.names[4]))
+            target = pose
         if self._ik is not None:
             q, valid = self._ik(target)
             candidates = [(np.nan_to_num(q[k]), self.branches[k], bool(valid[k])) for k in range(len(valid))]
@@ -531,8 +554,8 @@ class Solver:
             p, o = self.residuals(target, nearest)
             best = int(np.argmin(p + (0 if o is None else o)))
             distance = (float(p[best]), None if o is None else float(o[best]))
-        return IKResult(self.spec.coordinate_names, tuple(tuple(float(x) for x in row) for row in target),
-                        self.method, tuple(solutions), distance)
+        return IKResult(self.spec.coordinate_names, tuple(tuple(float(x) for x in row) for row in given),
+                        self.method, tuple(solutions), distance, reached)
 
     def _same(self, a: np.ndarray, b: np.ndarray) -> bool:
         return bool(np.all(np.abs(self._difference(a, b)) < SAME))
@@ -553,8 +576,8 @@ class Solver:
 
 
 def general_method(kinematics, n: int):
-    """(robotspec.ik.elimination.Elimination, None) for a 6R chain where the elimination applies, else
-    (None, reason code: "joints" (not six revolute joints each driven by its coordinate) or "rank"
+    """(robotspec.ik.elimination.Elimination, None) for a 6-joint chain where the elimination applies, else
+    (None, reason code: "joints" (not six revolute or prismatic joints each driven by its coordinate) or "rank"
     (the elimination singular in every ordering of the loop: special geometry))."""
     from robotspec.ik.elimination import Elimination, chain_of
     chain = chain_of(kinematics, n) if n == 6 else None
@@ -562,6 +585,23 @@ def general_method(kinematics, n: int):
         return None, "joints"
     elimination = Elimination(chain)
     return (elimination, None) if elimination.reason is None else (None, elimination.reason)
+
+
+def five_axis_of(kinematics, spec: RobotSpec):
+    """robotspec.ik.reach.FiveAxis of a five-joint arm of the so100's kind, else None."""
+    from robotspec.ik.elimination import chain_of
+    from robotspec.ik.reach import five_axis
+    return five_axis(chain_of(kinematics, spec.n), spec.coordinate_names) if spec.n == 5 else None
+
+
+def reach_for(spec: RobotSpec, overrides: Mapping | None = None):
+    """``ik SPEC``'s statement of what a five-joint arm reaches: its FiveAxis (robotspec.ik.reach), or None
+    (not of that kind, or a length without a value)."""
+    from robotspec.compile.kinematics import compile_kinematics
+    values = spec.parameter_values(overrides)
+    if spec.n != 5 or any(p.symbol not in values for p in spec.parameters):
+        return None
+    return five_axis_of(compile_kinematics(spec, values), spec)
 
 
 def default_free(kinematics, names) -> str | None:

@@ -124,7 +124,7 @@ def _step_lines(step: Step, index: int, show: _Show) -> list[str]:
 
 
 GENERAL_REASONS = {
-    "joints": "it needs six revolute joints, each driven by its own coordinate",
+    "joints": "it needs six revolute or prismatic joints, each driven by its own coordinate",
     "rank": "its equations are singular for this geometry in every ordering of the loop (special axes)",
     "values": "it needs every length valued (--set NAME=VALUE)",
 }
@@ -191,7 +191,26 @@ def derivation_sections(form: ClosedForm, show: _Show, general: str | None = Non
     return sections
 
 
-def derivation_document(form: ClosedForm, general: str | None = None) -> dict:
+def reach_lines(reach) -> list[str]:
+    """What a five-axis arm reaches (robotspec.ik.reach.FiveAxis), in words."""
+    base, roll = reach.names[0], reach.names[4]
+    return [f"reaches: a five-axis arm reaches a pose only when its roll axis ({roll}) lies in the arm's plane "
+            f"through the base axis ({base}), i.e. meets it or is parallel to it: a five-dimensional set of poses "
+            "(the position and two of the three orientation angles); a target off it is solved at the orientation "
+            "nearest the target's that the arm reaches at the target's position (the least rotation about the "
+            "target point), and ik --target says how far off it was"]
+
+
+def reached_lines(reached) -> list[str]:
+    """A five-axis arm's target off the poses it reaches (robotspec.ik.solve.Reached), in words."""
+    base, roll = reached.names
+    return [f"not reachable as given: the target's roll axis ({roll}) is {reached.offset:.6g} m from the arm's "
+            f"plane through the base axis ({base}); solved at the nearest orientation the arm reaches at the "
+            f"target's position, the target's turned by {reached.angle:.6g} rad about the target point (residuals "
+            "are to that pose)"]
+
+
+def derivation_document(form: ClosedForm, general: str | None = None, reach=None) -> dict:
     plain = _plain(form)
 
     def value(expr):
@@ -222,7 +241,8 @@ def derivation_document(form: ClosedForm, general: str | None = None) -> dict:
             "reason": reason_text(form) if not form.found else None,
             "order": order, "solutions_count": form.solutions if form.found else None,
             "branches": [branch_name(form, s) for s in form.branch_signs()] if form.found else [],
-            "families": [{"at": {q.name: value(v)}, "fixed": value(c)} for q, v, c in form.families]}
+            "families": [{"at": {q.name: value(v)}, "fixed": value(c)} for q, v, c in form.families],
+            "reach": None if reach is None else {"base_joint": reach.names[0], "roll_joint": reach.names[4]}}
 
 
 def _number(x: float) -> float:
@@ -238,6 +258,9 @@ def solutions_document(result, form: ClosedForm | None) -> dict:
             "distance": None if result.distance is None else
             {"position": result.distance[0], "orientation": result.distance[1]},
             "reason": reason_text(form) if form is not None and not form.found else None,
+            "reached": None if result.reached is None else
+            {"offset": result.reached.offset, "angle": result.reached.angle, "pose": [list(r) for r in result.reached.pose],
+             "base_joint": result.reached.names[0], "roll_joint": result.reached.names[1]},
             "solutions": [{"q": {c: _number(v) for c, v in zip(result.coordinates, s.q)}, "branch": s.branch, "residual": s.residual,
                            "residual_position": s.position, "residual_orientation": s.orientation,
                            "within_limits": s.within_limits, "free": list(s.free), "fixed": s.fixed}
@@ -247,6 +270,8 @@ def solutions_document(result, form: ClosedForm | None) -> dict:
 def _solution_lines(result, form: ClosedForm | None) -> list[str]:
     lines = [f"method: {result.method}" + ("" if form is None or form.found else
                                            f" (no closed form found, because {reason_text(form)})")]
+    if result.reached is not None:
+        lines += reached_lines(result.reached)
     if not result.solutions:
         p, o = result.distance
         lines.append(f"out of reach: the nearest pose found is {p:.6g} m" + ("" if o is None else f" and {o:.6g} rad")
@@ -290,11 +315,13 @@ def geometry_lines(geometry) -> list[str]:
 
 
 def render_ik(form: ClosedForm | None, fmt: str, result=None, abbreviate: bool = True, settings: str = "",
-              general: str | None = None, geometry=()):
+              general: str | None = None, geometry=(), reach=None):
     """``robotspec ik`` in ``fmt``: the derivation (no target) or the solutions (a target); ``general``: the
-    method without a closed form (:func:`fallback_lines`), ``geometry`` its nearly special axes."""
+    method without a closed form (:func:`fallback_lines`), ``geometry`` its nearly special axes, ``reach`` a
+    five-axis arm's reachable poses (:func:`reach_lines`)."""
     if fmt == "json":
-        return to_json(solutions_document(result, form) if result is not None else derivation_document(form, general))
+        return to_json(solutions_document(result, form) if result is not None
+                       else derivation_document(form, general, reach))
     spec = form.spec
     if result is not None:
         sections = [("target", [" ".join(number_text(x) for x in row) for row in cleaned(result.target)]),
@@ -305,6 +332,8 @@ def render_ik(form: ClosedForm | None, fmt: str, result=None, abbreviate: bool =
         sections = derivation_sections(form, show, general)
         if geometry:
             sections[0][1].extend(geometry_lines(geometry))
+        if reach is not None:
+            sections[0][1].extend(reach_lines(reach))
     legend = []
     if show is not None and show.abbreviations is not None:
         legend = [f"{name} = {expression_text(expr)}" for name, expr in show.abbreviations.legend()]
