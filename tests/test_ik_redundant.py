@@ -92,3 +92,24 @@ def test_command_free_near_and_default():
                           (["--free", "q7=1", "--samples", "3"], "lists the values")):
         result = CliRunner().invoke(app, ["ik", spec, "--target-of", "ready", *args])
         assert result.exit_code != 0 and message in result.output + str(result.exception), (args, result.output)
+
+
+HELD_JOINT_4 = {"panda": -3 * np.pi / 4, "xarm7": 1.0}
+"""Joint 4 held within its limits (the Panda's ready value; its URDF zero is outside [-3.07, -0.07] and puts
+axes 3 and 5 on one line, five directions left)."""
+
+
+def test_joint_4_held_solved_by_elimination(arm):
+    """Issue 25: the Panda with joint 4 locked fell back to numeric (EAIK: 8 solutions a pose); held within
+    its limits the other six are solved by elimination: at 200 configurations ik(fk(q)) contains q and
+    reproduces the pose (Pinocchio), 8 solutions a pose for the Panda."""
+    name, solver, fk, _ = arm
+    joint = solver.spec.coordinate_names[3]
+    q = np.random.default_rng(44).uniform(-2.8, 2.8, (200, 7))
+    q[:, 3] = HELD_JOINT_4[name]
+    poses = fk(q)
+    solver.hold({joint: HELD_JOINT_4[name]})
+    solutions, valid = solver.eliminated(poses)
+    assert_inverts(fk, q, poses, solutions, valid, noise=1e-12)
+    if name == "panda":
+        assert np.all(valid.sum(axis=1) == 8)

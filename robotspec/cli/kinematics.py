@@ -151,7 +151,10 @@ def ik(spec: SpecArgument,
            "--samples", help="With --free NAME: this many values over the joint's limits (default 8).")] = None,
        near: Annotated[Optional[str], typer.Option(
            "--near", help="A redundant arm: list first the solution reached from this configuration "
-           "(written like --at).")] = None) -> None:
+           "(written like --at).")] = None,
+       swivel: Annotated[Optional[str], typer.Option(
+           "--swivel", help="An SRS arm (7 joints, spherical shoulder and wrist): every solution at these arm "
+           "angles PSI[,PSI...] (rad).")] = None) -> None:
     """Inverse kinematics: the closed form (each joint's formula, branches, order, degenerate poses),
     or with a target every solution with its branch, fk residual and joint-limit flag."""
     from robotspec.spec.configuration import parse_overrides, parse_vector, substitution
@@ -165,6 +168,8 @@ def ik(spec: SpecArgument,
         raise RobotspecError(f"{' and '.join(given)} each give a target; use one")
     if rpy is not None and xyz is None:
         raise RobotspecError("--rpy needs --xyz (the position of the target)")
+    if swivel is not None and (free is not None or near is not None or samples is not None):
+        raise RobotspecError("--swivel gives the arm angle; --free, --samples and --near hold a joint instead: use one")
     if robot.loops is not None:
         _closed_ik(robot, overrides, target, target_of, xyz, rpy, fmt, output)
         return
@@ -187,15 +192,17 @@ def ik(spec: SpecArgument,
         else:
             pose = xyz_rpy_pose(tuple(numbers(robot, values, xyz, "--xyz")),
                                 tuple(numbers(robot, values, rpy or "0,0,0", "--rpy")))
-        if free is None and near is None and samples is None:
+        if swivel is not None:
+            result = _swivel(robot, solver, values, pose, swivel)
+        elif free is None and near is None and samples is None:
             result = solver.solve(pose)
         else:
             result = _redundant(robot, solver, values, pose, free, samples, near)
         emit(render_ik(solver.form, fmt, result, abbreviate, "the spec's values", solver.general, solver.geometry),
              output)
         return
-    if free is not None or near is not None or samples is not None:
-        raise RobotspecError("--free, --samples and --near go with a target (--target, --target-of or --xyz)")
+    if free is not None or near is not None or samples is not None or swivel is not None:
+        raise RobotspecError("--free, --samples, --near and --swivel go with a target (--target, --target-of or --xyz)")
     from robotspec.ik.closed_form import derive
     from robotspec.ik.solve import task_of
     from robotspec.kinematics.structure import angle_parameters, exact_spec
@@ -206,17 +213,30 @@ def ik(spec: SpecArgument,
     form = derive(exact, task_of(robot, valued))
     given = [f"{k} = {v}" for k, v in overrides.items()] + [f"{k} = {v} (an angle)" for k, v in angles.items()]
     settings = "the spec's values" if numeric else "symbolic" + "".join(f", {g}" for g in given)
-    general, geometry, reach = None, (), None
+    general, geometry, reach, srs = None, (), None, None
     if not form.found and len(form.task) == 6:
-        from robotspec.ik.solve import general_for
+        from robotspec.ik.solve import general_for, srs_for
         general, geometry = general_for(robot, overrides)
+        srs = srs_for(robot, overrides)
     if len(form.task) == 5 and robot.n == 5:
         from robotspec.ik.solve import reach_for
         reach = reach_for(robot, overrides)
-    emit(render_ik(form, fmt, None, abbreviate, settings, general, geometry, reach), output)
+    emit(render_ik(form, fmt, None, abbreviate, settings, general, geometry, reach, srs is not None), output)
 
 
 MAX_FREE_SAMPLES = 1000
+
+
+def _swivel(robot, solver, values, pose, text):
+    """``ik --swivel PSI[,...]``: an SRS arm's solutions at each arm angle."""
+    from robotspec.ik.target import numbers
+    if solver.srs is None:
+        raise RobotspecError(f"--swivel is for an SRS arm (7 revolute joints, axes 1-3 meeting in a shoulder, 5-7 in a "
+                             f"wrist, axis 4 meeting axis 3); {robot.name} is not one (--free holds a joint instead)")
+    parts = [p for p in text.split(",") if p.strip()]
+    if not parts or len(parts) > MAX_FREE_SAMPLES:
+        raise RobotspecError(f"--swivel {text}: give 1 to {MAX_FREE_SAMPLES} values")
+    return solver.solve_swivel(pose, numbers(robot, values, text, "--swivel", (len(parts),)))
 
 
 def _redundant(robot, solver, values, pose, free, samples, near):

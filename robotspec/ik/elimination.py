@@ -154,6 +154,15 @@ class Chain:
             out = out @ motion(q[..., i], self.prismatic[i]) @ self.frames[i + 1]
         return out
 
+    def axes(self, q: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
+        """Each joint's axis line (a point, the unit direction) in the world at ``q``."""
+        h = self.frames[0]
+        out = []
+        for i in range(len(self.frames) - 1):
+            out.append((h[:3, 3].copy(), h[:3, 2].copy()))
+            h = h @ motion(np.array(q[i]), self.prismatic[i]) @ self.frames[i + 1]
+        return out
+
     def locked(self, values: dict[int, float]) -> "Chain":
         """The chain with joint i (0-based) held at ``values[i]``: F_i M_i(v) F_(i+1) folded into one frame."""
         frames = [self.frames[0]]
@@ -430,11 +439,7 @@ def near_special(chain: Chain) -> tuple[tuple[int, int, str, float], ...]:
     between their lines, rad) or nearly but not exactly intersecting (the length of their common
     normal, m), at q = 0: the geometry a closed form for the nominal arm would assume, which
     the elimination does not (a calibrated UR5's joints 2, 3, 4)."""
-    h = np.broadcast_to(chain.frames[0], (4, 4))
-    lines = []
-    for i in range(len(chain.frames) - 1):
-        lines.append((h[:3, 2].copy(), h[:3, 3].copy()))
-        h = h @ chain.frames[i + 1]     # at q = 0 every joint's motion is the identity
+    lines = [(u, a) for a, u in chain.axes(np.zeros(len(chain.frames) - 1))]   # (direction, point)
     out = []
     for i in range(len(lines) - 1):
         (u, a), (v, b) = lines[i], lines[i + 1]

@@ -111,17 +111,6 @@ def _exp(w: np.ndarray) -> np.ndarray:
     return np.eye(3) + np.sin(angle) * hat + (1 - np.cos(angle)) * hat @ hat
 
 
-def _lines(chain, q: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
-    """Each joint's axis line (point, direction) in the world at ``q``."""
-    from robotspec.ik.elimination import motion
-    h = chain.frames[0]
-    out = []
-    for i in range(len(chain.frames) - 1):
-        out.append((h[:3, 3].copy(), h[:3, 2].copy()))
-        h = h @ motion(np.array(q[i]), chain.prismatic[i]) @ chain.frames[i + 1]
-    return out
-
-
 def five_axis(chain, names) -> FiveAxis | None:
     """The arm's :class:`FiveAxis` when its five revolute joints have the structure of the module
     docstring (at q = 0 and at three seeded configurations), else None."""
@@ -129,7 +118,7 @@ def five_axis(chain, names) -> FiveAxis | None:
         return None
     rng = np.random.default_rng(5)
     for q in [np.zeros(5)] + list(rng.uniform(-3, 3, (3, 5))):
-        lines = _lines(chain, q)
+        lines = chain.axes(q)
         (o1, z1), (_, n) = lines[0], lines[1]
         if abs(n @ z1) > TOLERANCE:
             return None

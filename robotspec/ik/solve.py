@@ -237,6 +237,41 @@ class Solver:
                         f"elimination, {name} held", tuple(solutions), distance)
 
     @property
+    def srs(self):
+        """robotspec.ik.swivel.SRS of a 7-joint SRS arm (a 6-direction task), else None."""
+        if not hasattr(self, "_srs"):
+            self._srs = srs_of_kinematics(self.kinematics, self.spec) if len(self.rows) == 6 else None
+        return self._srs
+
+    def solve_swivel(self, target, psis) -> IKResult:
+        """An SRS arm's solutions at ``target``: every solution at each arm angle of ``psis``
+        (robotspec.ik.swivel; branch "psi = value, elbow +, shoulder -, wrist +"), each checked by the
+        spec's fk to ACCEPT, angles in (-pi, pi]."""
+        target = np.asarray(target, dtype=float)
+        solutions: list[Solution] = []
+        kept: list[np.ndarray] = []
+        for psi in psis:
+            found = self.srs.solve(target, float(psi))
+            if not found:
+                continue
+            q = self.wrap(np.array([x for x, _ in found]))
+            position, orientation = self.residuals(target, q)
+            for row, (_, branch), p, o in zip(q, found, position, orientation):
+                if p > ACCEPT or o > ACCEPT or any(self._same(row, other) for other in kept):
+                    continue
+                kept.append(row)
+                solutions.append(Solution(tuple(float(x) for x in row), f"psi = {psi:.6g}, {branch}", float(p),
+                                          float(o), self.within_limits(row), (), None))
+        distance = None
+        if not solutions:
+            nearest = self.dls(target, self.seeds(), 200, columns=list(range(self.spec.n)))
+            p, o = self.residuals(target, nearest)
+            best = int(np.argmin(p + o))
+            distance = (float(p[best]), float(o[best]))
+        return IKResult(self.spec.coordinate_names, tuple(tuple(float(x) for x in row) for row in target),
+                        "swivel", tuple(solutions), distance)
+
+    @property
     def geometry(self) -> tuple:
         """Without a closed form: nearly special consecutive axes (robotspec.ik.elimination.near_special)."""
         from robotspec.ik.elimination import chain_of, near_special
@@ -592,6 +627,22 @@ def five_axis_of(kinematics, spec: RobotSpec):
     from robotspec.ik.elimination import chain_of
     from robotspec.ik.reach import five_axis
     return five_axis(chain_of(kinematics, spec.n), spec.coordinate_names) if spec.n == 5 else None
+
+
+def srs_of_kinematics(kinematics, spec: RobotSpec):
+    """robotspec.ik.swivel.SRS of a 7-joint SRS arm, else None."""
+    from robotspec.ik.elimination import chain_of
+    from robotspec.ik.swivel import srs_of
+    return srs_of(chain_of(kinematics, spec.n)) if spec.n == 7 else None
+
+
+def srs_for(spec: RobotSpec, overrides: Mapping | None = None):
+    """``ik SPEC``'s SRS arm (robotspec.ik.swivel.SRS), or None (not one, or a length without a value)."""
+    from robotspec.compile.kinematics import compile_kinematics
+    values = spec.parameter_values(overrides)
+    if spec.n != 7 or any(p.symbol not in values for p in spec.parameters):
+        return None
+    return srs_of_kinematics(compile_kinematics(spec, values), spec)
 
 
 def reach_for(spec: RobotSpec, overrides: Mapping | None = None):

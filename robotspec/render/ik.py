@@ -130,9 +130,9 @@ GENERAL_REASONS = {
 }
 
 
-def fallback_lines(general: str | None) -> list[str]:
+def fallback_lines(general: str | None, srs: bool = False) -> list[str]:
     """What ``ik --target`` does without a closed form: ``general`` "elimination", or why not (a code of
-    GENERAL_REASONS), or None (not a 6-DOF task)."""
+    GENERAL_REASONS), or None (not a 6-DOF task); ``srs``: a 7-joint SRS arm (``--swivel``)."""
     if general == "elimination":
         return ["all solutions by elimination instead (robotspec.ik.elimination): Raghavan and Roth's 14 "
                 "equations, two joints eliminated, the eliminant in a third a 24 x 24 eigenvalue problem (Manocha "
@@ -147,19 +147,26 @@ def fallback_lines(general: str | None) -> list[str]:
                      "holding leaves six joints the elimination solves (--near CONFIG lists first the solution "
                      "reached from CONFIG)")
     elif general is not None:
-        lines.append(f"no elimination either: {GENERAL_REASONS[general]}")
+        lines.append(f"no elimination either: {GENERAL_REASONS[general]}" if not srs else
+                     f"holding one joint (--free) leaves six the elimination cannot solve: {GENERAL_REASONS[general]}")
+    if srs:
+        lines.append("an SRS arm (axes 1-3 meet in the shoulder, 5-7 in the wrist, axis 4 meets axis 3): its free "
+                     "parameter by default is the arm angle, not a joint: --swivel PSI[,...] lists every solution (up "
+                     "to 8: elbow, shoulder, wrist) at each arm angle PSI, the elbow's angle about the shoulder-wrist "
+                     "line from the plane through that line and the base axis (robotspec.ik.swivel)")
     return lines + ["numeric instead: damped least squares from the spec's configurations and "
                     f"{SEEDS} seeded random ones within the limits (give a target: --target, "
                     "--target-of or --xyz)"]
 
 
-def derivation_sections(form: ClosedForm, show: _Show, general: str | None = None) -> list[tuple[str, list[str]]]:
+def derivation_sections(form: ClosedForm, show: _Show, general: str | None = None,
+                        srs: bool = False) -> list[tuple[str, list[str]]]:
     spec = form.spec
     sections = []
     task = ", ".join(form.task)
     if not form.found:
         sections.append(("method", [f"no closed form found, because {reason_text(form)}",
-                                    *fallback_lines(general)]))
+                                    *fallback_lines(general, srs)]))
         return sections
     target = ("T' = base^-1 T tool^-1 = [r11 r12 r13 px; r21 r22 r23 py; r31 r32 r33 pz; 0 0 0 1]"
               if form.point is None else
@@ -278,7 +285,11 @@ def _solution_lines(result, form: ClosedForm | None) -> list[str]:
                      + " away")
         return lines
     names = list(result.coordinates)
-    if result.method.startswith("elimination, "):
+    if result.method == "swivel":
+        lines.append("a redundant SRS arm: the solutions form a one-parameter family; listed are every solution at "
+                     "each arm angle psi (the elbow's angle about the shoulder-wrist line from the plane through "
+                     "that line and the base axis)")
+    elif result.method.startswith("elimination, "):
         lines.append("a redundant arm: the solutions form a one-parameter family; listed are every solution with "
                      f"{result.method.split(', ')[1].split()[0]} held at each value")
     elif form is not None and form.reason == "redundant":
@@ -315,10 +326,10 @@ def geometry_lines(geometry) -> list[str]:
 
 
 def render_ik(form: ClosedForm | None, fmt: str, result=None, abbreviate: bool = True, settings: str = "",
-              general: str | None = None, geometry=(), reach=None):
+              general: str | None = None, geometry=(), reach=None, srs: bool = False):
     """``robotspec ik`` in ``fmt``: the derivation (no target) or the solutions (a target); ``general``: the
     method without a closed form (:func:`fallback_lines`), ``geometry`` its nearly special axes, ``reach`` a
-    five-axis arm's reachable poses (:func:`reach_lines`)."""
+    five-axis arm's reachable poses (:func:`reach_lines`), ``srs`` a 7-joint SRS arm (``--swivel``)."""
     if fmt == "json":
         return to_json(solutions_document(result, form) if result is not None
                        else derivation_document(form, general, reach))
@@ -329,7 +340,7 @@ def render_ik(form: ClosedForm | None, fmt: str, result=None, abbreviate: bool =
         show = None
     else:
         show = _Show(form, fmt, abbreviate)
-        sections = derivation_sections(form, show, general)
+        sections = derivation_sections(form, show, general, srs)
         if geometry:
             sections[0][1].extend(geometry_lines(geometry))
         if reach is not None:
