@@ -212,10 +212,20 @@ def _codegen_ik(robot, overrides, lang: str, output, header, prefix, parameters,
     if parameters == "argument":
         raise RobotspecError("--what ik bakes the parameters in (--parameters baked); give values with --set")
     solver = Solver(robot, overrides)
+    if not solver.form.found and solver.method == "elimination" and lang == "c":
+        from robotspec.compile.escape import c_identifier, c_include_name
+        from robotspec.ik.elimination_c import c_files
+        name = c_include_name(os.path.basename(header)) if header else None
+        files = c_files(solver.elimination, c_identifier(robot.name) if prefix is None else prefix, name)
+        if "header" in files:
+            emit_files({header: files["header"], output: files["source"]})
+        else:
+            emit(files["source"], output)
+        return
     if not solver.form.found:
         from robotspec.render.ik import reason_text
-        how = ("gives every solution by elimination (not generated as code yet)" if solver.method == "elimination"
-               else "solves numerically")
+        how = ("gives every solution by elimination (generated as code for --lang c only; in process the NumPy "
+               "code runs batched)" if solver.method == "elimination" else "solves numerically")
         raise RobotspecError(f"{robot.name}: no closed form found, because {reason_text(solver.form)}; "
                              f"`robotspec ik SPEC --target ...` {how}")
     if lang == "numpy":

@@ -1,0 +1,549 @@
+"""The elimination (robotspec.ik.elimination) of one arm as standalone C: ``PREFIX_ik(T, q, valid)``.
+
+The generated function follows :class:`robotspec.ik.elimination.Elimination` for the arm's
+first working ordering whose eliminated-variable joint (position 3) is revolute where there is
+one (a prismatic one puts the polynomial's roots at infinity into a defective cluster of
+eigenvalues at y = -d/c, which the QR iteration below resolves only slowly), with the same constants (the chain's frames, the seeded shift and
+Moebius map, the interpolation matrices), baked in:
+
+1. the ordering's frames F'_1 .. F'_7 (one of them the pose's), the left side's coefficients
+   A(q_3) m_45 (27 chain products, interpolated; constant when the pose's frame is on the
+   right, then computed once at the first call) and the right side's B (9);
+2. the left null space of B's eight non-constant columns (Householder QR of the 14 x 8
+   matrix: the last six columns of Q), the 12 x 12 matrix quadratic N(y) and its 24 x 24
+   companion matrix;
+3. its eigenvalues by a written-out real QR algorithm (reduction to Hessenberg form by
+   stabilised elementary transformations, then Francis double-shift QR: EISPACK's elmhes and
+   hqr, Numerical Recipes sec. 11.5-11.6), no LAPACK, so that the file compiles and links alone
+   (``cc -O2 file.c -lm``): LAPACK's dgeev is not on every system robotspec runs on and would need
+   a link flag and a Fortran ABI;
+4. for each real eigenvalue y the null vector of N(y) by two steps of inverse iteration (LU
+   with partial pivoting), then q_3, q_4, q_5, q_1, q_2 (least squares on the QR of step 2)
+   and q_6, as in the NumPy code;
+5. every root polished by NEWTON_STEPS Gauss-Newton steps on the chain's pose (the geometric
+   Jacobian from the axis lines: [u x (p - a); u] for a revolute joint, [u; 0] for a prismatic
+   one) and kept when it reproduces the pose to 1e-10 (position m, rotation angle rad),
+   duplicates (1e-7) once; angles wrapped into (-pi, pi].
+
+Where the NumPy path adds roots from further orderings (a repeated eliminated-joint value),
+the C does not: such poses (measure zero) may miss a solution. ``valid[k]`` marks the roots
+kept; the return value is their count.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+NEWTON_STEPS = 4
+
+
+def _array(name: str, values) -> str:
+    flat = np.asarray(values, dtype=float).ravel()
+    body = ",".join(repr(float(x)) for x in flat)
+    return f"static const double {name}[{len(flat)}] = {{{body}}};"
+
+
+def _ordering(elimination, ordering, index: int) -> tuple[list[str], str]:
+    """One ordering's constant arrays and its initialiser (module docstring)."""
+    types = ordering.types(elimination.chain)
+    grid3, left_solve, grid2, right_solve = elimination.tables(types)
+    arrays = [_array(f"GRID3_{index}", grid3), _array(f"LEFT_SOLVE_{index}", left_solve),
+              _array(f"GRID2_{index}", grid2), _array(f"RIGHT_SOLVE_{index}", right_solve)]
+    offset = 0.0 if types[2] else float(elimination.shift)
+    init = (f"{{{{{','.join(str(int(x)) for x in types)}}}, {{{','.join(str(j) for j in ordering.joints)}}}, "
+            f"{int(ordering.reverse)}, {ordering.shift}, {ordering.sign!r}, {offset!r}, GRID3_{index}, "
+            f"LEFT_SOLVE_{index}, GRID2_{index}, RIGHT_SOLVE_{index}, {{0}}, 0}}")
+    return arrays, init
+
+
+def c_source(elimination, prefix: str) -> str:
+    """The C source of ``prefix``_ik for ``elimination`` (module docstring): its first working ordering (revolute
+    q_3 first) and up to ALTERNATIVES more for poses with a repeated root, as robotspec.ik.elimination does."""
+    from robotspec.ik.elimination import ALTERNATIVES
+    arrays, inits = [], []
+    orderings = sorted(elimination.orderings, key=lambda o: o.types(elimination.chain)[2])   # revolute q_3 first
+    for index, ordering in enumerate(orderings[:1 + ALTERNATIVES]):
+        more, init = _ordering(elimination, ordering, index)
+        arrays += more
+        inits.append(init)
+    constants = [
+        _array("FRAMES", np.array(elimination.chain.frames)),
+        f"static const int CHAIN_PRISMATIC[6] = {{{','.join(str(int(x)) for x in elimination.chain.prismatic)}}};",
+        _array("MOEBIUS", elimination.moebius),
+        *arrays,
+        ORDERING_TYPE,
+        f"#define ORDERING_COUNT {len(inits)}",
+        f"static ordering_t ORDERINGS[ORDERING_COUNT] = {{{', '.join(inits)}}};",
+    ]
+    return (HEADER.replace("PREFIX", prefix) + "\n".join(constants) + "\n"
+            + BODY.replace("PREFIX", prefix).replace("NEWTON_STEPS", str(NEWTON_STEPS)))
+
+
+def c_files(elimination, prefix: str, header_name: str | None = None) -> dict[str, str]:
+    """{"source": ...} of :func:`c_source`, and with ``header_name`` {"header": its prototype, "source": ...}."""
+    source = c_source(elimination, prefix)
+    if header_name is None:
+        return {"source": source}
+    guard = f"{prefix.upper()}_IK_H"
+    header = (f"#ifndef {guard}\n#define {guard}\n\n#define {prefix.upper()}_IK_SOLUTIONS 24\n"
+              f"#define {prefix.upper()}_IK_COORDINATES 6\n\nint {prefix}_ik(const double T[16], double q[24 * 6], "
+              f"int valid[24]);\n\n#endif /* {guard} */\n")
+    return {"header": header, "source": source.replace("#include <string.h>\n",
+                                                      f'#include <string.h>\n#include "{header_name}"\n', 1)}
+
+
+ORDERING_TYPE = """typedef struct {
+    int types[6], joints[6], reverse, shift;
+    double sign, offset3;
+    const double *grid3, *left_solve, *grid2, *right_solve;
+    double left_cache[3 * 9 * 14];
+    int left_ready;
+} ordering_t;"""
+
+
+HEADER = """/* PREFIX_ik: every solution of a 6-joint arm by elimination (Raghavan and Roth 1993, Manocha and
+ * Canny 1994), generated by robotspec codegen --what ik (robotspec/ik/elimination_c.py).
+ * int PREFIX_ik(const double T[16], double q[24 * 6], int valid[24]): T the world pose (row-major 4 x 4,
+ * tool included); q the roots in joint order, valid[k] 1 where root k reproduces T to 1e-10; returns
+ * the count. Standalone: cc -O2 file.c -lm. */
+#include <math.h>
+#include <string.h>
+
+"""
+
+BODY = r"""
+#define N12 12
+#define PI_ 3.141592653589793
+#define N24 24
+#define NEAR_REAL 1e-3   /* candidates: a close real pair may come out of hqr as complex; fk decides */
+
+static void mul4(const double *a, const double *b, double *c) {
+    double t[16];
+    for (int i = 0; i < 4; i++)
+        for (int j = 0; j < 4; j++)
+            t[4 * i + j] = a[4 * i] * b[j] + a[4 * i + 1] * b[4 + j] + a[4 * i + 2] * b[8 + j] + a[4 * i + 3] * b[12 + j];
+    memcpy(c, t, sizeof t);
+}
+
+static void inv4(const double *h, double *out) {
+    double t[16];
+    for (int i = 0; i < 3; i++) {
+        for (int j = 0; j < 3; j++) t[4 * i + j] = h[4 * j + i];
+        t[4 * i + 3] = -(h[i] * h[3] + h[4 + i] * h[7] + h[8 + i] * h[11]);
+    }
+    t[12] = t[13] = t[14] = 0.0; t[15] = 1.0;
+    memcpy(out, t, sizeof t);
+}
+
+static void motion(double q, int prismatic, double *m) {
+    memset(m, 0, 16 * sizeof(double));
+    m[0] = m[5] = m[10] = m[15] = 1.0;
+    if (prismatic) { m[11] = q; return; }
+    double c = cos(q), s = sin(q);
+    m[0] = c; m[1] = -s; m[4] = s; m[5] = c;
+}
+
+static void quantities(const double *h, double *out) {      /* l, p, p.p, p.l, p x l, (p.p) l - 2 (p.l) p */
+    double l[3] = {h[2], h[6], h[10]}, p[3] = {h[3], h[7], h[11]};
+    double pp = p[0] * p[0] + p[1] * p[1] + p[2] * p[2], pl = p[0] * l[0] + p[1] * l[1] + p[2] * l[2];
+    for (int i = 0; i < 3; i++) { out[i] = l[i]; out[3 + i] = p[i]; out[11 + i] = pp * l[i] - 2 * pl * p[i]; }
+    out[6] = pp; out[7] = pl;
+    out[8] = p[1] * l[2] - p[2] * l[1]; out[9] = p[2] * l[0] - p[0] * l[2]; out[10] = p[0] * l[1] - p[1] * l[0];
+}
+
+static void trig(double q, int prismatic, double *t) {
+    t[0] = 1.0;
+    if (prismatic) { t[1] = q; t[2] = q * q; } else { t[1] = cos(q); t[2] = sin(q); }
+}
+
+static void frames_of(const ordering_t *o, const double *T, double out[7][16]) {
+    double g[7][16], after[6][16], tinv[16];
+    for (int i = 0; i < 6; i++) memcpy(g[i], FRAMES + 16 * i, 16 * sizeof(double));
+    inv4(T, tinv);
+    mul4(FRAMES + 16 * 6, tinv, g[6]);
+    if (o->reverse) {
+        double r[7][16];
+        for (int i = 0; i < 7; i++) inv4(g[6 - i], r[i]);
+        memcpy(g, r, sizeof r);
+    }
+    for (int i = 0; i < 5; i++) memcpy(after[i], g[i + 1], 16 * sizeof(double));
+    mul4(g[6], g[0], after[5]);
+    memset(out[0], 0, 16 * sizeof(double));
+    out[0][0] = out[0][5] = out[0][10] = out[0][15] = 1.0;
+    for (int position = 0; position < 6; position++) memcpy(out[position + 1], after[(o->shift + position) % 6], 16 * sizeof(double));
+}
+
+/* Householder QR of X (14 x 8, column-major x[14 * j + i]): Q (14 x 14, column-major), R in x. */
+static void householder(double *x, double *qm) {
+    memset(qm, 0, 14 * 14 * sizeof(double));
+    for (int i = 0; i < 14; i++) qm[15 * i] = 1.0;
+    for (int k = 0; k < 8; k++) {
+        double norm = 0.0, v[14];
+        for (int i = k; i < 14; i++) norm += x[14 * k + i] * x[14 * k + i];
+        norm = sqrt(norm);
+        if (norm == 0.0) continue;
+        double alpha = x[14 * k + k] > 0 ? -norm : norm;
+        for (int i = 0; i < 14; i++) v[i] = i < k ? 0.0 : x[14 * k + i];
+        v[k] -= alpha;
+        double vv = 0.0;
+        for (int i = k; i < 14; i++) vv += v[i] * v[i];
+        if (vv == 0.0) continue;
+        for (int j = k; j < 8; j++) {
+            double s = 0.0;
+            for (int i = k; i < 14; i++) s += v[i] * x[14 * j + i];
+            s *= 2.0 / vv;
+            for (int i = k; i < 14; i++) x[14 * j + i] -= s * v[i];
+        }
+        for (int j = 0; j < 14; j++) {          /* Q <- Q H (row j of Q times H) */
+            double s = 0.0;
+            for (int i = k; i < 14; i++) s += qm[14 * i + j] * v[i];
+            s *= 2.0 / vv;
+            for (int i = k; i < 14; i++) qm[14 * i + j] -= s * v[i];
+        }
+    }
+}
+
+static int lu(double *a, int n, int *pivot, double floor) {
+    /* in place, row-major, partial pivoting; a pivot below ``floor`` is set to it (inverse iteration on a
+     * singular matrix) and 0 returned, else 1 */
+    int regular = 1;
+    for (int k = 0; k < n; k++) {
+        int p = k;
+        for (int i = k + 1; i < n; i++) if (fabs(a[n * i + k]) > fabs(a[n * p + k])) p = i;
+        pivot[k] = p;
+        if (p != k) for (int j = 0; j < n; j++) { double t = a[n * k + j]; a[n * k + j] = a[n * p + j]; a[n * p + j] = t; }
+        if (fabs(a[n * k + k]) <= floor) { a[n * k + k] = a[n * k + k] < 0 ? -floor : floor; regular = 0; }
+        if (a[n * k + k] == 0.0) return 0;
+        for (int i = k + 1; i < n; i++) {
+            double f = a[n * i + k] /= a[n * k + k];
+            for (int j = k + 1; j < n; j++) a[n * i + j] -= f * a[n * k + j];
+        }
+    }
+    return regular;
+}
+
+static void lu_solve(const double *a, int n, const int *pivot, double *b) {
+    for (int k = 0; k < n; k++) { int p = pivot[k]; if (p != k) { double t = b[k]; b[k] = b[p]; b[p] = t; } }
+    for (int i = 0; i < n; i++) for (int j = 0; j < i; j++) b[i] -= a[n * i + j] * b[j];
+    for (int i = n - 1; i >= 0; i--) { for (int j = i + 1; j < n; j++) b[i] -= a[n * i + j] * b[j]; b[i] /= a[n * i + i]; }
+}
+
+/* Eigenvalues of a real n x n matrix (row-major, destroyed): elmhes then hqr (Numerical Recipes 11.5-11.6). */
+static int eigenvalues(double *a, int n, double *wr, double *wi) {
+#define A(i, j) a[n * (i) + (j)]
+    for (int m = 1; m < n - 1; m++) {
+        double x = 0.0; int i = m;
+        for (int j = m; j < n; j++) if (fabs(A(j, m - 1)) > fabs(x)) { x = A(j, m - 1); i = j; }
+        if (i != m) {
+            for (int j = m - 1; j < n; j++) { double t = A(i, j); A(i, j) = A(m, j); A(m, j) = t; }
+            for (int j = 0; j < n; j++) { double t = A(j, i); A(j, i) = A(j, m); A(j, m) = t; }
+        }
+        if (x != 0.0)
+            for (i = m + 1; i < n; i++) {
+                double y = A(i, m - 1);
+                if (y != 0.0) {
+                    y /= x; A(i, m - 1) = y;
+                    for (int j = m; j < n; j++) A(i, j) -= y * A(m, j);
+                    for (int j = 0; j < n; j++) A(j, m) += y * A(j, i);
+                }
+            }
+    }
+    for (int i = 2; i < n; i++) for (int j = 0; j < i - 1; j++) A(i, j) = 0.0;
+    double anorm = 0.0, p = 0, q = 0, r = 0, s, t = 0.0, w, x, y, z;
+    for (int i = 0; i < n; i++) for (int j = (i > 0 ? i - 1 : 0); j < n; j++) anorm += fabs(A(i, j));
+    int nn = n - 1;
+    while (nn >= 0) {
+        int its = 0, l;
+        do {
+            for (l = nn; l >= 1; l--) {
+                s = fabs(A(l - 1, l - 1)) + fabs(A(l, l));
+                if (s == 0.0) s = anorm;
+                if (fabs(A(l, l - 1)) + s == s) { A(l, l - 1) = 0.0; break; }
+            }
+            x = A(nn, nn);
+            if (l == nn) { wr[nn] = x + t; wi[nn--] = 0.0; }
+            else {
+                y = A(nn - 1, nn - 1); w = A(nn, nn - 1) * A(nn - 1, nn);
+                if (l == nn - 1) {
+                    p = 0.5 * (y - x); q = p * p + w; z = sqrt(fabs(q)); x += t;
+                    if (q >= 0.0) {
+                        z = p + (p >= 0 ? fabs(z) : -fabs(z));
+                        wr[nn - 1] = wr[nn] = x + z;
+                        if (z != 0.0) wr[nn] = x - w / z;
+                        wi[nn - 1] = wi[nn] = 0.0;
+                    } else {
+                        wr[nn - 1] = wr[nn] = x + p;
+                        wi[nn - 1] = -(wi[nn] = z);
+                    }
+                    nn -= 2;
+                } else {
+                    if (its == 300) return 0;
+                    if (its == 10 || its == 20) {
+                        t += x;
+                        for (int i = 0; i <= nn; i++) A(i, i) -= x;
+                        s = fabs(A(nn, nn - 1)) + fabs(A(nn - 1, nn - 2));
+                        y = x = 0.75 * s; w = -0.4375 * s * s;
+                    }
+                    ++its;
+                    int m;
+                    for (m = nn - 2; m >= l; m--) {
+                        z = A(m, m); r = x - z; s = y - z;
+                        p = (r * s - w) / A(m + 1, m) + A(m, m + 1);
+                        q = A(m + 1, m + 1) - z - r - s; r = A(m + 2, m + 1);
+                        s = fabs(p) + fabs(q) + fabs(r);
+                        p /= s; q /= s; r /= s;
+                        if (m == l) break;
+                        double u = fabs(A(m, m - 1)) * (fabs(q) + fabs(r));
+                        double v = fabs(p) * (fabs(A(m - 1, m - 1)) + fabs(z) + fabs(A(m + 1, m + 1)));
+                        if (u + v == v) break;
+                    }
+                    for (int i = m + 2; i <= nn; i++) { A(i, i - 2) = 0.0; if (i != m + 2) A(i, i - 3) = 0.0; }
+                    for (int k = m; k <= nn - 1; k++) {
+                        if (k != m) {
+                            p = A(k, k - 1); q = A(k + 1, k - 1); r = 0.0;
+                            if (k != nn - 1) r = A(k + 2, k - 1);
+                            if ((x = fabs(p) + fabs(q) + fabs(r)) != 0.0) { p /= x; q /= x; r /= x; }
+                        }
+                        double sq = sqrt(p * p + q * q + r * r);
+                        if ((s = (p >= 0 ? sq : -sq)) != 0.0) {
+                            if (k == m) { if (l != m) A(k, k - 1) = -A(k, k - 1); }
+                            else A(k, k - 1) = -s * x;
+                            p += s; x = p / s; y = q / s; z = r / s; q /= p; r /= p;
+                            for (int j = k; j <= nn; j++) {
+                                p = A(k, j) + q * A(k + 1, j);
+                                if (k != nn - 1) { p += r * A(k + 2, j); A(k + 2, j) -= p * z; }
+                                A(k + 1, j) -= p * y; A(k, j) -= p * x;
+                            }
+                            int mmin = nn < k + 3 ? nn : k + 3;
+                            for (int i = l; i <= mmin; i++) {
+                                p = x * A(i, k) + y * A(i, k + 1);
+                                if (k != nn - 1) { p += z * A(i, k + 2); A(i, k + 2) -= p * r; }
+                                A(i, k + 1) -= p * q; A(i, k) -= p;
+                            }
+                        }
+                    }
+                }
+            }
+        } while (l < nn - 1);
+    }
+    return 1;
+#undef A
+}
+
+static double half_angle(const double *v, int axis, int prismatic) {
+    /* v[4][3]: x4 powers (rows) by x5 powers (columns); the best-scaled consecutive pair along axis */
+    double best = -1.0, lo = 1.0, hi = 0.0;
+    for (int i = 0; i < 4; i++)
+        for (int j = 0; j < 3; j++) {
+            int i2 = axis == 0 ? i + 1 : i, j2 = axis == 0 ? j : j + 1;
+            if (i2 > 3 || j2 > 2) continue;
+            double a = v[3 * i + j], b = v[3 * i2 + j2];
+            if (a * a + b * b > best) { best = a * a + b * b; lo = a; hi = b; }
+        }
+    return prismatic ? hi / lo : 2.0 * atan2(hi, lo);
+}
+
+static void chain_pose(const double *q, double *h) {
+    double m[16];
+    memcpy(h, FRAMES, 16 * sizeof(double));
+    for (int i = 0; i < 6; i++) { motion(q[i], CHAIN_PRISMATIC[i], m); mul4(h, m, h); mul4(h, FRAMES + 16 * (i + 1), h); }
+}
+
+static void pose_error(const double *T, const double *h, double *e) {   /* [p_t - p; rotation vector of R_t R^T] */
+    double r[9];
+    for (int i = 0; i < 3; i++) {
+        e[i] = T[4 * i + 3] - h[4 * i + 3];
+        for (int j = 0; j < 3; j++) r[3 * i + j] = T[4 * i] * h[4 * j] + T[4 * i + 1] * h[4 * j + 1] + T[4 * i + 2] * h[4 * j + 2];
+    }
+    double vee[3] = {0.5 * (r[7] - r[5]), 0.5 * (r[2] - r[6]), 0.5 * (r[3] - r[1])};
+    double sn = sqrt(vee[0] * vee[0] + vee[1] * vee[1] + vee[2] * vee[2]), cs = 0.5 * (r[0] + r[4] + r[8] - 1.0);
+    double scale = sn > 1e-12 ? atan2(sn, cs) / sn : 1.0;
+    for (int i = 0; i < 3; i++) e[3 + i] = vee[i] * scale;
+}
+
+static double polish(const double *T, double *q) {
+    double h[16], m[16], e[6], jac[36];
+    int pivot[6];
+    for (int step = 0; step <= NEWTON_STEPS; step++) {
+        chain_pose(q, h);
+        pose_error(T, h, e);
+        double size = 0.0;
+        for (int i = 0; i < 6; i++) size = fabs(e[i]) > size ? fabs(e[i]) : size;
+        if (step == NEWTON_STEPS || size < 1e-14) break;
+        double g[16];
+        memcpy(g, FRAMES, 16 * sizeof(double));
+        for (int i = 0; i < 6; i++) {                    /* axis i: z of g through its origin */
+            double u[3] = {g[2], g[6], g[10]}, a[3] = {g[3], g[7], g[11]};
+            double d[3] = {h[3] - a[0], h[7] - a[1], h[11] - a[2]};
+            if (CHAIN_PRISMATIC[i]) { for (int k = 0; k < 3; k++) { jac[6 * k + i] = u[k]; jac[6 * (3 + k) + i] = 0.0; } }
+            else {
+                jac[i] = u[1] * d[2] - u[2] * d[1]; jac[6 + i] = u[2] * d[0] - u[0] * d[2]; jac[12 + i] = u[0] * d[1] - u[1] * d[0];
+                for (int k = 0; k < 3; k++) jac[6 * (3 + k) + i] = u[k];
+            }
+            motion(q[i], CHAIN_PRISMATIC[i], m); mul4(g, m, g); mul4(g, FRAMES + 16 * (i + 1), g);
+        }
+        if (!lu(jac, 6, pivot, 0.0)) break;
+        lu_solve(jac, 6, pivot, e);
+        for (int i = 0; i < 6; i++) q[i] += e[i];
+    }
+    double worst = 0.0;
+    for (int i = 0; i < 6; i++) if (fabs(e[i]) > worst || e[i] != e[i]) worst = e[i] != e[i] ? INFINITY : fabs(e[i]);
+    return worst;
+}
+
+/* The roots of one ordering appended to q (from ``count``, at most 24, duplicates of earlier ones
+ * dropped); *repeated set when two real eigenvalues (nearly) coincide. */
+static int solve_ordering(ordering_t *o, const double T[16], double q[24 * 6], int count, int *repeated) {
+    double f[7][16], h[16], m[16], t3[3], mt[16];
+    double a[3 * 9 * 14], b[9 * 14];
+    const int *TYPES = o->types;
+    const double *GRID3 = o->grid3, *GRID2 = o->grid2, *LEFT_SOLVE = o->left_solve, *RIGHT_SOLVE = o->right_solve;
+    frames_of(o, T, f);
+    int left_constant = (o->shift == 0) || (o->shift == 5);    /* the pose's frame is F'_7 or F'_2 */
+    if (!(left_constant && o->left_ready)) {
+        double left[27 * 14];
+        for (int g = 0; g < 27; g++) {
+            memcpy(h, f[2], sizeof h);
+            for (int k = 0; k < 3; k++) { motion(GRID3[3 * g + k], TYPES[2 + k], m); mul4(h, m, h); mul4(h, f[3 + k], h); }
+            quantities(h, left + 14 * g);
+        }
+        for (int k = 0; k < 27; k++)
+            for (int c = 0; c < 14; c++) {
+                double s = 0.0;
+                for (int g = 0; g < 27; g++) s += LEFT_SOLVE[27 * k + g] * left[14 * g + c];
+                a[14 * k + c] = s;
+            }
+        if (left_constant) { memcpy(o->left_cache, a, sizeof a); o->left_ready = 1; }
+    } else memcpy(a, o->left_cache, sizeof a);
+    double minv[16], right[9 * 14];
+    inv4(f[6], minv);
+    for (int g = 0; g < 9; g++) {
+        motion(GRID2[2 * g], TYPES[0], m); mul4(f[0], m, h); mul4(h, f[1], h);
+        motion(GRID2[2 * g + 1], TYPES[1], m); mul4(h, m, h);
+        inv4(h, h); mul4(h, minv, mt);
+        quantities(mt, right + 14 * g);
+    }
+    for (int k = 0; k < 9; k++)
+        for (int c = 0; c < 14; c++) {
+            double s = 0.0;
+            for (int g = 0; g < 9; g++) s += RIGHT_SOLVE[9 * k + g] * right[14 * g + c];
+            b[14 * k + c] = s;
+        }
+    double x[14 * 8], qm[14 * 14];
+    for (int j = 0; j < 8; j++) for (int i = 0; i < 14; i++) x[14 * j + i] = b[14 * (j + 1) + i];
+    householder(x, qm);                                   /* null: Q's columns 8..13 */
+    for (int c = 0; c < 14; c++) a[c] -= b[c];            /* B's constant column moved left */
+    double e[3][6][3][3];
+    for (int k = 0; k < 3; k++) for (int r = 0; r < 6; r++) for (int i = 0; i < 3; i++) for (int j = 0; j < 3; j++) {
+        double s = 0.0;
+        for (int c = 0; c < 14; c++) s += qm[14 * (8 + r) + c] * a[14 * (9 * k + 3 * i + j) + c];
+        e[k][r][i][j] = s;
+    }
+    static const double HALF[3][3] = {{1, 0, 1}, {1, 0, -1}, {0, 2, 0}};
+    static const double EYE[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+    const double (*h3)[3] = TYPES[2] ? EYE : HALF, (*h4)[3] = TYPES[3] ? EYE : HALF, (*h5)[3] = TYPES[4] ? EYE : HALF;
+    double big[3][N12][N12];
+    memset(big, 0, sizeof big);
+    for (int tt = 0; tt < 3; tt++) for (int r = 0; r < 6; r++) for (int i = 0; i < 3; i++) for (int j = 0; j < 3; j++) {
+        double s = 0.0;
+        for (int k = 0; k < 3; k++) for (int p = 0; p < 3; p++) for (int w = 0; w < 3; w++)
+            s += e[k][r][p][w] * h4[p][i] * h5[w][j] * h3[k][tt];
+        big[tt][r][3 * i + j] = s;                        /* x4^i x5^j */
+        big[tt][6 + r][3 * (i + 1) + j] = s;              /* the six times x4 */
+    }
+    double ma = MOEBIUS[0], mb = MOEBIUS[1], mc = MOEBIUS[2], md = MOEBIUS[3];
+    double weights[3][3] = {{md * md, 2 * mc * md, mc * mc}, {mb * md, ma * md + mb * mc, ma * mc}, {mb * mb, 2 * ma * mb, ma * ma}};
+    double n[3][N12 * N12];
+    for (int k = 0; k < 3; k++) for (int i = 0; i < N12 * N12; i++) {
+        double s = 0.0;
+        for (int tt = 0; tt < 3; tt++) s += weights[tt][k] * (&big[tt][0][0])[i];
+        n[k][i] = s;
+    }
+    double lu2[N12 * N12], companion[N24 * N24], wr[N24], wi[N24];
+    int pivot[N12];
+    memcpy(lu2, n[2], sizeof lu2);
+    *repeated = 0;
+    if (!lu(lu2, N12, pivot, 0.0)) return count;
+    memset(companion, 0, sizeof companion);
+    for (int i = 0; i < N12; i++) companion[N24 * i + N12 + i] = 1.0;
+    for (int j = 0; j < N12; j++) {
+        double c0[N12], c1[N12];
+        for (int i = 0; i < N12; i++) { c0[i] = n[0][N12 * i + j]; c1[i] = n[1][N12 * i + j]; }
+        lu_solve(lu2, N12, pivot, c0); lu_solve(lu2, N12, pivot, c1);
+        for (int i = 0; i < N12; i++) { companion[N24 * (N12 + i) + j] = -c0[i]; companion[N24 * (N12 + i) + N12 + j] = -c1[i]; }
+    }
+    if (!eigenvalues(companion, N24, wr, wi)) return count;
+    for (int i = 0; i < N24; i++)
+        for (int j = 0; j < i; j++)
+            if (fabs(wi[i]) <= 1e-6 * (1 + fabs(wr[i])) && fabs(wi[j]) <= 1e-6 * (1 + fabs(wr[j]))
+                && fabs(wr[i] - wr[j]) <= 1e-6 * (1 + fabs(wr[i]))) *repeated = 1;
+    for (int root = 0; root < N24 && count < 24; root++) {
+        double y = wr[root];
+        if (fabs(wi[root]) > NEAR_REAL * (1 + fabs(y))) continue;
+        double ny[N12 * N12], v[N12];
+        int pv[N12];
+        double size2 = 0.0;
+        for (int i = 0; i < N12 * N12; i++) { ny[i] = n[0][i] + y * n[1][i] + y * y * n[2][i]; size2 += ny[i] * ny[i]; }
+        lu(ny, N12, pv, 1e-15 * sqrt(size2) + 1e-300);
+        for (int i = 0; i < N12; i++) v[i] = 1.0 + 0.1 * i;
+        for (int it = 0; it < 2; it++) {
+            lu_solve(ny, N12, pv, v);
+            double size = 0.0;
+            for (int i = 0; i < N12; i++) size += v[i] * v[i];
+            size = sqrt(size);
+            for (int i = 0; i < N12; i++) v[i] /= size;
+        }
+        double x3 = (ma * y + mb) / (mc * y + md);
+        double r[6];
+        r[2] = TYPES[2] ? x3 : 2.0 * atan2(ma * y + mb, mc * y + md) + o->offset3;
+        r[3] = half_angle(v, 0, TYPES[3]);
+        r[4] = half_angle(v, 1, TYPES[4]);
+        if (!(fabs(r[2]) < 1e6 && fabs(r[3]) < 1e6 && fabs(r[4]) < 1e6)) continue;
+        double m45[9], t4[3], t5[3], rhs[14];
+        trig(r[2] - o->offset3, TYPES[2], t3); trig(r[3], TYPES[3], t4); trig(r[4], TYPES[4], t5);
+        for (int i = 0; i < 3; i++) for (int j = 0; j < 3; j++) m45[3 * i + j] = t4[i] * t5[j];
+        for (int c = 0; c < 14; c++) {
+            double s = 0.0;
+            for (int k = 0; k < 3; k++) for (int mm = 0; mm < 9; mm++) s += t3[k] * a[14 * (9 * k + mm) + c] * m45[mm];
+            rhs[c] = s;
+        }
+        double qtb[8], m12[8];                            /* X m12 = rhs: R m12 = Q^T rhs (first 8) */
+        for (int i = 0; i < 8; i++) { double s = 0.0; for (int c = 0; c < 14; c++) s += qm[14 * i + c] * rhs[c]; qtb[i] = s; }
+        for (int i = 7; i >= 0; i--) {
+            double s = qtb[i];
+            for (int j = i + 1; j < 8; j++) s -= x[14 * j + i] * m12[j];
+            m12[i] = s / x[14 * i + i];
+        }
+        r[0] = TYPES[0] ? m12[2] : atan2(m12[5], m12[2]);
+        r[1] = TYPES[1] ? m12[0] : atan2(m12[1], m12[0]);
+        memcpy(h, f[0], sizeof h);
+        for (int i = 0; i < 5; i++) { motion(r[i], TYPES[i], m); mul4(h, m, h); mul4(h, f[i + 1], h); }
+        inv4(h, h); mul4(h, minv, mt);
+        r[5] = atan2(mt[4], mt[0]);
+        double *out = q + 6 * count;
+        for (int p = 0; p < 6; p++) out[o->joints[p]] = o->sign * r[p];
+        if (!(polish(T, out) <= 1e-10)) continue;
+        for (int i = 0; i < 6; i++) if (!CHAIN_PRISMATIC[i]) out[i] = PI_ - fmod(fmod(PI_ - out[i], 2 * PI_) + 2 * PI_, 2 * PI_);
+        int same = 0;
+        for (int k = 0; k < count && !same; k++) {
+            double worst = 0.0;
+            for (int i = 0; i < 6; i++) {
+                double d = out[i] - q[6 * k + i];
+                if (!CHAIN_PRISMATIC[i]) d = remainder(d, 2 * PI_);
+                if (fabs(d) > worst) worst = fabs(d);
+            }
+            same = worst < 1e-7;
+        }
+        if (same) continue;
+        count++;
+    }
+    return count;
+}
+
+int PREFIX_ik(const double T[16], double q[24 * 6], int valid[24]) {
+    int repeated = 0, count = solve_ordering(&ORDERINGS[0], T, q, 0, &repeated);
+    for (int k = 1; k < ORDERING_COUNT && repeated; k++) count = solve_ordering(&ORDERINGS[k], T, q, count, &repeated);
+    for (int k = 0; k < 24; k++) valid[k] = k < count;
+    return count;
+}
+"""

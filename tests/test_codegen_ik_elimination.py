@@ -1,0 +1,88 @@
+"""The elimination as generated C (robotspec.ik.elimination_c), compiled with cc -std=c99 -Wall -Wextra -Werror.
+
+Arms with no closed form: the seed's Q6 arm at issue 25's values (its chain read from the
+compiled spec) and the typed RPRPRR arm of tests/test_ik_prismatic.py (two prismatic joints).
+The oracle: tests/reference.py's fk of the arms' DH rows, typed in the tests. At 200 seeded
+configurations the C's solutions contain q, every one reproduces the pose to 1e-9, and the
+count a pose equals the NumPy path's (robotspec.ik.elimination's roots, Newton-polished here
+and kept when they reproduce the pose: the same set, found independently of the C).
+"""
+
+from __future__ import annotations
+
+import ctypes
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from robotspec.ik.elimination import Elimination
+from robotspec.ik.elimination_c import c_files
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from test_codegen_ik import BATCH, CC  # noqa: E402
+from test_ik import PI, P, fk_reference  # noqa: E402
+from test_ik_elimination import SEED_Q6_ROWS, SEED_SETS  # noqa: E402
+from test_ik_prismatic import ARMS, configurations, difference, polished, typed_chain  # noqa: E402
+
+pytestmark = pytest.mark.skipif(CC is None, reason="no C compiler")
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def compiled(elimination: Elimination, directory):
+    files = c_files(elimination, "gen", "gen_ik.h")
+    (directory / "gen_ik.h").write_text(files["header"])
+    (directory / "gen_ik.c").write_text(files["source"])
+    (directory / "batch.c").write_text(BATCH.replace("PREFIX", "gen").replace("SIZE", "144").replace("SOLUTIONS", "24"))
+    library = directory / "libgen.so"
+    result = subprocess.run([CC, "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-shared", "-fPIC", "-o",
+                             str(library), str(directory / "gen_ik.c"), str(directory / "batch.c"), "-lm"],
+                            capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    lib = ctypes.CDLL(str(library))
+
+    def ik(poses):
+        poses = np.ascontiguousarray(poses, dtype=np.float64).reshape(-1, 16)
+        q = np.full((len(poses), 24, 6), np.nan)
+        valid = np.zeros((len(poses), 24), dtype=np.intc)
+        found = np.zeros(len(poses), dtype=np.intc)
+        double = ctypes.POINTER(ctypes.c_double)
+        lib.batch(ctypes.c_int(len(poses)), poses.ctypes.data_as(double), q.ctypes.data_as(double),
+                  valid.ctypes.data_as(ctypes.POINTER(ctypes.c_int)), found.ctypes.data_as(ctypes.POINTER(ctypes.c_int)))
+        return q, valid.astype(bool), found
+    return ik
+
+
+def seed_elimination() -> Elimination:
+    from robotspec.compile.kinematics import compile_kinematics
+    from robotspec.ik.elimination import chain_of
+    from robotspec.spec.configuration import parse_overrides
+    from robotspec.spec.loader import load_spec
+    spec = load_spec(os.path.join(ROOT, "specs", "seed-q6-arm.yaml"))
+    chain = chain_of(compile_kinematics(spec, spec.parameter_values(parse_overrides(spec, SEED_SETS))), 6)
+    return Elimination(chain)
+
+
+@pytest.mark.parametrize("name", ["seedq6", "rprprr"])
+def test_generated_c_elimination_inverts_reference_fk(name, tmp_path):
+    rows = SEED_Q6_ROWS if name == "seedq6" else ARMS[name]
+    elimination = seed_elimination() if name == "seedq6" else Elimination(typed_chain(rows))
+    ik = compiled(elimination, tmp_path)
+    q = configurations(rows, 200, 21) if any(row[0] == P for row in rows) else \
+        np.random.default_rng(21).uniform(-PI, PI, (200, 6))
+    poses = fk_reference(rows, q)
+    solutions, valid, found = ik(poses)
+    assert np.array_equal(valid.sum(axis=1), found)
+    distance = np.where(valid, np.abs(difference(rows, solutions, q[:, None])).max(axis=-1), np.inf).min(axis=1)
+    assert distance.max() < 1e-9, np.sort(distance)[-5:]
+    assert np.abs(fk_reference(rows, solutions[valid]) - np.repeat(poses[:, None], 24, 1)[valid]).max() < 1e-9
+    roots, real = elimination.candidates(poses)
+    numpy_q, numpy_valid = polished(elimination.chain, poses, roots, real)
+    for row in range(len(poses)):
+        distinct = []
+        for x in numpy_q[row][numpy_valid[row]]:
+            if not any(np.abs(difference(rows, x, other)).max() < 1e-7 for other in distinct):
+                distinct.append(x)
+        assert len(distinct) == found[row], (row, len(distinct), found[row])
