@@ -188,10 +188,12 @@ def numpy_ik(source: str):
     return namespace["ik"]
 
 
-def c_throughput(cc: str, source: str, solver: Solver, poses: np.ndarray, repeat: int, headers: Path) -> float:
+def c_throughput(cc: str, source: str, solver: Solver, poses: np.ndarray, repeat: int, headers: Path,
+                 shape: tuple[int, int] | None = None) -> float:
     """CPU seconds per pose of ``source``'s bench_ik over ``poses`` (best of ``repeat`` loops, timed in C;
-    ``headers`` holds the previous generator's NAME.h that its source includes)."""
-    k, n = solver.form.solutions, solver.spec.n
+    ``headers`` holds the previous generator's NAME.h that its source includes); ``shape`` (solutions,
+    coordinates) of q, default the closed form's."""
+    k, n = shape or (solver.form.solutions, solver.spec.n)
     with tempfile.TemporaryDirectory() as directory:
         path = Path(directory)
         (path / "ik.c").write_text(source)

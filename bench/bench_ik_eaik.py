@@ -10,8 +10,8 @@ For each arm: seeded random configurations, their poses by robotspec's fk, and
   ``IK_batched`` on one worker thread; its exact solutions (not least-squares) that reproduce
   the pose to 1e-6 by robotspec's fk;
 - robotspec: the generated NumPy ik(T) on the batch and the generated C (cc -O2, timed in C)
-  where there is a closed form, else the elimination (NumPy, batched), every solution
-  polished and checked;
+  where there is a closed form, else the elimination (NumPy, batched; and its generated C,
+  robotspec.ik.elimination_c, timed in C), every solution polished and checked;
 - the solution sets compared pose by pose (1e-6 in every joint, angles mod 2 pi): solutions
   EAIK has that robotspec misses and the other way round;
 - the numeric multi-start (damped least squares from the spec's configurations and 32
@@ -144,6 +144,12 @@ def run_arm(name: str, solver: Solver, count: int, repeat: int, cc: str | None) 
         q_ours, valid = solver.eliminated(poses)
         ours = [rows[mask] for rows, mask in zip(q_ours, valid)]
         line.append(f"NumPy {best_of(lambda: solver.eliminated(poses), repeat) / count * 1e6:.0f} us")
+        if cc:
+            from robotspec.ik.elimination_c import c_files
+            source = c_files(solver.elimination, "bench")["source"]
+            with tempfile.TemporaryDirectory() as headers:
+                seconds = c_throughput(cc, source, solver, poses, repeat, Path(headers), (24, 6))
+            line.append(f"C {seconds * 1e6:.1f} us")
     else:
         ours = [np.zeros((0, 6))] * count
     line.append(f"{np.mean([len(a) for a in ours]):.2f} solutions a pose")

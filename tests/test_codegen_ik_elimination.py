@@ -86,3 +86,32 @@ def test_generated_c_elimination_inverts_reference_fk(name, tmp_path):
             if not any(np.abs(difference(rows, x, other)).max() < 1e-7 for other in distinct):
                 distinct.append(x)
         assert len(distinct) == found[row], (row, len(distinct), found[row])
+
+
+def test_command_writes_the_elimination_as_c(tmp_path):
+    """``codegen --what ik --lang c`` on an arm without a closed form (the seed's Q6 arm with --set) writes the
+    elimination's C; it compiles on its own and inverts the reference fk; --lang numpy says where the NumPy is."""
+    from typer.testing import CliRunner
+    from robotspec.cli import app
+    arguments = ["codegen", os.path.join(ROOT, "specs", "seed-q6-arm.yaml"), "--what", "ik",
+                 *[x for s in SEED_SETS for x in ("--set", s)]]
+    result = CliRunner().invoke(app, [*arguments, "--lang", "c", "--prefix", "gen", "-o", str(tmp_path / "gen_ik.c")])
+    assert result.exit_code == 0, result.output
+    (tmp_path / "batch.c").write_text(BATCH.replace("PREFIX", "gen").replace("SIZE", "144").replace("SOLUTIONS", "24"))
+    library = tmp_path / "libgen.so"
+    subprocess.run([CC, "-std=c99", "-O2", "-shared", "-fPIC", "-o", str(library), str(tmp_path / "gen_ik.c"),
+                    str(tmp_path / "batch.c"), "-lm"], check=True)
+    lib = ctypes.CDLL(str(library))
+    q = np.random.default_rng(5).uniform(-PI, PI, (20, 6))
+    poses = np.ascontiguousarray(fk_reference(SEED_Q6_ROWS, q)).reshape(-1, 16)
+    solutions = np.full((20, 24, 6), np.nan)
+    valid = np.zeros((20, 24), dtype=np.intc)
+    found = np.zeros(20, dtype=np.intc)
+    double = ctypes.POINTER(ctypes.c_double)
+    lib.batch(ctypes.c_int(20), poses.ctypes.data_as(double), solutions.ctypes.data_as(double),
+              valid.ctypes.data_as(ctypes.POINTER(ctypes.c_int)), found.ctypes.data_as(ctypes.POINTER(ctypes.c_int)))
+    distance = np.where(valid.astype(bool), np.abs(np.remainder(solutions - q[:, None] + PI, 2 * PI) - PI).max(-1),
+                        np.inf).min(axis=1)
+    assert distance.max() < 1e-9
+    result = CliRunner().invoke(app, [*arguments, "--lang", "numpy"])
+    assert result.exit_code != 0 and "generated as code for --lang c only" in result.output + str(result.exception)
