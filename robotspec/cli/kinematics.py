@@ -215,11 +215,11 @@ def ik(spec: SpecArgument,
     settings = "the spec's values" if numeric else "symbolic" + "".join(f", {g}" for g in given)
     general, geometry, reach, srs = None, (), None, None
     if not form.found and len(form.task) == 6:
-        from robotspec.ik.solve import general_for, srs_for
+        from robotspec.ik.methods import general_for, srs_for
         general, geometry = general_for(robot, overrides)
         srs = srs_for(robot, overrides)
     if len(form.task) == 5 and robot.n == 5:
-        from robotspec.ik.solve import reach_for
+        from robotspec.ik.methods import reach_for
         reach = reach_for(robot, overrides)
     emit(render_ik(form, fmt, None, abbreviate, settings, general, geometry, reach, srs is not None), output)
 
