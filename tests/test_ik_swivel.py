@@ -82,3 +82,11 @@ def test_command_swivel(tmp_path):
     result = CliRunner().invoke(app, ["ik", str(path), "--target-of", "0,0,0,0,0,0,0", "--swivel", "1",
                                       "--free", "q7=0"])
     assert result.exit_code != 0 and "--swivel gives the arm angle" in result.output + str(result.exception)
+
+
+def test_swivel_undefined_at_the_stretched_vertical_arm():
+    """At q = 0 the wrist is on the base axis (no reference plane): no solution at any psi, which
+    Solver.solve_swivel reports as an undefined arm angle, not as out of reach (the pose is reached)."""
+    srs = srs_of(typed_chain(IIWA))
+    pose = fk_reference(IIWA, np.zeros(7))[0]
+    assert all(srs.solve(pose, psi) == [] for psi in (-1.0, 0.0, 0.5))

@@ -12,9 +12,9 @@ Moebius map, the interpolation matrices), baked in:
 2. the left null space of B's eight non-constant columns (Householder QR of the 14 x 8
    matrix: the last six columns of Q), the 12 x 12 matrix quadratic N(y) and its 24 x 24
    companion matrix;
-3. its eigenvalues by a written-out real QR algorithm (reduction to Hessenberg form by
-   stabilised elementary transformations, then Francis double-shift QR: EISPACK's elmhes and
-   hqr, Numerical Recipes sec. 11.5-11.6), no LAPACK, so that the file compiles and links alone
+3. its eigenvalues by a written-out real QR algorithm (balancing, reduction to Hessenberg form
+   by stabilised elementary transformations, then Francis double-shift QR: EISPACK's balanc,
+   elmhes and hqr, Numerical Recipes sec. 11.5-11.6), no LAPACK, so that the file compiles and links alone
    (``cc -O2 file.c -lm``): LAPACK's dgeev is not on every system robotspec runs on and would need
    a link flag and a Fortran ABI;
 4. for each real eigenvalue y the null vector of N(y) by two steps of inverse iteration (LU
@@ -231,6 +231,23 @@ static void lu_solve(const double *a, int n, const int *pivot, double *b) {
 /* Eigenvalues of a real n x n matrix (row-major, destroyed): elmhes then hqr (Numerical Recipes 11.5-11.6). */
 static int eigenvalues(double *a, int n, double *wr, double *wi) {
 #define A(i, j) a[n * (i) + (j)]
+    for (int done = 0; !done;) {                          /* balancing (balanc): eigenvalues unchanged */
+        done = 1;
+        for (int i = 0; i < n; i++) {
+            double r = 0.0, c = 0.0;
+            for (int j = 0; j < n; j++) if (j != i) { c += fabs(A(j, i)); r += fabs(A(i, j)); }
+            if (c == 0.0 || r == 0.0) continue;
+            double g = r / 2.0, f = 1.0, s = c + r;
+            while (c < g) { f *= 2.0; c *= 4.0; }
+            g = r * 2.0;
+            while (c > g) { f /= 2.0; c /= 4.0; }
+            if ((c + r) / f < 0.95 * s) {
+                done = 0;
+                for (int j = 0; j < n; j++) A(i, j) /= f;
+                for (int j = 0; j < n; j++) A(j, i) *= f;
+            }
+        }
+    }
     for (int m = 1; m < n - 1; m++) {
         double x = 0.0; int i = m;
         for (int j = m; j < n; j++) if (fabs(A(j, m - 1)) > fabs(x)) { x = A(j, m - 1); i = j; }

@@ -269,6 +269,10 @@ class Solver:
             p, o = self.residuals(target, nearest)
             best = int(np.argmin(p + o))
             distance = (float(p[best]), float(o[best]))
+            if max(distance) <= ACCEPT:
+                raise RobotspecError("--swivel: the arm angle is not defined at this pose (the wrist centre on the base "
+                                     "axis, the elbow on the shoulder-wrist line, or the shoulder or wrist at a "
+                                     "singularity): its solutions form families there; --free holds a joint instead")
         return IKResult(self.spec.coordinate_names, tuple(tuple(float(x) for x in row) for row in target),
                         "swivel", tuple(solutions), distance)
 
