@@ -35,10 +35,20 @@ ARMS = {
 }
 
 
+def exact(value: float) -> str:
+    """A twist as the spec writes it: +/- pi/2 exactly, else the number."""
+    for text, number in (("pi/2", PI / 2), ("-pi/2", -PI / 2)):
+        if value == number:
+            return text
+    return repr(value)
+
+
 def spec_text(name: str, rows) -> str:
-    """A standard-DH spec of ``rows``: theta = q + offset (revolute), d = q + d (prismatic)."""
+    """A standard-DH spec of ``rows``: theta = q + offset (revolute), d = q + d (prismatic), twists of
+    +/- pi/2 written exactly (the symbolic fk simplifies them in a fraction of the time)."""
     out = ["robotspec: 1", f"name: {name}", "convention: standard", "links:"]
     for i, (joint, a, alpha, d, theta) in enumerate(rows, 1):
+        alpha = exact(alpha)
         out.append(f"  - name: link{i}")
         if joint == R:
             out += ["    joint: revolute", f"    theta: q{i} + {theta}", f"    d: {d}"]
