@@ -3,7 +3,9 @@
 The generated function follows :class:`robotspec.ik.elimination.Elimination` for the arm's
 first working ordering whose eliminated-variable joint (position 3) is revolute where there is
 one (a prismatic one puts the polynomial's roots at infinity into a defective cluster of
-eigenvalues at y = -d/c, which the QR iteration below resolves only slowly), with the same constants (the chain's frames, the seeded shift and
+eigenvalues at y = -d/c, which the QR iteration below resolves only slowly), and among those
+one that starts at the first or the last joint where there is one (the pose's frame is then on
+the right side, and the left side's coefficients are computed once), with the same constants (the chain's frames, the seeded shift and
 Moebius map, the interpolation matrices), baked in:
 
 1. the ordering's frames F'_1 .. F'_7 (one of them the pose's), the left side's coefficients
@@ -58,10 +60,11 @@ def _ordering(elimination, ordering, index: int) -> tuple[list[str], str]:
 
 def c_source(elimination, prefix: str) -> str:
     """The C source of ``prefix``_ik for ``elimination`` (module docstring): its first working ordering (revolute
-    q_3 first) and up to ALTERNATIVES more for poses with a repeated root, as robotspec.ik.elimination does."""
+    q_3, then a constant left side, first) and up to ALTERNATIVES more for poses with a repeated root, as
+    robotspec.ik.elimination does."""
     from robotspec.ik.elimination import ALTERNATIVES
     arrays, inits = [], []
-    orderings = sorted(elimination.orderings, key=lambda o: o.types(elimination.chain)[2])   # revolute q_3 first
+    orderings = sorted(elimination.orderings, key=lambda o: (o.types(elimination.chain)[2], o.shift not in (0, 5)))
     for index, ordering in enumerate(orderings[:1 + ALTERNATIVES]):
         more, init = _ordering(elimination, ordering, index)
         arrays += more
