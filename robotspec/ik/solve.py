@@ -46,6 +46,7 @@ import sympy
 from robotspec.spec.errors import RobotspecError
 from robotspec.spec.loader import RobotSpec
 from robotspec.spec.expr import as_sympy
+from robotspec.ik.methods import default_free, five_axis_of, general_method, srs_of_kinematics
 
 ACCEPT = 1e-9
 """A solution reproduces the target to this (m and rad)."""
@@ -87,6 +88,18 @@ class Solution:
 
 
 @dataclass(frozen=True)
+class Reached:
+    """A five-axis arm's target off the poses it reaches (robotspec.ik.reach): the roll axis ``offset`` (m)
+    from the arm's plane through the base axis; solved instead at ``pose``, the target's orientation
+    turned by ``angle`` (rad) about the target point; ``names`` (base joint, roll joint)."""
+
+    offset: float
+    angle: float
+    pose: tuple[tuple[float, ...], ...]
+    names: tuple[str, str]
+
+
+@dataclass(frozen=True)
 class IKResult:
     """The solutions for one target; ``distance``: (m, rad) to the nearest pose found when
     there is none. ``method``: "closed form" or "numeric"."""
@@ -96,6 +109,7 @@ class IKResult:
     method: str
     solutions: tuple[Solution, ...]
     distance: tuple[float, float | None] | None
+    reached: "Reached | None" = None
 
     @property
     def reachable(self) -> bool:
@@ -156,6 +170,7 @@ class Solver:
             self.branches = namespace["BRANCHES"]
         elif len(self.rows) == 6:
             self.elimination, self.general_reason = general_method(self.kinematics, spec.n)
+        self.five = five_axis_of(self.kinematics, spec) if len(self.rows) == 5 else None
         self.angular = any(r >= 3 for r in self.rows)
 
     def closed_form(self, poses: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -176,7 +191,7 @@ class Solver:
                                  f"task directions")
         chain = chain_of(self.kinematics, self.spec.n)
         if chain is None:
-            raise RobotspecError("--free: the elimination needs revolute joints, each driven by its own coordinate")
+            raise RobotspecError("--free: the elimination needs revolute or prismatic joints, each driven by its own coordinate")
         held = {names.index(name): float(value) for name, value in free.items()}
         elimination = Elimination(chain.locked(held))
         if elimination.reason is not None:
@@ -188,7 +203,7 @@ class Solver:
         self.moving = [i for i in range(self.spec.n) if i not in held]
 
     def default_free(self) -> str | None:
-        """The joint ``ik`` holds by default (:func:`default_free`)."""
+        """The joint ``ik`` holds by default (robotspec.ik.methods.default_free)."""
         if len(self.rows) != 6:
             return None
         return default_free(self.kinematics, self.spec.coordinate_names)
@@ -223,6 +238,45 @@ class Solver:
                         f"elimination, {name} held", tuple(solutions), distance)
 
     @property
+    def srs(self):
+        """robotspec.ik.swivel.SRS of a 7-joint SRS arm (a 6-direction task), else None."""
+        if not hasattr(self, "_srs"):
+            self._srs = srs_of_kinematics(self.kinematics, self.spec) if len(self.rows) == 6 else None
+        return self._srs
+
+    def solve_swivel(self, target, psis) -> IKResult:
+        """An SRS arm's solutions at ``target``: every solution at each arm angle of ``psis``
+        (robotspec.ik.swivel; branch "psi = value, elbow +, shoulder -, wrist +"), each checked by the
+        spec's fk to ACCEPT, angles in (-pi, pi]."""
+        target = np.asarray(target, dtype=float)
+        solutions: list[Solution] = []
+        kept: list[np.ndarray] = []
+        for psi in psis:
+            found = self.srs.solve(target, float(psi))
+            if not found:
+                continue
+            q = self.wrap(np.array([x for x, _ in found]))
+            position, orientation = self.residuals(target, q)
+            for row, (_, branch), p, o in zip(q, found, position, orientation):
+                if p > ACCEPT or o > ACCEPT or any(self._same(row, other) for other in kept):
+                    continue
+                kept.append(row)
+                solutions.append(Solution(tuple(float(x) for x in row), f"psi = {psi:.6g}, {branch}", float(p),
+                                          float(o), self.within_limits(row), (), None))
+        distance = None
+        if not solutions:
+            nearest = self.dls(target, self.seeds(), 200, columns=list(range(self.spec.n)))
+            p, o = self.residuals(target, nearest)
+            best = int(np.argmin(p + o))
+            distance = (float(p[best]), float(o[best]))
+            if max(distance) <= ACCEPT:
+                raise RobotspecError("--swivel: the arm angle is not defined at this pose (the wrist centre on the base "
+                                     "axis, the elbow on the shoulder-wrist line, or the shoulder or wrist at a "
+                                     "singularity): its solutions form families there; --free holds a joint instead")
+        return IKResult(self.spec.coordinate_names, tuple(tuple(float(x) for x in row) for row in target),
+                        "swivel", tuple(solutions), distance)
+
+    @property
     def geometry(self) -> tuple:
         """Without a closed form: nearly special consecutive axes (robotspec.ik.elimination.near_special)."""
         from robotspec.ik.elimination import chain_of, near_special
@@ -233,7 +287,7 @@ class Solver:
 
     @property
     def general(self) -> str | None:
-        """Without a closed form: "elimination" or why not (:func:`general_method`); None otherwise."""
+        """Without a closed form: "elimination" or why not (robotspec.ik.methods.general_method); None otherwise."""
         if self._ik is not None:
             return None
         return "elimination" if self.elimination is not None else self.general_reason
@@ -480,7 +534,16 @@ class Solver:
 
     # -- solving ----------------------------------------------------------------------
     def solve(self, target) -> IKResult:
-        target = np.asarray(target, dtype=float)
+        """Every solution of ``target``; a five-axis arm's target off the poses it reaches is solved at the
+        nearest orientation it reaches at the target's position (robotspec.ik.reach), said in ``reached``."""
+        from robotspec.ik.reach import REACHED
+        target = given = np.asarray(target, dtype=float)
+        reached = None
+        if self.five is not None and self.five.offset(target) > REACHED:
+            pose, angle = self.five.nearest(target)
+            reached = Reached(self.five.offset(target), angle, tuple(tuple(float(x) for x in row) for row in pose),
+                              (self.five.names[0], self.five.names[4]))
+            target = pose
         if self._ik is not None:
             q, valid = self._ik(target)
             candidates = [(np.nan_to_num(q[k]), self.branches[k], bool(valid[k])) for k in range(len(valid))]
@@ -531,8 +594,8 @@ class Solver:
             p, o = self.residuals(target, nearest)
             best = int(np.argmin(p + (0 if o is None else o)))
             distance = (float(p[best]), None if o is None else float(o[best]))
-        return IKResult(self.spec.coordinate_names, tuple(tuple(float(x) for x in row) for row in target),
-                        self.method, tuple(solutions), distance)
+        return IKResult(self.spec.coordinate_names, tuple(tuple(float(x) for x in row) for row in given),
+                        self.method, tuple(solutions), distance, reached)
 
     def _same(self, a: np.ndarray, b: np.ndarray) -> bool:
         return bool(np.all(np.abs(self._difference(a, b)) < SAME))
@@ -552,48 +615,18 @@ class Solver:
         return np.array(rows, dtype=float)
 
 
-def general_method(kinematics, n: int):
-    """(robotspec.ik.elimination.Elimination, None) for a 6R chain where the elimination applies, else
-    (None, reason code: "joints" (not six revolute joints each driven by its coordinate) or "rank"
-    (the elimination singular in every ordering of the loop: special geometry))."""
-    from robotspec.ik.elimination import Elimination, chain_of
-    chain = chain_of(kinematics, n) if n == 6 else None
-    if chain is None:
-        return None, "joints"
-    elimination = Elimination(chain)
-    return (elimination, None) if elimination.reason is None else (None, elimination.reason)
 
 
-def default_free(kinematics, names) -> str | None:
-    """The joint a 7-joint arm holds by default: the last one whose holding (at 0.3 rad) leaves six
-    joints the elimination solves; None when none does (or the arm has not 7 revolute joints)."""
-    from robotspec.ik.elimination import Elimination, chain_of
-    chain = chain_of(kinematics, len(names)) if len(names) == 7 else None
-    if chain is None:
-        return None
-    for i in reversed(range(len(names))):
-        if Elimination(chain.locked({i: 0.3})).reason is None:
-            return names[i]
-    return None
 
 
-def general_for(spec: RobotSpec, overrides: Mapping | None = None) -> tuple[str, tuple]:
-    """("elimination" when :func:`general_method` applies to ``spec`` with its values, "free:NAME" for a
-    7-joint arm whose default held joint is NAME (:func:`default_free`), else a reason code ("values"
-    when a length has no value); the nearly special axes, robotspec.ik.elimination.near_special)."""
-    from robotspec.compile.kinematics import compile_kinematics
-    from robotspec.ik.elimination import chain_of, near_special
-    values = spec.parameter_values(overrides)
-    if any(p.symbol not in values for p in spec.parameters):
-        return "values", ()
-    kinematics = compile_kinematics(spec, values)
-    chain = chain_of(kinematics, spec.n)
-    geometry = near_special(chain) if chain is not None else ()
-    if spec.n == 7:
-        name = default_free(kinematics, spec.coordinate_names)
-        return (f"free:{name}" if name is not None else "rank"), geometry
-    elimination, reason = general_method(kinematics, spec.n)
-    return ("elimination" if elimination is not None else reason), geometry
+
+
+
+
+
+
+
+
 
 
 def task_of(spec: RobotSpec, values: Mapping) -> tuple[str, ...]:
