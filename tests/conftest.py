@@ -2,7 +2,15 @@
 
 from __future__ import annotations
 
-import pathlib
+import os
+
+# The suite's workers (pytest-xdist) already fill the cores: BLAS threads on top of them only
+# contend (bench/README.md, identification's BLAS figures). Set before numpy loads; the processes
+# the tests start inherit it.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+import pathlib  # noqa: E402
 import textwrap
 
 import pytest
