@@ -12,7 +12,7 @@ from robotspec.cli.common import (
     DEFAULT_BUDGET, AbbreviateOption, AtOption, BudgetOption, ExactOption, FormatOption, OutputOption, SetOption,
     SpecArgument, check_budget, check_format, closed_structure, emit, emit_files, load, numeric_question)
 from robotspec.cli.progress import Stages, SweepProgress
-from robotspec.spec.errors import RobotspecError
+from robotspec.spec.errors import RobotspecError, SpecError
 
 
 def dynamics(spec: SpecArgument, at: AtOption = None,
@@ -143,6 +143,53 @@ def _closed_dynamics(robot, overrides, at, qd, qdd, fmt, output) -> None:
     emit(render_closed_dynamics(closed_dynamics(structure, modes[0].q, rates, accelerations), fmt), output)
 
 
+def _closed_simulate(robot, overrides, start, qd, duration, dt, torque, fmt, output) -> None:
+    """simulate of a closed chain (robotspec.loops.forward): from the assembly mode at --from's actuated values
+    nearest the named configuration (the first mode found otherwise), the torque zero or gravity."""
+    import numpy as np
+    from robotspec.loops.check import named_configurations
+    from robotspec.loops.forward import ClosedModel, simulate_closed
+    from robotspec.loops.kinematics import closed_fk, parse_actuated
+    from robotspec.loops.assembly import wrapped
+    from robotspec.render.loops import render_closed_simulation
+    law = (torque or "zero").strip()
+    if law not in ("zero", "gravity"):
+        raise RobotspecError(f"--torque '{torque}': a closed chain takes zero or gravity (tau_a = g_a(q))")
+    structure = closed_structure(robot, overrides, gamma=True)
+    named = dict(zip(robot.configurations, named_configurations(robot, structure.values)))
+    start = start if start is not None else ("home" if "home" in named else next(iter(named), None))
+    if start is None:
+        raise RobotspecError("simulate of a closed chain needs --from (the actuated coordinates' values)")
+    modes = closed_fk(structure, parse_actuated(robot, start, structure.values, "--from")).modes
+    if not modes:
+        raise RobotspecError(f"--from {start}: the loops do not close there (outside the workspace)")
+    mode = modes[0]
+    if start in named:
+        mode = min(modes, key=lambda m: float(np.max(np.abs(wrapped(structure.kernel, m.q - named[start])))))
+    rates = parse_actuated(robot, qd, structure.values, "--qd") if qd is not None else None
+    model = ClosedModel(structure)
+    push = (lambda t, q, qd_a: model.gravity(q)) if law == "gravity" else None
+    run = simulate_closed(model, mode.q, rates if rates is not None else np.zeros(len(model.actuated)), duration,
+                          dt, push)
+    described = "gravity compensation tau_a = g_a(q)" if law == "gravity" else "zero (passive)"
+    emit(render_closed_simulation(run, described, fmt), output)
+
+
+def _codegen_closed(robot, overrides, lang, wanted, stats, output) -> None:
+    """codegen of a closed chain: one NumPy module with fk (Gauss-Newton) and the projected dynamics
+    (robotspec.codegen.closed)."""
+    from robotspec.codegen.closed import closed_numpy_module
+    from robotspec.spec.loops import located
+    unknown = [w for w in wanted if w not in ("all", "fk", "dynamics")]
+    if lang != "numpy" or stats or unknown:
+        asked = f"--lang {lang}" if lang != "numpy" else "--stats" if stats else f"--what {','.join(unknown)}"
+        raise SpecError([located(robot.path, robot.loops.place, f"codegen: {asked} not available for a closed chain "
+                                 "(the spec has loops); expected --lang numpy and --what fk, dynamics or all (one "
+                                 "module: fk by Gauss-Newton, the dynamics projected onto the actuated coordinates)")])
+    structure = closed_structure(robot, overrides, gamma=True)
+    emit(closed_numpy_module(structure), output)
+
+
 def codegen(
     spec: SpecArgument,
     lang: Annotated[str, typer.Option("--lang", help="numpy | c | python.")] = "numpy",
@@ -183,6 +230,9 @@ def codegen(
     robot = load(spec, "codegen")
     overrides = parse_overrides(robot, set_ or [])
     wanted = [w.strip() for w in what.split(",")]
+    if robot.loops is not None:
+        _codegen_closed(robot, overrides, lang, wanted, stats, output)
+        return
     if wanted == ["ik"]:
         _codegen_ik(robot, overrides, lang, output, header, prefix, parameters, stats)
         return
@@ -212,10 +262,20 @@ def _codegen_ik(robot, overrides, lang: str, output, header, prefix, parameters,
     if parameters == "argument":
         raise RobotspecError("--what ik bakes the parameters in (--parameters baked); give values with --set")
     solver = Solver(robot, overrides)
+    if not solver.form.found and solver.method == "elimination" and lang == "c":
+        from robotspec.compile.escape import c_identifier, c_include_name
+        from robotspec.ik.elimination_c import c_files
+        name = c_include_name(os.path.basename(header)) if header else None
+        files = c_files(solver.elimination, c_identifier(robot.name) if prefix is None else prefix, name)
+        if "header" in files:
+            emit_files({header: files["header"], output: files["source"]})
+        else:
+            emit(files["source"], output)
+        return
     if not solver.form.found:
         from robotspec.render.ik import reason_text
-        how = ("gives every solution by elimination (not generated as code yet)" if solver.method == "elimination"
-               else "solves numerically")
+        how = ("gives every solution by elimination (generated as code for --lang c only; in process the NumPy "
+               "code runs batched)" if solver.method == "elimination" else "solves numerically")
         raise RobotspecError(f"{robot.name}: no closed form found, because {reason_text(solver.form)}; "
                              f"`robotspec ik SPEC --target ...` {how}")
     if lang == "numpy":
@@ -288,6 +348,14 @@ def simulate(
     gains = parse_gains(pd) if pd is not None else None
     robot = load(spec, "simulate")
     overrides = parse_overrides(robot, set_ or [])
+    if robot.loops is not None:
+        refused = [name for name, given in (("--pd", pd), ("--output", output), ("--csv", csv)) if given is not None]
+        if refused or integrator != "rk4":
+            raise RobotspecError(f"simulate of a closed chain: {', '.join(refused) or '--integrator ' + integrator} "
+                                 "not available (it integrates its actuated coordinates by RK4, the torque zero "
+                                 "or gravity); expected none of --pd, --output, --csv and --integrator rk4")
+        _closed_simulate(robot, overrides, start, qd, duration, dt, torque, fmt, summary)
+        return
     values = substitution(robot, overrides, numeric=True)
     missing = [p.name for p in robot.parameters if robot.symbol(p.name) not in values]
     if missing:

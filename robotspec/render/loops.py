@@ -65,18 +65,24 @@ def render_closed_kinematics(result, fmt: str):
         return to_json({"command": result.kind, **structure_document(result.structure),
                         "given": [float(x) for x in np.ravel(result.given)], "starts": result.starts,
                         "task_rows": list(result.task_rows), "outside_limits": result.outside_limits,
+                        "method": result.method, "route": list(result.route),
                         "modes": [{"q": dict(zip(names, (float(x) for x in m.q))), "residual": m.residual,
                                    "det_Jp": m.det_passive, "pose": m.pose.tolist()} for m in result.modes]})
     lines = structure_lines(result.structure)
     actuated = [spec.coordinates[i].name for i in result.structure.kernel.equations.actuated]
+    closed_form = result.method == "closed form"
     if result.kind == "fk":
         given = ", ".join(f"{name} = {number_text(float(x))}" for name, x in zip(actuated, result.given))
-        lines.append(f"assembly modes at {given}: {len(result.modes)} found (Gauss-Newton on the passive "
-                     f"coordinates from {result.starts} starts: the named configurations and seeded ones)")
+        how = (f"in closed form, {result.starts} branches through every step, each checked" if closed_form else
+               f"Gauss-Newton on the passive coordinates from {result.starts} starts: the named configurations "
+               "and seeded ones; no closed form for this chain")
+        lines.append(f"assembly modes at {given}: {len(result.modes)} found ({how})")
     else:
+        how = (f"in closed form, {result.starts} branches through every step, each checked" if closed_form else
+               f"Gauss-Newton on every coordinate from {result.starts} starts; no closed form for this chain")
         lines.append(f"target position {_vector(result.given[:3, 3])} (task rows {', '.join(result.task_rows)}): "
-                     f"{len(result.modes)} working mode{'s' if len(result.modes) != 1 else ''} found "
-                     f"(Gauss-Newton on every coordinate from {result.starts} starts)")
+                     f"{len(result.modes)} working mode{'s' if len(result.modes) != 1 else ''} found ({how})")
+    lines += [f"  route: {step}" for step in result.route]
     for k, mode in enumerate(result.modes, 1):
         lines.append(f"mode {k}: " + ", ".join(f"{name} = {number_text(float(x))}" for name, x in zip(names, mode.q)))
         lines.append(f"  loop closure |h| = {mode.residual:.1e}, det J_p = {number_text(mode.det_passive)}")
@@ -206,3 +212,33 @@ def _closed_factor_lines(factor, names) -> list[str]:
         verdict = "the rank drops there" if factor.verified else "NOT confirmed: the matrix keeps its rank there"
         lines.append(f"    checked: smallest/largest singular value {factor.ratio:.1e} ({verdict})")
     return lines
+
+
+def render_closed_simulation(run, torque: str, fmt: str):
+    """simulate of a closed chain: the run's settings, the constraint violation, the energy and the final state."""
+    structure = run.structure
+    spec = structure.spec
+    names = spec.coordinate_names
+    actuated = [names[i] for i in structure.kernel.equations.actuated]
+    steps = len(run.t) - 1
+    final_q = dict(zip(names, (float(x) for x in run.q[-1])))
+    final_rates = dict(zip(actuated, (float(x) for x in run.qd_a[-1])))
+    if fmt == "json":
+        return to_json({"command": "simulate", **structure_document(structure), "integrator": "rk4",
+                        "stabilisation": "projection", "torque": torque, "dt": run.dt, "steps": steps,
+                        "duration": float(run.t[-1]), "closure": run.closure,
+                        "velocity_closure": run.velocity_closure, "energy_start": float(run.energy[0]),
+                        "energy_end": float(run.energy[-1]), "drift": run.drift,
+                        "final": {"q": final_q, "qd": final_rates}})
+    lines = structure_lines(structure)
+    lines.append(f"{steps} steps of {number_text(run.dt)} s ({number_text(float(run.t[-1]))} s): RK4 on the actuated "
+                 f"coordinates ({', '.join(actuated)}), the passive ones projected onto h(q) = 0 at every evaluation "
+                 "(Gauss-Newton; no Baumgarte stabilisation needed)")
+    lines.append(f"torque: {torque}")
+    lines.append(f"constraint violation over the run: max |h|_inf = {run.closure:.1e}, "
+                 f"max |J qd|_inf = {run.velocity_closure:.1e}")
+    lines.append(f"energy E = T + V: {number_text(float(run.energy[0]))} at the start, "
+                 f"{number_text(float(run.energy[-1]))} at the end, max |E - E(0)| = {run.drift:.2e}")
+    lines.append("final q: " + ", ".join(f"{k} = {number_text(v)}" for k, v in final_q.items()))
+    lines.append("final qd: " + ", ".join(f"{k} = {number_text(v)}" for k, v in final_rates.items()))
+    return _wrap(lines, fmt, f"simulate of {spec.name} (closed chain)")
