@@ -4,8 +4,8 @@ and never unbounded.
 
 One driver subprocess per robot runs its commands through ``robotspec.cli.main`` in turn (the
 imports are paid once, as in tests/test_hostile.py) and reports, per command, the exit status,
-the CPU time it took, stdout (JSON where asked) and stderr. tests/test_conformance.py runs a cheap
-slice and checks the numbers against Pinocchio and the typed oracles; bench/conformance.py runs
+the CPU time it took, stdout (JSON where asked) and stderr. tests/test_conformance.py (classes) and
+tests/test_conformance_urdf.py (URDFs) run a cheap slice and check the numbers against Pinocchio and the typed oracles; bench/conformance.py runs
 the whole matrix and prints it (robots x commands: ok / refused / time).
 """
 
