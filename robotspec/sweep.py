@@ -92,7 +92,11 @@ def _coordinate_index(spec: RobotSpec, name: str) -> int:
 
 
 def _is_prismatic(spec: RobotSpec, index: int) -> bool:
+    """A length, not an angle: the coordinate moves a prismatic joint and is no revolute joint's variable
+    (moving-origin's q1 turns link 1 and enters the slide ``q3 - q1``: an angle)."""
     coordinate = spec.coordinates[index]
+    if any(link.joint != "prismatic" for link in spec.coordinate_joints[index]):
+        return False
     return any(link.joint == "prismatic" and coordinate in link.joint_value.free_symbols for link in spec.links)
 
 

@@ -56,10 +56,11 @@ REFUSALS = {
         ("ik --target-of", NO_VALUE), ("sweep", NO_RANGE), ("codegen --what ik", NO_VALUE), ("regressor", NO_NUMERIC),
         ("convert", NO_URDF_VALUE), ("convert back", NOT_WRITTEN))},
     **{("general joints, symbolic", cell): fragment for cell, fragment in (
-        ("regressor", NO_NUMERIC), ("excite", NO_NUMERIC), ("identify", NO_NUMERIC), ("singular", OVER_BUDGET), ("ik --target-of", NO_NUMERIC), ("sweep", NO_NUMERIC),
+        ("regressor", NO_NUMERIC), ("excite", NO_NUMERIC), ("identify", NO_NUMERIC), ("singular", OVER_BUDGET), ("ik --target-of", NO_NUMERIC), ("sweep", NO_RANGE),
         ("codegen --what ik", NO_NUMERIC), ("convert", NO_URDF_VALUE), ("convert back", NOT_WRITTEN),
         ("derive", OVER_BUDGET), ("check", OVER_BUDGET))},
     **{("general joints, tool, rotated base", cell): OVER_BUDGET for cell in ("singular", "derive", "check")},
+    ("general joints, tool, rotated base", "sweep"): NO_RANGE,   # its slide has no limits
     **{("tree", cell): fragment for cell, fragment in (
         ("singular", OVER_BUDGET), ("sweep", NO_RANGE), ("codegen --what ik", NO_CLOSED_FORM), ("derive", OVER_BUDGET),
         ("check", OVER_BUDGET), ("convert", ONE_AXIS), ("convert back", NOT_WRITTEN))},
@@ -67,7 +68,7 @@ REFUSALS = {
         ("sweep", NO_RANGE), ("codegen --what ik", NO_CLOSED_FORM), ("convert", ONE_AXIS),
         ("convert back", NOT_WRITTEN))},
     **{("moving origins", cell): fragment for cell, fragment in (
-        ("singular", NOT_POLYNOMIAL), ("codegen --what ik", NO_CLOSED_FORM), ("convert", "a URDF joint's origin is fixed"),
+        ("singular", NOT_POLYNOMIAL), ("sweep", NO_RANGE), ("codegen --what ik", NO_CLOSED_FORM), ("convert", "a URDF joint's origin is fixed"),
         ("convert back", NOT_WRITTEN), ("derive", OVER_BUDGET), ("check", OVER_BUDGET))},
     **{("closed chain (five-bar)", cell): fragment for cell, fragment in (
         ("regressor", NO_NUMERIC), ("excite", NO_NUMERIC), ("identify", NO_NUMERIC), ("ik --target-of", NO_VALUE), ("sweep", NO_NUMERIC), ("codegen --what ik", NO_VALUE),
