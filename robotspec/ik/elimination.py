@@ -35,7 +35,7 @@ batched over poses). Each real eigenvalue gives q_3; its eigenvector's first twe
 entries are the monomials, q_4 = 2 atan2(v[i+1, j], v[i, j]) and q_5 likewise at the
 best-scaled entries; q_1, q_2 from B's eight columns by least squares; q_6 from
 Rz(q_6) = (F_1 Rz(q_1) .. F_6)^-1 M. Every candidate is polished by Newton steps on the
-actual kinematics (robotspec.ik.solve's error) and kept when it reproduces the pose.
+actual kinematics (robotspec.ik.descent.pose_error) and kept when it reproduces the pose.
 
 Prismatic joints. A prismatic joint moves by Tz(d) instead of Rz(q): l, p x l and the
 rest change by polynomials of degree at most 2 in d (p linear in d, p.p and the last vector

@@ -209,7 +209,7 @@ def reach_lines(reach) -> list[str]:
 
 
 def reached_lines(reached) -> list[str]:
-    """A five-axis arm's target off the poses it reaches (robotspec.ik.solve.Reached), in words."""
+    """A five-axis arm's target off the poses it reaches (robotspec.ik.solution.Reached), in words."""
     base, roll = reached.names
     return [f"not reachable as given: the target's roll axis ({roll}) is {reached.offset:.6g} m from the arm's "
             f"plane through the base axis ({base}); solved at the nearest orientation the arm reaches at the "
@@ -307,7 +307,7 @@ def _solution_lines(result, form: ClosedForm | None) -> list[str]:
 
 
 def family_text(free, fixed) -> str:
-    """A solution that is one of a family (robotspec.ik.solve.Solver.family), in words."""
+    """A solution that is one of a family (robotspec.ik.family_tracing.FamilyTracing.family), in words."""
     if len(free) == 2:
         return f"only {fixed} is fixed ({', '.join(free)} free)" if fixed else f"{', '.join(free)} free together"
     return (f"one of a family along which {', '.join(free)} move together"
