@@ -35,6 +35,10 @@ from robotspec.identify.passes import Passes
 from robotspec.identify.sampled import SampledRegressor, numeric_base, random_rows
 from robotspec.spec.expr import as_sympy
 
+SAMPLED_ROWS = 5000
+"""Data rows the numeric route evaluates by the recursion over arrays before it compiles Y's straight-line
+program: for a 7-axis arm (talos' left arm) the compilation costs 0.8 s, the recursion 0.11 ms a row
+and the compiled program 0.016 ms (bench/bench_identify.py)."""
 
 
 @dataclass(frozen=True)
@@ -70,22 +74,33 @@ class Regression:
 
 
     def _numeric_kernel(self, names: Sequence[str]):
-        """The numeric route's Y on many samples: the straight-line program of robotspec.identify.regressor with
-        every value substituted, compiled once (about eight times faster per sample than the recursion over
-        arrays of robotspec.identify.sampled, which finds the base columns); Yb its base columns. Yb alone
-        (the fits) compiles only the base columns and the lines they need."""
-        if "program" not in self.compiled:
-            self.compiled["program"] = regressor_program(self.spec, self.standard, self.values)
-        program, base = self.compiled["program"], list(self.sampled.base)
+        """The numeric route's Y on many samples: robotspec.identify.sampled's recursion over arrays for the
+        first SAMPLED_ROWS rows, then the straight-line program of robotspec.identify.regressor with every
+        value substituted, compiled once (about seven times faster per sample, but its compilation costs
+        as much as some thousands of rows of the recursion); Yb its base columns. Yb alone (the fits)
+        compiles only the base columns and the lines they need."""
+        base = list(self.sampled.base)
         only_base = tuple(names) == ("Yb",)
         key = "Yb" if only_base else "Y"
-        if key not in self.compiled:
-            Y = program.outputs["Y"]
-            outputs = {"Yb": Y[:, base]} if only_base else {"Y": Y}
-            self.compiled[key] = compile_program(Program(program.assignments, outputs), [key], self.inputs, {})
-        kernel = self.compiled[key]
+        seen = [0]
+
+        def compiled():
+            if key not in self.compiled:
+                if "program" not in self.compiled:
+                    self.compiled["program"] = regressor_program(self.spec, self.standard, self.values)
+                program = self.compiled["program"]
+                Y = program.outputs["Y"]
+                outputs = {"Yb": Y[:, base]} if only_base else {"Y": Y}
+                self.compiled[key] = compile_program(Program(program.assignments, outputs), [key], self.inputs, {})
+            return self.compiled[key]
 
         def evaluate(rows):
+            rows = np.asarray(rows, dtype=float)
+            if key not in self.compiled and seen[0] + len(rows) <= SAMPLED_ROWS:
+                seen[0] += len(rows)
+                out = self.sampled(rows, names)
+                return {name: out[name] for name in names}
+            kernel = compiled()
             with np.errstate(over="ignore", invalid="ignore"):  # too large inputs give inf/nan, refused by the caller
                 out = kernel(rows)
             if only_base:
