@@ -193,6 +193,12 @@ def c_throughput(cc: str, source: str, solver: Solver, poses: np.ndarray, repeat
     """CPU seconds per pose of ``source``'s bench_ik over ``poses`` (best of ``repeat`` loops, timed in C;
     ``headers`` holds the previous generator's NAME.h that its source includes); ``shape`` (solutions,
     coordinates) of q, default the closed form's."""
+    return c_run(cc, source, solver, poses, repeat, headers, shape)[0]
+
+
+def c_run(cc: str, source: str, solver: Solver, poses: np.ndarray, repeat: int, headers: Path,
+          shape: tuple[int, int] | None = None) -> tuple[float, int]:
+    """(CPU seconds per pose, solutions returned over all ``poses``) of :func:`c_throughput`'s run."""
     k, n = shape or (solver.form.solutions, solver.spec.n)
     with tempfile.TemporaryDirectory() as directory:
         path = Path(directory)
@@ -204,7 +210,7 @@ def c_throughput(cc: str, source: str, solver: Solver, poses: np.ndarray, repeat
                         str(path / "main.c"), "-lm"], check=True)
         out = subprocess.run([str(path / "bench"), str(path / "poses.bin"), str(len(poses)), str(repeat)],
                              capture_output=True, text=True, check=True).stdout.split()
-        return float(out[0])
+        return float(out[0]), int(out[1])
 
 
 def main() -> None:

@@ -1,6 +1,6 @@
 """Inverse kinematics beside EAIK (issue 25), in the same run.
 
-    python bench/bench_ik_eaik.py [--poses 1000] [--repeat 3] [--baseline REV]
+    python bench/bench_ik_eaik.py [--poses 1000] [--repeat 3] [--baseline REV] [--c-baseline REV]
 
 For each arm: seeded random configurations, their poses by robotspec's fk, and
 
@@ -11,7 +11,8 @@ For each arm: seeded random configurations, their poses by robotspec's fk, and
   the pose to 1e-6 by robotspec's fk;
 - robotspec: the generated NumPy ik(T) on the batch and the generated C (cc -O2, timed in C)
   where there is a closed form, else the elimination (NumPy, batched; and its generated C,
-  robotspec.ik.elimination_c, timed in C), every solution polished and checked;
+  robotspec.ik.elimination_c, timed in C, beside the C of --c-baseline's generator on the same
+  Elimination, with the solutions each returns a pose), every solution polished and checked;
 - the solution sets compared pose by pose (1e-6 in every joint, angles mod 2 pi): solutions
   EAIK has that robotspec misses and the other way round;
 - the numeric multi-start (damped least squares from the spec's configurations and 32
@@ -39,7 +40,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "bench"))
 
-from bench_ik import c_throughput  # noqa: E402
+from bench_ik import c_run, c_throughput  # noqa: E402
 from robotspec.ik.elimination import chain_of  # noqa: E402
 from robotspec.ik.program import c_source  # noqa: E402
 from robotspec.ik.solve import Solver  # noqa: E402
@@ -48,6 +49,8 @@ from robotspec.spec.loader import load_spec  # noqa: E402
 
 BASELINE = "9a0c7b4"
 """main before issue 25's fixes."""
+C_BASELINE = "ab0e050"
+"""main before the elimination C's deflation of the spurious roots (a 24 x 24 eigenvalue problem)."""
 SEED_SETS = ["l1=0.4", "l2=0.45", "l3=0.1", "l4=0.35", "l5=0.08", "l6=0.1"]
 
 
@@ -123,7 +126,7 @@ def compare(ours: list, theirs: list) -> tuple[int, int]:
     return missed_ours, missed_theirs
 
 
-def run_arm(name: str, solver: Solver, count: int, repeat: int, cc: str | None) -> None:
+def run_arm(name: str, solver: Solver, count: int, repeat: int, cc: str | None, c_baseline: str) -> None:
     q = np.random.default_rng(25).uniform(-np.pi, np.pi, (count, 6))
     poses = solver.poses(q)
     line = [f"{name}: robotspec {solver.method}"]
@@ -146,10 +149,13 @@ def run_arm(name: str, solver: Solver, count: int, repeat: int, cc: str | None) 
         line.append(f"NumPy {best_of(lambda: solver.eliminated(poses), repeat) / count * 1e6:.0f} us")
         if cc:
             from robotspec.ik.elimination_c import c_files
-            source = c_files(solver.elimination, "bench")["source"]
-            with tempfile.TemporaryDirectory() as headers:
-                seconds = c_throughput(cc, source, solver, poses, repeat, Path(headers), (24, 6))
-            line.append(f"C {seconds * 1e6:.1f} us")
+            for label, generator in (("C", c_files), (f"C at {c_baseline}", baseline_c_files(c_baseline))):
+                if generator is None:
+                    continue
+                with tempfile.TemporaryDirectory() as headers:
+                    seconds, found = c_run(cc, generator(solver.elimination, "bench")["source"], solver, poses, repeat,
+                                           Path(headers), (24, 6))
+                line.append(f"{label} {seconds * 1e6:.1f} us ({found / count:.2f} a pose)")
     else:
         ours = [np.zeros((0, 6))] * count
     line.append(f"{np.mean([len(a) for a in ours]):.2f} solutions a pose")
@@ -186,6 +192,23 @@ def run_arm(name: str, solver: Solver, count: int, repeat: int, cc: str | None) 
                 f"{np.mean([len(b) for b in theirs]):.2f} a pose | missed by robotspec {missed_ours}, "
                 f"by EAIK {missed_theirs}")
     print("  ".join(line + [numeric_line]))
+
+
+def baseline_c_files(revision: str):
+    """robotspec.ik.elimination_c.c_files as of ``revision`` (the generator before this tree's changes, run on
+    this tree's Elimination), or None where that revision has none."""
+    import importlib.util
+    shown = subprocess.run(["git", "-C", str(ROOT), "show", f"{revision}:robotspec/ik/elimination_c.py"],
+                           capture_output=True, text=True)
+    if shown.returncode:
+        return None
+    with tempfile.TemporaryDirectory() as directory:
+        path = Path(directory) / "elimination_c_baseline.py"
+        path.write_text(shown.stdout)
+        spec = importlib.util.spec_from_file_location("elimination_c_baseline", path)
+        module = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(module)
+    return module.c_files
 
 
 def distinct(solver: Solver, rows: np.ndarray) -> np.ndarray:
@@ -234,13 +257,14 @@ def main() -> None:
     parser.add_argument("--poses", type=int, default=1_000)
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--baseline", default=BASELINE)
+    parser.add_argument("--c-baseline", default=C_BASELINE, help="the revision whose elimination C is timed beside")
     args = parser.parse_args()
     cc = shutil.which("cc")
     print(f"robotspec bench_ik_eaik: {os.cpu_count()} CPUs, numpy {np.__version__}, {args.poses} poses per arm, "
           "CPU time per pose\n")
     with tempfile.TemporaryDirectory() as directory:
         for name, make in arms(Path(directory)).items():
-            run_arm(name, make(), args.poses, args.repeat, cc)
+            run_arm(name, make(), args.poses, args.repeat, cc, args.c_baseline)
     target_in_process(args.baseline, args.repeat)
 
 

@@ -14,22 +14,29 @@ Moebius map, the interpolation matrices), baked in:
 2. the left null space of B's eight non-constant columns (Householder QR of the 14 x 8
    matrix: the last six columns of Q), the 12 x 12 matrix quadratic N(y) and its 24 x 24
    companion matrix;
-3. its eigenvalues by a written-out real QR algorithm (balancing, reduction to Hessenberg form
+3. the spurious roots deflated: x_3 = +/- i (the tangent half-angle's poles, at y = (d i - b) /
+   (a - c i)) make N(y) singular of rank 6 (the seed's arm, the Panda) or 8 (a calibrated UR5);
+   its null vectors v there (complex Gaussian elimination with complete pivoting) give the
+   companion's eigenvectors [v; y v], whose real and imaginary parts span a real invariant
+   subspace; with Q = [Q1 Q2] from their Householder QR, Q2^T C Q2 (12 x 12 or 16 x 16) has the
+   other eigenvalues (a similarity: no root is lost; nothing deflates where a null vector's
+   residual is above 1e-10 or the parts are dependent);
+4. its eigenvalues by a written-out real QR algorithm (balancing, reduction to Hessenberg form
    by stabilised elementary transformations, then Francis double-shift QR: EISPACK's balanc,
    elmhes and hqr, Numerical Recipes sec. 11.5-11.6), no LAPACK, so that the file compiles and links alone
-   (``cc -O2 file.c -lm``): LAPACK's dgeev is not on every system robotspec runs on and would need
+   (``cc -O2 file.c -lm``, C99 with <complex.h> for step 3): LAPACK's dgeev is not on every system robotspec runs on and would need
    a link flag and a Fortran ABI;
-4. for each real eigenvalue y the null vector of N(y) by two steps of inverse iteration (LU
+5. for each real eigenvalue y the null vector of N(y) by two steps of inverse iteration (LU
    with partial pivoting), then q_3, q_4, q_5, q_1, q_2 (least squares on the QR of step 2)
    and q_6, as in the NumPy code;
-5. every root polished by NEWTON_STEPS Gauss-Newton steps on the chain's pose (the geometric
+6. every root polished by NEWTON_STEPS Gauss-Newton steps on the chain's pose (the geometric
    Jacobian from the axis lines: [u x (p - a); u] for a revolute joint, [u; 0] for a prismatic
    one) and kept when it reproduces the pose to 1e-10 (position m, rotation angle rad),
    duplicates (1e-7) once; angles wrapped into (-pi, pi].
 
-Where the NumPy path adds roots from further orderings (a repeated eliminated-joint value),
-the C does not: such poses (measure zero) may miss a solution. ``valid[k]`` marks the roots
-kept; the return value is their count.
+Where two real eigenvalues (nearly) coincide (a repeated eliminated-joint value), further
+orderings (up to ALTERNATIVES, as the NumPy path) are solved and their roots added.
+``valid[k]`` marks the roots kept; the return value is their count.
 """
 
 from __future__ import annotations
@@ -109,6 +116,7 @@ HEADER = """/* PREFIX_ik: every solution of a 6-joint arm by elimination (Raghav
  * int PREFIX_ik(const double T[16], double q[24 * 6], int valid[24]): T the world pose (row-major 4 x 4,
  * tool included); q the roots in joint order, valid[k] 1 where root k reproduces T to 1e-10; returns
  * the count. Standalone: cc -O2 file.c -lm. */
+#include <complex.h>
 #include <math.h>
 #include <string.h>
 
@@ -350,6 +358,114 @@ static int eigenvalues(double *a, int n, double *wr, double *wi) {
 #undef A
 }
 
+/* The spurious roots x3 = +/- i deflated (module docstring, step 3): the null vectors v of N(y) at
+ * y = (d i - b) / (a - c i) (Gaussian elimination with complete pivoting, complex; rank where a pivot falls
+ * below 1e-8 of the first; each v kept only if |N(y) v| <= 1e-10 |N(y)| |v|), the companion's eigenvectors
+ * [v; y v] there, their real and imaginary parts W spanning an invariant subspace of the real companion
+ * matrix C; with Q = [Q1 Q2] = H_1 .. H_r (Householder QR of W), Q2^T C Q2 (``out``, row-major, the returned
+ * size) has C's other eigenvalues (C = [0 I; X0 X1], the companion matrix). C itself (24) where nothing
+ * deflates. */
+static int deflate(const double *c, const double n[3][N12 * N12], double ma, double mb, double mc, double md,
+                   double *out) {
+    double complex y = (md * I - mb) / (ma - mc * I), p[N12 * N12], n_y[N12 * N12];
+    int column[N12], rank = 0;
+    double scale = 0.0;
+    for (int i = 0; i < N12 * N12; i++) {
+        n_y[i] = p[i] = n[0][i] + y * n[1][i] + y * y * n[2][i];
+        scale += creal(p[i]) * creal(p[i]) + cimag(p[i]) * cimag(p[i]);
+    }
+    for (int j = 0; j < N12; j++) column[j] = j;
+    double first = 0.0;
+    for (int k = 0; k < N12; k++) {
+        int pi = k, pj = k;
+        double big = -1.0;
+        for (int i = k; i < N12; i++) for (int j = k; j < N12; j++) {
+            double size = creal(p[N12 * i + j]) * creal(p[N12 * i + j]) + cimag(p[N12 * i + j]) * cimag(p[N12 * i + j]);
+            if (size > big) { big = size; pi = i; pj = j; }
+        }
+        if (k == 0) first = big;
+        if (!(big > 1e-16 * first)) break;                 /* |pivot| below 1e-8 of the first */
+        for (int j = 0; j < N12; j++) { double complex t = p[N12 * k + j]; p[N12 * k + j] = p[N12 * pi + j]; p[N12 * pi + j] = t; }
+        for (int i = 0; i < N12; i++) { double complex t = p[N12 * i + k]; p[N12 * i + k] = p[N12 * i + pj]; p[N12 * i + pj] = t; }
+        int t = column[k]; column[k] = column[pj]; column[pj] = t;
+        double complex inverse = conj(p[N12 * k + k]) / big;
+        for (int i = k + 1; i < N12; i++) {
+            double complex f = p[N12 * i + k] * inverse;
+            for (int j = k + 1; j < N12; j++) p[N12 * i + j] -= f * p[N12 * k + j];
+        }
+        rank = k + 1;
+    }
+    double w[N24 * N24], hv[N24][N24], hh[N24];           /* W column-major; the reflectors */
+    int r = 0;
+    for (int f = 0; rank > 0 && f < N12 - rank; f++) {
+        double complex x[N12], v[N12];
+        for (int l = 0; l < N12; l++) x[l] = l == rank + f ? 1.0 : 0.0;
+        for (int i = rank - 1; i >= 0; i--) {
+            double complex s = p[N12 * i + rank + f];
+            for (int l = i + 1; l < rank; l++) s += p[N12 * i + l] * x[l];
+            double complex pivot = p[N12 * i + i];
+            x[i] = -s * conj(pivot) / (creal(pivot) * creal(pivot) + cimag(pivot) * cimag(pivot));
+        }
+        double vv = 0.0, residual = 0.0;
+        for (int l = 0; l < N12; l++) { v[column[l]] = x[l]; vv += creal(x[l]) * creal(x[l]) + cimag(x[l]) * cimag(x[l]); }
+        for (int i = 0; i < N12; i++) {
+            double complex s = 0.0;
+            for (int l = 0; l < N12; l++) s += n_y[N12 * i + l] * v[l];
+            residual += creal(s) * creal(s) + cimag(s) * cimag(s);
+        }
+        if (!(residual <= 1e-20 * scale * vv)) continue;
+        for (int l = 0; l < N12; l++) {
+            w[N24 * r + l] = creal(v[l]); w[N24 * (r + 1) + l] = cimag(v[l]);
+            w[N24 * r + N12 + l] = creal(y * v[l]); w[N24 * (r + 1) + N12 + l] = cimag(y * v[l]);
+        }
+        r += 2;
+    }
+    for (int k = 0; k < r; k++) {                         /* Householder QR of W (its columns of size ~1 or more) */
+        double norm = 0.0, *h = hv[k];
+        for (int i = k; i < N24; i++) norm += w[N24 * k + i] * w[N24 * k + i];
+        norm = sqrt(norm);
+        if (!(norm > 1e-8)) { r = 0; break; }             /* dependent: deflate nothing */
+        double alpha = w[N24 * k + k] > 0 ? -norm : norm;
+        hh[k] = 0.0;
+        for (int i = 0; i < N24; i++) h[i] = i < k ? 0.0 : w[N24 * k + i];
+        h[k] -= alpha;
+        for (int i = k; i < N24; i++) hh[k] += h[i] * h[i];
+        hh[k] = 2.0 / hh[k];
+        for (int j = k + 1; j < r; j++) {
+            double s = 0.0;
+            for (int i = k; i < N24; i++) s += h[i] * w[N24 * j + i];
+            s *= hh[k];
+            for (int i = k; i < N24; i++) w[N24 * j + i] -= s * h[i];
+        }
+    }
+    if (r == 0) { memcpy(out, c, N24 * N24 * sizeof(double)); return N24; }
+    int m = N24 - r;
+    double q2[N24 * N24], cq[N24 * N24];                  /* Q2 = H_1 .. H_r [0; I] (24 x m, row-major) */
+    memset(q2, 0, sizeof q2);
+    for (int j = 0; j < m; j++) q2[m * (r + j) + j] = 1.0;
+    for (int k = r - 1; k >= 0; k--)
+        for (int j = 0; j < m; j++) {
+            double s = 0.0;
+            for (int i = k; i < N24; i++) s += hv[k][i] * q2[m * i + j];
+            s *= hh[k];
+            for (int i = k; i < N24; i++) q2[m * i + j] -= s * hv[k][i];
+        }
+    memcpy(cq, q2 + m * N12, N12 * m * sizeof(double));  /* C Q2: C's first twelve rows are [0 I] */
+    for (int i = N12; i < N24; i++)
+        for (int j = 0; j < m; j++) {
+            double s = 0.0;
+            for (int l = 0; l < N24; l++) s += c[N24 * i + l] * q2[m * l + j];
+            cq[m * i + j] = s;
+        }
+    for (int i = 0; i < m; i++)                           /* Q2^T (C Q2) */
+        for (int j = 0; j < m; j++) {
+            double s = 0.0;
+            for (int l = 0; l < N24; l++) s += q2[m * l + i] * cq[m * l + j];
+            out[m * i + j] = s;
+        }
+    return m;
+}
+
 static double half_angle(const double *v, int axis, int prismatic) {
     /* v[4][3]: x4 powers (rows) by x5 powers (columns); the best-scaled consecutive pair along axis */
     double best = -1.0, lo = 1.0, hi = 0.0;
@@ -492,12 +608,14 @@ static int solve_ordering(ordering_t *o, const double T[16], double q[24 * 6], i
         lu_solve(lu2, N12, pivot, c0); lu_solve(lu2, N12, pivot, c1);
         for (int i = 0; i < N12; i++) { companion[N24 * (N12 + i) + j] = -c0[i]; companion[N24 * (N12 + i) + N12 + j] = -c1[i]; }
     }
-    if (!eigenvalues(companion, N24, wr, wi)) return count;
-    for (int i = 0; i < N24; i++)
+    double deflated[N24 * N24];
+    int size = deflate(companion, n, ma, mb, mc, md, deflated);
+    if (!eigenvalues(deflated, size, wr, wi)) return count;
+    for (int i = 0; i < size; i++)
         for (int j = 0; j < i; j++)
             if (fabs(wi[i]) <= 1e-6 * (1 + fabs(wr[i])) && fabs(wi[j]) <= 1e-6 * (1 + fabs(wr[j]))
                 && fabs(wr[i] - wr[j]) <= 1e-6 * (1 + fabs(wr[i]))) *repeated = 1;
-    for (int root = 0; root < N24 && count < 24; root++) {
+    for (int root = 0; root < size && count < 24; root++) {
         double y = wr[root];
         if (fabs(wi[root]) > NEAR_REAL * (1 + fabs(y))) continue;
         double ny[N12 * N12], v[N12];
