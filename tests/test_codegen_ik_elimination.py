@@ -90,7 +90,7 @@ def test_generated_c_elimination_inverts_reference_fk(name, tmp_path):
 
 def test_command_writes_the_elimination_as_c(tmp_path):
     """``codegen --what ik --lang c`` on an arm without a closed form (the seed's Q6 arm with --set) writes the
-    elimination's C; it compiles on its own and inverts the reference fk; --lang numpy says where the NumPy is."""
+    elimination's C; it compiles on its own and inverts the reference fk."""
     from typer.testing import CliRunner
     from robotspec.cli import app
     arguments = ["codegen", os.path.join(ROOT, "specs", "seed-q6-arm.yaml"), "--what", "ik",
@@ -113,5 +113,39 @@ def test_command_writes_the_elimination_as_c(tmp_path):
     distance = np.where(valid.astype(bool), np.abs(np.remainder(solutions - q[:, None] + PI, 2 * PI) - PI).max(-1),
                         np.inf).min(axis=1)
     assert distance.max() < 1e-9
-    result = CliRunner().invoke(app, [*arguments, "--lang", "numpy"])
-    assert result.exit_code != 0 and "generated as code for --lang c only" in result.output + str(result.exception)
+
+
+def test_command_writes_the_elimination_as_a_numpy_batch(tmp_path):
+    """``codegen --what ik --lang numpy`` on the seed's Q6 arm writes a module of its own (NumPy only): on 40 seeded
+    poses of the reference fk its batch ik(T) contains each q, every solution reproduces the pose to 1e-9 by the
+    reference fk, and the count a pose equals the library path's (Solver.eliminated, polished on the spec's kinematics)."""
+    import importlib.util
+    from typer.testing import CliRunner
+    from robotspec.cli import app
+    from robotspec.ik.solve import Solver
+    from robotspec.spec.configuration import parse_overrides
+    from robotspec.spec.loader import load_spec
+    path = os.path.join(ROOT, "specs", "seed-q6-arm.yaml")
+    result = CliRunner().invoke(app, ["codegen", path, "--what", "ik", *[x for s in SEED_SETS for x in ("--set", s)],
+                                      "--lang", "numpy", "-o", str(tmp_path / "seed_ik.py")])
+    assert result.exit_code == 0, result.output
+    text = (tmp_path / "seed_ik.py").read_text()
+    assert "import robotspec" not in text and "from robotspec" not in text
+    spec = importlib.util.spec_from_file_location("seed_ik", tmp_path / "seed_ik.py")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules["seed_ik"] = module           # its dataclasses look their module up
+    try:
+        spec.loader.exec_module(module)
+    finally:
+        del sys.modules["seed_ik"]
+    q = np.random.default_rng(8).uniform(-PI, PI, (40, 6))
+    poses = fk_reference(SEED_Q6_ROWS, q)
+    solutions, valid = module.ik(poses)
+    distance = np.where(valid, np.abs(np.remainder(solutions - q[:, None] + PI, 2 * PI) - PI).max(-1), np.inf).min(axis=1)
+    assert distance.max() < 1e-9
+    assert np.abs(fk_reference(SEED_Q6_ROWS, solutions[valid]) - np.repeat(poses[:, None], solutions.shape[1], 1)[valid]).max() < 1e-9
+    robot = load_spec(path)
+    _, library_valid = Solver(robot, parse_overrides(robot, SEED_SETS)).eliminated(poses)
+    assert np.array_equal(valid.sum(axis=1), library_valid.sum(axis=1))
+    one, one_valid = module.ik(poses[0])
+    assert one.shape == (1,) + solutions.shape[1:] and one_valid.sum() == valid[0].sum()

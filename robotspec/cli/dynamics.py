@@ -252,7 +252,8 @@ def codegen(
 
 
 def _codegen_ik(robot, overrides, lang: str, output, header, prefix, parameters, stats) -> None:
-    """``robotspec codegen --what ik``: the closed form as NumPy ik(T) or C PREFIX_ik (robotspec.ik.program)."""
+    """``robotspec codegen --what ik``: the closed form as NumPy ik(T) or C PREFIX_ik (robotspec.ik.program), else the
+    elimination (robotspec.ik.elimination_numpy, robotspec.ik.elimination_c)."""
     from robotspec.ik.program import c_source, numpy_source
     from robotspec.ik.solve import Solver
     if lang not in ("numpy", "c"):
@@ -262,7 +263,11 @@ def _codegen_ik(robot, overrides, lang: str, output, header, prefix, parameters,
     if parameters == "argument":
         raise RobotspecError("--what ik bakes the parameters in (--parameters baked); give values with --set")
     solver = Solver(robot, overrides)
-    if not solver.form.found and solver.method == "elimination" and lang == "c":
+    if not solver.form.found and solver.method == "elimination" and lang == "numpy":
+        from robotspec.ik.elimination_numpy import numpy_source as elimination_numpy
+        emit(elimination_numpy(solver.elimination, robot.name), output)
+        return
+    if not solver.form.found and solver.method == "elimination":
         from robotspec.compile.escape import c_identifier, c_include_name
         from robotspec.ik.elimination_c import c_files
         name = c_include_name(os.path.basename(header)) if header else None
@@ -274,8 +279,7 @@ def _codegen_ik(robot, overrides, lang: str, output, header, prefix, parameters,
         return
     if not solver.form.found:
         from robotspec.render.ik import reason_text
-        how = ("gives every solution by elimination (generated as code for --lang c only; in process the NumPy "
-               "code runs batched)" if solver.method == "elimination" else "solves numerically")
+        how = "solves numerically"
         raise RobotspecError(f"{robot.name}: no closed form found, because {reason_text(solver.form)}; "
                              f"`robotspec ik SPEC --target ...` {how}")
     if lang == "numpy":

@@ -242,12 +242,18 @@ class Ordering:
 class Elimination:
     """The elimination for one chain (module docstring); ``reason`` None when some ordering applies."""
 
-    def __init__(self, chain: Chain):
+    def __init__(self, chain: Chain, orderings: list[Ordering] | None = None):
+        """``orderings`` the working ones where already known (a generated module's, robotspec.ik.elimination_numpy),
+        else found by trying each on seeded configurations."""
         self.chain = chain
         rng = np.random.default_rng(SEED)
         self.shift = rng.uniform(0.3, 2.8)
         self.moebius = rng.uniform(0.5, 1.5, 4) * np.array([1, -1, 1, 1])
         self._tables: dict[tuple[bool, ...], tuple] = {}
+        if orderings is not None:
+            self.orderings = list(orderings)
+            self.reason = None if self.orderings else "rank"
+            return
         q = rng.uniform(-3, 3, (4, 6))
         poses = chain.pose(q)
         self.orderings: list[Ordering] = []
@@ -399,6 +405,78 @@ class Elimination:
             repeated = np.zeros_like(repeated)
             repeated[rows] = again
         return np.concatenate(parts, axis=1), np.concatenate(masks, axis=1)
+
+
+    def solve(self, poses: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Every solution of each pose: (q (N, 24 k, 6), valid (N, 24 k)), the roots of :meth:`candidates`
+        polished by :func:`polish`, kept where they reproduce the pose to ACCEPT, repeated ones once,
+        angles in (-pi, pi]."""
+        poses = np.asarray(poses, dtype=float).reshape(-1, 4, 4)
+        roots, real = self.candidates(poses)
+        q, valid = polish(self.chain, poses, roots, real)
+        revolute = ~np.array(self.chain.prismatic)
+        q = np.where(revolute, np.remainder(q + np.pi, 2 * np.pi) - np.pi, q)
+        q = np.where(revolute & (q == -np.pi), np.pi, q)
+        for k in range(1, q.shape[1]):
+            d = np.abs(np.where(revolute, np.remainder(q[:, :k] - q[:, k:k + 1] + np.pi, 2 * np.pi) - np.pi,
+                                q[:, :k] - q[:, k:k + 1])).max(axis=-1)
+            valid[:, k] &= ~np.any(valid[:, :k] & (d < SAME), axis=1)
+        return q, valid
+
+
+ACCEPT = 1e-10
+"""A polished root is a solution when its pose error (position m, rotation angle rad) is at most this."""
+SAME = 1e-7
+"""Two solutions this close (every joint, angles mod 2 pi) are one."""
+
+
+def pose_error(targets: np.ndarray, poses: np.ndarray) -> np.ndarray:
+    """[p_t - p; the rotation vector of R_t R^T] (..., 6): the pose error Newton's steps drive to zero."""
+    r = targets[..., :3, :3] @ np.swapaxes(poses[..., :3, :3], -1, -2)
+    vee = 0.5 * np.stack([r[..., 2, 1] - r[..., 1, 2], r[..., 0, 2] - r[..., 2, 0], r[..., 1, 0] - r[..., 0, 1]], -1)
+    sine = np.linalg.norm(vee, axis=-1)
+    cosine = 0.5 * (np.trace(r, axis1=-2, axis2=-1) - 1)
+    with np.errstate(all="ignore"):
+        scale = np.where(sine > 1e-12, np.arctan2(sine, cosine) / np.where(sine > 1e-12, sine, 1.0), 1.0)
+    return np.concatenate([targets[..., :3, 3] - poses[..., :3, 3], vee * scale[..., None]], -1)
+
+
+def jacobian(chain: Chain, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(the pose (..., 4, 4), the geometric Jacobian (..., 6, n)): column i [u_i x (p - a_i); u_i] for a
+    revolute joint (axis u_i through a_i, p the tool's origin), [u_i; 0] for a prismatic one."""
+    h = np.broadcast_to(chain.frames[0], q.shape[:-1] + (4, 4))
+    axes = []
+    for i in range(len(chain.frames) - 1):
+        axes.append((h[..., :3, 2], h[..., :3, 3]))
+        h = h @ motion(q[..., i], chain.prismatic[i]) @ chain.frames[i + 1]
+    columns = []
+    for (u, a), prismatic in zip(axes, chain.prismatic):
+        columns.append(np.concatenate([u, np.zeros_like(u)], -1) if prismatic else
+                       np.concatenate([np.cross(u, h[..., :3, 3] - a), u], -1))
+    return h, np.stack(columns, -1)
+
+
+def polish(chain: Chain, poses: np.ndarray, roots: np.ndarray, real: np.ndarray,
+           steps: int = NEWTON_STEPS) -> tuple[np.ndarray, np.ndarray]:
+    """``steps`` Gauss-Newton steps J dq = e (e = :func:`pose_error`, J = :func:`jacobian`; least squares where a J
+    is singular) from each real root (N, K, n) of ``poses`` (N, 4, 4): (q, valid) with valid where the error is at
+    most ACCEPT."""
+    q = np.where(real[..., None] & np.isfinite(roots), roots, 0.0)
+    rows = np.nonzero(real)                                     # only the real roots are stepped
+    x, targets = q[rows], poses[rows[0]]
+    for _ in range(steps):
+        h, j = jacobian(chain, x)
+        e = pose_error(targets, h)[..., None]
+        with np.errstate(all="ignore"):
+            try:
+                step = np.linalg.solve(j, e)[..., 0]
+            except np.linalg.LinAlgError:                       # a singular J among them: least squares
+                step = (np.linalg.pinv(j) @ e)[..., 0]
+        x = x + np.where(np.isfinite(step), step, 0.0)
+    q[rows] = x
+    valid = np.zeros_like(real)
+    valid[rows] = np.abs(pose_error(targets, chain.pose(x))).max(axis=-1) <= ACCEPT
+    return q, valid
 
 
 def _bounded(x: np.ndarray) -> np.ndarray:
