@@ -239,6 +239,21 @@ static void lu_solve(const double *a, int n, const int *pivot, double *b) {
     for (int i = n - 1; i >= 0; i--) { for (int j = i + 1; j < n; j++) b[i] -= a[n * i + j] * b[j]; b[i] /= a[n * i + i]; }
 }
 
+/* lu_solve for the ``width`` columns of b (row-major n x width) at once (inner loops along a row). */
+static void lu_solve_rows(const double *a, int n, const int *pivot, double *b, int width) {
+    for (int k = 0; k < n; k++) {
+        int p = pivot[k];
+        if (p != k) for (int j = 0; j < width; j++) { double t = b[width * k + j]; b[width * k + j] = b[width * p + j]; b[width * p + j] = t; }
+    }
+    for (int i = 0; i < n; i++)
+        for (int l = 0; l < i; l++) { double f = a[n * i + l]; for (int j = 0; j < width; j++) b[width * i + j] -= f * b[width * l + j]; }
+    for (int i = n - 1; i >= 0; i--) {
+        for (int l = i + 1; l < n; l++) { double f = a[n * i + l]; for (int j = 0; j < width; j++) b[width * i + j] -= f * b[width * l + j]; }
+        double inverse = 1.0 / a[n * i + i];
+        for (int j = 0; j < width; j++) b[width * i + j] *= inverse;
+    }
+}
+
 /* Eigenvalues of a real n x n matrix (row-major, destroyed): elmhes then hqr (Numerical Recipes 11.5-11.6). */
 static int eigenvalues(double *a, int n, double *wr, double *wi) {
 #define A(i, j) a[n * (i) + (j)]
@@ -443,26 +458,19 @@ static int deflate(const double *c, const double n[3][N12 * N12], double ma, dou
     double q2[N24 * N24], cq[N24 * N24];                  /* Q2 = H_1 .. H_r [0; I] (24 x m, row-major) */
     memset(q2, 0, sizeof q2);
     for (int j = 0; j < m; j++) q2[m * (r + j) + j] = 1.0;
-    for (int k = r - 1; k >= 0; k--)
-        for (int j = 0; j < m; j++) {
-            double s = 0.0;
-            for (int i = k; i < N24; i++) s += hv[k][i] * q2[m * i + j];
-            s *= hh[k];
-            for (int i = k; i < N24; i++) q2[m * i + j] -= s * hv[k][i];
-        }
+    for (int k = r - 1; k >= 0; k--) {
+        double s[N24] = {0.0};
+        for (int i = k; i < N24; i++) for (int j = 0; j < m; j++) s[j] += hv[k][i] * q2[m * i + j];
+        for (int j = 0; j < m; j++) s[j] *= hh[k];
+        for (int i = k; i < N24; i++) for (int j = 0; j < m; j++) q2[m * i + j] -= s[j] * hv[k][i];
+    }
     memcpy(cq, q2 + m * N12, N12 * m * sizeof(double));  /* C Q2: C's first twelve rows are [0 I] */
+    memset(cq + m * N12, 0, N12 * m * sizeof(double));
     for (int i = N12; i < N24; i++)
-        for (int j = 0; j < m; j++) {
-            double s = 0.0;
-            for (int l = 0; l < N24; l++) s += c[N24 * i + l] * q2[m * l + j];
-            cq[m * i + j] = s;
-        }
-    for (int i = 0; i < m; i++)                           /* Q2^T (C Q2) */
-        for (int j = 0; j < m; j++) {
-            double s = 0.0;
-            for (int l = 0; l < N24; l++) s += q2[m * l + i] * cq[m * l + j];
-            out[m * i + j] = s;
-        }
+        for (int l = 0; l < N24; l++) { double f = c[N24 * i + l]; for (int j = 0; j < m; j++) cq[m * i + j] += f * q2[m * l + j]; }
+    memset(out, 0, m * m * sizeof(double));               /* Q2^T (C Q2) */
+    for (int l = 0; l < N24; l++)
+        for (int i = 0; i < m; i++) { double f = q2[m * l + i]; for (int j = 0; j < m; j++) out[m * i + j] += f * cq[m * l + j]; }
     return m;
 }
 
@@ -580,10 +588,13 @@ static int solve_ordering(ordering_t *o, const double T[16], double q[24 * 6], i
     const double (*h3)[3] = TYPES[2] ? EYE : HALF, (*h4)[3] = TYPES[3] ? EYE : HALF, (*h5)[3] = TYPES[4] ? EYE : HALF;
     double big[3][N12][N12];
     memset(big, 0, sizeof big);
+    double t1[3][6][3][3], t2[3][6][3][3];             /* sum_k,p,w e[k][r][p][w] h3[k][tt] h4[p][i] h5[w][j], one index at a time */
+    for (int tt = 0; tt < 3; tt++) for (int r = 0; r < 6; r++) for (int p = 0; p < 3; p++) for (int w = 0; w < 3; w++)
+        t1[tt][r][p][w] = h3[0][tt] * e[0][r][p][w] + h3[1][tt] * e[1][r][p][w] + h3[2][tt] * e[2][r][p][w];
+    for (int tt = 0; tt < 3; tt++) for (int r = 0; r < 6; r++) for (int i = 0; i < 3; i++) for (int w = 0; w < 3; w++)
+        t2[tt][r][i][w] = h4[0][i] * t1[tt][r][0][w] + h4[1][i] * t1[tt][r][1][w] + h4[2][i] * t1[tt][r][2][w];
     for (int tt = 0; tt < 3; tt++) for (int r = 0; r < 6; r++) for (int i = 0; i < 3; i++) for (int j = 0; j < 3; j++) {
-        double s = 0.0;
-        for (int k = 0; k < 3; k++) for (int p = 0; p < 3; p++) for (int w = 0; w < 3; w++)
-            s += e[k][r][p][w] * h4[p][i] * h5[w][j] * h3[k][tt];
+        double s = h5[0][j] * t2[tt][r][i][0] + h5[1][j] * t2[tt][r][i][1] + h5[2][j] * t2[tt][r][i][2];
         big[tt][r][3 * i + j] = s;                        /* x4^i x5^j */
         big[tt][6 + r][3 * (i + 1) + j] = s;              /* the six times x4 */
     }
@@ -602,12 +613,10 @@ static int solve_ordering(ordering_t *o, const double T[16], double q[24 * 6], i
     if (!lu(lu2, N12, pivot, 0.0)) return count;
     memset(companion, 0, sizeof companion);
     for (int i = 0; i < N12; i++) companion[N24 * i + N12 + i] = 1.0;
-    for (int j = 0; j < N12; j++) {
-        double c0[N12], c1[N12];
-        for (int i = 0; i < N12; i++) { c0[i] = n[0][N12 * i + j]; c1[i] = n[1][N12 * i + j]; }
-        lu_solve(lu2, N12, pivot, c0); lu_solve(lu2, N12, pivot, c1);
-        for (int i = 0; i < N12; i++) { companion[N24 * (N12 + i) + j] = -c0[i]; companion[N24 * (N12 + i) + N12 + j] = -c1[i]; }
-    }
+    double *x01 = companion + N24 * N12;                  /* [X0 X1] = -N2^-1 [N0 N1]: 24 right sides at once */
+    for (int i = 0; i < N12; i++)
+        for (int j = 0; j < N12; j++) { x01[N24 * i + j] = -n[0][N12 * i + j]; x01[N24 * i + N12 + j] = -n[1][N12 * i + j]; }
+    lu_solve_rows(lu2, N12, pivot, x01, N24);
     double deflated[N24 * N24];
     int size = deflate(companion, n, ma, mb, mc, md, deflated);
     if (!eigenvalues(deflated, size, wr, wi)) return count;
