@@ -10,7 +10,8 @@ For each arm: seeded random configurations, their poses by robotspec's fk, and
   ``IK_batched`` on one worker thread; its exact solutions (not least-squares) that reproduce
   the pose to 1e-6 by robotspec's fk;
 - robotspec: the generated NumPy ik(T) on the batch and the generated C (cc -O2, timed in C)
-  where there is a closed form, else the elimination (NumPy, batched; and its generated C,
+  where there is a closed form, else the elimination (NumPy, batched: Solver.eliminated and the
+  module codegen --what ik --lang numpy writes; and its generated C,
   robotspec.ik.elimination_c, timed in C, beside the C of --c-baseline's generator on the same
   Elimination, with the solutions each returns a pose), every solution polished and checked;
 - the solution sets compared pose by pose (1e-6 in every joint, angles mod 2 pi): solutions
@@ -147,6 +148,9 @@ def run_arm(name: str, solver: Solver, count: int, repeat: int, cc: str | None, 
         q_ours, valid = solver.eliminated(poses)
         ours = [rows[mask] for rows, mask in zip(q_ours, valid)]
         line.append(f"NumPy {best_of(lambda: solver.eliminated(poses), repeat) / count * 1e6:.0f} us")
+        module = generated_numpy(solver)
+        line.append(f"generated NumPy {best_of(lambda: module.ik(poses), repeat) / count * 1e6:.0f} us "
+                    f"({module.ik(poses)[1].sum() / count:.2f} a pose)")
         if cc:
             from robotspec.ik.elimination_c import c_files
             for label, generator in (("C", c_files), (f"C at {c_baseline}", baseline_c_files(c_baseline))):
@@ -192,6 +196,21 @@ def run_arm(name: str, solver: Solver, count: int, repeat: int, cc: str | None, 
                 f"{np.mean([len(b) for b in theirs]):.2f} a pose | missed by robotspec {missed_ours}, "
                 f"by EAIK {missed_theirs}")
     print("  ".join(line + [numeric_line]))
+
+
+def generated_numpy(solver: Solver):
+    """The module ``codegen --what ik --lang numpy`` writes for the elimination arm (robotspec.ik.elimination_numpy),
+    imported from a temporary file."""
+    import importlib.util
+    from robotspec.ik.elimination_numpy import numpy_source
+    with tempfile.TemporaryDirectory() as directory:
+        path = Path(directory) / "generated_ik.py"
+        path.write_text(numpy_source(solver.elimination, solver.spec.name))
+        spec = importlib.util.spec_from_file_location("generated_ik", path)
+        module = importlib.util.module_from_spec(spec)
+        sys.modules["generated_ik"] = module
+        spec.loader.exec_module(module)
+    return module
 
 
 def baseline_c_files(revision: str):

@@ -24,7 +24,7 @@ from robotspec.ik.elimination_c import c_files
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from test_codegen_ik import BATCH, CC  # noqa: E402
 from test_ik import PI, P, fk_reference  # noqa: E402
-from test_ik_elimination import SEED_Q6_ROWS, SEED_SETS  # noqa: E402
+from test_ik_elimination import SEED_Q6_ROWS, SEED_SETS, UR5_CALIBRATED  # noqa: E402
 from test_ik_prismatic import ARMS, configurations, difference, polished, typed_chain  # noqa: E402
 
 pytestmark = pytest.mark.skipif(CC is None, reason="no C compiler")
@@ -86,6 +86,21 @@ def test_generated_c_elimination_inverts_reference_fk(name, tmp_path):
             if not any(np.abs(difference(rows, x, other)).max() < 1e-7 for other in distinct):
                 distinct.append(x)
         assert len(distinct) == found[row], (row, len(distinct), found[row])
+
+
+def test_generated_c_deflates_a_calibrated_ur5(tmp_path):
+    """The calibrated UR5's typed rows (N(y) of rank 8 at the spurious roots: a 16 x 16 problem left after
+    deflation, where the seed's arm leaves 12 x 12): at 60 seeded configurations the C's solutions contain q,
+    reproduce the reference fk's pose to 1e-9, and number as many a pose as the NumPy batch's (Elimination.solve)."""
+    elimination = Elimination(typed_chain(UR5_CALIBRATED))
+    ik = compiled(elimination, tmp_path)
+    q = np.random.default_rng(23).uniform(-PI, PI, (60, 6))
+    poses = fk_reference(UR5_CALIBRATED, q)
+    solutions, valid, found = ik(poses)
+    distance = np.where(valid, np.abs(np.remainder(solutions - q[:, None] + PI, 2 * PI) - PI).max(-1), np.inf).min(axis=1)
+    assert distance.max() < 1e-9, np.sort(distance)[-5:]
+    assert np.abs(fk_reference(UR5_CALIBRATED, solutions[valid]) - np.repeat(poses[:, None], 24, 1)[valid]).max() < 1e-9
+    assert np.array_equal(found, elimination.solve(poses)[1].sum(axis=1))
 
 
 def test_command_writes_the_elimination_as_c(tmp_path):

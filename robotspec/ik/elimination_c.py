@@ -487,10 +487,20 @@ static double half_angle(const double *v, int axis, int prismatic) {
     return prismatic ? hi / lo : 2.0 * atan2(hi, lo);
 }
 
-static void chain_pose(const double *q, double *h) {
-    double m[16];
+static void move(double *g, double q, int prismatic) {  /* g <- g Rz(q), or g Tz(q) for a prismatic joint */
+    if (prismatic) { for (int i = 0; i < 3; i++) g[4 * i + 3] += q * g[4 * i + 2]; return; }
+    double c = cos(q), s = sin(q);
+    for (int i = 0; i < 3; i++) { double x = g[4 * i], y = g[4 * i + 1]; g[4 * i] = c * x + s * y; g[4 * i + 1] = c * y - s * x; }
+}
+
+/* The chain's pose h at q, and each joint's axis (unit u_i, point a_i: z and origin of the frame before M_i). */
+static void chain_axes(const double *q, double *h, double u[6][3], double a[6][3]) {
     memcpy(h, FRAMES, 16 * sizeof(double));
-    for (int i = 0; i < 6; i++) { motion(q[i], CHAIN_PRISMATIC[i], m); mul4(h, m, h); mul4(h, FRAMES + 16 * (i + 1), h); }
+    for (int i = 0; i < 6; i++) {
+        for (int k = 0; k < 3; k++) { u[i][k] = h[4 * k + 2]; a[i][k] = h[4 * k + 3]; }
+        move(h, q[i], CHAIN_PRISMATIC[i]);
+        mul4(h, FRAMES + 16 * (i + 1), h);
+    }
 }
 
 static void pose_error(const double *T, const double *h, double *e) {   /* [p_t - p; rotation vector of R_t R^T] */
@@ -506,25 +516,22 @@ static void pose_error(const double *T, const double *h, double *e) {   /* [p_t 
 }
 
 static double polish(const double *T, double *q) {
-    double h[16], m[16], e[6], jac[36];
+    double h[16], e[6], jac[36], u[6][3], a[6][3];
     int pivot[6];
     for (int step = 0; step <= NEWTON_STEPS; step++) {
-        chain_pose(q, h);
+        chain_axes(q, h, u, a);
         pose_error(T, h, e);
         double size = 0.0;
         for (int i = 0; i < 6; i++) size = fabs(e[i]) > size ? fabs(e[i]) : size;
         if (step == NEWTON_STEPS || size < 1e-14) break;
-        double g[16];
-        memcpy(g, FRAMES, 16 * sizeof(double));
-        for (int i = 0; i < 6; i++) {                    /* axis i: z of g through its origin */
-            double u[3] = {g[2], g[6], g[10]}, a[3] = {g[3], g[7], g[11]};
-            double d[3] = {h[3] - a[0], h[7] - a[1], h[11] - a[2]};
-            if (CHAIN_PRISMATIC[i]) { for (int k = 0; k < 3; k++) { jac[6 * k + i] = u[k]; jac[6 * (3 + k) + i] = 0.0; } }
+        for (int i = 0; i < 6; i++) {                    /* [u x (p - a); u], or [u; 0] for a prismatic joint */
+            double d[3] = {h[3] - a[i][0], h[7] - a[i][1], h[11] - a[i][2]};
+            if (CHAIN_PRISMATIC[i]) { for (int k = 0; k < 3; k++) { jac[6 * k + i] = u[i][k]; jac[6 * (3 + k) + i] = 0.0; } }
             else {
-                jac[i] = u[1] * d[2] - u[2] * d[1]; jac[6 + i] = u[2] * d[0] - u[0] * d[2]; jac[12 + i] = u[0] * d[1] - u[1] * d[0];
-                for (int k = 0; k < 3; k++) jac[6 * (3 + k) + i] = u[k];
+                jac[i] = u[i][1] * d[2] - u[i][2] * d[1]; jac[6 + i] = u[i][2] * d[0] - u[i][0] * d[2];
+                jac[12 + i] = u[i][0] * d[1] - u[i][1] * d[0];
+                for (int k = 0; k < 3; k++) jac[6 * (3 + k) + i] = u[i][k];
             }
-            motion(q[i], CHAIN_PRISMATIC[i], m); mul4(g, m, g); mul4(g, FRAMES + 16 * (i + 1), g);
         }
         if (!lu(jac, 6, pivot, 0.0)) break;
         lu_solve(jac, 6, pivot, e);
