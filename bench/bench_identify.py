@@ -2,8 +2,8 @@
 
     python bench/bench_identify.py [--runs 100] [--rows 1000000] [--baseline CHECKOUT] [--only 2,3,4,5,6]
 
-1. regressor and identify of 7-axis URDF arms (baxter's left arm and talos' left arm from
-   example-robot-data, a sub-chain written as a spec): this tree (the numeric route;
+1. regressor and identify of 7-axis URDF arms (baxter's left arm and talos' left arm,
+   arm_left_1..7 of talos_reduced.urdf, from example-robot-data, a sub-chain written as a spec): this tree (the numeric route;
    ``identify`` of 2,000 samples) beside the checkout given as --baseline (before the
    numeric route: the symbolic one), capped at 60 s, CPU time of each child process; and
    the whole baxter URDF (a 17-joint tree) the same way.
@@ -73,9 +73,13 @@ def arm_spec(urdf: Path, prefix: str, out: Path, name: str) -> Path | None:
     except Exception as exc:  # noqa: BLE001 - a figure, not a test: say why and go on
         print(f"  {urdf.name}: not read ({exc})")
         return None
-    links = [link for link in document["links"] if link["name"].startswith(prefix) and "value" in link]
+    links = [link for link in document["links"] if link["name"].startswith(prefix) and
+             ("value" in link or "variable" in link)]  # a general joint's value, or a joint's own variable
     links[0]["parent"] = "base"
-    document.update(name=name, links=links, coordinates=[link["value"] for link in links])
+    document.update(name=name, links=links)
+    document.pop("coordinates", None)
+    if all("value" in link for link in links):
+        document["coordinates"] = [link["value"] for link in links]
     document.pop("end_effector", None)
     out.write_text(yaml.safe_dump(document, sort_keys=False))
     return out
@@ -92,7 +96,7 @@ def arms(tmp: Path, baseline: Path | None) -> None:
     share = Path(sys.prefix) / "lib" / f"python{sys.version_info.major}.{sys.version_info.minor}" / \
         "site-packages" / "cmeel.prefix" / "share" / "example-robot-data" / "robots"
     cases = [(share / "baxter_description" / "urdf" / "baxter.urdf", "left_", "baxter-left-arm"),
-             (share / "talos_data" / "robots" / "talos_left_arm.urdf", "arm_left_", "talos-left-arm")]
+             (share / "talos_data" / "robots" / "talos_reduced.urdf", "arm_left_", "talos-left-arm")]
     cases.append((cases[0][0], None, "baxter (the whole URDF: a 17-joint tree)"))
     for urdf, prefix, name in cases:
         spec = urdf if prefix is None else arm_spec(urdf, prefix, tmp / f"{name}.yaml", name)
