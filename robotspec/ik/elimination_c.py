@@ -14,22 +14,29 @@ Moebius map, the interpolation matrices), baked in:
 2. the left null space of B's eight non-constant columns (Householder QR of the 14 x 8
    matrix: the last six columns of Q), the 12 x 12 matrix quadratic N(y) and its 24 x 24
    companion matrix;
-3. its eigenvalues by a written-out real QR algorithm (balancing, reduction to Hessenberg form
+3. the spurious roots deflated: x_3 = +/- i (the tangent half-angle's poles, at y = (d i - b) /
+   (a - c i)) make N(y) singular of rank 6 (the seed's arm, the Panda) or 8 (a calibrated UR5);
+   its null vectors v there (complex Gaussian elimination with complete pivoting) give the
+   companion's eigenvectors [v; y v], whose real and imaginary parts span a real invariant
+   subspace; with Q = [Q1 Q2] from their Householder QR, Q2^T C Q2 (12 x 12 or 16 x 16) has the
+   other eigenvalues (a similarity: no root is lost; nothing deflates where a null vector's
+   residual is above 1e-10 or the parts are dependent);
+4. its eigenvalues by a written-out real QR algorithm (balancing, reduction to Hessenberg form
    by stabilised elementary transformations, then Francis double-shift QR: EISPACK's balanc,
    elmhes and hqr, Numerical Recipes sec. 11.5-11.6), no LAPACK, so that the file compiles and links alone
-   (``cc -O2 file.c -lm``): LAPACK's dgeev is not on every system robotspec runs on and would need
+   (``cc -O2 file.c -lm``, C99 with <complex.h> for step 3): LAPACK's dgeev is not on every system robotspec runs on and would need
    a link flag and a Fortran ABI;
-4. for each real eigenvalue y the null vector of N(y) by two steps of inverse iteration (LU
+5. for each real eigenvalue y the null vector of N(y) by two steps of inverse iteration (LU
    with partial pivoting), then q_3, q_4, q_5, q_1, q_2 (least squares on the QR of step 2)
    and q_6, as in the NumPy code;
-5. every root polished by NEWTON_STEPS Gauss-Newton steps on the chain's pose (the geometric
+6. every root polished by NEWTON_STEPS Gauss-Newton steps on the chain's pose (the geometric
    Jacobian from the axis lines: [u x (p - a); u] for a revolute joint, [u; 0] for a prismatic
    one) and kept when it reproduces the pose to 1e-10 (position m, rotation angle rad),
    duplicates (1e-7) once; angles wrapped into (-pi, pi].
 
-Where the NumPy path adds roots from further orderings (a repeated eliminated-joint value),
-the C does not: such poses (measure zero) may miss a solution. ``valid[k]`` marks the roots
-kept; the return value is their count.
+Where two real eigenvalues (nearly) coincide (a repeated eliminated-joint value), further
+orderings (up to ALTERNATIVES, as the NumPy path) are solved and their roots added.
+``valid[k]`` marks the roots kept; the return value is their count.
 """
 
 from __future__ import annotations
@@ -109,6 +116,7 @@ HEADER = """/* PREFIX_ik: every solution of a 6-joint arm by elimination (Raghav
  * int PREFIX_ik(const double T[16], double q[24 * 6], int valid[24]): T the world pose (row-major 4 x 4,
  * tool included); q the roots in joint order, valid[k] 1 where root k reproduces T to 1e-10; returns
  * the count. Standalone: cc -O2 file.c -lm. */
+#include <complex.h>
 #include <math.h>
 #include <string.h>
 
@@ -231,6 +239,21 @@ static void lu_solve(const double *a, int n, const int *pivot, double *b) {
     for (int i = n - 1; i >= 0; i--) { for (int j = i + 1; j < n; j++) b[i] -= a[n * i + j] * b[j]; b[i] /= a[n * i + i]; }
 }
 
+/* lu_solve for the ``width`` columns of b (row-major n x width) at once (inner loops along a row). */
+static void lu_solve_rows(const double *a, int n, const int *pivot, double *b, int width) {
+    for (int k = 0; k < n; k++) {
+        int p = pivot[k];
+        if (p != k) for (int j = 0; j < width; j++) { double t = b[width * k + j]; b[width * k + j] = b[width * p + j]; b[width * p + j] = t; }
+    }
+    for (int i = 0; i < n; i++)
+        for (int l = 0; l < i; l++) { double f = a[n * i + l]; for (int j = 0; j < width; j++) b[width * i + j] -= f * b[width * l + j]; }
+    for (int i = n - 1; i >= 0; i--) {
+        for (int l = i + 1; l < n; l++) { double f = a[n * i + l]; for (int j = 0; j < width; j++) b[width * i + j] -= f * b[width * l + j]; }
+        double inverse = 1.0 / a[n * i + i];
+        for (int j = 0; j < width; j++) b[width * i + j] *= inverse;
+    }
+}
+
 /* Eigenvalues of a real n x n matrix (row-major, destroyed): elmhes then hqr (Numerical Recipes 11.5-11.6). */
 static int eigenvalues(double *a, int n, double *wr, double *wi) {
 #define A(i, j) a[n * (i) + (j)]
@@ -350,6 +373,107 @@ static int eigenvalues(double *a, int n, double *wr, double *wi) {
 #undef A
 }
 
+/* The spurious roots x3 = +/- i deflated (module docstring, step 3): the null vectors v of N(y) at
+ * y = (d i - b) / (a - c i) (Gaussian elimination with complete pivoting, complex; rank where a pivot falls
+ * below 1e-8 of the first; each v kept only if |N(y) v| <= 1e-10 |N(y)| |v|), the companion's eigenvectors
+ * [v; y v] there, their real and imaginary parts W spanning an invariant subspace of the real companion
+ * matrix C; with Q = [Q1 Q2] = H_1 .. H_r (Householder QR of W), Q2^T C Q2 (``out``, row-major, the returned
+ * size) has C's other eigenvalues (C = [0 I; X0 X1], the companion matrix). C itself (24) where nothing
+ * deflates. */
+static int deflate(const double *c, const double n[3][N12 * N12], double ma, double mb, double mc, double md,
+                   double *out) {
+    double complex y = (md * I - mb) / (ma - mc * I), p[N12 * N12], n_y[N12 * N12];
+    int column[N12], rank = 0;
+    double scale = 0.0;
+    for (int i = 0; i < N12 * N12; i++) {
+        n_y[i] = p[i] = n[0][i] + y * n[1][i] + y * y * n[2][i];
+        scale += creal(p[i]) * creal(p[i]) + cimag(p[i]) * cimag(p[i]);
+    }
+    for (int j = 0; j < N12; j++) column[j] = j;
+    double first = 0.0;
+    for (int k = 0; k < N12; k++) {
+        int pi = k, pj = k;
+        double big = -1.0;
+        for (int i = k; i < N12; i++) for (int j = k; j < N12; j++) {
+            double size = creal(p[N12 * i + j]) * creal(p[N12 * i + j]) + cimag(p[N12 * i + j]) * cimag(p[N12 * i + j]);
+            if (size > big) { big = size; pi = i; pj = j; }
+        }
+        if (k == 0) first = big;
+        if (!(big > 1e-16 * first)) break;                 /* |pivot| below 1e-8 of the first */
+        for (int j = 0; j < N12; j++) { double complex t = p[N12 * k + j]; p[N12 * k + j] = p[N12 * pi + j]; p[N12 * pi + j] = t; }
+        for (int i = 0; i < N12; i++) { double complex t = p[N12 * i + k]; p[N12 * i + k] = p[N12 * i + pj]; p[N12 * i + pj] = t; }
+        int t = column[k]; column[k] = column[pj]; column[pj] = t;
+        double complex inverse = conj(p[N12 * k + k]) / big;
+        for (int i = k + 1; i < N12; i++) {
+            double complex f = p[N12 * i + k] * inverse;
+            for (int j = k + 1; j < N12; j++) p[N12 * i + j] -= f * p[N12 * k + j];
+        }
+        rank = k + 1;
+    }
+    double w[N24 * N24], hv[N24][N24], hh[N24];           /* W column-major; the reflectors */
+    int r = 0;
+    for (int f = 0; rank > 0 && f < N12 - rank; f++) {
+        double complex x[N12], v[N12];
+        for (int l = 0; l < N12; l++) x[l] = l == rank + f ? 1.0 : 0.0;
+        for (int i = rank - 1; i >= 0; i--) {
+            double complex s = p[N12 * i + rank + f];
+            for (int l = i + 1; l < rank; l++) s += p[N12 * i + l] * x[l];
+            double complex pivot = p[N12 * i + i];
+            x[i] = -s * conj(pivot) / (creal(pivot) * creal(pivot) + cimag(pivot) * cimag(pivot));
+        }
+        double vv = 0.0, residual = 0.0;
+        for (int l = 0; l < N12; l++) { v[column[l]] = x[l]; vv += creal(x[l]) * creal(x[l]) + cimag(x[l]) * cimag(x[l]); }
+        for (int i = 0; i < N12; i++) {
+            double complex s = 0.0;
+            for (int l = 0; l < N12; l++) s += n_y[N12 * i + l] * v[l];
+            residual += creal(s) * creal(s) + cimag(s) * cimag(s);
+        }
+        if (!(residual <= 1e-20 * scale * vv)) continue;
+        for (int l = 0; l < N12; l++) {
+            w[N24 * r + l] = creal(v[l]); w[N24 * (r + 1) + l] = cimag(v[l]);
+            w[N24 * r + N12 + l] = creal(y * v[l]); w[N24 * (r + 1) + N12 + l] = cimag(y * v[l]);
+        }
+        r += 2;
+    }
+    for (int k = 0; k < r; k++) {                         /* Householder QR of W (its columns of size ~1 or more) */
+        double norm = 0.0, *h = hv[k];
+        for (int i = k; i < N24; i++) norm += w[N24 * k + i] * w[N24 * k + i];
+        norm = sqrt(norm);
+        if (!(norm > 1e-8)) { r = 0; break; }             /* dependent: deflate nothing */
+        double alpha = w[N24 * k + k] > 0 ? -norm : norm;
+        hh[k] = 0.0;
+        for (int i = 0; i < N24; i++) h[i] = i < k ? 0.0 : w[N24 * k + i];
+        h[k] -= alpha;
+        for (int i = k; i < N24; i++) hh[k] += h[i] * h[i];
+        hh[k] = 2.0 / hh[k];
+        for (int j = k + 1; j < r; j++) {
+            double s = 0.0;
+            for (int i = k; i < N24; i++) s += h[i] * w[N24 * j + i];
+            s *= hh[k];
+            for (int i = k; i < N24; i++) w[N24 * j + i] -= s * h[i];
+        }
+    }
+    if (r == 0) { memcpy(out, c, N24 * N24 * sizeof(double)); return N24; }
+    int m = N24 - r;
+    double q2[N24 * N24], cq[N24 * N24];                  /* Q2 = H_1 .. H_r [0; I] (24 x m, row-major) */
+    memset(q2, 0, sizeof q2);
+    for (int j = 0; j < m; j++) q2[m * (r + j) + j] = 1.0;
+    for (int k = r - 1; k >= 0; k--) {
+        double s[N24] = {0.0};
+        for (int i = k; i < N24; i++) for (int j = 0; j < m; j++) s[j] += hv[k][i] * q2[m * i + j];
+        for (int j = 0; j < m; j++) s[j] *= hh[k];
+        for (int i = k; i < N24; i++) for (int j = 0; j < m; j++) q2[m * i + j] -= s[j] * hv[k][i];
+    }
+    memcpy(cq, q2 + m * N12, N12 * m * sizeof(double));  /* C Q2: C's first twelve rows are [0 I] */
+    memset(cq + m * N12, 0, N12 * m * sizeof(double));
+    for (int i = N12; i < N24; i++)
+        for (int l = 0; l < N24; l++) { double f = c[N24 * i + l]; for (int j = 0; j < m; j++) cq[m * i + j] += f * q2[m * l + j]; }
+    memset(out, 0, m * m * sizeof(double));               /* Q2^T (C Q2) */
+    for (int l = 0; l < N24; l++)
+        for (int i = 0; i < m; i++) { double f = q2[m * l + i]; for (int j = 0; j < m; j++) out[m * i + j] += f * cq[m * l + j]; }
+    return m;
+}
+
 static double half_angle(const double *v, int axis, int prismatic) {
     /* v[4][3]: x4 powers (rows) by x5 powers (columns); the best-scaled consecutive pair along axis */
     double best = -1.0, lo = 1.0, hi = 0.0;
@@ -363,10 +487,20 @@ static double half_angle(const double *v, int axis, int prismatic) {
     return prismatic ? hi / lo : 2.0 * atan2(hi, lo);
 }
 
-static void chain_pose(const double *q, double *h) {
-    double m[16];
+static void move(double *g, double q, int prismatic) {  /* g <- g Rz(q), or g Tz(q) for a prismatic joint */
+    if (prismatic) { for (int i = 0; i < 3; i++) g[4 * i + 3] += q * g[4 * i + 2]; return; }
+    double c = cos(q), s = sin(q);
+    for (int i = 0; i < 3; i++) { double x = g[4 * i], y = g[4 * i + 1]; g[4 * i] = c * x + s * y; g[4 * i + 1] = c * y - s * x; }
+}
+
+/* The chain's pose h at q, and each joint's axis (unit u_i, point a_i: z and origin of the frame before M_i). */
+static void chain_axes(const double *q, double *h, double u[6][3], double a[6][3]) {
     memcpy(h, FRAMES, 16 * sizeof(double));
-    for (int i = 0; i < 6; i++) { motion(q[i], CHAIN_PRISMATIC[i], m); mul4(h, m, h); mul4(h, FRAMES + 16 * (i + 1), h); }
+    for (int i = 0; i < 6; i++) {
+        for (int k = 0; k < 3; k++) { u[i][k] = h[4 * k + 2]; a[i][k] = h[4 * k + 3]; }
+        move(h, q[i], CHAIN_PRISMATIC[i]);
+        mul4(h, FRAMES + 16 * (i + 1), h);
+    }
 }
 
 static void pose_error(const double *T, const double *h, double *e) {   /* [p_t - p; rotation vector of R_t R^T] */
@@ -382,25 +516,22 @@ static void pose_error(const double *T, const double *h, double *e) {   /* [p_t 
 }
 
 static double polish(const double *T, double *q) {
-    double h[16], m[16], e[6], jac[36];
+    double h[16], e[6], jac[36], u[6][3], a[6][3];
     int pivot[6];
     for (int step = 0; step <= NEWTON_STEPS; step++) {
-        chain_pose(q, h);
+        chain_axes(q, h, u, a);
         pose_error(T, h, e);
         double size = 0.0;
         for (int i = 0; i < 6; i++) size = fabs(e[i]) > size ? fabs(e[i]) : size;
         if (step == NEWTON_STEPS || size < 1e-14) break;
-        double g[16];
-        memcpy(g, FRAMES, 16 * sizeof(double));
-        for (int i = 0; i < 6; i++) {                    /* axis i: z of g through its origin */
-            double u[3] = {g[2], g[6], g[10]}, a[3] = {g[3], g[7], g[11]};
-            double d[3] = {h[3] - a[0], h[7] - a[1], h[11] - a[2]};
-            if (CHAIN_PRISMATIC[i]) { for (int k = 0; k < 3; k++) { jac[6 * k + i] = u[k]; jac[6 * (3 + k) + i] = 0.0; } }
+        for (int i = 0; i < 6; i++) {                    /* [u x (p - a); u], or [u; 0] for a prismatic joint */
+            double d[3] = {h[3] - a[i][0], h[7] - a[i][1], h[11] - a[i][2]};
+            if (CHAIN_PRISMATIC[i]) { for (int k = 0; k < 3; k++) { jac[6 * k + i] = u[i][k]; jac[6 * (3 + k) + i] = 0.0; } }
             else {
-                jac[i] = u[1] * d[2] - u[2] * d[1]; jac[6 + i] = u[2] * d[0] - u[0] * d[2]; jac[12 + i] = u[0] * d[1] - u[1] * d[0];
-                for (int k = 0; k < 3; k++) jac[6 * (3 + k) + i] = u[k];
+                jac[i] = u[i][1] * d[2] - u[i][2] * d[1]; jac[6 + i] = u[i][2] * d[0] - u[i][0] * d[2];
+                jac[12 + i] = u[i][0] * d[1] - u[i][1] * d[0];
+                for (int k = 0; k < 3; k++) jac[6 * (3 + k) + i] = u[i][k];
             }
-            motion(q[i], CHAIN_PRISMATIC[i], m); mul4(g, m, g); mul4(g, FRAMES + 16 * (i + 1), g);
         }
         if (!lu(jac, 6, pivot, 0.0)) break;
         lu_solve(jac, 6, pivot, e);
@@ -464,10 +595,13 @@ static int solve_ordering(ordering_t *o, const double T[16], double q[24 * 6], i
     const double (*h3)[3] = TYPES[2] ? EYE : HALF, (*h4)[3] = TYPES[3] ? EYE : HALF, (*h5)[3] = TYPES[4] ? EYE : HALF;
     double big[3][N12][N12];
     memset(big, 0, sizeof big);
+    double t1[3][6][3][3], t2[3][6][3][3];             /* sum_k,p,w e[k][r][p][w] h3[k][tt] h4[p][i] h5[w][j], one index at a time */
+    for (int tt = 0; tt < 3; tt++) for (int r = 0; r < 6; r++) for (int p = 0; p < 3; p++) for (int w = 0; w < 3; w++)
+        t1[tt][r][p][w] = h3[0][tt] * e[0][r][p][w] + h3[1][tt] * e[1][r][p][w] + h3[2][tt] * e[2][r][p][w];
+    for (int tt = 0; tt < 3; tt++) for (int r = 0; r < 6; r++) for (int i = 0; i < 3; i++) for (int w = 0; w < 3; w++)
+        t2[tt][r][i][w] = h4[0][i] * t1[tt][r][0][w] + h4[1][i] * t1[tt][r][1][w] + h4[2][i] * t1[tt][r][2][w];
     for (int tt = 0; tt < 3; tt++) for (int r = 0; r < 6; r++) for (int i = 0; i < 3; i++) for (int j = 0; j < 3; j++) {
-        double s = 0.0;
-        for (int k = 0; k < 3; k++) for (int p = 0; p < 3; p++) for (int w = 0; w < 3; w++)
-            s += e[k][r][p][w] * h4[p][i] * h5[w][j] * h3[k][tt];
+        double s = h5[0][j] * t2[tt][r][i][0] + h5[1][j] * t2[tt][r][i][1] + h5[2][j] * t2[tt][r][i][2];
         big[tt][r][3 * i + j] = s;                        /* x4^i x5^j */
         big[tt][6 + r][3 * (i + 1) + j] = s;              /* the six times x4 */
     }
@@ -486,18 +620,18 @@ static int solve_ordering(ordering_t *o, const double T[16], double q[24 * 6], i
     if (!lu(lu2, N12, pivot, 0.0)) return count;
     memset(companion, 0, sizeof companion);
     for (int i = 0; i < N12; i++) companion[N24 * i + N12 + i] = 1.0;
-    for (int j = 0; j < N12; j++) {
-        double c0[N12], c1[N12];
-        for (int i = 0; i < N12; i++) { c0[i] = n[0][N12 * i + j]; c1[i] = n[1][N12 * i + j]; }
-        lu_solve(lu2, N12, pivot, c0); lu_solve(lu2, N12, pivot, c1);
-        for (int i = 0; i < N12; i++) { companion[N24 * (N12 + i) + j] = -c0[i]; companion[N24 * (N12 + i) + N12 + j] = -c1[i]; }
-    }
-    if (!eigenvalues(companion, N24, wr, wi)) return count;
-    for (int i = 0; i < N24; i++)
+    double *x01 = companion + N24 * N12;                  /* [X0 X1] = -N2^-1 [N0 N1]: 24 right sides at once */
+    for (int i = 0; i < N12; i++)
+        for (int j = 0; j < N12; j++) { x01[N24 * i + j] = -n[0][N12 * i + j]; x01[N24 * i + N12 + j] = -n[1][N12 * i + j]; }
+    lu_solve_rows(lu2, N12, pivot, x01, N24);
+    double deflated[N24 * N24];
+    int size = deflate(companion, n, ma, mb, mc, md, deflated);
+    if (!eigenvalues(deflated, size, wr, wi)) return count;
+    for (int i = 0; i < size; i++)
         for (int j = 0; j < i; j++)
             if (fabs(wi[i]) <= 1e-6 * (1 + fabs(wr[i])) && fabs(wi[j]) <= 1e-6 * (1 + fabs(wr[j]))
                 && fabs(wr[i] - wr[j]) <= 1e-6 * (1 + fabs(wr[i]))) *repeated = 1;
-    for (int root = 0; root < N24 && count < 24; root++) {
+    for (int root = 0; root < size && count < 24; root++) {
         double y = wr[root];
         if (fabs(wi[root]) > NEAR_REAL * (1 + fabs(y))) continue;
         double ny[N12 * N12], v[N12];
