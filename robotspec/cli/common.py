@@ -68,11 +68,14 @@ def check_format(fmt: str) -> str:
     return fmt
 
 
-CLOSED_CHAIN_COMMANDS = ("validate", "info", "fk", "ik", "singular", "dynamics", "simulate", "convert", "codegen")
+CLOSED_CHAIN_COMMANDS = ("validate", "info", "fk", "ik", "singular", "dynamics", "simulate", "convert", "codegen",
+                         "regressor")
 """The commands that answer for a spec with loops; the others refuse it, located at its 'loops' key."""
 CLOSED_CHAIN_REFUSALS = {
-    "regressor": "the closed chain's regressor is the tree's projected by S^T at each configuration, not "
-                 "written yet; the tree's would ignore the loop forces",
+    "identify": "its data would give the actuated coordinates only, and each sample's passive ones need an "
+                "assembly mode chosen; not written yet (regressor gives Y_a = S^T Y_tree and the base parameters)",
+    "excite": "an exciting trajectory of a closed chain must stay in one assembly mode and away from its "
+              "singularities; not written yet (regressor gives Y_a = S^T Y_tree and the base parameters)",
 }
 """Why the commands that need it most refuse a closed chain (said after 'the spec has loops')."""
 

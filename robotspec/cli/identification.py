@@ -50,6 +50,9 @@ def regressor(spec: SpecArgument, at: AtOption = None,
     from robotspec.render.identification import View, render_regressor
     check_format(fmt)
     robot = load(spec, "regressor")
+    if robot.loops is not None:
+        _closed_regressor(robot, set_, at, qd, qdd, rigid, seed, fmt, output)
+        return
     at_values = parse_vector(robot, at) if at is not None else None
     if at_values is None and (qd is not None or qdd is not None):
         raise RobotspecError("--qd and --qdd need --at (the configuration they belong to)")
@@ -60,6 +63,42 @@ def regressor(spec: SpecArgument, at: AtOption = None,
                     qdd=parse_vector(robot, qdd, "--qdd") if qdd is not None else None,
                     values=_numeric_values(robot, overrides), overrides=overrides)
     emit(render_regressor(result, fmt, view, abbreviate), output)
+
+
+def _closed_regressor(robot, set_, at, qd, qdd, rigid, seed, fmt, output) -> None:
+    """regressor of a closed chain: Y_a = S^T Y_tree (robotspec.identify.closed) on the numeric route, its base
+    parameters sampled in the assembly mode of robotspec.loops.dynamics.mode_start; with --at (actuated values)
+    Y_a and Yb_a at the assembly of that mode nearest the start, --qd and --qdd the actuated rates."""
+    import numpy as np
+    from robotspec.cli.common import closed_structure
+    from robotspec.identify.closed import closed_regression
+    from robotspec.loops.assembly import wrapped
+    from robotspec.loops.dynamics import loop_rates, mode_start, random_states
+    from robotspec.loops.kinematics import closed_fk, parse_actuated
+    from robotspec.render.identification import View, render_regressor
+    from robotspec.spec.configuration import parse_overrides
+    overrides = parse_overrides(robot, set_ or [])
+    structure = closed_structure(robot, overrides, gamma=True)
+    mode_name, start = mode_start(structure)
+    result = closed_regression(robot, structure.values, lambda count, rng: random_states(structure, count, rng, start),
+                               drives=not rigid, seed=seed)
+    view = View(overrides=overrides, mode=mode_name)
+    if at is not None:
+        modes = closed_fk(structure, parse_actuated(robot, at, structure.values)).modes
+        if not modes:
+            raise RobotspecError(f"--at {at}: the loops do not close there (outside the workspace)")
+        q = min(modes, key=lambda m: float(np.max(np.abs(wrapped(structure.kernel, m.q - start))))).q
+        m = len(robot.loops.actuated)
+        qd_a = parse_actuated(robot, qd, structure.values, "--qd") if qd is not None else np.zeros(m)
+        qdd_a = parse_actuated(robot, qdd, structure.values, "--qdd") if qdd is not None else np.zeros(m)
+        S, _, qd_full, s = loop_rates(structure, q, qd_a)
+        qdd_full = S @ qdd_a + s
+        numbers = {name: x[0] for name, x in result.at(np.concatenate([q, qd_full, qdd_full])[None, :], S[None]).items()}
+        coordinates = robot.coordinates
+        view = View(at=dict(zip(coordinates, q.tolist())), qd=dict(zip(coordinates, qd_full.tolist())),
+                    qdd=dict(zip(coordinates, qdd_full.tolist())), values=structure.values, overrides=overrides,
+                    numbers=numbers, mode=mode_name)
+    emit(render_regressor(result, fmt, view), output)
 
 
 @single_thread()

@@ -32,7 +32,7 @@ from robotspec.identify.regressor import StandardParameter, parameter_name, regr
 from robotspec.identify.data import read_chunks
 from robotspec.identify.fit import Accumulator, accumulate
 from robotspec.identify.passes import Passes
-from robotspec.identify.sampled import SampledRegressor, numeric_base, random_rows
+from robotspec.identify.sampled import NumericBase, SampledRegressor, numeric_base, random_rows
 from robotspec.spec.expr import as_sympy
 
 
@@ -114,6 +114,15 @@ def numeric_robot(spec: RobotSpec) -> bool:
     return not (used - set(spec.coordinates))
 
 
+def valued_standard(spec: RobotSpec, values: Mapping, drives: bool = True) -> tuple[StandardParameter, ...]:
+    """beta (robotspec.identify.regressor.standard_parameters) with ``values`` substituted in its values."""
+    standard = standard_parameters(spec, drives)
+    if values:
+        standard = tuple(StandardParameter(p.name, p.symbol, p.link, p.kind, sympy.expand(p.value.xreplace(values)))
+                         for p in standard)
+    return standard
+
+
 def regression(spec: RobotSpec, values: Mapping | None = None, drives: bool = True, seed: int = 0,
                numeric: bool = False) -> Regression:
     """Derive beta, the base parameters, Y and Yb and check them (module docstrings).
@@ -124,10 +133,7 @@ def regression(spec: RobotSpec, values: Mapping | None = None, drives: bool = Tr
     the base parameters from its numeric rank, no symbolic regrouping.
     """
     values = dict(values or {})
-    standard = standard_parameters(spec, drives)
-    if values:
-        standard = tuple(StandardParameter(p.name, p.symbol, p.link, p.kind, sympy.expand(p.value.xreplace(values)))
-                         for p in standard)
+    standard = valued_standard(spec, values, drives)
     if numeric:
         return numeric_regression(spec, values, standard, seed)
     base = base_parameters(spec, standard, values, seed)
@@ -148,6 +154,18 @@ def numeric_regression(spec: RobotSpec, values: Mapping, standard: Sequence[Stan
     sampled = SampledRegressor.of(spec, standard, values)
     found = numeric_base(sampled, seed)
     sampled = replace(sampled, base=found.independent)
+    base = numeric_base_parameters(spec, standard, found)
+    rng = np.random.default_rng(seed + 1)
+    samples = found.samples
+    out = sampled(random_rows(spec, samples, rng))
+    check_result = sampled_check(out["Y"].reshape(samples * spec.n, -1), out["Yb"].reshape(samples * spec.n, -1),
+                                 found, rng)
+    return Regression(spec, values, tuple(standard), base, None, check_result, sampled)
+
+
+def numeric_base_parameters(spec: RobotSpec, standard: Sequence[StandardParameter], found: NumericBase) -> BaseParameters:
+    """The base parameters of the numeric route: each independent column's parameter plus K's combination of the
+    dependent ones (beta_b = beta_1 + K beta_2, robotspec.identify.sampled), renamed KIND R i when regrouped."""
     parameters, names = [], {p.name for p in standard} | {p.name for p in spec.parameters}
     beta_values = {p.symbol: p.value for p in standard}
     for row, j in enumerate(found.independent):
@@ -162,18 +180,17 @@ def numeric_regression(spec: RobotSpec, values: Mapping, standard: Sequence[Stan
         names.add(name)
         parameters.append(BaseParameter(name, sympy.Symbol(name, real=True), own.link, own.kind, definition,
                                         sympy.expand(definition.xreplace(beta_values))))
-    base = BaseParameters(tuple(standard), tuple(parameters), ())
-    rng = np.random.default_rng(seed + 1)
-    samples = found.samples
-    out = sampled(random_rows(spec, samples, rng))
-    Y = out["Y"].reshape(samples * spec.n, -1)
-    Yb = out["Yb"].reshape(samples * spec.n, -1)
-    beta = rng.uniform(-1, 1, len(standard))
+    return BaseParameters(tuple(standard), tuple(parameters), ())
+
+
+def sampled_check(Y: np.ndarray, Yb: np.ndarray, found: NumericBase, rng: np.random.Generator) -> BaseCheck:
+    """The numeric route's checks on a fresh stack Y, Yb: rank Y = b, and Yb beta_b = Y beta for a random beta
+    (largest difference relative to max(1, |Y beta|))."""
+    beta = rng.uniform(-1, 1, Y.shape[1])
     beta_b = beta[list(found.independent)] + (found.K @ beta[list(found.dependent)] if found.dependent else 0)
     full = Y @ beta
     error = float(np.max(np.abs(Yb @ beta_b - full), initial=0.0) / max(1.0, float(np.max(np.abs(full), initial=0.0))))
-    check_result = BaseCheck(samples, numeric_rank(Y), len(parameters), error, ())
-    return Regression(spec, values, tuple(standard), base, None, check_result, sampled)
+    return BaseCheck(found.samples, numeric_rank(Y), len(found.independent), error, ())
 
 
 def _coefficient(k: float) -> sympy.Expr:

@@ -193,8 +193,18 @@ def numeric_base(regressor: SampledRegressor, seed: int = 0) -> NumericBase:
     """The base parameters from the rank of Y stacked over random samples (module docstring)."""
     spec, p = regressor.spec, len(regressor.standard)
     rng = np.random.default_rng(seed)
-    samples = max(10, math.ceil(3 * p / max(spec.n, 1)) + 10)
-    W = regressor(random_rows(spec, samples, rng))["Y"].reshape(samples * spec.n, p)
+    samples = sample_count(p, spec.n)
+    return stacked_base(regressor(random_rows(spec, samples, rng))["Y"].reshape(samples * spec.n, p), samples)
+
+
+def sample_count(parameters: int, rows: int) -> int:
+    """Samples stacked for the rank: max(10, ceil(3 p / rows per sample) + 10)."""
+    return max(10, math.ceil(3 * parameters / max(rows, 1)) + 10)
+
+
+def stacked_base(W: np.ndarray, samples: int) -> NumericBase:
+    """The base columns of the stack W (module docstring: unit-norm columns, QR in beta's order)."""
+    p = W.shape[1]
     norms = np.linalg.norm(W, axis=0)
     scale = max(float(norms.max(initial=0.0)), 1e-300)
     nonzero = [j for j in range(p) if norms[j] > ZERO_COLUMN * scale]

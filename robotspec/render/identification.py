@@ -43,6 +43,22 @@ class View:
     qdd: dict | None = None
     values: dict | None = None
     overrides: dict | None = None
+    numbers: dict | None = None
+    """{"Y", "Yb"} already evaluated at (at, qd, qdd): a closed chain's, whose rows are the actuated ones."""
+    mode: str | None = None
+    """A closed chain's assembly mode: the configuration whose mode the base parameters were sampled in."""
+
+
+def closed_lines(result, view: View) -> list[str]:
+    """What a closed chain's regressor is (robotspec.identify.closed), for the intro; [] for a tree."""
+    loops = result.spec.loops
+    if loops is None:
+        return []
+    names = ", ".join(q.name for q in loops.actuated)
+    return [f"closed chain: tau_a = S^T tau_tree = Y_a beta, Y_a = S^T Y_tree with S = d q / d q_a through the "
+            f"loops; the rows of Y and Yb are the actuated coordinates' forces ({names})",
+            f"base parameters sampled in the assembly mode of {view.mode}; with --at, Y at the assembly of that "
+            "mode nearest it (every coordinate printed under 'at')"]
 
 
 class _Printer:
@@ -76,6 +92,8 @@ class _Printer:
 
 def _numbers(result: Regression, view: View) -> dict:
     """{"Y": (n, p), "Yb": (n, b)} at the view's configuration."""
+    if view.numbers is not None:
+        return view.numbers
     n = result.spec.n
     row = np.zeros(3 * n)
     for k, q in enumerate(result.spec.coordinates):
@@ -121,6 +139,9 @@ def regressor_document(result: Regression, view: View) -> dict:
         document.update({name: [[json_value(as_sympy(x)) if not x.free_symbols else printer(x) for x in row]
                                 for row in outputs[name]] for name in ("Y", "Yb")})
     document["route"] = "numeric" if result.numeric else "symbolic"
+    if spec.loops is not None:
+        document["actuated"] = [q.name for q in spec.loops.actuated]
+        document["mode"] = view.mode
     if view.overrides:
         document["set"] = {name: json_value(value) for name, value in sorted(view.overrides.items())}
     return document
@@ -195,7 +216,8 @@ def render_regressor(result: Regression, fmt: str, view: View, abbreviate: bool 
                 ("base parameters beta_b (b = %d)" % len(b_names), base),
                 ("Yb, nonzero entries [row, base parameter]", yb),
                 ("checks", check_lines(result))]
-    intro = [EQUATION, BETA, "parallel axes: " + PARALLEL_AXIS, NUMERIC_BASE if result.numeric else BASE]
+    intro = [EQUATION, BETA, "parallel axes: " + PARALLEL_AXIS, NUMERIC_BASE if result.numeric else BASE,
+             *closed_lines(result, view)]
     if view.at is not None:
         intro.append("at: " + "; ".join(", ".join(f"{s.name}{suffix} = {expression_text(v)}" for s, v in given.items())
                                         for given, suffix in ((view.at, ""), (view.qd, "_dot"), (view.qdd, "_ddot"))

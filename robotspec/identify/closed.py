@@ -1,0 +1,73 @@
+"""The regressor of a closed chain in its actuated coordinates: tau_a = S^T Y_tree(q, qd, qdd) beta.
+
+The tree's generalized forces are linear in its standard parameters, tau_tree = Y_tree beta
+(robotspec.identify.sampled, in floats). Along the loops qd = S qd_a with S = d q / d q_a
+(robotspec.loops.dynamics: S = [I; -J_p^{-1} J_a]), and the projection that removes the loop
+forces is tau_a = S^T tau_tree (S^T J^T = 0), so
+
+    tau_a = Y_a beta,   Y_a(q, qd, qdd) = S(q)^T Y_tree(q, qd, qdd),
+
+at assembled states q with qd = S qd_a, qdd = S qdd_a + s. The base parameters of the closed
+chain are the independent columns of Y_a stacked over random assembled states (the QR rank
+reveal of robotspec.identify.sampled.stacked_base); the loops usually regroup more than the
+tree does (the tree's passive columns now share rows).
+
+The states are data given by the caller (``draw(count, rng) -> (rows (N, 3n), S (N, n, m))``,
+robotspec.loops.dynamics.random_states), so this module needs nothing of the loops.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from robotspec.identify.base_parameters import BaseCheck, BaseParameters
+from robotspec.identify.identification import numeric_base_parameters, sampled_check, valued_standard
+from robotspec.identify.regressor import StandardParameter
+from robotspec.identify.sampled import SampledRegressor, sample_count, stacked_base
+from robotspec.spec.loader import RobotSpec
+
+StateDraw = Callable[[int, np.random.Generator], tuple[np.ndarray, np.ndarray]]
+"""draw(count, rng) -> (rows [q, qd, qdd] (count, 3n) on the loops, S (count, n, m))."""
+
+
+@dataclass(frozen=True)
+class ClosedRegression:
+    """beta, the closed chain's base parameters and their checks; :meth:`at` evaluates Y_a and Yb_a."""
+
+    spec: RobotSpec
+    values: Mapping
+    standard: tuple[StandardParameter, ...]
+    base: BaseParameters
+    check: BaseCheck
+    sampled: SampledRegressor  # the tree's, with the closed chain's base columns
+    numeric = True
+
+    def at(self, rows: np.ndarray, S: np.ndarray) -> dict[str, np.ndarray]:
+        """{"Y": (N, m, p), "Yb": (N, m, b)} at assembled rows [q, qd, qdd] (N, 3n) with their S (N, n, m)."""
+        tree = self.sampled.slot_columns(rows) @ self.sampled.carry
+        Y = np.einsum("kna,knp->kap", np.asarray(S, dtype=float).reshape(len(tree), self.spec.n, -1), tree)
+        return {"Y": Y, "Yb": Y[:, :, list(self.sampled.base or ())]}
+
+
+def closed_regression(spec: RobotSpec, values: Mapping, draw: StateDraw, drives: bool = True,
+                      seed: int = 0) -> ClosedRegression:
+    """Y_a's base parameters from random assembled states of ``draw``, checked at fresh ones (module docstring).
+
+    ``values`` gives every parameter a number (the numeric route: the loops are solved in numbers)."""
+    standard = valued_standard(spec, values, drives)
+    sampled = SampledRegressor.of(spec, standard, values)
+    rng = np.random.default_rng(seed)
+    probe = ClosedRegression(spec, values, standard, BaseParameters(standard, (), ()), None, sampled)
+    m = len(spec.loops.actuated)
+    samples = sample_count(len(standard), m)
+    rows, S = draw(samples, rng)
+    found = stacked_base(probe.at(rows, S)["Y"].reshape(samples * m, -1), samples)
+    regression = replace(probe, sampled=replace(sampled, base=found.independent),
+                         base=numeric_base_parameters(spec, standard, found))
+    check_rng = np.random.default_rng(seed + 1)
+    out = regression.at(*draw(samples, check_rng))
+    check = sampled_check(out["Y"].reshape(samples * m, -1), out["Yb"].reshape(samples * m, -1), found, check_rng)
+    return replace(regression, check=check)
