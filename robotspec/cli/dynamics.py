@@ -175,19 +175,31 @@ def _closed_simulate(robot, overrides, start, qd, duration, dt, torque, fmt, out
     emit(render_closed_simulation(run, described, fmt), output)
 
 
-def _codegen_closed(robot, overrides, lang, wanted, stats, output) -> None:
+def _codegen_closed(robot, overrides, lang, wanted, stats, output, header, prefix) -> None:
     """codegen of a closed chain: one NumPy module with fk (Gauss-Newton) and the projected dynamics
-    (robotspec.codegen.closed)."""
+    (robotspec.codegen.closed), or C99 of the loop kernels, the tree's dynamics and the projected dynamics
+    (robotspec.codegen.closed_c)."""
     from robotspec.codegen.closed import closed_numpy_module
+    from robotspec.codegen.closed_c import closed_c_files
     from robotspec.spec.loops import located
-    unknown = [w for w in wanted if w not in ("all", "fk", "dynamics")]
-    if lang != "numpy" or stats or unknown:
-        asked = f"--lang {lang}" if lang != "numpy" else "--stats" if stats else f"--what {','.join(unknown)}"
+    allowed = ("all", "fk", "dynamics") if lang == "numpy" else ("all", "dynamics")
+    unknown = [w for w in wanted if w not in allowed]
+    if lang not in ("numpy", "c") or stats or unknown:
+        asked = f"--lang {lang}" if lang not in ("numpy", "c") else "--stats" if stats else f"--what {','.join(unknown)}"
         raise SpecError([located(robot.path, robot.loops.place, f"codegen: {asked} not available for a closed chain "
-                                 "(the spec has loops); expected --lang numpy and --what fk, dynamics or all (one "
-                                 "module: fk by Gauss-Newton, the dynamics projected onto the actuated coordinates)")])
+                                 f"(the spec has loops{'; fk is written in NumPy only' if lang == 'c' else ''}); "
+                                 "expected --lang numpy with --what fk, dynamics or all (one module: fk by "
+                                 "Gauss-Newton, the dynamics projected onto the actuated coordinates), or --lang c "
+                                 "with --what dynamics or all (the loop kernels and the projected dynamics)")])
     structure = closed_structure(robot, overrides, gamma=True)
-    emit(closed_numpy_module(structure), output)
+    if lang == "numpy":
+        emit(closed_numpy_module(structure), output)
+        return
+    files = closed_c_files(structure, os.path.basename(header) if header else None, prefix)
+    if "header" in files:
+        emit_files({header: files["header"], output: files["source"]})
+    else:
+        emit(files["source"], output)
 
 
 def codegen(
@@ -231,7 +243,7 @@ def codegen(
     overrides = parse_overrides(robot, set_ or [])
     wanted = [w.strip() for w in what.split(",")]
     if robot.loops is not None:
-        _codegen_closed(robot, overrides, lang, wanted, stats, output)
+        _codegen_closed(robot, overrides, lang, wanted, stats, output, header, prefix)
         return
     if wanted == ["ik"]:
         _codegen_ik(robot, overrides, lang, output, header, prefix, parameters, stats)
