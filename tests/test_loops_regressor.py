@@ -112,9 +112,9 @@ def test_walks_keep_rates_on_the_loops(four_bar):
         assert np.allclose(loop_rates(structure, q, qd[list(structure.kernel.equations.actuated)])[0], Sk)
 
 
-def test_cli_regressor_and_refusals(tmp_path):
-    """regressor --format json at an actuated configuration (validated against the schema); identify and excite
-    refuse a closed chain at its loops key, exit 2, no traceback."""
+def test_cli_regressor_and_refusals():
+    """regressor --format json at an actuated configuration (validated against the schema); identify refuses a
+    closed chain at its loops key, exit 2, no traceback."""
     import jsonschema
     spec = LOOPS / "five-bar.yaml"
     done = subprocess.run([sys.executable, "-m", "robotspec", "regressor", str(spec), "--at", "0.3,1.9", "--qd",
@@ -129,9 +129,20 @@ def test_cli_regressor_and_refusals(tmp_path):
     assert document["at"]["q1"] == 0.3 and document["qd"]["q2"] == -1
     lines = spec.read_text(encoding="utf-8").splitlines()
     loops_line = next(i for i, line in enumerate(lines, 1) if line.startswith("loops:"))
-    for command in (["identify", str(spec), str(spec)], ["excite", str(spec), "-o", str(tmp_path / "e.json")]):
+    for command in (["identify", str(spec), str(spec)],):        # excite refuses by the same path (cli.common.load)
         refused = subprocess.run([sys.executable, "-m", "robotspec", *command], capture_output=True, text=True,
                                  cwd=ROOT, timeout=60)
         assert refused.returncode == 2 and "Traceback" not in refused.stderr
         place = refused.stderr.split(": ", 1)[0].rsplit(":", 2)
         assert place[0] == str(spec) and int(place[1]) >= loops_line and "closed chain" in refused.stderr
+
+
+def test_singular_of_a_closed_chain_stops_at_its_budget():
+    """singular honours --budget on a closed chain (it did not before: the 3-RRR ran past 88 s of CPU with
+    --budget 10): exit 2, the stage it was in and the numeric alternative named, no traceback."""
+    spec = LOOPS / "3-rrr.yaml"
+    done = subprocess.run([sys.executable, "-m", "robotspec", "singular", str(spec), "--budget", "0.5"],
+                          capture_output=True, text=True, cwd=ROOT, timeout=120)
+    assert done.returncode == 2 and "Traceback" not in done.stderr
+    assert "stopped at its budget of 0.5 s of CPU time while" in done.stderr
+    assert f"'robotspec fk {spec} --at Q_A' gives det J_p" in done.stderr

@@ -105,7 +105,13 @@ def singular(spec: SpecArgument, set_: SetOption = None, numeric: NumericOption 
     if robot.loops is not None:
         from robotspec.loops.singular import closed_singularities
         from robotspec.render.loops import render_closed_singular
-        emit(render_closed_singular(closed_singularities(closed_structure(robot, overrides)), fmt), output)
+        closed_alternative = (f"numerically, 'robotspec fk {spec} --at Q_A' gives det J_p of every assembly mode at "
+                              "the actuated values Q_A (zero at a direct singularity) and 'robotspec dynamics' "
+                              "refuses a configuration where J_p is singular")
+        with Stages(robot, "singular", budget, closed_alternative) as stages:
+            stages.stage("checking the loops (closure, mobility)")
+            result = closed_singularities(closed_structure(robot, overrides), stages.stage)
+        emit(render_closed_singular(result, fmt), output)
         return
     with Stages(robot, "singular", budget, alternative) as stages:
         result = singularities(robot, overrides, numeric, stages.stage)

@@ -47,10 +47,10 @@ VERIFIED_RATIO = 1e-6
 """A factor is confirmed where its matrix's smallest singular value is below this fraction of the largest:
 the zero is found to |factor| <= 1e-12, which bounds the smallest singular value by about 1e-12 over the
 product of the others (1e-8 for a Delta's nine)."""
-FACTOR_LIMIT = 1500
-"""A determinant with more operations than this (sympy count_ops) is kept whole, not factored: the
-half-angle factorization of a Delta's 6000-operation det J_p does not finish in minutes. It is still
-checked like a factor."""
+FACTOR_LIMIT = 1000
+"""A piece of a determinant (structured_det's blocks) with more operations than this (sympy count_ops) is kept
+whole, not factored: the half-angle factorization of a Delta's 6191-operation det J_p does not finish in minutes,
+nor the 3-RRR's 1423-operation one in 88 s of CPU. It is still checked like a factor."""
 
 
 @dataclass(frozen=True)
@@ -98,6 +98,13 @@ def _exact_values(structure: LoopStructure) -> dict:
 
 def determinants(structure: LoopStructure) -> tuple[dict, tuple[int, ...]]:
     """({'direct': det J_p, 'inverse': det [J; J_x]} exact, in sines and cosines of single angles; task rows)."""
+    pieces, rows = determinant_pieces(structure)
+    return {kind: sympy.expand(sympy.Mul(*values)) for kind, values in pieces.items()}, rows
+
+
+def determinant_pieces(structure: LoopStructure) -> tuple[dict, tuple[int, ...]]:
+    """({kind: the factors structured_det's block rules split the determinant into, each expanded in sines and
+    cosines of single angles}, task rows): for a 3-RRR or a Delta det [J; J_x] is one piece per leg."""
     spec = structure.spec
     equations = loop_equations(spec, _exact_values(structure))
     J = sympy.Matrix(equations.J)[list(structure.rows), :]
@@ -116,7 +123,8 @@ def determinants(structure: LoopStructure) -> tuple[dict, tuple[int, ...]]:
         raise SpecError([located(spec.path, spec.loops.place, f"singular: the loop Jacobian's determinant has {exc}; "
                                  "expected loops whose legs have coordinates of their own (robotspec.loops.determinant)")]) \
             from None
-    return {kind: sympy.expand(sympy.expand_trig(value)) for kind, value in result.items()}, rows
+    return {kind: tuple(sympy.expand(sympy.expand_trig(piece)) for piece in sympy.Mul.make_args(value))
+            for kind, value in result.items()}, rows
 
 
 def _matrix_function(structure: LoopStructure, kind: str, rows: tuple[int, ...]):
@@ -173,21 +181,42 @@ def _vanishing(structure: LoopStructure, exprs: list[sympy.Expr], others: list[s
 
 
 @lru_cache(maxsize=8)
-def _factored(det: sympy.Expr) -> Factorization:
-    """factor_trig of ``det``, or ``det`` as one factor when it is larger than FACTOR_LIMIT."""
-    if sympy.count_ops(det) > FACTOR_LIMIT:
-        return Factorization(sympy.Integer(1), (TrigFactor(det, 1, None),))
-    return factor_trig(det)
+def _factored(pieces: tuple[sympy.Expr, ...]) -> Factorization:
+    """The product of ``pieces`` factored piece by piece (factor_trig of each, or a piece as one factor when it
+    is larger than FACTOR_LIMIT), equal factors merged (multiplicities added)."""
+    constant, merged = sympy.Integer(1), {}
+    for piece in pieces:
+        if sympy.count_ops(piece) > FACTOR_LIMIT:
+            found = Factorization(sympy.Integer(1), (TrigFactor(piece, 1, None),))
+        else:
+            found = factor_trig(piece)
+        constant *= found.constant
+        for factor in found.factors:
+            if factor.expr in merged:
+                merged[factor.expr] = TrigFactor(factor.expr, merged[factor.expr].multiplicity + factor.multiplicity,
+                                                 factor.poly)
+            else:
+                merged[factor.expr] = factor
+    return Factorization(constant, tuple(merged.values()))
 
 
-def closed_singularities(structure: LoopStructure) -> ClosedSingularities:
-    """Factor, solve and check the direct and inverse singularities (module docstring)."""
+def _no_stage(text: str) -> None:
+    """The default stage callback: nothing to report."""
+
+
+def closed_singularities(structure: LoopStructure, stage=_no_stage) -> ClosedSingularities:
+    """Factor, solve and check the direct and inverse singularities (module docstring). ``stage(text)`` is
+    called as each step starts (robotspec.cli.progress.Stages: progress lines and the --budget's message)."""
     spec = structure.spec
     coordinates = set(spec.coordinates)
-    dets, rows = determinants(structure)
+    stage("taking det J_p and det [J; J_x] exactly by their block structure")
+    pieces, rows = determinant_pieces(structure)
+    dets = {kind: sympy.expand(sympy.Mul(*values)) for kind, values in pieces.items()}
     constants, parameter_factors, factors = {}, {}, []
     for kind in KINDS:
-        factorization = _factored(dets[kind]) if dets[kind] != 0 else None
+        stage(f"factoring the {kind} determinant (pieces of {', '.join(str(sympy.count_ops(p)) for p in pieces[kind])} "
+              "operations)")
+        factorization = _factored(pieces[kind]) if dets[kind] != 0 else None
         if factorization is None:
             constants[kind], parameter_factors[kind] = sympy.Integer(0), ()
             continue
@@ -198,18 +227,20 @@ def closed_singularities(structure: LoopStructure) -> ClosedSingularities:
             if not factor.expr.free_symbols & coordinates:
                 continue
             roots = None
+            stage(f"solving and checking a {kind} factor of {sympy.count_ops(factor.expr)} operations")
             for q in spec.coordinates:
                 if q in factor.expr.free_symbols and sympy.count_ops(factor.expr) <= FACTOR_LIMIT:
                     solved = solve_for(factor.expr, q)
                     if solved:
                         roots = (q, tuple(solved))
                         break
-            others = [f.expr for k in KINDS for f in (_factored(dets[k]).factors if dets[k] != 0 else ())
+            others = [f.expr for k in KINDS for f in (_factored(pieces[k]).factors if dets[k] != 0 else ())
                       if f.expr != factor.expr and f.expr.free_symbols & coordinates and f.poly is not None]
             example = _vanishing(structure, [factor.expr], others)
             ratio = _ratio(matrix(example)) if example is not None else None
             factors.append(ClosedFactor(kind, factor.expr, factor.multiplicity, roots, example, ratio))
     combined = []
+    stage("seeking combined singularities (a direct and an inverse factor vanishing together)")
     for i, a in enumerate(factors):
         for j, b in enumerate(factors):
             if a.kind == "direct" and b.kind == "inverse" and a.roots is not None and b.roots is not None:
