@@ -79,6 +79,9 @@ def _closed_regressor(robot, set_, at, qd, qdd, rigid, seed, fmt, output) -> Non
     from robotspec.spec.configuration import parse_overrides
     overrides = parse_overrides(robot, set_ or [])
     structure = closed_structure(robot, overrides, gamma=True)
+    if structure.generic_parameters:
+        raise RobotspecError(f"regressor of a closed chain is numeric: {', '.join(structure.generic_parameters)} "
+                             "have no value (give each with --set NAME=VALUE)")
     mode_name, start = mode_start(structure)
     result = closed_regression(robot, structure.values, lambda count, rng: random_states(structure, count, rng, start),
                                drives=not rigid, seed=seed)
