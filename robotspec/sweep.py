@@ -37,8 +37,10 @@ import numpy as np
 import sympy
 
 from robotspec.spec.errors import RobotspecError
-from robotspec.compile.kinematics import KinematicsKernel, number_text, number_value
+from robotspec.compile.kinematics import POINTWISE_LINKS, KinematicsKernel, number_text, number_value
+from robotspec.compile.pointwise import known_values
 from robotspec.compile.numeric import Kernel, compile_kernel
+from robotspec.dynamics.numeric import NumericGravity, numeric_dynamics_supported
 from robotspec.spec.configuration import check_seed, coordinate_limits
 from robotspec.spec.loader import RobotSpec
 
@@ -307,14 +309,23 @@ class SweepResult:
         return segments
 
 
-def compile_gravity(spec: RobotSpec, values: Mapping) -> Kernel | None:
+def compile_gravity(spec: RobotSpec, values: Mapping) -> Kernel | NumericGravity | None:
     """g(q) of the Euler-Lagrange equations (robotspec.dynamics.lagrange) as a kernel, or None.
 
     None when no link has a mass or an inertia, or when a parameter that g
-    needs (a mass, a centre of mass, g itself) has no value.
+    needs (a mass, a centre of mass, g itself) has no value. A spec of more than
+    robotspec.compile.kinematics.POINTWISE_LINKS links with every value known gets
+    robotspec.dynamics.numeric.NumericGravity instead (the recursion in floats, row by row:
+    its symbolic g would take minutes to derive).
     """
     if not any(link.has_inertia for link in spec.links):
         return None
+    if len(spec.links) > POINTWISE_LINKS and known_values(spec, values, dynamics=True) is not None \
+            and numeric_dynamics_supported(spec) is None:
+        try:
+            return NumericGravity(spec, values)
+        except RobotspecError:  # a joint value not affine in the coordinates: the symbolic route takes it
+            pass
     from robotspec.dynamics.lagrange import equations_of_motion
     eom = equations_of_motion(spec, values)
     gravity = sympy.Matrix([eom.to_sympy(entry) for entry in eom.gravity])
@@ -323,7 +334,7 @@ def compile_gravity(spec: RobotSpec, values: Mapping) -> Kernel | None:
     return compile_kernel({"g": gravity}, spec.coordinates, values)
 
 
-def _check_gravity(spec: RobotSpec, gravity: Kernel) -> None:
+def _check_gravity(spec: RobotSpec, gravity: Kernel | NumericGravity) -> None:
     if gravity.inputs != spec.coordinates or "g" not in gravity.shapes or \
             gravity.shapes["g"][0] * gravity.shapes["g"][1] != spec.n:
         raise ValueError(f"the gravity kernel must map the coordinates {', '.join(spec.coordinate_names)} "
@@ -332,7 +343,7 @@ def _check_gravity(spec: RobotSpec, gravity: Kernel) -> None:
 
 
 def evaluate(spec: RobotSpec, kinematics: KinematicsKernel, configurations: Configurations,
-             gravity: Kernel | None = None, progress: Progress | None = None) -> SweepResult:
+             gravity: Kernel | NumericGravity | None = None, progress: Progress | None = None) -> SweepResult:
     """Frames, end effector, Jacobian, its measures and g(q) at every configuration."""
     if gravity is not None:
         _check_gravity(spec, gravity)

@@ -574,3 +574,51 @@ def test_spawn_starts_a_viewer_and_streams_to_it(tmp_path):
                     os.killpg(int(line[0]), signal.SIGTERM)
                 except (ProcessLookupError, PermissionError):
                     pass
+
+
+# ----------------------------------------------------------------------------
+# large trees: the pointwise kernels
+
+
+def test_a_large_tree_sweeps_pointwise_with_pinocchios_frames_jacobian_and_gravity():
+    """Issue 18: ``sweep --samples 3`` on example-robot-data's alex_nub_hands (19 joints, a tree) spent
+    395 s of CPU deriving its frames symbolically. Above POINTWISE_LINKS links with every value known the
+    kernels are the pointwise ones (link transforms composed in floats, g by the recursion); their frames,
+    end effector, Jacobian and g against Pinocchio reading the URDF itself."""
+    import pinocchio as pin
+
+    from example_robots import ROBOTS
+    from robotspec.compile.kinematics import PointwiseKernel
+    from robotspec.dynamics.numeric import NumericGravity
+    from robotspec.spec.configuration import substitution
+    from robotspec.sweep import compile_gravity
+
+    path = ROBOTS / "alex_description" / "urdf" / "alex_nub_hands.urdf"
+    if not path.exists():
+        pytest.skip("example-robot-data has no alex_nub_hands.urdf")
+    spec = load_spec(path)
+    values = substitution(spec, {}, numeric=True)
+    kinematics, gravity = compile_kinematics(spec, values), compile_gravity(spec, values)
+    assert isinstance(kinematics.kernel, PointwiseKernel) and isinstance(gravity, NumericGravity)
+    result = evaluate(spec, kinematics, sample_sweep(spec, values, 3, seed=5), gravity)
+
+    model = pin.buildModelFromUrdf(str(path))
+    data = model.createData()
+    joints = [model.getJointId(name) for name in spec.coordinate_names]
+    tip = model.getFrameId(spec.links[spec.end_effector - 1].name)
+    tool = np.array(spec.tool.evalf(), dtype=float)
+    for k, q in enumerate(result.configurations.q):
+        x = pin.neutral(model)
+        x[[model.idx_qs[j] for j in joints]] = q
+        pin.framesForwardKinematics(model, data, x)
+        for i, link in enumerate(spec.links):
+            np.testing.assert_allclose(result.frames[k, i], data.oMf[model.getFrameId(link.name)].homogeneous,
+                                       atol=1e-12)
+        end = data.oMf[tip].homogeneous @ tool
+        np.testing.assert_allclose(result.end_effector[k], end, atol=1e-12)
+        J = pin.computeFrameJacobian(model, data, x, tip, pin.LOCAL_WORLD_ALIGNED)[:, [model.idx_vs[j] for j in joints]]
+        arm = end[:3, 3] - data.oMf[tip].translation  # the tool's point: v_p = v_o + w x (p - o)
+        J[:3] -= np.cross(arm[None, :], J[3:].T).T
+        np.testing.assert_allclose(result.jacobian[k], J, atol=1e-12)
+        g = pin.computeGeneralizedGravity(model, data, x)[[model.idx_vs[j] for j in joints]]
+        np.testing.assert_allclose(result.gravity[k], g, atol=1e-9)

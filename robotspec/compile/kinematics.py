@@ -5,6 +5,10 @@ and the geometric Jacobian [J_v; J_omega] (Spong eq. 4.64) symbolically once, wi
 parameters' values substituted, and compiles them into one vectorized kernel
 (robotspec.compile.numeric). Sweeps, the numeric inverse kinematics and simulation
 recordings evaluate it over batches of configurations.
+
+A spec of more than POINTWISE_LINKS links with every value known is not derived symbolically
+(the symbolic frames of a 19-joint tree take minutes): its kernel is :class:`PointwiseKernel`,
+the same outputs from the compiled link transforms composed in floats (robotspec.compile.pointwise).
 """
 
 from __future__ import annotations
@@ -18,12 +22,16 @@ import sympy
 from robotspec.algebra.canonical import round_float
 from robotspec.compile.native import ScalarKernel, cached_scalar, compiler
 from robotspec.compile.numeric import Kernel, compile_kernel
+from robotspec.compile.pointwise import chain_kernel, chain_state, known_values, numeric_offset, point_jacobian_at
 from robotspec.compile.straightline import optimize, program_from_matrices
 from robotspec.kinematics.forward import forward_kinematics, geometric_jacobian
 from robotspec.kinematics.structure import ROWS, task_rows as task_row_names
 from robotspec.spec.errors import RobotspecError
 from robotspec.spec.loader import RobotSpec
 
+POINTWISE_LINKS = 8
+"""Above this many links, with every value known, the kinematics are evaluated pointwise
+(:class:`PointwiseKernel`) rather than derived symbolically."""
 GENERIC_POINTS = 3
 """Random configurations at which the task Jacobian's rows are chosen by rank."""
 
@@ -55,7 +63,7 @@ class KinematicsKernel:
     gravity when gravity lies along a base axis, else None.
     """
 
-    kernel: Kernel | RowKernel
+    kernel: Kernel | RowKernel | PointwiseKernel
     base: np.ndarray
     parents: tuple[int, ...]
     has_tool: bool
@@ -89,6 +97,28 @@ class RowKernel:
                 for name, part in self.scalar.offsets().items()}
 
 
+class PointwiseKernel:
+    """A :class:`Kernel`'s call, ``{name: (N, rows, cols)}`` with outputs frame1..frameL, end_effector
+    and jacobian, from the compiled link transforms composed in floats along the tree
+    (robotspec.compile.pointwise.chain_state: H_0^i = H_0^parent(i) A_i) and the end effector's
+    Jacobian by Spong eq. 4.64 over the screws (robotspec.compile.pointwise.point_jacobian_at) at the
+    end-effector origin, tool included: the symbolic kernel's numbers without deriving its entries."""
+
+    def __init__(self, spec: RobotSpec, values: Mapping):
+        self.spec, self.chain = spec, chain_kernel(spec, values)
+        self.tool_offset = numeric_offset(spec.tool[:3, 3], values)
+        self.inputs = tuple(spec.coordinates)
+        self.shapes = {**{f"frame{i}": (4, 4) for i in range(1, len(spec.links) + 1)},
+                       "end_effector": (4, 4), "jacobian": (6, spec.n)}
+
+    def __call__(self, values) -> dict[str, np.ndarray]:
+        state = chain_state(self.chain, values)
+        anchor = self.spec.end_effector
+        _, jacobian = point_jacobian_at(self.chain, state, anchor, anchor, self.tool_offset)
+        return {**{f"frame{i}": frame for i, frame in enumerate(state.frames, 1)},
+                "end_effector": state.end_effector, "jacobian": jacobian}
+
+
 def _matrices(spec: RobotSpec, values: Mapping) -> dict[str, sympy.Matrix]:
     fk = forward_kinematics(spec, values)
     matrices = {f"frame{i}": frame for i, frame in enumerate(fk.frames, 1)}
@@ -102,9 +132,12 @@ def compile_kinematics(spec: RobotSpec, values: Mapping, cache_key: str | None =
 
     With ``cache_key`` (naming the spec and the values) and a C compiler, they are one C kernel kept
     in the kernel cache (robotspec.compile.native.cached_scalar), so a second run neither derives
-    nor compiles them; else one vectorized NumPy kernel.
+    nor compiles them; else one vectorized NumPy kernel. A spec of more than POINTWISE_LINKS links
+    with every value known gets a :class:`PointwiseKernel` instead (nothing derived symbolically).
     """
-    if cache_key is not None and compiler() is not None:
+    if len(spec.links) > POINTWISE_LINKS and known_values(spec, values) is not None:
+        kernel = PointwiseKernel(spec, values)
+    elif cache_key is not None and compiler() is not None:
         def build():
             matrices = {name: sympy.Matrix(m).xreplace(dict(values)) for name, m in _matrices(spec, values).items()}
             program = optimize(program_from_matrices(matrices, "e"), set(spec.coordinates))

@@ -118,9 +118,7 @@ def numeric_dynamics(spec: RobotSpec, values: Mapping, at: Mapping, qd: Mapping 
     tolerance = ZERO_TOLERANCE * max(1.0, float(np.max(np.abs(dD), initial=0.0)))
     c[np.abs(c) <= tolerance] = 0.0
     c = c + 0.0
-    zero = [0.0] * len(frames)
-    still = [replace(frame, motor=0.0, damping=0.0) for frame in frames]
-    g = B.T @ np.array(rnea(Floats, still, gravity, zero, zero), dtype=float)
+    g = _gravity_torques(frames, gravity, B)
     C = tau = rates = None
     terms: dict[str, np.ndarray] = {}
     if qd is not None:
@@ -137,6 +135,37 @@ def numeric_dynamics(spec: RobotSpec, values: Mapping, at: Mapping, qd: Mapping 
                            None if C is None else cleaned(C), cleaned(g),
                            {name: cleaned(vector) for name, vector in terms.items()},
                            None if tau is None else cleaned(tau), rates)
+
+
+def _gravity_torques(frames, gravity, B: np.ndarray) -> np.ndarray:
+    """g = B^T tau_joints, tau_joints the recursion's torques at rest (qd = qdd = 0, no motors or damping)."""
+    zero = [0.0] * len(frames)
+    still = [replace(frame, motor=0.0, damping=0.0) for frame in frames]
+    return B.T @ np.array(rnea(Floats, still, gravity, zero, zero), dtype=float)
+
+
+class NumericGravity:
+    """g(q) by the recursion in floats (:func:`numeric_dynamics`' g), configuration by configuration, in a
+    compiled kernel's call: ``gravity(q)`` for q (N, n) gives ``{"g": (N, n, 1)}``; ``inputs`` the
+    coordinates and ``shapes`` {"g": (n, 1)}. For robots whose symbolic g would take long to derive
+    (robotspec.sweep.compile_gravity); every value of the dynamics must be known.
+    """
+
+    def __init__(self, spec: RobotSpec, values: Mapping):
+        coordinates = set(spec.coordinates)
+        exact = {symbol: value for symbol, value in sympy_values(values).items() if symbol not in coordinates}
+        self.spec, self.frames = spec, joint_frames(spec, exact)
+        self.gravity = [float(x) for x in base_gravity(spec, exact)]
+        self.inputs, self.shapes = tuple(spec.coordinates), {"g": (spec.n, 1)}
+
+    def __call__(self, q) -> dict[str, np.ndarray]:
+        q = np.atleast_2d(np.asarray(q, dtype=float))
+        out = np.empty((len(q), self.spec.n, 1))
+        for row, values in enumerate(q):
+            point = sympy_values(dict(zip(self.spec.coordinates, values.tolist())))
+            frames = [_numeric_frame(frame, point) for frame in self.frames]
+            out[row, :, 0] = _gravity_torques(frames, self.gravity, np.array([frame.rates for frame in frames]))
+        return {"g": out}
 
 
 def _numeric_frame(frame, point: Mapping):
