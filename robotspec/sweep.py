@@ -315,17 +315,14 @@ def compile_gravity(spec: RobotSpec, values: Mapping) -> Kernel | NumericGravity
     None when no link has a mass or an inertia, or when a parameter that g
     needs (a mass, a centre of mass, g itself) has no value. A spec of more than
     robotspec.compile.kinematics.POINTWISE_LINKS links with every value known gets
-    robotspec.dynamics.numeric.NumericGravity instead (the recursion in floats, row by row:
-    its symbolic g would take minutes to derive).
+    robotspec.dynamics.numeric.NumericGravity instead (-sum_i m_i J_v(c_i)^T g0 on the pointwise
+    kinematics: its symbolic g would take minutes to derive).
     """
     if not any(link.has_inertia for link in spec.links):
         return None
     if len(spec.links) > POINTWISE_LINKS and known_values(spec, values, dynamics=True) is not None \
             and numeric_dynamics_supported(spec) is None:
-        try:
-            return NumericGravity(spec, values)
-        except RobotspecError:  # a joint value not affine in the coordinates: the symbolic route takes it
-            pass
+        return NumericGravity(spec, values)
     from robotspec.dynamics.lagrange import equations_of_motion
     eom = equations_of_motion(spec, values)
     gravity = sympy.Matrix([eom.to_sympy(entry) for entry in eom.gravity])

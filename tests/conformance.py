@@ -125,6 +125,10 @@ def configuration(n: int, seed: int = 0) -> str:
     return ",".join(f"{x:.6f}" for x in np.random.default_rng(seed).uniform(-0.9, 0.9, n))
 
 
+CODEGEN_BUDGET = 60.0
+"""The least --budget of the codegen cells (the CLI's default): a lower plan budget applies to the others."""
+
+
 def commands(spec: pathlib.Path, n: int, tmp: pathlib.Path, budget: float, full: bool) -> dict[str, list[str]]:
     """{cell name: arguments} for one robot; ``full`` adds the costly symbolic and identification cells."""
     at, qd, qdd = (configuration(n, seed) for seed in (1, 2, 3))
@@ -139,6 +143,9 @@ def commands(spec: pathlib.Path, n: int, tmp: pathlib.Path, budget: float, full:
     if not full:
         return cheap
     budgeted = ["--budget", f"{budget:g}"]
+    # codegen derives everything a spec has (a class's whole dynamics): at least the CLI's default budget,
+    # so that the slice's 2 s stops the symbolic questions it means to stop, not the code it checks
+    coded = ["--budget", f"{max(budget, CODEGEN_BUDGET):g}"]
     urdf = spec.suffix == ".urdf"
     cells = {
         **cheap,
@@ -148,12 +155,13 @@ def commands(spec: pathlib.Path, n: int, tmp: pathlib.Path, budget: float, full:
         "dynamics": ["dynamics", "-f", "json", *budgeted],
         "ik --target-of": ["ik", "--target-of", at, "-f", "json"],
         "sweep": ["sweep", "--samples", "3", "-q", "-o", f"{out}.rrd"],
-        "codegen numpy": ["codegen", "--lang", "numpy", "-o", f"{out}_numpy.py"],   # all of fk, J, M, C, g, tau
-        "codegen c --what fk,g": ["codegen", "--lang", "c", "--what", "fk,g", "-o", f"{out}.c"],
+        "codegen numpy": ["codegen", "--lang", "numpy", "-o", f"{out}_numpy.py",
+                          *coded],   # all of fk, J, M, C, g, tau
+        "codegen c --what fk,g": ["codegen", "--lang", "c", "--what", "fk,g", "-o", f"{out}.c", *coded],
         "codegen python --what jacobian,M": ["codegen", "--lang", "python", "--what", "jacobian,M",
-                                             "-o", f"{out}_python.py"],
-        "codegen --what Y,Yb": ["codegen", "--what", "Y,Yb", "-o", f"{out}_y.py"],
-        "codegen --what ik": ["codegen", "--what", "ik", "-o", f"{out}_ik.py"],
+                                             "-o", f"{out}_python.py", *coded],
+        "codegen --what Y,Yb": ["codegen", "--what", "Y,Yb", "-o", f"{out}_y.py", *coded],
+        "codegen --what ik": ["codegen", "--what", "ik", "-o", f"{out}_ik.py", *coded],
         "regressor": ["regressor", "--numeric", "-f", "json"],
         "excite": ["excite", "--simulate", "--samples", "40", "--iterations", "5", "--harmonics", "2",
                    "-o", f"{out}_excite.csv", "--summary", f"{out}_excite.txt"],

@@ -413,3 +413,28 @@ def test_what_ik_is_in_the_help_and_refused_beside_other_outputs(cli):
     assert "or ik alone" in result.output
     out = cli("codegen", ROOT / "specs" / "puma560.yaml", "--what", "fk,ik")
     assert out.status == 2 and "--what ik is generated on its own" in out.stderr and "'codegen --what fk'" in out.stderr
+
+
+# ----------------------------------------------------------------------------
+# the CPU budget (issue 18: codegen of a 19-joint tree ran past 900 s)
+
+
+def test_code_model_names_each_derivation_as_it_starts():
+    """code_model's stage callback (the CLI's stage lines and budget) hears every derivation, in order."""
+    stages = []
+    code_model(load_spec(ROOT / "specs" / "planar-2r.yaml"), ("fk", "C", "g"), parameters="argument",
+               stage=stages.append)
+    assert stages == ["deriving the forward kinematics and the Jacobian", "deriving g, M",
+                      "deriving C from the mass matrix", "sharing common subexpressions"]
+
+
+def test_codegen_stops_at_its_budget_naming_the_stage(cli, tmp_path):
+    """--budget SECONDS (CPU time of the derivation): past it, exit 2 naming the budget, the stage it was in
+    and what answers instead; nothing written. The Panda's whole dynamics take seconds, not 10 ms."""
+    target = tmp_path / "panda.py"
+    result = cli("codegen", ROOT / "specs" / "panda.yaml", "--budget", "0.01", "-o", target)
+    assert result.status == 2, result.stderr
+    assert "stopped at its budget of 0.01 s of CPU time while deriving" in result.stderr
+    assert "dynamics" in result.stderr and "--at Q" in result.stderr and "--tip LINK" in result.stderr
+    assert not target.exists()
+    assert cli("codegen", ROOT / "specs" / "panda.yaml", "--budget", "-1").status == 2

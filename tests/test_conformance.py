@@ -253,3 +253,19 @@ def test_the_classes_cover_issue_18():
     for required in ("standard DH", "modified DH", "general joints, symbolic", "general joints, tool, rotated base",
                      "prismatic", "tree", "coupled coordinates", "moving origins", "mimic joint"):
         assert any(n.startswith(required) for n in names), required
+
+
+def test_codegen_of_a_large_tree_stops_at_its_budget(tmp_path):
+    """The full matrix's codegen cell on alex_nub_hands (19 joints, a tree) ran past the robot's 900 s:
+    codegen takes --budget as fk, jacobian, singular and dynamics do and stops
+    there with exit 2 naming the stage and the numeric commands (or --tip) that answer instead."""
+    path = next((p for p in conformance.urdf_files() if p.name == "alex_nub_hands.urdf"), None)
+    if path is None:
+        pytest.skip("example-robot-data has no alex_nub_hands.urdf")
+    plan = {"codegen numpy": ["codegen", "--lang", "numpy", "-o", str(tmp_path / "alex.py"), "--budget", "1"]}
+    result = conformance.run_robot(path, plan, tmp_path, CLASS_TIMEOUT)["codegen numpy"]
+    assert result["status"] == 2 and "Traceback" not in result["stderr"], result["stderr"][-2000:]
+    assert "codegen of alex_nub_hands" in result["stderr"] and "budget of 1 s" in result["stderr"]
+    assert "while deriving" in result["stderr"] and "--tip LINK" in result["stderr"], result["stderr"][-2000:]
+    assert conformance.verdict(result, path)[0] == "refused"
+    assert not (tmp_path / "alex.py").exists()

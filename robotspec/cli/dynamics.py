@@ -205,10 +205,12 @@ def codegen(
         "(default: the robot's name made a C identifier).")] = None,
     stats: Annotated[bool, typer.Option("--stats", help="Print operation counts instead of code.")] = False,
     fmt: Annotated[str, typer.Option("--format", "-f", help="text | json (with --stats).")] = "text",
+    budget: BudgetOption = DEFAULT_BUDGET,
 ) -> None:
     """Generate standalone code (NumPy, C99 + header, Python) for fk, jacobian, M, C, g, tau.
 
     Common subexpressions are shared; operation counts are in the file header and in --stats.
+    The derivation stops at --budget seconds of CPU time (exit 2, naming the stage).
     """
     from robotspec.compile.escape import checked_c_identifier
     from robotspec.codegen.generate import LANGUAGES, code_model, default_parameters, header_path, parse_what, render, stats_text
@@ -222,6 +224,7 @@ def codegen(
         checked_c_identifier(prefix)
     if fmt not in ("text", "json"):
         raise RobotspecError(f"--format '{fmt}' is not known for codegen; expected text or json")
+    check_budget(budget)
     if output is not None:
         check_target(output)  # before the derivation: a path it cannot write fails at once
     header = header_path(output) if lang == "c" and output is not None and not stats else None
@@ -234,13 +237,21 @@ def codegen(
         _codegen_closed(robot, overrides, lang, wanted, stats, output)
         return
     if wanted == ["ik"]:
-        _codegen_ik(robot, overrides, lang, output, header, prefix, parameters, stats)
+        alternative = f"'robotspec ik {spec} --target ...' solves numerically, or a larger --budget"
+        with Stages(robot, "codegen --what ik", budget, alternative) as stages:
+            stages.stage("searching for the closed-form inverse kinematics")
+            _codegen_ik(robot, overrides, lang, output, header, prefix, parameters, stats)
         return
     if "ik" in wanted:
         raise RobotspecError("--what ik is generated on its own (a module of its own, ik(T)): run "
                              f"'codegen --what ik' and 'codegen --what {','.join(w for w in wanted if w != 'ik')}' "
                              "separately")
-    model = code_model(robot, parse_what(what), parameters or default_parameters(robot, overrides), overrides)
+    alternative = (f"numerically, 'robotspec fk {spec} --at Q', 'jacobian --at Q' and 'dynamics --at Q --qd QD "
+                   "--qdd QDD' answer at a configuration; or generate a sub-chain's code with --tip LINK (a URDF), "
+                   "fewer functions with --what, or a larger --budget")
+    with Stages(robot, "codegen", budget, alternative) as stages:
+        model = code_model(robot, parse_what(what), parameters or default_parameters(robot, overrides), overrides,
+                           stage=stages.stage)
     if stats:
         emit(stats_text(model, fmt), output)
         return

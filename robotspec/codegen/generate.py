@@ -26,7 +26,7 @@ from __future__ import annotations
 import json
 import keyword
 import os
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from types import MappingProxyType
 
@@ -170,7 +170,8 @@ def parse_what(text: str) -> tuple[str, ...]:
 
 def code_model(spec: RobotSpec, what: Sequence[str] = WHAT, parameters: str = "baked",
                overrides: Mapping | None = None, base_parameters: bool = True,
-               matrices: Mapping[str, sympy.Matrix] | None = None, route: str = "customized") -> CodeModel:
+               matrices: Mapping[str, sympy.Matrix] | None = None, route: str = "customized",
+               stage: Callable[[str], None] | None = None) -> CodeModel:
     """Gather, optimize and describe the functions ``what`` of ``spec``.
 
     ``parameters='baked'`` substitutes every parameter's value (after
@@ -179,8 +180,10 @@ def code_model(spec: RobotSpec, what: Sequence[str] = WHAT, parameters: str = "b
     a sympy matrix over spec.coordinates, velocity_symbols(spec),
     acceleration_symbols(spec) and the parameters. ``route='plain'`` derives tau,
     g and M by the textbook recursion with one CSE pass instead (the benchmarks'
-    baseline).
+    baseline). ``stage(text)``, when given, is told each derivation as it starts (the CLI's stage lines
+    and CPU budget, robotspec.cli.progress.Stages).
     """
+    stage = stage or (lambda text: None)
     if parameters not in PARAMETER_MODES:
         raise RobotspecError(f"--parameters '{parameters}' is not known; expected baked or argument")
     if parameters == "baked":
@@ -198,26 +201,31 @@ def code_model(spec: RobotSpec, what: Sequence[str] = WHAT, parameters: str = "b
         defaults = tuple(None if p.value is None else float(p.value) for p in spec.parameters)
     programs = []
     if "fk" in what or "jacobian" in what:
+        stage("deriving the forward kinematics and the Jacobian")
         programs.append(_kinematic_program(spec, forward_kinematics(spec, values or None), values, what))
     dynamic = [name for name in ("tau", "g", "M") if name in what or (name == "M" and "C" in what)]
     if dynamic:
+        stage(f"deriving {', '.join(dynamic)}")
         if route == "plain":
             program = plain_program(spec, values or None, dynamic)
         else:
             program = dynamics_program(spec, values or None, dynamic, base_parameters, prefix="t")
         if "C" in what:
+            stage("deriving C from the mass matrix")
             program = coriolis_from_mass_matrix(program, spec.coordinates, velocity_symbols(spec))
             if "M" not in what:
                 program = Program(program.assignments, {k: v for k, v in program.outputs.items() if k != "M"})
         programs.append(program)
     columns = {}
     if "Y" in what or "Yb" in what:
+        stage("deriving the regressor")
         program, columns = _regressor_program(spec, values, what)
         programs.append(program)
     routes = {}
     inputs = {"q": spec.coordinates, "qd": velocity_symbols(spec), "qdd": acceleration_symbols(spec),
               "tau": torque_symbols(spec)}
     if "fd" in what:
+        stage("deriving the forward dynamics (LTDL and ABA)")
         program, routes["fd"] = _forward_program(spec, values, {s for group in inputs.values() for s in group})
         programs.append(program)
     if matrices:
@@ -228,6 +236,7 @@ def code_model(spec: RobotSpec, what: Sequence[str] = WHAT, parameters: str = "b
         programs.append(program_from_matrices(extra, "e"))
     merged = Program(tuple(a for p in programs for a in p.assignments),
                      {name: m for p in programs for name, m in p.outputs.items()})
+    stage("sharing common subexpressions")
     program = optimize(merged, {s for group in inputs.values() for s in group})
     order = [name for name in (*WHAT, *REGRESSORS, *FORWARD, *(matrices or {})) if name in program.outputs]
     functions = tuple(Function(name, _arguments(name, program, inputs), program.outputs[name],

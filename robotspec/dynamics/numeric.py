@@ -16,7 +16,8 @@ from dataclasses import dataclass, replace
 import numpy as np
 import sympy
 
-from robotspec.compile.pointwise import ZERO_TOLERANCE, cleaned, coordinates_vector, sympy_values
+from robotspec.compile.pointwise import (ZERO_TOLERANCE, chain_kernel, chain_state, cleaned, coordinates_vector,
+                                        numeric_offset, point_jacobian_at, sympy_values)
 from robotspec.dynamics.joint_frames import base_gravity, joint_frames, numeric_geometry
 from robotspec.dynamics.newton_euler import crba, rnea
 from robotspec.spec.expr import as_sympy
@@ -118,7 +119,9 @@ def numeric_dynamics(spec: RobotSpec, values: Mapping, at: Mapping, qd: Mapping 
     tolerance = ZERO_TOLERANCE * max(1.0, float(np.max(np.abs(dD), initial=0.0)))
     c[np.abs(c) <= tolerance] = 0.0
     c = c + 0.0
-    g = _gravity_torques(frames, gravity, B)
+    zero = [0.0] * len(frames)
+    still = [replace(frame, motor=0.0, damping=0.0) for frame in frames]
+    g = B.T @ np.array(rnea(Floats, still, gravity, zero, zero), dtype=float)
     C = tau = rates = None
     terms: dict[str, np.ndarray] = {}
     if qd is not None:
@@ -137,35 +140,30 @@ def numeric_dynamics(spec: RobotSpec, values: Mapping, at: Mapping, qd: Mapping 
                            None if tau is None else cleaned(tau), rates)
 
 
-def _gravity_torques(frames, gravity, B: np.ndarray) -> np.ndarray:
-    """g = B^T tau_joints, tau_joints the recursion's torques at rest (qd = qdd = 0, no motors or damping)."""
-    zero = [0.0] * len(frames)
-    still = [replace(frame, motor=0.0, damping=0.0) for frame in frames]
-    return B.T @ np.array(rnea(Floats, still, gravity, zero, zero), dtype=float)
-
-
 class NumericGravity:
-    """g(q) by the recursion in floats (:func:`numeric_dynamics`' g), configuration by configuration, in a
-    compiled kernel's call: ``gravity(q)`` for q (N, n) gives ``{"g": (N, n, 1)}``; ``inputs`` the
-    coordinates and ``shapes`` {"g": (n, 1)}. For robots whose symbolic g would take long to derive
-    (robotspec.sweep.compile_gravity); every value of the dynamics must be known.
+    """g(q) = dV/dq = -sum_i m_i J_v(c_i)^T g0 over a batch of configurations, V = -sum_i m_i g0 . r_ci
+    (Spong eq. 7.54, g0 the gravity in the world frame) and J_v(c_i) the linear rows of the geometric
+    Jacobian of link i's centre of mass, on the pointwise kinematics (robotspec.compile.pointwise:
+    link transforms composed in floats, Spong eq. 4.64 over the screws). A compiled kernel's call:
+    ``gravity(q)`` for q (N, n) gives ``{"g": (N, n, 1)}``; ``inputs`` the coordinates, ``shapes``
+    {"g": (n, 1)}. Every value of the kinematics, masses, centres of mass and gravity must be known;
+    springs (their potential) are not in it.
     """
 
     def __init__(self, spec: RobotSpec, values: Mapping):
-        coordinates = set(spec.coordinates)
-        exact = {symbol: value for symbol, value in sympy_values(values).items() if symbol not in coordinates}
-        self.spec, self.frames = spec, joint_frames(spec, exact)
-        self.gravity = [float(x) for x in base_gravity(spec, exact)]
+        self.spec, self.chain = spec, chain_kernel(spec, values)
+        self.gravity = np.array(numeric_offset(spec.gravity, values))
+        self.bodies = tuple((link.index, mass, numeric_offset(link.com, values)) for link in spec.links
+                            for mass in numeric_offset([link.mass], values) if mass != 0)
         self.inputs, self.shapes = tuple(spec.coordinates), {"g": (spec.n, 1)}
 
     def __call__(self, q) -> dict[str, np.ndarray]:
-        q = np.atleast_2d(np.asarray(q, dtype=float))
-        out = np.empty((len(q), self.spec.n, 1))
-        for row, values in enumerate(q):
-            point = sympy_values(dict(zip(self.spec.coordinates, values.tolist())))
-            frames = [_numeric_frame(frame, point) for frame in self.frames]
-            out[row, :, 0] = _gravity_torques(frames, self.gravity, np.array([frame.rates for frame in frames]))
-        return {"g": out}
+        state = chain_state(self.chain, q)
+        g = np.zeros((len(state.base), self.spec.n))
+        for index, mass, com in self.bodies:
+            _, jacobian = point_jacobian_at(self.chain, state, index, index, com)
+            g -= mass * np.einsum("brk,r->bk", jacobian[:, :3, :], self.gravity)
+        return {"g": g[:, :, None]}
 
 
 def _numeric_frame(frame, point: Mapping):
