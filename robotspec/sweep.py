@@ -40,7 +40,7 @@ from robotspec.spec.errors import RobotspecError
 from robotspec.compile.kinematics import POINTWISE_LINKS, KinematicsKernel, number_text, number_value
 from robotspec.compile.pointwise import known_values
 from robotspec.compile.numeric import Kernel, compile_kernel
-from robotspec.dynamics.numeric import NumericGravity, numeric_dynamics_supported
+from robotspec.dynamics.numeric import NumericGravity, has_springs
 from robotspec.spec.configuration import check_seed, coordinate_limits
 from robotspec.spec.loader import RobotSpec
 
@@ -314,14 +314,14 @@ def compile_gravity(spec: RobotSpec, values: Mapping) -> Kernel | NumericGravity
 
     None when no link has a mass or an inertia, or when a parameter that g
     needs (a mass, a centre of mass, g itself) has no value. A spec of more than
-    robotspec.compile.kinematics.POINTWISE_LINKS links with every value known gets
+    robotspec.compile.kinematics.POINTWISE_LINKS links with every value known and no springs gets
     robotspec.dynamics.numeric.NumericGravity instead (-sum_i m_i J_v(c_i)^T g0 on the pointwise
     kinematics: its symbolic g would take minutes to derive).
     """
     if not any(link.has_inertia for link in spec.links):
         return None
     if len(spec.links) > POINTWISE_LINKS and known_values(spec, values, dynamics=True) is not None \
-            and numeric_dynamics_supported(spec) is None:
+            and not has_springs(spec):
         return NumericGravity(spec, values)
     from robotspec.dynamics.lagrange import equations_of_motion
     eom = equations_of_motion(spec, values)

@@ -81,10 +81,15 @@ class NumericDynamics:
     qd: np.ndarray | None
 
 
+def has_springs(spec: RobotSpec) -> bool:
+    """Whether the spec has springs (a potential besides gravity's)."""
+    return bool(spec.springs) or any(link.spring is not None for link in spec.links)
+
+
 def numeric_dynamics_supported(spec: RobotSpec) -> str | None:
     """Why the numeric route does not answer, or None: springs (their terms come from the
     potential) and friction (a named term of its own) are left to the exact route."""
-    if spec.springs or any(link.spring is not None for link in spec.links):
+    if has_springs(spec):
         return "springs"
     if any(getattr(link, "friction", None) is not None for link in spec.links):
         return "friction"
