@@ -16,7 +16,8 @@ from dataclasses import dataclass, replace
 import numpy as np
 import sympy
 
-from robotspec.compile.pointwise import ZERO_TOLERANCE, cleaned, coordinates_vector, sympy_values
+from robotspec.compile.pointwise import (ZERO_TOLERANCE, chain_kernel, chain_state, cleaned, coordinates_vector,
+                                        numeric_offset, point_jacobian_at, sympy_values)
 from robotspec.dynamics.joint_frames import base_gravity, joint_frames, numeric_geometry
 from robotspec.dynamics.newton_euler import crba, rnea
 from robotspec.spec.expr import as_sympy
@@ -80,10 +81,15 @@ class NumericDynamics:
     qd: np.ndarray | None
 
 
+def has_springs(spec: RobotSpec) -> bool:
+    """Whether the spec has springs (a potential besides gravity's)."""
+    return bool(spec.springs) or any(link.spring is not None for link in spec.links)
+
+
 def numeric_dynamics_supported(spec: RobotSpec) -> str | None:
     """Why the numeric route does not answer, or None: springs (their terms come from the
     potential) and friction (a named term of its own) are left to the exact route."""
-    if spec.springs or any(link.spring is not None for link in spec.links):
+    if has_springs(spec):
         return "springs"
     if any(getattr(link, "friction", None) is not None for link in spec.links):
         return "friction"
@@ -137,6 +143,32 @@ def numeric_dynamics(spec: RobotSpec, values: Mapping, at: Mapping, qd: Mapping 
                            None if C is None else cleaned(C), cleaned(g),
                            {name: cleaned(vector) for name, vector in terms.items()},
                            None if tau is None else cleaned(tau), rates)
+
+
+class NumericGravity:
+    """g(q) = dV/dq = -sum_i m_i J_v(c_i)^T g0 over a batch of configurations, V = -sum_i m_i g0 . r_ci
+    (Spong eq. 7.54, g0 the gravity in the world frame) and J_v(c_i) the linear rows of the geometric
+    Jacobian of link i's centre of mass, on the pointwise kinematics (robotspec.compile.pointwise:
+    link transforms composed in floats, Spong eq. 4.64 over the screws). A compiled kernel's call:
+    ``gravity(q)`` for q (N, n) gives ``{"g": (N, n, 1)}``; ``inputs`` the coordinates, ``shapes``
+    {"g": (n, 1)}. Every value of the kinematics, masses, centres of mass and gravity must be known;
+    springs (their potential) are not in it.
+    """
+
+    def __init__(self, spec: RobotSpec, values: Mapping):
+        self.spec, self.chain = spec, chain_kernel(spec, values)
+        self.gravity = np.array(numeric_offset(spec.gravity, values))
+        self.bodies = tuple((link.index, mass, numeric_offset(link.com, values)) for link in spec.links
+                            for mass in numeric_offset([link.mass], values) if mass != 0)
+        self.inputs, self.shapes = tuple(spec.coordinates), {"g": (spec.n, 1)}
+
+    def __call__(self, q) -> dict[str, np.ndarray]:
+        state = chain_state(self.chain, q)
+        g = np.zeros((len(state.base), self.spec.n))
+        for index, mass, com in self.bodies:
+            _, jacobian = point_jacobian_at(self.chain, state, index, index, com)
+            g -= mass * np.einsum("brk,r->bk", jacobian[:, :3, :], self.gravity)
+        return {"g": g[:, :, None]}
 
 
 def _numeric_frame(frame, point: Mapping):
