@@ -30,7 +30,7 @@ from robotspec.spec.loader import load_spec
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from example_robots import PinocchioFK, assert_inverts, urdf, wrapped  # noqa: E402
-from test_ik import PI, R, ROBOTS, SEED_ARM, SEED_ROWS, assert_contains, fk_reference  # noqa: E402
+from test_ik import PI, R, ROBOTS, assert_contains, fk_reference  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 COUNT = 10_000

@@ -23,7 +23,7 @@ from robotspec.ik.elimination import Chain, Elimination, chain_of
 from robotspec.spec.loader import load_spec
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from test_ik import PI, P, R, assert_contains, fk_reference  # noqa: E402
+from test_ik import PI, P, R, fk_reference  # noqa: E402
 
 ARMS = {
     "rrprrr": [(R, 0.1, PI / 2, 0.3, 0), (R, 0.4, 0.3, 0.05, 0), (P, 0.05, -PI / 2, 0, 0.2), (R, 0.02, PI / 2, 0.1, 0),
