@@ -29,6 +29,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import re
+
 import numpy as np
 import pytest
 from typer.testing import CliRunner
@@ -345,14 +347,12 @@ def test_codegen_command_numpy(tmp_path):
     solutions, valid = namespace["ik"](fk_reference(rows, q))
     assert valid.all()
     assert np.abs(wrapped_difference(solutions, q[:, None], angle_mask(rows))).max(axis=-1).min(axis=-1).max() < 1e-9
-    from robotspec.cli import main
-    import contextlib
-    import io
-    stderr = io.StringIO()
-    with contextlib.redirect_stderr(stderr), pytest.raises(SystemExit) as exit_info:
-        main(["codegen", str(ROOT / "specs/seed-q6-arm.yaml"), "--what", "ik",
-              *sum((["--set", f"{k}={v}"] for k, v in SEED_ARM.items()), [])])
-    assert exit_info.value.code == 2 and "no closed form found, because" in stderr.getvalue()
+    # an arm with no closed form gets the elimination's module (its numbers: test_codegen_ik_elimination.py)
+    eliminated = tmp_path / "seed_q6.py"
+    code, _ = run("codegen", ROOT / "specs/seed-q6-arm.yaml", "--what", "ik", "-o", eliminated,
+                  *sum((["--set", f"{k}={v}"] for k, v in SEED_ARM.items()), []))
+    text = eliminated.read_text()
+    assert code == 0 and "def ik(" in text and not re.search(r"^\s*(import|from) robotspec", text, re.M)
 
 
 @pytest.mark.skipif(CC is None, reason="no C compiler")

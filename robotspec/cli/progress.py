@@ -19,8 +19,8 @@ class Stages:
     every HEARTBEAT seconds while it runs, and the elapsed time when the derivation ends
     or is interrupted.
 
-    With a ``budget`` (seconds of the process's CPU time, > 0) the derivation is stopped
-    when it has used that much (a profiling timer, SIGPROF): a RobotspecError naming the
+    With a ``budget`` (seconds of CPU time from the block's start, > 0) the derivation is
+    stopped when it has used that much (a profiling timer, SIGPROF): a RobotspecError naming the
     budget, the stage it was in and ``alternative`` (the numeric command that answers instead).
     """
 
