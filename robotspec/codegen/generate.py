@@ -470,8 +470,12 @@ def _python_function(model: CodeModel, function: Function, numpy: bool) -> list[
     for i, s in enumerate(model.parameters):
         if s in used:
             lines.append(f"    p_{i} = p[{i}]")
-    for symbol, expr in fixed + varying:
+    assignments = fixed + varying
+    dead = _dead_after(assignments, function.output) if numpy else {}
+    for k, (symbol, expr) in enumerate(assignments):
         lines.append(f"    {symbol.name} = {printer(expr)}")
+        if k in dead:
+            lines.append(f"    del {', '.join(names[s] for s in dead[k])}")
     rows, cols = function.shape
     vector = cols == 1
     if numpy:
@@ -497,6 +501,22 @@ def _python_function(model: CodeModel, function: Function, numpy: bool) -> list[
                 lines.append(f"        [{', '.join(printer(function.output[r, c]) for c in range(cols))}],")
             lines.append("    ]")
     return lines
+
+
+def _dead_after(assignments, output) -> dict[int, list]:
+    """{k: the names last read by assignment k}, outputs' names excepted: deleted after line k, so that
+    a batch holds only its live intermediates (the Panda's fd over 10,000 states: 4.2 -> 1.2 us a state,
+    its 676 arrays of 80 kB no longer all alive at once; bench/README.md, "Forward dynamics")."""
+    kept = set().union(*(e.free_symbols for e in output))
+    last = {}
+    for k, (_, expr) in enumerate(assignments):
+        for s in expr.free_symbols:
+            last[s] = k
+    dead: dict[int, list] = {}
+    for s, k in last.items():
+        if s not in kept:
+            dead.setdefault(k, []).append(s)
+    return {k: sorted(symbols, key=lambda s: s.name) for k, symbols in dead.items()}
 
 
 def _c_prototype(model: CodeModel, function: Function, prefix: str) -> str:
