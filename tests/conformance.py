@@ -126,7 +126,8 @@ def configuration(n: int, seed: int = 0) -> str:
 
 
 CODEGEN_BUDGET = 60.0
-"""The least --budget of the codegen cells (the CLI's default): a lower plan budget applies to the others."""
+"""The least --budget of the codegen, fk and jacobian cells (the CLI's default): a lower plan budget applies
+to the others."""
 
 
 def commands(spec: pathlib.Path, n: int, tmp: pathlib.Path, budget: float, full: bool) -> dict[str, list[str]]:
@@ -143,14 +144,16 @@ def commands(spec: pathlib.Path, n: int, tmp: pathlib.Path, budget: float, full:
     if not full:
         return cheap
     budgeted = ["--budget", f"{budget:g}"]
-    # codegen derives everything a spec has (a class's whole dynamics): at least the CLI's default budget,
-    # so that the slice's 2 s stops the symbolic questions it means to stop, not the code it checks
+    # codegen derives everything a spec has (a class's whole dynamics), and the symbolic fk and jacobian
+    # of the classes take 1-3 s of CPU on a busy machine: at least the CLI's default budget, so that the
+    # slice's 2 s stops the symbolic questions it means to stop, not the answers it checks (the budget of
+    # fk and jacobian is tested on its own: test_symbolic_jacobian_of_a_large_tree_stops_at_its_budget)
     coded = ["--budget", f"{max(budget, CODEGEN_BUDGET):g}"]
     urdf = spec.suffix == ".urdf"
     cells = {
         **cheap,
-        "fk": ["fk", "-f", "json", *budgeted],
-        "jacobian": ["jacobian", "-f", "json", *budgeted],
+        "fk": ["fk", "-f", "json", *coded],
+        "jacobian": ["jacobian", "-f", "json", *coded],
         "singular": ["singular", "-f", "json", *budgeted],
         "dynamics": ["dynamics", "-f", "json", *budgeted],
         "ik --target-of": ["ik", "--target-of", at, "-f", "json"],
