@@ -135,6 +135,15 @@ def emit_files(files: dict) -> None:
     write_files({path: _text(output) for path, output in files.items()})
 
 
+def emit_c(files: dict, header, output) -> None:
+    """Generated C ({"source": ..., "header": ... when --header was given}): the source and its header
+    together (:func:`emit_files`), or the source alone to ``output``."""
+    if "header" in files:
+        emit_files({header: files["header"], output: files["source"]})
+    else:
+        emit(files["source"], output)
+
+
 ExactOption = Annotated[bool, typer.Option(
     "--exact", help="With --at: exact numbers (radicals, pi) and the symbolic route, not decimals.")]
 

@@ -10,7 +10,7 @@ import typer
 
 from robotspec.cli.common import (
     DEFAULT_BUDGET, AbbreviateOption, AtOption, BudgetOption, ExactOption, FormatOption, OutputOption, SetOption,
-    SpecArgument, check_budget, check_format, closed_structure, emit, emit_files, load, numeric_question)
+    SpecArgument, check_budget, check_format, closed_structure, emit, emit_c, load, numeric_question)
 from robotspec.cli.progress import Stages, SweepProgress
 from robotspec.spec.errors import RobotspecError, SpecError
 
@@ -196,10 +196,7 @@ def _codegen_closed(robot, overrides, lang, wanted, stats, output, header, prefi
         emit(closed_numpy_module(structure), output)
         return
     files = closed_c_files(structure, os.path.basename(header) if header else None, prefix)
-    if "header" in files:
-        emit_files({header: files["header"], output: files["source"]})
-    else:
-        emit(files["source"], output)
+    emit_c(files, header, output)
 
 
 def codegen(
@@ -268,10 +265,7 @@ def codegen(
         emit(stats_text(model, fmt), output)
         return
     files = render(model, lang, os.path.basename(header) if header else None, prefix)
-    if "header" in files:
-        emit_files({header: files["header"], output: files["source"]})
-    else:
-        emit(files["source"], output)
+    emit_c(files, header, output)
 
 
 def _codegen_ik(robot, overrides, lang: str, output, header, prefix, parameters, stats) -> None:
@@ -295,10 +289,7 @@ def _codegen_ik(robot, overrides, lang: str, output, header, prefix, parameters,
         from robotspec.ik.elimination_c import c_files
         name = c_include_name(os.path.basename(header)) if header else None
         files = c_files(solver.elimination, c_identifier(robot.name) if prefix is None else prefix, name)
-        if "header" in files:
-            emit_files({header: files["header"], output: files["source"]})
-        else:
-            emit(files["source"], output)
+        emit_c(files, header, output)
         return
     if not solver.form.found:
         from robotspec.render.ik import reason_text
@@ -311,10 +302,7 @@ def _codegen_ik(robot, overrides, lang: str, output, header, prefix, parameters,
     from robotspec.compile.escape import c_include_name
     name = c_include_name(os.path.basename(header)) if header else None
     files = c_source(solver.form, solver.exact.base, solver.exact.tool, prefix, name)
-    if "header" in files:
-        emit_files({header: files["header"], output: files["source"]})
-    else:
-        emit(files["source"], output)
+    emit_c(files, header, output)
 
 
 def simulate(
