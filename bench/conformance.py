@@ -2,20 +2,31 @@
 x every command (tests/conformance.py), for this tree beside a baseline checkout, same run.
 
     git worktree add --detach /tmp/base REV      # the baseline: any earlier revision
-    python bench/conformance.py [/tmp/base] [--budget SECONDS] [--only "NAME;NAME"]
+    python bench/conformance.py [/tmp/base] [--budget SECONDS] [--codegen-budget SECONDS]
+        [--only "NAME;NAME"] [--rows DIR] [--shard I/K] [--robot-timeout SECONDS] [--table FILE]
+    python bench/conformance.py --report DIR [--table FILE]     # the table of the rows in DIR, no run
 
 Each cell is 'ok', 'refused' (exit 2 with a located message) or RED (a traceback, another exit
 status, an unlocated message, or no answer within the robot's time limit), with the CPU seconds
 it took. The baseline tree runs the same plan with its own package (PYTHONPATH) and this
 interpreter; a cell it does not know (an option it lacks) shows as refused by typer there.
 The last lines count the cells of each kind per tree.
+
+``--budget`` goes to fk, jacobian, singular, dynamics, derive and check; ``--codegen-budget``
+(default the CLI's 60 s) is the least budget of the codegen, fk and jacobian cells. With
+``--rows DIR`` each robot's row is written to DIR/TREE/ROBOT.json as soon as the robot is done,
+and a robot whose row is there already is not run again: an interrupted run resumes where it
+stopped, and ``--shard I/K`` (robots I, I+K, I+2K, ... of the sorted list) splits one run across
+processes that share DIR. ``--table FILE`` also writes the markdown table and the refusals there.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import pathlib
+import re
 import sys
 import tempfile
 import time
@@ -32,44 +43,51 @@ def robots(tmp: pathlib.Path, only: set[str]) -> dict[str, pathlib.Path]:
     return {k: v for k, v in found.items() if not only or k in only}
 
 
-def run_tree(tree: pathlib.Path, table: dict, tmp: pathlib.Path, budget: float) -> dict:
+def row_file(rows: pathlib.Path, tree: pathlib.Path, name: str) -> pathlib.Path:
+    return rows / tree.name / (re.sub(r"[^\w.-]+", "_", name) + ".json")
+
+
+def run_tree(tree: pathlib.Path, table: dict, tmp: pathlib.Path, args) -> dict:
+    """{robot: {cell: {kind, why, cpu, wall, status}}} of ``tree``, read from ``args.rows`` where a
+    robot's row is there already, run (and written there) otherwise."""
     os.environ["PYTHONPATH"] = str(tree)
     conformance.ROOT = tree
     result = {}
     for name, spec in table.items():
+        saved = row_file(args.rows, tree, name) if args.rows else None
+        if saved and saved.exists():
+            result[name] = json.loads(saved.read_text())["cells"]
+            continue
         n = conformance.coordinates_of(spec) or 1
-        plan = conformance.commands(spec, n, tmp, budget, full=True)
+        plan = conformance.commands(spec, n, tmp, args.budget, full=True, codegen_budget=args.codegen_budget)
         start = time.monotonic()
-        cells = conformance.run_robot(spec, plan, tmp, ROBOT_TIMEOUT)
-        result[name] = {cell: (conformance.verdict(r, spec), r["cpu"]) for cell, r in cells.items()}
-        reds = [cell for cell, ((kind, _), _) in result[name].items() if kind == "RED"]
-        print(f"# {tree.name}: {name}: {time.monotonic() - start:.0f} s wall, red: {', '.join(reds) or 'none'}",
+        cells = conformance.run_robot(spec, plan, tmp, args.robot_timeout)
+        row = {}
+        for cell, record in cells.items():
+            kind, why = conformance.verdict(record, spec)
+            row[cell] = {"kind": kind, "why": why, "cpu": record["cpu"], "wall": record["wall"],
+                         "status": record["status"]}
+            if kind == "RED":
+                row[cell]["stderr"] = record["stderr"][-4000:]
+        result[name] = row
+        wall = time.monotonic() - start
+        if saved:
+            saved.parent.mkdir(parents=True, exist_ok=True)
+            saved.write_text(json.dumps({"robot": name, "spec": str(spec), "wall": wall,
+                                         "load": os.getloadavg()[0], "date": time.strftime("%Y-%m-%d %H:%M"),
+                                         "cells": row}, indent=1))
+        reds = [cell for cell, entry in row.items() if entry["kind"] == "RED"]
+        print(f"# {tree.name}: {name}: {wall:.0f} s wall, red: {', '.join(reds) or 'none'}",
               file=sys.stderr, flush=True)
     return result
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser()
-    parser.add_argument("baseline", nargs="?")
-    parser.add_argument("--budget", type=float, default=60.0)
-    parser.add_argument("--only", default="", help="robots to run, separated by ;")
-    args = parser.parse_args()
-    only = {x for x in args.only.split(";") if x}
-    trees = [pathlib.Path(__file__).resolve().parent.parent]
-    if args.baseline:
-        trees.append(pathlib.Path(args.baseline).resolve())
-    import platform
-    print(f"machine: {platform.machine()}, {os.cpu_count()} cores, {platform.python_implementation()} "
-          f"{platform.python_version()}, load average {os.getloadavg()[0]:.1f} at the start")
-    with tempfile.TemporaryDirectory() as directory:
-        tmp = pathlib.Path(directory)
-        table = robots(tmp, only)
-        results = {tree: run_tree(tree, table, tmp, args.budget) for tree in trees}
-    cells = list(conformance.commands(pathlib.Path("x.yaml"), 1, pathlib.Path("."), args.budget, True))
+def report(results: dict[str, dict], cells: list[str]) -> str:
+    """The markdown of each tree's robots x commands table, its counts and its non-ok cells."""
+    lines = []
     for tree, result in results.items():
-        print(f"\n## {tree.name}: robots x commands (ok / refused / RED, CPU seconds)")
-        print("| robot | " + " | ".join(cells) + " |")
-        print("|---" * (len(cells) + 1) + "|")
+        lines += [f"\n## {tree}: robots x commands (ok / refused / RED, CPU seconds)\n",
+                  "| robot | " + " | ".join(cells) + " | CPU s |", "|---" * (len(cells) + 2) + "|"]
         totals: dict = {}
         for name, row in result.items():
             entries = []
@@ -77,15 +95,54 @@ def main() -> None:
                 if cell not in row:
                     entries.append("-")
                     continue
-                (kind, why), cpu = row[cell]
-                totals[kind] = totals.get(kind, 0) + 1
-                entries.append(f"{kind} {cpu:.1f}" if cpu is not None else kind)
-            print(f"| {name} | " + " | ".join(entries) + " |")
-        print(f"\n{tree.name}: " + ", ".join(f"{totals.get(k, 0)} {k}" for k in ("ok", "refused", "RED")))
+                entry = row[cell]
+                totals[entry["kind"]] = totals.get(entry["kind"], 0) + 1
+                entries.append(f"{entry['kind']} {entry['cpu']:.1f}" if entry["cpu"] is not None else entry["kind"])
+            cpu = sum(entry["cpu"] or 0.0 for entry in row.values())
+            lines.append(f"| {name} | " + " | ".join(entries) + f" | {cpu:.0f} |")
+        lines.append(f"\n{tree}: {len(result)} robots, "
+                     + ", ".join(f"{totals.get(k, 0)} {k}" for k in ("ok", "refused", "RED")) + "\n")
         for name, row in result.items():
-            for cell, ((kind, why), _) in row.items():
-                if kind != "ok":
-                    print(f"  {name} / {cell}: {kind}: {why}")
+            for cell, entry in row.items():
+                if entry["kind"] != "ok":
+                    lines.append(f"- {name} / {cell}: {entry['kind']}: {entry['why']}")
+    return "\n".join(lines) + "\n"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("baseline", nargs="?")
+    parser.add_argument("--budget", type=float, default=60.0)
+    parser.add_argument("--codegen-budget", type=float, default=conformance.CODEGEN_BUDGET)
+    parser.add_argument("--only", default="", help="robots to run, separated by ;")
+    parser.add_argument("--rows", type=pathlib.Path, help="a directory keeping each robot's row (resumes)")
+    parser.add_argument("--shard", default="0/1", help="I/K: run robots I, I+K, ... only")
+    parser.add_argument("--robot-timeout", type=float, default=ROBOT_TIMEOUT)
+    parser.add_argument("--report", type=pathlib.Path, help="print the table of the rows in this directory")
+    parser.add_argument("--table", type=pathlib.Path, help="also write the table to this file")
+    args = parser.parse_args()
+    cells = list(conformance.commands(pathlib.Path("x.yaml"), 1, pathlib.Path("."), args.budget, True))
+    if args.report:
+        results = {tree.name: {json.loads(p.read_text())["robot"]: json.loads(p.read_text())["cells"]
+                               for p in sorted(tree.glob("*.json"))}
+                   for tree in sorted(args.report.iterdir()) if tree.is_dir()}
+    else:
+        only = {x for x in args.only.split(";") if x}
+        index, count = (int(x) for x in args.shard.split("/"))
+        trees = [pathlib.Path(__file__).resolve().parent.parent]
+        if args.baseline:
+            trees.append(pathlib.Path(args.baseline).resolve())
+        import platform
+        print(f"machine: {platform.machine()}, {os.cpu_count()} cores, {platform.python_implementation()} "
+              f"{platform.python_version()}, load average {os.getloadavg()[0]:.1f} at the start")
+        with tempfile.TemporaryDirectory() as directory:
+            tmp = pathlib.Path(directory)
+            table = dict(list(robots(tmp, only).items())[index::count])
+            results = {tree.name: run_tree(tree, table, tmp, args) for tree in trees}
+    text = report(results, cells)
+    print(text)
+    if args.table:
+        args.table.write_text(text)
 
 
 if __name__ == "__main__":

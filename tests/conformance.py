@@ -130,8 +130,11 @@ CODEGEN_BUDGET = 60.0
 to the others."""
 
 
-def commands(spec: pathlib.Path, n: int, tmp: pathlib.Path, budget: float, full: bool) -> dict[str, list[str]]:
-    """{cell name: arguments} for one robot; ``full`` adds the costly symbolic and identification cells."""
+def commands(spec: pathlib.Path, n: int, tmp: pathlib.Path, budget: float, full: bool,
+             codegen_budget: float = CODEGEN_BUDGET) -> dict[str, list[str]]:
+    """{cell name: arguments} for one robot; ``full`` adds the costly symbolic and identification cells.
+    The codegen, fk and jacobian cells get at least ``codegen_budget`` (bench/conformance.py lowers it
+    for the full matrix, where the symbolic cells of large trees would each use all of it)."""
     at, qd, qdd = (configuration(n, seed) for seed in (1, 2, 3))
     out = tmp / re.sub(r"\W", "_", spec.stem)
     cheap = {
@@ -148,7 +151,7 @@ def commands(spec: pathlib.Path, n: int, tmp: pathlib.Path, budget: float, full:
     # of the classes take 1-3 s of CPU on a busy machine: at least the CLI's default budget, so that the
     # slice's 2 s stops the symbolic questions it means to stop, not the answers it checks (the budget of
     # fk and jacobian is tested on its own: test_symbolic_jacobian_of_a_large_tree_stops_at_its_budget)
-    coded = ["--budget", f"{max(budget, CODEGEN_BUDGET):g}"]
+    coded = ["--budget", f"{max(budget, codegen_budget):g}"]
     urdf = spec.suffix == ".urdf"
     cells = {
         **cheap,
