@@ -17,7 +17,9 @@ The last lines count the cells of each kind per tree.
 ``--rows DIR`` each robot's row is written to DIR/TREE/ROBOT.json as soon as the robot is done,
 and a robot whose row is there already is not run again: an interrupted run resumes where it
 stopped, and ``--shard I/K`` (robots I, I+K, I+2K, ... of the sorted list) splits one run across
-processes that share DIR. ``--table FILE`` also writes the markdown table and the refusals there.
+processes that share DIR (a robot being run is claimed in DIR/TREE/ROBOT.claim, so that
+processes taking the list from both ends, ``--reverse``, meet in the middle without running one
+robot twice). ``--table FILE`` also writes the markdown table and the refusals there.
 """
 
 from __future__ import annotations
@@ -47,6 +49,20 @@ def row_file(rows: pathlib.Path, tree: pathlib.Path, name: str) -> pathlib.Path:
     return rows / tree.name / (re.sub(r"[^\w.-]+", "_", name) + ".json")
 
 
+def claim(saved: pathlib.Path) -> bool:
+    """Whether this process may run the robot whose row is ``saved``: no other live process of the
+    run has claimed it (SAVED.claim holds the claimant's process id)."""
+    marker = saved.with_suffix(".claim")
+    saved.parent.mkdir(parents=True, exist_ok=True)
+    try:
+        holder = int(marker.read_text())
+        os.kill(holder, 0)
+        return holder == os.getpid()
+    except (FileNotFoundError, ValueError, ProcessLookupError):
+        marker.write_text(str(os.getpid()))
+        return True
+
+
 def run_tree(tree: pathlib.Path, table: dict, tmp: pathlib.Path, args) -> dict:
     """{robot: {cell: {kind, why, cpu, wall, status}}} of ``tree``, read from ``args.rows`` where a
     robot's row is there already, run (and written there) otherwise."""
@@ -58,6 +74,8 @@ def run_tree(tree: pathlib.Path, table: dict, tmp: pathlib.Path, args) -> dict:
         if saved and saved.exists():
             result[name] = json.loads(saved.read_text())["cells"]
             continue
+        if saved and not claim(saved):
+            continue  # another process of this run has it
         n = conformance.coordinates_of(spec) or 1
         plan = conformance.commands(spec, n, tmp, args.budget, full=True, codegen_budget=args.codegen_budget)
         start = time.monotonic()
@@ -117,6 +135,7 @@ def main() -> None:
     parser.add_argument("--only", default="", help="robots to run, separated by ;")
     parser.add_argument("--rows", type=pathlib.Path, help="a directory keeping each robot's row (resumes)")
     parser.add_argument("--shard", default="0/1", help="I/K: run robots I, I+K, ... only")
+    parser.add_argument("--reverse", action="store_true", help="take the robots from the end of the list")
     parser.add_argument("--robot-timeout", type=float, default=ROBOT_TIMEOUT)
     parser.add_argument("--report", type=pathlib.Path, help="print the table of the rows in this directory")
     parser.add_argument("--table", type=pathlib.Path, help="also write the table to this file")
@@ -137,7 +156,7 @@ def main() -> None:
               f"{platform.python_version()}, load average {os.getloadavg()[0]:.1f} at the start")
         with tempfile.TemporaryDirectory() as directory:
             tmp = pathlib.Path(directory)
-            table = dict(list(robots(tmp, only).items())[index::count])
+            table = dict(list(robots(tmp, only).items())[index::count][::-1 if args.reverse else 1])
             results = {tree.name: run_tree(tree, table, tmp, args) for tree in trees}
     text = report(results, cells)
     print(text)
