@@ -100,12 +100,46 @@ def run_tree(tree: pathlib.Path, table: dict, tmp: pathlib.Path, args) -> dict:
     return result
 
 
+# Every class of refusal the matrix meets, once: (a fragment of its message, why it is the right answer).
+# A refusal matching none is listed as unclassified, to be classified here or fixed.
+REFUSAL_CLASSES = [
+    ("stopped at its budget of", "a symbolic derivation (fk, jacobian, singular, dynamics, codegen, derive, check) ran "
+     "past --budget CPU seconds; the message names the stage and the numeric command that answers (--at, --numeric)"),
+    ("no closed form found", "codegen --what ik: no closed-form inverse kinematics (the tip's chain is not a serial "
+     "chain of all the coordinates, more joints than task directions, or entries not polynomial in sines and cosines); "
+     "`ik` answers numerically"),
+    ("not a polynomial in the sines and cosines", "singular/derive/check need the Jacobian polynomial in sin q, cos q: "
+     "half angles (a mimic multiplier of -0.5, q/2 in a moving origin) are not (docs/output.md, singular)"),
+    ("data rows for", "identify of the plan's 40 excitation rows: fewer rows than base parameters, so the fit is "
+     "underdetermined (a longer excitation answers)"),
+    ("a URDF holds numbers only", "convert to URDF of a spec with parameters without a value (--set NAME=VALUE)"),
+    ("value (--set NAME=VALUE)", "a numeric command (ik, sweep, regressor, excite, identify, codegen --what ik) on a spec "
+     "with parameters without a value"),
+    ("samples need a range", "sweep --samples of a prismatic coordinate with no limits in the spec"),
+    ("a URDF joint moves about or along its one axis", "convert to URDF of a link whose alpha or axis moves with a "
+     "coordinate (trees of general joints, coupled coordinates): URDF joints have one fixed axis"),
+    ("a URDF joint's origin is fixed", "convert to URDF of a moving origin (an origin that moves with coordinates)"),
+    ("cannot read", "convert back / identify of the file the refused cell before it (convert, excite) did not write"),
+    ("which is not a joint", "a URDF whose mimic joint names a joint it does not have (alex_psyonic_hands); "
+     "--ignore-mimic reads it"),
+    ("has no moving joint", "a URDF with no revolute, continuous or prismatic joint (a free-flying base only)"),
+    ("has no <link>", "a URDF <robot> without links (ur3.urdf of example-robot-data holds only a macro call)"),
+]
+
+
+def refusal_class(why: str) -> str | None:
+    return next((fragment for fragment, _ in REFUSAL_CLASSES if fragment in why), None)
+
+
 def report(results: dict[str, dict], cells: list[str]) -> str:
-    """The markdown of each tree's robots x commands table, its counts and its non-ok cells."""
+    """The markdown of each tree's robots x commands table (each robot with its number of
+    coordinates), the counts of each kind per cell, the refusals by class and the red cells."""
+    with tempfile.TemporaryDirectory() as directory:
+        sizes = {name: conformance.coordinates_of(path) for name, path in robots(pathlib.Path(directory), set()).items()}
     lines = []
     for tree, result in results.items():
         lines += [f"\n## {tree}: robots x commands (ok / refused / RED, CPU seconds)\n",
-                  "| robot | " + " | ".join(cells) + " | CPU s |", "|---" * (len(cells) + 2) + "|"]
+                  "| robot (coordinates) | " + " | ".join(cells) + " | CPU s |", "|---" * (len(cells) + 2) + "|"]
         totals: dict = {}
         for name, row in result.items():
             entries = []
@@ -117,13 +151,33 @@ def report(results: dict[str, dict], cells: list[str]) -> str:
                 totals[entry["kind"]] = totals.get(entry["kind"], 0) + 1
                 entries.append(f"{entry['kind']} {entry['cpu']:.1f}" if entry["cpu"] is not None else entry["kind"])
             cpu = sum(entry["cpu"] or 0.0 for entry in row.values())
-            lines.append(f"| {name} | " + " | ".join(entries) + f" | {cpu:.0f} |")
+            lines.append(f"| {name} ({sizes.get(name, '?')}) | " + " | ".join(entries) + f" | {cpu:.0f} |")
         lines.append(f"\n{tree}: {len(result)} robots, "
                      + ", ".join(f"{totals.get(k, 0)} {k}" for k in ("ok", "refused", "RED")) + "\n")
+        kinds = {}
         for name, row in result.items():
             for cell, entry in row.items():
-                if entry["kind"] != "ok":
-                    lines.append(f"- {name} / {cell}: {entry['kind']}: {entry['why']}")
+                kinds.setdefault(entry["kind"], {}).setdefault(cell, 0)
+                kinds[entry["kind"]][cell] += 1
+        for kind, per_cell in kinds.items():
+            lines.append(f"- {kind}: " + ", ".join(f"{cell} {count}" for cell, count in per_cell.items()))
+        lines.append(f"\n### {tree}: the refusals, one line per class\n")
+        classes: dict = {}
+        for name, row in result.items():
+            for cell, entry in row.items():
+                if entry["kind"] == "refused":
+                    classes.setdefault(refusal_class(entry["why"]), []).append((name, cell, entry["why"]))
+        for fragment, reason in REFUSAL_CLASSES + [(None, "unclassified")]:
+            if fragment in classes:
+                found = classes[fragment]
+                cells = sorted({cell for _, cell, _ in found})
+                lines.append(f"- **{fragment or 'unclassified'}** ({len(found)} cells: {', '.join(cells)}): {reason}. "
+                             f"For example {found[0][0]} / {found[0][1]}: `{found[0][2][:300]}`")
+        reds = [(name, cell, entry) for name, row in result.items() for cell, entry in row.items()
+                if entry["kind"] == "RED"]
+        if reds:
+            lines.append(f"\n### {tree}: the red cells\n")
+            lines += [f"- {name} / {cell}: {entry['why']}" for name, cell, entry in reds]
     return "\n".join(lines) + "\n"
 
 
@@ -142,9 +196,13 @@ def main() -> None:
     args = parser.parse_args()
     cells = list(conformance.commands(pathlib.Path("x.yaml"), 1, pathlib.Path("."), args.budget, True))
     if args.report:
-        results = {tree.name: {json.loads(p.read_text())["robot"]: json.loads(p.read_text())["cells"]
-                               for p in sorted(tree.glob("*.json"))}
-                   for tree in sorted(args.report.iterdir()) if tree.is_dir()}
+        with tempfile.TemporaryDirectory() as directory:
+            order = list(robots(pathlib.Path(directory), set()))
+        results = {}
+        for tree in sorted(args.report.iterdir()):
+            rows = [json.loads(p.read_text()) for p in tree.glob("*.json")]
+            rows.sort(key=lambda row: order.index(row["robot"]) if row["robot"] in order else len(order))
+            results[tree.name] = {row["robot"]: row["cells"] for row in rows}
     else:
         only = {x for x in args.only.split(";") if x}
         index, count = (int(x) for x in args.shard.split("/"))
