@@ -91,7 +91,8 @@ def run_tree(tree: pathlib.Path, table: dict, tmp: pathlib.Path, args) -> dict:
         wall = time.monotonic() - start
         if saved:
             saved.parent.mkdir(parents=True, exist_ok=True)
-            saved.write_text(json.dumps({"robot": name, "spec": str(spec), "wall": wall,
+            saved.write_text(json.dumps({"robot": name, "spec": str(spec), "wall": wall, "budget": args.budget,
+                                         "codegen_budget": args.codegen_budget,
                                          "load": os.getloadavg()[0], "date": time.strftime("%Y-%m-%d %H:%M"),
                                          "cells": row}, indent=1))
         reds = [cell for cell, entry in row.items() if entry["kind"] == "RED"]
@@ -131,15 +132,15 @@ def refusal_class(why: str) -> str | None:
     return next((fragment for fragment, _ in REFUSAL_CLASSES if fragment in why), None)
 
 
-def report(results: dict[str, dict], cells: list[str]) -> str:
+def report(results: dict[str, dict], cells: list[str], budgets: dict | None = None) -> str:
     """The markdown of each tree's robots x commands table (each robot with its number of
-    coordinates), the counts of each kind per cell, the refusals by class and the red cells."""
+    coordinates and, where ``budgets`` has it, the --budget / --codegen-budget of its row), the counts of each kind per cell, the refusals by class and the red cells."""
     with tempfile.TemporaryDirectory() as directory:
         sizes = {name: conformance.coordinates_of(path) for name, path in robots(pathlib.Path(directory), set()).items()}
     lines = []
     for tree, result in results.items():
         lines += [f"\n## {tree}: robots x commands (ok / refused / RED, CPU seconds)\n",
-                  "| robot (coordinates) | " + " | ".join(cells) + " | CPU s |", "|---" * (len(cells) + 2) + "|"]
+                  "| robot (coordinates, budgets) | " + " | ".join(cells) + " | CPU s |", "|---" * (len(cells) + 2) + "|"]
         totals: dict = {}
         for name, row in result.items():
             entries = []
@@ -151,7 +152,8 @@ def report(results: dict[str, dict], cells: list[str]) -> str:
                 totals[entry["kind"]] = totals.get(entry["kind"], 0) + 1
                 entries.append(f"{entry['kind']} {entry['cpu']:.1f}" if entry["cpu"] is not None else entry["kind"])
             cpu = sum(entry["cpu"] or 0.0 for entry in row.values())
-            lines.append(f"| {name} ({sizes.get(name, '?')}) | " + " | ".join(entries) + f" | {cpu:.0f} |")
+            budget = " " + "/".join(f"{b:g} s" for b in budgets[name]) if budgets and name in budgets else ""
+            lines.append(f"| {name} ({sizes.get(name, '?')}){budget} | " + " | ".join(entries) + f" | {cpu:.0f} |")
         lines.append(f"\n{tree}: {len(result)} robots, "
                      + ", ".join(f"{totals.get(k, 0)} {k}" for k in ("ok", "refused", "RED")) + "\n")
         kinds = {}
@@ -195,6 +197,7 @@ def main() -> None:
     parser.add_argument("--table", type=pathlib.Path, help="also write the table to this file")
     args = parser.parse_args()
     cells = list(conformance.commands(pathlib.Path("x.yaml"), 1, pathlib.Path("."), args.budget, True))
+    budgets: dict = {}
     if args.report:
         with tempfile.TemporaryDirectory() as directory:
             order = list(robots(pathlib.Path(directory), set()))
@@ -203,6 +206,7 @@ def main() -> None:
             rows = [json.loads(p.read_text()) for p in tree.glob("*.json")]
             rows.sort(key=lambda row: order.index(row["robot"]) if row["robot"] in order else len(order))
             results[tree.name] = {row["robot"]: row["cells"] for row in rows}
+            budgets.update({row["robot"]: (row["budget"], row["codegen_budget"]) for row in rows if "budget" in row})
     else:
         only = {x for x in args.only.split(";") if x}
         index, count = (int(x) for x in args.shard.split("/"))
@@ -216,7 +220,7 @@ def main() -> None:
             tmp = pathlib.Path(directory)
             table = dict(list(robots(tmp, only).items())[index::count][::-1 if args.reverse else 1])
             results = {tree.name: run_tree(tree, table, tmp, args) for tree in trees}
-    text = report(results, cells)
+    text = report(results, cells, budgets)
     print(text)
     if args.table:
         args.table.write_text(text)
