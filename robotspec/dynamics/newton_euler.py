@@ -124,7 +124,7 @@ class Numeric:
 
     @staticmethod
     def sign(x) -> float:
-        return float((x > 0) - (x < 0))
+        return float(x > 0) - float(x < 0)
 
     @staticmethod
     def is_number(x) -> bool:

@@ -9,7 +9,6 @@ recursion with qd = qdd = 0, tau from the recursion itself.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
 
@@ -19,7 +18,7 @@ import sympy
 from robotspec.compile.pointwise import (ZERO_TOLERANCE, chain_kernel, chain_state, cleaned, coordinates_vector,
                                         numeric_offset, point_jacobian_at, sympy_values)
 from robotspec.dynamics.joint_frames import base_gravity, joint_frames, numeric_geometry
-from robotspec.dynamics.newton_euler import crba, rnea
+from robotspec.dynamics.newton_euler import Numeric, crba, friction_force, rnea
 from robotspec.spec.expr import as_sympy
 from robotspec.spec.loader import RobotSpec
 
@@ -44,15 +43,6 @@ class ComplexStep:
     is_number = staticmethod(lambda x: True)
 
 
-class Floats:
-    """The builder interface of robotspec.dynamics.newton_euler on plain floats."""
-
-    let = staticmethod(lambda x: x)
-    cos = staticmethod(math.cos)
-    sin = staticmethod(math.sin)
-    is_number = staticmethod(lambda x: True)
-
-
 @dataclass(frozen=True)
 class NumericDynamics:
     """D qdd + C qd + g + sum(terms) = tau at one configuration, in floats.
@@ -60,7 +50,9 @@ class NumericDynamics:
     ``christoffel[i, j, k]`` is c_ijk (0-based; rounding noise set to 0);
     ``C`` is None without velocities, ``tau`` None without velocities and
     accelerations; ``motor_inertia`` the motors' part of D (None without motors);
-    ``terms`` holds ``damping`` when a joint has damping (with velocities); ``qd`` the velocities.
+    ``terms`` holds ``damping`` when a joint has damping and ``friction`` when one has friction (with
+    velocities: B^T (b_j v_j) and B^T f_j(v_j), v = B qd the joint rates, f_j = fv v + fc sign(v) + f0
+    or fc tanh(v / eps), robotspec.spec.model.Friction); ``qd`` the velocities.
     """
 
     spec: RobotSpec
@@ -88,11 +80,9 @@ def has_springs(spec: RobotSpec) -> bool:
 
 def numeric_dynamics_supported(spec: RobotSpec) -> str | None:
     """Why the numeric route does not answer, or None: springs (their terms come from the
-    potential) and friction (a named term of its own) are left to the exact route."""
+    potential) are left to the exact route."""
     if has_springs(spec):
         return "springs"
-    if any(getattr(link, "friction", None) is not None for link in spec.links):
-        return "friction"
     return None
 
 
@@ -125,8 +115,8 @@ def numeric_dynamics(spec: RobotSpec, values: Mapping, at: Mapping, qd: Mapping 
     c[np.abs(c) <= tolerance] = 0.0
     c = c + 0.0
     zero = [0.0] * len(frames)
-    still = [replace(frame, motor=0.0, damping=0.0) for frame in frames]
-    g = B.T @ np.array(rnea(Floats, still, gravity, zero, zero), dtype=float)
+    still = [replace(frame, motor=0.0, damping=0.0, friction=None) for frame in frames]
+    g = B.T @ np.array(rnea(Numeric, still, gravity, zero, zero), dtype=float)
     C = tau = rates = None
     terms: dict[str, np.ndarray] = {}
     if qd is not None:
@@ -135,10 +125,14 @@ def numeric_dynamics(spec: RobotSpec, values: Mapping, at: Mapping, qd: Mapping 
         dampings = np.array([frame.damping for frame in frames])
         if dampings.any():
             terms["damping"] = B.T @ (dampings * (B @ rates))
+        if any(frame.friction is not None for frame in frames):
+            joint_rates = B @ rates
+            terms["friction"] = B.T @ np.array([float(friction_force(Numeric, frame, rate))
+                                                for frame, rate in zip(frames, joint_rates)])
         if qdd is not None:
             accelerations = coordinates_vector(spec, {**values, **qdd})
             # rnea takes the coordinates' rates (each frame's joint rate is its rates . qd)
-            tau = B.T @ np.array(rnea(Floats, frames, gravity, list(rates), list(accelerations)), dtype=float)
+            tau = B.T @ np.array(rnea(Numeric, frames, gravity, list(rates), list(accelerations)), dtype=float)
     return NumericDynamics(spec, cleaned(D), None if motor is None else cleaned(motor), c,
                            None if C is None else cleaned(C), cleaned(g),
                            {name: cleaned(vector) for name, vector in terms.items()},
@@ -177,8 +171,12 @@ def _numeric_frame(frame, point: Mapping):
     def number(e):
         return float(sympy.N(as_sympy(e).xreplace(point), 17))
 
+    friction = frame.friction
+    if friction is not None:
+        friction = replace(friction, **{key: None if getattr(friction, key) is None else number(getattr(friction, key))
+                                        for key in ("viscous", "coulomb", "offset", "smooth")})
     return replace(numeric_geometry(frame, point), body=tuple(number(e) for e in frame.body),
-                   motor=number(frame.motor), damping=number(frame.damping))
+                   motor=number(frame.motor), damping=number(frame.damping), friction=friction)
 
 
 def _stepped(frame, rates: np.ndarray):
