@@ -198,6 +198,7 @@ def main() -> None:
     args = parser.parse_args()
     cells = list(conformance.commands(pathlib.Path("x.yaml"), 1, pathlib.Path("."), args.budget, True))
     budgets: dict = {}
+    summary: list[str] = []
     if args.report:
         with tempfile.TemporaryDirectory() as directory:
             order = list(robots(pathlib.Path(directory), set()))
@@ -206,6 +207,12 @@ def main() -> None:
             rows = [json.loads(p.read_text()) for p in tree.glob("*.json")]
             rows.sort(key=lambda row: order.index(row["robot"]) if row["robot"] in order else len(order))
             results[tree.name] = {row["robot"]: row["cells"] for row in rows}
+            if rows:
+                loads = [row["load"] for row in rows]
+                dates = sorted(row["date"] for row in rows)
+                summary.append(f"{tree.name}: {len(rows)} rows written {dates[0]} to {dates[-1]}, load average "
+                      f"{min(loads):.1f}-{max(loads):.1f} as each robot ended, {sum(row['wall'] for row in rows):.0f} "
+                      f"s of wall in all.")
             budgets.update({row["robot"]: (row["budget"], row["codegen_budget"]) for row in rows if "budget" in row})
     else:
         only = {x for x in args.only.split(";") if x}
@@ -221,6 +228,10 @@ def main() -> None:
             table = dict(list(robots(tmp, only).items())[index::count][::-1 if args.reverse else 1])
             results = {tree.name: run_tree(tree, table, tmp, args) for tree in trees}
     text = report(results, cells, budgets)
+    if args.report:
+        import platform
+        text = (f"Rows of {args.report} (machine: {platform.machine()}, {os.cpu_count()} cores, "
+                f"{platform.python_implementation()} {platform.python_version()}). " + " ".join(summary) + "\n" + text)
     print(text)
     if args.table:
         args.table.write_text(text)
