@@ -197,8 +197,9 @@ def c_throughput(cc: str, source: str, solver: Solver, poses: np.ndarray, repeat
 
 
 def c_run(cc: str, source: str, solver: Solver, poses: np.ndarray, repeat: int, headers: Path,
-          shape: tuple[int, int] | None = None) -> tuple[float, int]:
-    """(CPU seconds per pose, solutions returned over all ``poses``) of :func:`c_throughput`'s run."""
+          shape: tuple[int, int] | None = None, flags: list[str] | None = None) -> tuple[float, int]:
+    """(CPU seconds per pose, solutions returned over all ``poses``) of :func:`c_throughput`'s run, compiled with
+    ``flags`` (default CFLAGS)."""
     k, n = shape or (solver.form.solutions, solver.spec.n)
     with tempfile.TemporaryDirectory() as directory:
         path = Path(directory)
@@ -206,7 +207,7 @@ def c_run(cc: str, source: str, solver: Solver, poses: np.ndarray, repeat: int, 
         (path / "main.c").write_text(HARNESS.replace("PREFIX_ik", "bench_ik")
                                      .replace("SOLUTIONS", str(k)).replace("COORDINATES", str(n)))
         (path / "poses.bin").write_bytes(np.ascontiguousarray(poses, dtype=np.float64).tobytes())
-        subprocess.run([cc, *CFLAGS, "-I", str(headers), "-o", str(path / "bench"), str(path / "ik.c"),
+        subprocess.run([cc, *(flags or CFLAGS), "-I", str(headers), "-o", str(path / "bench"), str(path / "ik.c"),
                         str(path / "main.c"), "-lm"], check=True)
         out = subprocess.run([str(path / "bench"), str(path / "poses.bin"), str(len(poses)), str(repeat)],
                              capture_output=True, text=True, check=True).stdout.split()

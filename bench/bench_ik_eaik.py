@@ -11,9 +11,11 @@ For each arm: seeded random configurations, their poses by robotspec's fk, and
   the pose to 1e-6 by robotspec's fk;
 - robotspec: the generated NumPy ik(T) on the batch and the generated C (cc -O2, timed in C)
   where there is a closed form, else the elimination (NumPy, batched: Solver.eliminated and the
-  module codegen --what ik --lang numpy writes; and its generated C,
-  robotspec.ik.elimination_c, timed in C, beside the C of --c-baseline's generator on the same
-  Elimination, with the solutions each returns a pose), every solution polished and checked;
+  module codegen --what ik --lang numpy writes, beside --c-baseline's Elimination.solve, which is
+  what that revision's module ran; and its generated C,
+  robotspec.ik.elimination_c, timed in C at -O2 and -O3, beside the C of --c-baseline's generator on
+  the same Elimination at -O2, with the solutions each returns a pose), every solution polished and
+  checked;
 - the solution sets compared pose by pose (1e-6 in every joint, angles mod 2 pi): solutions
   EAIK has that robotspec misses and the other way round;
 - the numeric multi-start (damped least squares from the spec's configurations and 32
@@ -50,8 +52,9 @@ from robotspec.spec.loader import load_spec  # noqa: E402
 
 BASELINE = "9a0c7b4"
 """main before issue 25's fixes."""
-C_BASELINE = "ab0e050"
-"""main before the elimination C's deflation of the spurious roots (a 24 x 24 eigenvalue problem)."""
+C_BASELINE = "02fed2b"
+"""main before the eliminant derived once per robot and the constant deflation (per-pose interpolation and
+per-pose deflation of the spurious roots)."""
 SEED_SETS = ["l1=0.4", "l2=0.45", "l3=0.1", "l4=0.35", "l5=0.08", "l6=0.1"]
 
 
@@ -151,14 +154,21 @@ def run_arm(name: str, solver: Solver, count: int, repeat: int, cc: str | None, 
         module = generated_numpy(solver)
         line.append(f"generated NumPy {best_of(lambda: module.ik(poses), repeat) / count * 1e6:.0f} us "
                     f"({module.ik(poses)[1].sum() / count:.2f} a pose)")
+        old = baseline_elimination(c_baseline, solver.elimination)
+        if old is not None:       # the generated module is the library's source and the arm's constants
+            line.append(f"generated NumPy at {c_baseline} {best_of(lambda: old.solve(poses), repeat) / count * 1e6:.0f} us "
+                        f"({old.solve(poses)[1].sum() / count:.2f} a pose)")
         if cc:
             from robotspec.ik.elimination_c import c_files
-            for label, generator in (("C", c_files), (f"C at {c_baseline}", baseline_c_files(c_baseline))):
+            before = baseline_c_files(c_baseline, solver.elimination)
+            for label, generator, flags in (("C", (c_files, solver.elimination), None),
+                                            ("C -O3", (c_files, solver.elimination), ["-std=gnu99", "-O3"]),
+                                            (f"C at {c_baseline}", before, None)):
                 if generator is None:
                     continue
                 with tempfile.TemporaryDirectory() as headers:
-                    seconds, found = c_run(cc, generator(solver.elimination, "bench")["source"], solver, poses, repeat,
-                                           Path(headers), (24, 6))
+                    seconds, found = c_run(cc, generator[0](generator[1], "bench")["source"], solver, poses, repeat,
+                                           Path(headers), (24, 6), flags)
                 line.append(f"{label} {seconds * 1e6:.1f} us ({found / count:.2f} a pose)")
     else:
         ours = [np.zeros((0, 6))] * count
@@ -213,21 +223,40 @@ def generated_numpy(solver: Solver):
     return module
 
 
-def baseline_c_files(revision: str):
-    """robotspec.ik.elimination_c.c_files as of ``revision`` (the generator before this tree's changes, run on
-    this tree's Elimination), or None where that revision has none."""
+def baseline_module(revision: str, path: str):
+    """The module at ``path`` as of ``revision`` (imported from a temporary file under its own name), or None where
+    that revision has none."""
     import importlib.util
-    shown = subprocess.run(["git", "-C", str(ROOT), "show", f"{revision}:robotspec/ik/elimination_c.py"],
-                           capture_output=True, text=True)
+    shown = subprocess.run(["git", "-C", str(ROOT), "show", f"{revision}:{path}"], capture_output=True, text=True)
     if shown.returncode:
         return None
+    name = Path(path).stem + "_baseline"
     with tempfile.TemporaryDirectory() as directory:
-        path = Path(directory) / "elimination_c_baseline.py"
-        path.write_text(shown.stdout)
-        spec = importlib.util.spec_from_file_location("elimination_c_baseline", path)
+        file = Path(directory) / f"{name}.py"
+        file.write_text(shown.stdout)
+        spec = importlib.util.spec_from_file_location(name, file)
         module = importlib.util.module_from_spec(spec)
+        sys.modules[name] = module                  # dataclasses look their module up
         spec.loader.exec_module(module)
-    return module.c_files
+    return module
+
+
+def baseline_elimination(revision: str, elimination):
+    """robotspec.ik.elimination's Elimination as of ``revision`` on the same chain (its own orderings), or None."""
+    module = baseline_module(revision, "robotspec/ik/elimination.py")
+    if module is None:
+        return None
+    return module.Elimination(module.Chain(elimination.chain.frames, elimination.chain.prismatic))
+
+
+def baseline_c_files(revision: str, elimination):
+    """(robotspec.ik.elimination_c.c_files as of ``revision``, that revision's Elimination of the same chain: the
+    generator before this tree's changes on its own equations), or None where that revision has none."""
+    module = baseline_module(revision, "robotspec/ik/elimination_c.py")
+    old = baseline_elimination(revision, elimination)
+    if module is None or old is None:
+        return None
+    return module.c_files, old
 
 
 def distinct(solver: Solver, rows: np.ndarray) -> np.ndarray:

@@ -18,21 +18,26 @@ Raghavan and Roth's fourteen quantities of each side's (l, p): l, p, p.p, p.l, p
 (p.p) l - 2 (p.l) p, are linear in the nine products of (1, c_4, s_4) and (1, c_5, s_5)
 with coefficients linear in (1, c_3, s_3) on the left, A(q_3) m_45, and linear in the
 products of (1, c_1, s_1) and (1, c_2, s_2) on the right, B(T) m_12. The coefficients are
-found by interpolation, exactly up to rounding: each side sampled on the grid of angles
-{0, 2 pi/3, 4 pi/3} (orthogonal for these monomials), 27 and 9 points per pose, the
-coefficients a fixed linear map of the sampled values. This is where robotspec's symbolic
-algebra is not used: the eliminant's entries are evaluated, not derived as expressions
-(issue 21 asks for them derived once per robot; not done). Moving B's constant column
-left, the 6 x 14 left null space N of the other eight columns eliminates q_1, q_2:
+derived once per robot as exact functions of the pose (robotspec.ik.eliminant: the fourteen
+transform linearly under a rigid motion, K(h), so each side is a product of constant matrices,
+of each joint's three terms and of K(P), P the one frame that holds the pose): per pose the
+side holding P costs K(P) and two small products, the other side is constant, and where that
+is the right side so is its left null space. Moving B's constant column left, the 6 x 14
+left null space N of the other eight columns eliminates q_1, q_2:
 N A'(q_3) m_45 = 0, six equations. The tangent half-angle substitution x = tan(q/2) in
 q_4, q_5 and q_3 (q_3 shifted by a seeded angle, so that no solution sits at x_3 = infinity)
 gives six equations in the nine monomials x_4^i x_5^j (i, j <= 2), quadratic in x_3; with
 the six multiplied by x_4, twelve in twelve monomials: M(x_3) v = 0, det M(x_3) = 0 of
 degree 24 (Manocha and Canny: at most 16 real roots, the rest spurious x_3 = +/- i). A seeded
 Moebius substitution x_3 = (a y + b)/(c y + d) keeps the leading coefficient regular, and
-the quadratic eigenvalue problem is linearised to a 24 x 24 standard one (numpy's eig,
-batched over poses). Each real eigenvalue gives q_3; its eigenvector's first twelve
-entries are the monomials, q_4 = 2 atan2(v[i+1, j], v[i, j]) and q_5 likewise at the
+the quadratic eigenvalue problem is linearised to a 24 x 24 companion matrix C (batched over
+poses). Where the spurious roots' null vectors are the same at every pose
+(:meth:`Elimination.deflation`: the seed's arm, the Panda with joint 7 locked, the calibrated
+UR5), their invariant subspace is split off by one constant change of basis and only the 12 x
+12 or 16 x 16 rest has its eigenvalues computed (numpy's eigvals), each real one's vector by
+inverse iteration on N(y); elsewhere numpy's eig of C, its eigenvectors' first twelve entries.
+Each real eigenvalue gives q_3; the vector's entries are the monomials,
+q_4 = 2 atan2(v[i+1, j], v[i, j]) and q_5 likewise at the
 best-scaled entries; q_1, q_2 from B's eight columns by least squares; q_6 from
 Rz(q_6) = (F_1 Rz(q_1) .. F_6)^-1 M. Every candidate is polished by Newton steps on the
 actual kinematics (robotspec.ik.descent.pose_error) and kept when it reproduces the pose.
@@ -40,7 +45,7 @@ actual kinematics (robotspec.ik.descent.pose_error) and kept when it reproduces 
 Prismatic joints. A prismatic joint moves by Tz(d) instead of Rz(q): l, p x l and the
 rest change by polynomials of degree at most 2 in d (p linear in d, p.p and the last vector
 quadratic), so the monomials (1, d, d^2) take the place of (1, c, s) for that joint: the
-interpolation points are d in {-1, 0, 1} m, the tangent half-angle is replaced by d itself
+terms of K(Tz(d)) those of (1, d, d^2), the tangent half-angle is replaced by d itself
 ((1, d, d^2) already a quadratic in x = d), and back-substitution reads d as a ratio
 (v[i+1, j] / v[i, j]; d_1, d_2 from their own entries of m_12, the constant being 1; the
 eliminated last joint d_6 is not possible: Tz moves e_w, so orderings with a prismatic joint
@@ -49,25 +54,22 @@ last are skipped). Roots with a value beyond FAR are dropped.
 Which joints play q_1 .. q_6. The equations above hold for any way round the closed loop
 G_0 Rz(q_1) G_1 ... Rz(q_6) G_6 = I (G_0..G_5 = F_1..F_6, G_6 = F_7 T^-1): started at any
 joint, either direction (:class:`Ordering`; the pose then sits in whichever frame follows
-joint 6, so both sides are interpolated per pose). Special geometry (intersecting or
+joint 6). Special geometry (intersecting or
 parallel axes: a UR arm, a PUMA, a Panda with a joint locked) makes B's eight columns or
 M(x_3) singular in some orderings; at setup each of the twelve is tried on seeded
-configurations, and the first whose roots contain every one of those configurations is
-kept; ``reason`` "rank" when none does.
+configurations, those whose roots contain every one of those configurations are kept,
+cheapest first (a revolute q_3, the fewest eigenvalues left after the spurious roots, a
+constant deflation, the pose on the left side); ``reason`` "rank" when none works.
 """
 
 from __future__ import annotations
 
-import itertools
 from dataclasses import dataclass
 
 import numpy as np
 
-GRID = np.array([0.0, 2 * np.pi / 3, 4 * np.pi / 3])
-LENGTHS = np.array([-1.0, 0.0, 1.0])
-"""A prismatic joint's interpolation points (m): any three distinct values fix a quadratic."""
-HALF = np.array([[1.0, 0.0, 1.0], [1.0, 0.0, -1.0], [0.0, 2.0, 0.0]])
-"""(1, cos q, sin q) times (1 + x^2) as coefficients of (1, x, x^2), x = tan(q/2)."""
+from robotspec.ik.eliminant import Eliminant, null_vectors, powers, spurious_basis, transfer
+
 SEED = 20261218
 REAL = 1e-6
 """An eigenvalue counts as real when |Im y| <= REAL (1 + |y|)."""
@@ -234,6 +236,12 @@ class Ordering:
     def sign(self) -> float:
         return -1.0 if self.reverse else 1.0
 
+    @property
+    def pose_index(self) -> int:
+        """Which of F'_1 .. F'_7 (0-based, 1 .. 6) holds the pose: the loop's G_6 G_0, after the sixth position
+        of the loop's order (Elimination._frames)."""
+        return (5 - self.shift) % 6 + 1
+
     def types(self, chain: Chain) -> tuple[bool, ...]:
         """Whether the joint at each position is prismatic."""
         return tuple(chain.prismatic[j] for j in self.joints)
@@ -249,7 +257,8 @@ class Elimination:
         rng = np.random.default_rng(SEED)
         self.shift = rng.uniform(0.3, 2.8)
         self.moebius = rng.uniform(0.5, 1.5, 4) * np.array([1, -1, 1, 1])
-        self._tables: dict[tuple[bool, ...], tuple] = {}
+        self._eliminants: dict[Ordering, Eliminant] = {}
+        self._deflations: dict[Ordering, np.ndarray | None] = {}
         if orderings is not None:
             self.orderings = list(orderings)
             self.reason = None if self.orderings else "rank"
@@ -270,24 +279,28 @@ class Elimination:
                 distance = np.abs(np.remainder(found - q[:, None] + np.pi, 2 * np.pi) - np.pi).max(axis=-1)
                 if np.all(np.where(real, distance, np.inf).min(axis=1) < 1e-6):
                     self.orderings.append(ordering)
+        # cheapest first: a revolute q_3 (a prismatic one puts the polynomial's roots at infinity into a defective
+        # cluster of eigenvalues at y = -d/c, which the QR iteration of the generated C resolves only slowly), the
+        # fewest eigenvalues left after the spurious roots (:meth:`spurious_rank`), those deflated by a constant
+        # basis, the pose's frame on the left
+        # side (the right side and its null space constant: robotspec.ik.eliminant), at F'_6 (the left side
+        # linear in the pose's fifteen quantities)
+        ranks = {o: self.spurious_rank(o, poses) for o in self.orderings}
+        self.orderings.sort(key=lambda o: (o.types(chain)[2], ranks[o], self.deflation(o) is None,
+                                           not 2 <= o.pose_index <= 5, o.pose_index != 5))
         self.reason = None if self.orderings else "rank"
 
     def _offset3(self, types: tuple[bool, ...]) -> float:
         """The seeded shift of a revolute third joint's angle (0 for a prismatic one)."""
         return 0.0 if types[2] else self.shift
 
-    def tables(self, types: tuple[bool, ...]):
-        """(grid3 (27, 3), its interpolation (27, 27), grid2 (9, 2), its interpolation (9, 9)) for the
-        joint types of an ordering: angles on GRID, prismatic values on LENGTHS."""
-        if types not in self._tables:
-            values = [LENGTHS if prismatic else GRID for prismatic in types]
-            grid3 = np.array(list(itertools.product(values[2] + self._offset3(types), values[3], values[4])))
-            t3 = _trig(grid3[:, 0] - self._offset3(types), types[2])
-            basis3 = (t3[:, :, None] * _m12(grid3[:, 1], grid3[:, 2], types[3], types[4])[:, None, :]).reshape(27, 27)
-            grid2 = np.array(list(itertools.product(values[0], values[1])))
-            self._tables[types] = (grid3, np.linalg.inv(basis3), grid2,
-                                   np.linalg.inv(_m12(grid2[:, 0], grid2[:, 1], types[0], types[1])))
-        return self._tables[types]
+    def eliminant(self, ordering: Ordering) -> Eliminant:
+        """The ordering's sides as functions of the pose's frame (robotspec.ik.eliminant), built once."""
+        if ordering not in self._eliminants:
+            types = ordering.types(self.chain)
+            self._eliminants[ordering] = Eliminant(self._frames(ordering, np.eye(4)[None])[0], ordering.pose_index,
+                                                   types, self._offset3(types))
+        return self._eliminants[ordering]
 
     def _frames(self, ordering: Ordering, poses: np.ndarray) -> np.ndarray:
         """F'_1 .. F'_7 of the ordering's chain (N, 7, 4, 4): F'_1 = I, F'_(i+2) the loop's frame after
@@ -307,80 +320,123 @@ class Elimination:
             out[:, position + 1] = after[i]
         return out
 
-    def _candidates(self, frames: np.ndarray, types: tuple[bool, ...]):
-        """(q (N, 24, 6) in the ordering's joints, real (N, 24)) from the eigenvalue problem of
-        F'_1 M_1 F'_2 ... M_6 F'_7 = I (module docstring), ``types`` the positions' prismatic flags."""
+    def _pencil(self, ordering: Ordering, frames: np.ndarray):
+        """(n0, n1, n2 (N, 12, 12): the matrix polynomial N(y) = n0 + y n1 + y^2 n2 in the Moebius variable y,
+        a (N, 3, 9, 14) the left side's coefficients with B's constant column moved left, solve (N, 8, 14) the
+        pseudo-inverse of B's eight non-constant columns) of F'_1 M_1 F'_2 ... M_6 F'_7 = I (module docstring)."""
         count = len(frames)
-        g3, left_solve, g2, right_solve = self.tables(types)
-        shift = self._offset3(types)
-        m = _inverse(frames[:, 6])                               # M' = F'_7^-1
-        # the left side's coefficients: quantities(q3, q4, q5) on the 27-point grid, interpolated
-        h = frames[:, None, 2] @ motion(g3[:, 0], types[2])[None] @ frames[:, None, 3] @ \
-            motion(g3[:, 1], types[3])[None] @ frames[:, None, 4] @ motion(g3[:, 2], types[4])[None] @ frames[:, None, 5]
-        left = quantities(h[..., :3, 2], h[..., :3, 3])            # (N, 27, 14)
-        a = np.einsum("kg,ngq->nkq", left_solve, left).reshape(count, 3, 9, 14)
-        # the right side's: (F'_1 M_1(q1) F'_2 M_2(q2))^-1 M' on the 9-point grid
-        h = _inverse(frames[:, None, 0] @ motion(g2[:, 0], types[0])[None] @ frames[:, None, 1] @
-                     motion(g2[:, 1], types[1])[None]) @ m[:, None]
-        right = quantities(h[..., :3, 2], h[..., :3, 3])           # (N, 9, 14)
-        b = np.einsum("mg,ngq->nmq", right_solve, right)           # (N, 9 monomials of q1, q2, 14)
-        u, _, _ = np.linalg.svd(np.swapaxes(b[:, 1:, :], -1, -2))  # the eight non-constant columns
-        null = np.swapaxes(u[:, :, 8:], -1, -2)                    # (N, 6, 14)
+        types = ordering.types(self.chain)
+        sides = self.eliminant(ordering)
+        pose = frames[:, ordering.pose_index]
+        a = sides.left(pose).reshape(count, 3, 9, 14).copy()     # A'(q3) m45's coefficients [k3, k4 k5, quantity]
+        b = sides.right(pose)                                    # B's (N, 9 monomials of q1, q2, 14)
+        if sides.null is not None:
+            null, solve = np.broadcast_to(sides.null, (count, 6, 14)), np.broadcast_to(sides.solve, (count, 8, 14))
+        else:
+            q, r = np.linalg.qr(np.swapaxes(b[:, 1:, :], -1, -2), mode="complete")   # the eight non-constant columns
+            null = np.swapaxes(q[:, :, 8:], -1, -2)                    # (N, 6, 14)
+            with np.errstate(all="ignore"):
+                solve = np.linalg.solve(r[:, :8], np.swapaxes(q[:, :, :8], -1, -2))   # R^-1 Q_1^T
         a[:, 0, 0, :] -= b[:, 0, :]                                # B's constant column moved left
-        e = np.einsum("nrq,nkmq->nkrm", null, a).reshape(count, 3, 6, 3, 3)   # [k3, r, k4, k5]
-        h3, h4, h5 = (np.eye(3) if prismatic else HALF for prismatic in types[2:5])
-        poly = np.einsum("nkrab,ai,bj,kt->ntrij", e, h4, h5, h3)
-        big = np.zeros((count, 3, 12, 4, 3))
-        big[:, :, :6, :3, :] = poly
-        big[:, :, 6:, 1:, :] = poly                                # the six times x4
-        big = big.reshape(count, 3, 12, 12)
-        a_, b_, c_, d_ = self.moebius                              # x3 = (a y + b) / (c y + d)
-        weights = np.zeros((3, 3))
-        for t in range(3):
-            poly_t = np.array([1.0])
-            for factor in [[b_, a_]] * t + [[d_, c_]] * (2 - t):
-                poly_t = np.convolve(poly_t, factor)
-            weights[t] = poly_t
-        n0, n1, n2 = (np.einsum("t,ntij->nij", weights[:, k], big) for k in range(3))
-        companion = np.zeros((count, 24, 24))
+        e = null @ np.swapaxes(a.reshape(count, 27, 14), -1, -2)   # (N, 6 equations, 27 monomials of q3, q4, q5)
+        blocks = (e @ powers(types, self.moebius)).reshape(count, 6, 3, 3, 3)   # [r, power of y, x4 power, x5 power]
+        n = np.zeros((count, 3, 12, 4, 3))
+        n[:, :, :6, :3, :] = np.moveaxis(blocks, 2, 1)
+        n[:, :, 6:, 1:, :] = n[:, :, :6, :3, :]                    # the six times x4
+        n = n.reshape(count, 3, 12, 12)
+        n0, n1, n2 = n[:, 0], n[:, 1], n[:, 2]
+        return n0, n1, n2, a, solve
+
+    def spurious_rank(self, ordering: Ordering, poses: np.ndarray) -> int:
+        """The largest rank of N(y) at the spurious roots x_3 = +/- i over ``poses``: 2 x it eigenvalues are left
+        once their null vectors are deflated (robotspec.ik.elimination_c), 24 where there is no such root
+        (a prismatic q_3)."""
+        if ordering.types(self.chain)[2]:
+            return 12
+        n0, n1, n2, _, _ = self._pencil(ordering, self._frames(ordering, poses))
+        a_, b_, c_, d_ = self.moebius
+        y = (d_ * 1j - b_) / (a_ - c_ * 1j)
+        values = np.linalg.svd(n0 + y * n1 + y * y * n2, compute_uv=False)
+        return int(np.max(np.sum(values > 1e-8 * values[:, :1], axis=1)))
+
+    def deflation(self, ordering: Ordering) -> np.ndarray | None:
+        """Q_2 (24, m) of robotspec.ik.eliminant.spurious_basis for the ordering, where its spurious roots' invariant
+        subspace is the same at every pose, else None; built once."""
+        if ordering not in self._deflations:
+            types = ordering.types(self.chain)
+            sample = transfer(self.chain.pose(np.full((1, 6), 0.7)))[0]     # K(P)'s pattern of nonzero entries
+            self._deflations[ordering] = None if types[2] else \
+                spurious_basis(self.eliminant(ordering), types, self.moebius, np.abs(sample) > 0)
+        return self._deflations[ordering]
+
+    def _candidates(self, ordering: Ordering, frames: np.ndarray):
+        """(q (N, K, 6) in the ordering's joints, real (N, K), repeated (N,)) from the eigenvalue problem of
+        :meth:`_pencil`: K = 24, or m where the spurious roots deflate at every pose (:meth:`deflation`: then the
+        eigenvalues of Q_2^T C Q_2 and each real one's vector by inverse iteration on N(y))."""
+        count = len(frames)
+        types = ordering.types(self.chain)
+        shift = self._offset3(types)
+        n0, n1, n2, a, solve = self._pencil(ordering, frames)
+        a_, b_, c_, d_ = self.moebius
+        basis = self.deflation(ordering)
         with np.errstate(all="ignore"):
             regular = np.abs(np.linalg.det(n2)) > 1e-300
-            inv2 = np.linalg.inv(np.where(regular[:, None, None], n2, np.eye(12)))
-            companion[:, :12, 12:] = np.eye(12)
-            companion[:, 12:, :12] = -inv2 @ n0
-            companion[:, 12:, 12:] = -inv2 @ n1
+            n2 = np.where(regular[:, None, None], n2, np.eye(12))
+            if basis is None:                                  # C = [0 I; X0 X1], [X0 X1] = -n2^-1 [n0 n1]
+                companion = np.zeros((count, 24, 24))
+                companion[:, :12, 12:] = np.eye(12)
+                companion[:, 12:] = -np.linalg.solve(n2, np.concatenate([n0, n1], axis=2))
+            else:                                              # Q2^T C Q2 = Q2a^T Q2b + Q2b^T X Q2
+                top, bottom = basis[:12], basis[12:]
+                companion = top.T @ bottom - bottom.T @ np.linalg.solve(n2, n0 @ top + n1 @ bottom)
             ok = regular & np.all(np.isfinite(companion), axis=(1, 2))
             companion[~ok] = 0.0
-            y, vectors = np.linalg.eig(companion)
+            if basis is None:
+                y, vectors = np.linalg.eig(companion)
+            else:
+                y = np.linalg.eigvals(companion)
+        size = y.shape[1]
         real = (np.abs(y.imag) <= REAL * (1 + np.abs(y.real))) & ok[:, None]
         gap = np.abs(y[:, :, None] - y[:, None, :]) <= REPEATED * (1 + np.abs(y[:, :, None]))
-        repeated = np.any(gap & ~np.eye(24, dtype=bool) & real[:, :, None] & real[:, None, :], axis=(1, 2))
-        y, v = y.real, vectors[:, :12, :].real
+        repeated = np.any(gap & ~np.eye(size, dtype=bool) & real[:, :, None] & real[:, None, :], axis=(1, 2))
+        pose, root = np.nonzero(real)                              # only the real roots are back-substituted
+        q = np.full((count, size, 6), np.nan)
+        if not len(pose):
+            return q, real, repeated
+        y = y.real[pose, root]
+        if basis is None:
+            v = vectors[pose, :12, root].real
+        else:
+            v = null_vectors(n0[pose] + y[:, None, None] * n1[pose] + (y * y)[:, None, None] * n2[pose])
         with np.errstate(all="ignore"):
             x3 = (a_ * y + b_) / (c_ * y + d_)
         q3 = x3 if types[2] else 2 * np.arctan2(a_ * y + b_, c_ * y + d_) + shift
-        v = np.swapaxes(v, -1, -2).reshape(count, 24, 4, 3)        # [root, x4 power, x5 power]
-        q4, q5 = _half_angle(v, 2, types[3]), _half_angle(v, 3, types[4])
+        v = v.reshape(1, -1, 4, 3)                                 # [root, x4 power, x5 power]
+        q4, q5 = _half_angle(v, 2, types[3])[0], _half_angle(v, 3, types[4])[0]
         # q1, q2 from B's eight columns by least squares: B8 m12' = A'(q3) m45
         t3 = _trig(_bounded(q3 - shift), types[2])
-        m45 = _m12(_bounded(q4.ravel()), _bounded(q5.ravel()), types[3], types[4]).reshape(count, 24, 9)
-        rhs = np.einsum("nrk,nkmq,nrm->nrq", t3, a, m45)
-        m12 = np.einsum("nmq,nrq->nrm", np.linalg.pinv(np.swapaxes(b[:, 1:, :], -1, -2)), rhs)
+        m345 = np.zeros((count, size, 27))                         # per pose, so that A' is not copied per root
+        m345[pose, root] = (t3[:, :, None] * _m12(_bounded(q4), _bounded(q5), types[3], types[4])[:, None, :]).reshape(-1, 27)
+        rhs = m345 @ a.reshape(count, 27, 14)                      # (N, K, 14)
+        m12 = (rhs @ np.swapaxes(solve, -1, -2))[pose, root]
         # m12' order: (1 c2), (1 s2), (c1 1), (c1 c2), (c1 s2), (s1 1), (s1 c2), (s1 s2); d for c, d^2 for s
         # where a joint is prismatic (the constant normalised to 1: d1 = m12'[2], d2 = m12'[0])
         q1 = m12[..., 2] if types[0] else np.arctan2(m12[..., 5], m12[..., 2])
         q2 = m12[..., 0] if types[1] else np.arctan2(m12[..., 1], m12[..., 0])
-        q = np.stack([q1, q2, q3, q4, q5, np.zeros_like(q1)], -1)
-        h = np.broadcast_to(frames[:, None, 0], q.shape[:-1] + (4, 4))
+        found = np.stack([q1, q2, q3, q4, q5, np.zeros_like(q1)], -1)
+        f = frames[pose]
+        h = f[:, 0]
         for i in range(5):
-            h = h @ motion(_bounded(q[..., i]), types[i]) @ frames[:, None, i + 1]
-        r = _inverse(h) @ m[:, None]                               # Rz(q6) = (F'_1 Rz1 .. F'_6)^-1 M'
-        q[..., 5] = np.arctan2(r[..., 1, 0], r[..., 0, 0])
-        return q, real & np.all(np.abs(q) < FAR, axis=-1), repeated
+            h = h @ motion(_bounded(found[:, i]), types[i]) @ f[:, i + 1]
+        r = _inverse(h) @ _inverse(f[:, 6])                        # Rz(q6) = (F'_1 Rz1 .. F'_6)^-1 F'_7^-1
+        found[:, 5] = np.arctan2(r[:, 1, 0], r[:, 0, 0])
+        q[pose, root] = found
+        real[pose, root] = np.all(np.abs(found) < FAR, axis=-1)
+        return q, real, repeated
 
     def _ordered(self, ordering: Ordering, poses: np.ndarray):
         """(q (N, 24, 6) in the chain's joint order, real, repeated (N,)) by one ordering."""
-        q, real, repeated = self._candidates(self._frames(ordering, poses), ordering.types(self.chain))
+        q, real, repeated = self._candidates(ordering, self._frames(ordering, poses))
         out = np.empty_like(q)
         out[..., list(ordering.joints)] = ordering.sign * q
         return out, real, repeated
@@ -397,9 +453,10 @@ class Elimination:
             rows = np.flatnonzero(repeated)
             if not len(rows):
                 break
-            extra = np.full_like(q, np.nan)
-            extra_real = np.zeros_like(real)
-            extra[rows], extra_real[rows], again = self._ordered(ordering, poses[rows])
+            found, found_real, again = self._ordered(ordering, poses[rows])
+            extra = np.full((len(poses),) + found.shape[1:], np.nan)
+            extra_real = np.zeros(extra.shape[:2], dtype=bool)
+            extra[rows], extra_real[rows] = found, found_real
             parts.append(extra)
             masks.append(extra_real)
             repeated = np.zeros_like(repeated)
@@ -417,15 +474,20 @@ class Elimination:
         revolute = ~np.array(self.chain.prismatic)
         q = np.where(revolute, np.remainder(q + np.pi, 2 * np.pi) - np.pi, q)
         q = np.where(revolute & (q == -np.pi), np.pi, q)
+        rows = np.flatnonzero(valid.sum(axis=1) > 1)               # repeated roots: kept once, the first
+        found, kept = q[rows], valid[rows]
         for k in range(1, q.shape[1]):
-            d = np.abs(np.where(revolute, np.remainder(q[:, :k] - q[:, k:k + 1] + np.pi, 2 * np.pi) - np.pi,
-                                q[:, :k] - q[:, k:k + 1])).max(axis=-1)
-            valid[:, k] &= ~np.any(valid[:, :k] & (d < SAME), axis=1)
+            d = np.abs(np.where(revolute, np.remainder(found[:, :k] - found[:, k:k + 1] + np.pi, 2 * np.pi) - np.pi,
+                                found[:, :k] - found[:, k:k + 1])).max(axis=-1)
+            kept[:, k] &= ~np.any(kept[:, :k] & (d < SAME), axis=1)
+        valid[rows] = kept
         return q, valid
 
 
 ACCEPT = 1e-10
 """A polished root is a solution when its pose error (position m, rotation angle rad) is at most this."""
+SETTLED = 1e-14
+"""Gauss-Newton stops stepping a root whose pose error is at most this."""
 SAME = 1e-7
 """Two solutions this close (every joint, angles mod 2 pi) are one."""
 
@@ -458,24 +520,31 @@ def jacobian(chain: Chain, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def polish(chain: Chain, poses: np.ndarray, roots: np.ndarray, real: np.ndarray,
            steps: int = NEWTON_STEPS) -> tuple[np.ndarray, np.ndarray]:
-    """``steps`` Gauss-Newton steps J dq = e (e = :func:`pose_error`, J = :func:`jacobian`; least squares where a J
-    is singular) from each real root (N, K, n) of ``poses`` (N, 4, 4): (q, valid) with valid where the error is at
-    most ACCEPT."""
+    """Up to ``steps`` Gauss-Newton steps J dq = e (e = :func:`pose_error`, J = :func:`jacobian`; least squares where
+    a J is singular) from each real root (N, K, n) of ``poses`` (N, 4, 4), a root no longer stepped once its error
+    is at most SETTLED: (q, valid) with valid where the error is at most ACCEPT."""
     q = np.where(real[..., None] & np.isfinite(roots), roots, 0.0)
     rows = np.nonzero(real)                                     # only the real roots are stepped
     x, targets = q[rows], poses[rows[0]]
-    for _ in range(steps):
-        h, j = jacobian(chain, x)
-        e = pose_error(targets, h)[..., None]
+    error = np.full(len(x), np.inf)
+    active = np.arange(len(x))
+    for _ in range(steps + 1):
+        h, j = jacobian(chain, x[active])
+        e = pose_error(targets[active], h)
+        error[active] = np.abs(e).max(axis=-1)
+        moving = ~(error[active] <= SETTLED)
+        active, j, e = active[moving], j[moving], e[moving]
+        if not len(active) or _ == steps:
+            break
         with np.errstate(all="ignore"):
             try:
-                step = np.linalg.solve(j, e)[..., 0]
+                step = np.linalg.solve(j, e[..., None])[..., 0]
             except np.linalg.LinAlgError:                       # a singular J among them: least squares
-                step = (np.linalg.pinv(j) @ e)[..., 0]
-        x = x + np.where(np.isfinite(step), step, 0.0)
+                step = (np.linalg.pinv(j) @ e[..., None])[..., 0]
+        x[active] += np.where(np.isfinite(step), step, 0.0)
     q[rows] = x
     valid = np.zeros_like(real)
-    valid[rows] = np.abs(pose_error(targets, chain.pose(x))).max(axis=-1) <= ACCEPT
+    valid[rows] = error <= ACCEPT
     return q, valid
 
 

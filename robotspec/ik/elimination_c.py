@@ -1,37 +1,38 @@
 """The elimination (robotspec.ik.elimination) of one arm as standalone C: ``PREFIX_ik(T, q, valid)``.
 
 The generated function follows :class:`robotspec.ik.elimination.Elimination` for the arm's
-first working ordering whose eliminated-variable joint (position 3) is revolute where there is
-one (a prismatic one puts the polynomial's roots at infinity into a defective cluster of
-eigenvalues at y = -d/c, which the QR iteration below resolves only slowly), and among those
-one that starts at the first or the last joint where there is one (the pose's frame is then on
-the right side, and the left side's coefficients are computed once), with the same constants (the chain's frames, the seeded shift and
-Moebius map, the interpolation matrices), baked in:
+first working ordering (the cheapest: a revolute eliminated-variable joint q_3, the fewest
+eigenvalues left after the spurious roots, a constant deflation, the pose's frame on the
+left side), with the same constants baked in (the ordering's frames, the seeded shift and
+Moebius map, robotspec.ik.eliminant's expansion of both sides):
 
-1. the ordering's frames F'_1 .. F'_7 (one of them the pose's), the left side's coefficients
-   A(q_3) m_45 (27 chain products, interpolated; constant when the pose's frame is on the
-   right, then computed once at the first call) and the right side's B (9);
-2. the left null space of B's eight non-constant columns (Householder QR of the 14 x 8
-   matrix: the last six columns of Q), the 12 x 12 matrix quadratic N(y) and its 24 x 24
-   companion matrix;
+1. the pose's frame P (two 4 x 4 products), K(P) (the fourteen quantities' transfer matrix),
+   the side holding P as Pre[alpha] K(P) Post[beta] and the other side's constant
+   coefficients: no per-pose interpolation;
+2. the left null space of B's eight non-constant columns (constant where B is; else the
+   Householder QR of the 14 x 8 matrix, the last six columns of Q), the 12 x 12 matrix
+   quadratic N(y);
 3. the spurious roots deflated: x_3 = +/- i (the tangent half-angle's poles, at y = (d i - b) /
-   (a - c i)) make N(y) singular of rank 6 (the seed's arm, the Panda) or 8 (a calibrated UR5);
-   its null vectors v there (complex Gaussian elimination with complete pivoting) give the
-   companion's eigenvectors [v; y v], whose real and imaginary parts span a real invariant
-   subspace; with Q = [Q1 Q2] from their Householder QR, Q2^T C Q2 (12 x 12 or 16 x 16) has the
-   other eigenvalues (a similarity: no root is lost; nothing deflates where a null vector's
-   residual is above 1e-10 or the parts are dependent);
+   (a - c i)) make N(y) singular of rank 6 (the seed's arm, the Panda) or 8 (a calibrated UR5).
+   Where their null vectors are the same at every pose (Elimination.deflation), one constant
+   orthonormal Q = [Q1 Q2] completes them, and Q2^T C Q2 of the companion matrix C (12 x 12 or
+   16 x 16) is formed directly as Q2a^T Q2b + Q2b^T X Q2, X Q2 = -N2^-1 (N0 Q2a + N1 Q2b). Elsewhere
+   per pose: N(y*)'s null vectors v by complex Gaussian elimination with complete pivoting give
+   the companion's eigenvectors [v; y v], whose real and imaginary parts span a real invariant
+   subspace, and Q from their Householder QR (nothing deflates where a null vector's residual
+   is above 1e-10 or the parts are dependent). Either way a similarity: no root is lost;
 4. its eigenvalues by a written-out real QR algorithm (balancing, reduction to Hessenberg form
    by stabilised elementary transformations, then Francis double-shift QR: EISPACK's balanc,
    elmhes and hqr, Numerical Recipes sec. 11.5-11.6), no LAPACK, so that the file compiles and links alone
    (``cc -O2 file.c -lm``, C99 with <complex.h> for step 3): LAPACK's dgeev is not on every system robotspec runs on and would need
-   a link flag and a Fortran ABI;
+   a link flag and a Fortran ABI. -O3 runs it about a fifth faster than -O2 (bench/README.md);
+   no -march flag is needed (-march=native gained nothing measurable) or written into the file;
 5. for each real eigenvalue y the null vector of N(y) by two steps of inverse iteration (LU
-   with partial pivoting), then q_3, q_4, q_5, q_1, q_2 (least squares on the QR of step 2)
-   and q_6, as in the NumPy code;
-6. every root polished by NEWTON_STEPS Gauss-Newton steps on the chain's pose (the geometric
+   with partial pivoting), then q_3, q_4, q_5, q_1, q_2 (least squares: B's pseudo-inverse,
+   constant or from the QR of step 2) and q_6, as in the NumPy code;
+6. every root polished by up to NEWTON_STEPS Gauss-Newton steps on the chain's pose (the geometric
    Jacobian from the axis lines: [u x (p - a); u] for a revolute joint, [u; 0] for a prismatic
-   one) and kept when it reproduces the pose to 1e-10 (position m, rotation angle rad),
+   one), none once the error is below 1e-14, and kept when it reproduces the pose to 1e-10 (position m, rotation angle rad),
    duplicates (1e-7) once; angles wrapped into (-pi, pi].
 
 Where two real eigenvalues (nearly) coincide (a repeated eliminated-joint value), further
@@ -52,27 +53,58 @@ def _array(name: str, values) -> str:
     return f"static const double {name}[{len(flat)}] = {{{body}}};"
 
 
+def _side(name: str, index: int, pre, post, constant, monomials: list[int]) -> tuple[list[str], str]:
+    """One side's arrays (robotspec.ik.eliminant.Eliminant: Pre without its constant row, Post, or the constant
+    coefficients) and its initialiser fields: n_alpha, n_beta, pre, post, constant, the monomial of each (alpha,
+    beta)."""
+    if constant is not None:
+        return [_array(f"{name}_CONST_{index}", constant[0])], f"0, 0, 0, 0, {name}_CONST_{index}, 0"
+    arrays = [_array(f"{name}_PRE_{index}", pre[:, 1:, :]), _array(f"{name}_POST_{index}", post),
+              f"static const int {name}_INDEX_{index}[{len(monomials)}] = {{{','.join(map(str, monomials))}}};"]
+    return arrays, (f"{len(pre)}, {post.shape[1]}, {name}_PRE_{index}, {name}_POST_{index}, 0, "
+                    f"{name}_INDEX_{index}")
+
+
 def _ordering(elimination, ordering, index: int) -> tuple[list[str], str]:
     """One ordering's constant arrays and its initialiser (module docstring)."""
     types = ordering.types(elimination.chain)
-    grid3, left_solve, grid2, right_solve = elimination.tables(types)
-    arrays = [_array(f"GRID3_{index}", grid3), _array(f"LEFT_SOLVE_{index}", left_solve),
-              _array(f"GRID2_{index}", grid2), _array(f"RIGHT_SOLVE_{index}", right_solve)]
+    sides = elimination.eliminant(ordering)
+    frames = elimination._frames(ordering, np.eye(4)[None])[0]
+    f = elimination.chain.frames
+    # the pose's frame P = A X B: X = T^-1, P = F_7 T^-1 F_1 (G_6 G_0); reversed X = T, P = F_1^-1 T F_7^-1
+    a, b = (np.linalg.inv(f[0]), np.linalg.inv(f[6])) if ordering.reverse else (f[6], f[0])
+    arrays = [_array(f"FRAMES_{index}", frames), _array(f"POSE_A_{index}", a), _array(f"POSE_B_{index}", b)]
+    more, left = _side("LEFT", index, sides.left_pre, sides.left_post, sides.left_constant, list(range(27)))
+    arrays += more
+    right_order = [3 * (c % 3) + c // 3 for c in range(9)]     # the product's (k_2, k_1) to b's 3 k_1 + k_2
+    more, right = _side("RIGHT", index, sides.right_pre, sides.right_post,
+                        None if sides.right_constant is None else sides.right(np.eye(4)[None]), right_order)
+    arrays += more
+    if sides.null is not None:
+        arrays += [_array(f"NULL_{index}", sides.null), _array(f"SOLVE_{index}", sides.solve)]
+        null = f"NULL_{index}, SOLVE_{index}"
+    else:
+        null = "0, 0"
+    basis = elimination.deflation(ordering)
+    if basis is not None:
+        arrays += [_array(f"DEFLATION_{index}", basis), _array(f"DEFLATION_TOP_{index}", basis[:12].T @ basis[12:])]
+        deflation = f"{basis.shape[1]}, DEFLATION_{index}, DEFLATION_TOP_{index}"
+    else:
+        deflation = "0, 0, 0"
     offset = 0.0 if types[2] else float(elimination.shift)
     init = (f"{{{{{','.join(str(int(x)) for x in types)}}}, {{{','.join(str(j) for j in ordering.joints)}}}, "
-            f"{int(ordering.reverse)}, {ordering.shift}, {ordering.sign!r}, {offset!r}, GRID3_{index}, "
-            f"LEFT_SOLVE_{index}, GRID2_{index}, RIGHT_SOLVE_{index}, {{0}}, 0}}")
+            f"{ordering.pose_index}, {int(ordering.reverse)}, {ordering.sign!r}, {offset!r}, FRAMES_{index}, "
+            f"POSE_A_{index}, POSE_B_{index}, {{{left}}}, {{{right}}}, {null}, {deflation}}}")
     return arrays, init
 
 
 def c_source(elimination, prefix: str) -> str:
-    """The C source of ``prefix``_ik for ``elimination`` (module docstring): its first working ordering (revolute
-    q_3, then a constant left side, first) and up to ALTERNATIVES more for poses with a repeated root, as
-    robotspec.ik.elimination does."""
+    """The C source of ``prefix``_ik for ``elimination`` (module docstring): its first working ordering (the
+    cheapest, robotspec.ik.elimination.Elimination._cost) and up to ALTERNATIVES more for poses with a repeated
+    root, as robotspec.ik.elimination does."""
     from robotspec.ik.elimination import ALTERNATIVES
     arrays, inits = [], []
-    orderings = sorted(elimination.orderings, key=lambda o: (o.types(elimination.chain)[2], o.shift not in (0, 5)))
-    for index, ordering in enumerate(orderings[:1 + ALTERNATIVES]):
+    for index, ordering in enumerate(elimination.orderings[:1 + ALTERNATIVES]):
         more, init = _ordering(elimination, ordering, index)
         arrays += more
         inits.append(init)
@@ -83,7 +115,7 @@ def c_source(elimination, prefix: str) -> str:
         *arrays,
         ORDERING_TYPE,
         f"#define ORDERING_COUNT {len(inits)}",
-        f"static ordering_t ORDERINGS[ORDERING_COUNT] = {{{', '.join(inits)}}};",
+        f"static const ordering_t ORDERINGS[ORDERING_COUNT] = {{{', '.join(inits)}}};",
     ]
     return (HEADER.replace("PREFIX", prefix) + "\n".join(constants) + "\n"
             + BODY.replace("PREFIX", prefix).replace("NEWTON_STEPS", str(NEWTON_STEPS)))
@@ -102,12 +134,19 @@ def c_files(elimination, prefix: str, header_name: str | None = None) -> dict[st
                                                       f'#include <string.h>\n#include "{header_name}"\n', 1)}
 
 
-ORDERING_TYPE = """typedef struct {
-    int types[6], joints[6], reverse, shift;
+ORDERING_TYPE = """typedef struct {                /* a side: Pre[alpha] K(P) Post[beta], or constant */
+    int alpha, beta;
+    const double *pre, *post, *constant;  /* (alpha, 14, 15), (15, beta); or (monomials, 14) */
+    const int *monomial;                  /* the coefficient's row of each (alpha, beta) */
+} side_t;
+typedef struct {
+    int types[6], joints[6], pose_index, reverse;
     double sign, offset3;
-    const double *grid3, *left_solve, *grid2, *right_solve;
-    double left_cache[3 * 9 * 14];
-    int left_ready;
+    const double *frames, *pose_a, *pose_b; /* F'_1 .. F'_7 (the pose's unused); P = A T^-1 B (A T B reversed) */
+    side_t left, right;
+    const double *null, *solve;           /* (6, 14), (8, 14) where the right side is constant */
+    int deflated;                         /* m where the spurious roots deflate by one Q2 at every pose, else 0 */
+    const double *deflation, *deflation_top; /* that Q2 (24, m), and Q2a^T Q2b (m, m) of its halves */
 } ordering_t;"""
 
 
@@ -115,7 +154,7 @@ HEADER = """/* PREFIX_ik: every solution of a 6-joint arm by elimination (Raghav
  * Canny 1994), generated by robotspec codegen --what ik (robotspec/ik/elimination_c.py).
  * int PREFIX_ik(const double T[16], double q[24 * 6], int valid[24]): T the world pose (row-major 4 x 4,
  * tool included); q the roots in joint order, valid[k] 1 where root k reproduces T to 1e-10; returns
- * the count. Standalone: cc -O2 file.c -lm. */
+ * the count. Standalone: cc -O2 file.c -lm (-O3 runs it about a fifth faster). */
 #include <complex.h>
 #include <math.h>
 #include <string.h>
@@ -154,34 +193,74 @@ static void motion(double q, int prismatic, double *m) {
     m[0] = c; m[1] = -s; m[4] = s; m[5] = c;
 }
 
-static void quantities(const double *h, double *out) {      /* l, p, p.p, p.l, p x l, (p.p) l - 2 (p.l) p */
-    double l[3] = {h[2], h[6], h[10]}, p[3] = {h[3], h[7], h[11]};
-    double pp = p[0] * p[0] + p[1] * p[1] + p[2] * p[2], pl = p[0] * l[0] + p[1] * l[1] + p[2] * l[2];
-    for (int i = 0; i < 3; i++) { out[i] = l[i]; out[3 + i] = p[i]; out[11 + i] = pp * l[i] - 2 * pl * p[i]; }
-    out[6] = pp; out[7] = pl;
-    out[8] = p[1] * l[2] - p[2] * l[1]; out[9] = p[2] * l[0] - p[0] * l[2]; out[10] = p[0] * l[1] - p[1] * l[0];
-}
-
 static void trig(double q, int prismatic, double *t) {
     t[0] = 1.0;
     if (prismatic) { t[1] = q; t[2] = q * q; } else { t[1] = cos(q); t[2] = sin(q); }
 }
 
+/* F'_1 .. F'_7 of the ordering at the pose T: the constant ones, and P = A T^-1 B (A T B where reversed). */
 static void frames_of(const ordering_t *o, const double *T, double out[7][16]) {
-    double g[7][16], after[6][16], tinv[16];
-    for (int i = 0; i < 6; i++) memcpy(g[i], FRAMES + 16 * i, 16 * sizeof(double));
-    inv4(T, tinv);
-    mul4(FRAMES + 16 * 6, tinv, g[6]);
-    if (o->reverse) {
-        double r[7][16];
-        for (int i = 0; i < 7; i++) inv4(g[6 - i], r[i]);
-        memcpy(g, r, sizeof r);
+    double x[16];
+    memcpy(out, o->frames, 7 * 16 * sizeof(double));
+    if (o->reverse) memcpy(x, T, sizeof x); else inv4(T, x);
+    mul4(o->pose_a, x, x);
+    mul4(x, o->pose_b, out[o->pose_index]);
+}
+
+/* K(h) (15 x 15, row-major): the fifteen quantities (1, l, p, p.p, p.l, p x l, (p.p) l - 2 (p.l) p) of
+ * (R l, R p + t) as K(h) times those of (l, p) (robotspec/ik/eliminant.py). */
+static void transfer(const double *h, double *k) {
+    double r[3][3], t[3] = {h[3], h[7], h[11]}, u[3], cr[3][3];
+    for (int i = 0; i < 3; i++) for (int j = 0; j < 3; j++) r[i][j] = h[4 * i + j];
+    double tau = t[0] * t[0] + t[1] * t[1] + t[2] * t[2];
+    for (int j = 0; j < 3; j++) u[j] = r[0][j] * t[0] + r[1][j] * t[1] + r[2][j] * t[2];
+    for (int j = 0; j < 3; j++) {                        /* [t]x R */
+        cr[0][j] = t[1] * r[2][j] - t[2] * r[1][j];
+        cr[1][j] = t[2] * r[0][j] - t[0] * r[2][j];
+        cr[2][j] = t[0] * r[1][j] - t[1] * r[0][j];
     }
-    for (int i = 0; i < 5; i++) memcpy(after[i], g[i + 1], 16 * sizeof(double));
-    mul4(g[6], g[0], after[5]);
-    memset(out[0], 0, 16 * sizeof(double));
-    out[0][0] = out[0][5] = out[0][10] = out[0][15] = 1.0;
-    for (int position = 0; position < 6; position++) memcpy(out[position + 1], after[(o->shift + position) % 6], 16 * sizeof(double));
+    memset(k, 0, 225 * sizeof(double));
+#define K(i, j) k[15 * (i) + (j)]
+    K(0, 0) = K(7, 7) = K(8, 8) = 1.0;
+    K(7, 0) = tau;
+    for (int i = 0; i < 3; i++) {
+        K(4 + i, 0) = t[i];
+        K(7, 4 + i) = 2.0 * u[i];
+        K(8, 1 + i) = u[i];
+        K(12 + i, 8) = -2.0 * t[i];
+        for (int j = 0; j < 3; j++) {
+            K(1 + i, 1 + j) = K(4 + i, 4 + j) = K(9 + i, 9 + j) = K(12 + i, 12 + j) = r[i][j];
+            K(9 + i, 1 + j) = cr[i][j];
+            K(12 + i, 1 + j) = tau * r[i][j] - 2.0 * t[i] * u[j];
+            K(12 + i, 9 + j) = -2.0 * cr[i][j];
+        }
+    }
+#undef K
+}
+
+/* One side's coefficients (monomials x 14, row-major) at the pose's frame p: Pre[alpha] K(p) Post[beta]
+ * (K(p^-1) on the right side), or the constant ones. */
+static void side(const side_t *s, const double *p, int inverse, double *out, int monomials) {
+    if (s->constant) { memcpy(out, s->constant, monomials * 14 * sizeof(double)); return; }
+    double k[225], w[15 * 27], h[16];
+    if (inverse) { inv4(p, h); transfer(h, k); } else transfer(p, k);
+    int nb = s->beta;
+    for (int i = 0; i < 15; i++)
+        for (int j = 0; j < nb; j++) {
+            double sum = 0.0;
+            for (int l = 0; l < 15; l++) sum += k[15 * i + l] * s->post[nb * l + j];
+            w[nb * i + j] = sum;
+        }
+    for (int a = 0; a < s->alpha; a++)
+        for (int b = 0; b < nb; b++) {
+            double *row = out + 14 * s->monomial[nb * a + b];
+            const double *pre = s->pre + 14 * 15 * a;
+            for (int r = 0; r < 14; r++) {
+                double sum = 0.0;
+                for (int l = 0; l < 15; l++) sum += pre[15 * r + l] * w[nb * l + b];
+                row[r] = sum;
+            }
+        }
 }
 
 /* Householder QR of X (14 x 8, column-major x[14 * j + i]): Q (14 x 14, column-major), R in x. */
@@ -373,6 +452,18 @@ static int eigenvalues(double *a, int n, double *wr, double *wi) {
 #undef A
 }
 
+/* Q2^T C Q2 (m x m, row-major) of the companion matrix C = [0 I; X0 X1] (24 x 24) and Q2 (24 x m, row-major). */
+static void project(const double *c, const double *q2, int m, double *out) {
+    double cq[N24 * N24];
+    memcpy(cq, q2 + m * N12, N12 * m * sizeof(double));  /* C Q2: C's first twelve rows are [0 I] */
+    memset(cq + m * N12, 0, N12 * m * sizeof(double));
+    for (int i = N12; i < N24; i++)
+        for (int l = 0; l < N24; l++) { double f = c[N24 * i + l]; for (int j = 0; j < m; j++) cq[m * i + j] += f * q2[m * l + j]; }
+    memset(out, 0, m * m * sizeof(double));               /* Q2^T (C Q2) */
+    for (int l = 0; l < N24; l++)
+        for (int i = 0; i < m; i++) { double f = q2[m * l + i]; for (int j = 0; j < m; j++) out[m * i + j] += f * cq[m * l + j]; }
+}
+
 /* The spurious roots x3 = +/- i deflated (module docstring, step 3): the null vectors v of N(y) at
  * y = (d i - b) / (a - c i) (Gaussian elimination with complete pivoting, complex; rank where a pivot falls
  * below 1e-8 of the first; each v kept only if |N(y) v| <= 1e-10 |N(y)| |v|), the companion's eigenvectors
@@ -455,7 +546,7 @@ static int deflate(const double *c, const double n[3][N12 * N12], double ma, dou
     }
     if (r == 0) { memcpy(out, c, N24 * N24 * sizeof(double)); return N24; }
     int m = N24 - r;
-    double q2[N24 * N24], cq[N24 * N24];                  /* Q2 = H_1 .. H_r [0; I] (24 x m, row-major) */
+    double q2[N24 * N24];                                 /* Q2 = H_1 .. H_r [0; I] (24 x m, row-major) */
     memset(q2, 0, sizeof q2);
     for (int j = 0; j < m; j++) q2[m * (r + j) + j] = 1.0;
     for (int k = r - 1; k >= 0; k--) {
@@ -464,13 +555,7 @@ static int deflate(const double *c, const double n[3][N12 * N12], double ma, dou
         for (int j = 0; j < m; j++) s[j] *= hh[k];
         for (int i = k; i < N24; i++) for (int j = 0; j < m; j++) q2[m * i + j] -= s[j] * hv[k][i];
     }
-    memcpy(cq, q2 + m * N12, N12 * m * sizeof(double));  /* C Q2: C's first twelve rows are [0 I] */
-    memset(cq + m * N12, 0, N12 * m * sizeof(double));
-    for (int i = N12; i < N24; i++)
-        for (int l = 0; l < N24; l++) { double f = c[N24 * i + l]; for (int j = 0; j < m; j++) cq[m * i + j] += f * q2[m * l + j]; }
-    memset(out, 0, m * m * sizeof(double));               /* Q2^T (C Q2) */
-    for (int l = 0; l < N24; l++)
-        for (int i = 0; i < m; i++) { double f = q2[m * l + i]; for (int j = 0; j < m; j++) out[m * i + j] += f * cq[m * l + j]; }
+    project(c, q2, m, out);
     return m;
 }
 
@@ -544,51 +629,33 @@ static double polish(const double *T, double *q) {
 
 /* The roots of one ordering appended to q (from ``count``, at most 24, duplicates of earlier ones
  * dropped); *repeated set when two real eigenvalues (nearly) coincide. */
-static int solve_ordering(ordering_t *o, const double T[16], double q[24 * 6], int count, int *repeated) {
+static int solve_ordering(const ordering_t *o, const double T[16], double q[24 * 6], int count, int *repeated) {
     double f[7][16], h[16], m[16], t3[3], mt[16];
-    double a[3 * 9 * 14], b[9 * 14];
+    double a[3 * 9 * 14], b[9 * 14], null[6 * 14], solve[8 * 14], minv[16];
     const int *TYPES = o->types;
-    const double *GRID3 = o->grid3, *GRID2 = o->grid2, *LEFT_SOLVE = o->left_solve, *RIGHT_SOLVE = o->right_solve;
     frames_of(o, T, f);
-    int left_constant = (o->shift == 0) || (o->shift == 5);    /* the pose's frame is F'_7 or F'_2 */
-    if (!(left_constant && o->left_ready)) {
-        double left[27 * 14];
-        for (int g = 0; g < 27; g++) {
-            memcpy(h, f[2], sizeof h);
-            for (int k = 0; k < 3; k++) { motion(GRID3[3 * g + k], TYPES[2 + k], m); mul4(h, m, h); mul4(h, f[3 + k], h); }
-            quantities(h, left + 14 * g);
-        }
-        for (int k = 0; k < 27; k++)
-            for (int c = 0; c < 14; c++) {
-                double s = 0.0;
-                for (int g = 0; g < 27; g++) s += LEFT_SOLVE[27 * k + g] * left[14 * g + c];
-                a[14 * k + c] = s;
-            }
-        if (left_constant) { memcpy(o->left_cache, a, sizeof a); o->left_ready = 1; }
-    } else memcpy(a, o->left_cache, sizeof a);
-    double minv[16], right[9 * 14];
     inv4(f[6], minv);
-    for (int g = 0; g < 9; g++) {
-        motion(GRID2[2 * g], TYPES[0], m); mul4(f[0], m, h); mul4(h, f[1], h);
-        motion(GRID2[2 * g + 1], TYPES[1], m); mul4(h, m, h);
-        inv4(h, h); mul4(h, minv, mt);
-        quantities(mt, right + 14 * g);
+    side(&o->left, f[o->pose_index], 0, a, 27);
+    side(&o->right, f[o->pose_index], 1, b, 9);
+    if (o->null) { memcpy(null, o->null, sizeof null); memcpy(solve, o->solve, sizeof solve); }
+    else {                                                /* B's eight non-constant columns: QR, per pose */
+        double x[14 * 8], qm[14 * 14];
+        for (int j = 0; j < 8; j++) for (int i = 0; i < 14; i++) x[14 * j + i] = b[14 * (j + 1) + i];
+        householder(x, qm);                               /* null: Q's columns 8..13 */
+        for (int r = 0; r < 6; r++) for (int c = 0; c < 14; c++) null[14 * r + c] = qm[14 * (8 + r) + c];
+        for (int c = 0; c < 14; c++)                      /* solve = R^-1 Q_1^T */
+            for (int i = 7; i >= 0; i--) {
+                double sum = qm[14 * i + c];
+                for (int j = i + 1; j < 8; j++) sum -= x[14 * j + i] * solve[14 * j + c];
+                solve[14 * i + c] = sum / x[14 * i + i];
+            }
     }
-    for (int k = 0; k < 9; k++)
-        for (int c = 0; c < 14; c++) {
-            double s = 0.0;
-            for (int g = 0; g < 9; g++) s += RIGHT_SOLVE[9 * k + g] * right[14 * g + c];
-            b[14 * k + c] = s;
-        }
-    double x[14 * 8], qm[14 * 14];
-    for (int j = 0; j < 8; j++) for (int i = 0; i < 14; i++) x[14 * j + i] = b[14 * (j + 1) + i];
-    householder(x, qm);                                   /* null: Q's columns 8..13 */
     for (int c = 0; c < 14; c++) a[c] -= b[c];            /* B's constant column moved left */
     double e[3][6][3][3];
     for (int k = 0; k < 3; k++) for (int r = 0; r < 6; r++) for (int i = 0; i < 3; i++) for (int j = 0; j < 3; j++) {
-        double s = 0.0;
-        for (int c = 0; c < 14; c++) s += qm[14 * (8 + r) + c] * a[14 * (9 * k + 3 * i + j) + c];
-        e[k][r][i][j] = s;
+        double sum = 0.0;
+        for (int c = 0; c < 14; c++) sum += null[14 * r + c] * a[14 * (9 * k + 3 * i + j) + c];
+        e[k][r][i][j] = sum;
     }
     static const double HALF[3][3] = {{1, 0, 1}, {1, 0, -1}, {0, 2, 0}};
     static const double EYE[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
@@ -618,14 +685,33 @@ static int solve_ordering(ordering_t *o, const double T[16], double q[24 * 6], i
     memcpy(lu2, n[2], sizeof lu2);
     *repeated = 0;
     if (!lu(lu2, N12, pivot, 0.0)) return count;
-    memset(companion, 0, sizeof companion);
-    for (int i = 0; i < N12; i++) companion[N24 * i + N12 + i] = 1.0;
-    double *x01 = companion + N24 * N12;                  /* [X0 X1] = -N2^-1 [N0 N1]: 24 right sides at once */
-    for (int i = 0; i < N12; i++)
-        for (int j = 0; j < N12; j++) { x01[N24 * i + j] = -n[0][N12 * i + j]; x01[N24 * i + N12 + j] = -n[1][N12 * i + j]; }
-    lu_solve_rows(lu2, N12, pivot, x01, N24);
     double deflated[N24 * N24];
-    int size = deflate(companion, n, ma, mb, mc, md, deflated);
+    int size = o->deflated;
+    if (size) {                                           /* Q2^T C Q2 = Q2a^T Q2b + Q2b^T X Q2, X Q2 = -N2^-1 (N0 Q2a + N1 Q2b) */
+        const double *q2 = o->deflation;
+        double z[N12 * N24];
+        for (int i = 0; i < N12; i++)
+            for (int j = 0; j < size; j++) {
+                double sum = 0.0;
+                for (int l = 0; l < N12; l++) sum += n[0][N12 * i + l] * q2[size * l + j] + n[1][N12 * i + l] * q2[size * (N12 + l) + j];
+                z[size * i + j] = -sum;
+            }
+        lu_solve_rows(lu2, N12, pivot, z, size);
+        memcpy(deflated, o->deflation_top, size * size * sizeof(double));
+        for (int l = 0; l < N12; l++)
+            for (int i = 0; i < size; i++) {
+                double f = q2[size * (N12 + l) + i];
+                for (int j = 0; j < size; j++) deflated[size * i + j] += f * z[size * l + j];
+            }
+    } else {
+        memset(companion, 0, sizeof companion);
+        for (int i = 0; i < N12; i++) companion[N24 * i + N12 + i] = 1.0;
+        double *x01 = companion + N24 * N12;              /* [X0 X1] = -N2^-1 [N0 N1]: 24 right sides at once */
+        for (int i = 0; i < N12; i++)
+            for (int j = 0; j < N12; j++) { x01[N24 * i + j] = -n[0][N12 * i + j]; x01[N24 * i + N12 + j] = -n[1][N12 * i + j]; }
+        lu_solve_rows(lu2, N12, pivot, x01, N24);
+        size = deflate(companion, n, ma, mb, mc, md, deflated);
+    }
     if (!eigenvalues(deflated, size, wr, wi)) return count;
     for (int i = 0; i < size; i++)
         for (int j = 0; j < i; j++)
@@ -661,13 +747,8 @@ static int solve_ordering(ordering_t *o, const double T[16], double q[24 * 6], i
             for (int k = 0; k < 3; k++) for (int mm = 0; mm < 9; mm++) s += t3[k] * a[14 * (9 * k + mm) + c] * m45[mm];
             rhs[c] = s;
         }
-        double qtb[8], m12[8];                            /* X m12 = rhs: R m12 = Q^T rhs (first 8) */
-        for (int i = 0; i < 8; i++) { double s = 0.0; for (int c = 0; c < 14; c++) s += qm[14 * i + c] * rhs[c]; qtb[i] = s; }
-        for (int i = 7; i >= 0; i--) {
-            double s = qtb[i];
-            for (int j = i + 1; j < 8; j++) s -= x[14 * j + i] * m12[j];
-            m12[i] = s / x[14 * i + i];
-        }
+        double m12[8];                                    /* B8 m12 = rhs by least squares */
+        for (int i = 0; i < 8; i++) { double sum = 0.0; for (int c = 0; c < 14; c++) sum += solve[14 * i + c] * rhs[c]; m12[i] = sum; }
         r[0] = TYPES[0] ? m12[2] : atan2(m12[5], m12[2]);
         r[1] = TYPES[1] ? m12[0] : atan2(m12[1], m12[0]);
         memcpy(h, f[0], sizeof h);
@@ -683,7 +764,7 @@ static int solve_ordering(ordering_t *o, const double T[16], double q[24 * 6], i
             double worst = 0.0;
             for (int i = 0; i < 6; i++) {
                 double d = out[i] - q[6 * k + i];
-                if (!CHAIN_PRISMATIC[i]) d = remainder(d, 2 * PI_);
+                if (!CHAIN_PRISMATIC[i]) d -= 2 * PI_ * nearbyint(d / (2 * PI_));
                 if (fabs(d) > worst) worst = fabs(d);
             }
             same = worst < 1e-7;
