@@ -435,14 +435,14 @@ class Elimination:
         return q, real, repeated
 
     def _ordered(self, ordering: Ordering, poses: np.ndarray):
-        """(q (N, 24, 6) in the chain's joint order, real, repeated (N,)) by one ordering."""
+        """(q (N, K, 6) in the chain's joint order, real, repeated (N,)) by one ordering (K of :meth:`_candidates`)."""
         q, real, repeated = self._candidates(ordering, self._frames(ordering, poses))
         out = np.empty_like(q)
         out[..., list(ordering.joints)] = ordering.sign * q
         return out, real, repeated
 
     def candidates(self, poses: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(q (N, 24 k, 6) in the chain's joint order, real (N, 24 k)), before polishing. Where the first
+        """(q (N, K, 6) in the chain's joint order, real (N, K)), before polishing, K the sum of the orderings' sizes. Where the first
         ordering has a repeated real root (two solutions sharing the eliminated joint's value: its
         eigenvectors then mix, and back-substitution may miss them), each further working ordering
         (up to ALTERNATIVES) is solved too for those poses and its roots added."""
@@ -465,7 +465,7 @@ class Elimination:
 
 
     def solve(self, poses: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Every solution of each pose: (q (N, 24 k, 6), valid (N, 24 k)), the roots of :meth:`candidates`
+        """Every solution of each pose: (q (N, K, 6), valid (N, K)), the roots of :meth:`candidates`
         polished by :func:`polish`, kept where they reproduce the pose to ACCEPT, repeated ones once,
         angles in (-pi, pi]."""
         poses = np.asarray(poses, dtype=float).reshape(-1, 4, 4)

@@ -6,7 +6,7 @@ Gauss-Newton polish; it imports NumPy only), followed by the arm's constants bak
 and joint types, and the working orderings found at generation (so that importing it runs no
 search; the seeded shift and Moebius map are drawn from the same seed as in robotspec).
 ``ik(T)`` takes one pose (4, 4) or a batch (N, 4, 4), world frame, tool included, and
-returns (q (N, 24 k, 6) in joint order, valid (N, 24 k)): every root polished and kept where
+returns (q (N, K, 6) in joint order, valid (N, K)): every root polished and kept where
 it reproduces the pose to ACCEPT, repeated roots once (Elimination.solve).
 """
 

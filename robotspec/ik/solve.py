@@ -115,7 +115,8 @@ class Solver(RedundantArm, FamilyTracing):
     def eliminated(self, poses: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Every solution of each pose by the elimination (robotspec.ik.elimination), each root polished by
         NEWTON_STEPS damped-least-squares steps on the spec's kinematics and kept when it reproduces the
-        pose to ACCEPT, repeated roots once: (q (N, 24, 6), valid (N, 24)), angles in (-pi, pi]."""
+        pose to ACCEPT, repeated roots once: (q (N, K, 6), valid (N, K)), K the roots' slots
+        (robotspec.ik.elimination.Elimination.candidates), angles in (-pi, pi]."""
         from robotspec.ik.elimination import NEWTON_STEPS
         poses = np.asarray(poses, dtype=float).reshape(-1, 4, 4)
         moving, real = self.elimination.candidates(poses)
