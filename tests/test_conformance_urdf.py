@@ -6,12 +6,11 @@ command on every URDF."""
 from __future__ import annotations
 
 import json
-import re
 
 import pytest
 
 import conformance
-from test_conformance import BUDGET, CLASS_TIMEOUT, OVER_BUDGET, check_against_pinocchio, check_cells
+from test_conformance import BUDGET, CLASS_TIMEOUT, check_against_pinocchio, check_cells
 
 URDF_TIMEOUT = 600   # wall seconds for the cheap commands on URDF_CHUNK URDFs
 URDF_CHUNK = 12
@@ -40,10 +39,6 @@ def test_every_example_robot_data_urdf(path, urdf_results):
     results = urdf_results[str(path)]
     assert set(results) == set(CHEAP_CELLS), f"{path.name}: not every cell ran: {sorted(results)}"
     refusals = dict(URDF_REFUSALS.get(conformance.urdf_name(path), {}))
-    if FRICTION.search(path.read_text()):
-        # joint friction: the numeric route leaves friction to the symbolic one (README, "Commands"),
-        # which on a large tree stops at its budget and says so (talos: 32-44 links)
-        refusals.setdefault("dynamics --at", OVER_BUDGET)
     check_cells(conformance.urdf_name(path), path, results, refusals)
     if all(r["status"] == 0 for r in results.values()):
         check_against_pinocchio(path, results)
@@ -51,7 +46,6 @@ def test_every_example_robot_data_urdf(path, urdf_results):
 
 # {urdf name: {cell: fragment}}: the URDFs robotspec refuses, and why.
 CHEAP_CELLS = ("validate", "info", "fk --at", "jacobian --at", "dynamics --at")
-FRICTION = re.compile(r'friction="(?!0*\.?0*")')   # a <dynamics friction="..."> that is not zero
 URDF_REFUSALS: dict = {
     "alex_psyonic_hands": dict.fromkeys(CHEAP_CELLS, "--ignore-mimic"),   # mimics a joint it does not have
     "quadrotor_base": dict.fromkeys(CHEAP_CELLS, "has no moving joint"),  # a rigid body alone

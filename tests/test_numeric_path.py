@@ -220,3 +220,27 @@ def test_numeric_dynamics_of_general_joints_with_a_parameter_in_an_origin(cli, t
     assert numeric.status == 0 and exact.status == 0, numeric.stderr
     tau = [json.loads(r.stdout)["tau"] for r in (numeric, exact)]
     assert np.allclose(np.array(tau[0], dtype=float), np.array(tau[1], dtype=float), atol=1e-10)
+
+
+def test_numeric_dynamics_carries_joint_friction(cli, tmp_path):
+    """Joint friction on the numeric route (it used to send a spec with friction to the symbolic one,
+    which stops at its budget on a large tree: talos): the friction term is fv v + fc sign(v) + f0 or
+    fc tanh(v / smooth) of each joint's rate, typed here, and tau is the exact route's."""
+    spec = tmp_path / "friction.yaml"
+    spec.write_text("robotspec: 1\nname: friction-2r\nlinks:\n"
+                    "  - {name: a, joint: revolute, axis: [0, 0, 1], mass: 1.5, com: [0.2, 0, 0], "
+                    "inertia: {izz: 0.02}, friction: {viscous: 0.3, coulomb: 0.7, offset: 0.05}}\n"
+                    "  - {name: b, joint: revolute, origin: {xyz: [0.4, 0, 0], rpy: [pi/2, 0, 0]}, axis: [0, 0, 1],"
+                    " mass: 0.8, com: [0.1, 0, 0], inertia: {ixx: 0.01, iyy: 0.01, izz: 0.01}, damping: 0.2,"
+                    " friction: {coulomb: 0.4, smooth: 0.5}}\n")
+    qd = (0.6, -0.9)
+    args = ("dynamics", spec, "--at", "0.3,0.2", "--qd", ",".join(map(str, qd)), "--qdd", "0.3,0.4",
+            "--format", "json")
+    numeric, exact = cli(*args), cli(*args, "--exact")
+    assert numeric.status == 0 and exact.status == 0, numeric.stderr + exact.stderr
+    documents = [json.loads(r.stdout) for r in (numeric, exact)]
+    assert documents[0]["form"].startswith("numbers:") and not documents[1]["form"].startswith("numbers:")
+    typed = [0.3 * qd[0] + 0.7 * np.sign(qd[0]) + 0.05, 0.4 * np.tanh(qd[1] / 0.5)]
+    assert np.allclose(np.array(documents[0]["terms"]["friction"], dtype=float), typed, atol=1e-12)
+    assert np.allclose(np.array(documents[0]["terms"]["damping"], dtype=float), [0, 0.2 * qd[1]], atol=1e-12)
+    assert np.allclose(*(np.array(d["tau"], dtype=float) for d in documents), atol=1e-10)

@@ -19,9 +19,10 @@ import sympy
 from robotspec.compile.pointwise import (ZERO_TOLERANCE, chain_kernel, chain_state, cleaned, coordinates_vector,
                                         numeric_offset, point_jacobian_at, sympy_values)
 from robotspec.dynamics.joint_frames import base_gravity, joint_frames, numeric_geometry
-from robotspec.dynamics.newton_euler import crba, rnea
+from robotspec.dynamics.newton_euler import crba, friction_force, rnea
 from robotspec.spec.expr import as_sympy
 from robotspec.spec.loader import RobotSpec
+from robotspec.spec.model import Friction
 
 STEP = 1e-30
 """The complex step h (q + i h e_k): its error is O(h^2) relative, far below rounding."""
@@ -45,11 +46,14 @@ class ComplexStep:
 
 
 class Floats:
-    """The builder interface of robotspec.dynamics.newton_euler on plain floats."""
+    """The builder interface of robotspec.dynamics.newton_euler on plain floats (``sign`` and ``tanh``
+    for joint friction: sign(0) = 0, as sympy's)."""
 
     let = staticmethod(lambda x: x)
     cos = staticmethod(math.cos)
     sin = staticmethod(math.sin)
+    sign = staticmethod(lambda x: float(np.sign(x)))
+    tanh = staticmethod(math.tanh)
     is_number = staticmethod(lambda x: True)
 
 
@@ -60,7 +64,9 @@ class NumericDynamics:
     ``christoffel[i, j, k]`` is c_ijk (0-based; rounding noise set to 0);
     ``C`` is None without velocities, ``tau`` None without velocities and
     accelerations; ``motor_inertia`` the motors' part of D (None without motors);
-    ``terms`` holds ``damping`` when a joint has damping (with velocities); ``qd`` the velocities.
+    ``terms`` holds ``damping`` when a joint has damping and ``friction`` when one has friction (with
+    velocities: B^T f(B qd), f_j the joint's fv v + fc sign(v) + f0, robotspec.spec.model.Friction);
+    ``qd`` the velocities.
     """
 
     spec: RobotSpec
@@ -88,12 +94,8 @@ def has_springs(spec: RobotSpec) -> bool:
 
 def numeric_dynamics_supported(spec: RobotSpec) -> str | None:
     """Why the numeric route does not answer, or None: springs (their terms come from the
-    potential) and friction (a named term of its own) are left to the exact route."""
-    if has_springs(spec):
-        return "springs"
-    if any(getattr(link, "friction", None) is not None for link in spec.links):
-        return "friction"
-    return None
+    potential) are left to the exact route."""
+    return "springs" if has_springs(spec) else None
 
 
 def numeric_dynamics(spec: RobotSpec, values: Mapping, at: Mapping, qd: Mapping | None = None,
@@ -125,7 +127,7 @@ def numeric_dynamics(spec: RobotSpec, values: Mapping, at: Mapping, qd: Mapping 
     c[np.abs(c) <= tolerance] = 0.0
     c = c + 0.0
     zero = [0.0] * len(frames)
-    still = [replace(frame, motor=0.0, damping=0.0) for frame in frames]
+    still = [replace(frame, motor=0.0, damping=0.0, friction=None) for frame in frames]
     g = B.T @ np.array(rnea(Floats, still, gravity, zero, zero), dtype=float)
     C = tau = rates = None
     terms: dict[str, np.ndarray] = {}
@@ -135,6 +137,9 @@ def numeric_dynamics(spec: RobotSpec, values: Mapping, at: Mapping, qd: Mapping 
         dampings = np.array([frame.damping for frame in frames])
         if dampings.any():
             terms["damping"] = B.T @ (dampings * (B @ rates))
+        if any(frame.friction is not None for frame in frames):
+            terms["friction"] = B.T @ np.array([friction_force(Floats, frame, rate)
+                                                for frame, rate in zip(frames, B @ rates)], dtype=float)
         if qdd is not None:
             accelerations = coordinates_vector(spec, {**values, **qdd})
             # rnea takes the coordinates' rates (each frame's joint rate is its rates . qd)
@@ -173,12 +178,16 @@ class NumericGravity:
 
 def _numeric_frame(frame, point: Mapping):
     """A joint frame with every entry a float at the coordinates ``point``
-    (robotspec.dynamics.joint_frames.numeric_geometry, then the inertial entries)."""
+    (robotspec.dynamics.joint_frames.numeric_geometry, then the inertial entries and friction)."""
     def number(e):
         return float(sympy.N(as_sympy(e).xreplace(point), 17))
 
+    friction = frame.friction
+    if friction is not None:
+        friction = Friction(*(None if x is None else number(x) for x in
+                              (friction.viscous, friction.coulomb, friction.offset, friction.smooth)))
     return replace(numeric_geometry(frame, point), body=tuple(number(e) for e in frame.body),
-                   motor=number(frame.motor), damping=number(frame.damping))
+                   motor=number(frame.motor), damping=number(frame.damping), friction=friction)
 
 
 def _stepped(frame, rates: np.ndarray):
