@@ -53,26 +53,20 @@ def transfer(h: np.ndarray) -> np.ndarray:
     r, t = h[..., :3, :3], h[..., :3, 3]
     out = np.zeros(h.shape[:-2] + (SIZE, SIZE))
     tau = np.sum(t * t, axis=-1)
-    u = np.einsum("...ji,...j->...i", r, t)                              # R^T t
-    cross = np.zeros(h.shape[:-2] + (3, 3))                              # [t]x
-    cross[..., 0, 1], cross[..., 0, 2], cross[..., 1, 2] = -t[..., 2], t[..., 1], -t[..., 0]
-    cross[..., 1, 0], cross[..., 2, 0], cross[..., 2, 1] = t[..., 2], -t[..., 1], t[..., 0]
-    cross_r = cross @ r
-    out[..., 0, 0] = 1.0
-    out[..., 1:4, 1:4] = r
+    u = (t[..., None, :] @ r)[..., 0, :]                                 # R^T t
+    cross_r = np.cross(t[..., None, :], np.swapaxes(r, -1, -2), axis=-1)   # rows of [t]x R: t x (R's columns)
+    cross_r = np.swapaxes(cross_r, -1, -2)
+    out[..., 0, 0] = out[..., 7, 7] = out[..., 8, 8] = 1.0
+    for at in (1, 4, 9, 12):
+        out[..., at:at + 3, at:at + 3] = r
     out[..., 4:7, 0] = t
-    out[..., 4:7, 4:7] = r
     out[..., 7, 0] = tau
     out[..., 7, 4:7] = 2 * u
-    out[..., 7, 7] = 1.0
     out[..., 8, 1:4] = u
-    out[..., 8, 8] = 1.0
     out[..., 9:12, 1:4] = cross_r
-    out[..., 9:12, 9:12] = r
     out[..., 12:15, 1:4] = tau[..., None, None] * r - 2 * t[..., :, None] * u[..., None, :]
     out[..., 12:15, 8] = -2 * t
     out[..., 12:15, 9:12] = -2 * cross_r
-    out[..., 12:15, 12:15] = r
     return out
 
 
@@ -169,7 +163,7 @@ class Eliminant:
 
     def right(self, p: np.ndarray) -> np.ndarray:
         """(N, 9, 14), monomials (m_1 x m_2) (the product's order is M_2 then M_1: transposed here)."""
-        out = self._side(self.right_pre, self.right_post, self.right_constant, transfer(np.linalg.inv(p)))
+        out = self._side(self.right_pre, self.right_post, self.right_constant, transfer(_rigid_inverse(p)))
         return out.reshape(len(out), 3, 3, SIZE - 1).swapaxes(1, 2).reshape(len(out), 9, SIZE - 1)
 
 
@@ -250,6 +244,15 @@ def _inverse_iteration(matrices: np.ndarray, v: np.ndarray, steps: int = 2) -> n
         v = np.linalg.solve(matrices, v[..., None])[..., 0]
         v = v / np.linalg.norm(v, axis=-1, keepdims=True)
     return v
+
+
+def _rigid_inverse(h: np.ndarray) -> np.ndarray:
+    """[R^T, -R^T t] of rigid motions h (N, 4, 4)."""
+    out = np.zeros(h.shape)
+    out[..., :3, :3] = np.swapaxes(h[..., :3, :3], -1, -2)
+    out[..., :3, 3] = -(h[..., None, :3, 3] @ h[..., :3, :3])[..., 0, :]
+    out[..., 3, 3] = 1.0
+    return out
 
 
 def _left_null(b: np.ndarray) -> np.ndarray:
