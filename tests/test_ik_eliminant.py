@@ -2,7 +2,7 @@
 deflation of the spurious roots (robotspec.ik.elimination.Elimination.deflation).
 
 Oracles typed here or computed independently of the code under test: Raghavan and Roth's
-quantities of a transformed line evaluated directly (robotspec.ik.elimination.quantities of
+quantities of a transformed line evaluated directly (their definition typed here, at
 (R l, R p + t)); each side of the loop as the plain product of the chain's 4 x 4 frames and
 joint motions at sampled joint values, against the derived coefficients times the joints'
 monomials; the companion matrix's eigenvalues by numpy's dense eig of the whole 24 x 24 matrix.
@@ -19,11 +19,18 @@ import numpy as np
 import pytest
 
 from robotspec.ik.eliminant import Eliminant, transfer
-from robotspec.ik.elimination import Elimination, Ordering, motion, quantities
+from robotspec.ik.elimination import Elimination, Ordering, motion
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from test_ik_elimination import SEED_Q6_ROWS, UR5_CALIBRATED  # noqa: E402
 from test_ik_prismatic import ARMS, typed_chain  # noqa: E402
+
+
+def quantities(l, p):
+    """Raghavan and Roth's fourteen, typed here: l, p, p.p, p.l, p x l, (p.p) l - 2 (p.l) p."""
+    pp = np.sum(p * p, axis=-1, keepdims=True)
+    pl = np.sum(p * l, axis=-1, keepdims=True)
+    return np.concatenate([l, p, pp, pl, np.cross(p, l), pp * l - 2 * pl * p], axis=-1)
 
 
 def rigid(rng, count: int) -> np.ndarray:

@@ -126,13 +126,6 @@ def _axis_frame(u: np.ndarray, c: np.ndarray) -> np.ndarray:
     return out
 
 
-def quantities(l: np.ndarray, p: np.ndarray) -> np.ndarray:
-    """Raghavan and Roth's fourteen: l, p, p.p, p.l, p x l, (p.p) l - 2 (p.l) p; (..., 14)."""
-    pp = np.sum(p * p, axis=-1, keepdims=True)
-    pl = np.sum(p * l, axis=-1, keepdims=True)
-    return np.concatenate([l, p, pp, pl, np.cross(p, l), pp * l - 2 * pl * p], axis=-1)
-
-
 def _trig(q: np.ndarray, prismatic: bool = False) -> np.ndarray:
     """(1, cos q, sin q), or (1, d, d^2) for a prismatic joint: the monomials Raghavan and Roth's
     quantities are linear in, per joint (module docstring); (..., 3)."""
