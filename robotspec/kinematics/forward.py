@@ -127,15 +127,15 @@ def _simplifier(spec: RobotSpec):
     """compact where the spec has parallel joint axes (sums of angles arise), else the shorter of the
     entry and its expansion; the expansion with sin^2 = 1 - cos^2 (screw cross products leave such pairs)."""
     if any(parallel_to_previous(spec, link) for link in spec.links):
-        return lambda expr: TR10i(_pythagoras(expr))
+        return lambda expr: TR10i(pythagoras(expr))
 
     def shorter(expr):
-        expanded = _pythagoras(expr)
+        expanded = pythagoras(expr)
         return expanded if sympy.count_ops(expanded) <= sympy.count_ops(expr) else expr
     return shorter
 
 
-def _pythagoras(expr: sympy.Expr) -> sympy.Expr:
+def pythagoras(expr: sympy.Expr) -> sympy.Expr:
     """``expr`` expanded, every sin(x)**k (k >= 2) written through sin(x)**2 = 1 - cos(x)**2."""
     expanded = sympy.expand(expr)
     powers = {p for p in expanded.atoms(sympy.Pow) if isinstance(p.base, sympy.sin) and p.exp.is_Integer

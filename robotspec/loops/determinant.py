@@ -20,6 +20,8 @@ parities, Laplace's sign), so the result is det M itself.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 import sympy
 
@@ -99,7 +101,7 @@ def structured_det(M: sympy.Matrix, groups: list[list[int]]) -> sympy.Expr:
         for r, c in components:
             product *= structured_det(M.extract(r, c), _restrict(groups, r))
         return product
-    legs = _leg_reduction(M, P, groups)
+    legs = _leg_reduction(M, groups)
     if legs is not None:
         return legs
     return _berkowitz(M)
@@ -120,10 +122,22 @@ def _berkowitz(M: sympy.Matrix) -> sympy.Expr:
     return M.det(method="berkowitz")
 
 
-def _leg_reduction(M, P, groups):
-    """Rule 3 of the module docstring, with Laplace's sign: rows taken group after group, columns
-    I_1, ..., I_K, X; det = (-1)^(T + c0 + sum off_k) det [n_k^T B_k] with T = sum of the row positions,
-    c0 = sum of the positions of the I columns, off_k the position of group k's first row."""
+@dataclass(frozen=True)
+class LegSplit:
+    """Rule 3's bookkeeping: det M = sign * det [n_g^T M[g, shared]]_g, n_g the generalized cross product of
+    M[g, own[g]] (leg_normal)."""
+
+    sign: int
+    own: tuple[tuple[int, ...], ...]
+    shared: tuple[int, ...]
+
+
+def leg_split(M: sympy.Matrix, groups: list[list[int]]) -> LegSplit | None:
+    """Rule 3 of the module docstring, with Laplace's sign, or None when M lacks its structure: rows taken group
+    after group, columns I_1, ..., I_K, X; sign = (-1)^(T + c0 + sum off_k) times the two orders' parities, with
+    T = sum of the row positions, c0 = sum of the positions of the I columns, off_k the position of group k's
+    first row."""
+    P = _pattern(M)
     owners = [{k for k, g in enumerate(groups) if P[g, c].any()} for c in range(M.cols)]
     own = [[c for c in range(M.cols) if owners[c] == {k}] for k in range(len(groups))]
     shared = [c for c in range(M.cols) if len(owners[c]) > 1]
@@ -131,7 +145,6 @@ def _leg_reduction(M, P, groups):
         return None
     row_order = [r for g in groups for r in g]
     column_order = [c for cols in own for c in cols] + shared
-    sign = _parity(row_order) * _parity(column_order)
     n = M.rows
     internal = sum(len(cols) for cols in own)
     offsets, offset = [], 0
@@ -139,12 +152,26 @@ def _leg_reduction(M, P, groups):
         offsets.append(offset)
         offset += len(g)
     exponent = n * (n - 1) // 2 + internal * (internal - 1) // 2 + sum(offsets)
+    sign = _parity(row_order) * _parity(column_order) * (-1) ** exponent
+    return LegSplit(sign, tuple(tuple(cols) for cols in own), tuple(shared))
+
+
+def leg_normal(A: sympy.Matrix) -> list[sympy.Expr]:
+    """The generalized cross product of the k+1 x k matrix A: n[j] = (-1)^j det A[minus row j] (for k = 2 the
+    cross product of A's columns), so that n^T A = 0."""
+    return [(-1) ** j * structured_det(A.extract([r for r in range(A.rows) if r != j], list(range(A.cols))),
+                                       [list(range(A.rows - 1))])
+            for j in range(A.rows)]
+
+
+def _leg_reduction(M, groups):
+    """Rule 3 of the module docstring (leg_split), the reduced matrix by Berkowitz."""
+    split = leg_split(M, groups)
+    if split is None:
+        return None
     rows = []
-    for g, cols in zip(groups, own):
-        A = M.extract(list(g), cols)
-        normal = [(-1) ** j * structured_det(A.extract([r for r in range(len(g)) if r != j], list(range(len(cols)))),
-                                             [list(range(len(g) - 1))])
-                  for j in range(len(g))]
-        B = M.extract(list(g), shared)
-        rows.append([sympy.expand(sum(normal[j] * B[j, k] for j in range(len(g)))) for k in range(len(shared))])
-    return sign * (-1) ** exponent * _berkowitz(sympy.Matrix(rows))
+    for g, cols in zip(groups, split.own):
+        normal = leg_normal(M.extract(list(g), list(cols)))
+        B = M.extract(list(g), list(split.shared))
+        rows.append([sympy.expand(sum(normal[j] * B[j, k] for j in range(len(g)))) for k in range(len(split.shared))])
+    return split.sign * _berkowitz(sympy.Matrix(rows))

@@ -17,8 +17,14 @@ factor is solved for a coordinate where it is of degree one (the same solver as 
 Each factor is checked numerically: Gauss-Newton on h(q) = 0 together with factor(q) = 0
 finds an assembled configuration where it vanishes, and there the matrix it divides must
 lose rank (smallest singular value <= 1e-6 of the largest, VERIFIED_RATIO). Combined
-singularities are sought for pairs of solved factors. A factor free of the
-coordinates is a parameter condition (a link of length zero), kept apart.
+singularities are sought for pairs of solved factors: a factor of both determinants is combined
+wherever it vanishes; more than COMBINED_PAIRS pairs of different factors are not searched (and
+counted). A factor free of the coordinates is a parameter condition (a link of length zero), kept apart.
+
+A platform on six legs that meet it at points (a Gough-Stewart platform: robotspec.loops.lines)
+takes det J_p by the legs' lines: the legs' factors and the platform coordinates' determinant are
+factored as above, and det L, the determinant of the six Plücker lines, is kept whole as the
+factor LINES (its degree in the platform's slides printed), its zero sought and checked the same way.
 """
 
 from __future__ import annotations
@@ -35,12 +41,13 @@ from robotspec.compile.numeric import compile_kernel
 from robotspec.kinematics.forward import geometric_jacobian
 from robotspec.kinematics.structure import ROWS
 from robotspec.loops.assembly import close_all, seeded_starts, wrapped
-from robotspec.loops.check import LoopStructure
+from robotspec.loops.check import LoopStructure, named_configurations
 from robotspec.loops.constraints import loop_equations
 from robotspec.loops.determinant import TooLarge, structured_det
+from robotspec.loops.kinematics import task_rows, within_limits
+from robotspec.loops.lines import LegLines, leg_lines
 from robotspec.spec.errors import SpecError
 from robotspec.spec.loops import located
-from robotspec.loops.kinematics import task_rows
 
 KINDS = ("direct", "inverse")
 VERIFIED_RATIO = 1e-6
@@ -87,6 +94,11 @@ class ClosedSingularities:
     parameter_factors: dict
     factors: tuple[ClosedFactor, ...]
     combined: tuple[tuple[int, int, np.ndarray], ...]
+    lines: LegLines | None = None
+    """The legs' lines when det J_p was taken by them (robotspec.loops.lines): the factor LINES is det lines.matrix."""
+    unsearched: int = 0
+    """Pairs of different solved direct and inverse factors not searched for a common zero (more than
+    COMBINED_PAIRS of them)."""
 
 
 def _exact_values(structure: LoopStructure) -> dict:
@@ -96,17 +108,28 @@ def _exact_values(structure: LoopStructure) -> dict:
     return {p.symbol: exact(p.value)[0] for p in spec.parameters if p.value is not None}
 
 
+LINES = sympy.Symbol("det(L)")
+"""Stands, in a determinant's product, for det L of robotspec.loops.lines (its matrix in ClosedSingularities.lines)."""
+
+
 def determinants(structure: LoopStructure) -> tuple[dict, tuple[int, ...]]:
-    """({'direct': det J_p, 'inverse': det [J; J_x]} exact, in sines and cosines of single angles; task rows)."""
-    pieces, rows = determinant_pieces(structure)
-    return {kind: sympy.expand(sympy.Mul(*values)) for kind, values in pieces.items()}, rows
+    """({'direct': det J_p, 'inverse': det [J; J_x]} exact, in sines and cosines of single angles; task rows).
+    By the legs' lines (robotspec.loops.lines) det J_p holds the factor LINES and equals det J_p on h = 0."""
+    pieces, rows, lines = determinant_pieces(structure)
+    dets = {kind: sympy.expand(sympy.Mul(*values)) for kind, values in pieces.items()}
+    if lines is not None:
+        dets["direct"] *= LINES
+    return dets, rows
 
 
-def determinant_pieces(structure: LoopStructure) -> tuple[dict, tuple[int, ...]]:
+def determinant_pieces(structure: LoopStructure) -> tuple[dict, tuple[int, ...], LegLines | None]:
     """({kind: the factors structured_det's block rules split the determinant into, each expanded in sines and
-    cosines of single angles}, task rows): for a 3-RRR or a Delta det [J; J_x] is one piece per leg."""
+    cosines of single angles}, task rows, the legs' lines or None): for a 3-RRR or a Delta det [J; J_x] is one
+    piece per leg; for a platform on legs (robotspec.loops.lines) det J_p's pieces are its sign, the legs'
+    kappa and the platform's det J_P[:, X], det L apart."""
     spec = structure.spec
-    equations = loop_equations(spec, _exact_values(structure))
+    values = _exact_values(structure)
+    equations = loop_equations(spec, values)
     J = sympy.Matrix(equations.J)[list(structure.rows), :]
     passive = list(equations.passive)
     rows = task_rows(structure)
@@ -116,15 +139,20 @@ def determinant_pieces(structure: LoopStructure) -> tuple[dict, tuple[int, ...]]
         groups.setdefault(equations.rows[row].joint, []).append(position)
     loop_groups = list(groups.values())
     task_group = [list(range(len(structure.rows), len(structure.rows) + len(rows)))]
+    numbers = {symbol: value for symbol, value in structure.values.items() if symbol not in set(spec.coordinates)}
+    lines = leg_lines(equations, values, numbers, structure.rows, J[:, passive], loop_groups) if passive else None
     try:
-        result = {"direct": structured_det(J[:, passive], loop_groups) if passive else sympy.Integer(1),
-                  "inverse": structured_det(sympy.Matrix.vstack(J, Jx), loop_groups + task_group)}
+        if lines is not None:
+            direct = sympy.Mul(sympy.Integer(lines.sign), *lines.kappa, lines.platform_det, evaluate=False)
+        else:
+            direct = structured_det(J[:, passive], loop_groups) if passive else sympy.Integer(1)
+        result = {"direct": direct, "inverse": structured_det(sympy.Matrix.vstack(J, Jx), loop_groups + task_group)}
     except TooLarge as exc:
         raise SpecError([located(spec.path, spec.loops.place, f"singular: the loop Jacobian's determinant has {exc}; "
                                  "expected loops whose legs have coordinates of their own (robotspec.loops.determinant)")]) \
             from None
     return {kind: tuple(sympy.expand(sympy.expand_trig(piece)) for piece in sympy.Mul.make_args(value))
-            for kind, value in result.items()}, rows
+            for kind, value in result.items()}, rows, lines
 
 
 def _matrix_function(structure: LoopStructure, kind: str, rows: tuple[int, ...]):
@@ -144,19 +172,39 @@ def _ratio(matrix: np.ndarray) -> float:
     return float(values[-1] / values[0]) if values.size and values[0] > 0 else 0.0
 
 
+COMBINED_PAIRS = 16
+"""At most this many pairs of different solved direct and inverse factors are searched for a common zero (each
+search is a Gauss-Newton run from EXAMPLE_STARTS starts); a factor in both determinants is combined wherever it
+vanishes, with no search."""
 EXAMPLE_STARTS = 64
-"""Seeded starts (besides the generic assembly) from which a factor's vanishing configuration is sought."""
+"""Seeded starts (besides the generic assembly, the named configurations and those nudged) from which a factor's
+vanishing configuration is sought."""
+NUDGE = 0.5
+"""Each named configuration with one coordinate moved by +/- this is a start too: Gauss-Newton from there tends to
+end near the spec's working configurations, within its limits."""
 
 
-def _vanishing(structure: LoopStructure, exprs: list[sympy.Expr], others: list[sympy.Expr]) -> np.ndarray | None:
-    """An assembled configuration where every expression of ``exprs`` vanishes, or None: of those found from
-    the starts, the one where the ``others`` (the other factors) stay farthest from zero."""
+def _vanishing(structure: LoopStructure, exprs: list[sympy.Expr], others: list[sympy.Expr],
+               matrix: sympy.MatrixBase | None = None) -> np.ndarray | None:
+    """An assembled configuration where every expression of ``exprs`` (and det ``matrix``, when given) vanishes,
+    or None: of those found from the starts, one within the spec's limits where there is one, and of those the
+    one where the ``others`` (the other factors) stay farthest from zero."""
     spec = structure.spec
     kernel = structure.kernel
     numbers = {s: v for s, v in structure.values.items() if s not in set(spec.coordinates)}
-    column = sympy.Matrix(exprs)
-    compiled = compile_kernel({"f": column, "others": sympy.Matrix(others or [1])}, spec.coordinates, numbers)
+    matrices = {"f": sympy.Matrix(exprs or [0]), "others": sympy.Matrix(others or [1])}
+    if matrix is not None:
+        matrices["L"] = matrix
+    compiled_kernel = compile_kernel(matrices, spec.coordinates, numbers)
     n = spec.n
+
+    def compiled(Q):
+        """{"f": the conditions (exprs, then det matrix), "others"}."""
+        out = compiled_kernel(Q)
+        f = out["f"][:, :len(exprs)]
+        if matrix is not None:
+            f = np.concatenate([f, np.linalg.det(out["L"])[:, None, None]], axis=1)
+        return {"f": f, "others": out["others"]}
 
     def extra(Q):
         """The factors and their gradient by central differences (step 1e-6 |q|): the residual stays exact,
@@ -170,14 +218,17 @@ def _vanishing(structure: LoopStructure, exprs: list[sympy.Expr], others: list[s
         f, around = values[:Q.shape[0]], values[Q.shape[0]:].reshape(Q.shape[0], 2 * n, -1)
         gradient = (around[:, 0::2] - around[:, 1::2]) / (2 * steps[:, :, None])
         return f, np.transpose(gradient, (0, 2, 1))
-    best, margin = None, -1.0
-    starts = np.array([structure.generic] + seeded_starts(kernel, [structure.generic], EXAMPLE_STARTS, seed=3))
+    found = []
+    named = named_configurations(spec, structure.values)
+    nudged = [q + step * np.eye(n)[k] for q in named for k in range(n) for step in (-NUDGE, NUDGE)]
+    starts = np.array([structure.generic, *named, *nudged]
+                      + seeded_starts(kernel, [structure.generic], EXAMPLE_STARTS, seed=3))
     for attempt in close_all(kernel, starts, range(spec.n), structure.rows, extra):
         if attempt.closed and kernel.assembled(attempt.q):
-            away = float(np.min(np.abs(compiled(attempt.q[None, :])["others"][0, :, 0])))
-            if away > margin:
-                best, margin = wrapped(kernel, attempt.q), away
-    return best
+            q = wrapped(kernel, attempt.q)
+            found.append((float(np.min(np.abs(compiled(q[None, :])["others"][0, :, 0]))), len(found), q))
+    found.sort(key=lambda item: item[:2], reverse=True)
+    return next((q for _, _, q in found if within_limits(structure, q)), found[0][2] if found else None)
 
 
 @lru_cache(maxsize=8)
@@ -210,8 +261,10 @@ def closed_singularities(structure: LoopStructure, stage=_no_stage) -> ClosedSin
     spec = structure.spec
     coordinates = set(spec.coordinates)
     stage("taking det J_p and det [J; J_x] exactly by their block structure")
-    pieces, rows = determinant_pieces(structure)
+    pieces, rows, lines = determinant_pieces(structure)
     dets = {kind: sympy.expand(sympy.Mul(*values)) for kind, values in pieces.items()}
+    if lines is not None:
+        dets["direct"] *= LINES
     constants, parameter_factors, factors = {}, {}, []
     for kind in KINDS:
         stage(f"factoring the {kind} determinant (pieces of {', '.join(str(sympy.count_ops(p)) for p in pieces[kind])} "
@@ -239,13 +292,27 @@ def closed_singularities(structure: LoopStructure, stage=_no_stage) -> ClosedSin
             example = _vanishing(structure, [factor.expr], others)
             ratio = _ratio(matrix(example)) if example is not None else None
             factors.append(ClosedFactor(kind, factor.expr, factor.multiplicity, roots, example, ratio))
-    combined = []
+        if kind == "direct" and lines is not None:
+            stage("seeking a configuration where the legs' lines are dependent (det L = 0) and checking it")
+            others = [f.expr for k in KINDS for f in (_factored(pieces[k]).factors if dets[k] != 0 else ())
+                      if f.expr.free_symbols & coordinates and f.poly is not None]
+            example = _vanishing(structure, [], others, lines.matrix)
+            ratio = _ratio(matrix(example)) if example is not None else None
+            factors.append(ClosedFactor(kind, LINES, 1, None, example, ratio))
+    combined, pairs = [], []
     stage("seeking combined singularities (a direct and an inverse factor vanishing together)")
     for i, a in enumerate(factors):
         for j, b in enumerate(factors):
             if a.kind == "direct" and b.kind == "inverse" and a.roots is not None and b.roots is not None:
-                example = _vanishing(structure, [a.expr, b.expr], [])
-                if example is not None:
-                    combined.append((i, j, example))
+                if a.expr == b.expr:
+                    if a.example is not None:
+                        combined.append((i, j, a.example))
+                else:
+                    pairs.append((i, j))
+    unsearched = len(pairs) if len(pairs) > COMBINED_PAIRS else 0
+    for i, j in pairs if not unsearched else ():
+        example = _vanishing(structure, [factors[i].expr, factors[j].expr], [])
+        if example is not None:
+            combined.append((i, j, example))
     return ClosedSingularities(structure, tuple(ROWS[i] for i in rows), dets, constants, parameter_factors,
-                               tuple(factors), tuple(combined))
+                               tuple(factors), tuple(combined), lines, unsearched)

@@ -10,6 +10,7 @@ import numpy as np
 import sympy
 from rich.text import Text
 
+from robotspec.loops.singular import LINES
 from robotspec.render.common import to_json
 from robotspec.render.numeric import number_text
 
@@ -172,7 +173,8 @@ def render_closed_singular(result, fmt: str):
                                      "ratio": f.ratio, "verified": f.verified} for f in result.factors],
                         "combined": [{"direct": sympy.sstr(result.factors[i].expr),
                                       "inverse": sympy.sstr(result.factors[j].expr),
-                                      "example": dict(zip(names, q.tolist()))} for i, j, q in result.combined]})
+                                      "example": dict(zip(names, q.tolist()))} for i, j, q in result.combined],
+                        "unsearched": result.unsearched, "lines": _lines_document(result.lines, spec)})
     lines = structure_lines(structure)
     lines.append(f"end-effector task rows J_x: {', '.join(result.task_rows)}")
     for kind in ("direct", "inverse"):
@@ -186,6 +188,8 @@ def render_closed_singular(result, fmt: str):
         lines.append(f"  det = {sympy.sstr(constant)}" + "".join(f" * ({sympy.sstr(p)})" for p in parameters)
                      + "".join(f" * ({sympy.sstr(f.expr)})" + (f"**{f.multiplicity}" if f.multiplicity > 1 else "")
                                for f in result.factors if f.kind == kind))
+        if kind == "direct" and result.lines is not None:
+            lines += _lines_lines(result.lines, spec)
         kind_factors = [f for f in result.factors if f.kind == kind]
         if not kind_factors:
             lines.append("  no factor in the coordinates: never singular")
@@ -194,14 +198,48 @@ def render_closed_singular(result, fmt: str):
     lines += ["", "combined (type III): a direct and an inverse factor vanishing together"]
     if not result.combined:
         lines.append("  none found")
+    if result.unsearched:
+        lines.append(f"  (a factor of both determinants is combined wherever it vanishes; the {result.unsearched} pairs of "
+                     "different factors were not searched: more than robotspec.loops.singular.COMBINED_PAIRS)")
     for i, j, q in result.combined:
         lines.append(f"  {sympy.sstr(result.factors[i].expr)} = 0 and {sympy.sstr(result.factors[j].expr)} = 0, e.g. at "
                      + ", ".join(f"{n} = {number_text(float(x))}" for n, x in zip(names, q)))
     return _wrap(lines, fmt, f"singularities of {spec.name} (closed chain)")
 
 
+def _lines_document(found, spec) -> dict | None:
+    """The legs' lines (robotspec.loops.lines.LegLines) for JSON, or None."""
+    if found is None:
+        return None
+    return {"platform": spec.links[found.platform - 1].name, "legs": list(found.legs),
+            "coordinates": [x.name for x in found.coordinates], "sign": found.sign,
+            "kappa": {leg: sympy.sstr(k) for leg, k in zip(found.legs, found.kappa)},
+            "pivots": {leg: [sympy.sstr(x) for x in c] for leg, c in zip(found.legs, found.pivots)},
+            "platform_det": sympy.sstr(found.platform_det),
+            "matrix": [[sympy.sstr(x) for x in found.matrix.row(i)] for i in range(found.matrix.rows)],
+            "slides": [x.name for x in found.slides], "degree": found.degree}
+
+
+def _lines_lines(found, spec) -> list[str]:
+    """The text of the legs' lines route (robotspec.loops.lines)."""
+    platform = spec.links[found.platform - 1].name
+    X = ", ".join(x.name for x in found.coordinates)
+    degree = ("" if found.degree is None else
+              f"; det L has degree {found.degree} in {', '.join(x.name for x in found.slides)} at a fixed orientation")
+    lines = [f"  by the legs' lines (robotspec.loops.lines), on h = 0: det J_p = {found.sign} * "
+             + " * ".join(f"kappa_{leg}" for leg in found.legs) + f" * det J_{platform}[:, {X}] * det(L)"]
+    lines += [f"    kappa_{leg} = {sympy.sstr(k)}  (det(a1, a2, P - c): the leg's pivot axes and the leg coplanar, "
+              "or the leg of zero length)" for leg, k in zip(found.legs, found.kappa)]
+    lines.append(f"    det J_{platform}[:, {X}] = {sympy.sstr(found.platform_det)}  (the platform's coordinates: "
+                 "singular coordinates, not a singularity of the mechanism)")
+    lines.append(f"    L: row i = [P_i - c_i, (P_i - o) x (P_i - c_i)], leg i's Plücker line (c_i its base pivot, P_i its "
+                 f"point on {platform}, o {platform}'s origin), kept whole{degree}")
+    return lines
+
+
 def _closed_factor_lines(factor, names) -> list[str]:
-    lines = [f"  {sympy.sstr(factor.expr)} = 0"]
+    lines = [f"  {sympy.sstr(factor.expr)} = 0" + ("  (the legs' lines linearly dependent)"
+                                                   if factor.expr == LINES else "")]
     if factor.roots is not None:
         variable, roots = factor.roots
         lines.append(f"    {variable} = " + " or ".join(sympy.sstr(r) for r in roots))
