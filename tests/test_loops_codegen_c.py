@@ -53,6 +53,7 @@ def test_c_dynamics_equal_the_numpy_module(name, actuated, qd_a, qdd_a, tmp_path
     structure = check_loops(load_spec(LOOPS / name), with_gamma=True)
     c, module = generate(structure, tmp_path)
     c.chain_closed_dynamics.restype = ctypes.c_int
+    c.chain_closed_inverse_dynamics.restype = ctypes.c_int
     n, m = structure.spec.n, len(actuated)
     for mode in closed_fk(structure, actuated).modes:        # every assembly mode
         q = array(mode.q)
@@ -63,6 +64,10 @@ def test_c_dynamics_equal_the_numpy_module(name, actuated, qd_a, qdd_a, tmp_path
         assert status == 0
         for key, value in (("S", S), ("D", D), ("c", cc), ("g", g), ("tau", tau)):
             assert np.max(np.abs(value - expected[key])) <= 1e-10 * max(1.0, np.max(np.abs(expected[key]))), key
+        fused = array(np.zeros(m))     # closed_inverse_dynamics: one straight-line function, no M, J_p factored once
+        assert c.chain_closed_inverse_dynamics(pointer(q), pointer(array(qd_a)), pointer(array(qdd_a)),
+                                               pointer(fused)) == 0
+        assert np.max(np.abs(fused - expected["tau"])) <= 1e-10 * max(1.0, np.max(np.abs(expected["tau"])))
         residual = array(np.zeros(len(structure.rows)))
         c.chain_residual(pointer(q), pointer(residual))
         assert np.max(np.abs(residual - module.residual(q))) <= 1e-14
@@ -71,3 +76,7 @@ def test_c_dynamics_equal_the_numpy_module(name, actuated, qd_a, qdd_a, tmp_path
         status = c.chain_closed_dynamics(pointer(array(np.zeros(n))), pointer(array(qd_a)), pointer(array(qdd_a)),
                                          None, None, None, None, pointer(tau))
         assert status == 1 and np.all(tau == 7.0)
+        status = c.chain_closed_inverse_dynamics(pointer(array(np.zeros(n))), pointer(array(qd_a)),
+                                                 pointer(array(qdd_a)), pointer(tau))
+        assert status == 1 and np.all(tau == 7.0)
+
