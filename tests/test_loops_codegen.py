@@ -39,7 +39,7 @@ def test_generated_fk_and_dynamics_of_the_five_bar(tmp_path):
 
 def test_codegen_of_a_closed_chain_refuses_what_it_does_not_write():
     path = ROOT / "specs" / "loops" / "four-bar.yaml"
-    for extra in (["--lang", "c", "--what", "fk"], ["--what", "jacobian"]):
+    for extra in (["--lang", "c", "--what", "jacobian"], ["--what", "jacobian"]):
         done = subprocess.run([sys.executable, "-m", "robotspec", "codegen", str(path), *extra],
                               capture_output=True, text=True, timeout=300)
         assert done.returncode == 2 and done.stderr.startswith(f"{path}:") and "closed chain" in done.stderr

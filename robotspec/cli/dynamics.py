@@ -182,20 +182,21 @@ def _codegen_closed(robot, overrides, lang, wanted, stats, output, header, prefi
     from robotspec.codegen.closed import closed_numpy_module
     from robotspec.codegen.closed_c import closed_c_files
     from robotspec.spec.loops import located
-    allowed = ("all", "fk", "dynamics") if lang == "numpy" else ("all", "dynamics")
+    allowed = ("all", "fk", "dynamics")
     unknown = [w for w in wanted if w not in allowed]
     if lang not in ("numpy", "c") or stats or unknown:
         asked = f"--lang {lang}" if lang not in ("numpy", "c") else "--stats" if stats else f"--what {','.join(unknown)}"
         raise SpecError([located(robot.path, robot.loops.place, f"codegen: {asked} not available for a closed chain "
-                                 f"(the spec has loops{'; fk is written in NumPy only' if lang == 'c' else ''}); "
-                                 "expected --lang numpy with --what fk, dynamics or all (one module: fk by "
-                                 "Gauss-Newton, the dynamics projected onto the actuated coordinates), or --lang c "
-                                 "with --what dynamics or all (the loop kernels and the projected dynamics)")])
+                                 "(the spec has loops); expected --lang numpy or c with --what fk, dynamics or all "
+                                 "(NumPy: one module, fk by Gauss-Newton and the dynamics projected onto the actuated "
+                                 "coordinates; C: the loop kernels, fk in closed form where there is one and by "
+                                 "Newton, and the projected dynamics)")])
     structure = closed_structure(robot, overrides, gamma=True)
     if lang == "numpy":
         emit(closed_numpy_module(structure), output)
         return
-    files = closed_c_files(structure, os.path.basename(header) if header else None, prefix)
+    parts = tuple(part for part in ("dynamics", "fk") if part in wanted or "all" in wanted)
+    files = closed_c_files(structure, os.path.basename(header) if header else None, prefix, parts)
     emit_c(files, header, output)
 
 

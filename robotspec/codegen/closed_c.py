@@ -1,11 +1,12 @@
-"""Generated C99 of a closed chain: its loop kernels, the tree's dynamics and the projected dynamics.
+"""Generated C99 of a closed chain: its loop kernels, the tree's dynamics, the projected dynamics and fk.
 
 ``codegen --lang c`` of a spec with loops writes, with every parameter baked
-(robotspec.codegen.generate's printer and shared subexpressions):
+(robotspec.codegen.generate's printer and shared subexpressions), for ``--what dynamics``, ``fk`` or ``all``
+(the CLI's default: both):
 
 - ``PREFIX_residual(q, out)``: h(q) over the independent loop rows (R = n - m of them);
 - ``PREFIX_constraint_jacobian(q, out)``: J = dh/dq over those rows (R x n, row-major);
-- ``PREFIX_gamma(q, qd, out)``: gamma = (d/dq (J qd)) qd over those rows;
+- dynamics: ``PREFIX_gamma(q, qd, out)``: gamma = (d/dq (J qd)) qd over those rows;
 - the tree's ``PREFIX_M(q)``, ``PREFIX_g(q)`` and ``PREFIX_tau(q, qd, qdd)`` (every coordinate free);
 - ``PREFIX_closed_dynamics(q, qd_a, qdd_a, S, D, c, g, tau)``: at the assembled q (every coordinate),
   S = [I; -J_p^{-1} J_a] (n x m, actuated rows first as in robotspec.loops.dynamics), qd = S qd_a,
@@ -20,26 +21,27 @@ J_p is factored by Gaussian elimination with partial pivoting; both functions re
 pivot falls below 1e-12 of J_p's largest entry (a direct singularity), else 0.
 
 c_a holds every velocity-dependent force of the tree's tau (robotspec.codegen.generate: damping, friction,
-springs too), as the NumPy module's c does through its bias b = C qd + g. fk (Gauss-Newton with a
-pseudo-inverse) is written in NumPy only.
+springs too), as the NumPy module's c does through its bias b = C qd + g.
+
+- fk: ``PREFIX_fk_newton`` and, where the chain has a closed form, ``PREFIX_fk`` (robotspec.codegen.closed_fk_c),
+  with ``PREFIX_loop_sense`` when a loop joint's sense depends on the coordinates.
 """
 
 from __future__ import annotations
 
 import sympy
 
+from robotspec.codegen.closed_fk_c import fk_c_text, needs_sense
 from robotspec.codegen.generate import c_prefix, code_model, render
 from robotspec.compile.straightline import ExpressionPrinter
 from robotspec.dynamics.joint_frames import velocity_symbols
 from robotspec.loops.check import LoopStructure
 from robotspec.loops.constraints import velocity_product
 
-C_FUNCTIONS = ("residual", "constraint_jacobian", "gamma", "M", "g", "tau", "closed_dynamics",
-               "closed_inverse_dynamics")
 SINGULAR_PIVOT = 1e-12
 
-_TEMPLATE = r'''
-/* closed-chain dynamics in the actuated coordinates (robotspec.codegen.closed_c) */
+_SOLVERS = r'''
+/* closed-chain kernels: J_p's LU and solves (robotspec.codegen.closed_c) */
 static const int {P}_actuated[{m}] = {{{actuated}}};
 static const int {P}_passive[{rp}] = {{{passive}}};
 
@@ -93,22 +95,9 @@ static void {P}_solve_passive(const double A[{rp}][{rp}], const int perm[{rp}], 
     }}
 }}
 
-/* y = J_p^-T c from {P}_lu_passive's factors: U^T v = c, L^T w = v, y[perm[i]] = w[i] */
-static void {P}_solve_passive_transposed(const double A[{rp}][{rp}], const int perm[{rp}], const double inv[{rp}],
-                                         const double c[{rp}], double y[{rp}])
-{{
-    double v[{rp}];
-    int i, j;
-    for (i = 0; i < {rp}; ++i) {{
-        double x = c[i];
-        for (j = 0; j < i; ++j) x -= A[j][i] * v[j];
-        v[i] = x * inv[i];
-    }}
-    for (i = {rp} - 1; i >= 0; --i)
-        for (j = i + 1; j < {rp}; ++j) v[i] -= A[j][i] * v[j];
-    for (i = 0; i < {rp}; ++i) y[perm[i]] = v[i];
-}}
+'''
 
+_DYNAMICS = r'''
 int {P}_closed_dynamics(const double q[{n}], const double qd_a[{m}], const double qdd_a[{m}],
                         double S_out[{nm}], double D_out[{mm}], double c_out[{m}], double g_out[{m}],
                         double tau_out[{m}])
@@ -168,6 +157,22 @@ int {P}_closed_dynamics(const double q[{n}], const double qd_a[{m}], const doubl
 
 
 _FUSED = '''
+/* y = J_p^-T c from {P}_lu_passive's factors: U^T v = c, L^T w = v, y[perm[i]] = w[i] */
+static void {P}_solve_passive_transposed(const double A[{rp}][{rp}], const int perm[{rp}], const double inv[{rp}],
+                                         const double c[{rp}], double y[{rp}])
+{{
+    double v[{rp}];
+    int i, j;
+    for (i = 0; i < {rp}; ++i) {{
+        double x = c[i];
+        for (j = 0; j < i; ++j) x -= A[j][i] * v[j];
+        v[i] = x * inv[i];
+    }}
+    for (i = {rp} - 1; i >= 0; --i)
+        for (j = i + 1; j < {rp}; ++j) v[i] -= A[j][i] * v[j];
+    for (i = 0; i < {rp}; ++i) y[perm[i]] = v[i];
+}}
+
 /* tau_a = S^T tau_tree(q, qd, qdd) = tau_tree_a - J_a^T J_p^-T tau_tree_p with qd = S qd_a and qdd = S qdd_a + s,
    one straight-line function: the loop Jacobian, gamma and the tree's tau share their subexpressions (the sines
    and cosines once), each stage's lines written where its inputs are known; J_p factored once; no M, no S */
@@ -260,27 +265,44 @@ int {P}_closed_inverse_dynamics(const double q[{n}], const double qd_a[{m}], con
 '''
 
 
-def closed_c_files(structure: LoopStructure, header_name: str | None = None, prefix: str | None = None) -> dict:
-    """{"header", "source"} (or {"source"} alone without ``header_name``) of the module docstring's functions."""
+WHAT = ("dynamics", "fk")
+
+
+def closed_c_files(structure: LoopStructure, header_name: str | None = None, prefix: str | None = None,
+                   what: tuple[str, ...] = ("dynamics",)) -> dict:
+    """{"header", "source"} (or {"source"} alone without ``header_name``) of the module docstring's functions:
+    ``what`` 'dynamics' (gamma, the tree's M, g, tau and the projected dynamics) and 'fk'
+    (robotspec.codegen.closed_fk_c), the loop residual and Jacobian always."""
     spec = structure.spec
     equations = structure.kernel.equations
     rows = list(structure.rows)
-    gamma, rates = velocity_product(equations)
-    rename = dict(zip(rates, velocity_symbols(spec)))
     matrices = {"residual": sympy.ImmutableMatrix([equations.h[r] for r in rows]),
-                "constraint_jacobian": sympy.ImmutableMatrix([list(equations.J.row(r)) for r in rows]),
-                "gamma": sympy.ImmutableMatrix([gamma[r] for r in rows]).xreplace(rename)}
+                "constraint_jacobian": sympy.ImmutableMatrix([list(equations.J.row(r)) for r in rows])}
+    if "dynamics" in what:
+        gamma, rates = velocity_product(equations)
+        rename = dict(zip(rates, velocity_symbols(spec)))
+        matrices["gamma"] = sympy.ImmutableMatrix([gamma[r] for r in rows]).xreplace(rename)
+    if "fk" in what and needs_sense(structure):
+        matrices["loop_sense"] = sympy.ImmutableMatrix(equations.sense)
     overrides = {p.name: structure.values[p.symbol] for p in spec.parameters}
-    model = code_model(spec, ("M", "g", "tau"), "baked", overrides, matrices=matrices)
+    model = code_model(spec, ("M", "g", "tau") if "dynamics" in what else (), "baked", overrides, matrices=matrices)
     files = render(model, "c", header_name, prefix)
     P = c_prefix(model, prefix)
     n, m = spec.n, len(equations.actuated)
     names = {"P": P, "n": n, "m": m, "rp": len(rows), "nm": n * m, "mm": m * m, "rn": len(rows) * n,
              "nn": n * n, "singular": repr(SINGULAR_PIVOT),
              "actuated": ", ".join(map(str, equations.actuated)), "passive": ", ".join(map(str, equations.passive))}
-    prototype = _PROTOTYPE.format(**{**names, "actuated": ", ".join(spec.coordinates[i].name for i in equations.actuated),
-                                     "passive": ", ".join(spec.coordinates[i].name for i in equations.passive)})
-    body = _TEMPLATE.format(**names) + _FUSED.format(**names, **_fused_stages(model))
+    body = _SOLVERS.format(**names)
+    prototype = ""
+    if "dynamics" in what:
+        prototype += _PROTOTYPE.format(**{**names,
+                                          "actuated": ", ".join(spec.coordinates[i].name for i in equations.actuated),
+                                          "passive": ", ".join(spec.coordinates[i].name for i in equations.passive)})
+        body += _DYNAMICS.format(**names) + _FUSED.format(**names, **_fused_stages(model))
+    if "fk" in what:
+        source, prototypes = fk_c_text(structure, P, names)
+        body += source
+        prototype += "\n/* fk of the closed chain (robotspec.codegen.closed_fk_c) */\n" + prototypes + "\n"
     if "header" in files:
         guard_end = files["header"].rindex("#endif")
         files["header"] = files["header"][:guard_end] + prototype.lstrip("\n") + "\n" + files["header"][guard_end:]

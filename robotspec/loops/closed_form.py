@@ -90,6 +90,10 @@ class Step:
     checks: Kernel | None = None
     """The equations whose every unknown is known after this step ('e', k x 1): a branch where one of them
     exceeds CHECK is dropped there (a spurious root), which keeps the branches few."""
+    symbolic: dict | None = None
+    """The matrices ``kernel``, ``arguments`` and ``checks`` were compiled from ('roots', 'arguments', 'b', 'c',
+    'e'), with ``clamped`` the symbols the roots take the clamped arguments as (for generated code)."""
+    clamped: tuple[sympy.Symbol, ...] = ()
 
     def describe(self) -> str:
         names = ", ".join(u.name for u in self.unknowns)
@@ -429,13 +433,13 @@ def derive_plan(structure: LoopStructure, kind: str, task_rows: Sequence[str] = 
     every = list(rows)
     checked: set = set()
 
-    def checks_after() -> Kernel | None:
+    def checks_after() -> tuple[Kernel | None, dict]:
         ready = [e for e in every if e not in checked and e.free_symbols & unknown and e.free_symbols <= known]
         checked.update(ready)
         if not ready:
-            return None
+            return None, {}
         ins = tuple(sorted(set().union(*(e.free_symbols for e in ready)), key=symbols.index))
-        return compile_kernel({"e": sympy.Matrix(ready)}, ins)
+        return compile_kernel({"e": sympy.Matrix(ready)}, ins), {"e": sympy.ImmutableMatrix(ready)}
     angles = set(angle_coordinates(spec)) & unknown
     known = set(inputs)
     steps: list[Step] = []
@@ -450,8 +454,12 @@ def derive_plan(structure: LoopStructure, kind: str, task_rows: Sequence[str] = 
             kernel = compile_kernel({"roots": sympy.Matrix(roots)}, ins + clamped)
             arguments = compile_kernel({"arguments": sympy.Matrix([a for a, _ in kinds])}, ins) if kinds else None
             known.add(variable)
+            checks, check_matrix = checks_after()
+            symbolic = {"roots": sympy.ImmutableMatrix(roots), **check_matrix}
+            if kinds:
+                symbolic["arguments"] = sympy.ImmutableMatrix([a for a, _ in kinds])
             steps.append(Step("root", (variable,), (expr,), ins, kernel, None, arguments,
-                              tuple(kind for _, kind in kinds), checks_after()))
+                              tuple(kind for _, kind in kinds), checks, symbolic, clamped))
         else:
             quadric = _quadric(rows, open_, known, angles)
             if quadric is None:
@@ -460,7 +468,9 @@ def derive_plan(structure: LoopStructure, kind: str, task_rows: Sequence[str] = 
             ins = tuple(sorted(set().union(*(e.free_symbols for e in members)) - set(lengths), key=symbols.index))
             kernel = compile_kernel({"b": b, "c": c}, ins)
             known |= set(lengths)
-            steps.append(Step("quadric", lengths, tuple(members), ins, kernel, Q, checks=checks_after()))
+            checks, check_matrix = checks_after()
+            steps.append(Step("quadric", lengths, tuple(members), ins, kernel, Q, checks=checks,
+                              symbolic={"b": sympy.ImmutableMatrix(b), "c": sympy.ImmutableMatrix(c), **check_matrix}))
         rows = [e for e in rows if e.free_symbols & (unknown - known)]
     for step in steps:
         for expr in step.equations:
