@@ -2,7 +2,8 @@
 
 1. The commands as a user runs them (fresh interpreter, CPU time user + system of the
    child, best of 2): `singular` and `dynamics --at --qd --qdd` of the five-bar and the
-   Delta, `fk` and `ik` of the Delta. Baseline: the same questions of Spong's five-bar as a
+   Delta, `fk` and `ik` of the Delta, `singular` of the Stewart-Gough platform (by the legs'
+   lines, robotspec.loops.lines). Baseline: the same questions of Spong's five-bar as a
    tree (specs/five-bar.yaml, the parallelogram written in absolute angles), which skips
    the loop entirely.
 2. The assembly search in process: the Delta's assembly modes from every start, batched
@@ -38,6 +39,7 @@ COMMANDS = [
     ("delta: singular", ["singular", "specs/loops/delta.yaml"]),
     ("delta: dynamics --at", ["dynamics", "specs/loops/delta.yaml", "--at", "home", "--qd", "1,-0.5,0.3",
                               "--qdd", "2,-1,4"]),
+    ("stewart-gough: singular", ["singular", "specs/loops/stewart-gough.yaml"]),
 ]
 
 

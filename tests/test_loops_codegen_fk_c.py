@@ -6,7 +6,6 @@ from __future__ import annotations
 import ctypes
 import shutil
 import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -51,11 +50,15 @@ def wrapped_difference(structure, a, b):
                                         ("delta.yaml", [[0.2, 0.7, -0.4]])])
 def test_c_closed_form_fk_gives_the_library_modes(name, grid, tmp_path):
     """PREFIX_fk (the closed form's branches, polished by Newton) writes every assembly mode closed_fk finds in
-    closed form, each closing the loops to 1e-12 (the library's residual over every loop row)."""
+    closed form, each closing the loops to 1e-12 (the library's residual over every loop row); PREFIX_fk_newton
+    (the route of chains without a closed form) from a start near a mode reaches that mode."""
     structure = check_loops(load_spec(LOOPS / name))
     c = library(structure, tmp_path)
     n = structure.spec.n
     c.chain_fk.restype = ctypes.c_int
+    c.chain_fk_newton.restype = ctypes.c_int
+    passive = list(structure.kernel.equations.passive)
+    rng = np.random.default_rng(4)
     for actuated in grid:
         expected = closed_fk(structure, actuated)
         assert expected.method == "closed form"
@@ -66,34 +69,18 @@ def test_c_closed_form_fk_gives_the_library_modes(name, grid, tmp_path):
         for q in found:
             assert np.max(np.abs(structure.kernel.residual(q))) <= 1e-12
             assert min(wrapped_difference(structure, q, mode.q) for mode in expected.modes) <= 1e-9
+        for mode in expected.modes:     # PREFIX_fk_newton from a start near a mode reaches that mode
+            start = mode.q.copy()
+            start[passive] += rng.uniform(-0.02, 0.02, len(passive))
+            q = np.zeros(n)
+            assert c.chain_fk_newton(pointer(np.ascontiguousarray(actuated, dtype=float)), pointer(start),
+                                     pointer(q)) == 0
+            assert np.max(np.abs(structure.kernel.residual(q))) <= 1e-12
+            assert wrapped_difference(structure, q, mode.q) <= 1e-9
 
 
-@pytest.mark.skipif(CC is None, reason="no C compiler (cc or gcc) on PATH")
-def test_c_newton_fk_closes_the_3rrr_to_the_mode_of_its_start(tmp_path):
-    """The 3-RRR has no closed-form fk: PREFIX_fk_newton from a start near a mode of the library's Gauss-Newton
-    fk reaches that mode, closed to 1e-12."""
-    structure = check_loops(load_spec(LOOPS / "3-rrr.yaml"))
-    c = library(structure, tmp_path)
-    c.chain_fk_newton.restype = ctypes.c_int
-    passive = list(structure.kernel.equations.passive)
-    actuated = structure.generic[list(structure.kernel.equations.actuated)]
-    modes = closed_fk(structure, actuated).modes
-    assert modes
-    rng = np.random.default_rng(4)
-    for mode in modes[:4]:
-        start = mode.q.copy()
-        start[passive] += rng.uniform(-0.02, 0.02, len(passive))
-        q = np.zeros(structure.spec.n)
-        status = c.chain_fk_newton(pointer(np.ascontiguousarray(actuated)), pointer(start), pointer(q))
-        assert status == 0
-        assert np.max(np.abs(structure.kernel.residual(q))) <= 1e-12
-        assert wrapped_difference(structure, q, mode.q) <= 1e-9
-
-
-def test_codegen_c_fk_through_the_cli(tmp_path):
+def test_codegen_c_fk_through_the_cli(cli):
     """codegen --lang c --what fk writes the fk functions (and no dynamics) through the CLI."""
-    path = LOOPS / "four-bar.yaml"
-    done = subprocess.run([sys.executable, "-m", "robotspec", "codegen", str(path), "--lang", "c", "--what", "fk"],
-                          capture_output=True, text=True, timeout=300, cwd=ROOT)
-    assert done.returncode == 0, done.stderr
+    done = cli("codegen", LOOPS / "four-bar.yaml", "--lang", "c", "--what", "fk")
+    assert done.status == 0, done
     assert "_fk_newton(" in done.stdout and "_fk(" in done.stdout and "closed_dynamics" not in done.stdout

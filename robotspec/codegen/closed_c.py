@@ -78,19 +78,20 @@ static int {P}_lu_passive(const double J[{rn}], double A[{rp}][{rp}], int perm[{
     return 0;
 }}
 
-/* x = J_p^-1 b from {P}_lu_passive's factors */
+/* x = J_p^-1 b from {P}_lu_passive's factors (the factors' zero entries, a leg's rows outside its own columns,
+   skipped) */
 static void {P}_solve_passive(const double A[{rp}][{rp}], const int perm[{rp}], const double inv[{rp}],
                               const double b[{rp}], double x[{rp}])
 {{
     int i, j;
     for (i = 0; i < {rp}; ++i) {{
         double v = b[perm[i]];
-        for (j = 0; j < i; ++j) v -= A[i][j] * x[j];
+        for (j = 0; j < i; ++j) if (A[i][j] != 0.0) v -= A[i][j] * x[j];
         x[i] = v;
     }}
     for (i = {rp} - 1; i >= 0; --i) {{
         double v = x[i];
-        for (j = i + 1; j < {rp}; ++j) v -= A[i][j] * x[j];
+        for (j = i + 1; j < {rp}; ++j) if (A[i][j] != 0.0) v -= A[i][j] * x[j];
         x[i] = v * inv[i];
     }}
 }}
@@ -165,11 +166,11 @@ static void {P}_solve_passive_transposed(const double A[{rp}][{rp}], const int p
     int i, j;
     for (i = 0; i < {rp}; ++i) {{
         double x = c[i];
-        for (j = 0; j < i; ++j) x -= A[j][i] * v[j];
+        for (j = 0; j < i; ++j) if (A[j][i] != 0.0) x -= A[j][i] * v[j];
         v[i] = x * inv[i];
     }}
     for (i = {rp} - 1; i >= 0; --i)
-        for (j = i + 1; j < {rp}; ++j) v[i] -= A[j][i] * v[j];
+        for (j = i + 1; j < {rp}; ++j) if (A[j][i] != 0.0) v[i] -= A[j][i] * v[j];
     for (i = 0; i < {rp}; ++i) y[perm[i]] = v[i];
 }}
 
