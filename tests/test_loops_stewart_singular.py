@@ -98,11 +98,11 @@ def lines():
     numbers = {s: v for s, v in structure.values.items() if s not in set(structure.spec.coordinates)}
     kernel = compile_kernel({"L": found.matrix, "kappa": np.array(found.kappa).reshape(-1, 1),
                              "platform": np.array([[found.platform_det]])}, structure.spec.coordinates, numbers)
-    return found, kernel, pieces
+    return found, kernel, pieces, structure
 
 
 def formula(lines, q):
-    found, kernel, _ = lines
+    found, kernel, _, _ = lines
     out = kernel(q[None, :])
     return found.sign * np.prod(out["kappa"]) * out["platform"][0, 0, 0] * np.linalg.det(out["L"][0]), \
         np.linalg.det(out["L"][0])
@@ -122,7 +122,7 @@ def test_det_jp_by_the_lines_equals_the_typed_determinant(lines, pose):
 
 
 def test_the_pieces_are_the_legs_and_the_platform_coordinates(lines):
-    found, _, pieces = lines
+    found, _, pieces, _ = lines
     assert found.legs == tuple(f"ball{i}" for i in range(1, 7))
     assert [x.name for x in found.coordinates] == ["x", "y", "z", "rx", "ry", "rz"]
     assert [str(k) for k in found.kappa] == [f"d{i}*cos(u2{i})" for i in range(1, 7)]
@@ -152,7 +152,7 @@ def test_det_l_vanishes_where_the_typed_jacobian_loses_rank(lines):
 def test_det_l_is_a_cubic_in_the_position(lines):
     """At a fixed orientation the typed det L along a line in (x, y, z) is a polynomial of degree 3 (the
     constant-orientation singularity surface is a cubic, Merlet ch. 6); robotspec reports the same degree."""
-    found, _, _ = lines
+    found, _, _, _ = lines
     assert found.degree == 3 and [x.name for x in found.slides] == ["x", "y", "z"]
     start, direction = np.array([0.03, -0.05, 0.7]), np.array([0.3, 0.5, 0.4])
     t = np.linspace(-1, 1, 13)
@@ -160,3 +160,23 @@ def test_det_l_is_a_cubic_in_the_position(lines):
     coefficients = np.polynomial.polynomial.polyfit(t, values, 6)
     scale = np.max(np.abs(coefficients))
     assert np.all(np.abs(coefficients[4:]) <= 1e-10 * scale) and abs(coefficients[3]) > 1e-4 * scale
+
+
+def test_the_lines_route_is_rendered(lines):
+    """singular's text and JSON carry the lines' product, each leg's kappa, the platform's factor and det L's
+    degree (robotspec.render.loops, on the route's data)."""
+    import json
+    from robotspec.loops.singular import LINES, ClosedFactor, ClosedSingularities
+    from robotspec.render.loops import render_closed_singular
+    found, _, _, structure = lines
+    result = ClosedSingularities(structure, ("vx", "vy", "vz", "wx", "wy", "wz"), {"direct": LINES, "inverse": 1},
+                                 {"direct": 1, "inverse": 1}, {"direct": (), "inverse": ()},
+                                 (ClosedFactor("direct", LINES, 1, None, None, None),), (), found)
+    text = render_closed_singular(result, "text")
+    text = text if isinstance(text, str) else text.plain
+    assert "by the legs' lines" in text and "kappa_ball1 = d1*cos(u21)" in text
+    assert "det J_platform[:, x, y, z, rx, ry, rz] = cos(ry)" in text and "degree 3 in x, y, z" in text
+    assert "det(L) = 0  (the legs' lines linearly dependent)" in text
+    document = json.loads(str(render_closed_singular(result, "json")))
+    assert document["lines"]["degree"] == 3 and document["lines"]["kappa"]["ball6"] == "d6*cos(u26)"
+    assert document["lines"]["platform"] == "platform" and len(document["lines"]["matrix"]) == 6
