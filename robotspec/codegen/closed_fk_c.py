@@ -26,7 +26,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import sympy
 
 from robotspec.compile.straightline import ExpressionPrinter
 from robotspec.kinematics.model import angle_coordinates
@@ -239,7 +238,7 @@ def _quadric_lines(step, state) -> list[str]:
                   "        nv[0] = -L0[1] / norm;",
                   "        nv[1] = L0[0] / norm;"]
     lines += [f"        for (i = 0; i < {k}; ++i) {{",
-              f"            double Qn = 0.0, QV = 0.0;",
+              "            double Qn = 0.0, QV = 0.0;",
               f"            for (j = 0; j < {k}; ++j) {{ Qn += Q[i][j] * nv[j]; QV += Q[i][j] * V0[j]; }}",
               "            a2 += nv[i] * Qn;",
               "            a1 += 2 * V0[i] * Qn + B[0][i] * nv[i];",
