@@ -22,6 +22,7 @@ from robotspec import __version__
 from robotspec.cli import dynamics, files, identification, kinematics
 from robotspec.cli.common import URDF_OPTIONS, IgnoreMimicOption, TipOption
 from robotspec.spec.errors import RobotspecError, SpecError, printable
+from robotspec.spec.output import check_target
 
 app = typer.Typer(
     name="robotspec",
@@ -74,8 +75,28 @@ def _reading_urdf(callback):
     return command
 
 
-for _command in app.registered_commands:   # every command that reads a SPEC, registered above
-    if "spec" in inspect.signature(_command.callback).parameters:
+FILE_OPTIONS = ("output", "summary")
+"""The parameters naming a file a command writes (``derive``'s ``--output`` is a directory, checked by derive)."""
+
+
+def _checking_targets(callback):
+    """The command ``callback`` with each file it is asked to write checked before any work
+    (robotspec.spec.output.check_target: a link, a directory, a FIFO or a missing folder is refused at
+    once, not after a derivation or a simulation; the write checks again)."""
+    @functools.wraps(callback)
+    def command(*args, **kwargs):
+        for name in FILE_OPTIONS:
+            if kwargs.get(name) is not None:
+                check_target(kwargs[name])
+        return callback(*args, **kwargs)
+    return command
+
+
+for _command in app.registered_commands:   # every command registered above
+    parameters = inspect.signature(_command.callback).parameters
+    if _command.callback.__name__ != "derive" and any(name in parameters for name in FILE_OPTIONS):
+        _command.callback = _checking_targets(_command.callback)
+    if "spec" in parameters:
         _command.callback = _reading_urdf(_command.callback)
 
 
