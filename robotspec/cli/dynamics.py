@@ -215,6 +215,12 @@ def codegen(
     stats: Annotated[bool, typer.Option("--stats", help="Print operation counts instead of code.")] = False,
     fmt: Annotated[str, typer.Option("--format", "-f", help="text | json (with --stats).")] = "text",
     budget: BudgetOption = DEFAULT_BUDGET,
+    free: Annotated[Optional[str], typer.Option(
+        "--free", help="With --what ik, a 7-joint arm: hold joint NAME, its value an argument of the generated "
+        "function (the first or last joint), or NAME=VALUE baked in (any joint).")] = None,
+    swivel: Annotated[bool, typer.Option(
+        "--swivel", help="With --what ik, an SRS arm: every solution at the arm angle psi, an argument of the "
+        "generated function.")] = False,
 ) -> None:
     """Generate standalone code (NumPy, C99 + header, Python) for fk, jacobian, M, C, g, tau.
 
@@ -242,6 +248,11 @@ def codegen(
     robot = load(spec, "codegen")
     overrides = parse_overrides(robot, set_ or [])
     wanted = [w.strip() for w in what.split(",")]
+    if (free is not None or swivel) and wanted != ["ik"]:
+        raise RobotspecError(f"{'--free' if free is not None else '--swivel'} goes with --what ik (the redundant arm's "
+                             "inverse kinematics)")
+    if free is not None and swivel:
+        raise RobotspecError("--swivel gives the arm angle; --free holds a joint instead: use one")
     if robot.loops is not None:
         _codegen_closed(robot, overrides, lang, wanted, stats, output, header, prefix)
         return
@@ -249,7 +260,10 @@ def codegen(
         alternative = f"'robotspec ik {spec} --target ...' solves numerically, or a larger --budget"
         with Stages(robot, "codegen --what ik", budget, alternative) as stages:
             stages.stage("searching for the closed-form inverse kinematics")
-            _codegen_ik(robot, overrides, lang, output, header, prefix, parameters, stats)
+            if free is not None or swivel:
+                _codegen_redundant(robot, overrides, lang, output, header, prefix, parameters, stats, free, swivel)
+            else:
+                _codegen_ik(robot, overrides, lang, output, header, prefix, parameters, stats)
         return
     if "ik" in wanted:
         raise RobotspecError("--what ik is generated on its own (a module of its own, ik(T)): run "
@@ -268,17 +282,55 @@ def codegen(
     emit_c(files, header, output)
 
 
-def _codegen_ik(robot, overrides, lang: str, output, header, prefix, parameters, stats) -> None:
-    """``robotspec codegen --what ik``: the closed form as NumPy ik(T) or C PREFIX_ik (robotspec.ik.program), else the
-    elimination (robotspec.ik.elimination_numpy, robotspec.ik.elimination_c)."""
-    from robotspec.ik.program import c_source, numpy_source
-    from robotspec.ik.solve import Solver
+def _ik_options(lang: str, parameters, stats) -> None:
+    """Refuse what --what ik does not generate."""
     if lang not in ("numpy", "c"):
         raise RobotspecError(f"--what ik is generated for --lang numpy or c, not {lang}")
     if stats:
         raise RobotspecError("--stats counts the operations of fk, jacobian, M, C, g, tau; not of --what ik")
     if parameters == "argument":
         raise RobotspecError("--what ik bakes the parameters in (--parameters baked); give values with --set")
+
+
+def _codegen_redundant(robot, overrides, lang: str, output, header, prefix, parameters, stats, free, swivel) -> None:
+    """``codegen --what ik --free NAME[=VALUE]`` (robotspec.ik.held, robotspec.ik.held_code) or ``--swivel``
+    (robotspec.ik.swivel_code): a 7-joint arm's inverse kinematics with the held value or the arm angle an argument."""
+    from robotspec.compile.escape import c_identifier, c_include_name
+    from robotspec.ik.solve import Solver
+    _ik_options(lang, parameters, stats)
+    solver = Solver(robot, overrides)
+    prefix = c_identifier(robot.name) if prefix is None else prefix
+    name = c_include_name(os.path.basename(header)) if header else None
+    if swivel:
+        from robotspec.ik import swivel_code
+        if solver.srs is None:
+            raise RobotspecError(f"--swivel is for an SRS arm (7 revolute joints, axes 1-3 meeting in a shoulder, 5-7 "
+                                 f"in a wrist, axis 4 meeting axis 3); {robot.name} is not one (--free holds a joint "
+                                 "instead)")
+        if lang == "numpy":
+            emit(swivel_code.numpy_source(solver.srs, robot.name, robot.coordinate_names), output)
+        else:
+            emit_c(swivel_code.c_files(solver.srs, robot.name, robot.coordinate_names, prefix, name), header, output)
+        return
+    from robotspec.ik import held_code
+    from robotspec.ik.held import held_six
+    from robotspec.ik.target import numbers
+    joint, _, given = free.partition("=")
+    joint = joint.strip()
+    value = numbers(robot, solver.values, given, "--free", (1,))[0] if given.strip() else None
+    six = held_six(solver, joint, value, overrides)
+    if lang == "numpy":
+        emit(held_code.numpy_source(six, robot.name, robot.coordinate_names), output)
+        return
+    emit_c(held_code.c_files(six, robot.name, robot.coordinate_names, prefix, name), header, output)
+
+
+def _codegen_ik(robot, overrides, lang: str, output, header, prefix, parameters, stats) -> None:
+    """``robotspec codegen --what ik``: the closed form as NumPy ik(T) or C PREFIX_ik (robotspec.ik.program), else the
+    elimination (robotspec.ik.elimination_numpy, robotspec.ik.elimination_c)."""
+    from robotspec.ik.program import c_source, numpy_source
+    from robotspec.ik.solve import Solver
+    _ik_options(lang, parameters, stats)
     solver = Solver(robot, overrides)
     if not solver.form.found and solver.method == "elimination" and lang == "numpy":
         from robotspec.ik.elimination_numpy import numpy_source as elimination_numpy

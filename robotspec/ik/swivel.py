@@ -39,51 +39,53 @@ ACCEPT = 1e-9
 DEGENERATE = 1e-10
 
 
-def _rz3(q: float) -> np.ndarray:
+def _rz3(q: np.ndarray) -> np.ndarray:
+    """Rz(q) as (..., 3, 3)."""
     c, s = np.cos(q), np.sin(q)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    out = np.zeros(np.shape(q) + (3, 3))
+    out[..., 0, 0], out[..., 0, 1], out[..., 1, 0], out[..., 1, 1], out[..., 2, 2] = c, -s, s, c, 1.0
+    return out
 
 
-def _two_turns(a: np.ndarray, u: np.ndarray, m: np.ndarray) -> list[tuple[float, float]]:
-    """Every (x, y) with Rz(x) A Rz(y) u = m (unit vectors; Paden and Kahan's second subproblem):
+def _two_turns(a: np.ndarray, u: np.ndarray, m: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Every (x, y) with Rz(x) A Rz(y) u = m (unit vectors, m (N, 3); Paden and Kahan's second subproblem):
     w = A Rz(y) u has w . e_z = m . e_z and w . (A e_z) = u . e_z, |w| = 1: two planes and the unit
-    sphere, two points; y turns u onto A^T w about e_z, x turns w onto m. Empty where A e_z is
-    parallel to e_z or u is (a family) or the planes miss the sphere."""
+    sphere, two points; y turns u onto A^T w about e_z, x turns w onto m. (x (2, N), y (2, N), ok (N,)):
+    not ok where A e_z is parallel to e_z or u is (a family) or the planes miss the sphere."""
     k = a[:, 2]
     cos = k[2]
     size = 1 - cos * cos
+    count = len(m)
     if size < DEGENERATE or u[0] ** 2 + u[1] ** 2 < DEGENERATE:
-        return []
-    alpha, beta = (m[2] - cos * u[2]) / size, (u[2] - cos * m[2]) / size
-    base = alpha * np.array([0.0, 0.0, 1.0]) + beta * k
-    rest = 1 - base @ base
-    if rest < -1e-12:
-        return []
-    out = []
-    for sign in (1.0, -1.0):
-        w = base + sign * np.sqrt(max(rest, 0.0) / size) * np.array([-k[1], k[0], 0.0])   # e_z x k
-        local = a.T @ w
-        out.append((float(np.arctan2(m[1], m[0]) - np.arctan2(w[1], w[0])),
-                    float(np.arctan2(local[1], local[0]) - np.arctan2(u[1], u[0]))))
-    return out
+        return np.zeros((2, count)), np.zeros((2, count)), np.zeros(count, dtype=bool)
+    alpha, beta = (m[:, 2] - cos * u[2]) / size, (u[2] - cos * m[:, 2]) / size
+    base = alpha[:, None] * np.array([0.0, 0.0, 1.0]) + beta[:, None] * k
+    rest = 1 - np.sum(base * base, axis=-1)
+    side = np.sqrt(np.maximum(rest, 0.0) / size)[:, None] * np.array([-k[1], k[0], 0.0])    # along e_z x k
+    x, y = np.empty((2, count)), np.empty((2, count))
+    for i, sign in enumerate((1.0, -1.0)):
+        w = base + sign * side
+        local = w @ a                                                # A^T w
+        x[i] = np.arctan2(m[:, 1], m[:, 0]) - np.arctan2(w[:, 1], w[:, 0])
+        y[i] = np.arctan2(local[:, 1], local[:, 0]) - np.arctan2(u[1], u[0])
+    return x, y, rest >= -1e-12
 
 
-def euler(a: np.ndarray, b: np.ndarray, target: np.ndarray) -> list[tuple[float, float, float]]:
-    """Every (x, y, z) with Rz(x) A Rz(y) B Rz(z) = M (rotations): (x, y) turn B e_z onto M e_z
-    (:func:`_two_turns`), z from Rz(z) = (Rz(x) A Rz(y) B)^T M."""
-    out = []
-    for x, y in _two_turns(a, b[:, 2], target[:, 2]):
-        r = (_rz3(x) @ a @ _rz3(y) @ b).T @ target
-        out.append((x, y, float(np.arctan2(r[1, 0], r[0, 0]))))
-    return out
+def euler(a: np.ndarray, b: np.ndarray, target: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Every (x, y, z) with Rz(x) A Rz(y) B Rz(z) = M (rotations, M (N, 3, 3)): (x, y) turn B e_z onto M e_z
+    (:func:`_two_turns`), z from Rz(z) = (Rz(x) A Rz(y) B)^T M. (angles (2, N, 3), ok (N,))."""
+    x, y, ok = _two_turns(a, b[:, 2], target[:, :, 2])
+    r = np.swapaxes(_rz3(x) @ a @ _rz3(y) @ b, -1, -2) @ target
+    return np.stack([x, y, np.arctan2(r[..., 1, 0], r[..., 0, 0])], -1), ok
 
 
 def _triad(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """[x y z] from the directions a, b: x = a, y the part of b orthogonal to a, z = x x y."""
-    x = a / np.linalg.norm(a)
-    y = b - (b @ x) * x
-    y /= np.linalg.norm(y)
-    return np.stack([x, y, np.cross(x, y)], 1)
+    """[x y z] from the directions a, b (N, 3): x = a, y the part of b orthogonal to a, z = x x y; (N, 3, 3)."""
+    with np.errstate(invalid="ignore", divide="ignore"):
+        x = a / np.linalg.norm(a, axis=-1, keepdims=True)
+        y = b - np.sum(b * x, axis=-1, keepdims=True) * x
+        y = y / np.linalg.norm(y, axis=-1, keepdims=True)
+    return np.stack([x, y, np.cross(x, y)], -1)
 
 
 def _meeting(lines) -> tuple[np.ndarray, float]:
@@ -119,51 +121,73 @@ class SRS:
         f = self.chain.frames
         return (f[3] @ motion(np.array(q4), False) @ f[4] @ np.append(self.w5, 1.0))[:3] - self.s3
 
-    def elbows(self, reach: float) -> list[float]:
-        """q_4 with |v(q_4)| = ``reach`` (|W - S|): a + b cos + c sin = reach^2, interpolated exactly."""
+    def elbows(self, reach: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """q_4 with |v(q_4)| = ``reach`` (|W - S|, (N,)): a + b cos + c sin = reach^2, interpolated exactly;
+        (the two elbows (2, N), ok (N,))."""
         grid = np.array([0.0, 2 * np.pi / 3, 4 * np.pi / 3])
         values = np.array([self._v(g) @ self._v(g) for g in grid])
         a, b, c = np.linalg.solve(np.stack([np.ones(3), np.cos(grid), np.sin(grid)], 1), values)
         size = np.hypot(b, c)
         if size < DEGENERATE:
-            return []
+            return np.zeros((2, len(reach))), np.zeros(len(reach), dtype=bool)
         cos = (reach * reach - a) / size
-        if abs(cos) > 1 + 1e-12:
-            return []
         offset = np.arccos(np.clip(cos, -1, 1))
-        return [float(np.arctan2(c, b) + offset), float(np.arctan2(c, b) - offset)]
+        return np.stack([np.arctan2(c, b) + offset, np.arctan2(c, b) - offset]), np.abs(cos) <= 1 + 1e-12
+
+    def solve_many(self, poses: np.ndarray, psi) -> tuple[np.ndarray, np.ndarray]:
+        """Every solution of each pose (N, 4, 4) at its arm angle (``psi`` a number or (N,)), module docstring:
+        (q (N, 8, 7), ok (N, 8)); solution 4 e + 2 s + w is branch :data:`BRANCHES`[4 e + 2 s + w] (elbow e,
+        shoulder s, wrist w), ok False where the module docstring says it is not produced."""
+        poses = np.asarray(poses, dtype=float).reshape(-1, 4, 4)
+        count = len(poses)
+        psi = np.broadcast_to(np.asarray(psi, dtype=float), (count,))
+        f = [x[:3, :3] for x in self.chain.frames]
+        d = (poses @ np.append(self.wrist_tool, 1.0))[:, :3] - self.shoulder
+        reach = np.linalg.norm(d, axis=-1)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            direction = d / reach[:, None]
+            vertical = self.up - (direction @ self.up)[:, None] * direction
+            height = np.linalg.norm(vertical, axis=-1)
+            vertical = vertical / height[:, None]
+        ok_pose = (reach >= DEGENERATE) & (height >= DEGENERATE)     # W on the base axis: no reference plane
+        side = np.cos(psi)[:, None] * vertical + np.sin(psi)[:, None] * np.cross(direction, vertical)
+        upper_arm = self.e3 - self.s3
+        upper = np.linalg.norm(upper_arm)
+        q = np.zeros((count, 2, 2, 2, 7))
+        ok = np.zeros((count, 2, 2, 2), dtype=bool)
+        elbows, ok_elbows = self.elbows(reach)
+        for e in range(2):
+            q4 = elbows[e]
+            v = (self.chain.frames[3] @ motion(q4, False) @ self.chain.frames[4] @ np.append(self.w5, 1.0))[:, :3] - self.s3
+            with np.errstate(invalid="ignore", divide="ignore"):
+                cos = v @ upper_arm / (upper * reach)
+            sin = np.sqrt(np.maximum(0.0, 1 - cos * cos))
+            ok_elbow = ok_pose & ok_elbows & (sin >= DEGENERATE)      # the elbow on SW: stretched, a family in psi
+            elbow = upper * (cos[:, None] * direction + sin[:, None] * side)
+            shoulder = _triad(d, elbow) @ np.swapaxes(_triad(v, np.broadcast_to(upper_arm, v.shape)), -1, -2)
+            arm_angles, ok_shoulder = euler(f[1], f[2], f[0].T @ shoulder)          # Q: v -> d, SE -> elbow
+            for s in range(2):
+                q1, q2, q3 = arm_angles[s].T
+                arm = self.chain.frames[0]
+                for i, qi in enumerate((q1, q2, q3, q4)):
+                    arm = arm @ motion(qi, False) @ self.chain.frames[i + 1]
+                wrist_angles, ok_wrist = euler(f[5], f[6], np.swapaxes(arm[:, :3, :3], -1, -2) @ poses[:, :3, :3] @ f[7].T)
+                for w in range(2):
+                    q[:, e, s, w, :4] = np.stack([q1, q2, q3, q4], -1)
+                    q[:, e, s, w, 4:] = wrist_angles[w]
+                    ok[:, e, s, w] = ok_elbow & ok_shoulder & ok_wrist
+        ok &= np.all(np.isfinite(q), axis=-1)
+        q = np.pi - np.remainder(np.pi - np.where(np.isfinite(q), q, 0.0), 2 * np.pi)    # (-pi, pi]
+        return q.reshape(count, 8, 7), ok.reshape(count, 8)
 
     def solve(self, pose: np.ndarray, psi: float) -> list[tuple[np.ndarray, str]]:
-        """Every (q, branch) at arm angle ``psi`` reaching ``pose`` (module docstring)."""
-        f = [x[:3, :3] for x in self.chain.frames]
-        d = (pose @ np.append(self.wrist_tool, 1.0))[:3] - self.shoulder
-        reach = float(np.linalg.norm(d))
-        if reach < DEGENERATE:
-            return []
-        direction = d / reach
-        vertical = self.up - (self.up @ direction) * direction
-        if np.linalg.norm(vertical) < DEGENERATE:
-            return []                                  # W on the base axis: no reference plane
-        vertical /= np.linalg.norm(vertical)
-        upper = np.linalg.norm(self.e3 - self.s3)
-        out = []
-        for e, q4 in enumerate(self.elbows(reach)):
-            v = self._v(q4)
-            cos = (self.e3 - self.s3) @ v / (upper * reach)
-            sin = np.sqrt(max(0.0, 1 - cos * cos))
-            if sin < DEGENERATE:
-                continue                               # the elbow on SW: stretched, a family in psi
-            elbow = upper * (cos * direction + sin * (np.cos(psi) * vertical + np.sin(psi) * np.cross(direction, vertical)))
-            shoulder = _triad(d, elbow) @ _triad(v, self.e3 - self.s3).T      # Q: v -> d, SE -> elbow
-            for s, (q1, q2, q3) in enumerate(euler(f[1], f[2], f[0].T @ shoulder)):
-                q = np.array([q1, q2, q3, q4, 0.0, 0.0, 0.0])
-                arm = self.chain.frames[0]
-                for i in range(4):
-                    arm = arm @ motion(np.array(q[i]), False) @ self.chain.frames[i + 1]
-                for w, (q5, q6, q7) in enumerate(euler(f[5], f[6], arm[:3, :3].T @ pose[:3, :3] @ f[7].T)):
-                    q[4:] = q5, q6, q7
-                    out.append((q.copy(), f"elbow {'+-'[e]}, shoulder {'+-'[s]}, wrist {'+-'[w]}"))
-        return out
+        """Every (q, branch) at arm angle ``psi`` reaching ``pose`` (module docstring; :meth:`solve_many`)."""
+        q, ok = self.solve_many(pose[None], psi)
+        return [(q[0, k], BRANCHES[k]) for k in np.flatnonzero(ok[0])]
+
+
+BRANCHES = tuple(f"elbow {e}, shoulder {s}, wrist {w}" for e in "+-" for s in "+-" for w in "+-")
+"""The branch of each of :meth:`SRS.solve_many`'s eight solutions."""
 
 
 def srs_of(chain: Chain | None) -> SRS | None:
