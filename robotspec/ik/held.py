@@ -86,11 +86,24 @@ def _end(spec: RobotSpec, index: int) -> str | None:
     return "first" if index == 0 else "last"
 
 
-def held_six(solver, name: str, value: float | None, overrides=None) -> HeldSix:
-    """The six-joint solver for ``solver``'s 7-joint arm (a robotspec.ik.solve.Solver) with ``name`` held at
-    ``value`` (None: at run time), module docstring; RobotspecError where there is none."""
-    from robotspec.ik.elimination import Elimination, chain_of
-    from robotspec.ik.solve import Solver
+def closed_six(solver, joint: HeldJoint, reference: float, overrides=None) -> HeldSix | None:
+    """The closed form of the six joints with the first or last joint folded in at ``reference``, or None
+    (a middle joint, or no closed form found)."""
+    from robotspec.ik.closed_form import derive
+    from robotspec.kinematics.structure import exact_spec
+    if joint.end is None:
+        return None
+    six = folded(solver.spec, joint.index, reference)
+    exact, _, _ = exact_spec(six, six.parameter_values(overrides))
+    form = derive(exact, solver.task)
+    return HeldSix(joint, "closed form", reference, form=form, exact=exact) if form.found else None
+
+
+def held_joint(solver, name: str, value: float | None) -> tuple[HeldJoint, object]:
+    """(the :class:`HeldJoint` of ``name`` held at ``value`` (None: at run time), the chain
+    robotspec.ik.elimination.Chain) of ``solver``'s 7-joint arm (a robotspec.ik.solve.Solver), checked
+    (module docstring); RobotspecError where it cannot be held so."""
+    from robotspec.ik.elimination import chain_of
     spec = solver.spec
     names = list(spec.coordinate_names)
     if name not in names:
@@ -108,14 +121,22 @@ def held_six(solver, name: str, value: float | None, overrides=None) -> HeldSix:
         raise RobotspecError(f"--free {name}: a run-time value is generated for the first or the last joint "
                              f"({names[0]} or {names[-1]}), whose holding moves only the base or the tool; a middle "
                              f"joint moves the other axes: give its value, --free {name}=VALUE")
-    frame = None if end is None else np.array(chain.frames[0] if end == "first" else chain.frames[-1])
-    joint = HeldJoint(index, name, None if value is None else float(value), bool(chain.prismatic[index]), end, frame)
+    joint = HeldJoint(index, name, None if value is None else float(value), bool(chain.prismatic[index]), end,
+                      None if end is None else np.array(chain.frames[0] if end == "first" else chain.frames[-1]))
+    return joint, chain
+
+
+def held_six(solver, name: str, value: float | None, overrides=None) -> HeldSix:
+    """The six-joint solver for ``solver``'s 7-joint arm with ``name`` held at ``value`` (None: at run time),
+    module docstring: the closed form (:func:`closed_six`) where there is one, else the elimination;
+    RobotspecError where there is neither."""
+    from robotspec.ik.elimination import Elimination
+    joint, chain = held_joint(solver, name, value)
     reference = 0.0 if value is None else float(value)
-    if end is not None:
-        six = Solver(folded(spec, index, reference), overrides)
-        if six.form.found:
-            return HeldSix(joint, "closed form", reference, form=six.form, exact=six.exact)
-    elimination = Elimination(chain.locked({index: reference}))
+    closed = closed_six(solver, joint, reference, overrides)
+    if closed is not None:
+        return closed
+    elimination = Elimination(chain.locked({joint.index: reference}))
     if elimination.reason is not None:
         raise RobotspecError(f"--free {name}: with {name} held the other six joints have no closed form and their "
                              f"equations are singular for the elimination in every ordering of the loop (special "

@@ -31,8 +31,10 @@ class RedundantArm:
     ``same_configuration`` and ``seeds``."""
 
     def hold(self, free: Mapping[str, float]) -> None:
-        """Hold the coordinates named in ``free`` at their values (``ik --free``) and solve the other six
-        by elimination (robotspec.ik.elimination on the chain with those joints folded in)."""
+        """Hold the coordinates named in ``free`` at their values (``ik --free``) and solve the other six by
+        elimination (robotspec.ik.elimination on the chain with those joints folded in), or, where the elimination
+        is singular and the first or last joint is held, by the six joints' closed form (:meth:`closed_held`:
+        an SRS arm's first joint)."""
         from robotspec.ik.elimination import Elimination, chain_of
         names = list(self.spec.coordinate_names)
         unknown = [name for name in free if name not in names]
@@ -46,14 +48,43 @@ class RedundantArm:
         if chain is None:
             raise RobotspecError("--free: the elimination needs revolute or prismatic joints, each driven by its own coordinate")
         held = {names.index(name): float(value) for name, value in free.items()}
+        self.moving = [i for i in range(self.spec.n) if i not in held]
+        self._ik = None
         elimination = Elimination(chain.locked(held))
-        if elimination.reason is not None:
+        if elimination.reason is None:
+            self.held, self.elimination = held, elimination
+            return
+        closed = self.closed_held(next(iter(free))) if len(free) == 1 else None
+        if closed is None:
             joints = ", ".join(free)
             raise RobotspecError(f"--free {joints}: with {joints} held the other six joints' equations are singular "
-                                 f"in every ordering of the loop (special axes); hold another joint "
-                                 f"(robotspec ik SPEC names the default)")
-        self.held, self.elimination = held, elimination
-        self.moving = [i for i in range(self.spec.n) if i not in held]
+                                 f"in every ordering of the loop (special axes) and have no closed form; hold another "
+                                 f"joint (robotspec ik SPEC names the default)")
+        (value,) = held.values()
+        ik, self.branches = closed
+        self._ik = lambda poses: ik(poses, value)
+        self.held, self.elimination = held, None
+
+    def closed_held(self, name: str):
+        """(ik(T, v), its branch names): the generated NumPy of the six joints' closed form with ``name``, the first
+        or the last joint, held at v (robotspec.ik.held, robotspec.ik.held_code), derived once per joint; None
+        where the joint is a middle one or the six have no closed form."""
+        cache = self.__dict__.setdefault("_closed_held", {})
+        if name not in cache:
+            from robotspec.ik.held import closed_six, held_joint
+            from robotspec.ik.held_code import numpy_source
+            cache[name] = None
+            try:
+                joint, _ = held_joint(self, name, None)
+            except RobotspecError:
+                return None
+            six = closed_six(self, joint, 0.0, self.overrides)
+            if six is not None:
+                namespace: dict = {}
+                source = numpy_source(six, self.spec.name, self.spec.coordinate_names)
+                exec(compile(source, "<robotspec.ik.held_code>", "exec"), namespace)  # generated: numbers and names only
+                cache[name] = (namespace["ik"], namespace["BRANCHES"])
+        return cache[name]
 
     def default_free(self) -> str | None:
         """The joint ``ik`` holds by default (robotspec.ik.methods.default_free)."""
@@ -88,7 +119,7 @@ class RedundantArm:
             solutions += [replace(s, branch=f"{name} = {value:.6g}") for s in result.solutions]
         distance = None if solutions else result.distance
         return IKResult(self.spec.coordinate_names, tuple(tuple(float(x) for x in row) for row in target),
-                        f"elimination, {name} held", tuple(solutions), distance)
+                        f"{self.method}, {name} held", tuple(solutions), distance)
 
     @property
     def srs(self):

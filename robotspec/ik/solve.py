@@ -64,6 +64,7 @@ class Solver(RedundantArm, FamilyTracing):
             raise RobotspecError(f"no value for {', '.join(missing)}; give "
                                  f"{'it' if len(missing) == 1 else 'each'} a value (--set NAME=VALUE)")
         self.spec = spec
+        self.overrides = overrides
         self.values = values
         self.kinematics = compile_kinematics(spec, values)
         self.rows = list(self.kinematics.task_rows)

@@ -289,7 +289,7 @@ def _solution_lines(result, form: ClosedForm | None) -> list[str]:
         lines.append("a redundant SRS arm: the solutions form a one-parameter family; listed are every solution at "
                      "each arm angle psi (the elbow's angle about the shoulder-wrist line from the plane through "
                      "that line and the base axis)")
-    elif result.method.startswith("elimination, "):
+    elif result.method.endswith(" held"):
         lines.append("a redundant arm: the solutions form a one-parameter family; listed are every solution with "
                      f"{result.method.split(', ')[1].split()[0]} held at each value")
     elif form is not None and form.reason == "redundant":
