@@ -93,9 +93,12 @@ def closed_six(solver, joint: HeldJoint, reference: float, overrides=None) -> He
     from robotspec.kinematics.structure import exact_spec
     if joint.end is None:
         return None
-    six = folded(solver.spec, joint.index, reference)
-    exact, _, _ = exact_spec(six, six.parameter_values(overrides))
-    form = derive(exact, solver.task)
+    derived = solver.__dict__.setdefault("_closed_six", {})      # derived once per solver, joint and value
+    if (joint.index, reference) not in derived:
+        six = folded(solver.spec, joint.index, reference)
+        exact, _, _ = exact_spec(six, six.parameter_values(overrides))
+        derived[joint.index, reference] = (derive(exact, solver.task), exact)
+    form, exact = derived[joint.index, reference]
     return HeldSix(joint, "closed form", reference, form=form, exact=exact) if form.found else None
 
 
