@@ -11,7 +11,8 @@ For each arm, --count seeded configurations, their poses by an independent forwa
 - RRPRRR (typed, a prismatic third joint, no closed form): the elimination on the batch
   (Elimination.candidates on the typed chain, before polishing) with containment;
 - iiwa-like SRS (typed iiwa 14 rows): every solution at the configuration's own arm angle
-  (robotspec.ik.swivel.SRS.solve, one pose at a time), containment and the count a psi;
+  (robotspec.ik.swivel.SRS.solve_many on the batch), containment and the count a psi (the generated
+  C and NumPy of it: bench/bench_ik_redundant.py);
 - beside each, the numeric multi-start a 6-direction arm without these methods gets (damped least
   squares from 32 seeded starts, robotspec.ik.solve.Solver.dls) on --numeric poses.
 
@@ -112,12 +113,11 @@ def main() -> None:
     poses = fk_reference(IIWA, q)
     psis = [arm_angle(row) for row in q]
     start = time.process_time()
-    found = [srs.solve(pose, psi) for pose, psi in zip(poses, psis)]
+    found, produced = srs.solve_many(poses, psis)
     seconds = time.process_time() - start
-    contained = [np.abs(wrapped(np.array([x for x, _ in f]) - row)).max(axis=-1).min() < 1e-9 for f, row in zip(found, q)]
-    counts = [len(f) for f in found]
-    print(f"iiwa-like swivel (Python, one pose at a time)  {per_pose(seconds, n)}  contains q: {np.mean(contained):.4%}"
-          f"  solutions a psi {np.mean(counts):.2f}")
+    distance = np.where(produced, np.abs(wrapped(found - q[:, None])).max(axis=-1), np.inf).min(axis=1)
+    print(f"iiwa-like swivel (NumPy batch, SRS.solve_many)  {per_pose(seconds, n)}  contains q: {np.mean(distance < 1e-9):.4%}"
+          f"  solutions a psi {produced.sum(1).mean():.2f}")
 
 
 if __name__ == "__main__":

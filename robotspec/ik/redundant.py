@@ -135,18 +135,19 @@ class RedundantArm:
         target = np.asarray(target, dtype=float)
         solutions: list[Solution] = []
         kept: list[np.ndarray] = []
-        for psi in psis:
-            found = self.srs.solve(target, float(psi))
-            if not found:
-                continue
-            q = self.wrap(np.array([x for x, _ in found]))
+        from robotspec.ik.swivel import BRANCHES
+        psis = [float(psi) for psi in psis]
+        found, produced = self.srs.solve_many(np.repeat(target[None], len(psis), axis=0), psis)   # every psi at once
+        rows = np.argwhere(produced)
+        if len(rows):
+            q = self.wrap(found[produced])
             position, orientation = self.residuals(target, q)
-            for row, (_, branch), p, o in zip(q, found, position, orientation):
+            for row, (i, k), p, o in zip(q, rows, position, orientation):
                 if p > ACCEPT or o > ACCEPT or any(self.same_configuration(row, other) for other in kept):
                     continue
                 kept.append(row)
-                solutions.append(Solution(tuple(float(x) for x in row), f"psi = {psi:.6g}, {branch}", float(p),
-                                          float(o), self.within_limits(row), (), None))
+                solutions.append(Solution(tuple(float(x) for x in row), f"psi = {psis[i]:.6g}, {BRANCHES[k]}",
+                                          float(p), float(o), self.within_limits(row), (), None))
         distance = None
         if not solutions:
             nearest = self.dls(target, self.seeds(), 200, columns=list(range(self.spec.n)))

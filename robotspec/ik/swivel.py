@@ -15,11 +15,14 @@ the wrist W, axis 4 meets axis 3 in the elbow E. With T = F_1 Rz(q_1) F_2 ... Rz
 - the shoulder rotation Q = rot(F_1) Rz(q_1) rot(F_2) Rz(q_2) rot(F_3) Rz(q_3) maps v(q_4) =
   F_4 Rz(q_4) F_5 w_5 - s_3 onto W - S and e_3 - s_3 onto E - S: one rotation (two directions,
   a triad each); q_1, q_2, q_3 from it and q_5, q_6, q_7 from the wrist's rotation
-  rot(F_1 .. Rz(q_4) F_5)^T rot(T) rot(F_8)^T = Rz(q_5) rot(F_6) Rz(q_6) rot(F_7) Rz(q_7), each by
-  :func:`euler` (two solutions each).
+  (Q rot(F_4 Rz(q_4) F_5))^T rot(T) rot(F_8)^T = Rz(q_5) rot(F_6) Rz(q_6) rot(F_7) Rz(q_7) (one per
+  elbow: both shoulder solutions make Q), each by :func:`euler` (two solutions each), its turns
+  as cosines and sines (the dot and cross products of the vectors turned) and atan2 once per angle.
 
-So at each psi up to 2 (elbow) x 2 (shoulder) x 2 (wrist) = 8 solutions; each is checked by the
-chain's fk and kept when it reproduces the pose to ACCEPT. Where the shoulder's or wrist's
+So at each psi up to 2 (elbow) x 2 (shoulder) x 2 (wrist) = 8 solutions, computed for a batch of
+poses at once (:meth:`SRS.solve_many`; robotspec.ik.swivel_code generates this module's source as
+``codegen --what ik --swivel``'s NumPy); ``ik --swivel`` checks each by the spec's fk
+(robotspec.ik.redundant). Where the shoulder's or wrist's
 middle axis lines up with its outer ones (a singularity: the Euler angles form a family) or W is
 on the base axis (no reference plane) or the elbow on SW (a stretched arm), the candidate is not
 produced.
@@ -31,52 +34,68 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from robotspec.ik.elimination import Chain, motion
+from robotspec.ik.elimination import Chain
 
 TOLERANCE = 1e-9
 """Axes meet to this (m) for the structure."""
-ACCEPT = 1e-9
 DEGENERATE = 1e-10
 
 
-def _rz3(q: np.ndarray) -> np.ndarray:
-    """Rz(q) as (..., 3, 3)."""
-    c, s = np.cos(q), np.sin(q)
-    out = np.zeros(np.shape(q) + (3, 3))
-    out[..., 0, 0], out[..., 0, 1], out[..., 1, 0], out[..., 1, 1], out[..., 2, 2] = c, -s, s, c, 1.0
-    return out
+def _unturn(v: np.ndarray, c: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """Rz^T v of the angle with cosine ``c`` and sine ``s`` (v (..., 3), c and s (...))."""
+    return np.stack([c * v[..., 0] + s * v[..., 1], c * v[..., 1] - s * v[..., 0], v[..., 2]], -1)
 
 
-def _two_turns(a: np.ndarray, u: np.ndarray, m: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _product(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a @ b of stacks of 3 x 3 matrices, written out (NumPy's matmul loops slowly over small matrices)."""
+    return np.stack([np.stack([a[..., i, 0] * b[..., 0, j] + a[..., i, 1] * b[..., 1, j] + a[..., i, 2] * b[..., 2, j]
+                               for j in range(3)], -1) for i in range(3)], -2)
+
+
+def _left(m: np.ndarray, stack: np.ndarray) -> np.ndarray:
+    """m @ stack[n] for a constant 3 x 3 m: one matrix product of the stacked columns."""
+    return np.swapaxes(np.swapaxes(stack, -1, -2) @ m.T, -1, -2)
+
+
+def _turn(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(cos, sin) of the turn about e_z taking the xy part of a onto b's ((..., 3) with equal z parts and norms:
+    the dot and cross products of the xy parts over their lengths); (1, 0) where a part is 0 (any turn does)."""
+    dot = a[..., 0] * b[..., 0] + a[..., 1] * b[..., 1]
+    cross = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+    length = np.sqrt((a[..., 0] ** 2 + a[..., 1] ** 2) * (b[..., 0] ** 2 + b[..., 1] ** 2))
+    zero = length < DEGENERATE * DEGENERATE
+    length = np.where(zero, 1.0, length)
+    return np.where(zero, 1.0, dot / length), np.where(zero, 0.0, cross / length)
+
+
+def _two_turns(a: np.ndarray, u: np.ndarray, m: np.ndarray):
     """Every (x, y) with Rz(x) A Rz(y) u = m (unit vectors, m (N, 3); Paden and Kahan's second subproblem):
     w = A Rz(y) u has w . e_z = m . e_z and w . (A e_z) = u . e_z, |w| = 1: two planes and the unit
-    sphere, two points; y turns u onto A^T w about e_z, x turns w onto m. (x (2, N), y (2, N), ok (N,)):
-    not ok where A e_z is parallel to e_z or u is (a family) or the planes miss the sphere."""
+    sphere, two points; y turns u onto A^T w about e_z, x turns w onto m (:func:`_turn`). (cos x, sin x,
+    cos y, sin y) each (2, N), and ok (N,): not ok where A e_z is parallel to e_z or u is (a family) or the
+    planes miss the sphere."""
     k = a[:, 2]
     cos = k[2]
     size = 1 - cos * cos
     count = len(m)
     if size < DEGENERATE or u[0] ** 2 + u[1] ** 2 < DEGENERATE:
-        return np.zeros((2, count)), np.zeros((2, count)), np.zeros(count, dtype=bool)
+        return (np.ones((2, count)), np.zeros((2, count))) * 2 + (np.zeros(count, dtype=bool),)
     alpha, beta = (m[:, 2] - cos * u[2]) / size, (u[2] - cos * m[:, 2]) / size
     base = alpha[:, None] * np.array([0.0, 0.0, 1.0]) + beta[:, None] * k
     rest = 1 - np.sum(base * base, axis=-1)
     side = np.sqrt(np.maximum(rest, 0.0) / size)[:, None] * np.array([-k[1], k[0], 0.0])    # along e_z x k
-    x, y = np.empty((2, count)), np.empty((2, count))
-    for i, sign in enumerate((1.0, -1.0)):
-        w = base + sign * side
-        local = w @ a                                                # A^T w
-        x[i] = np.arctan2(m[:, 1], m[:, 0]) - np.arctan2(w[:, 1], w[:, 0])
-        y[i] = np.arctan2(local[:, 1], local[:, 0]) - np.arctan2(u[1], u[0])
-    return x, y, rest >= -1e-12
+    w = np.stack([base + side, base - side])                                                # (2, N, 3)
+    cx, sx = _turn(w, m)
+    cy, sy = _turn(u, w @ a)                                                                # A^T w
+    return cx, sx, cy, sy, rest >= -1e-12
 
 
 def euler(a: np.ndarray, b: np.ndarray, target: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Every (x, y, z) with Rz(x) A Rz(y) B Rz(z) = M (rotations, M (N, 3, 3)): (x, y) turn B e_z onto M e_z
-    (:func:`_two_turns`), z from Rz(z) = (Rz(x) A Rz(y) B)^T M. (angles (2, N, 3), ok (N,))."""
-    x, y, ok = _two_turns(a, b[:, 2], target[:, :, 2])
-    r = np.swapaxes(_rz3(x) @ a @ _rz3(y) @ b, -1, -2) @ target
-    return np.stack([x, y, np.arctan2(r[..., 1, 0], r[..., 0, 0])], -1), ok
+    (:func:`_two_turns`), z from Rz(z) = (Rz(x) A Rz(y) B)^T M. (angles (2, N, 3) in (-pi, pi], ok (N,))."""
+    cx, sx, cy, sy, ok = _two_turns(a, b[:, 2], target[:, :, 2])
+    r = _unturn(_unturn(np.broadcast_to(target[:, :, 0], cx.shape + (3,)), cx, sx) @ a, cy, sy) @ b   # R^T M e_x
+    return np.stack([np.arctan2(sx, cx), np.arctan2(sy, cy), np.arctan2(r[..., 1], r[..., 0])], -1), ok
 
 
 def _triad(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -117,22 +136,41 @@ class SRS:
     wrist_tool: np.ndarray
     up: np.ndarray
 
-    def _v(self, q4: float) -> np.ndarray:
+    def _forearm(self, c: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(rot(F_4 Rz(q_4) F_5) (N, 3, 3), v(q_4) = F_4 Rz(q_4) F_5 w_5 - s_3 (N, 3)) at cos q_4 = c, sin q_4 = s (N,)."""
         f = self.chain.frames
-        return (f[3] @ motion(np.array(q4), False) @ f[4] @ np.append(self.w5, 1.0))[:3] - self.s3
+        point = f[4] @ np.append(self.w5, 1.0)
+        turned = np.stack([c * point[0] - s * point[1], s * point[0] + c * point[1], np.full_like(c, point[2])], -1)
+        r5 = f[4][:3, :3]
+        rows = np.stack([c[:, None] * r5[0] - s[:, None] * r5[1], s[:, None] * r5[0] + c[:, None] * r5[1],
+                         np.broadcast_to(r5[2], (len(c), 3))], -2)                      # Rz(q_4) rot(F_5)
+        return _left(f[3][:3, :3], rows), turned @ f[3][:3, :3].T + f[3][:3, 3] - self.s3
 
-    def elbows(self, reach: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """q_4 with |v(q_4)| = ``reach`` (|W - S|, (N,)): a + b cos + c sin = reach^2, interpolated exactly;
-        (the two elbows (2, N), ok (N,))."""
+    def _v(self, q4: float) -> np.ndarray:
+        return self._forearm(np.array([np.cos(q4)]), np.array([np.sin(q4)]))[1][0]
+
+    def elbow_coefficients(self) -> tuple[float, float, float]:
+        """a, b, c of |v(q_4)|^2 = a + b cos q_4 + c sin q_4, interpolated exactly at three angles."""
         grid = np.array([0.0, 2 * np.pi / 3, 4 * np.pi / 3])
         values = np.array([self._v(g) @ self._v(g) for g in grid])
         a, b, c = np.linalg.solve(np.stack([np.ones(3), np.cos(grid), np.sin(grid)], 1), values)
+        return float(a), float(b), float(c)
+
+    def elbows(self, reach: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """q_4 with |v(q_4)| = ``reach`` (|W - S|, (N,)): a + b cos + c sin = reach^2, interpolated exactly, so
+        q_4 = atan2(c, b) +/- acos((reach^2 - a) / hypot(b, c)), by the angle-sum formulas: (cos q_4, sin q_4)
+        of the two elbows (2, N) each, ok (N,)."""
+        a, b, c = self.elbow_coefficients()
         size = np.hypot(b, c)
+        count = len(reach)
         if size < DEGENERATE:
-            return np.zeros((2, len(reach))), np.zeros(len(reach), dtype=bool)
+            return np.ones((2, count)), np.zeros((2, count)), np.zeros(count, dtype=bool)
         cos = (reach * reach - a) / size
-        offset = np.arccos(np.clip(cos, -1, 1))
-        return np.stack([np.arctan2(c, b) + offset, np.arctan2(c, b) - offset]), np.abs(cos) <= 1 + 1e-12
+        ok = np.abs(cos) <= 1 + 1e-12
+        cos = np.clip(cos, -1, 1)
+        sin = np.sqrt(1 - cos * cos)
+        sign = np.array([[1.0], [-1.0]])
+        return (b * cos - sign * c * sin) / size, (c * cos + sign * b * sin) / size, ok
 
     def solve_many(self, poses: np.ndarray, psi) -> tuple[np.ndarray, np.ndarray]:
         """Every solution of each pose (N, 4, 4) at its arm angle (``psi`` a number or (N,)), module docstring:
@@ -142,7 +180,7 @@ class SRS:
         count = len(poses)
         psi = np.broadcast_to(np.asarray(psi, dtype=float), (count,))
         f = [x[:3, :3] for x in self.chain.frames]
-        d = (poses @ np.append(self.wrist_tool, 1.0))[:, :3] - self.shoulder
+        d = poses[:, :3, :3] @ self.wrist_tool + poses[:, :3, 3] - self.shoulder
         reach = np.linalg.norm(d, axis=-1)
         with np.errstate(invalid="ignore", divide="ignore"):
             direction = d / reach[:, None]
@@ -155,29 +193,26 @@ class SRS:
         upper = np.linalg.norm(upper_arm)
         q = np.zeros((count, 2, 2, 2, 7))
         ok = np.zeros((count, 2, 2, 2), dtype=bool)
-        elbows, ok_elbows = self.elbows(reach)
+        c4, s4, ok_elbows = self.elbows(reach)
         for e in range(2):
-            q4 = elbows[e]
-            v = (self.chain.frames[3] @ motion(q4, False) @ self.chain.frames[4] @ np.append(self.w5, 1.0))[:, :3] - self.s3
+            forearm, v = self._forearm(c4[e], s4[e])
             with np.errstate(invalid="ignore", divide="ignore"):
                 cos = v @ upper_arm / (upper * reach)
             sin = np.sqrt(np.maximum(0.0, 1 - cos * cos))
             ok_elbow = ok_pose & ok_elbows & (sin >= DEGENERATE)      # the elbow on SW: stretched, a family in psi
             elbow = upper * (cos[:, None] * direction + sin[:, None] * side)
-            shoulder = _triad(d, elbow) @ np.swapaxes(_triad(v, np.broadcast_to(upper_arm, v.shape)), -1, -2)
-            arm_angles, ok_shoulder = euler(f[1], f[2], f[0].T @ shoulder)          # Q: v -> d, SE -> elbow
-            for s in range(2):
-                q1, q2, q3 = arm_angles[s].T
-                arm = self.chain.frames[0]
-                for i, qi in enumerate((q1, q2, q3, q4)):
-                    arm = arm @ motion(qi, False) @ self.chain.frames[i + 1]
-                wrist_angles, ok_wrist = euler(f[5], f[6], np.swapaxes(arm[:, :3, :3], -1, -2) @ poses[:, :3, :3] @ f[7].T)
-                for w in range(2):
-                    q[:, e, s, w, :4] = np.stack([q1, q2, q3, q4], -1)
-                    q[:, e, s, w, 4:] = wrist_angles[w]
-                    ok[:, e, s, w] = ok_elbow & ok_shoulder & ok_wrist
+            shoulder = _product(_triad(d, elbow), np.swapaxes(_triad(v, np.broadcast_to(upper_arm, v.shape)), -1, -2))
+            arm_angles, ok_shoulder = euler(f[1], f[2], _left(f[0].T, shoulder))   # Q: v -> d, SE -> elbow
+            # rot(F_1 .. Rz(q_3)) = Q for both shoulder solutions, so the wrist's rotation is one per elbow
+            wrist = _product(np.swapaxes(_product(shoulder, forearm), -1, -2), poses[:, :3, :3]) @ f[7].T
+            wrist_angles, ok_wrist = euler(f[5], f[6], wrist)
+            q[:, e, :, :, 3] = np.arctan2(s4[e], c4[e])[:, None, None]
+            q[:, e, :, :, :3] = np.swapaxes(arm_angles, 0, 1)[:, :, None]
+            q[:, e, :, :, 4:] = np.swapaxes(wrist_angles, 0, 1)[:, None]
+            ok[:, e] = (ok_elbow & ok_shoulder & ok_wrist)[:, None, None]
         ok &= np.all(np.isfinite(q), axis=-1)
-        q = np.pi - np.remainder(np.pi - np.where(np.isfinite(q), q, 0.0), 2 * np.pi)    # (-pi, pi]
+        q = np.where(np.isfinite(q), q, 0.0)
+        q = np.where(q == -np.pi, np.pi, q)                                  # atan2's [-pi, pi] into (-pi, pi]
         return q.reshape(count, 8, 7), ok.reshape(count, 8)
 
     def solve(self, pose: np.ndarray, psi: float) -> list[tuple[np.ndarray, str]]:

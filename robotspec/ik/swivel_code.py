@@ -54,7 +54,7 @@ def numpy_source(srs: SRS, robot: str, coordinates) -> str:
     library = inspect.getsource(swivel).split('"""', 2)[2]
     borrowed = "\n\n".join(inspect.getsource(x) for x in (elimination._rz, elimination._tz, elimination.motion,
                                                             elimination.Chain))
-    library = library.replace("from robotspec.ik.elimination import Chain, motion\n",
+    library = library.replace("from robotspec.ik.elimination import Chain\n",
                               "# ---- robotspec.ik.elimination's Rz, Tz, motion and Chain ----\n" + borrowed + "\n")
     frames = np.array(srs.chain.frames)
     constants = ", ".join(f"{field}=np.array([{_numbers(getattr(srs, field))}])"
@@ -73,18 +73,10 @@ def numpy_source(srs: SRS, robot: str, coordinates) -> str:
             + "    return (q[0], valid[0]) if T.ndim == 2 else (q, valid)\n")
 
 
-def _elbow_coefficients(srs: SRS) -> tuple[float, float, float]:
-    """a, b, c of |v(q_4)|^2 = a + b cos q_4 + c sin q_4, interpolated at three angles (SRS.elbows)."""
-    grid = np.array([0.0, 2 * np.pi / 3, 4 * np.pi / 3])
-    values = np.array([srs._v(g) @ srs._v(g) for g in grid])
-    a, b, c = np.linalg.solve(np.stack([np.ones(3), np.cos(grid), np.sin(grid)], 1), values)
-    return float(a), float(b), float(c)
-
-
 def c_files(srs: SRS, robot: str, coordinates, prefix: str, header_name: str | None = None) -> dict[str, str]:
     """{"header", "source"} (or {"source"} alone without ``header_name``) of ``prefix``_ik (module docstring)."""
     from robotspec.spec.errors import RobotspecError
-    a, b, c = _elbow_coefficients(srs)
+    a, b, c = srs.elbow_coefficients()
     if np.hypot(b, c) < DEGENERATE:
         raise RobotspecError("--swivel: |SW| does not depend on the elbow joint (axis 4 through S or W): no elbow to solve")
     frames = np.array(srs.chain.frames)
@@ -96,7 +88,7 @@ def c_files(srs: SRS, robot: str, coordinates, prefix: str, header_name: str | N
     constants = {"FRAMES": _rows(frames), "ROTATIONS": _rows(frames[:, :3, :3]),
                  "SHOULDER": _numbers(srs.shoulder), "S3": _numbers(srs.s3), "E3": _numbers(srs.e3),
                  "W5": _numbers(srs.w5), "WT": _numbers(srs.wrist_tool), "UP": _numbers(srs.up),
-                 "ELBOW_A": repr(a), "ELBOW_B": repr(b), "ELBOW_C": repr(c), "DEGENERATE": repr(DEGENERATE)}
+                 "ELBOW_A": repr(a), "ELBOW_B": repr(b), "ELBOW_C": repr(c), "ELBOW_SIZE": repr(float(np.hypot(b, c))), "DEGENERATE": repr(DEGENERATE)}
     body = _C_BODY
     for key, value in constants.items():
         body = body.replace(f"@{key}@", value)
@@ -112,8 +104,9 @@ static const double P_F[8][16] = {@FRAMES@};   /* T = F_1 Rz(q_1) F_2 ... Rz(q_7
 static const double P_R[8][9] = {@ROTATIONS@};   /* rot(F_i) */
 static const double P_SHOULDER[3] = {@SHOULDER@}, P_S3[3] = {@S3@}, P_E3[3] = {@E3@};
 static const double P_W5[3] = {@W5@}, P_WT[3] = {@WT@}, P_UP[3] = {@UP@};
-static const double P_ELBOW_A = @ELBOW_A@, P_ELBOW_B = @ELBOW_B@, P_ELBOW_C = @ELBOW_C@;
+static const double P_ELBOW_A = @ELBOW_A@, P_ELBOW_B = @ELBOW_B@, P_ELBOW_C = @ELBOW_C@, P_ELBOW_SIZE = @ELBOW_SIZE@;
 #define P_DEGENERATE @DEGENERATE@
+#define P_PI 3.141592653589793
 
 static void P_mul4(const double *a, const double *b, double *c)
 {
@@ -129,26 +122,24 @@ static void P_mul3(const double *a, const double *b, double *c)   /* c = a b, 3 
             c[3 * i + j] = a[3 * i] * b[j] + a[3 * i + 1] * b[3 + j] + a[3 * i + 2] * b[6 + j];
 }
 
-static void P_turn(const double *h, double q, double *out)         /* out = h Rz(q), 4 x 4 */
+static void P_rz3(double c, double s, double *r)   /* Rz of the angle with cosine c, sine s */
 {
-    double c = cos(q), s = sin(q);
-    for (int i = 0; i < 4; i++) {
-        out[4 * i] = h[4 * i] * c + h[4 * i + 1] * s;
-        out[4 * i + 1] = -h[4 * i] * s + h[4 * i + 1] * c;
-        out[4 * i + 2] = h[4 * i + 2];
-        out[4 * i + 3] = h[4 * i + 3];
-    }
-}
-
-static void P_rz3(double q, double *r)
-{
-    double c = cos(q), s = sin(q);
     r[0] = c; r[1] = -s; r[2] = 0.0; r[3] = s; r[4] = c; r[5] = 0.0; r[6] = 0.0; r[7] = 0.0; r[8] = 1.0;
 }
 
-/* (x, y) with Rz(x) A Rz(y) u = m: two planes and the unit sphere (robotspec.ik.swivel._two_turns); 0 where
-   A e_z is parallel to e_z or u is, or the planes miss the sphere */
-static int P_two_turns(const double *A, const double *u, const double *m, double x[2], double y[2])
+/* (cos, sin) of the turn about e_z taking a's xy part onto b's (robotspec.ik.swivel._turn) */
+static void P_turn(const double *a, const double *b, double *c, double *s)
+{
+    double length = sqrt((a[0] * a[0] + a[1] * a[1]) * (b[0] * b[0] + b[1] * b[1]));
+    if (length < P_DEGENERATE * P_DEGENERATE) { *c = 1.0; *s = 0.0; return; }
+    *c = (a[0] * b[0] + a[1] * b[1]) / length;
+    *s = (a[0] * b[1] - a[1] * b[0]) / length;
+}
+
+/* (x, y) with Rz(x) A Rz(y) u = m: two planes and the unit sphere (robotspec.ik.swivel._two_turns), as
+   cosines and sines; 0 where A e_z is parallel to e_z or u is, or the planes miss the sphere */
+static int P_two_turns(const double *A, const double *u, const double *m, double cx[2], double sx[2],
+                       double cy[2], double sy[2])
 {
     double k[3] = {A[2], A[5], A[8]}, cosk = k[2], size = 1.0 - cosk * cosk;
     if (size < P_DEGENERATE || u[0] * u[0] + u[1] * u[1] < P_DEGENERATE) return 0;
@@ -159,9 +150,9 @@ static int P_two_turns(const double *A, const double *u, const double *m, double
     for (int i = 0; i < 2; i++) {
         double sign = i == 0 ? 1.0 : -1.0;
         double w[3] = {base[0] - sign * r * k[1], base[1] + sign * r * k[0], base[2]};
-        double l0 = A[0] * w[0] + A[3] * w[1] + A[6] * w[2], l1 = A[1] * w[0] + A[4] * w[1] + A[7] * w[2];
-        x[i] = atan2(m[1], m[0]) - atan2(w[1], w[0]);
-        y[i] = atan2(l1, l0) - atan2(u[1], u[0]);
+        double local[3] = {A[0] * w[0] + A[3] * w[1] + A[6] * w[2], A[1] * w[0] + A[4] * w[1] + A[7] * w[2], 0.0};
+        P_turn(w, m, cx + i, sx + i);
+        P_turn(u, local, cy + i, sy + i);
     }
     return rest >= -1e-12;
 }
@@ -169,14 +160,14 @@ static int P_two_turns(const double *A, const double *u, const double *m, double
 /* (x, y, z) with Rz(x) A Rz(y) B Rz(z) = M (robotspec.ik.swivel.euler), two solutions; 0 where none */
 static int P_euler(const double *A, const double *B, const double *M, double out[2][3])
 {
-    double u[3] = {B[2], B[5], B[8]}, m[3] = {M[2], M[5], M[8]}, x[2], y[2];
-    if (!P_two_turns(A, u, m, x, y)) return 0;
+    double u[3] = {B[2], B[5], B[8]}, m[3] = {M[2], M[5], M[8]}, cx[2], sx[2], cy[2], sy[2];
+    if (!P_two_turns(A, u, m, cx, sx, cy, sy)) return 0;
     for (int i = 0; i < 2; i++) {
         double rx[9], ry[9], t[9], t2[9], R[9];
-        P_rz3(x[i], rx); P_rz3(y[i], ry);
+        P_rz3(cx[i], sx[i], rx); P_rz3(cy[i], sy[i], ry);
         P_mul3(rx, A, t); P_mul3(t, ry, t2); P_mul3(t2, B, R);
         double r10 = R[1] * M[0] + R[4] * M[3] + R[7] * M[6], r00 = R[0] * M[0] + R[3] * M[3] + R[6] * M[6];
-        out[i][0] = x[i]; out[i][1] = y[i]; out[i][2] = atan2(r10, r00);
+        out[i][0] = atan2(sx[i], cx[i]); out[i][1] = atan2(sy[i], cy[i]); out[i][2] = atan2(r10, r00);
     }
     return 1;
 }
@@ -207,13 +198,6 @@ static int P_triad(const double *a, const double *b, double *t)
     return 1;
 }
 
-static double P_wrap(double q)   /* into (-pi, pi] */
-{
-    const double pi = 3.141592653589793;
-    q = pi - fmod(pi - q, 2.0 * pi);
-    return q > pi ? q - 2.0 * pi : q <= -pi ? q + 2.0 * pi : q;
-}
-
 SIGNATURE
 {
     int found = 0;
@@ -235,19 +219,25 @@ SIGNATURE
         upper_arm[i] = P_E3[i] - P_S3[i];
     }
     double upper = sqrt(upper_arm[0] * upper_arm[0] + upper_arm[1] * upper_arm[1] + upper_arm[2] * upper_arm[2]);
-    double size = hypot(P_ELBOW_B, P_ELBOW_C), cos4 = (reach * reach - P_ELBOW_A) / size;
+    double cos4 = (reach * reach - P_ELBOW_A) / P_ELBOW_SIZE;
     if (fabs(cos4) > 1.0 + 1e-12) return 0;              /* out of reach */
-    double offset = acos(cos4 > 1.0 ? 1.0 : cos4 < -1.0 ? -1.0 : cos4), middle = atan2(P_ELBOW_C, P_ELBOW_B);
-    for (int e = 0; e < 2; e++) {
-        double q4 = e == 0 ? middle + offset : middle - offset, h[16], h2[16], v[3];
-        P_turn(P_F[3], q4, h);
-        P_mul4(h, P_F[4], h2);                           /* v = F_4 Rz(q_4) F_5 w_5 - s_3 */
+    cos4 = cos4 > 1.0 ? 1.0 : cos4 < -1.0 ? -1.0 : cos4;
+    double sin4 = sqrt(1.0 - cos4 * cos4);
+    for (int e = 0; e < 2; e++) {                        /* q_4 = atan2(c, b) +/- acos(cos4), angle-sum formulas */
+        double sign = e == 0 ? 1.0 : -1.0;
+        double c4 = (P_ELBOW_B * cos4 - sign * P_ELBOW_C * sin4) / P_ELBOW_SIZE;
+        double s4 = (P_ELBOW_C * cos4 + sign * P_ELBOW_B * sin4) / P_ELBOW_SIZE;
+        double turn[16] = {c4, -s4, 0.0, 0.0, s4, c4, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0};
+        double h[16], forearm[16], v[3];
+        P_mul4(P_F[3], turn, h);
+        P_mul4(h, P_F[4], forearm);                      /* F_4 Rz(q_4) F_5; v = forearm w_5 - s_3 */
         for (int i = 0; i < 3; i++)
-            v[i] = h2[4 * i] * P_W5[0] + h2[4 * i + 1] * P_W5[1] + h2[4 * i + 2] * P_W5[2] + h2[4 * i + 3] - P_S3[i];
+            v[i] = forearm[4 * i] * P_W5[0] + forearm[4 * i + 1] * P_W5[1] + forearm[4 * i + 2] * P_W5[2]
+                   + forearm[4 * i + 3] - P_S3[i];
         double cosphi = (v[0] * upper_arm[0] + v[1] * upper_arm[1] + v[2] * upper_arm[2]) / (upper * reach);
         double sinphi = sqrt(cosphi * cosphi < 1.0 ? 1.0 - cosphi * cosphi : 0.0);
         if (sinphi < P_DEGENERATE) continue;             /* the elbow on SW: stretched */
-        double elbow[3], a[9], b[9], shoulder[9], target[9], arm_angles[2][3];
+        double elbow[3], a[9], b[9], shoulder[9], target[9], arm[9], wrist[9], arm_angles[2][3], wrist_angles[2][3];
         for (int i = 0; i < 3; i++) elbow[i] = upper * (cosphi * direction[i] + sinphi * side[i]);
         if (!P_triad(d, elbow, a) || !P_triad(v, upper_arm, b)) continue;
         for (int i = 0; i < 3; i++)                      /* Q = triad(d, elbow) triad(v, SE)^T */
@@ -257,37 +247,32 @@ SIGNATURE
             for (int j = 0; j < 3; j++)
                 target[3 * i + j] = P_R[0][i] * shoulder[j] + P_R[0][3 + i] * shoulder[3 + j] + P_R[0][6 + i] * shoulder[6 + j];
         if (!P_euler(P_R[1], P_R[2], target, arm_angles)) continue;
-        for (int s = 0; s < 2; s++) {
-            double arm[16], next[16], wrist[9], wrist_angles[2][3], joints[4];
-            joints[0] = arm_angles[s][0]; joints[1] = arm_angles[s][1]; joints[2] = arm_angles[s][2]; joints[3] = q4;
-            for (int i = 0; i < 16; i++) arm[i] = P_F[0][i];
-            for (int j = 0; j < 4; j++) {                /* F_1 Rz(q_1) F_2 .. Rz(q_4) F_5 */
-                P_turn(arm, joints[j], next);
-                P_mul4(next, P_F[j + 1], arm);
+        for (int i = 0; i < 3; i++)                      /* Q rot(F_4 Rz(q_4) F_5): the same for both shoulders */
+            for (int j = 0; j < 3; j++)
+                arm[3 * i + j] = shoulder[3 * i] * forearm[j] + shoulder[3 * i + 1] * forearm[4 + j]
+                                 + shoulder[3 * i + 2] * forearm[8 + j];
+        for (int i = 0; i < 3; i++)                      /* arm^T rot(T) rot(F_8)^T */
+            for (int j = 0; j < 3; j++) {
+                double x = 0.0;
+                for (int k = 0; k < 3; k++)
+                    x += (arm[i] * T[k] + arm[3 + i] * T[4 + k] + arm[6 + i] * T[8 + k]) * P_R[7][3 * j + k];
+                wrist[3 * i + j] = x;
             }
-            for (int i = 0; i < 3; i++)                  /* rot(arm)^T rot(T) rot(F_8)^T */
-                for (int j = 0; j < 3; j++) {
-                    double x = 0.0;
-                    for (int k = 0; k < 3; k++) {
-                        double t = arm[i] * T[k] + arm[4 + i] * T[4 + k] + arm[8 + i] * T[8 + k];
-                        x += t * P_R[7][3 * j + k];
-                    }
-                    wrist[3 * i + j] = x;
-                }
-            if (!P_euler(P_R[5], P_R[6], wrist, wrist_angles)) continue;
+        if (!P_euler(P_R[5], P_R[6], wrist, wrist_angles)) continue;
+        double q4 = atan2(s4, c4);
+        for (int s = 0; s < 2; s++)
             for (int w = 0; w < 2; w++) {
                 int slot = 4 * e + 2 * s + w, ok = 1;
                 double *out = q + 7 * slot;
-                for (int j = 0; j < 4; j++) out[j] = joints[j];
+                out[0] = arm_angles[s][0]; out[1] = arm_angles[s][1]; out[2] = arm_angles[s][2]; out[3] = q4;
                 for (int j = 0; j < 3; j++) out[4 + j] = wrist_angles[w][j];
                 for (int j = 0; j < 7; j++) {
                     ok &= isfinite(out[j]) != 0;
-                    out[j] = P_wrap(out[j]);
+                    if (out[j] == -P_PI) out[j] = P_PI;    /* atan2's [-pi, pi] into (-pi, pi] */
                 }
                 valid[slot] = ok;
                 found += ok;
             }
-        }
     }
     return found;
 }
