@@ -206,6 +206,7 @@ def test_free_middle_joint_baked_and_refusals(tmp_path):
     assert np.all(found[valid][:, 3] == -2.356)
     for arguments, words in ((["--what", "ik", "--free", "q4"], "give its value, --free q4=VALUE"),
                              (["--what", "ik", "--swivel"], "is not one"),
-                             (["--what", "fk", "--free", "q7"], "goes with --what ik")):
+                             (["--what", "fk", "--free", "q7"], "goes with --what ik"),
+                             (["--what", "ik", "--free", "q7=1,2"], "bakes one value")):
         result = CliRunner().invoke(app, ["codegen", panda, *arguments])
         assert isinstance(result.exception, RobotspecError) and words in str(result.exception), result.output

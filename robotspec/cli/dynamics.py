@@ -298,25 +298,24 @@ def _codegen_redundant(robot, overrides, lang: str, output, header, prefix, para
     from robotspec.compile.escape import c_identifier, c_include_name
     from robotspec.ik.solve import Solver
     _ik_options(lang, parameters, stats)
+    joint, _, given = (free or "").partition("=")
+    joint = joint.strip()
+    if "," in given:
+        raise RobotspecError(f"--free {free}: generated code bakes one value (NAME=VALUE), or takes it at run time (NAME)")
     solver = Solver(robot, overrides)
     prefix = c_identifier(robot.name) if prefix is None else prefix
     name = c_include_name(os.path.basename(header)) if header else None
     if swivel:
         from robotspec.ik import swivel_code
-        if solver.srs is None:
-            raise RobotspecError(f"--swivel is for an SRS arm (7 revolute joints, axes 1-3 meeting in a shoulder, 5-7 "
-                                 f"in a wrist, axis 4 meeting axis 3); {robot.name} is not one (--free holds a joint "
-                                 "instead)")
+        srs = solver.swivel_arm()
         if lang == "numpy":
-            emit(swivel_code.numpy_source(solver.srs, robot.name, robot.coordinate_names), output)
+            emit(swivel_code.numpy_source(srs, robot.name, robot.coordinate_names), output)
         else:
-            emit_c(swivel_code.c_files(solver.srs, robot.name, robot.coordinate_names, prefix, name), header, output)
+            emit_c(swivel_code.c_files(srs, robot.name, robot.coordinate_names, prefix, name), header, output)
         return
     from robotspec.ik import held_code
     from robotspec.ik.held import held_six
     from robotspec.ik.target import numbers
-    joint, _, given = free.partition("=")
-    joint = joint.strip()
     value = numbers(robot, solver.values, given, "--free", (1,))[0] if given.strip() else None
     six = held_six(solver, joint, value, overrides)
     if lang == "numpy":

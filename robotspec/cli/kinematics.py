@@ -240,9 +240,7 @@ MAX_FREE_SAMPLES = 1000
 def _swivel(robot, solver, values, pose, text):
     """``ik --swivel PSI[,...]``: an SRS arm's solutions at each arm angle."""
     from robotspec.ik.target import numbers
-    if solver.srs is None:
-        raise RobotspecError(f"--swivel is for an SRS arm (7 revolute joints, axes 1-3 meeting in a shoulder, 5-7 in a "
-                             f"wrist, axis 4 meeting axis 3); {robot.name} is not one (--free holds a joint instead)")
+    solver.swivel_arm()
     parts = [p for p in text.split(",") if p.strip()]
     if not parts or len(parts) > MAX_FREE_SAMPLES:
         raise RobotspecError(f"--swivel {text}: give 1 to {MAX_FREE_SAMPLES} values")

@@ -71,12 +71,12 @@ def numpy_source(six: HeldSix, robot: str, coordinates) -> str:
                       "    out[..., 0, 0], out[..., 0, 1], out[..., 1, 0], out[..., 1, 1] = c, -s, s, c"]
         lines += ["    return out", "", "",
                   "def ik(T, v):",
-                  f'    """Every solution with {joint.name} = v at the pose T ((4, 4) or (N, 4, 4)): (q, valid), q of shape',
+                  f'    """Every solution with {python_text(joint.name)} = v at the pose T ((4, 4) or (N, 4, 4)): (q, valid), q of shape',
                   "    (K, 7) or (N, K, 7), valid (K,) or (N, K); v a number or one per pose (the module docstring)."]
     else:
         lines += [f"HELD_VALUE = {joint.value!r}", "", "",
                   "def ik(T):",
-                  f'    """Every solution with {joint.name} = HELD_VALUE at the pose T ((4, 4) or (N, 4, 4)): (q, valid), q of',
+                  f'    """Every solution with {python_text(joint.name)} = HELD_VALUE at the pose T ((4, 4) or (N, 4, 4)): (q, valid), q of',
                   "    shape (K, 7) or (N, K, 7), valid (K,) or (N, K) (the module docstring)."]
     lines += ['    """',
               "    T = np.asarray(T, dtype=float)",

@@ -128,6 +128,14 @@ class RedundantArm:
             self._srs = srs_of_kinematics(self.kinematics, self.spec) if len(self.rows) == 6 else None
         return self._srs
 
+    def swivel_arm(self):
+        """:attr:`srs`, or RobotspecError (``--swivel``) where the arm is not an SRS arm."""
+        if self.srs is None:
+            raise RobotspecError(f"--swivel is for an SRS arm (7 revolute joints, axes 1-3 meeting in a shoulder, 5-7 in "
+                                 f"a wrist, axis 4 meeting axis 3); {self.spec.name} is not one (--free holds a joint "
+                                 "instead)")
+        return self.srs
+
     def solve_swivel(self, target, psis) -> IKResult:
         """An SRS arm's solutions at ``target``: every solution at each arm angle of ``psis``
         (robotspec.ik.swivel; branch "psi = value, elbow +, shoulder -, wrist +"), each checked by the
