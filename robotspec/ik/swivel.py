@@ -31,6 +31,7 @@ produced.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -149,8 +150,9 @@ class SRS:
     def _v(self, q4: float) -> np.ndarray:
         return self._forearm(np.array([np.cos(q4)]), np.array([np.sin(q4)]))[1][0]
 
+    @cached_property
     def elbow_coefficients(self) -> tuple[float, float, float]:
-        """a, b, c of |v(q_4)|^2 = a + b cos q_4 + c sin q_4, interpolated exactly at three angles."""
+        """a, b, c of |v(q_4)|^2 = a + b cos q_4 + c sin q_4, interpolated exactly at three angles (once)."""
         grid = np.array([0.0, 2 * np.pi / 3, 4 * np.pi / 3])
         values = np.array([self._v(g) @ self._v(g) for g in grid])
         a, b, c = np.linalg.solve(np.stack([np.ones(3), np.cos(grid), np.sin(grid)], 1), values)
@@ -160,7 +162,7 @@ class SRS:
         """q_4 with |v(q_4)| = ``reach`` (|W - S|, (N,)): a + b cos + c sin = reach^2, interpolated exactly, so
         q_4 = atan2(c, b) +/- acos((reach^2 - a) / hypot(b, c)), by the angle-sum formulas: (cos q_4, sin q_4)
         of the two elbows (2, N) each, ok (N,)."""
-        a, b, c = self.elbow_coefficients()
+        a, b, c = self.elbow_coefficients
         size = np.hypot(b, c)
         count = len(reach)
         if size < DEGENERATE:

@@ -76,7 +76,7 @@ def numpy_source(srs: SRS, robot: str, coordinates) -> str:
 def c_files(srs: SRS, robot: str, coordinates, prefix: str, header_name: str | None = None) -> dict[str, str]:
     """{"header", "source"} (or {"source"} alone without ``header_name``) of ``prefix``_ik (module docstring)."""
     from robotspec.spec.errors import RobotspecError
-    a, b, c = srs.elbow_coefficients()
+    a, b, c = srs.elbow_coefficients
     if np.hypot(b, c) < DEGENERATE:
         raise RobotspecError("--swivel: |SW| does not depend on the elbow joint (axis 4 through S or W): no elbow to solve")
     frames = np.array(srs.chain.frames)
