@@ -15,20 +15,18 @@ different method). Every solution reproduces the pose to 1e-10 and the sets are 
 from __future__ import annotations
 
 import ctypes
+import json
 import os
 import subprocess
 import sys
 
 import numpy as np
 import pytest
-from typer.testing import CliRunner
 
-from robotspec.cli import app
 from robotspec.ik import held_code, swivel_code
 from robotspec.ik.held import held_six
 from robotspec.ik.solve import Solver
 from robotspec.ik.swivel import srs_of
-from robotspec.spec.errors import RobotspecError
 from robotspec.spec.loader import load_spec
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -191,14 +189,14 @@ def test_free_last_joint_elimination_code_matches_the_library(tmp_path):
         assert same_sets(c_q[k][c_valid[k]], library) and same_sets(numpy_q[k][numpy_valid[k]], library)
 
 
-def test_free_middle_joint_baked_and_refusals(tmp_path):
+def test_free_middle_joint_baked_and_refusals(tmp_path, cli):
     """--free q4=VALUE bakes a middle joint (the chain locked there, as ik --free); a run-time middle joint,
-    --swivel on a non-SRS arm and --free without --what ik are refused with a RobotspecError (exit 2, its
-    message, from robotspec.cli.main)."""
+    --swivel on a non-SRS arm, several baked values and --free without --what ik are refused: exit 2 with
+    the reason, no traceback (robotspec.cli.main as a user runs it)."""
     panda = os.path.join(ROOT, "specs", "panda.yaml")
-    result = CliRunner().invoke(app, ["codegen", panda, "--what", "ik", "--free", "q4=-2.356"])
-    assert result.exit_code == 0, result.output
-    ik = module(result.output)["ik"]
+    result = cli("codegen", panda, "--what", "ik", "--free", "q4=-2.356")
+    assert result.status == 0, result
+    ik = module(result.stdout)["ik"]
     q = np.array([[0.3, -0.4, 0.5, -2.356, 0.6, 1.7, -0.2]])
     pose = panda_reference(q)[0]
     found, valid = ik(pose)
@@ -208,5 +206,28 @@ def test_free_middle_joint_baked_and_refusals(tmp_path):
                              (["--what", "ik", "--swivel"], "is not one"),
                              (["--what", "fk", "--free", "q7"], "goes with --what ik"),
                              (["--what", "ik", "--free", "q7=1,2"], "bakes one value")):
-        result = CliRunner().invoke(app, ["codegen", panda, *arguments])
-        assert isinstance(result.exception, RobotspecError) and words in str(result.exception), result.output
+        result = cli("codegen", panda, *arguments)
+        assert result.status == 2 and words in result.stderr and "Traceback" not in result.stderr, result
+
+
+@pytest.mark.skipif(CC is None, reason="no C compiler")
+def test_hostile_name_in_generated_swivel(tmp_path, cli):
+    """The robot's name reaches the swivel's NumPy docstring and C comments through the escapes: the module
+    imports and runs nothing, the C compiles and defines PREFIX_ik only."""
+    from test_codegen_security import HOSTILE, files_in
+    text, prefix = HOSTILE[0]
+    spec = tmp_path / "iiwa.yaml"
+    spec.write_text(spec_text("iiwa", IIWA).replace("name: iiwa", f"name: {json.dumps(text)}"))
+    work = tmp_path / "work"
+    work.mkdir()
+    for lang, target in (("numpy", "generated_ik.py"), ("c", "ik.c")):
+        assert cli("codegen", spec, "--what", "ik", "--swivel", "--lang", lang, "-o", work / target).status == 0
+    before = files_in(work)
+    script = "import sys; sys.path.insert(0, '.'); import generated_ik as m; print(m.__doc__.split(': inverse')[0])"
+    imported = subprocess.run([sys.executable, "-B", "-c", script], cwd=work, capture_output=True, text=True)
+    assert imported.returncode == 0 and imported.stdout.rstrip("\n") == text, imported
+    compiled = subprocess.run([CC, "-std=c99", "-Wall", "-Werror", "-c", "-o", "ik.o", "ik.c"], cwd=work,
+                              capture_output=True, text=True)
+    assert compiled.returncode == 0, compiled.stderr
+    (work / "ik.o").unlink()
+    assert files_in(work) == before and f"int {prefix}_ik(" in (work / "ik.h").read_text()
