@@ -4,7 +4,8 @@
     python bench/bench_ik_redundant.py [--count 10000] [--numeric 20] [--cc cc]
 
 For each arm, --count seeded configurations, their poses by tests/reference.py's fk of typed DH rows
-(the iiwa 14's standard rows, the Panda's modified rows with the 0.107 m flange), and each pose solved
+(the iiwa 14's standard rows, the Panda's modified rows with the 0.107 m flange; Pinocchio's of the
+xArm7 URDF of example-robot-data), and each pose solved
 at the configuration's own arm angle or held value:
 
 - iiwa-like SRS, --swivel: the generated C (PREFIX_ik(T, psi, q, valid), cc -O2, a loop over the poses
@@ -12,7 +13,7 @@ at the configuration's own arm angle or held value:
   SRS.solve one pose at a time (ik --swivel's core, before its fk checks);
 - iiwa-like with q1 held (its six's closed form) and the Panda with q7 held (the elimination's C):
   --free q1 / --free q7, C and NumPy likewise, and for the Panda robotspec's Solver.solve_family
-  (ik --free q7=V) on --numeric poses;
+  (ik --free q7=V) on --numeric poses; the xArm7 URDF with joint7 held, its C;
 - the numeric multi-start (damped least squares from 32 seeded starts, every joint moving,
   robotspec.ik.solve.Solver.dls) on --numeric poses.
 
@@ -37,7 +38,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "tests"))
 
-from test_codegen_ik_redundant import PANDA, panda_reference  # noqa: E402
+from example_robots import PinocchioFK, urdf  # noqa: E402
+from test_codegen_ik_redundant import panda_reference  # noqa: E402
 from test_ik import PI, fk_reference  # noqa: E402
 from test_ik_prismatic import spec_text, typed_chain  # noqa: E402
 from test_ik_swivel import IIWA, arm_angle  # noqa: E402
@@ -166,6 +168,19 @@ def main() -> None:
           f"{(time.process_time() - start) / args.numeric * 1e6:9.2f} us/pose")
     print(f"{'Panda numeric multi-start (32 starts)':48s} "
           f"{numeric(panda, poses[:args.numeric]) / args.numeric * 1e6:9.2f} us/pose")
+
+    path = urdf("xarm7", directory)
+    xarm = Solver(load_spec(str(path)))
+    fk = PinocchioFK(path, "link7", xarm.spec.coordinate_names)
+    q = np.random.default_rng(16).uniform(-2.5, 2.5, (n, 7))
+    poses = fk(q)
+    six = held_six(xarm, "joint7", None)
+    (directory / "joint7").mkdir()
+    files = held_code.c_files(six, "xarm7", xarm.spec.coordinate_names, "gen", "gen_ik.h")
+    slots = int(files["header"].split("GEN_IK_SOLUTIONS ")[1].split()[0])
+    c_ik = compiled(files, args.cc, directory / "joint7", slots)
+    solutions, valid, seconds = c_ik(poses, q[:, 6])
+    report(f"xArm7 URDF --free joint7 ({six.method}): generated C", seconds, solutions, valid, poses, fk, q)
 
 
 if __name__ == "__main__":
