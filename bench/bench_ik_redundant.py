@@ -141,7 +141,7 @@ def main() -> None:
     numpy_ik = module(held_code.numpy_source(six, "iiwa", names))["ik"]
     start = time.process_time()
     solutions, valid = numpy_ik(poses, q[:, 0])
-    report(f"iiwa-like --free q1: generated NumPy (batch)", time.process_time() - start, solutions, valid, poses,
+    report("iiwa-like --free q1: generated NumPy (batch)", time.process_time() - start, solutions, valid, poses,
            fk_iiwa, q)
     print(f"{'iiwa-like numeric multi-start (32 starts)':48s} "
           f"{numeric(iiwa, poses[:args.numeric]) / args.numeric * 1e6:9.2f} us/pose")
