@@ -115,18 +115,6 @@ static void P_mul4(const double *a, const double *b, double *c)
             c[4 * i + j] = a[4 * i] * b[j] + a[4 * i + 1] * b[4 + j] + a[4 * i + 2] * b[8 + j] + a[4 * i + 3] * b[12 + j];
 }
 
-static void P_mul3(const double *a, const double *b, double *c)   /* c = a b, 3 x 3 */
-{
-    for (int i = 0; i < 3; i++)
-        for (int j = 0; j < 3; j++)
-            c[3 * i + j] = a[3 * i] * b[j] + a[3 * i + 1] * b[3 + j] + a[3 * i + 2] * b[6 + j];
-}
-
-static void P_rz3(double c, double s, double *r)   /* Rz of the angle with cosine c, sine s */
-{
-    r[0] = c; r[1] = -s; r[2] = 0.0; r[3] = s; r[4] = c; r[5] = 0.0; r[6] = 0.0; r[7] = 0.0; r[8] = 1.0;
-}
-
 /* (cos, sin) of the turn about e_z taking a's xy part onto b's (robotspec.ik.swivel._turn) */
 static void P_turn(const double *a, const double *b, double *c, double *s)
 {
@@ -157,17 +145,18 @@ static int P_two_turns(const double *A, const double *u, const double *m, double
     return rest >= -1e-12;
 }
 
-/* (x, y, z) with Rz(x) A Rz(y) B Rz(z) = M (robotspec.ik.swivel.euler), two solutions; 0 where none */
+/* (x, y, z) with Rz(x) A Rz(y) B Rz(z) = M (robotspec.ik.swivel.euler), two solutions; 0 where none;
+   z from R^T M e_x = B^T Rz(y)^T A^T Rz(x)^T M e_x, R = Rz(x) A Rz(y) B */
 static int P_euler(const double *A, const double *B, const double *M, double out[2][3])
 {
     double u[3] = {B[2], B[5], B[8]}, m[3] = {M[2], M[5], M[8]}, cx[2], sx[2], cy[2], sy[2];
     if (!P_two_turns(A, u, m, cx, sx, cy, sy)) return 0;
     for (int i = 0; i < 2; i++) {
-        double rx[9], ry[9], t[9], t2[9], R[9];
-        P_rz3(cx[i], sx[i], rx); P_rz3(cy[i], sy[i], ry);
-        P_mul3(rx, A, t); P_mul3(t, ry, t2); P_mul3(t2, B, R);
-        double r10 = R[1] * M[0] + R[4] * M[3] + R[7] * M[6], r00 = R[0] * M[0] + R[3] * M[3] + R[6] * M[6];
-        out[i][0] = atan2(sx[i], cx[i]); out[i][1] = atan2(sy[i], cy[i]); out[i][2] = atan2(r10, r00);
+        double u1[3] = {cx[i] * M[0] + sx[i] * M[3], cx[i] * M[3] - sx[i] * M[0], M[6]}, u2[3];
+        for (int j = 0; j < 3; j++) u2[j] = A[j] * u1[0] + A[3 + j] * u1[1] + A[6 + j] * u1[2];
+        double u3[3] = {cy[i] * u2[0] + sy[i] * u2[1], cy[i] * u2[1] - sy[i] * u2[0], u2[2]};
+        double r0 = B[0] * u3[0] + B[3] * u3[1] + B[6] * u3[2], r1 = B[1] * u3[0] + B[4] * u3[1] + B[7] * u3[2];
+        out[i][0] = atan2(sx[i], cx[i]); out[i][1] = atan2(sy[i], cy[i]); out[i][2] = atan2(r1, r0);
     }
     return 1;
 }
