@@ -134,3 +134,18 @@ def test_derive_writes_no_temporary_a_planted_link_can_redirect(tmp_path, encodi
     assert refused.returncode == 2 and "symbolic link" in refused.stderr
     after = {name: (out / name).read_bytes() for name in os.listdir(out) if not (out / name).is_symlink()}
     assert after == before and victim.read_text() == "precious\n"  # all the files or none
+
+
+def test_a_target_is_refused_before_the_spec_is_read(tmp_path, cli):
+    """Each file a command writes (-o, --summary) is checked before any work: the spec named here does not
+    exist, so a refusal of the target shows that nothing was read, derived or simulated first."""
+    victim = tmp_path / "victim.txt"
+    victim.write_text("precious\n")
+    (tmp_path / "link").symlink_to(victim)
+    missing = tmp_path / "no-such-spec.yaml"
+    for command in (["fk", missing, "-o"], ["sweep", missing, "-q", "-o"], ["simulate", missing, "--summary"],
+                    ["excite", missing, "-o"], ["codegen", missing, "-o"], ["convert", missing, "-o"]):
+        result = cli(*command, tmp_path / "link")
+        assert result.status == 2 and "symbolic link" in result.stderr and "no-such-spec" not in result.stderr, \
+            (command, result.stderr)
+    assert victim.read_text() == "precious\n"
