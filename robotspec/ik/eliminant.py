@@ -25,7 +25,7 @@ frames F'_1 .. F'_7, F'_1 = I)
 (Qt_0 = Qt(e_z, 0)) is therefore a product of constant matrices and of one joint's three terms
 per joint: multilinear in the joints' monomials (1, c, s) or (1, d, d^2), which is Raghavan and
 Roth's linearity, here without interpolation or rounding beyond the products'. Exactly one
-frame holds the pose, P (robotspec.ik.elimination.Elimination.frames: F'_2 .. F'_7); expanding
+frame holds the pose, P (robotspec.ik.elimination.Elimination._frames: one of F'_2 .. F'_7); expanding
 the product on either side of K(P) once per robot,
 
     coefficient of the monomial (alpha, beta) = Pre[alpha] K(P) Post[beta],
@@ -33,6 +33,11 @@ the product on either side of K(P) once per robot,
 so per pose the side holding P costs K(P) and two small products, and the other side is a
 constant computed once, with its null space (the six equations free of q_1, q_2) when the
 right side is the constant one. :class:`Eliminant` holds these for one ordering.
+
+On the matrix quadratic N(y) built from them: :func:`powers` (the tangent half-angle and
+Moebius substitutions as one constant 27 x 27 map), :func:`spurious_basis` (the spurious roots'
+invariant subspace where it is the same at every pose, split off by one constant basis) and
+:func:`null_vectors` (each real root's null vector by inverse iteration).
 """
 
 from __future__ import annotations

@@ -275,9 +275,8 @@ class Elimination:
         # cheapest first: a revolute q_3 (a prismatic one puts the polynomial's roots at infinity into a defective
         # cluster of eigenvalues at y = -d/c, which the QR iteration of the generated C resolves only slowly), the
         # fewest eigenvalues left after the spurious roots (:meth:`spurious_rank`), those deflated by a constant
-        # basis, the pose's frame on the left
-        # side (the right side and its null space constant: robotspec.ik.eliminant), at F'_6 (the left side
-        # linear in the pose's fifteen quantities)
+        # basis (:meth:`deflation`), the pose's frame on the left side (the right side and its null space
+        # constant: robotspec.ik.eliminant), at F'_6 (the left side linear in the pose's fifteen quantities)
         ranks = {o: self.spurious_rank(o, poses) for o in self.orderings}
         self.orderings.sort(key=lambda o: (o.types(chain)[2], ranks[o], self.deflation(o) is None,
                                            not 2 <= o.pose_index <= 5, o.pose_index != 5))
