@@ -289,8 +289,9 @@ class RecordingFile:
             self._stage.__exit__(kind, error, traceback)
 
     def write_fit(self, spec: RobotSpec, fit, measured: np.ndarray, predicted: np.ndarray,
-                  time: np.ndarray | None = None) -> str:
-        """Send an identification fit (robotspec.identify.fit.Fit): measured and predicted torques, (N, n) each."""
+                  time: np.ndarray | None = None, names=None) -> str:
+        """Send an identification fit (robotspec.identify.fit.Fit): measured and predicted torques, (N, n) each,
+        one column per name of ``names`` (default the coordinates; a closed chain's actuated ones)."""
         digest = hashlib.sha256(json.dumps([spec.content_hash, fit.method, measured.tolist()]).encode())
         self.recording_id = str(uuid.UUID(digest.hexdigest()[:32]))
         stream = rr.RecordingStream(APPLICATION_ID, recording_id=self.recording_id, send_properties=False)
@@ -302,7 +303,7 @@ class RecordingFile:
         indexes = [rr.TimeColumn("sample", sequence=np.arange(fit.samples))]
         if time is not None:
             indexes.append(rr.TimeColumn("time", duration=np.asarray(time, dtype=float)))
-        for k, name in enumerate(spec.coordinate_names):
+        for k, name in enumerate(spec.coordinate_names if names is None else names):
             for kind, values in (("measured", measured[:, k]), ("predicted", predicted[:, k]),
                                  ("residual", measured[:, k] - predicted[:, k])):
                 stream.send_columns(f"/fit/{name}/{kind}", indexes=indexes,

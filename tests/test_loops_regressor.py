@@ -113,8 +113,8 @@ def test_walks_keep_rates_on_the_loops(four_bar):
 
 
 def test_cli_regressor_and_refusals():
-    """regressor --format json at an actuated configuration (validated against the schema); identify refuses a
-    closed chain at its loops key, exit 2, no traceback."""
+    """regressor --format json at an actuated configuration (validated against the schema); a command that does
+    not answer for a closed chain (sweep) refuses it at its loops key, exit 2, no traceback."""
     import jsonschema
     spec = LOOPS / "five-bar.yaml"
     done = subprocess.run([sys.executable, "-m", "robotspec", "regressor", str(spec), "--at", "0.3,1.9", "--qd",
@@ -129,7 +129,7 @@ def test_cli_regressor_and_refusals():
     assert document["at"]["q1"] == 0.3 and document["qd"]["q2"] == -1
     lines = spec.read_text(encoding="utf-8").splitlines()
     loops_line = next(i for i, line in enumerate(lines, 1) if line.startswith("loops:"))
-    for command in (["identify", str(spec), str(spec)],):        # excite refuses by the same path (cli.common.load)
+    for command in (["sweep", str(spec), "--samples", "3"],):        # every refusal takes this path (cli.common.load)
         refused = subprocess.run([sys.executable, "-m", "robotspec", *command], capture_output=True, text=True,
                                  cwd=ROOT, timeout=60)
         assert refused.returncode == 2 and "Traceback" not in refused.stderr

@@ -69,16 +69,8 @@ def check_format(fmt: str) -> str:
 
 
 CLOSED_CHAIN_COMMANDS = ("validate", "info", "fk", "ik", "singular", "dynamics", "simulate", "convert", "codegen",
-                         "regressor")
+                         "regressor", "identify", "excite")
 """The commands that answer for a spec with loops; the others refuse it, located at its 'loops' key."""
-CLOSED_CHAIN_REFUSALS = {
-    "identify": "its data would give the actuated coordinates only, and each sample's passive ones need an "
-                "assembly mode chosen; not written yet (regressor gives Y_a = S^T Y_tree and the base parameters)",
-    "excite": "an exciting trajectory of a closed chain must stay in one assembly mode and away from its "
-              "singularities; not written yet (regressor gives Y_a = S^T Y_tree and the base parameters)",
-}
-"""Why the commands that need it most refuse a closed chain (said after 'the spec has loops')."""
-
 TipOption = Annotated[Optional[str], typer.Option(
     "--tip", help="A URDF's end-effector link (default: the leaf of the longest chain, a gripper's mimic-coupled "
     "joints left out; info says which and why).")]
@@ -98,9 +90,8 @@ def load(path: str, command: str):
     if spec.loops is not None:
         if command not in CLOSED_CHAIN_COMMANDS:
             from robotspec.spec.loops import located
-            why = CLOSED_CHAIN_REFUSALS.get(command, "")
             raise SpecError([located(spec.path, spec.loops.place, f"{command}: not available for a closed chain "
-                                     f"(the spec has loops{'; ' + why if why else ''}); expected one of "
+                                     f"(the spec has loops); expected one of "
                                      f"{', '.join(CLOSED_CHAIN_COMMANDS)}")])
     return spec
 

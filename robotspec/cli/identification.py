@@ -70,21 +70,15 @@ def _closed_regressor(robot, set_, at, qd, qdd, rigid, seed, fmt, output) -> Non
     parameters sampled in the assembly mode of robotspec.loops.dynamics.mode_start; with --at (actuated values)
     Y_a and Yb_a at the assembly of that mode nearest the start, --qd and --qdd the actuated rates."""
     import numpy as np
-    from robotspec.cli.common import closed_structure
-    from robotspec.identify.closed import closed_regression
+    from robotspec.cli.closed_identification import closed_identification
     from robotspec.loops.assembly import wrapped
-    from robotspec.loops.dynamics import loop_rates, mode_start, random_states
+    from robotspec.loops.dynamics import loop_rates
     from robotspec.loops.kinematics import closed_fk, parse_actuated
     from robotspec.render.identification import View, render_regressor
     from robotspec.spec.configuration import parse_overrides
     overrides = parse_overrides(robot, set_ or [])
-    structure = closed_structure(robot, overrides, gamma=True)
-    if structure.generic_parameters:
-        raise RobotspecError(f"regressor of a closed chain is numeric: {', '.join(structure.generic_parameters)} "
-                             "have no value (give each with --set NAME=VALUE)")
-    mode_name, start = mode_start(structure)
-    result = closed_regression(robot, structure.values, lambda count, rng: random_states(structure, count, rng, start),
-                               drives=not rigid, seed=seed)
+    closed = closed_identification(robot, overrides, rigid, seed)
+    structure, mode_name, start, result = closed.structure, closed.mode, closed.start, closed.result
     view = View(overrides=overrides, mode=mode_name)
     if at is not None:
         modes = closed_fk(structure, parse_actuated(robot, at, structure.values)).modes
@@ -145,8 +139,9 @@ def identify(spec: SpecArgument,
     if spec_out is not None and (compare or per_file or evaluate):
         raise RobotspecError("-o FILE.yaml writes the robot of one fit; not with --compare, --per-file or --evaluate")
     robot = load(spec, "identify")
-    overrides, result = _regression(robot, set_, numeric, rigid, seed)
-    values = _numeric_values(robot, overrides)
+    if robot.loops is not None and per_file and jobs > 1:
+        raise RobotspecError("--jobs: a closed chain's files are read in this process (give --jobs 1)")
+    overrides, result, values = _identification(robot, set_, numeric, rigid, seed)
     files = data_files(data)
     label = files[0] if len(files) == 1 else f"{len(files)} files"
     if per_file:
@@ -173,7 +168,7 @@ def identify(spec: SpecArgument,
         from robotspec.record import RecordingFile
         measured, predicted, time = predictions(result, files, values, identified.fit.estimate)
         with RecordingFile(record) as recording:
-            recording.write_fit(robot, identified.fit, measured, predicted, time)
+            recording.write_fit(robot, identified.fit, measured, predicted, time, result.equation_names)
     if spec_out is not None:
         from robotspec.render.identified_spec import identified_spec
         from robotspec.spec.loader import spec_text
@@ -181,6 +176,19 @@ def identify(spec: SpecArgument,
         print(f"wrote {spec_out}", file=sys.stderr)
         output = None
     emit(view.render_identify(result, identified, fmt), output)
+
+
+def _identification(robot, set_, numeric, rigid, seed):
+    """(overrides, the regression, the parameters' numbers) of a tree (:func:`_regression`) or a closed chain
+    (robotspec.cli.closed_identification: its numeric regression in the assembly mode of its start)."""
+    if robot.loops is None:
+        overrides, result = _regression(robot, set_, numeric, rigid, seed)
+        return overrides, result, _numeric_values(robot, overrides)
+    from robotspec.cli.closed_identification import closed_identification
+    from robotspec.spec.configuration import parse_overrides
+    overrides = parse_overrides(robot, set_ or [])
+    closed = closed_identification(robot, overrides, rigid, seed)
+    return overrides, closed.result, closed.structure.values
 
 
 def _per_file_accumulators(spec, set_, numeric, rigid, seed, files, jobs, result, values):
@@ -231,6 +239,10 @@ def excite(spec: SpecArgument,
     if noise > 0 and not simulate:
         raise RobotspecError("--noise applies to --simulate")
     robot = load(spec, "excite")
+    if robot.loops is not None:
+        _closed_excite(robot, output, period, harmonics, samples, qd_max, qdd_max, iterations, simulate, noise,
+                       set_, rigid, seed, fmt, summary)
+        return
     overrides, result = _regression(robot, set_, numeric, rigid, seed)
     values = _numeric_values(robot, overrides)
     excitation = optimize(result, values, joint_limits(robot, values, qd_max, qdd_max), period, harmonics,
@@ -241,3 +253,22 @@ def excite(spec: SpecArgument,
         tau = torques(result, values, trajectory.rows(), noise, seed)
     write_csv(output, robot, trajectory, tau)
     emit(render_excite(result, excitation, fmt, output), summary)
+
+
+def _closed_excite(robot, output, period, harmonics, samples, qd_max, qdd_max, iterations, simulate, noise, set_,
+                   rigid, seed, fmt, summary) -> None:
+    """excite of a closed chain (robotspec.cli.closed_identification): the series in the actuated coordinates
+    about the assembly mode's start, every coordinate written, tau of the actuated ones from the closed chain's
+    inverse dynamics with --simulate."""
+    from robotspec.cli.closed_identification import actuated_path, closed_identification, closed_torques, excite_limits
+    from robotspec.identify.excitation import excite as optimize, simulate as torques, write_csv
+    from robotspec.render.identification import render_excite
+    from robotspec.spec.configuration import parse_overrides
+    closed = closed_identification(robot, parse_overrides(robot, set_ or []), rigid, seed)
+    values = closed.structure.values
+    excitation = optimize(closed.result, values, excite_limits(closed, values, qd_max, qdd_max), period, harmonics,
+                          samples, iterations=iterations, seed=seed, path=actuated_path(closed))
+    trajectory = excitation.optimized
+    tau = torques(closed.result, values, trajectory.rows(), noise, seed, closed_torques(closed)) if simulate else None
+    write_csv(output, robot, trajectory, tau, list(closed.result.equation_names))
+    emit(render_excite(closed.result, excitation, fmt, output, closed.mode), summary)

@@ -51,9 +51,10 @@ class Samples:
         return np.hstack([self.q, self.qd, self.qdd])
 
 
-def sample_columns(spec: RobotSpec) -> tuple[list[str], list[str], list[str], list[str]]:
-    """The column names of DATA.csv: q1 ..., q1_dot ..., q1_ddot ..., tau_q1 ..."""
-    names = spec.coordinate_names
+def sample_columns(spec: RobotSpec, names: Sequence[str] | None = None) -> tuple[list[str], list[str], list[str], list[str]]:
+    """The column names of DATA.csv: q1 ..., q1_dot ..., q1_ddot ..., tau_q1 ... (of the coordinates ``names``,
+    default all; a closed chain's data hold its actuated ones)."""
+    names = spec.coordinate_names if names is None else names
     return (list(names), [f"{c}_dot" for c in names], [f"{c}_ddot" for c in names], [f"tau_{c}" for c in names])
 
 
@@ -86,10 +87,11 @@ def _header(path: str) -> list[str]:
     return [cell.strip() for cell in rows[0]] if rows else []
 
 
-def _columns(path: str, spec: RobotSpec, need_tau: bool) -> tuple[list[str], dict[str, int]]:
+def _columns(path: str, spec: RobotSpec, need_tau: bool, names: Sequence[str] | None
+             ) -> tuple[list[str], dict[str, int]]:
     """The needed column names and their positions in the header; errors for missing or repeated ones."""
     header = _header(path)
-    q, qd, qdd, tau = sample_columns(spec)
+    q, qd, qdd, tau = sample_columns(spec, names)
     wanted = q + qd + qdd + (tau if need_tau else [])
     if not header:
         raise RobotspecError(f"{path}: empty file; expected a header row with {', '.join(q)}, ...")
@@ -133,15 +135,17 @@ def _locate(path: str, positions: dict[str, int], width: int) -> None:
     raise RobotspecError(f"{path}: not a CSV file the reader can parse")
 
 
-def read_chunks(path: str, spec: RobotSpec, need_tau: bool = True, block: int = BLOCK) -> Iterator[Samples]:
-    """The samples of DATA.csv, a block at a time (module docstring)."""
+def read_chunks(path: str, spec: RobotSpec, need_tau: bool = True, block: int = BLOCK,
+                coordinates: Sequence[str] | None = None) -> Iterator[Samples]:
+    """The samples of DATA.csv, a block at a time (module docstring): the columns of ``coordinates`` (default
+    every coordinate of ``spec``)."""
     import pyarrow as pa
     import pyarrow.csv as pacsv
 
-    wanted, positions = _columns(path, spec, need_tau)
+    wanted, positions = _columns(path, spec, need_tau, coordinates)
     width = len(_header(path))
     names = list(positions)
-    q, qd, qdd, tau = sample_columns(spec)
+    q, qd, qdd, tau = sample_columns(spec, coordinates)
     options = pacsv.ConvertOptions(column_types={name: pa.float64() for name in names}, include_columns=names,
                                    strings_can_be_null=False, quoted_strings_can_be_null=False,
                                    null_values=[""], true_values=[], false_values=[])

@@ -16,11 +16,19 @@ is the condition number of the base regressor Yb stacked over one period's
 samples; it is minimized by a seeded random search (``candidates`` draws) then
 a shrinking random-perturbation descent (``iterations`` steps). The first random
 draw is reported beside it (a random trajectory, for comparison).
+
+A closed chain's series drives its actuated coordinates only (``path``, :class:`ActuatedPath`): the limits
+are the actuated ones' (centred on the start of the assembly mode), the caller's ``path.rows`` solves the
+passive coordinates along each candidate (None when the chain cannot follow it in the start's assembly
+mode: out of the workspace, near a direct singularity or a passive joint past its limits), and a candidate
+it cannot follow is shrunk (SHRINK, up to SHRINKS times) before it is given up; Yb is then the closed
+chain's, m rows per sample (robotspec.identify.closed).
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -62,6 +70,20 @@ class Trajectory:
 
     def rows(self) -> np.ndarray:
         return np.hstack([self.q, self.qd, self.qdd])
+
+
+@dataclass(frozen=True)
+class ActuatedPath:
+    """A closed chain's trajectories (module docstring): ``rows(q_a, qd_a, qdd_a)`` (each (N, m)) -> the rows
+    [q, qd, qdd] of every coordinate (N, 3n), or None when the chain cannot follow them; ``mode`` names the
+    assembly mode they stay in."""
+
+    rows: Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray | None]
+    mode: str
+
+
+SHRINK = 0.6
+SHRINKS = 6
 
 
 @dataclass(frozen=True)
@@ -137,8 +159,9 @@ def _feasible(a, b, limits: Limits, period, time):
 
 
 def excite(result, values, limits: Limits, period: float = 10.0, harmonics: int = 5, samples: int = 100,
-           candidates: int = 20, iterations: int = 80, seed: int = 0) -> Excitation:
-    """A Fourier trajectory with a small condition number of the stacked Yb (module docstring)."""
+           candidates: int = 20, iterations: int = 80, seed: int = 0, path: ActuatedPath | None = None) -> Excitation:
+    """A Fourier trajectory with a small condition number of the stacked Yb (module docstring); ``limits`` of
+    the series' coordinates (a closed chain's actuated ones, with ``path``)."""
     if not PERIODS[0] <= period <= PERIODS[1] or harmonics < 1 or samples < 2:
         raise RobotspecError(f"--period must be within [{PERIODS[0]:g}, {PERIODS[1]:g}] s (got {period:g}), "
                              "--harmonics >= 1 and --samples >= 2")
@@ -146,7 +169,7 @@ def excite(result, values, limits: Limits, period: float = 10.0, harmonics: int 
         raise RobotspecError(f"--harmonics at most {MAX_HARMONICS}, and --samples times (--iterations + "
                              f"{candidates}) at most {MAX_EVALUATIONS:,} evaluations of the regressor "
                              f"(got {harmonics}; {samples} x {iterations + candidates})")
-    n = result.spec.n
+    n = result.equations
     if samples * n <= len(result.base):
         raise RobotspecError(f"--samples {samples} gives {samples * n} equations for {len(result.base)} base "
                              "parameters; expected more samples")
@@ -156,13 +179,27 @@ def excite(result, values, limits: Limits, period: float = 10.0, harmonics: int 
 
     def evaluate(a, b):
         a, b, q0 = _feasible(a, b, limits, period, time)
-        q, qd, qdd = fourier(a, b, q0, period, time)
-        W = kernel(np.hstack([q, qd, qdd]))["Yb"].reshape(samples * n, -1)
-        return Trajectory(time, q, qd, qdd, a, b, q0, period, condition_number(W))
+        rows = np.hstack(fourier(a, b, q0, period, time))
+        if path is not None:
+            for attempt in range(SHRINKS + 1):
+                tracked = path.rows(*np.split(rows, 3, axis=1))
+                if tracked is not None or attempt == SHRINKS:
+                    break
+                a, b, q0 = _feasible(a * SHRINK, b * SHRINK, limits, period, time)
+                rows = np.hstack(fourier(a, b, q0, period, time))
+            if tracked is None:
+                return Trajectory(time, *np.split(np.full(rows.shape, np.nan), 3, axis=1), a, b, q0, period, math.inf)
+            rows = tracked
+        W = kernel(rows)["Yb"].reshape(samples * n, -1)
+        return Trajectory(time, *np.split(rows, 3, axis=1), a, b, q0, period, condition_number(W))
 
     draws = [evaluate(*rng.normal(size=(2, n, harmonics))) for _ in range(max(candidates, 1))]
     first = draws[0]
     best = min(draws, key=lambda t: t.condition)
+    if not math.isfinite(best.condition) and path is not None:
+        raise RobotspecError(f"excite: none of {len(draws)} random trajectories, each shrunk {SHRINKS} times by "
+                             f"{SHRINK}, stays in the assembly mode of {path.mode} (within the workspace, the "
+                             "limits and away from direct singularities); expected a start away from them")
     step = 0.3
     for _ in range(iterations):
         scale = np.maximum(np.abs(best.a).max(), np.abs(best.b).max()) or 1.0
@@ -185,23 +222,25 @@ def spec_beta(result, values) -> np.ndarray:
     return np.array([float(b) for b in beta])
 
 
-def simulate(result, values, rows: np.ndarray, noise: float, seed: int = 0) -> np.ndarray:
-    """tau = Y beta at the spec's beta (+ Gaussian noise of standard deviation ``noise``) at ``rows``, (N, n)."""
-    beta = spec_beta(result, values)
-    Y = result.kernel(values, ("Y",))(rows)["Y"]
-    tau = Y @ beta
+def simulate(result, values, rows: np.ndarray, noise: float, seed: int = 0, dynamics=None) -> np.ndarray:
+    """tau = Y beta at the spec's beta (+ Gaussian noise of standard deviation ``noise``) at ``rows``, (N, n);
+    ``dynamics(rows)`` gives the torques instead where given (a closed chain's inverse dynamics)."""
+    tau = result.kernel(values, ("Y",))(rows)["Y"] @ spec_beta(result, values) if dynamics is None else dynamics(rows)
     if noise > 0:
         tau = tau + np.random.default_rng(seed).normal(scale=noise, size=tau.shape)
     return tau
 
 
-def write_csv(path: str, spec: RobotSpec, trajectory: Trajectory, tau: np.ndarray | None) -> None:
-    """DATA.csv: t, q1.., q1_dot.., q1_ddot.., tau_q1.. (tau blank without ``tau``), numbers in repr form."""
+def write_csv(path: str, spec: RobotSpec, trajectory: Trajectory, tau: np.ndarray | None,
+              torques: list[str] | None = None) -> None:
+    """DATA.csv: t, q1.., q1_dot.., q1_ddot.., tau_q1.. (tau blank without ``tau``), numbers in repr form;
+    ``torques`` names the coordinates with a torque column (default all; a closed chain's actuated ones)."""
     q, qd, qdd, names = sample_columns(spec)
+    names = names if torques is None else sample_columns(spec, torques)[3]
     lines = [",".join(["t", *q, *qd, *qdd, *names])]
     for k, t in enumerate(trajectory.time):
         cells = [t, *trajectory.q[k], *trajectory.qd[k], *trajectory.qdd[k]]
         text = [repr(float(x)) for x in cells]
-        text += [repr(float(x)) for x in tau[k]] if tau is not None else [""] * spec.n
+        text += [repr(float(x)) for x in tau[k]] if tau is not None else [""] * len(names)
         lines.append(",".join(text))
     write_file(path, "\n".join(lines) + "\n")

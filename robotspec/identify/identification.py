@@ -65,6 +65,24 @@ class Regression:
     def numeric(self) -> bool:
         return self.sampled is not None
 
+    @property
+    def equations(self) -> int:
+        """Equations per sample: one per coordinate (a closed chain's regression has one per actuated one)."""
+        return self.spec.n
+
+    @property
+    def equation_names(self) -> tuple[str, ...]:
+        return tuple(self.spec.coordinate_names)
+
+    @property
+    def declined_methods(self) -> dict[str, str]:
+        """{method: why it does not answer for this regression}: none for a tree."""
+        return {}
+
+    def chunks(self, path: str):
+        """The samples of the data file ``path`` (robotspec.identify.data.read_chunks)."""
+        return read_chunks(path, self.spec)
+
     def kernel(self, values: Mapping, names: Sequence[str] = ("Y", "Yb")):
         """Y and Yb as one vectorized function of the rows [q, qd, qdd] (``values`` for the parameters):
         {name: (N, n, columns)}. On the numeric route the sampled regressor (its values are fixed)."""
@@ -269,9 +287,9 @@ def accumulate_files(result: Regression, paths: Sequence[str], values: Mapping) 
     kernel = result.kernel(values, ("Yb",))
 
     def stack(route):
-        acc = Accumulator(result.spec.n, len(result.base), route)
+        acc = Accumulator(result.equations, len(result.base), route)
         for path in paths:
-            acc = accumulate(kernel, read_chunks(path, result.spec), len(result.base), result.spec.n, acc)
+            acc = accumulate(kernel, result.chunks(path), len(result.base), result.equations, acc)
         return acc
     stacked = stack("gram")
     if stacked.count and not stacked.precise():
@@ -285,7 +303,7 @@ def data_passes(result: Regression, paths: Sequence[str], values: Mapping) -> Pa
     """The files' samples replayed pass after pass with their Yb (robotspec.identify.passes), for irls and iv."""
     def chunks():
         for path in paths:
-            yield from read_chunks(path, result.spec)
+            yield from result.chunks(path)
     return Passes(result.kernel(values, ("Yb",)), chunks)
 
 
@@ -307,7 +325,7 @@ def predictions(result: Regression, paths: Sequence[str], values: Mapping,
     kernel = result.kernel(values, ("Yb",))
     measured, predicted, times = [], [], []
     for path in paths:
-        for chunk in read_chunks(path, result.spec):
+        for chunk in result.chunks(path):
             measured.append(chunk.tau)
             predicted.append(kernel(chunk.rows())["Yb"] @ estimate)
             times.append(chunk.time)

@@ -85,6 +85,8 @@ def fit(result: Regression, acc: Accumulator, values: Mapping, method: str = "wl
     D = definition_matrix(result, values)
     prior = prior_beta(result, values)
     iterations = None
+    if method in result.declined_methods:
+        raise Declined(result.declined_methods[method])
     if method in ("irls", "iv") and data is None:
         raise Declined(f"--method {method} revisits the samples; none were given to replay")
     if method == "irls":

@@ -272,9 +272,12 @@ def _json_number(x):
 
 
 def _document(result: Regression, mode: str, samples: int) -> dict:
-    return {"robotspec": 1, "version": __version__, "command": "identify", "robot": result.spec.name,
-            "coordinates": list(result.spec.coordinate_names), "mode": mode, "samples": samples,
-            "route": "numeric" if result.numeric else "symbolic"}
+    document = {"robotspec": 1, "version": __version__, "command": "identify", "robot": result.spec.name,
+                "coordinates": list(result.spec.coordinate_names), "mode": mode, "samples": samples,
+                "route": "numeric" if result.numeric else "symbolic"}
+    if result.spec.loops is not None:
+        document["actuated"] = list(result.equation_names)
+    return document
 
 
 def _link_names(result: Regression) -> dict:
@@ -357,7 +360,7 @@ def render_identify(result: Regression, identified, fmt: str):
                + ("" if identified.iterations is None else f", {identified.iterations} passes over the data"),
                f"condition number of the stacked regressor: {_cell(fit.condition_number, 4)}",
                "residual RMS per joint: " + ", ".join(f"{c} {_cell(x, 4)}" for c, x in
-                                                     zip(result.spec.coordinate_names, fit.residual_rms)),
+                                                     zip(result.equation_names, fit.residual_rms)),
                "physically consistent: " + ("yes" if identified.physical else "no")]
     links = [[str(p["link"]), p["name"], _cell(p["smallest_eigenvalue"], 4),
               _cell(p["unconstrained_smallest_eigenvalue"], 4)] for p in document["pseudo_inertia"]]
@@ -392,7 +395,7 @@ def render_evaluate(result: Regression, rms, samples: int, fmt: str):
         return to_json(document)
     lines = [f"the spec's own parameters on {samples} samples (no fit)",
              "residual RMS per joint: " + ", ".join(f"{c} {_cell(x, 4)}" for c, x in
-                                                   zip(result.spec.coordinate_names, rms))]
+                                                   zip(result.equation_names, rms))]
     if fmt in ("markdown", "latex"):
         mark = "- " if fmt == "markdown" else "% "
         return "\n".join(mark + line for line in lines) + "\n"
@@ -479,10 +482,10 @@ def _cell(value, digits: int = 6) -> str:
 # excite
 
 
-def excite_document(result: Regression, excitation, path: str | None) -> dict:
-    """The JSON summary of ``robotspec excite`` (docs/output.md)."""
+def excite_document(result: Regression, excitation, path: str | None, mode: str | None = None) -> dict:
+    """The JSON summary of ``robotspec excite`` (docs/output.md); ``mode`` a closed chain's assembly mode."""
     best, first = excitation.optimized, excitation.random
-    return {
+    document = {
         "robotspec": 1, "version": __version__, "command": "excite", "robot": result.spec.name,
         "condition_number": round_float(best.condition) if math.isfinite(best.condition) else None,
         "random_condition_number": round_float(first.condition) if math.isfinite(first.condition) else None,
@@ -491,10 +494,13 @@ def excite_document(result: Regression, excitation, path: str | None) -> dict:
         "a": [[round_float(x) for x in row] for row in best.a], "b": [[round_float(x) for x in row] for row in best.b],
         "q0": [round_float(x) for x in best.q0],
     }
+    if result.spec.loops is not None:
+        document.update({"actuated": list(result.equation_names), "mode": mode})
+    return document
 
 
-def render_excite(result: Regression, excitation, fmt: str, path: str | None):
-    document = excite_document(result, excitation, path)
+def render_excite(result: Regression, excitation, fmt: str, path: str | None, mode: str | None = None):
+    document = excite_document(result, excitation, path, mode)
     if fmt == "json":
         return to_json(document)
     lines = [f"Fourier trajectory (Swevers): period {document['period']:g} s, {document['harmonics']} harmonics, "
@@ -502,6 +508,10 @@ def render_excite(result: Regression, excitation, fmt: str, path: str | None):
              f"condition number of the stacked base regressor: {_cell(excitation.optimized.condition, 4)} "
              f"(a random trajectory of the same form: {_cell(excitation.random.condition, 4)}; "
              f"{document['evaluations']} trajectories tried)"]
+    if result.spec.loops is not None:
+        lines.append(f"closed chain: the series drives {', '.join(document['actuated'])} about the assembly mode of "
+                     f"{mode}; the passive coordinates follow in that mode (every coordinate written, tau of the "
+                     "actuated ones)")
     if path:
         lines.append(f"wrote {path}")
     if fmt == "markdown":

@@ -1,0 +1,174 @@
+"""A closed chain along a trajectory of its actuated coordinates: the passive ones tracked in one assembly mode.
+
+Identification data (and excitation trajectories) give the actuated coordinates q_a(t) with their rates;
+the passive ones follow from the loops, h(q) = 0, in the assembly mode the chain is in. :func:`track`
+continues that mode sample after sample from a start: each step of q_a (split into sub-steps of at most
+TRACK_STEP) predicts the passive coordinates to first order, q + S dq_a (S = [I; -J_p^{-1} J_a],
+robotspec.loops.dynamics), and Gauss-Newton over them closes the loops (robotspec.loops.assembly.close_all)
+to |h|_inf <= 1e-12. A step is refused (:class:`Lost`, naming the sample) when it does not close, lands at a
+spurious root (a loop joint's sense), comes near a direct singularity (cond J_p > robotspec.loops.dynamics.
+SAMPLE_CONDITION) or lands farther than WALK_JUMP times the step from the prediction (a jump to another mode).
+
+:func:`loop_rows` then gives every coordinate's rates in one batch, qd = S qd_a and qdd = S qdd_a + s with
+s_p = -J_p^{-1} gamma (robotspec.loops.dynamics.loop_rates, here over arrays), and :func:`passive_maps`
+S alone at many configurations. :class:`InverseDynamics` is the closed chain's inverse dynamics over many
+rows, tau_a = S^T tau_tree (robotspec.loops.dynamics) with tau_tree from the tree's compiled Newton-Euler
+recursion (robotspec.dynamics.programs.dynamics_program), the torques a simulated measurement holds.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from robotspec.compile.numeric import compile_program
+from robotspec.dynamics.joint_frames import acceleration_symbols, velocity_symbols
+from robotspec.dynamics.programs import dynamics_program
+from robotspec.loops.assembly import close_all
+from robotspec.loops.check import LoopStructure
+from robotspec.loops.dynamics import SAMPLE_CONDITION, WALK_JUMP
+from robotspec.spec.errors import RobotspecError
+
+TRACK_STEP = 0.05
+"""The largest change of any actuated coordinate in one continuation step (rad or length unit)."""
+MAX_TRACK_STEPS = 2_000_000
+"""Continuation steps one call may take (the work a data file can cause stays bounded)."""
+
+
+class Lost(RobotspecError):
+    """The continuation could not follow the assembly mode to sample ``index`` (module docstring)."""
+
+    def __init__(self, index: int, reason: str):
+        super().__init__(reason)
+        self.index = index
+        self.reason = reason
+
+
+def _parts(kernel, rows):
+    equations = kernel.equations
+    return list(equations.actuated), list(equations.passive), list(rows)
+
+
+def passive_maps(structure: LoopStructure, Q: np.ndarray) -> np.ndarray:
+    """S (N, n, m) at the assembled configurations Q (N, n): qd = S qd_a; a direct singularity is an error."""
+    kernel = structure.kernel
+    a, p, kept = _parts(kernel, structure.rows)
+    Q = np.atleast_2d(np.asarray(Q, dtype=float))
+    S = np.zeros((len(Q), structure.spec.n, len(a)))
+    S[:, a, :] = np.eye(len(a))
+    if p and len(Q):
+        J = kernel.kernel(Q)["J"][:, kept]
+        Jp = J[:, :, p]
+        if np.max(np.linalg.cond(Jp)) > 1e12:
+            raise RobotspecError("a configuration is a direct (parallel) singularity: J_p is singular there")
+        S[:, p, :] = -np.linalg.solve(Jp, J[:, :, a])
+    return S
+
+
+def loop_rows(structure: LoopStructure, Q: np.ndarray, qd_a: np.ndarray, qdd_a: np.ndarray
+              ) -> tuple[np.ndarray, np.ndarray]:
+    """(rows [q, qd, qdd] (N, 3n), S (N, n, m)) at the assembled Q with the actuated rates (module docstring)."""
+    kernel = structure.kernel
+    if kernel.gamma_kernel is None:
+        raise RobotspecError("closed-chain rates need the loop kernel with gamma (check_loops(..., True))")
+    _, p, kept = _parts(kernel, structure.rows)
+    S = passive_maps(structure, Q)
+    qd = np.einsum("knm,km->kn", S, qd_a)
+    qdd = np.einsum("knm,km->kn", S, qdd_a)
+    if p and len(Q):
+        J = kernel.kernel(Q)["J"][:, kept]
+        gamma = kernel.gamma_kernel(np.hstack([Q, qd]))["gamma"][:, kept, 0]
+        qdd[:, p] -= np.linalg.solve(J[:, :, p], gamma[..., None])[..., 0]
+    return np.hstack([Q, qd, qdd]), S
+
+
+def _step(structure: LoopStructure, Q: np.ndarray, steps: np.ndarray) -> tuple[np.ndarray, list]:
+    """One continuation step of every row of Q (N, n) by ``steps`` (N, m) of the actuated coordinates:
+    (the new rows, each row's reason for refusing the step or None) (module docstring)."""
+    kernel = structure.kernel
+    a, p, kept = _parts(kernel, structure.rows)
+    predicted = Q.copy()
+    predicted[:, a] += steps
+    if p:
+        J = kernel.kernel(Q)["J"][:, kept]
+        predicted[:, p] -= np.linalg.solve(J[:, :, p], np.einsum("kra,ka->kr", J[:, :, a], steps)[..., None])[..., 0]
+    closures = close_all(kernel, predicted, p)
+    new = np.array([c.q for c in closures])
+    out = kernel.kernel(new)
+    senses = np.all(out["sense"][:, :, 0] > 0.5, axis=1)
+    conditions = np.linalg.cond(out["J"][:, kept][:, :, p]) if p else np.ones(len(Q))
+    reasons = []
+    for k, closure in enumerate(closures):
+        reason = None
+        if not closure.closed:
+            reason = f"the loops do not close (|h| = {closure.residual:.2e}): outside the workspace"
+        elif not senses[k]:
+            reason = "the loops close only at a spurious root (a loop joint turned over)"
+        elif not conditions[k] <= SAMPLE_CONDITION:
+            reason = f"near a direct singularity (cond J_p > {SAMPLE_CONDITION:g})"
+        elif np.max(np.abs(new[k] - predicted[k]), initial=0.0) > WALK_JUMP * np.max(np.abs(steps[k]), initial=0.0) + 1e-9:
+            reason = "the passive coordinates jump (the assembly mode changes)"
+        reasons.append(reason)
+    return new, reasons
+
+
+def _count(change: np.ndarray) -> int:
+    return max(1, int(np.ceil(np.max(np.abs(change), initial=0.0) / TRACK_STEP)))
+
+
+def track(structure: LoopStructure, actuated: np.ndarray, start: np.ndarray) -> np.ndarray:
+    """Q (N, n): every coordinate at the actuated positions ``actuated`` (N, m) in the assembly mode of the
+    assembled ``start`` (module docstring). Every sample is first reached at once, all rows together, along the
+    straight line from start's actuated values; a sample whose line leaves the regular region is reached instead
+    by continuation from the sample before it (the first from start). Raises :class:`Lost` at the first
+    sample neither reaches."""
+    a = list(structure.kernel.equations.actuated)
+    actuated = np.atleast_2d(np.asarray(actuated, dtype=float))
+    start = np.asarray(start, dtype=float)
+    N = len(actuated)
+    change = actuated - start[a]
+    count = _count(change)
+    if count * N > MAX_TRACK_STEPS:
+        raise Lost(0, f"more than {MAX_TRACK_STEPS:,} continuation steps of at most {TRACK_STEP} (the actuated "
+                      "coordinates move too far from the start)")
+    Q = np.repeat(start[None, :], N, axis=0)
+    moving = np.ones(N, dtype=bool)
+    for _ in range(count):
+        index = np.nonzero(moving)[0]
+        if not index.size:
+            break
+        new, reasons = _step(structure, Q[index], change[index] / count)
+        good = np.array([r is None for r in reasons])
+        Q[index[good]] = new[good]
+        moving[index[~good]] = False
+    reached = moving
+    Q[np.ix_(reached, a)] = actuated[reached]  # exact, not the sum of the steps
+    budget = MAX_TRACK_STEPS - count * N
+    for k in np.nonzero(~reached)[0]:
+        q = (Q[k - 1] if k > 0 else start)[None, :].copy()
+        change = actuated[k] - q[0, a]
+        steps = _count(change)
+        budget -= steps
+        if budget < 0:
+            raise Lost(int(k), f"more than {MAX_TRACK_STEPS:,} continuation steps of at most {TRACK_STEP}")
+        for _ in range(steps):
+            q, reasons = _step(structure, q, (change / steps)[None, :])
+            if reasons[0] is not None:
+                raise Lost(int(k), reasons[0])
+        q[0, a] = actuated[k]
+        Q[k] = q[0]
+    return Q
+
+
+class InverseDynamics:
+    """tau_a = S^T tau_tree(q, qd, qdd) over rows on the loops (module docstring); call with (rows, S)."""
+
+    def __init__(self, structure: LoopStructure):
+        spec = structure.spec
+        values = {s: v for s, v in structure.values.items() if s not in set(spec.coordinates)}
+        program = dynamics_program(spec, values, ("tau",), prefix="cid")
+        self.kernel = compile_program(program, ["tau"], (*spec.coordinates, *velocity_symbols(spec),
+                                                         *acceleration_symbols(spec)), values)
+
+    def __call__(self, rows: np.ndarray, S: np.ndarray) -> np.ndarray:
+        tree = self.kernel(np.atleast_2d(rows))["tau"][:, :, 0]
+        return np.einsum("knm,kn->km", S, tree)
