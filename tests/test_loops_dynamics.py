@@ -48,27 +48,30 @@ def add(model, parent, placement, name, inertia):
     return joint
 
 
-def five_bar_model():
+def five_bar_model(v=FB):
     """Joints in robotspec's coordinate order q1, q2, q3, q4 (Pinocchio's order: depth first, so the
-    columns are permuted back below). Each body's frame is at its proximal pivot, x along the link."""
+    columns are permuted back below). Each body's frame is at its proximal pivot, x along the link.
+    ``v`` the five-bar's numbers (default specs/loops/five-bar.yaml's)."""
     model = pin.Model()
-    model.gravity.linear = np.array([0.0, -FB["g"], 0.0])
-    j1 = add(model, 0, place(), "j1", body(FB["m1"], FB["lc1"], FB["I1"]))
-    j4 = add(model, j1, place(FB["l1"]), "j4", body(FB["m4"], -FB["lc4"], FB["I4"]))
-    j2 = add(model, 0, place(), "j2", body(FB["m2"], FB["lc2"], FB["I2"]))
-    j3 = add(model, j2, place(FB["l2"]), "j3", body(FB["m3"], FB["lc3"], FB["I3"]))
-    loop = pin.RigidConstraintModel(pin.ContactType.CONTACT_3D, model, j3, place(FB["l3"]), j4, place(FB["l4"]),
+    model.gravity.linear = np.array([0.0, -v["g"], 0.0])
+    j1 = add(model, 0, place(), "j1", body(v["m1"], v["lc1"], v["I1"]))
+    j4 = add(model, j1, place(v["l1"]), "j4", body(v["m4"], -v["lc4"], v["I4"]))
+    j2 = add(model, 0, place(), "j2", body(v["m2"], v["lc2"], v["I2"]))
+    j3 = add(model, j2, place(v["l2"]), "j3", body(v["m3"], v["lc3"], v["I3"]))
+    loop = pin.RigidConstraintModel(pin.ContactType.CONTACT_3D, model, j3, place(v["l3"]), j4, place(v["l4"]),
                                     pin.ReferenceFrame.LOCAL)
     order = [model.joints[j].idx_q for j in (j1, j2, j3, j4)]   # robotspec coordinate k -> pinocchio index
     return model, [loop], order
 
 
-def four_bar_model():
+def four_bar_model(masses=(M2, M3, M4), g=9.81):
+    """Uniform rods: crank (q1), coupler on the crank (q2), rocker about (D, 0) (q3); ``masses`` of the three."""
+    m2, m3, m4 = masses
     model = pin.Model()
-    model.gravity.linear = np.array([0.0, -9.81, 0.0])
-    crank = add(model, 0, place(), "crank", body(M2, A / 2, M2 * A * A / 12))
-    coupler = add(model, crank, place(A), "coupler", body(M3, B / 2, M3 * B * B / 12))
-    rocker = add(model, 0, place(D), "rocker", body(M4, C / 2, M4 * C * C / 12))
+    model.gravity.linear = np.array([0.0, -g, 0.0])
+    crank = add(model, 0, place(), "crank", body(m2, A / 2, m2 * A * A / 12))
+    coupler = add(model, crank, place(A), "coupler", body(m3, B / 2, m3 * B * B / 12))
+    rocker = add(model, 0, place(D), "rocker", body(m4, C / 2, m4 * C * C / 12))
     loop = pin.RigidConstraintModel(pin.ContactType.CONTACT_3D, model, coupler, place(B), rocker, place(C),
                                     pin.ReferenceFrame.LOCAL)
     order = [model.joints[j].idx_q for j in (crank, coupler, rocker)]

@@ -128,7 +128,7 @@ def track(structure: LoopStructure, actuated: np.ndarray, start: np.ndarray) -> 
     change = actuated - start[a]
     count = _count(change)
     if count * N > MAX_TRACK_STEPS:
-        raise Lost(0, f"more than {MAX_TRACK_STEPS:,} continuation steps of at most {TRACK_STEP} (the actuated "
+        raise Lost(int(np.argmax(np.max(np.abs(change), axis=1))), f"more than {MAX_TRACK_STEPS:,} continuation steps of at most {TRACK_STEP} (the actuated "
                       "coordinates move too far from the start)")
     Q = np.repeat(start[None, :], N, axis=0)
     moving = np.ones(N, dtype=bool)

@@ -1,0 +1,187 @@
+"""Identification of closed chains: excite's trajectories in the actuated coordinates, torques from the closed
+chain's inverse dynamics, and identify's fit of the closed chain's base parameters.
+
+The truth is typed here (masses, centres of mass and inertias unlike the specs'), given to excite as --set
+values, and the same numbers build Pinocchio's constraint models (the loop joint a CONTACT_3D constraint, as in
+tests/test_loops_dynamics.py): fed the simulated tau_a on the actuated joints, Pinocchio's constraintDynamics
+must give back every coordinate's accelerations the data file holds. identify, run with the specs' own values
+(the geometry alone fixes which combinations are identifiable), must then recover the truth's base parameters
+to 1e-9 from noise-free data and within 3 sigma from noisy data; the identified model's torques at states not
+in the data must again be Pinocchio's.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from conftest import ROOT
+from test_loops_dynamics import five_bar_model, four_bar_model
+from test_loops_regressor import pinocchio_accelerations
+from robotspec.cli.closed_identification import (actuated_path, closed_identification, closed_torques,
+                                                 excite_limits)
+from robotspec.identify import methods
+from robotspec.identify.excitation import excite, simulate, write_csv
+from robotspec.identify.identification import accumulate_files, data_passes
+from robotspec.loops.dynamics import random_states
+from robotspec.spec.configuration import parse_overrides
+from robotspec.spec.loader import load_spec
+
+LOOPS = ROOT / "specs" / "loops"
+
+# the truth: the five-bar's and the four-bar's inertial parameters, unlike specs/loops/*.yaml's (lengths kept)
+FIVE_BAR = dict(l1=0.4, l2=0.25, l3=0.4, l4=0.25, lc1=0.17, lc2=0.11, lc3=0.23, lc4=0.08, m1=1.5, m2=0.7, m3=0.9,
+                m4=0.45, I1=0.021, I2=0.0037, I3=0.012, I4=0.0022, g=9.81)
+FOUR_BAR = dict(m2=0.65, m3=1.05, m4=1.3, g=9.81)   # the lengths are test_loops_dynamics' A, B, C, D
+INERTIAL = {"five-bar.yaml": ["lc1", "lc2", "lc3", "lc4", "m1", "m2", "m3", "m4", "I1", "I2", "I3", "I4"],
+            "four-bar.yaml": ["m2", "m3", "m4"]}
+
+
+CHAINS = {"five-bar.yaml": (FIVE_BAR, five_bar_model),
+          "four-bar.yaml": (FOUR_BAR, lambda v: four_bar_model((v["m2"], v["m3"], v["m4"]), v["g"]))}
+
+
+def pinocchio_qdd(structure, name, row, tau_a):
+    """Pinocchio's accelerations (robotspec's order) at the row's q, qd under the truth, tau_a on the actuated joints."""
+    truth, model_of = CHAINS[name]
+    return pinocchio_accelerations(structure, *model_of(truth), row, tau_a)
+
+
+def truth_overrides(name, robot):
+    truth = CHAINS[name][0]
+    return parse_overrides(robot, [f"{key}={truth[key]!r}" for key in INERTIAL[name]])
+
+
+def excited(name, tmp_path, noise=0.0, samples=60):
+    """(the truth's closed identification, the spec's own, the data file): excite --simulate at the truth."""
+    robot = load_spec(LOOPS / name)
+    truth = closed_identification(robot, truth_overrides(name, robot), rigid=True, seed=0)
+    values = truth.structure.values
+    found = excite(truth.result, values, excite_limits(truth, values, 1.0, 2.0), 4.0, 3, samples, candidates=4,
+                   iterations=4, seed=1, path=actuated_path(truth))
+    tau = simulate(truth.result, values, found.optimized.rows(), noise, 2, closed_torques(truth))
+    path = str(tmp_path / f"{name}-{noise}.csv")
+    write_csv(path, robot, found.optimized, tau, list(truth.result.equation_names))
+    own = closed_identification(robot, {}, rigid=True, seed=0)
+    return truth, own, path, found.optimized, tau
+
+
+def truth_base(truth, own) -> np.ndarray:
+    """The truth's base parameters in the definitions of the spec's own regression: D beta_truth."""
+    from robotspec.identify.identification import definition_matrix
+    beta = np.array([float(p.value) for p in truth.result.standard])
+    return definition_matrix(own.result, own.structure.values) @ beta
+
+
+@pytest.fixture(scope="module", params=sorted(CHAINS))
+def noise_free(request, tmp_path_factory):
+    return request.param, excited(request.param, tmp_path_factory.mktemp("closedid"))
+
+
+def test_simulated_torques_are_pinocchios(noise_free):
+    """The data file's tau_a, fed to Pinocchio's constraint dynamics at the file's (q, qd), give back its qdd."""
+    name, (truth, _, path, trajectory, tau) = noise_free
+    structure = truth.structure
+    n, actuated = structure.spec.n, list(structure.kernel.equations.actuated)
+    table = np.loadtxt(path, delimiter=",", skiprows=1)
+    assert table.shape == (len(trajectory.time), 1 + 3 * n + len(actuated))
+    for row in table[::7]:
+        q, qdd, tau_a = row[1:1 + n], row[1 + 2 * n:1 + 3 * n], row[1 + 3 * n:]
+        assert np.max(np.abs(structure.kernel.residual(q))) <= 1e-12
+        ddq = pinocchio_qdd(structure, name, row[1:], tau_a)
+        assert np.max(np.abs(ddq - qdd)) <= 1e-8 * max(1.0, float(np.max(np.abs(qdd))))
+
+
+def test_identify_recovers_the_truth(noise_free):
+    """Noise-free data: the wls estimate is the truth's base parameters to 1e-9; physical reproduces it with every
+    pseudo-inertia PSD; the fitted model's torques at fresh states are Pinocchio's."""
+    name, (truth, own, path, _, _) = noise_free
+    result, values = own.result, own.structure.values
+    acc = accumulate_files(result, [path], values)
+    expected = truth_base(truth, own)
+    wls = methods.fit(result, acc, values, "wls")
+    assert np.max(np.abs(wls.fit.estimate - expected)) <= 1e-9 * max(1.0, float(np.max(np.abs(expected))))
+    assert np.max(wls.fit.residual_rms) <= 1e-9
+    physical = methods.fit(result, acc, values, "physical")
+    assert physical.physical and min(physical.eigenvalues.values()) >= -1e-9
+    assert np.max(np.abs(physical.fit.estimate - expected)) <= 1e-8 * max(1.0, float(np.max(np.abs(expected))))
+    structure = own.structure
+    n = structure.spec.n
+    rows, S = random_states(structure, 3, np.random.default_rng(11))
+    for row, Yb in zip(rows, result.at(rows, S)["Yb"]):
+        ddq = pinocchio_qdd(structure, name, row, Yb @ wls.fit.estimate)
+        assert np.max(np.abs(ddq - row[2 * n:])) <= 1e-7 * max(1.0, float(np.max(np.abs(row[2 * n:]))))
+
+
+def test_noisy_data_within_three_sigma(noise_free, tmp_path):
+    """The same trajectory with Gaussian noise on tau (sigma 1 % of its largest |tau|): every base parameter within
+    3 of its standard deviations, the residual RMS near sigma; IDIM-IV declines with its reason."""
+    name, (truth, own, _, trajectory, tau) = noise_free
+    sigma = 0.01 * float(np.max(np.abs(tau)))
+    path = str(tmp_path / "noisy.csv")
+    write_csv(path, own.structure.spec, trajectory, tau + np.random.default_rng(5).normal(0, sigma, tau.shape),
+              list(own.result.equation_names))
+    result, values = own.result, own.structure.values
+    acc = accumulate_files(result, [path], values)
+    found = methods.fit(result, acc, values, "wls").fit
+    assert np.all(np.abs(found.estimate - truth_base(truth, own)) <= 3 * found.std)
+    assert np.all(found.std > 0) and np.all(np.abs(found.residual_rms - sigma) <= 0.4 * sigma)
+    with pytest.raises(methods.Declined, match="IDIM-IV simulates the base-parameter model of a tree"):
+        methods.fit(result, acc, values, "iv", data=data_passes(result, [path], values))
+
+
+def test_data_needs_the_actuated_columns(noise_free, tmp_path):
+    """A closed chain's data file holds the actuated coordinates' columns (the passive ones are not read)."""
+    from robotspec.spec.errors import RobotspecError
+    _, (_, own, _, _, _) = noise_free
+    missing = tmp_path / "missing.csv"
+    names = own.result.equation_names
+    missing.write_text(",".join([*names, *(f"{q}_dot" for q in names), *(f"tau_{q}" for q in names)]) + "\n"
+                       + ",".join(["0"] * 3 * len(names)) + "\n", encoding="utf-8")
+    with pytest.raises(RobotspecError, match=f"row 1: missing columns? {names[0]}_ddot"):
+        accumulate_files(own.result, [str(missing)], own.structure.values)
+
+
+def test_identify_json(noise_free):
+    """identify --format json of a closed chain: the schema's document, the actuated coordinates named."""
+    import jsonschema
+    from robotspec.render.identification import render_identify
+    _, (_, own, path, _, _) = noise_free
+    result, values = own.result, own.structure.values
+    document = json.loads(render_identify(result, methods.fit(result, accumulate_files(result, [path], values),
+                                                              values, "wls"), "json"))
+    schema = json.loads((ROOT / "docs" / "schema" / "identify.schema.json").read_text(encoding="utf-8"))
+    jsonschema.validate(document, schema)
+    assert document["actuated"] == list(result.equation_names) == [q.name for q in result.spec.loops.actuated]
+    assert len(document["residual_rms"]) == len(document["actuated"])
+
+
+def test_cli_excite_and_bad_data(tmp_path):
+    """excite --simulate --format json through the CLI (schema checked, the data file's columns); identify of a
+    data row the chain cannot reach in its assembly mode is a located error (exit 2, no traceback)."""
+    import jsonschema
+    spec = LOOPS / "four-bar.yaml"
+    data = tmp_path / "four.csv"
+
+    def run(*arguments):
+        return subprocess.run([sys.executable, "-m", "robotspec", *arguments], capture_output=True, text=True,
+                              cwd=ROOT, timeout=120)
+    done = run("excite", str(spec), "-o", str(data), "--simulate", "--samples", "20", "--harmonics", "1",
+               "--iterations", "0", "--format", "json")
+    assert done.returncode == 0, done.stderr
+    document = json.loads(done.stdout)
+    jsonschema.validate(document, json.loads((ROOT / "docs" / "schema" / "excite.schema.json").read_text(
+        encoding="utf-8")))
+    assert document["actuated"] == ["q1"] and document["mode"] == "open" and np.shape(document["a"]) == (1, 1)
+    lines = data.read_text(encoding="utf-8").splitlines()
+    assert lines[0] == "t,q1,q2,q3,q1_dot,q2_dot,q3_dot,q1_ddot,q2_ddot,q3_ddot,tau_q1" and len(lines) == 21
+    bad = tmp_path / "bad.csv"
+    bad.write_text("q1,q1_dot,q1_ddot,tau_q1\n1.0,0,0,0\n1.1,0,0,0\n1e6,0,0,0\n", encoding="utf-8")
+    refused = run("identify", str(spec), str(data), str(bad))
+    assert refused.returncode == 2 and "Traceback" not in refused.stderr
+    assert refused.stderr.startswith(f"robotspec: error: {bad}: row 4: the passive coordinates cannot be solved"), \
+        refused.stderr
