@@ -217,13 +217,17 @@ or a spec -> URDF (parameters without values named, or given with --set).
             raise RobotspecError("--set applies to a spec written as URDF, not to reading a URDF")
         if dh is not None and dh not in ("standard", "modified"):
             raise RobotspecError(f"--dh '{dh}' is not known; expected standard or modified")
-        from robotspec.spec.urdf import load_document, read_urdf_file, spec_document
+        from robotspec.spec.urdf import load_document, read_urdf_file, urdf_document
+        from robotspec.spec.urdf_loops import sidecar_of
         robot = read_urdf_file(source, ignore_mimic)
         for warning in robot.warnings:
             print(str(warning), file=sys.stderr)
         if dh is None:
-            document = spec_document(robot, tip)
+            document = urdf_document(robot, tip)     # with the loops of the sidecar beside it
             load_document(document, source)     # what is written loads
+        elif sidecar_of(source) is not None:
+            raise RobotspecError(f"--dh {dh}: {source} is a closed chain's spanning tree ({sidecar_of(source)} holds "
+                                 "its loop joints); a closed chain converts to the general-joint spec (leave out --dh)")
         else:
             from robotspec.convert.dh import dh_document
             document = dh_document(robot, dh, tip)

@@ -15,7 +15,10 @@ chains") plus the URDF it belongs to::
 ``link`` and ``to`` are the URDF's link names (the spec's; the base is the URDF's root link); frame A
 is ``origin`` in the URDF link's frame (the spec's origin moved by the link's fixed DH part where the
 URDF frame is not the spec's, robotspec.convert.urdf_writer.spec_frames_in_urdf), frame B likewise
-``to_origin``; ``axis`` and ``axis2`` as in the spec (unit vectors in frames A and B).
+``to_origin``; ``axis`` and ``axis2`` as in the spec (unit vectors in frames A and B); ``configurations`` the spec's
+named configurations as {name: {joint: value}} (the URDF's joint names: the spec's coordinate names), so
+that the assembly modes they name survive the round trip. robotspec.spec.urdf_loops reads the sidecar back
+when NAME.urdf is read.
 """
 
 from __future__ import annotations
@@ -28,14 +31,9 @@ from robotspec.convert.urdf_writer import root_link_name, spec_frames_in_urdf
 from robotspec.spec.expr import as_sympy
 from robotspec.spec.loader import RobotSpec
 from robotspec.spec.urdf import rpy_from_rotation
+from robotspec.spec.urdf_loops import SIDECAR_SUFFIX, sidecar_path
 
-SIDECAR_SUFFIX = ".loops.yaml"
-
-
-def sidecar_path(urdf_path: str) -> str:
-    """NAME.urdf -> NAME.loops.yaml, beside it."""
-    stem = urdf_path[:-5] if urdf_path.lower().endswith(".urdf") else urdf_path
-    return stem + SIDECAR_SUFFIX
+__all__ = ["SIDECAR_SUFFIX", "loops_sidecar", "sidecar_path"]
 
 
 def _numbers(matrix, values) -> np.ndarray:
@@ -65,6 +63,11 @@ def loops_sidecar(spec: RobotSpec, urdf_name: str, overrides=None) -> str:
         joints.append(entry)
     document = {"robotspec_loops": 1, "urdf": urdf_name, "actuated": [q.name for q in spec.loops.actuated],
                 "joints": joints}
+    if spec.configurations:
+        numbers = {symbol: sympy.Float(value, 17) if value.is_number else value for symbol, value in values.items()}
+        document["configurations"] = {name: {q.name: float(sympy.N(as_sympy(x).xreplace(numbers), 17)) + 0.0
+                                             for q, x in zip(spec.coordinates, configuration)}
+                                      for name, configuration in spec.configurations.items()}
     header = (f"# The loop joints of {spec.name} (written by robotspec convert from {spec.path}): URDF holds only\n"
               f"# trees, so {urdf_name} is the spanning tree and this file the joints that close it.\n")
     return header + yaml.safe_dump(document, sort_keys=False, default_flow_style=None, width=100)

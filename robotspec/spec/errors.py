@@ -27,11 +27,13 @@ def printable(text: str) -> str:
 @dataclass(frozen=True)
 class Location:
     """Where something starts in a spec (a YAML node) or a URDF (an XML element): 1-based line and
-    column, and for an element how a message names it (``<joint name="elbow">``; empty for YAML)."""
+    column, and for an element how a message names it (``<joint name="elbow">``; empty for YAML);
+    ``path`` the file when it is not the one being read (a URDF's loops sidecar), else empty."""
 
     line: int
     col: int
     element: str = ""
+    path: str = ""
 
 
 @dataclass(frozen=True)

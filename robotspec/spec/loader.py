@@ -14,8 +14,7 @@ import os
 from robotspec.spec.errors import Diagnostic, SpecError
 from robotspec.spec.model import (Friction, JointSpring, LocatedExpression, Link, Motor, Parameter, PointSpring,
                                   RobotSpec)
-from robotspec.spec.urdf import load_urdf
-from robotspec.spec.urdf_document import spec_document
+from robotspec.spec.urdf import load_urdf, urdf_document
 from robotspec.spec.urdf_reader import read_urdf_file
 from robotspec.spec.yaml_nodes import MAX_ERRORS, MAX_NESTING
 from robotspec.spec.loader_sections import check_finite
@@ -53,7 +52,7 @@ def spec_text(spec: RobotSpec, tip: str | None = None, ignore_mimic: bool = Fals
     changed since is refused, located at its first line."""
     path = spec.path
     if path.endswith(".urdf"):
-        data = spec_document(read_urdf_file(path, ignore_mimic), tip).text.encode()
+        data = urdf_document(read_urdf_file(path, ignore_mimic), tip).text.encode()
     else:
         data = _spec_bytes(path)
     if hashlib.sha256(data).hexdigest() != spec.content_hash:

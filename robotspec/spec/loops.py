@@ -39,10 +39,12 @@ MAX_LOOP_JOINTS = 64
 
 @dataclass(frozen=True)
 class Place:
-    """1-based line and column of a node of the loops section."""
+    """1-based line and column of a node of the loops section; ``path`` its file when it is not the spec's own
+    (a URDF's loops sidecar, robotspec.spec.urdf_loops), else empty."""
 
     line: int
     col: int
+    path: str = ""
 
 
 @dataclass(frozen=True)
@@ -100,7 +102,7 @@ def grubler_kutzbach(tree_freedoms: int, loops: Loops) -> tuple[int, int | None]
 
 
 def located(path: str, place: Place, message: str) -> Diagnostic:
-    return Diagnostic(path, place.line, place.col, message)
+    return Diagnostic(place.path or path, place.line, place.col, message)
 
 
 def _place(node) -> Place:

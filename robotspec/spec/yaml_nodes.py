@@ -66,6 +66,49 @@ class NodeReader:
                 errors.append(Diagnostic(self.path, last.line, last.col, f"stopping after {MAX_ERRORS} errors"))
             raise SpecError(errors)
 
+    def check_tags(self, root) -> None:
+        """Plain YAML only: text, numbers, booleans, null, lists and mappings.
+
+        A node tagged otherwise (``!foo``, ``!!python/...``, ``!!timestamp``,
+        ``!!set``, a ``<<`` merge key) is an error, and so is a scalar whose
+        tag does not fit its text (``!!int abc``, ``!!bool maybe``): every
+        scalar is constructed here, once, inside the error handling, so that
+        no later reader meets one that fails.
+        """
+        seen, stack = set(), [root]
+        while stack:
+            node = stack.pop()
+            if id(node) in seen:
+                continue
+            seen.add(id(node))
+            allowed = SCALAR_TAGS if isinstance(node, yaml.ScalarNode) else COLLECTION_TAGS
+            if node.tag == YAML_TAG + "merge":
+                self.error(node, "merge keys (<<) are not supported; write the keys out")
+            elif node.tag not in allowed:
+                tag = "!!" + node.tag[len(YAML_TAG):] if node.tag.startswith(YAML_TAG) else node.tag
+                self.error(node, f"tag '{tag}' is not supported; expected plain YAML values (text, numbers, "
+                           "true/false, null, lists, mappings)")
+            elif isinstance(node, yaml.ScalarNode):
+                node.value = joined_surrogates(node.value)
+                lone = SURROGATE.search(node.value)
+                if lone is not None:
+                    self.error(node, f"the escape \\u{ord(lone.group()):04x} is half of a UTF-16 surrogate pair, "
+                               "not a character; expected the character itself or its \\U escape")
+                    continue
+                try:
+                    scalar_value(node)
+                except Exception:  # noqa: BLE001 - any failure of YAML's constructors is the spec's error
+                    self.error(node, f"'{clip(node.value)}' is not a valid !!{node.tag[len(YAML_TAG):]}; expected "
+                               + TAG_EXPECTS[node.tag])
+                else:
+                    if node.tag in (YAML_TAG + "int", YAML_TAG + "float") and not YAML_DECIMAL.fullmatch(node.value.strip()):
+                        self.error(node, f"'{clip(node.value)}' is not a decimal number; numbers are written in "
+                                   "decimal (16, 0.5, 1e-3), not as 0x10, 0b1, 010, 1_000 or 1:30")
+            if isinstance(node, yaml.MappingNode):
+                stack.extend(item for pair in node.value for item in pair)
+            elif isinstance(node, yaml.SequenceNode):
+                stack.extend(node.value)
+
     # -- generic node readers -------------------------------------------------
     def mapping(self, node, allowed, what) -> dict:
         """{key: value node} of a mapping node; unknown or repeated keys are errors."""
