@@ -66,18 +66,21 @@ class ClosedRegression:
 
     @property
     def declined_methods(self) -> dict[str, str]:
+        """{method: why it does not answer}: IDIM-IV (robotspec.identify.instrumental simulates a tree's model)."""
         return {"iv": IV_DECLINED}
 
     @property
     def equation_names(self) -> tuple[str, ...]:
+        """The rows of Y_a: the actuated coordinates."""
         return tuple(q.name for q in self.spec.loops.actuated)
 
     def chunks(self, path: str) -> Iterable[Samples]:
+        """The data file's samples through ``reader`` (module docstring)."""
         if self.reader is None:
             raise ValueError("a closed regression without a reader reads no data")
         return self.reader(path)
 
-    def kernel(self, values: Mapping = None, names: Sequence[str] = ("Y", "Yb")):
+    def kernel(self, values: Mapping | None = None, names: Sequence[str] = ("Y", "Yb")):
         """Regression.kernel's drop-in: rows [q, qd, qdd] of every coordinate on the loops -> {name: (N, m, .)}
         (``values`` are the regression's own, fixed)."""
         if self.maps is None:
