@@ -4,17 +4,16 @@ chain's inverse dynamics, and identify's fit of the closed chain's base paramete
 The truth is typed here (masses, centres of mass and inertias unlike the specs'), given to excite as --set
 values, and the same numbers build Pinocchio's constraint models (the loop joint a CONTACT_3D constraint, as in
 tests/test_loops_dynamics.py): fed the simulated tau_a on the actuated joints, Pinocchio's constraintDynamics
-must give back every coordinate's accelerations the data file holds. identify, run with the specs' own values
-(the geometry alone fixes which combinations are identifiable), must then recover the truth's base parameters
-to 1e-9 from noise-free data and within 3 sigma from noisy data; the identified model's torques at states not
-in the data must again be Pinocchio's.
+must give back every coordinate's accelerations the data file holds. identify must then recover the truth's
+base parameters to 1e-9 from noise-free data and within 3 sigma from noisy data; the identified model's torques
+at states not in the data must again be Pinocchio's. (The fits use the regression excite sampled: Y_a and its
+base columns are the geometry's, the inertial values enter only the prior the standard parameters are chosen
+near, so the estimates cannot see the truth.)
 """
 
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -22,6 +21,7 @@ import pytest
 from conftest import ROOT
 from test_loops_dynamics import five_bar_model, four_bar_model
 from test_loops_regressor import pinocchio_accelerations
+from test_loops_spec import run_all
 from robotspec.cli.closed_identification import (actuated_path, closed_identification, closed_torques,
                                                  excite_limits)
 from robotspec.identify import methods
@@ -56,25 +56,24 @@ def truth_overrides(name, robot):
     return parse_overrides(robot, [f"{key}={truth[key]!r}" for key in INERTIAL[name]])
 
 
-def excited(name, tmp_path, noise=0.0, samples=60):
-    """(the truth's closed identification, the spec's own, the data file): excite --simulate at the truth."""
+def excited(name, tmp_path, samples=60):
+    """(the truth's closed identification, the data file, the trajectory, tau): excite --simulate at the truth."""
     robot = load_spec(LOOPS / name)
     truth = closed_identification(robot, truth_overrides(name, robot), rigid=True, seed=0)
     values = truth.structure.values
     found = excite(truth.result, values, excite_limits(truth, values, 1.0, 2.0), 4.0, 3, samples, candidates=4,
                    iterations=4, seed=1, path=actuated_path(truth))
-    tau = simulate(truth.result, values, found.optimized.rows(), noise, 2, closed_torques(truth))
-    path = str(tmp_path / f"{name}-{noise}.csv")
+    tau = simulate(truth.result, values, found.optimized.rows(), 0.0, 2, closed_torques(truth))
+    path = str(tmp_path / f"{name}.csv")
     write_csv(path, robot, found.optimized, tau, list(truth.result.equation_names))
-    own = closed_identification(robot, {}, rigid=True, seed=0)
-    return truth, own, path, found.optimized, tau
+    return truth, path, found.optimized, tau
 
 
-def truth_base(truth, own) -> np.ndarray:
-    """The truth's base parameters in the definitions of the spec's own regression: D beta_truth."""
+def truth_base(truth) -> np.ndarray:
+    """The truth's base parameters, D beta_truth (each base parameter's definition at the truth)."""
     from robotspec.identify.identification import definition_matrix
     beta = np.array([float(p.value) for p in truth.result.standard])
-    return definition_matrix(own.result, own.structure.values) @ beta
+    return definition_matrix(truth.result, truth.structure.values) @ beta
 
 
 @pytest.fixture(scope="module", params=sorted(CHAINS))
@@ -84,7 +83,7 @@ def noise_free(request, tmp_path_factory):
 
 def test_simulated_torques_are_pinocchios(noise_free):
     """The data file's tau_a, fed to Pinocchio's constraint dynamics at the file's (q, qd), give back its qdd."""
-    name, (truth, _, path, trajectory, tau) = noise_free
+    name, (truth, path, trajectory, tau) = noise_free
     structure = truth.structure
     n, actuated = structure.spec.n, list(structure.kernel.equations.actuated)
     table = np.loadtxt(path, delimiter=",", skiprows=1)
@@ -99,17 +98,17 @@ def test_simulated_torques_are_pinocchios(noise_free):
 def test_identify_recovers_the_truth(noise_free):
     """Noise-free data: the wls estimate is the truth's base parameters to 1e-9; physical reproduces it with every
     pseudo-inertia PSD; the fitted model's torques at fresh states are Pinocchio's."""
-    name, (truth, own, path, _, _) = noise_free
-    result, values = own.result, own.structure.values
+    name, (truth, path, _, _) = noise_free
+    result, values = truth.result, truth.structure.values
     acc = accumulate_files(result, [path], values)
-    expected = truth_base(truth, own)
+    expected = truth_base(truth)
     wls = methods.fit(result, acc, values, "wls")
     assert np.max(np.abs(wls.fit.estimate - expected)) <= 1e-9 * max(1.0, float(np.max(np.abs(expected))))
     assert np.max(wls.fit.residual_rms) <= 1e-9
     physical = methods.fit(result, acc, values, "physical")
     assert physical.physical and min(physical.eigenvalues.values()) >= -1e-9
     assert np.max(np.abs(physical.fit.estimate - expected)) <= 1e-8 * max(1.0, float(np.max(np.abs(expected))))
-    structure = own.structure
+    structure = truth.structure
     n = structure.spec.n
     rows, S = random_states(structure, 3, np.random.default_rng(11))
     for row, Yb in zip(rows, result.at(rows, S)["Yb"]):
@@ -120,15 +119,15 @@ def test_identify_recovers_the_truth(noise_free):
 def test_noisy_data_within_three_sigma(noise_free, tmp_path):
     """The same trajectory with Gaussian noise on tau (sigma 1 % of its largest |tau|): every base parameter within
     3 of its standard deviations, the residual RMS near sigma; IDIM-IV declines with its reason."""
-    name, (truth, own, _, trajectory, tau) = noise_free
+    name, (truth, _, trajectory, tau) = noise_free
     sigma = 0.01 * float(np.max(np.abs(tau)))
     path = str(tmp_path / "noisy.csv")
-    write_csv(path, own.structure.spec, trajectory, tau + np.random.default_rng(5).normal(0, sigma, tau.shape),
-              list(own.result.equation_names))
-    result, values = own.result, own.structure.values
+    write_csv(path, truth.structure.spec, trajectory, tau + np.random.default_rng(5).normal(0, sigma, tau.shape),
+              list(truth.result.equation_names))
+    result, values = truth.result, truth.structure.values
     acc = accumulate_files(result, [path], values)
     found = methods.fit(result, acc, values, "wls").fit
-    assert np.all(np.abs(found.estimate - truth_base(truth, own)) <= 3 * found.std)
+    assert np.all(np.abs(found.estimate - truth_base(truth)) <= 3 * found.std)
     assert np.all(found.std > 0) and np.all(np.abs(found.residual_rms - sigma) <= 0.4 * sigma)
     with pytest.raises(methods.Declined, match="IDIM-IV simulates the base-parameter model of a tree"):
         methods.fit(result, acc, values, "iv", data=data_passes(result, [path], values))
@@ -137,21 +136,21 @@ def test_noisy_data_within_three_sigma(noise_free, tmp_path):
 def test_data_needs_the_actuated_columns(noise_free, tmp_path):
     """A closed chain's data file holds the actuated coordinates' columns (the passive ones are not read)."""
     from robotspec.spec.errors import RobotspecError
-    _, (_, own, _, _, _) = noise_free
+    _, (truth, _, _, _) = noise_free
     missing = tmp_path / "missing.csv"
-    names = own.result.equation_names
+    names = truth.result.equation_names
     missing.write_text(",".join([*names, *(f"{q}_dot" for q in names), *(f"tau_{q}" for q in names)]) + "\n"
                        + ",".join(["0"] * 3 * len(names)) + "\n", encoding="utf-8")
     with pytest.raises(RobotspecError, match=f"row 1: missing columns? {names[0]}_ddot"):
-        accumulate_files(own.result, [str(missing)], own.structure.values)
+        accumulate_files(truth.result, [str(missing)], truth.structure.values)
 
 
 def test_identify_json(noise_free):
     """identify --format json of a closed chain: the schema's document, the actuated coordinates named."""
     import jsonschema
     from robotspec.render.identification import render_identify
-    _, (_, own, path, _, _) = noise_free
-    result, values = own.result, own.structure.values
+    _, (truth, path, _, _) = noise_free
+    result, values = truth.result, truth.structure.values
     document = json.loads(render_identify(result, methods.fit(result, accumulate_files(result, [path], values),
                                                               values, "wls"), "json"))
     schema = json.loads((ROOT / "docs" / "schema" / "identify.schema.json").read_text(encoding="utf-8"))
@@ -165,23 +164,18 @@ def test_cli_excite_and_bad_data(tmp_path):
     data row the chain cannot reach in its assembly mode is a located error (exit 2, no traceback)."""
     import jsonschema
     spec = LOOPS / "four-bar.yaml"
-    data = tmp_path / "four.csv"
-
-    def run(*arguments):
-        return subprocess.run([sys.executable, "-m", "robotspec", *arguments], capture_output=True, text=True,
-                              cwd=ROOT, timeout=120)
-    done = run("excite", str(spec), "-o", str(data), "--simulate", "--samples", "20", "--harmonics", "1",
-               "--iterations", "0", "--format", "json")
-    assert done.returncode == 0, done.stderr
-    document = json.loads(done.stdout)
+    data, bad = tmp_path / "four.csv", tmp_path / "bad.csv"
+    bad.write_text("q1,q1_dot,q1_ddot,tau_q1\n1.0,0,0,0\n1.1,0,0,0\n1e6,0,0,0\n", encoding="utf-8")
+    (status, out, err), (refused, _, message) = run_all([   # one subprocess, each command as the CLI runs it
+        (spec, ["excite", "-o", str(data), "--simulate", "--samples", "20", "--harmonics", "1", "--iterations", "0",
+                "--format", "json"]),
+        (spec, ["identify", str(data), str(bad)])])
+    assert status == 0, err
+    document = json.loads(out)
     jsonschema.validate(document, json.loads((ROOT / "docs" / "schema" / "excite.schema.json").read_text(
         encoding="utf-8")))
     assert document["actuated"] == ["q1"] and document["mode"] == "open" and np.shape(document["a"]) == (1, 1)
     lines = data.read_text(encoding="utf-8").splitlines()
     assert lines[0] == "t,q1,q2,q3,q1_dot,q2_dot,q3_dot,q1_ddot,q2_ddot,q3_ddot,tau_q1" and len(lines) == 21
-    bad = tmp_path / "bad.csv"
-    bad.write_text("q1,q1_dot,q1_ddot,tau_q1\n1.0,0,0,0\n1.1,0,0,0\n1e6,0,0,0\n", encoding="utf-8")
-    refused = run("identify", str(spec), str(data), str(bad))
-    assert refused.returncode == 2 and "Traceback" not in refused.stderr
-    assert refused.stderr.startswith(f"robotspec: error: {bad}: row 4: the passive coordinates cannot be solved"), \
-        refused.stderr
+    assert refused == 2 and "Traceback" not in message
+    assert message.startswith(f"robotspec: error: {bad}: row 4: the passive coordinates cannot be solved"), message

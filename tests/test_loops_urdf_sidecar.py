@@ -101,19 +101,21 @@ def test_delta_round_trip_closes_at_home(tmp_path):
     assert [j.joint for j in back.loops.joints] == ["spherical"] * 3
 
 
-GOOD = None
+@pytest.fixture(scope="module")
+def five_bar_files():
+    """(the five-bar's URDF text, its sidecar text naming x.urdf), written once."""
+    spec = load_spec(LOOPS / "five-bar.yaml")
+    return write_urdf(spec), loops_sidecar(spec, "x.urdf")
 
 
-def sidecar_case(tmp_path, name, edit):
+def sidecar_case(files, tmp_path, name, edit):
     """A copy of the five-bar's URDF and sidecar with ``edit(text) -> text`` applied to the sidecar."""
-    global GOOD
-    if GOOD is None:
-        GOOD = loops_sidecar(load_spec(LOOPS / "five-bar.yaml"), "x.urdf")
+    urdf_text, sidecar_text = files
     folder = tmp_path / name
     folder.mkdir()
     urdf = folder / f"{name}.urdf"
-    urdf.write_text(write_urdf(load_spec(LOOPS / "five-bar.yaml")), encoding="utf-8")
-    text = edit(GOOD.replace("urdf: x.urdf", f"urdf: {urdf.name}"))
+    urdf.write_text(urdf_text, encoding="utf-8")
+    text = edit(sidecar_text.replace("urdf: x.urdf", f"urdf: {urdf.name}"))
     (folder / f"{name}.loops.yaml").write_text(text, encoding="utf-8")
     return urdf, text
 
@@ -140,13 +142,13 @@ CASES = {   # name: (edit of the sidecar, the fragment its error's line holds, w
 }
 
 
-def test_bad_sidecars_are_located_errors(tmp_path):
+def test_bad_sidecars_are_located_errors(five_bar_files, tmp_path):
     jobs, expected = [], []
     for name, (edit, fragment, message) in CASES.items():
-        urdf, text = sidecar_case(tmp_path, name, edit)
+        urdf, text = sidecar_case(five_bar_files, tmp_path, name, edit)
         jobs.append((urdf, ["validate"]))
         expected.append((urdf, text, fragment, message))
-    huge, _ = sidecar_case(tmp_path, "huge", lambda t: t + "#" * 1_000_001 + "\n")
+    huge, _ = sidecar_case(five_bar_files, tmp_path, "huge", lambda t: t + "#" * 1_000_001 + "\n")
     jobs.append((huge, ["info"]))
     results = run_all(jobs)
     for (urdf, text, fragment, message), (status, _, err) in zip(expected, results):
@@ -158,10 +160,10 @@ def test_bad_sidecars_are_located_errors(tmp_path):
     assert status == 2 and "larger than 1,000,000 bytes" in err and err.startswith(f"{sidecar_path(str(huge))}:1:1:")
 
 
-def test_without_a_sidecar_the_urdf_is_a_tree(tmp_path):
+def test_without_a_sidecar_the_urdf_is_a_tree(five_bar_files, tmp_path):
     """The URDF alone is the spanning tree (no loops), as before."""
     urdf = tmp_path / "tree.urdf"
-    urdf.write_text(write_urdf(load_spec(LOOPS / "five-bar.yaml")), encoding="utf-8")
+    urdf.write_text(five_bar_files[0], encoding="utf-8")
     assert load_spec(urdf).loops is None
     (tmp_path / "tree.loops.yaml").write_text("robotspec_loops: 2\n", encoding="utf-8")   # now one is beside it
     with pytest.raises(SpecError, match="missing 'urdf'"):
