@@ -139,6 +139,8 @@ CASES = {   # name: (edit of the sidecar, the fragment its error's line holds, w
     "open": (lambda t: t.replace("xyz: [0.4, 0.0, 0.0]", "xyz: [3.4, 0.0, 0.0]", 1), "name: elbow",
              "loop joint 'elbow' cannot close"),
     "key": (lambda t: t + "extra: 1\n", "extra: 1", "unknown key 'extra'"),
+    "many": (lambda t: t.replace("joints:\n", "joints:\n" + "- &j {name: a, joint: spherical, link: link3, to: link4}\n"
+                                 + "- *j\n" * 5000), "- &j", "5002 loop joints; expected at most 64"),
 }
 
 

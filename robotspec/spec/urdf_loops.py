@@ -27,7 +27,7 @@ import yaml
 from robotspec.spec.decimals import expression_text, vector_text
 from robotspec.spec.errors import Diagnostic, Location, SpecError
 from robotspec.spec.loader_links import LinkReader
-from robotspec.spec.loops import AXES, LOOP_JOINT_KEYS
+from robotspec.spec.loops import AXES, LOOP_JOINT_KEYS, MAX_LOOP_JOINTS
 from robotspec.spec.transforms import rpy_from_rotation
 from robotspec.spec.urdf_document import Bodies, SpecDocument, coordinate_names, quote, welded
 from robotspec.spec.urdf_model import UrdfRobot
@@ -140,6 +140,9 @@ class _SidecarReader(LinkReader):
         self.add(f"  actuated: [{', '.join(a if a is not None else '?' for a in actuated)}]", top["actuated"])
         self.add("  joints:", top["joints"])
         items = self.sequence(top["joints"], "joints")
+        if len(items) > MAX_LOOP_JOINTS:       # before any is read: each costs expressions
+            self.error(top["joints"], f"joints: {len(items)} loop joints; expected at most {MAX_LOOP_JOINTS}")
+            self.fail()
         for k, item in enumerate(items, 1):
             self.joint(item, k)
         if "configurations" in top:
