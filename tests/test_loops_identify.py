@@ -163,9 +163,11 @@ def test_cli_excite_and_bad_data(tmp_path):
     """excite --simulate --format json through the CLI (schema checked, the data file's columns); identify of a
     data row the chain cannot reach in its assembly mode is a located error (exit 2, no traceback)."""
     import jsonschema
-    spec = LOOPS / "four-bar.yaml"
-    data, bad = tmp_path / "four.csv", tmp_path / "bad.csv"
-    bad.write_text("q1,q1_dot,q1_ddot,tau_q1\n1.0,0,0,0\n1.1,0,0,0\n1e6,0,0,0\n", encoding="utf-8")
+    spec = LOOPS / "five-bar.yaml"
+    data, bad = tmp_path / "five.csv", tmp_path / "bad.csv"
+    # q1 = q2: links 1 and 2 aligned, a direct singularity of the parallelogram (any other (q1, q2) assembles)
+    bad.write_text("q1,q2,q1_dot,q2_dot,q1_ddot,q2_ddot,tau_q1,tau_q2\n0,1.5,0,0,0,0,0,0\n1,1,0,0,0,0,0,0\n",
+                   encoding="utf-8")
     (status, out, err), (refused, _, message) = run_all([   # one subprocess, each command as the CLI runs it
         (spec, ["excite", "-o", str(data), "--simulate", "--samples", "20", "--harmonics", "1", "--iterations", "0",
                 "--format", "json"]),
@@ -174,8 +176,24 @@ def test_cli_excite_and_bad_data(tmp_path):
     document = json.loads(out)
     jsonschema.validate(document, json.loads((ROOT / "docs" / "schema" / "excite.schema.json").read_text(
         encoding="utf-8")))
-    assert document["actuated"] == ["q1"] and document["mode"] == "open" and np.shape(document["a"]) == (1, 1)
+    assert document["actuated"] == ["q1", "q2"] and document["mode"] == "home" and np.shape(document["a"]) == (2, 1)
     lines = data.read_text(encoding="utf-8").splitlines()
-    assert lines[0] == "t,q1,q2,q3,q1_dot,q2_dot,q3_dot,q1_ddot,q2_ddot,q3_ddot,tau_q1" and len(lines) == 21
+    assert lines[0] == ("t,q1,q2,q3,q4,q1_dot,q2_dot,q3_dot,q4_dot,q1_ddot,q2_ddot,q3_ddot,q4_ddot,tau_q1,tau_q2")
+    assert len(lines) == 21
     assert refused == 2 and "Traceback" not in message
-    assert message.startswith(f"robotspec: error: {bad}: row 4: the passive coordinates cannot be solved"), message
+    assert message.startswith(f"robotspec: error: {bad}: row 3: the passive coordinates cannot be solved in the "
+                              "assembly mode of the start: near a direct singularity"), message
+
+
+def test_tracking_takes_angles_modulo_two_pi(noise_free):
+    """A data row whose actuated angles are turned by whole turns is the same pose: its passive coordinates are
+    the unturned row's (the continuation goes the shorter way round, not 3 turns through the workspace)."""
+    from robotspec.loops.trajectory import track
+    _, (truth, _, trajectory, _) = noise_free
+    structure = truth.structure
+    a = list(structure.kernel.equations.actuated)
+    rows = trajectory.q[::10, a]
+    turned = rows + 6 * np.pi
+    Q, R = track(structure, rows, truth.start), track(structure, turned, truth.start)
+    passive = list(structure.kernel.equations.passive)
+    assert np.max(np.abs(Q[:, passive] - R[:, passive])) <= 1e-9 and np.array_equal(R[:, a], turned)

@@ -2,8 +2,8 @@
 
 Identification data (and excitation trajectories) give the actuated coordinates q_a(t) with their rates;
 the passive ones follow from the loops, h(q) = 0, in the assembly mode the chain is in. :func:`track`
-continues that mode sample after sample from a start: each step of q_a (split into sub-steps of at most
-TRACK_STEP) predicts the passive coordinates to first order, q + S dq_a (S = [I; -J_p^{-1} J_a],
+continues that mode from a start to each sample: each step of q_a (split into sub-steps of at most
+TRACK_STEP, an angle's change taken the shorter way round) predicts the passive coordinates to first order, q + S dq_a (S = [I; -J_p^{-1} J_a],
 robotspec.loops.dynamics), and Gauss-Newton over them closes the loops (robotspec.loops.assembly.close_all)
 to |h|_inf <= 1e-12. A step is refused (:class:`Lost`, naming the sample) when it does not close, lands at a
 spurious root (a loop joint's sense), comes near a direct singularity (cond J_p > robotspec.loops.dynamics.
@@ -18,11 +18,14 @@ recursion (robotspec.dynamics.programs.dynamics_program), the torques a simulate
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from robotspec.compile.numeric import compile_program
 from robotspec.dynamics.joint_frames import acceleration_symbols, velocity_symbols
 from robotspec.dynamics.programs import dynamics_program
+from robotspec.kinematics.model import angle_coordinates
 from robotspec.loops.assembly import close_all
 from robotspec.loops.check import LoopStructure
 from robotspec.loops.dynamics import SAMPLE_CONDITION, WALK_JUMP
@@ -30,8 +33,9 @@ from robotspec.spec.errors import RobotspecError
 
 TRACK_STEP = 0.05
 """The largest change of any actuated coordinate in one continuation step (rad or length unit)."""
-MAX_TRACK_STEPS = 2_000_000
-"""Continuation steps one call may take (the work a data file can cause stays bounded)."""
+MAX_SAMPLE_STEPS = 2_000
+"""Continuation steps to one sample at most (100 in the length unit; an angle is at most pi away): the work a
+data row can cause stays bounded, a far row failing as soon as it leaves the workspace."""
 
 
 class Lost(RobotspecError):
@@ -111,47 +115,58 @@ def _step(structure: LoopStructure, Q: np.ndarray, steps: np.ndarray) -> tuple[n
     return new, reasons
 
 
-def _count(change: np.ndarray) -> int:
-    return max(1, int(np.ceil(np.max(np.abs(change), initial=0.0) / TRACK_STEP)))
+def _counts(change: np.ndarray) -> np.ndarray:
+    """Steps of at most TRACK_STEP per row of ``change`` (N, m)."""
+    return np.maximum(1, np.ceil(np.max(np.abs(change), axis=1, initial=0.0) / TRACK_STEP)).astype(int)
+
+
+def _changes(structure: LoopStructure, targets: np.ndarray, origins: np.ndarray) -> np.ndarray:
+    """targets - origins of the actuated coordinates, an angle's taken modulo 2 pi into (-pi, pi] (the same pose)."""
+    spec = structure.spec
+    angles = angle_coordinates(spec)
+    change = targets - origins
+    for column, k in enumerate(structure.kernel.equations.actuated):
+        if spec.coordinates[k] in angles:
+            change[:, column] = math.pi - (math.pi - change[:, column]) % (2 * math.pi)
+    return change
 
 
 def track(structure: LoopStructure, actuated: np.ndarray, start: np.ndarray) -> np.ndarray:
     """Q (N, n): every coordinate at the actuated positions ``actuated`` (N, m) in the assembly mode of the
     assembled ``start`` (module docstring). Every sample is first reached at once, all rows together, along the
-    straight line from start's actuated values; a sample whose line leaves the regular region is reached instead
-    by continuation from the sample before it (the first from start). Raises :class:`Lost` at the first
-    sample neither reaches."""
+    straight line from start's actuated values (an angle's the shorter way round); a sample whose line leaves
+    the regular region is reached instead by continuation from the sample before it (the first from start).
+    Raises :class:`Lost` at the first sample neither reaches, or that is more than MAX_SAMPLE_STEPS steps away."""
     a = list(structure.kernel.equations.actuated)
     actuated = np.atleast_2d(np.asarray(actuated, dtype=float))
     start = np.asarray(start, dtype=float)
     N = len(actuated)
-    change = actuated - start[a]
-    count = _count(change)
-    if count * N > MAX_TRACK_STEPS:
-        raise Lost(int(np.argmax(np.max(np.abs(change), axis=1))), f"more than {MAX_TRACK_STEPS:,} continuation steps of at most {TRACK_STEP} (the actuated "
-                      "coordinates move too far from the start)")
+    change = _changes(structure, actuated, np.repeat(start[None, a], N, axis=0))
+    counts = _counts(change)
+    far = np.nonzero(counts > MAX_SAMPLE_STEPS)[0]
+    if far.size:
+        raise Lost(int(far[0]), f"the actuated coordinates are more than {MAX_SAMPLE_STEPS * TRACK_STEP:g} from the "
+                                "start's (outside any workspace the continuation follows)")
     Q = np.repeat(start[None, :], N, axis=0)
     moving = np.ones(N, dtype=bool)
-    for _ in range(count):
-        index = np.nonzero(moving)[0]
+    for step in range(int(counts.max(initial=0))):
+        index = np.nonzero(moving & (counts > step))[0]
         if not index.size:
             break
-        new, reasons = _step(structure, Q[index], change[index] / count)
+        new, reasons = _step(structure, Q[index], change[index] / counts[index, None])
         good = np.array([r is None for r in reasons])
         Q[index[good]] = new[good]
         moving[index[~good]] = False
-    reached = moving
-    Q[np.ix_(reached, a)] = actuated[reached]  # exact, not the sum of the steps
-    budget = MAX_TRACK_STEPS - count * N
-    for k in np.nonzero(~reached)[0]:
+    Q[np.ix_(moving, a)] = actuated[moving]  # exact, not the sum of the steps
+    for k in np.nonzero(~moving)[0]:
         q = (Q[k - 1] if k > 0 else start)[None, :].copy()
-        change = actuated[k] - q[0, a]
-        steps = _count(change)
-        budget -= steps
-        if budget < 0:
-            raise Lost(int(k), f"more than {MAX_TRACK_STEPS:,} continuation steps of at most {TRACK_STEP}")
+        change = _changes(structure, actuated[k][None, :], q[:, a])
+        steps = int(_counts(change)[0])
+        if steps > MAX_SAMPLE_STEPS:
+            raise Lost(int(k), f"the actuated coordinates move more than {MAX_SAMPLE_STEPS * TRACK_STEP:g} from the "
+                               "sample before")
         for _ in range(steps):
-            q, reasons = _step(structure, q, (change / steps)[None, :])
+            q, reasons = _step(structure, q, change / steps)
             if reasons[0] is not None:
                 raise Lost(int(k), reasons[0])
         q[0, a] = actuated[k]
