@@ -97,21 +97,23 @@ def _step(structure: LoopStructure, Q: np.ndarray, steps: np.ndarray) -> tuple[n
         predicted[:, p] -= np.linalg.solve(J[:, :, p], np.einsum("kra,ka->kr", J[:, :, a], steps)[..., None])[..., 0]
     closures = close_all(kernel, predicted, p)
     new = np.array([c.q for c in closures])
+    residuals = np.array([c.residual for c in closures])
     out = kernel.kernel(new)
+    closed = np.array([c.closed for c in closures])
     senses = np.all(out["sense"][:, :, 0] > 0.5, axis=1)
     conditions = np.linalg.cond(out["J"][:, kept][:, :, p]) if p else np.ones(len(Q))
-    reasons = []
-    for k, closure in enumerate(closures):
-        reason = None
-        if not closure.closed:
-            reason = f"the loops do not close (|h| = {closure.residual:.2e}): outside the workspace"
+    jumps = np.max(np.abs(new - predicted), axis=1, initial=0.0) > WALK_JUMP * np.max(np.abs(steps), axis=1,
+                                                                                         initial=0.0) + 1e-9
+    reasons = [None] * len(Q)
+    for k in np.nonzero(~closed | ~senses | ~(conditions <= SAMPLE_CONDITION) | jumps)[0]:
+        if not closed[k]:
+            reasons[k] = f"the loops do not close (|h| = {residuals[k]:.2e}): outside the workspace"
         elif not senses[k]:
-            reason = "the loops close only at a spurious root (a loop joint turned over)"
+            reasons[k] = "the loops close only at a spurious root (a loop joint turned over)"
         elif not conditions[k] <= SAMPLE_CONDITION:
-            reason = f"near a direct singularity (cond J_p > {SAMPLE_CONDITION:g})"
-        elif np.max(np.abs(new[k] - predicted[k]), initial=0.0) > WALK_JUMP * np.max(np.abs(steps[k]), initial=0.0) + 1e-9:
-            reason = "the passive coordinates jump (the assembly mode changes)"
-        reasons.append(reason)
+            reasons[k] = f"near a direct singularity (cond J_p > {SAMPLE_CONDITION:g})"
+        else:
+            reasons[k] = "the passive coordinates jump (the assembly mode changes)"
     return new, reasons
 
 
