@@ -131,7 +131,7 @@ def test_other_commands_refuse_or_answer(tmp_path):
     """Every command on a shipped closed chain exits 0 or 2 with a located reason, never a traceback."""
     path = ROOT / "specs" / "loops" / "four-bar.yaml"
     commands = [["validate"], ["info"], ["fk", "--at", "open"], ["ik", "--target-of", "open"], ["jacobian"],
-                ["codegen"], ["regressor"], ["sweep", "--samples", "3", "-o", "/dev/null"], ["derive", "-o", "/tmp/x"],
+                ["codegen"], ["regressor"], ["sweep", "--samples", "3", "-o", str(tmp_path / "s.rrd")], ["derive", "-o", "/tmp/x"],
                 ["excite", "-o", str(tmp_path / "x.csv"), "--samples", "20", "--harmonics", "1", "--iterations", "0"]]
     results = run_all([(path, c) for c in commands])
     for command, (status, out, err) in zip(commands, results):
