@@ -37,7 +37,9 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "tests"))
+sys.path.insert(0, str(ROOT / "bench"))
 
+from bench_ik_arms import numeric  # noqa: E402  (the many-start search, timed the same way)
 from example_robots import PinocchioFK, urdf  # noqa: E402
 from test_codegen_ik_redundant import panda_reference  # noqa: E402
 from test_ik import PI, fk_reference  # noqa: E402
@@ -92,14 +94,6 @@ def module(source: str) -> dict:
     namespace: dict = {}
     exec(compile(source, "<generated>", "exec"), namespace)
     return namespace
-
-
-def numeric(solver: Solver, poses: np.ndarray) -> float:
-    start = time.process_time()
-    for pose in poses:
-        seeds = np.random.default_rng(0).uniform(-PI, PI, (32, solver.spec.n))
-        solver.dls(pose, seeds, 200, 1e-14, list(range(solver.spec.n)))
-    return time.process_time() - start
 
 
 def main() -> None:
