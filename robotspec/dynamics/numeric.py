@@ -9,6 +9,7 @@ recursion with qd = qdd = 0, tau from the recursion itself.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
 
@@ -18,9 +19,10 @@ import sympy
 from robotspec.compile.pointwise import (ZERO_TOLERANCE, chain_kernel, chain_state, cleaned, coordinates_vector,
                                         numeric_offset, point_jacobian_at, sympy_values)
 from robotspec.dynamics.joint_frames import base_gravity, joint_frames, numeric_geometry
-from robotspec.dynamics.newton_euler import Numeric, crba, friction_force, rnea
+from robotspec.dynamics.newton_euler import crba, friction_force, rnea
 from robotspec.spec.expr import as_sympy
 from robotspec.spec.loader import RobotSpec
+from robotspec.spec.model import Friction
 
 STEP = 1e-30
 """The complex step h (q + i h e_k): its error is O(h^2) relative, far below rounding."""
@@ -43,6 +45,18 @@ class ComplexStep:
     is_number = staticmethod(lambda x: True)
 
 
+class Floats:
+    """The builder interface of robotspec.dynamics.newton_euler on plain floats (``sign`` and ``tanh``
+    for joint friction: sign(0) = 0, as sympy's)."""
+
+    let = staticmethod(lambda x: x)
+    cos = staticmethod(math.cos)
+    sin = staticmethod(math.sin)
+    sign = staticmethod(lambda x: float(np.sign(x)))
+    tanh = staticmethod(math.tanh)
+    is_number = staticmethod(lambda x: True)
+
+
 @dataclass(frozen=True)
 class NumericDynamics:
     """D qdd + C qd + g + sum(terms) = tau at one configuration, in floats.
@@ -51,8 +65,8 @@ class NumericDynamics:
     ``C`` is None without velocities, ``tau`` None without velocities and
     accelerations; ``motor_inertia`` the motors' part of D (None without motors);
     ``terms`` holds ``damping`` when a joint has damping and ``friction`` when one has friction (with
-    velocities: B^T (b_j v_j) and B^T f_j(v_j), v = B qd the joint rates, f_j = fv v + fc sign(v) + f0
-    or fc tanh(v / eps), robotspec.spec.model.Friction); ``qd`` the velocities.
+    velocities: B^T f(B qd), f_j the joint's fv v + fc sign(v) + f0, robotspec.spec.model.Friction);
+    ``qd`` the velocities.
     """
 
     spec: RobotSpec
@@ -81,9 +95,7 @@ def has_springs(spec: RobotSpec) -> bool:
 def numeric_dynamics_supported(spec: RobotSpec) -> str | None:
     """Why the numeric route does not answer, or None: springs (their terms come from the
     potential) are left to the exact route."""
-    if has_springs(spec):
-        return "springs"
-    return None
+    return "springs" if has_springs(spec) else None
 
 
 def numeric_dynamics(spec: RobotSpec, values: Mapping, at: Mapping, qd: Mapping | None = None,
@@ -116,7 +128,7 @@ def numeric_dynamics(spec: RobotSpec, values: Mapping, at: Mapping, qd: Mapping 
     c = c + 0.0
     zero = [0.0] * len(frames)
     still = [replace(frame, motor=0.0, damping=0.0, friction=None) for frame in frames]
-    g = B.T @ np.array(rnea(Numeric, still, gravity, zero, zero), dtype=float)
+    g = B.T @ np.array(rnea(Floats, still, gravity, zero, zero), dtype=float)
     C = tau = rates = None
     terms: dict[str, np.ndarray] = {}
     if qd is not None:
@@ -126,13 +138,12 @@ def numeric_dynamics(spec: RobotSpec, values: Mapping, at: Mapping, qd: Mapping 
         if dampings.any():
             terms["damping"] = B.T @ (dampings * (B @ rates))
         if any(frame.friction is not None for frame in frames):
-            joint_rates = B @ rates
-            terms["friction"] = B.T @ np.array([float(friction_force(Numeric, frame, rate))
-                                                for frame, rate in zip(frames, joint_rates)])
+            terms["friction"] = B.T @ np.array([friction_force(Floats, frame, rate)
+                                                for frame, rate in zip(frames, B @ rates)], dtype=float)
         if qdd is not None:
             accelerations = coordinates_vector(spec, {**values, **qdd})
             # rnea takes the coordinates' rates (each frame's joint rate is its rates . qd)
-            tau = B.T @ np.array(rnea(Numeric, frames, gravity, list(rates), list(accelerations)), dtype=float)
+            tau = B.T @ np.array(rnea(Floats, frames, gravity, list(rates), list(accelerations)), dtype=float)
     return NumericDynamics(spec, cleaned(D), None if motor is None else cleaned(motor), c,
                            None if C is None else cleaned(C), cleaned(g),
                            {name: cleaned(vector) for name, vector in terms.items()},
@@ -167,14 +178,14 @@ class NumericGravity:
 
 def _numeric_frame(frame, point: Mapping):
     """A joint frame with every entry a float at the coordinates ``point``
-    (robotspec.dynamics.joint_frames.numeric_geometry, then the inertial entries)."""
+    (robotspec.dynamics.joint_frames.numeric_geometry, then the inertial entries and friction)."""
     def number(e):
         return float(sympy.N(as_sympy(e).xreplace(point), 17))
 
     friction = frame.friction
     if friction is not None:
-        friction = replace(friction, **{key: None if getattr(friction, key) is None else number(getattr(friction, key))
-                                        for key in ("viscous", "coulomb", "offset", "smooth")})
+        friction = Friction(*(None if x is None else number(x) for x in
+                              (friction.viscous, friction.coulomb, friction.offset, friction.smooth)))
     return replace(numeric_geometry(frame, point), body=tuple(number(e) for e in frame.body),
                    motor=number(frame.motor), damping=number(frame.damping), friction=friction)
 

@@ -64,6 +64,7 @@ class Solver(RedundantArm, FamilyTracing):
             raise RobotspecError(f"no value for {', '.join(missing)}; give "
                                  f"{'it' if len(missing) == 1 else 'each'} a value (--set NAME=VALUE)")
         self.spec = spec
+        self.overrides = overrides
         self.values = values
         self.kinematics = compile_kinematics(spec, values)
         self.rows = list(self.kinematics.task_rows)
@@ -115,7 +116,8 @@ class Solver(RedundantArm, FamilyTracing):
     def eliminated(self, poses: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Every solution of each pose by the elimination (robotspec.ik.elimination), each root polished by
         NEWTON_STEPS damped-least-squares steps on the spec's kinematics and kept when it reproduces the
-        pose to ACCEPT, repeated roots once: (q (N, 24, 6), valid (N, 24)), angles in (-pi, pi]."""
+        pose to ACCEPT, repeated roots once: (q (N, K, 6), valid (N, K)), K the roots' slots
+        (robotspec.ik.elimination.Elimination.candidates), angles in (-pi, pi]."""
         from robotspec.ik.elimination import NEWTON_STEPS
         poses = np.asarray(poses, dtype=float).reshape(-1, 4, 4)
         moving, real = self.elimination.candidates(poses)
