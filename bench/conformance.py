@@ -230,7 +230,7 @@ def main() -> None:
     text = report(results, cells, budgets)
     if args.report:
         import platform
-        text = (f"Rows of {args.report} (machine: {platform.machine()}, {os.cpu_count()} cores, "
+        text = (f"# The conformance matrix (bench/conformance.py --report)\n\nRows of {args.report} (machine: {platform.machine()}, {os.cpu_count()} cores, "
                 f"{platform.python_implementation()} {platform.python_version()}). " + " ".join(summary) + "\n" + text)
     print(text)
     if args.table:
