@@ -223,3 +223,47 @@ def test_delta_against_pinocchio(delta, th, rates, accelerations):
     assert len(modes) == 2
     for mode in modes:
         pinocchio_check(delta, model, loops, order, mode.q, rates, accelerations)
+
+
+# specs/loops/3-rrr.yaml, typed again
+RB, RP, L1, L2, MPROX, MDIST, MPLAT, IPLAT = 0.5, 0.15, 0.3, 0.3, 0.5, 0.4, 1.0, 0.01
+PIVOTS = [math.pi / 2, 7 * math.pi / 6, 11 * math.pi / 6]
+
+
+def three_rrr_model():
+    """Three RR legs from base pivots at radius RB (uniform rods), the platform on x, y, phi; each leg's
+    tip pinned to the platform at radius RP (a 3D point constraint: the plane's z row is 0 = 0)."""
+    model = pin.Model()
+    model.gravity.linear = np.array([0.0, -9.81, 0.0])
+    distals, order = [], []
+    for angle in PIVOTS:
+        proximal = add(model, 0, place(RB * math.cos(angle), RB * math.sin(angle)), f"proximal{angle}",
+                       body(MPROX, L1 / 2, MPROX * L1 ** 2 / 12))
+        distal = add(model, proximal, place(L1), f"distal{angle}", body(MDIST, L2 / 2, MDIST * L2 ** 2 / 12))
+        distals.append(distal)
+        order += [proximal, distal]
+    px = model.addJoint(0, pin.JointModelPX(), pin.SE3.Identity(), "px")
+    py = model.addJoint(px, pin.JointModelPY(), pin.SE3.Identity(), "py")
+    platform = add(model, py, pin.SE3.Identity(), "platform", body(MPLAT, 0.0, IPLAT))
+    order += [px, py, platform]
+    loops = [pin.RigidConstraintModel(pin.ContactType.CONTACT_3D, model, d, place(L2), platform,
+                                      place(RP * math.cos(angle), RP * math.sin(angle)), pin.ReferenceFrame.LOCAL)
+             for d, angle in zip(distals, PIVOTS)]
+    return model, loops, [model.joints[j].idx_q for j in order]
+
+
+def test_three_rrr_against_pinocchio():
+    """The planar 3-RRR's inverse dynamics in every assembly mode at two actuated configurations."""
+    structure = check_loops(load_spec(LOOPS / "3-rrr.yaml"), with_gamma=True)
+    model, loops, order = three_rrr_model()
+    home = load_spec(LOOPS / "3-rrr.yaml").configurations["home"]
+    actuated = [float(home[k]) for k in (0, 2, 4)]
+    checked = 0
+    for th, rates, accelerations in [(actuated, (0.4, -0.3, 0.2), (1.0, 0.5, -2.0)),
+                                     ([a + 0.1 for a in actuated], (-1.0, 0.2, 0.6), (0.0, -1.5, 0.7))]:
+        modes = closed_fk(structure, th).modes
+        assert modes, "home's actuated angles assemble"
+        for mode in modes:
+            pinocchio_check(structure, model, loops, order, mode.q, rates, accelerations)
+            checked += 1
+    assert checked >= 2
