@@ -163,14 +163,19 @@ def slide_degree(matrix: sympy.ImmutableMatrix, X, slides) -> int | None:
     if not slides or not all(_linear_in(entry, set(slides)) for entry in matrix):
         return None
     rng = np.random.default_rng(7)
-    point = {x: mpmath.mpf(int(rng.integers(-900, 900))) / 1000 for x in X}
-    direction = {x: mpmath.mpf(int(rng.integers(100, 900))) / 1000 for x in slides}
-    evaluate = sympy.lambdify(X, matrix, modules="mpmath")
+    point = {x: sympy.Rational(int(rng.integers(-900, 900)), 1000) for x in X}
+    direction = {x: sympy.Rational(int(rng.integers(100, 900)), 1000) for x in slides}
     size = matrix.rows
+
+    def entries_at(node: int) -> mpmath.matrix:
+        """matrix at point + node * direction (exact rationals substituted, then DEGREE_DIGITS digits)."""
+        at = {x: point[x] + node * direction.get(x, 0) for x in X}
+        return mpmath.matrix([[mpmath.mpf(str(sympy.N(matrix[i, j].xreplace(at), DEGREE_DIGITS)))
+                               for j in range(matrix.cols)] for i in range(matrix.rows)])
+
     with mpmath.workdps(DEGREE_DIGITS):
         nodes = [mpmath.mpf(k) for k in range(size + 1)]
-        values = [mpmath.det(mpmath.matrix(evaluate(*(point[x] + node * direction.get(x, 0) for x in X)).tolist()))
-                  for node in nodes]
+        values = [mpmath.det(entries_at(k)) for k in range(size + 1)]
         coefficients = mpmath.lu_solve(mpmath.matrix([[node ** k for k in range(size + 1)] for node in nodes]),
                                        mpmath.matrix(values))
         largest = max(abs(c) for c in coefficients)
