@@ -52,6 +52,20 @@ void batch(int count, const double *T, double *q, int *valid, int *found)
 pytestmark = pytest.mark.skipif(CC is None, reason="no C compiler")
 
 
+def strict_library(files: dict, batch: str, directory) -> ctypes.CDLL:
+    """Generated ``gen_ik.c`` (its ``files``' source and header) and a ``batch.c`` driver, compiled with
+    cc -std=c99 -O2 -Wall -Wextra -Werror into a shared library in ``directory`` and loaded."""
+    (directory / "gen_ik.h").write_text(files["header"])
+    (directory / "gen_ik.c").write_text(files["source"])
+    (directory / "batch.c").write_text(batch)
+    library = directory / "libgen.so"
+    result = subprocess.run([CC, "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-shared", "-fPIC", "-o",
+                             str(library), str(directory / "gen_ik.c"), str(directory / "batch.c"), "-lm"],
+                            capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    return ctypes.CDLL(str(library))
+
+
 class CompiledIK:
     """The generated C of one robot (its robotspec.ik.solve.Solver), compiled into a shared library,
     called on a batch of poses."""
@@ -59,16 +73,8 @@ class CompiledIK:
     def __init__(self, s, directory):
         self.k, self.n = s.form.solutions, s.spec.n
         files = c_source(s.form, s.exact.base, s.exact.tool, "gen", "gen_ik.h")
-        (directory / "gen_ik.h").write_text(files["header"])
-        (directory / "gen_ik.c").write_text(files["source"])
-        (directory / "batch.c").write_text(BATCH.replace("PREFIX", "gen").replace("SIZE", str(self.k * self.n))
-                                           .replace("SOLUTIONS", str(self.k)))
-        library = directory / "libgen.so"
-        result = subprocess.run([CC, "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-shared", "-fPIC", "-o",
-                                 str(library), str(directory / "gen_ik.c"), str(directory / "batch.c"), "-lm"],
-                                capture_output=True, text=True)
-        assert result.returncode == 0, result.stderr
-        self.lib = ctypes.CDLL(str(library))
+        self.lib = strict_library(files, BATCH.replace("PREFIX", "gen").replace("SIZE", str(self.k * self.n))
+                                  .replace("SOLUTIONS", str(self.k)), directory)
 
     def __call__(self, poses: np.ndarray):
         poses = np.ascontiguousarray(poses, dtype=np.float64).reshape(-1, 16)

@@ -22,7 +22,7 @@ from robotspec.ik.elimination import Elimination
 from robotspec.ik.elimination_c import c_files
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from test_codegen_ik import BATCH, CC  # noqa: E402
+from test_codegen_ik import BATCH, CC, strict_library  # noqa: E402
 from test_ik import PI, P, fk_reference  # noqa: E402
 from test_ik_elimination import SEED_Q6_ROWS, SEED_SETS, UR5_CALIBRATED  # noqa: E402
 from test_ik_prismatic import ARMS, configurations, difference, polished, typed_chain  # noqa: E402
@@ -33,15 +33,8 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 def compiled(elimination: Elimination, directory):
     files = c_files(elimination, "gen", "gen_ik.h")
-    (directory / "gen_ik.h").write_text(files["header"])
-    (directory / "gen_ik.c").write_text(files["source"])
-    (directory / "batch.c").write_text(BATCH.replace("PREFIX", "gen").replace("SIZE", "144").replace("SOLUTIONS", "24"))
-    library = directory / "libgen.so"
-    result = subprocess.run([CC, "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-shared", "-fPIC", "-o",
-                             str(library), str(directory / "gen_ik.c"), str(directory / "batch.c"), "-lm"],
-                            capture_output=True, text=True)
-    assert result.returncode == 0, result.stderr
-    lib = ctypes.CDLL(str(library))
+    lib = strict_library(files, BATCH.replace("PREFIX", "gen").replace("SIZE", "144").replace("SOLUTIONS", "24"),
+                         directory)
 
     def ik(poses):
         poses = np.ascontiguousarray(poses, dtype=np.float64).reshape(-1, 16)

@@ -31,7 +31,7 @@ from robotspec.spec.loader import load_spec
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import reference as ref  # noqa: E402
-from test_codegen_ik import CC  # noqa: E402
+from test_codegen_ik import CC, strict_library  # noqa: E402
 from test_ik import PI, R, fk_reference  # noqa: E402
 from test_ik_prismatic import spec_text, typed_chain  # noqa: E402
 from test_ik_swivel import IIWA, arm_angle  # noqa: E402
@@ -62,20 +62,12 @@ def same_sets(a: np.ndarray, b: np.ndarray) -> bool:
 
 def compiled(files: dict, directory, call: str, slots: int, argument: bool):
     """The C ``gen_ik`` in a shared library with a batch loop; ik(T (N, 4, 4), x (N,)) -> (q, valid, found)."""
-    (directory / "gen_ik.c").write_text(files["source"])
-    (directory / "gen_ik.h").write_text(files["header"])
     extra = ", x[i]" if argument else ""
-    (directory / "batch.c").write_text(
-        '#include "gen_ik.h"\n'
-        "void batch(int count, const double *T, const double *x, double *q, int *valid, int *found)\n{\n"
-        f"    for (int i = 0; i < count; i++) found[i] = {call}(T + 16 * i{extra}, q + {slots * 7} * i, valid + {slots} * i);\n"
-        "    (void)x;\n}\n")
-    library = directory / "libgen.so"
-    result = subprocess.run([CC, "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-shared", "-fPIC", "-o",
-                             str(library), str(directory / "gen_ik.c"), str(directory / "batch.c"), "-lm"],
-                            capture_output=True, text=True)
-    assert result.returncode == 0, result.stderr
-    lib = ctypes.CDLL(str(library))
+    lib = strict_library(files, '#include "gen_ik.h"\n'
+                         "void batch(int count, const double *T, const double *x, double *q, int *valid, int *found)\n{\n"
+                         f"    for (int i = 0; i < count; i++) found[i] = {call}(T + 16 * i{extra}, q + {slots * 7} * i, "
+                         f"valid + {slots} * i);\n"
+                         "    (void)x;\n}\n", directory)
 
     def ik(poses, x=None):
         poses = np.ascontiguousarray(poses, dtype=np.float64).reshape(-1, 16)
