@@ -90,6 +90,19 @@ def report(label: str, seconds: float, q, valid, poses, fk, configurations) -> N
           f"solutions a pose {valid.sum(1).mean():5.2f}  largest pose error {error:.1e}")
 
 
+def held_c(label: str, solver: Solver, joint: str, cc: str, directory: Path, poses, q, fk):
+    """Time and report the generated C of ``codegen --what ik --free JOINT`` (the held joint's value, q's
+    column, a run-time argument) on the poses; returns the held six (robotspec.ik.held.held_six)."""
+    six = held_six(solver, joint, None)
+    (directory / joint).mkdir()
+    files = held_code.c_files(six, solver.spec.name, solver.spec.coordinate_names, "gen", "gen_ik.h")
+    slots = int(files["header"].split("GEN_IK_SOLUTIONS ")[1].split()[0])
+    column = list(solver.spec.coordinate_names).index(joint)
+    solutions, valid, seconds = compiled(files, cc, directory / joint, slots)(poses, q[:, column])
+    report(f"{label} --free {joint} ({six.method}): generated C", seconds, solutions, valid, poses, fk, q)
+    return six
+
+
 def module(source: str) -> dict:
     namespace: dict = {}
     exec(compile(source, "<generated>", "exec"), namespace)
@@ -143,13 +156,7 @@ def main() -> None:
     panda = Solver(load_spec(str(ROOT / "specs" / "panda.yaml")))
     q = np.random.default_rng(15).uniform(-2.5, 2.5, (n, 7))
     poses = panda_reference(q)
-    six = held_six(panda, "q7", None)
-    (directory / "q7").mkdir()
-    files = held_code.c_files(six, "panda", panda.spec.coordinate_names, "gen", "gen_ik.h")
-    slots = int(files["header"].split("GEN_IK_SOLUTIONS ")[1].split()[0])
-    c_ik = compiled(files, args.cc, directory / "q7", slots)
-    solutions, valid, seconds = c_ik(poses, q[:, 6])
-    report(f"Panda --free q7 ({six.method}): generated C", seconds, solutions, valid, poses, panda_reference, q)
+    six = held_c("Panda", panda, "q7", args.cc, directory, poses, q, panda_reference)
     numpy_ik = module(held_code.numpy_source(six, "panda", panda.spec.coordinate_names))["ik"]
     start = time.process_time()
     solutions, valid = numpy_ik(poses, q[:, 6])
@@ -168,13 +175,7 @@ def main() -> None:
     fk = PinocchioFK(path, "link7", xarm.spec.coordinate_names)
     q = np.random.default_rng(16).uniform(-2.5, 2.5, (n, 7))
     poses = fk(q)
-    six = held_six(xarm, "joint7", None)
-    (directory / "joint7").mkdir()
-    files = held_code.c_files(six, "xarm7", xarm.spec.coordinate_names, "gen", "gen_ik.h")
-    slots = int(files["header"].split("GEN_IK_SOLUTIONS ")[1].split()[0])
-    c_ik = compiled(files, args.cc, directory / "joint7", slots)
-    solutions, valid, seconds = c_ik(poses, q[:, 6])
-    report(f"xArm7 URDF --free joint7 ({six.method}): generated C", seconds, solutions, valid, poses, fk, q)
+    held_c("xArm7 URDF", xarm, "joint7", args.cc, directory, poses, q, fk)
 
 
 if __name__ == "__main__":
