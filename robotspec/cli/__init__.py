@@ -94,7 +94,7 @@ def _checking_targets(callback):
 
 for _command in app.registered_commands:   # every command registered above
     parameters = inspect.signature(_command.callback).parameters
-    if _command.callback.__name__ != "derive" and any(name in parameters for name in FILE_OPTIONS):
+    if _command.callback is not files.derive and any(name in parameters for name in FILE_OPTIONS):
         _command.callback = _checking_targets(_command.callback)
     if "spec" in parameters:
         _command.callback = _reading_urdf(_command.callback)
